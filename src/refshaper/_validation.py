@@ -1,0 +1,97 @@
+"""Input checks shared by every public function: one place, one wording."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from .errors import InputError
+
+
+def positive_finite(name: str, value, *, error=InputError) -> float:
+    """Return ``value`` as a float, or raise ``error`` if it is not a finite number > 0."""
+    try:
+        v = float(value)
+    except (TypeError, ValueError):
+        raise error(f"{name} must be a number, got {value!r}") from None
+    if not math.isfinite(v):
+        raise error(f"{name} must be finite, got {v!r}")
+    if v <= 0.0:
+        raise error(f"{name} must be > 0, got {v!r}")
+    return v
+
+
+def finite(name: str, value, *, error=InputError) -> float:
+    """Return ``value`` as a float, or raise ``error`` if it is not a finite number."""
+    try:
+        v = float(value)
+    except (TypeError, ValueError):
+        raise error(f"{name} must be a number, got {value!r}") from None
+    if not math.isfinite(v):
+        raise error(f"{name} must be finite, got {v!r}")
+    return v
+
+
+def signal_2d(name: str, values, *, n_axes: int | None = None, min_samples: int = 1) -> np.ndarray:
+    """Return ``values`` as a C-contiguous float64 array of shape (n_samples, n_axes).
+
+    A 1-D array is taken as one axis. NaN or inf anywhere is refused, naming the first bad sample.
+    """
+    try:
+        a = np.array(values, dtype=np.float64, order="C")
+    except (TypeError, ValueError):
+        raise InputError(f"{name} must be a numeric array of shape (n_samples, n_axes)") from None
+    if a.ndim == 1:
+        a = a[:, None]
+    if a.ndim != 2:
+        raise InputError(f"{name} must have shape (n_samples, n_axes), got an array with {a.ndim} dimensions")
+    if a.shape[0] < min_samples:
+        raise InputError(f"{name} needs at least {min_samples} sample(s), got {a.shape[0]}")
+    if a.shape[1] < 1:
+        raise InputError(f"{name} has no axes (shape {a.shape})")
+    if n_axes is not None and a.shape[1] != n_axes:
+        raise InputError(f"{name} has {a.shape[1]} axes, expected {n_axes}")
+    bad = ~np.isfinite(a)
+    if bad.any():
+        row, col = np.argwhere(bad)[0]
+        raise InputError(
+            f"{name} has a non-finite value ({a[row, col]}) at sample {row}, axis {col}: "
+            "clean the signal or use nan_policy='hold' on the streaming Generator"
+        )
+    return a
+
+
+def vector(name: str, values, n_axes: int) -> np.ndarray:
+    """Return ``values`` as a finite float64 vector of length ``n_axes`` (a scalar is broadcast)."""
+    try:
+        a = np.array(values, dtype=np.float64).reshape(-1)
+    except (TypeError, ValueError):
+        raise InputError(f"{name} must be numeric") from None
+    if a.size == 1 and n_axes != 1:
+        a = np.full(n_axes, a[0])
+    if a.size != n_axes:
+        raise InputError(f"{name} has {a.size} values, expected {n_axes} (one per axis)")
+    if not np.all(np.isfinite(a)):
+        raise InputError(f"{name} must be finite, got {a.tolist()}")
+    return np.ascontiguousarray(a)
+
+
+def time_vector(name: str, t, n_samples: int) -> np.ndarray:
+    """Return sample times as float64, strictly increasing and finite, of length ``n_samples``."""
+    try:
+        a = np.array(t, dtype=np.float64).reshape(-1)
+    except (TypeError, ValueError):
+        raise InputError(f"{name} must be a numeric vector of sample times") from None
+    if a.size != n_samples:
+        raise InputError(f"{name} has {a.size} times for {n_samples} samples")
+    if not np.all(np.isfinite(a)):
+        k = int(np.flatnonzero(~np.isfinite(a))[0])
+        raise InputError(f"{name} has a non-finite time at sample {k}")
+    d = np.diff(a)
+    if np.any(d <= 0):
+        k = int(np.flatnonzero(d <= 0)[0]) + 1
+        raise InputError(
+            f"{name} is not strictly increasing at sample {k} ({a[k - 1]!r} then {a[k]!r}): sort or de-duplicate the samples"
+        )
+    return a

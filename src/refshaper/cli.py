@@ -1,0 +1,64 @@
+"""The ``refshaper`` command line.
+
+Each sub-command lives in :mod:`refshaper.commands` as a module with ``register(subparsers)``; it sets
+``func`` on its parser, a callable taking the parsed arguments and returning an exit code. Bad input is
+a :class:`refshaper.errors.RefshaperError`, printed here as one line with exit code 2.
+"""
+
+from __future__ import annotations
+
+import argparse
+import importlib
+import sys
+
+from .errors import RefshaperError
+
+#: Sub-command modules, in the order ``--help`` lists them.
+COMMANDS = ("list", "run", "reproduce", "compare", "smooth", "sweep")
+
+
+class _Parser(argparse.ArgumentParser):
+    def error(self, message: str):  # argparse's own errors: one line, exit 2
+        self.exit(2, f"{self.prog}: error: {message} (see --help)\n")
+
+
+def build_parser() -> argparse.ArgumentParser:
+    """The argument parser with every available sub-command registered."""
+    from . import __version__
+
+    parser = _Parser(
+        prog="refshaper",
+        description="Smooth, filter and differentiate reference signals within a vehicle's limits.",
+    )
+    parser.add_argument("--version", action="version", version=f"refshaper {__version__}")
+    sub = parser.add_subparsers(dest="command", metavar="COMMAND", parser_class=_Parser)
+    for name in COMMANDS:
+        try:
+            mod = importlib.import_module(f".commands.{name}", __package__)
+        except ModuleNotFoundError as exc:
+            if exc.name and exc.name.startswith(f"{__package__}.commands"):
+                continue  # command not built yet
+            raise
+        mod.register(sub)
+    return parser
+
+
+def main(argv: list[str] | None = None) -> int:
+    """Entry point of the console script; returns the exit code."""
+    parser = build_parser()
+    args = parser.parse_args(argv)
+    if getattr(args, "func", None) is None:
+        parser.print_help()
+        return 2
+    try:
+        return int(args.func(args) or 0)
+    except RefshaperError as exc:
+        print(f"refshaper {args.command}: error: {exc}", file=sys.stderr)
+        return 2
+    except KeyboardInterrupt:
+        print(f"refshaper {args.command}: interrupted", file=sys.stderr)
+        return 130
+
+
+if __name__ == "__main__":  # pragma: no cover
+    sys.exit(main())

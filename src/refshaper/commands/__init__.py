@@ -1,0 +1,1 @@
+"""Sub-commands of the ``refshaper`` CLI, one module each, registered by :func:`refshaper.cli.build_parser`."""

@@ -1,0 +1,207 @@
+"""Gain synthesis (32)-(36): gains of the generator (30) from the limits of a vehicle.
+
+The procedure follows Section 3.2.1:
+
+1. ``k2`` in ``(4.4 / (V_bar - X2), k2_bar(U_bar)]``, eq. (33); ``k2_bar`` is derived in ``docs/k2_bar.md``
+   from the bound :meth:`refshaper.Gains.jerk_bound` and the jerk limit :attr:`refshaper.Bounds.jerk_max`.
+2. ``m1`` in ``(2.75/k2 + 1.25 X2, 1.25 V_bar - 2.75/k2]``, eq. (34); to minimise the tracking error (36)
+   the paper takes the lower end plus a small ``alpha``.
+3. ``k1`` in ``(0, 6 g U / (m1 (V_bar + X2)))`` and ``m2`` in ``(0.625 m1 k1 X2, 3.75 g U - 0.625 m1 k1 V_bar]``,
+   eq. (35).
+
+What is guaranteed analytically, once these hold: the stabilisation conditions (27) and the bounds
+(29) ``||x2|| <= V_bar`` and (31) ``||dx2/dt|| <= 3 g U``, for a reference whose speed stays within ``X2``
+and with the initial state (28). The jerk bound behind ``k2_bar`` is sufficient, not necessary, and the
+step from jerk to overload rate neglects the rotation of ``B`` (``docs/k2_bar.md``); the rate constraint
+is therefore checked on simulated runs (:mod:`refshaper.constraints`), not only promised.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from ._validation import positive_finite
+from .bounds import Bounds
+from .constants import GRAVITY
+from .errors import BoundsError
+from .gains import Gains
+
+__all__ = ["synthesize", "k2_bar", "k2_min", "check_gains", "Inequality"]
+
+
+@dataclass(frozen=True)
+class Inequality:
+    """One inequality of (27), (32)-(35) evaluated for a gain set: ``lower < value <= upper``."""
+
+    label: str
+    lower: float
+    value: float
+    upper: float
+    holds: bool
+
+    def __str__(self) -> str:
+        mark = "ok" if self.holds else "FAILS"
+        return f"{self.label}: {self.lower:.6g} < {self.value:.6g} <= {self.upper:.6g}  [{mark}]"
+
+
+def k2_min(bounds: Bounds) -> float:
+    """Lower end of (33): ``k2 > 4.4 / (V_bar - X2)``."""
+    return 4.4 / (bounds.v_max - bounds.ref_speed_max)
+
+
+def _dependent_gains(bounds: Bounds, k2: float, alpha: float, k1_fraction: float, m2_fraction: float) -> Gains:
+    """m1 by (34) (lower end + alpha), then k1 and m2 by (35), for a given k2."""
+    vb, x2, u = bounds.v_max, bounds.ref_speed_max, bounds.overload_max
+    m1 = 2.75 / k2 + 1.25 * x2 + alpha
+    m1_hi = 1.25 * vb - 2.75 / k2
+    if m1 > m1_hi:  # alpha too large for a k2 this close to k2_min: take the middle of (34)
+        m1 = 0.5 * (2.75 / k2 + 1.25 * x2 + m1_hi)
+    k1 = k1_fraction * 6.0 * GRAVITY * u / (m1 * (vb + x2))
+    m2_lo = 0.625 * m1 * k1 * x2
+    m2_hi = 3.75 * GRAVITY * u - 0.625 * m1 * k1 * vb
+    m2 = m2_lo + m2_fraction * (m2_hi - m2_lo)
+    return Gains(m1=m1, k1=k1, m2=m2, k2=k2)
+
+
+def k2_bar(bounds: Bounds, *, alpha: float = 0.05, k1_fraction: float = 0.9, m2_fraction: float = 0.5) -> float:
+    """Largest ``k2`` for which the jerk bound of the resulting gains stays within ``g U_bar / sqrt(3)``.
+
+    The paper names ``k2_bar(U_bar)`` in (33) without deriving it. With m1, k1, m2 chosen from k2 by the
+    rules of :func:`synthesize`, the bound ``J(k2)`` of :meth:`Gains.jerk_bound` is evaluated on a
+    logarithmic grid and the last crossing of ``J = jerk_max`` is refined by bisection.
+
+    Returns ``nan`` when no ``k2`` above :func:`k2_min` satisfies the jerk limit.
+    """
+    lo = k2_min(bounds)
+    jmax = bounds.jerk_max
+
+    def ok(k2: float) -> bool:
+        return _dependent_gains(bounds, k2, alpha, k1_fraction, m2_fraction).jerk_bound(bounds.ref_speed_max) <= jmax
+
+    grid = lo * np.logspace(1e-9, 9, 600)
+    feasible = np.array([ok(float(k)) for k in grid])
+    if not feasible.any():
+        return math.nan
+    i = int(np.flatnonzero(feasible)[-1])
+    if i == grid.size - 1:
+        return float(grid[-1])
+    a, b = float(grid[i]), float(grid[i + 1])
+    for _ in range(80):
+        mid = 0.5 * (a + b)
+        a, b = (mid, b) if ok(mid) else (a, mid)
+    return a
+
+
+#: (k1_fraction, m2_fraction) pairs tried in order by :func:`synthesize` when neither is given.
+_AUTO_FRACTIONS = [(0.9, 0.5)] + [(f, 0.05) for f in (0.9, 0.5, 0.25, 0.1, 0.05, 0.02, 0.01, 0.005, 0.002, 0.001)]
+
+
+def synthesize(
+    bounds: Bounds,
+    *,
+    k2: float | None = None,
+    alpha: float = 0.05,
+    k1_fraction: float | None = None,
+    m2_fraction: float | None = None,
+) -> Gains:
+    """Gains (m1, k1, m2, k2) that satisfy (32)-(35) for ``bounds``, minimising the tracking error (36).
+
+    Parameters
+    ----------
+    bounds : Bounds
+        The vehicle's limits and the reference speed bound X2.
+    k2 : float, optional
+        Take this ``k2`` instead of ``k2_bar(U_bar) - alpha``. It is checked against (33); the jerk limit is
+        then reported by :func:`check_gains` but not enforced.
+    alpha : float
+        The "positive small constant" of the text after (36).
+    k1_fraction : float, optional
+        ``k1`` as a fraction, in (0, 1), of its upper bound in (35). The tracking error shrinks as k1 grows.
+    m2_fraction : float, optional
+        Position of ``m2`` in its interval (35), in (0, 1]: 1 uses the whole acceleration budget 3 g U.
+        When neither fraction is given, the pair (0.9, 0.5) is tried first; if the overload-rate limit
+        U_bar leaves (33) without solution, k1 and m2 are lowered step by step (smaller corrective
+        actions, a slower but admissible generator) and the first pair that admits (33) is kept.
+
+    Raises
+    ------
+    BoundsError
+        When (33) has no solution: the message names the limit to change.
+
+    Examples
+    --------
+    >>> b = Bounds(v_max=5.0, overload_max=2.0, overload_rate_max=2000.0, ref_speed_max=2.0)
+    >>> g = synthesize(b)
+    >>> all(i.holds for i in check_gains(g, b, jerk=True))
+    True
+    """
+    if not isinstance(bounds, Bounds):
+        raise BoundsError(f"synthesize needs a Bounds object, got {type(bounds).__name__}")
+    alpha = positive_finite("alpha", alpha, error=BoundsError)
+    for name, v in (("k1_fraction", k1_fraction), ("m2_fraction", m2_fraction)):
+        if v is None:
+            continue
+        v = positive_finite(name, v, error=BoundsError)
+        if v > 1.0 or (name == "k1_fraction" and v == 1.0):
+            raise BoundsError(f"{name} must lie in (0, 1{']' if name == 'm2_fraction' else ')'}, got {v:g}")
+    kmin = k2_min(bounds)
+    auto = k2 is None and k1_fraction is None and m2_fraction is None
+    if auto:
+        for k1f, m2f in _AUTO_FRACTIONS:
+            kbar = k2_bar(bounds, alpha=alpha, k1_fraction=k1f, m2_fraction=m2f)
+            if math.isfinite(kbar) and kbar - alpha > kmin:
+                return _dependent_gains(bounds, kbar - alpha, alpha, k1f, m2f)
+    k1_fraction = 0.9 if k1_fraction is None else k1_fraction
+    m2_fraction = 0.5 if m2_fraction is None else m2_fraction
+    if k2 is None:
+        kbar = k2_bar(bounds, alpha=alpha, k1_fraction=k1_fraction, m2_fraction=m2_fraction)
+        if not math.isfinite(kbar) or kbar - alpha <= kmin:
+            # the smallest overload rate that would admit k2 just above k2_min
+            k1f, m2f = _AUTO_FRACTIONS[-1] if auto else (k1_fraction, m2_fraction)
+            g_min = _dependent_gains(bounds, kmin * (1 + 1e-6) + alpha, alpha, k1f, m2f)
+            need = g_min.jerk_bound(bounds.ref_speed_max) * math.sqrt(3.0) / GRAVITY
+            raise BoundsError(
+                f"(33) has no solution: k2_bar(U_bar) must exceed 4.4/(V_bar - X2) = {kmin:.4g}, but with "
+                f"overload_rate_max U_bar = {bounds.overload_rate_max:g} it is {kbar:.4g}; raise overload_rate_max "
+                f"to at least {need:.4g}, lower overload_max or ref_speed_max, or give k2 explicitly"
+            )
+        k2 = kbar - alpha
+    else:
+        k2 = positive_finite("k2", k2, error=BoundsError)
+        if not k2 > kmin:
+            raise BoundsError(
+                f"(33) fails: k2 = {k2:g} must exceed 4.4/(V_bar - X2) = {kmin:.4g}; raise k2 or v_max"
+            )
+    return _dependent_gains(bounds, k2, alpha, k1_fraction, m2_fraction)
+
+
+def check_gains(gains: Gains, bounds: Bounds, *, jerk: bool = False) -> list[Inequality]:
+    """Evaluate (27) and (32)-(35) (and, with ``jerk=True``, the jerk limit behind (33)) for ``gains``.
+
+    Returns one :class:`Inequality` per condition; a condition fails when ``holds`` is False.
+    """
+    vb, x2, u = bounds.v_max, bounds.ref_speed_max, bounds.overload_max
+    m1, k1, m2, k2 = gains.m1, gains.k1, gains.m2, gains.k2
+    inf = math.inf
+    rows = [
+        ("(27) m2 > 0.625 m1 k1 X2", 0.625 * m1 * k1 * x2, m2, inf),
+        ("(27) m1 > 2.75/k2 + 1.25 X2", 2.75 / k2 + 1.25 * x2, m1, inf),
+        ("(33) k2 > 4.4/(V_bar - X2)", 4.4 / (vb - x2), k2, inf),
+        ("(34) 2.75/k2 + 1.25 X2 < m1 <= 1.25 V_bar - 2.75/k2", 2.75 / k2 + 1.25 * x2, m1, 1.25 * vb - 2.75 / k2),
+        ("(35) 0 < k1 < 6 g U / (m1 (V_bar + X2))", 0.0, k1, 6 * GRAVITY * u / (m1 * (vb + x2))),
+        ("(35) 0.625 m1 k1 X2 < m2 <= 3.75 g U - 0.625 m1 k1 V_bar", 0.625 * m1 * k1 * x2, m2,
+         3.75 * GRAVITY * u - 0.625 * m1 * k1 * vb),
+        ("(29) ||x2|| bound 2.2/k2 + 0.8 m1 <= V_bar", 0.0, gains.speed_bound(), vb),
+        ("(31) ||dx2|| bound <= 3 g U", 0.0, gains.accel_bound(), bounds.accel_max),
+    ]
+    if jerk:
+        rows.append(("(33) jerk bound <= g U_bar / sqrt 3", 0.0, gains.jerk_bound(x2), bounds.jerk_max))
+    out = []
+    for label, lo, val, hi in rows:
+        strict_hi = "(35) 0 < k1" in label
+        holds = (val > lo) and (val < hi if strict_hi else val <= hi * (1 + 1e-12))
+        out.append(Inequality(label, lo, val, hi, bool(holds)))
+    return out
