@@ -1,0 +1,24 @@
+"""Real missions in, flyable references out (issue 6).
+
+Readers turn a QGroundControl ``.plan``, a ``QGC WPL 110`` text mission or a CSV of waypoints into a
+:class:`Mission` (a local polyline in the paper's axes (L, H, Z) = (North, Up, East)); :func:`read_ulog`
+reads PX4 reference streams. :func:`smooth_mission` time-parametrises a mission, synthesises gains from the
+vehicle's limits and runs the generator (30); :mod:`refshaper.missions.plots` draws the result.
+"""
+
+from __future__ import annotations
+
+from .mavlink import MissionItem, build_mission
+from .model import AXES, Mission, SkippedItem, Waypoint
+from .qgc_plan import parse_plan, read_plan
+
+__all__ = [
+    "AXES",
+    "Mission",
+    "MissionItem",
+    "SkippedItem",
+    "Waypoint",
+    "build_mission",
+    "parse_plan",
+    "read_plan",
+]
