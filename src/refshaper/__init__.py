@@ -10,9 +10,13 @@ from __future__ import annotations
 __version__ = "0.1.0"
 
 from .bounds import Bounds
+from .closed_loop import ClosedLoopResult, simulate
+from .constraints import ConstraintReport, check_run
 from .errors import BoundsError, FlightModeError, InputError, RefshaperError, StabilityError
 from .estimator import Estimate, EstimateSeries, Estimator, Stream
+from .filters import FilterConstant, LowPass, lowpass
 from .gains import PAPER_GAINS_39, PAPER_GAINS_43, Gains
+from .generator import Generator, GeneratorResult, SigmoidGenerator, generate
 from .sigmoid import sigmoid, sigmoid_derivative
 from .synthesis import check_gains, k2_bar, synthesize
 
@@ -23,6 +27,17 @@ __all__ = [
     "PAPER_GAINS_39",
     "PAPER_GAINS_43",
     "synthesize",
+    "generate",
+    "Generator",
+    "GeneratorResult",
+    "SigmoidGenerator",
+    "FilterConstant",
+    "LowPass",
+    "lowpass",
+    "simulate",
+    "ClosedLoopResult",
+    "check_run",
+    "ConstraintReport",
     "k2_bar",
     "check_gains",
     "sigmoid",

@@ -1,0 +1,149 @@
+"""Constraint checks a user can run on any result: the bounds (29), (31) and the design limits (18).
+
+For a generator run the checks read ``x2`` and ``dx2`` directly. The overload a vehicle would need to fly
+the generated reference exactly is ``w = B^T(theta, Psi) (dx2 - a g) / g`` (the analogue of ``u`` in (16)),
+with ``theta, Psi`` recovered from ``x2`` by (7); its rate and the jerk are taken by finite differences
+over the samples. For a closed-loop run the actual control ``u`` is checked as well.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from .bounds import Bounds
+from .constants import GRAVITY
+from .errors import InputError
+from .gains import Gains
+from .plant import A_GRAVITY, _b, _flight_state
+
+__all__ = ["Check", "ConstraintReport", "check_run", "implied_overload"]
+
+
+@dataclass(frozen=True)
+class Check:
+    """One checked constraint: the worst value seen, its limit and when it occurred."""
+
+    name: str
+    equation: str
+    worst: float
+    limit: float
+    at_time: float
+    holds: bool
+    kind: str  # "guaranteed" (a bound the theory promises) or "design" (a vehicle limit)
+
+    def as_dict(self) -> dict:
+        return {"name": self.name, "equation": self.equation, "worst": self.worst, "limit": self.limit,
+                "at_time": self.at_time, "holds": self.holds, "kind": self.kind}
+
+
+@dataclass(frozen=True)
+class ConstraintReport:
+    """All checks of one run."""
+
+    checks: tuple[Check, ...]
+
+    @property
+    def all_hold(self) -> bool:
+        return all(c.holds for c in self.checks)
+
+    def failures(self) -> list[Check]:
+        return [c for c in self.checks if not c.holds]
+
+    def as_dict(self) -> dict:
+        return {"all_hold": self.all_hold, "checks": [c.as_dict() for c in self.checks]}
+
+    def __str__(self) -> str:
+        rows = [f"{'ok ' if c.holds else 'FAIL'} {c.name} {c.equation}: worst {c.worst:.4g} (t={c.at_time:.4g}) "
+                f"limit {c.limit:.4g}" for c in self.checks]
+        return "\n".join(rows)
+
+
+def implied_overload(x2: np.ndarray, dx2: np.ndarray, g: float = GRAVITY) -> np.ndarray:
+    """Overload ``w = B^T (dx2 - a g)/g`` a vehicle needs to fly ``(x2, dx2)`` exactly; shape (n, 3).
+
+    Where ``x2`` has no horizontal part the flight-path angle is undefined and the previous one is kept.
+    """
+    x2 = np.asarray(x2, float)
+    dx2 = np.asarray(dx2, float)
+    if x2.ndim != 2 or x2.shape[1] != 3 or dx2.shape != x2.shape:
+        raise InputError("implied_overload needs x2 and dx2 of shape (n, 3)")
+    out = np.empty_like(x2)
+    B = np.empty((3, 3))
+    theta = psi = 0.0
+    for k in range(x2.shape[0]):
+        V, th, ps = _flight_state(x2[k, 0], x2[k, 1], x2[k, 2])
+        if V > 0.0 and (x2[k, 0] != 0.0 or x2[k, 2] != 0.0):
+            theta, psi = th, ps
+        _b(theta, psi, B)
+        out[k] = B.T @ (dx2[k] - A_GRAVITY * g) / g
+    return out
+
+
+def _worst(name, equation, values, t, limit, kind) -> Check:
+    norm = np.max(np.abs(values), axis=1) if values.ndim == 2 else np.abs(values)
+    k = int(np.argmax(norm))
+    worst = float(norm[k])
+    return Check(name, equation, worst, float(limit), float(t[k]), bool(worst <= limit * (1 + 1e-9)), kind)
+
+
+def check_run(result, *, bounds: Bounds | None = None, gains: Gains | None = None) -> ConstraintReport:
+    """Check a :class:`~refshaper.generator.GeneratorResult` or :class:`~refshaper.closed_loop.ClosedLoopResult`.
+
+    Parameters
+    ----------
+    result
+        Any object with arrays ``t``, ``x2``, ``dx2`` (and ``u`` for a closed loop).
+    bounds : Bounds, optional
+        Vehicle limits for the design checks (18): ``||x2|| <= V_bar``, ``||dx2|| <= 3 g U``,
+        ``||w|| <= U``, ``||dw/dt|| <= U_bar``, jerk ``<= g U_bar / sqrt 3``.
+    gains : Gains, optional
+        For the guaranteed bounds (29) and (31); taken from ``result.gains``/``result.info`` when present.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from refshaper import Bounds, Gains, generate
+    >>> from refshaper.references import paper_polyline
+    >>> t = np.arange(0, 25, 1e-3)
+    >>> res = generate(Gains(4, 4, 22, 10), paper_polyline(t), dt=1e-3)
+    >>> rep = check_run(res, bounds=Bounds(4.0, 2.0, 800.0, 2.0))
+    >>> [c.name for c in rep.checks if not c.holds]   # see docs/k2_bar.md: (31) does not imply ||w|| <= U
+    ['overload']
+    """
+    t = np.asarray(result.t, float)
+    x2 = np.asarray(result.x2, float)
+    dx2 = np.asarray(result.dx2, float)
+    if gains is None:
+        gains = getattr(result, "gains", None) or getattr(result, "info", {}).get("gains")
+    checks: list[Check] = []
+    if gains is not None:
+        checks.append(_worst("speed", "(29) ||x2|| <= 2.2/k2 + 0.8 m1", x2, t, gains.speed_bound(), "guaranteed"))
+        checks.append(_worst("acceleration", "(31) ||dx2|| <= 0.8 m2 + 0.5 m1 k1 (2.2/k2 + 0.8 m1)", dx2, t,
+                             gains.accel_bound(), "guaranteed"))
+    if bounds is not None:
+        checks.append(_worst("speed", "(18) ||x2|| <= V_bar", x2, t, bounds.v_max, "design"))
+        checks.append(_worst("acceleration", "(18) ||dx2|| <= 3 g U", dx2, t, bounds.accel_max, "design"))
+        if t.size > 2:
+            jerk = np.gradient(dx2, t, axis=0)
+            checks.append(_worst("jerk", "(33) ||d dx2/dt|| <= g U_bar / sqrt 3", jerk, t, bounds.jerk_max, "design"))
+        if x2.shape[1] == 3:
+            w = implied_overload(x2, dx2)
+            checks.append(_worst("overload", "(18) ||w|| <= U", w, t, bounds.overload_max, "design"))
+            if t.size > 2:
+                checks.append(_worst("overload rate", "(18) ||dw/dt|| <= U_bar", np.gradient(w, t, axis=0), t,
+                                     bounds.overload_rate_max, "design"))
+        u = getattr(result, "u", None)
+        if u is not None:
+            u = np.asarray(u, float)
+            checks.append(_worst("control", "(14) ||u|| <= U", u, t, bounds.overload_max, "design"))
+            if t.size > 2:
+                checks.append(_worst("control rate", "(14) ||du/dt|| <= U_bar", np.gradient(u, t, axis=0), t,
+                                     bounds.overload_rate_max, "design"))
+    if not checks:
+        raise InputError("check_run needs gains (for (29), (31)) or bounds (for (18)), or a result that carries gains")
+    return ConstraintReport(tuple(checks))
+
+

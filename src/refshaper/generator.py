@@ -1,0 +1,444 @@
+"""The sigmoid dynamic admissible path generator (30), noisy-input form (40).
+
+Each axis ``j`` of the generator is the block integrator
+
+    dx1/dt = x2,
+    dx2/dt = -m2 sigma(k2 e2) - 0.5 m1 k1 (1 - sigma^2(k1 e1)) x2,   (30), (40)
+    e1 = x1 - chi,  e2 = x2 + m1 sigma(k1 e1),                        (20)
+
+driven by the reference ``chi`` (noisy ``chi_bar`` in (40), pre-filtered ``tau1`` in (45)). Its outputs are
+``x1`` (smoothed reference), ``x2`` (its first derivative) and ``dx2`` = the right side of the second
+block (its second derivative). The axes are decoupled.
+
+Two faces, one kernel: :func:`generate` (batch) and :class:`Generator` (streaming, one sample at a time)
+both call :func:`_update`, a numba-compiled kernel that integrates the held previous sample over the
+elapsed interval and then evaluates the outputs at the new sample. Row ``k`` of a batch result is what
+the ``k``-th streaming update returns: the state at ``t_k`` and ``dx2`` evaluated with ``chi(t_k)``.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+from numba import njit
+
+from ._validation import positive_finite, signal_2d, time_vector, vector
+from .errors import InputError
+from .estimator import Estimate, EstimateSeries, Estimator, Stream
+from .gains import Gains
+from .integrators import check_stable, default_step, method_code, substeps
+from .sigmoid import LINEAR_ZONE
+
+__all__ = ["generate", "Generator", "GeneratorResult", "SigmoidGenerator", "linearised_eigenvalues", "DEFAULT_X2_0"]
+
+#: Default initial speed per axis, x2(0) = 0.01 as in the paper's simulations after (39).
+DEFAULT_X2_0 = 0.01
+
+
+# ----------------------------------------------------------------------------------------------------
+# kernels
+# ----------------------------------------------------------------------------------------------------
+@njit(cache=True, inline="always")
+def _accel(x1: float, x2: float, chi: float, m1: float, k1: float, m2: float, k2: float) -> float:
+    """Right side of the second block of (30)/(40) for one axis: the generated second derivative."""
+    s1 = math.tanh(0.5 * k1 * (x1 - chi))
+    s2 = math.tanh(0.5 * k2 * (x2 + m1 * s1))
+    return -m2 * s2 - 0.5 * m1 * k1 * (1.0 - s1 * s1) * x2
+
+
+@njit(cache=True, inline="always")
+def _step(x1: float, x2: float, chi: float, p, h: float, method: int):
+    """One explicit step of length ``h`` of one axis with the input held at ``chi``."""
+    m1, k1, m2, k2 = p[0], p[1], p[2], p[3]
+    if method == 0:
+        a = _accel(x1, x2, chi, m1, k1, m2, k2)
+        return x1 + h * x2, x2 + h * a
+    a1 = _accel(x1, x2, chi, m1, k1, m2, k2)
+    v2 = x2 + 0.5 * h * a1
+    a2 = _accel(x1 + 0.5 * h * x2, v2, chi, m1, k1, m2, k2)
+    v3 = x2 + 0.5 * h * a2
+    a3 = _accel(x1 + 0.5 * h * v2, v3, chi, m1, k1, m2, k2)
+    v4 = x2 + h * a3
+    a4 = _accel(x1 + h * v3, v4, chi, m1, k1, m2, k2)
+    return (x1 + h / 6.0 * (x2 + 2.0 * v2 + 2.0 * v3 + v4),
+            x2 + h / 6.0 * (a1 + 2.0 * a2 + 2.0 * a3 + a4))
+
+
+@njit(cache=True)
+def _update(state, held, sample, p, n_sub: int, h: float, method: int, out) -> None:
+    """The step kernel both faces call.
+
+    Integrates ``state`` (2, n_axes: rows x1, x2) over ``n_sub`` steps of ``h`` with the previous sample
+    ``held`` (n_axes) held, then writes the outputs at the new ``sample`` into ``out`` (3, n_axes: x1, x2,
+    dx2) and stores ``sample`` into ``held``. ``n_sub = 0`` for the first sample.
+    """
+    m1, k1, m2, k2 = p[0], p[1], p[2], p[3]
+    for j in range(state.shape[1]):
+        x1 = state[0, j]
+        x2 = state[1, j]
+        c = held[j]
+        for _ in range(n_sub):
+            x1, x2 = _step(x1, x2, c, p, h, method)
+        state[0, j] = x1
+        state[1, j] = x2
+        out[0, j] = x1
+        out[1, j] = x2
+        out[2, j] = _accel(x1, x2, sample[j], m1, k1, m2, k2)
+        held[j] = sample[j]
+
+
+@njit(cache=True)
+def _run(state, chi, p, n_sub, h, method: int, out) -> None:
+    """Batch face: ``_update`` over every row of ``chi`` (n, n_axes); ``out`` is (n, 3, n_axes)."""
+    held = chi[0].copy()
+    for k in range(chi.shape[0]):
+        _update(state, held, chi[k], p, n_sub[k], h[k], method, out[k])
+
+
+# ----------------------------------------------------------------------------------------------------
+# helpers shared by both faces
+# ----------------------------------------------------------------------------------------------------
+def linearised_eigenvalues(gains: Gains) -> np.ndarray:
+    """Eigenvalues of (30) linearised at ``e1 = e2 = x2 = 0`` (steepest sigmoids): used for the step check.
+
+    With ``s = sigma'(0) = 1/2``: ``dx2/dt ~ -a e1 - b x2``, ``a = m2 k2 m1 k1 / 4``, ``b = (m2 k2 + m1 k1) / 2``.
+
+    Examples
+    --------
+    >>> np.round(linearised_eigenvalues(Gains(4, 4, 22, 10)).real, 2)
+    array([-110.09,   -7.91])
+    """
+    a = 0.25 * gains.m2 * gains.k2 * gains.m1 * gains.k1
+    b = 0.5 * (gains.m2 * gains.k2 + gains.m1 * gains.k1)
+    return np.linalg.eigvals(np.array([[0.0, 1.0], [-a, -b]]))
+
+
+def _initial_state(gains: Gains, x1_0: np.ndarray, x2_0, n_axes: int) -> np.ndarray:
+    x2 = vector("x2_0", DEFAULT_X2_0 if x2_0 is None else x2_0, n_axes)
+    state = np.empty((2, n_axes))
+    state[0] = x1_0
+    state[1] = x2
+    return state
+
+
+def _resolve_step(gains: Gains, method: str, step: float | None, dt: float | None) -> float:
+    method_code(method)
+    if step is None:
+        step = default_step(method) if dt is None else min(default_step(method), dt)
+    step = positive_finite("step", step)
+    check_stable(step if dt is None else substeps(dt, step)[1], linearised_eigenvalues(gains), method,
+                 what=f"the generator with {gains}")
+    return step
+
+
+# ----------------------------------------------------------------------------------------------------
+# batch face
+# ----------------------------------------------------------------------------------------------------
+@dataclass(frozen=True)
+class GeneratorResult:
+    """Output of :func:`generate`: arrays of shape (n_samples, n_axes), row k at time ``t[k]``.
+
+    Attributes
+    ----------
+    t : numpy.ndarray
+        Sample times (n_samples,).
+    chi : numpy.ndarray
+        The input the generator saw (noisy or filtered as it was given).
+    x1, x2, dx2 : numpy.ndarray
+        Smoothed reference and its first and second derivatives, eq. (30).
+    gains : Gains
+    method : str
+    step : float
+        Largest integration step used.
+    """
+
+    t: np.ndarray
+    chi: np.ndarray
+    x1: np.ndarray
+    x2: np.ndarray
+    dx2: np.ndarray
+    gains: Gains
+    method: str
+    step: float
+    info: dict = field(default_factory=dict)
+
+    @property
+    def e1(self) -> np.ndarray:
+        """Tracking error ``e1 = x1 - chi`` against the input, eq. (20)."""
+        return self.x1 - self.chi
+
+    def as_series(self) -> EstimateSeries:
+        """The result in the estimator contract's form."""
+        return EstimateSeries(self.t, self.x1, self.x2, self.dx2, method=SigmoidGenerator.name,
+                              info={"gains": self.gains, "method": self.method, "step": self.step})
+
+
+def plan_intervals(intervals: np.ndarray, step: float) -> tuple[np.ndarray, np.ndarray]:
+    """Per-sample substep counts and lengths for sample intervals (``intervals[0]`` is ignored: no step).
+
+    Uses the same arithmetic as :func:`refshaper.integrators.substeps`, so the batch and streaming faces
+    integrate with identical steps.
+    """
+    n = intervals.shape[0]
+    n_sub = np.zeros(n, dtype=np.int64)
+    h = np.zeros(n)
+    if n > 1:
+        counts = np.maximum(1, np.ceil(intervals[1:] / step * (1.0 - 1e-12))).astype(np.int64)
+        n_sub[1:] = counts
+        h[1:] = intervals[1:] / counts
+    return n_sub, h
+
+
+def _batch(gains: Gains, t: np.ndarray, intervals: np.ndarray, chi: np.ndarray, x1_0, x2_0, method: str,
+           step: float) -> GeneratorResult:
+    n, n_axes = chi.shape
+    x1 = chi[0].copy() if x1_0 is None else vector("x1_0", x1_0, n_axes)
+    state = _initial_state(gains, x1, x2_0, n_axes)
+    n_sub, h = plan_intervals(intervals, step)
+    if n > 1:
+        check_stable(float(h.max()), linearised_eigenvalues(gains), method, what=f"the generator with {gains}")
+    out = np.empty((n, 3, n_axes))
+    _run(state, chi, gains.as_array(), n_sub, h, method_code(method), out)
+    x1, x2, dx2 = (np.ascontiguousarray(out[:, i, :]) for i in range(3))
+    return GeneratorResult(t=t, chi=chi, x1=x1, x2=x2, dx2=dx2, gains=gains, method=method, step=step)
+
+
+def generate(
+    gains: Gains,
+    chi,
+    dt: float,
+    *,
+    x1_0=None,
+    x2_0=None,
+    method: str = "euler",
+    step: float | None = None,
+    t0: float = 0.0,
+) -> GeneratorResult:
+    """Run the generator (30)/(40) over a whole signal sampled every ``dt``.
+
+    Parameters
+    ----------
+    gains : Gains
+        Generator gains, e.g. from :func:`refshaper.synthesize` or the paper's (39), (43).
+    chi : array_like, shape (n_samples, n_axes) or (n_samples,)
+        Reference samples, held constant between samples (zero-order hold).
+    dt : float
+        Sample period of ``chi``, s.
+    x1_0 : array_like, optional
+        Initial ``x1``; by (28) the default is ``chi[0]`` so that ``e1(0) = 0``.
+    x2_0 : array_like, optional
+        Initial ``x2``; default 0.01 per axis as in the paper (28) requires ``||x2(0)|| < 2.2/k2``).
+    method : {"euler", "rk4"}
+        Explicit integration scheme.
+    step : float, optional
+        Largest integration step; each sample interval is split into equal steps no longer than this.
+        Default 1e-4 s for Euler (the paper's), 1e-3 s for RK4, never longer than ``dt``.
+    t0 : float
+        Time of the first sample.
+
+    Returns
+    -------
+    GeneratorResult
+
+    Raises
+    ------
+    InputError
+        Wrong shapes, non-finite samples, ``dt <= 0``.
+    StabilityError
+        The integration step is too large for the scheme to be stable with these gains.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from refshaper import Gains, generate
+    >>> t = np.arange(0, 10, 1e-3)
+    >>> res = generate(Gains(4, 4, 22, 10), 2.0 * t, dt=1e-3)   # a 2 m/s ramp
+    >>> round(float(res.x2[-1, 0]), 3)                            # the speed is recovered
+    2.0
+    """
+    if not isinstance(gains, Gains):
+        raise InputError(f"gains must be a refshaper.Gains, got {type(gains).__name__}")
+    dt = positive_finite("dt", dt)
+    chi = signal_2d("chi", chi)
+    step = _resolve_step(gains, method, step, dt)
+    t = float(t0) + dt * np.arange(chi.shape[0])
+    return _batch(gains, t, np.full(chi.shape[0], dt), chi, x1_0, x2_0, method, step)
+
+
+# ----------------------------------------------------------------------------------------------------
+# streaming face
+# ----------------------------------------------------------------------------------------------------
+class Generator:
+    """Streaming generator: one :meth:`update` per incoming sample, same kernel as :func:`generate`.
+
+    Parameters
+    ----------
+    gains : Gains
+    x1_0 : array_like
+        Initial ``x1`` (by (28), the first reference sample); its length sets the number of axes.
+    x2_0 : array_like, optional
+        Initial ``x2`` (default 0.01 per axis).
+    dt : float, optional
+        Nominal sample period. Required unless every update after the first passes its time ``t``.
+    method : {"euler", "rk4"}
+    step : float, optional
+        Largest integration step (see :func:`generate`).
+    nan_policy : {"raise", "hold"}
+        What a non-finite sample does: raise :class:`InputError`, or hold the last valid value of that
+        axis (the update is then flagged in :attr:`last_held` and counted in :attr:`held_count`).
+
+    Examples
+    --------
+    >>> from refshaper import Gains, Generator
+    >>> gen = Generator(Gains(4, 4, 22, 10), x1_0=[0.0, 100.0, 0.0], dt=0.01)
+    >>> x1, x2, dx2 = gen.update([0.0, 100.0, 0.0])
+    >>> x1.tolist()
+    [0.0, 100.0, 0.0]
+    >>> x1, x2, dx2 = gen.update([0.0, 100.02, 0.02])   # next sample, 0.01 s later
+    """
+
+    def __init__(self, gains: Gains, x1_0, *, x2_0=None, dt: float | None = None, method: str = "euler",
+                 step: float | None = None, nan_policy: str = "raise") -> None:
+        if not isinstance(gains, Gains):
+            raise InputError(f"gains must be a refshaper.Gains, got {type(gains).__name__}")
+        if nan_policy not in ("raise", "hold"):
+            raise InputError(f"nan_policy must be 'raise' or 'hold', got {nan_policy!r}")
+        x1 = np.atleast_1d(np.asarray(x1_0, dtype=np.float64)).reshape(-1)
+        x1 = vector("x1_0", x1, x1.size)
+        self.gains = gains
+        self.dt = None if dt is None else positive_finite("dt", dt)
+        self.method = method
+        self.step = _resolve_step(gains, method, step, self.dt)
+        self.nan_policy = nan_policy
+        self._state = _initial_state(gains, x1, x2_0, x1.size)
+        self._p = gains.as_array()
+        self._code = method_code(method)
+        self._held = np.zeros(x1.size)
+        self._out = np.empty((3, x1.size))
+        self._t: float | None = None
+        self._n = 0
+        if self.dt is not None:
+            self._nominal = substeps(self.dt, self.step)
+        #: Whether the last update held an axis because its sample was not finite.
+        self.last_held = False
+        #: Number of updates in which at least one axis was held.
+        self.held_count = 0
+
+    @property
+    def n_axes(self) -> int:
+        return self._state.shape[1]
+
+    @property
+    def state(self) -> tuple[np.ndarray, np.ndarray]:
+        """Copies of the current ``(x1, x2)``."""
+        return self._state[0].copy(), self._state[1].copy()
+
+    def _clean(self, sample) -> np.ndarray:
+        try:
+            s = np.array(sample, dtype=np.float64).reshape(-1)
+        except (TypeError, ValueError):
+            raise InputError("sample must be numeric") from None
+        if s.size != self.n_axes:
+            raise InputError(f"sample has {s.size} values, expected {self.n_axes} (one per axis)")
+        bad = ~np.isfinite(s)
+        self.last_held = bool(bad.any())
+        if self.last_held:
+            if self.nan_policy == "raise":
+                raise InputError(f"sample {self._n} is not finite ({s.tolist()}): use nan_policy='hold' to hold the last valid value")
+            if self._n == 0:
+                raise InputError("the first sample is not finite: there is no valid value to hold")
+            s[bad] = self._held[bad]
+            self.held_count += 1
+        return s
+
+    def update(self, sample, *, t: float | None = None) -> Estimate:
+        """Take the next sample and return ``(x1, x2, dx2)`` at its time.
+
+        Parameters
+        ----------
+        sample : array_like, shape (n_axes,)
+        t : float, optional
+            Time of this sample. When given (after the first), the state is integrated over the actual
+            interval since the previous sample, so irregular sampling and dropouts are handled; when
+            omitted, the nominal ``dt`` is used.
+        """
+        s = self._clean(sample)
+        if self._n == 0:
+            n_sub, h = 0, 0.0
+        elif t is None:
+            if self.dt is None:
+                raise InputError("this Generator has no dt: pass the sample time t to every update")
+            n_sub, h = self._nominal
+        else:
+            if self._t is None:
+                raise InputError("pass t to every update, including the first, or to none")
+            interval = float(t) - self._t
+            if not (math.isfinite(interval) and interval > 0.0):
+                raise InputError(f"sample time {t!r} is not after the previous one ({self._t!r})")
+            n_sub, h = substeps(interval, self.step)
+        if t is not None:
+            self._t = float(t)
+        _update(self._state, self._held, s, self._p, n_sub, h, self._code, self._out)
+        self._n += 1
+        o = self._out.copy()
+        return Estimate(o[0], o[1], o[2])
+
+
+# ----------------------------------------------------------------------------------------------------
+# the estimator contract
+# ----------------------------------------------------------------------------------------------------
+class _GeneratorStream(Stream):
+    def __init__(self, owner: "SigmoidGenerator") -> None:
+        self._owner = owner
+        self._gen: Generator | None = None
+
+    def update(self, t: float, sample) -> Estimate:
+        if self._gen is None:
+            o = self._owner
+            x1_0 = np.array(sample, dtype=np.float64).reshape(-1)
+            if not np.all(np.isfinite(x1_0)):
+                raise InputError("the first sample is not finite: there is no valid value to start from")
+            self._gen = Generator(o.gains, x1_0, x2_0=o.x2_0, method=o.method, step=o.step, nan_policy=o.nan_policy)
+        return self._gen.update(sample, t=t)
+
+
+class SigmoidGenerator(Estimator):
+    """The generator (30) under the common estimator contract (:mod:`refshaper.estimator`).
+
+    The first sample initialises ``x1`` per (28); sample times may be irregular.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from refshaper import PAPER_GAINS_39, SigmoidGenerator
+    >>> t = np.arange(0, 1, 0.01)
+    >>> est = SigmoidGenerator(PAPER_GAINS_39)
+    >>> batch = est.run(t, np.sin(t))
+    >>> stream = est.stream()
+    >>> last = [stream.update(tk, np.sin([tk])) for tk in t][-1]
+    >>> bool(np.allclose(last.dx, batch.dx[-1], rtol=0, atol=1e-12))
+    True
+    """
+
+    name = "generator"
+
+    def __init__(self, gains: Gains, *, x2_0=None, method: str = "euler", step: float | None = None,
+                 nan_policy: str = "raise") -> None:
+        if not isinstance(gains, Gains):
+            raise InputError(f"gains must be a refshaper.Gains, got {type(gains).__name__}")
+        self.gains = gains
+        self.x2_0 = x2_0
+        self.method = method
+        self.step = _resolve_step(gains, method, step, None)
+        self.nan_policy = nan_policy
+
+    def stream(self) -> Stream:
+        return _GeneratorStream(self)
+
+    def run(self, t, signal) -> EstimateSeries:
+        s = signal_2d("signal", signal)
+        t = time_vector("t", t, s.shape[0])
+        intervals = np.concatenate(([0.0], np.diff(t)))
+        return _batch(self.gains, t, intervals, s, None, self.x2_0, self.method, self.step).as_series()

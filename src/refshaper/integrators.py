@@ -1,0 +1,91 @@
+"""Fixed-step explicit integration: step planning and the stability check.
+
+The paper integrates with explicit Euler at a fixed step of 1e-4 s (MATLAB-Simulink). refshaper offers
+Euler and classical RK4. The input is held constant over each sample interval (zero-order hold), which
+is split into ``n_sub`` equal integration steps.
+
+Stability is checked on the linearisation of the system at its equilibrium, where the sigmoids are
+steepest (``sigma'(0) = 1/2`` is the largest slope): a step is refused when ``|R(h lambda)| > 1`` for an
+eigenvalue ``lambda`` of that linearisation, ``R`` being the method's stability function
+(``1 + z`` for Euler, ``1 + z + z^2/2 + z^3/6 + z^4/24`` for RK4).
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from ._validation import positive_finite
+from .errors import InputError, StabilityError
+
+__all__ = ["METHODS", "method_code", "default_step", "substeps", "stability_function", "max_stable_step", "check_stable"]
+
+#: Integration methods and the integer code the kernels take.
+METHODS = {"euler": 0, "rk4": 1}
+_DEFAULT_STEP = {"euler": 1e-4, "rk4": 1e-3}
+
+
+def method_code(method: str) -> int:
+    """Kernel code of an integration method name (``"euler"`` or ``"rk4"``)."""
+    try:
+        return METHODS[method]
+    except (KeyError, TypeError):
+        raise InputError(f"unknown integration method {method!r}: choose one of {sorted(METHODS)}") from None
+
+
+def default_step(method: str) -> float:
+    """Default largest integration step: 1e-4 s for Euler (the paper's), 1e-3 s for RK4."""
+    method_code(method)
+    return _DEFAULT_STEP[method]
+
+
+def substeps(interval: float, step: float) -> tuple[int, float]:
+    """Split a sample interval into ``n`` equal steps no longer than ``step``; return ``(n, interval / n)``.
+
+    Examples
+    --------
+    >>> substeps(0.01, 1e-4)
+    (100, 0.0001)
+    >>> substeps(1e-4, 1e-3)
+    (1, 0.0001)
+    """
+    n = max(1, int(math.ceil(interval / step * (1.0 - 1e-12))))
+    return n, interval / n
+
+
+def stability_function(z, method: str):
+    """Stability function ``R(z)`` of the explicit method (``y_{n+1} = R(h lambda) y_n`` on ``y' = lambda y``)."""
+    z = np.asarray(z, dtype=complex)
+    if method_code(method) == 0:
+        return 1.0 + z
+    return 1.0 + z + z**2 / 2.0 + z**3 / 6.0 + z**4 / 24.0
+
+
+def max_stable_step(eigenvalues, method: str) -> float:
+    """Largest step ``h`` with ``|R(h lambda)| <= 1`` for every eigenvalue (by bisection along each ray)."""
+    hmax = math.inf
+    for lam in np.atleast_1d(np.asarray(eigenvalues, dtype=complex)):
+        if lam.real >= 0:
+            continue  # not damped: no explicit step makes it contract; the model itself is not stable
+        lo, hi = 0.0, 10.0 / abs(lam)
+        while abs(stability_function(hi * lam, method)) <= 1.0:
+            hi *= 2.0
+        for _ in range(100):
+            mid = 0.5 * (lo + hi)
+            lo, hi = (mid, hi) if abs(stability_function(mid * lam, method)) <= 1.0 else (lo, mid)
+        hmax = min(hmax, lo)
+    return hmax
+
+
+def check_stable(step: float, eigenvalues, method: str, *, what: str) -> None:
+    """Raise :class:`StabilityError` if ``step`` exceeds :func:`max_stable_step` for these eigenvalues."""
+    step = positive_finite("integration step", step)
+    hmax = max_stable_step(eigenvalues, method)
+    if step > hmax:
+        fastest = max(np.abs(np.atleast_1d(eigenvalues)))
+        raise StabilityError(
+            f"integration step {step:.3g} s is too large for {method} on {what}: its fastest mode "
+            f"(|lambda| = {fastest:.4g} 1/s) needs a step below {hmax:.3g} s; pass a smaller step"
+            + (" or method='rk4'" if method == "euler" else "")
+        )
