@@ -1,0 +1,148 @@
+"""Han's tracking differentiator, the discrete ``fhan`` form used in active disturbance rejection control.
+
+Source: J. Han, "From PID to active disturbance rejection control", IEEE Trans. Industrial
+Electronics 56(3), 900-906, 2009, eqs. (14)-(15): the discrete second-order tracking differentiator::
+
+    fh = fhan(x1(k) - v(k), x2(k), r, h0),
+    x1(k+1) = x1(k) + h x2(k),
+    x2(k+1) = x2(k) + h fh,
+
+with ``h`` the sample period, ``r`` the "speed factor" (the largest acceleration the tracker may use)
+and ``h0 >= h`` the "filtering factor", and the time-optimal synthesis function, written without
+branches as in that paper::
+
+    d = r h0^2,  a0 = h0 x2,  y = x1 + a0,  a1 = sqrt(d (d + 8 |y|)),
+    a2 = a0 + sign(y) (a1 - d) / 2,  sy = (sign(y + d) - sign(y - d)) / 2,
+    a = (a0 + y - a2) sy + a2,  sa = (sign(a + d) - sign(a - d)) / 2,
+    fhan = -r (a / d - sign(a)) sa - r sign(a).
+
+``fhan`` is the time-optimal (bang-bang, |fhan| <= r) control of the double integrator of the
+discrete system, so the tracker reaches the moving input v in minimum time with acceleration bounded
+by ``r``; ``h0 > h`` smooths the switching and filters noise.
+
+Use in the estimator contract: at each sample ``v(k)`` the step above is applied with
+``h = t_k - t_{k-1}`` and the updated ``x1, x2`` are returned at ``t_k``, as an ADRC loop uses them
+in the same control cycle. ``x = x1``, ``dx = x2``, and ``ddx = fh`` (the acceleration just applied,
+bounded by ``r``): the TD has no second derivative of its own; fhan is the natural one (it is what
+x2 integrates). Initial state ``x1 = v(t0)``, ``x2 = 0``, ``fh = 0``.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from numba import njit
+
+from .._validation import positive_finite
+from ..errors import InputError
+from ._base import KernelEstimator
+
+__all__ = ["HanTrackingDifferentiator", "fhan"]
+
+
+@njit(cache=True, inline="always")
+def _sign(x):
+    return 1.0 if x > 0.0 else (-1.0 if x < 0.0 else 0.0)
+
+
+@njit(cache=True)
+def _fhan(x1, x2, r, h0):
+    d = r * h0 * h0
+    a0 = h0 * x2
+    y = x1 + a0
+    a1 = math.sqrt(d * (d + 8.0 * abs(y)))
+    a2 = a0 + _sign(y) * (a1 - d) / 2.0
+    sy = (_sign(y + d) - _sign(y - d)) / 2.0
+    a = (a0 + y - a2) * sy + a2
+    sa = (_sign(a + d) - _sign(a - d)) / 2.0
+    return -r * (a / d - _sign(a)) * sa - r * _sign(a)
+
+
+def fhan(x1: float, x2: float, r: float, h0: float) -> float:
+    """Han's time-optimal synthesis function ``fhan(x1, x2, r, h0)`` (scalar), see the module docstring.
+
+    Examples
+    --------
+    >>> fhan(1.0, 0.0, 2.0, 0.01)       # far from the origin: full braking, -r
+    -2.0
+    >>> fhan(-1.0, 0.0, 2.0, 0.01)      # and full acceleration the other way
+    2.0
+    """
+    return float(_fhan(float(x1), float(x2), positive_finite("r", r), positive_finite("h0", h0)))
+
+
+@njit(cache=True)
+def _init(state, y, p):
+    for j in range(state.shape[0]):
+        state[j, 0] = y[j]
+        state[j, 1] = 0.0
+        state[j, 2] = 0.0
+
+
+@njit(cache=True)
+def _step(state, y, dt, p):
+    r, h0_over_h, h0_abs = p[0], p[1], p[2]
+    h0 = h0_abs if h0_abs > 0.0 else h0_over_h * dt
+    for j in range(state.shape[0]):
+        x1, x2 = state[j, 0], state[j, 1]
+        fh = _fhan(x1 - y[j], x2, r, h0)
+        state[j, 0] = x1 + dt * x2
+        state[j, 1] = x2 + dt * fh
+        state[j, 2] = fh
+
+
+@njit(cache=True)
+def _run(t, signal, p, n_state):
+    n, m = signal.shape
+    out = np.empty((n, m, 3))
+    state = np.zeros((m, n_state))
+    _init(state, signal[0], p)
+    out[0] = state[:, :3]
+    for k in range(1, n):
+        _step(state, signal[k], t[k] - t[k - 1], p)
+        out[k] = state[:, :3]
+    return out
+
+
+class HanTrackingDifferentiator(KernelEstimator):
+    """Han's discrete tracking differentiator (fhan form).
+
+    Parameters
+    ----------
+    r : float
+        Speed factor: the bound on the tracker's acceleration (m/s^2 for positions in m).
+    h0 : float, optional
+        Filtering factor in seconds. Give either ``h0`` or ``h0_ratio``.
+    h0_ratio : float, optional
+        Filtering factor as a multiple of the current sample period (``h0 = h0_ratio * h``, >= 1);
+        the default, 1, is Han's plain tracker ``h0 = h``.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> t = np.arange(0.0, 10.0, 0.01)
+    >>> step = np.where(t > 0.0, 1.0, 0.0)                      # a unit step after the first sample
+    >>> est = HanTrackingDifferentiator(r=5.0).run(t, step)
+    >>> abs(float(est.x[-1, 0]) - 1.0) < 1e-9, float(abs(est.ddx[:, 0]).max()) <= 5.0
+    (True, True)
+    """
+
+    name = "han_td"
+    n_state = 3
+    _init_kernel = staticmethod(_init)
+    _step_kernel = staticmethod(_step)
+    _run_kernel = staticmethod(_run)
+
+    def __init__(self, *, r: float, h0: float | None = None, h0_ratio: float | None = None) -> None:
+        self.r = positive_finite("r", r)
+        if h0 is not None and h0_ratio is not None:
+            raise InputError("give either h0 (seconds) or h0_ratio (multiple of the sample period), not both")
+        self.h0 = None if h0 is None else positive_finite("h0", h0)
+        self.h0_ratio = 1.0 if h0_ratio is None else positive_finite("h0_ratio", h0_ratio)
+
+    def params(self) -> np.ndarray:
+        return np.array([self.r, self.h0_ratio, 0.0 if self.h0 is None else self.h0])
+
+    def describe(self) -> dict:
+        return {"r": self.r, "h0": self.h0} if self.h0 is not None else {"r": self.r, "h0_ratio": self.h0_ratio}

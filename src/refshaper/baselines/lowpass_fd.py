@@ -1,0 +1,84 @@
+"""A first-order low-pass filter followed by backward finite differences.
+
+What many engineers do first: filter the samples with ``tau y' = -y + u`` and difference the
+filtered signal. The filter is discretised exactly for an input held at the new sample over the
+interval (``y_k = y_{k-1} + alpha (u_k - y_{k-1})``, ``alpha = 1 - exp(-dt/tau)``, the standard
+exponential smoother); the derivatives are first-order backward differences
+``dx_k = (y_k - y_{k-1}) / dt_k`` and ``ddx_k = (dx_k - dx_{k-1}) / dt_k`` (see e.g. the "filter then
+differentiate" schemes reviewed in the paper's refs. [2], [4]). The filter starts at the first
+sample with zero derivatives. For a ramp of slope c sampled every h the steady state is exact
+in slope (``dx = c``, ``ddx = 0``) with the lag ``c h (1 - alpha) / alpha`` in position (tested).
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from numba import njit
+
+from .._validation import positive_finite
+from ._base import KernelEstimator
+
+__all__ = ["LowPassFiniteDifference"]
+
+
+@njit(cache=True)
+def _init(state, y, p):
+    for j in range(state.shape[0]):
+        state[j, 0] = y[j]
+        state[j, 1] = 0.0
+        state[j, 2] = 0.0
+
+
+@njit(cache=True)
+def _step(state, y, dt, p):
+    alpha = 1.0 - math.exp(-dt / p[0])
+    for j in range(state.shape[0]):
+        prev = state[j, 0]
+        new = prev + alpha * (y[j] - prev)
+        dx = (new - prev) / dt
+        state[j, 2] = (dx - state[j, 1]) / dt
+        state[j, 1] = dx
+        state[j, 0] = new
+
+
+@njit(cache=True)
+def _run(t, signal, p, n_state):
+    n, m = signal.shape
+    out = np.empty((n, m, 3))
+    state = np.zeros((m, n_state))
+    _init(state, signal[0], p)
+    out[0] = state[:, :3]
+    for k in range(1, n):
+        _step(state, signal[k], t[k] - t[k - 1], p)
+        out[k] = state[:, :3]
+    return out
+
+
+class LowPassFiniteDifference(KernelEstimator):
+    """First-order low-pass filter (time constant ``tau``) and backward differences.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> t = np.arange(0.0, 5.0, 0.01)
+    >>> est = LowPassFiniteDifference(tau=0.1).run(t, 3.0 * t)
+    >>> abs(float(est.dx[-1, 0]) - 3.0) < 1e-9, abs(float(est.ddx[-1, 0])) < 1e-6
+    (True, True)
+    """
+
+    name = "lowpass_fd"
+    n_state = 3
+    _init_kernel = staticmethod(_init)
+    _step_kernel = staticmethod(_step)
+    _run_kernel = staticmethod(_run)
+
+    def __init__(self, *, tau: float) -> None:
+        self.tau = positive_finite("tau", tau)
+
+    def params(self) -> np.ndarray:
+        return np.array([self.tau])
+
+    def describe(self) -> dict:
+        return {"tau": self.tau}

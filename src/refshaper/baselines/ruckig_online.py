@@ -1,0 +1,134 @@
+"""Ruckig run online: each cycle, the current reference sample is the target position.
+
+Source: L. Berscheid and T. Kroeger, "Jerk-limited real-time trajectory generation with arbitrary
+target states", Robotics: Science and Systems XVII, 2021, and its ``ruckig`` Python package (an
+optional extra: ``pip install "refshaper[compare]"``; imported only when this baseline is built).
+
+Each sample ``s_k`` at ``t_k``: the current kinematic state is the one Ruckig output at the previous
+cycle, the target is ``(position, velocity, acceleration) = (s_k, 0, 0)`` (the reference's own
+derivatives are unknown online) and Ruckig, with the same velocity, acceleration and jerk limits per
+axis, computes the time-optimal jerk-limited trajectory to it and advances it by
+``dt = t_k - t_{k-1}``; that new state is the estimate at ``t_k``. Axes are not synchronised
+(``Synchronization.No``), like the per-axis l-inf limits of the paper. The first sample sets the
+state ``(s_0, 0, 0)``.
+
+Ruckig is a trajectory *generator*, not an estimator: by construction its output never exceeds the
+limits, but chasing a stationary target every cycle makes it lag and, on noisy input, switch its
+jerk at every sample.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from .._validation import positive_finite, vector
+from ..errors import InputError
+from ..estimator import Estimate, Estimator, Stream
+
+__all__ = ["RuckigOnline", "MissingDependencyError", "import_ruckig"]
+
+
+class MissingDependencyError(InputError, ImportError):
+    """An optional dependency of a baseline is not installed."""
+
+
+def import_ruckig():
+    """Import the optional ``ruckig`` package, or raise a one-line :class:`MissingDependencyError`."""
+    try:
+        import ruckig
+    except ImportError:
+        raise MissingDependencyError(
+            'the ruckig baseline needs the optional package ruckig: pip install "refshaper[compare]"'
+        ) from None
+    return ruckig
+
+
+class _RuckigStream(Stream):
+    def __init__(self, owner: "RuckigOnline") -> None:
+        self._owner = owner
+        self._rk = import_ruckig()
+        self._otg = None
+        self._inp = None
+        self._out = None
+        self._t = -math.inf
+        self._n = 0
+
+    def _setup(self, n: int, dt: float) -> None:
+        rk, o = self._rk, self._owner
+        self._otg = rk.Ruckig(n, dt)
+        inp = rk.InputParameter(n)
+        inp.max_velocity = [o.v_max] * n
+        inp.max_acceleration = [o.a_max] * n
+        inp.max_jerk = [o.j_max] * n
+        inp.target_velocity = [0.0] * n
+        inp.target_acceleration = [0.0] * n
+        inp.synchronization = rk.Synchronization.No
+        self._inp = inp
+        self._out = rk.OutputParameter(n)
+
+    def update(self, t: float, sample) -> Estimate:
+        t = float(t)
+        if not (math.isfinite(t) and t > self._t):
+            raise InputError(f"sample times must be finite and increase strictly: {t!r} after {self._t!r}")
+        if self._n == 0:
+            y = np.atleast_1d(np.asarray(sample, dtype=np.float64)).reshape(-1)
+            y = vector("sample", y, y.size)
+            self._n = y.size
+            self._pos, self._vel, self._acc = y.copy(), np.zeros(y.size), np.zeros(y.size)
+        else:
+            y = vector("sample", sample, self._n)
+            dt = t - self._t
+            if self._otg is None:
+                self._setup(self._n, dt)
+            elif abs(self._otg.delta_time - dt) > 1e-12 * dt:
+                self._otg.delta_time = dt
+            inp, out = self._inp, self._out
+            inp.current_position = self._pos.tolist()
+            inp.current_velocity = self._vel.tolist()
+            inp.current_acceleration = self._acc.tolist()
+            inp.target_position = y.tolist()
+            result = self._otg.update(inp, out)
+            if result not in (self._rk.Result.Working, self._rk.Result.Finished):
+                raise InputError(f"ruckig failed at t = {t:g} with {result}")
+            self._pos = np.array(out.new_position)
+            self._vel = np.array(out.new_velocity)
+            self._acc = np.array(out.new_acceleration)
+        self._t = t
+        return Estimate(self._pos.copy(), self._vel.copy(), self._acc.copy())
+
+
+class RuckigOnline(Estimator):
+    """Ruckig as an online reference shaper (see the module docstring).
+
+    Parameters
+    ----------
+    v_max, a_max, j_max : float
+        Velocity, acceleration and jerk limits, the same for every axis.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> t = np.arange(0.0, 5.0, 0.01)
+    >>> est = RuckigOnline(v_max=2.0, a_max=4.0, j_max=20.0).run(t, np.where(t > 0, 1.0, 0.0))
+    >>> round(float(est.x[-1, 0]), 9), float(abs(est.dx).max()) <= 2.0
+    (1.0, True)
+    """
+
+    name = "ruckig"
+
+    def __init__(self, *, v_max: float, a_max: float, j_max: float) -> None:
+        import_ruckig()
+        self.v_max = positive_finite("v_max", v_max)
+        self.a_max = positive_finite("a_max", a_max)
+        self.j_max = positive_finite("j_max", j_max)
+
+    def stream(self) -> Stream:
+        return _RuckigStream(self)
+
+    def describe(self) -> dict:
+        return {"v_max": self.v_max, "a_max": self.a_max, "j_max": self.j_max}
+
+    def __repr__(self) -> str:
+        return f"RuckigOnline(v_max={self.v_max!r}, a_max={self.a_max!r}, j_max={self.j_max!r})"
