@@ -1,0 +1,70 @@
+"""Plots of a :class:`~refshaper.missions.smooth.SmoothResult`; matplotlib is imported here only, with Agg."""
+
+from __future__ import annotations
+
+import os
+
+import numpy as np
+
+__all__ = ["plot_path3d", "plot_timeseries"]
+
+
+def _pyplot():
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    return plt
+
+
+def plot_path3d(result, path: str | os.PathLike) -> None:
+    """3D view of the waypoint polyline (chi) and the smoothed path x1, East / North / Up."""
+    plt = _pyplot()
+    fig = plt.figure(figsize=(7, 6))
+    ax = fig.add_subplot(projection="3d")
+    c, x = result.chi, result.x1
+    ax.plot(c[:, 2], c[:, 0], c[:, 1], "k--", lw=1, label="reference chi (polyline)")
+    ax.plot(x[:, 2], x[:, 0], x[:, 1], "C0", lw=1.5, label="smoothed x1")
+    if result.mission is not None:
+        p = result.mission.positions
+        ax.scatter(p[:, 2], p[:, 0], p[:, 1], c="C3", s=18, label="waypoints")
+    ax.set_xlabel("Z = East (m)")
+    ax.set_ylabel("L = North (m)")
+    ax.set_zlabel("H = Up (m)")
+    ax.set_title(os.path.basename(result.source))
+    ax.legend(loc="upper left", fontsize=8)
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+
+
+def plot_timeseries(result, path: str | os.PathLike) -> None:
+    """Position error, speed and acceleration per axis against time, with the bounds."""
+    plt = _pyplot()
+    fig, axs = plt.subplots(3, 1, figsize=(9, 8), sharex=True)
+    t = result.t
+    names = ("L (N)", "H (up)", "Z (E)")
+    for j in range(3):
+        axs[0].plot(t, result.x1[:, j] - result.chi[:, j], lw=1, label=names[j])
+        axs[1].plot(t, result.x2[:, j], lw=1, label=names[j])
+        axs[2].plot(t, result.dx2[:, j], lw=1, label=names[j])
+    b = result.bounds
+    for ax, lim, lab in ((axs[1], b.v_max, "V_bar"), (axs[2], b.accel_max, "3gU")):
+        ax.axhline(lim, color="r", ls=":", lw=1)
+        ax.axhline(-lim, color="r", ls=":", lw=1, label=lab)
+    axs[1].axhline(b.ref_speed_max, color="grey", ls="--", lw=0.8)
+    axs[1].axhline(-b.ref_speed_max, color="grey", ls="--", lw=0.8, label="X2")
+    if result.held.any():
+        axs[0].plot(t[result.held], np.zeros(int(result.held.sum())), "rx", ms=3, label="held (NaN input)")
+    axs[0].set_ylabel("x1 - chi (m)")
+    axs[1].set_ylabel("x2 (m/s)")
+    axs[2].set_ylabel("dx2/dt (m/s^2)")
+    axs[2].set_xlabel("t (s)")
+    for ax in axs:
+        ax.legend(fontsize=7, loc="upper right", ncol=5)
+        ax.grid(alpha=0.3)
+    axs[0].set_title(os.path.basename(result.source))
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)

@@ -1,0 +1,166 @@
+"""PX4 ULog files (via ``pyulog``): reference streams from ``trajectory_setpoint`` and
+``vehicle_local_position``.
+
+PX4 logs positions in its local NED frame (x North, y East, z Down); they are returned in the paper's
+``(L, H, Z) = (North, Up, East) = (x, -z, y)``. Times are seconds from the log start. Samples with a zero
+(unset) timestamp are dropped and reported. ``trajectory_setpoint`` positions are NaN where PX4 controls
+velocity only (e.g. during takeoff); they are kept as NaN for the streaming generator to hold.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import io
+import os
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+
+from ..errors import InputError
+from ._io import MAX_LOG_BYTES, read_bytes
+from .geodetic import ned_to_local
+
+__all__ = ["TopicStream", "LogStreams", "read_ulog", "smooth_log"]
+
+
+@dataclass(frozen=True)
+class TopicStream:
+    """One logged topic: times (n,) s from the log start, positions and velocities (n, 3) in (L, H, Z).
+
+    NaN marks a value the log does not have at that sample.
+    """
+
+    topic: str
+    t: np.ndarray
+    position: np.ndarray
+    velocity: np.ndarray
+    dropped: int = 0
+
+    def __len__(self) -> int:
+        return int(self.t.size)
+
+
+@dataclass(frozen=True)
+class LogStreams:
+    """Reference streams of a PX4 log.
+
+    Attributes
+    ----------
+    source : str
+    setpoint : TopicStream or None
+        ``trajectory_setpoint``.
+    local_position : TopicStream or None
+        ``vehicle_local_position`` (the estimate; its velocity is the truth the generator's ``x2`` is
+        compared with).
+    notes : tuple of str
+    """
+
+    source: str
+    setpoint: TopicStream | None
+    local_position: TopicStream | None
+    notes: tuple[str, ...] = field(default_factory=tuple)
+
+
+def _topic(ulog, name: str, source: str, notes: list[str]) -> TopicStream | None:
+    ds = [d for d in ulog.data_list if d.name == name]
+    if not ds:
+        return None
+    d = min(ds, key=lambda x: x.multi_id).data
+    if name == "trajectory_setpoint":
+        pk, vk = ("position[0]", "position[1]", "position[2]"), ("velocity[0]", "velocity[1]", "velocity[2]")
+    else:
+        pk, vk = ("x", "y", "z"), ("vx", "vy", "vz")
+    if "timestamp" not in d or any(k not in d for k in pk):
+        raise InputError(f"{source}: topic {name} lacks timestamp or position fields")
+    ts = np.asarray(d["timestamp"], dtype=np.int64)
+    pos = ned_to_local(np.column_stack([np.asarray(d[k], dtype=np.float64) for k in pk]))
+    vel = (ned_to_local(np.column_stack([np.asarray(d[k], dtype=np.float64) for k in vk]))
+           if all(k in d for k in vk) else np.full_like(pos, np.nan))
+    if name == "vehicle_local_position":
+        for flag, arr in (("xy_valid", pos[:, [0, 2]]), ("z_valid", pos[:, 1:2]),
+                          ("v_xy_valid", vel[:, [0, 2]]), ("v_z_valid", vel[:, 1:2])):
+            if flag in d:
+                bad = np.asarray(d[flag]) == 0
+                cols = [0, 2] if arr.shape[1] == 2 else [1]
+                target = pos if flag in ("xy_valid", "z_valid") else vel
+                target[np.ix_(bad, cols)] = np.nan
+    keep = ts > 0
+    dropped = int((~keep).sum())
+    if dropped:
+        notes.append(f"{name}: {dropped} sample(s) with an unset (zero) timestamp dropped")
+    ts, pos, vel = ts[keep], pos[keep], vel[keep]
+    if ts.size < 2:
+        raise InputError(f"{source}: topic {name} has fewer than two timed samples")
+    back = np.flatnonzero(np.diff(ts) <= 0)
+    if back.size:
+        k = int(back[0]) + 1
+        raise InputError(f"{source}: topic {name}: timestamps not increasing at sample {k} ({ts[k - 1]} then {ts[k]} us)")
+    t0 = ulog.start_timestamp
+    return TopicStream(name, (ts - t0) / 1e6, pos, vel, dropped)
+
+
+def read_ulog(path: str | os.PathLike) -> LogStreams:
+    """Read the reference streams of a PX4 ULog file.
+
+    Raises
+    ------
+    InputError
+        Not a ULog, truncated or corrupt beyond what ``pyulog`` can read, no ``trajectory_setpoint`` nor
+        ``vehicle_local_position``, non-monotonic timestamps, too few samples.
+    """
+    p = Path(path)
+    data = read_bytes(p, max_bytes=MAX_LOG_BYTES, what="log")
+    if not data.startswith(b"ULog"):
+        raise InputError(f"{p}: not a ULog file (bad magic bytes)")
+    from pyulog import ULog
+
+    topics = ["trajectory_setpoint", "vehicle_local_position"]
+    sink = io.StringIO()
+    try:
+        with contextlib.redirect_stdout(sink), contextlib.redirect_stderr(sink):
+            ulog = ULog(io.BytesIO(data), topics)
+    except Exception as exc:  # pyulog raises many types on corrupt input; the boundary turns them into one
+        raise InputError(f"{p}: cannot read the ULog ({type(exc).__name__}: {str(exc)[:80]}): the file is corrupt or truncated") from None
+    notes: list[str] = []
+    if getattr(ulog, "file_corruption", False):
+        notes.append("pyulog reports file corruption: the log was read up to the damaged part")
+    sp = _topic(ulog, "trajectory_setpoint", str(p), notes)
+    lp = _topic(ulog, "vehicle_local_position", str(p), notes)
+    if sp is None and lp is None:
+        raise InputError(f"{p}: the log has neither trajectory_setpoint nor vehicle_local_position")
+    return LogStreams(str(p), sp, lp, tuple(notes))
+
+
+def smooth_log(logs: LogStreams, *, vehicle=None, overload: float | None = None, overload_rate: float | None = None,
+               dt: float = 0.01, topic: str = "trajectory_setpoint"):
+    """Smooth a logged position stream with :func:`refshaper.missions.smooth.smooth_stream`.
+
+    ``topic`` is ``"trajectory_setpoint"`` (default; falls back to ``vehicle_local_position`` when the log
+    has no finite setpoint position) or ``"vehicle_local_position"``. The generated velocity is compared
+    with the logged ``vehicle_local_position`` velocity where it is valid.
+    """
+    from .smooth import smooth_stream
+
+    if not isinstance(logs, LogStreams):
+        raise InputError(f"smooth_log needs LogStreams, got {type(logs).__name__}")
+    if topic not in ("trajectory_setpoint", "vehicle_local_position"):
+        raise InputError(f"unknown topic {topic!r}: use trajectory_setpoint or vehicle_local_position")
+    notes = list(logs.notes)
+    stream = logs.setpoint if topic == "trajectory_setpoint" else logs.local_position
+    usable = lambda s: s is not None and np.isfinite(s.position).all(axis=1).sum() >= 2  # noqa: E731
+    if not usable(stream) and topic == "trajectory_setpoint" and usable(logs.local_position):
+        notes.append("trajectory_setpoint has no finite positions: vehicle_local_position smoothed instead")
+        stream = logs.local_position
+    if not usable(stream):
+        raise InputError(f"{logs.source}: {topic} has fewer than two finite position samples")
+    nfirst = int(np.argmax(np.isfinite(stream.position).all(axis=1)))
+    if nfirst:
+        notes.append(f"{stream.topic}: the first {nfirst} samples have no position (velocity control): the "
+                     f"reference starts at t = {stream.t[nfirst]:.2f} s")
+    truth = None
+    if logs.local_position is not None:
+        truth = (logs.local_position.t, logs.local_position.velocity)
+    return smooth_stream(stream.t, stream.position, source=f"{logs.source} [{stream.topic}]", vehicle=vehicle,
+                         overload=overload, overload_rate=overload_rate, dt=dt, truth_velocity=truth,
+                         notes=tuple(notes))
