@@ -107,8 +107,8 @@ def linearised_eigenvalues(gains: Gains) -> np.ndarray:
 
     Examples
     --------
-    >>> np.round(linearised_eigenvalues(Gains(4, 4, 22, 10)).real, 2)
-    array([-110.09,   -7.91])
+    >>> sorted(np.round(linearised_eigenvalues(Gains(4, 4, 22, 10)).real, 9).tolist())  # s^2 + 118 s + 880
+    [-110.0, -8.0]
     """
     a = 0.25 * gains.m2 * gains.k2 * gains.m1 * gains.k1
     b = 0.5 * (gains.m2 * gains.k2 + gains.m1 * gains.k1)

@@ -51,7 +51,7 @@ def sigmoid(x, m: float = 1.0, k: float = 1.0):
     --------
     >>> float(sigmoid(2.2))  # eq. (19): sigma(2.2) ~ 0.8
     0.80049902...
-    >>> float(sigmoid(1.0, m=4.0, k=2.0)) == 4.0 * (1 - np.exp(-2.0)) / (1 + np.exp(-2.0))
+    >>> bool(np.isclose(sigmoid(1.0, m=4.0, k=2.0), 4.0 * (1 - np.exp(-2.0)) / (1 + np.exp(-2.0)), rtol=1e-15))
     True
     """
     return m * np.tanh(0.5 * k * np.asarray(x, dtype=float))
