@@ -49,13 +49,15 @@ def _accel(x1: float, x2: float, chi: float, m1: float, k1: float, m2: float, k2
 
 
 @njit(cache=True, inline="always")
-def _step(x1: float, x2: float, chi: float, p, h: float, method: int):
-    """One explicit step of length ``h`` of one axis with the input held at ``chi``."""
+def _step(x1: float, x2: float, a1: float, chi: float, p, h: float, method: int):
+    """One explicit step of length ``h`` of one axis with the input held at ``chi``.
+
+    ``a1 = _accel(x1, x2, chi, ...)`` is passed in: it is the first stage of both schemes, and the
+    caller usually has it already (see :func:`_update`).
+    """
     m1, k1, m2, k2 = p[0], p[1], p[2], p[3]
     if method == 0:
-        a = _accel(x1, x2, chi, m1, k1, m2, k2)
-        return x1 + h * x2, x2 + h * a
-    a1 = _accel(x1, x2, chi, m1, k1, m2, k2)
+        return x1 + h * x2, x2 + h * a1
     v2 = x2 + 0.5 * h * a1
     a2 = _accel(x1 + 0.5 * h * x2, v2, chi, m1, k1, m2, k2)
     v3 = x2 + 0.5 * h * a2
@@ -70,22 +72,31 @@ def _step(x1: float, x2: float, chi: float, p, h: float, method: int):
 def _update(state, held, sample, p, n_sub: int, h: float, method: int, out) -> None:
     """The step kernel both faces call.
 
-    Integrates ``state`` (2, n_axes: rows x1, x2) over ``n_sub`` steps of ``h`` with the previous sample
-    ``held`` (n_axes) held, then writes the outputs at the new ``sample`` into ``out`` (3, n_axes: x1, x2,
-    dx2) and stores ``sample`` into ``held``. ``n_sub = 0`` for the first sample.
+    Integrates ``state`` (3, n_axes: rows x1, x2, dx2) over ``n_sub`` steps of ``h`` with the previous
+    sample ``held`` (n_axes) held, then writes the outputs at the new ``sample`` into ``out`` (3, n_axes:
+    x1, x2, dx2) and stores ``sample`` into ``held``. ``n_sub = 0`` for the first sample.
+
+    Row 2 of ``state`` caches ``dx2`` of the previous call, which is ``_accel`` at the current state with
+    the held sample: exactly the first stage of the next step, so it is not evaluated twice (bitwise the
+    same numbers, half the ``tanh`` calls at one step per sample).
     """
     m1, k1, m2, k2 = p[0], p[1], p[2], p[3]
     for j in range(state.shape[1]):
         x1 = state[0, j]
         x2 = state[1, j]
+        a = state[2, j]
         c = held[j]
-        for _ in range(n_sub):
-            x1, x2 = _step(x1, x2, c, p, h, method)
+        for i in range(n_sub):
+            if i > 0:
+                a = _accel(x1, x2, c, m1, k1, m2, k2)
+            x1, x2 = _step(x1, x2, a, c, p, h, method)
+        a = _accel(x1, x2, sample[j], m1, k1, m2, k2)
         state[0, j] = x1
         state[1, j] = x2
+        state[2, j] = a
         out[0, j] = x1
         out[1, j] = x2
-        out[2, j] = _accel(x1, x2, sample[j], m1, k1, m2, k2)
+        out[2, j] = a
         held[j] = sample[j]
 
 
@@ -117,7 +128,7 @@ def linearised_eigenvalues(gains: Gains) -> np.ndarray:
 
 def _initial_state(gains: Gains, x1_0: np.ndarray, x2_0, n_axes: int) -> np.ndarray:
     x2 = vector("x2_0", DEFAULT_X2_0 if x2_0 is None else x2_0, n_axes)
-    state = np.empty((2, n_axes))
+    state = np.full((3, n_axes), np.nan)  # row 2 (cached dx2) is set by the first update, which has no step
     state[0] = x1_0
     state[1] = x2
     return state
