@@ -164,7 +164,7 @@ class LevantDifferentiator(KernelEstimator):
     >>> import numpy as np
     >>> t = np.arange(0.0, 5.0, 0.01)
     >>> est = LevantDifferentiator(lipschitz=1.0).run(t, 0.5 * t**2)  # f'' = 1, f''' = 0 <= L
-    >>> abs(float(est.dx[-1, 0]) - t[-1]) < 1e-9, abs(float(est.ddx[-1, 0]) - 1.0) < 1e-9
+    >>> abs(float(est.dx[-1, 0]) - float(t[-1])) < 1e-9, abs(float(est.ddx[-1, 0]) - 1.0) < 1e-9
     (True, True)
     """
 
