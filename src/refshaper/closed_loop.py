@@ -112,26 +112,34 @@ def _in_flight(s, plant: int) -> bool:
 
 
 @njit(cache=True)
-def _update(s, held, sample, cfg, c1, c2, n_sub: int, h: float, method: int, plant: int, rec) -> bool:
-    """Integrate the loop over ``n_sub`` steps with ``held``, then record outputs at ``sample``; False on leaving flight."""
-    d = np.empty(_N)
-    scratch = np.empty(_NCOL)
-    work = np.empty((6, 3))
+def _update(s, held, sample, cfg, c1, c2, n_sub: int, h: float, method: int, plant: int, rec, stages, scratch,
+            work) -> bool:
+    """Integrate the loop over ``n_sub`` steps with ``held``, then record outputs at ``sample``; False on leaving flight.
+
+    Scratch space is the caller's (no allocation per sample): ``stages`` (5, 18), ``scratch`` (27,),
+    ``work`` (6, 3). ``stages[0]`` carries the derivative at ``(s, held)`` between calls: the record at the
+    end of one call evaluates the loop at the new state with the new sample, which is exactly the first
+    stage of the next call's first step, so it is reused (bitwise the same numbers, one ``_derivs`` per
+    Euler step instead of two). The first call must have ``n_sub = 0``.
+    """
+    d = stages[0]
     if method == 0:
-        for _ in range(n_sub):
-            _derivs(s, held, cfg, c1, c2, plant, d, scratch, work)
+        for step in range(n_sub):
+            if step > 0:
+                _derivs(s, held, cfg, c1, c2, plant, d, scratch, work)
             for i in range(_N):
                 s[i] += h * d[i]
             if not _in_flight(s, plant):
                 return False
     else:
-        k1 = np.empty(_N)
-        k2 = np.empty(_N)
-        k3 = np.empty(_N)
-        k4 = np.empty(_N)
-        tmp = np.empty(_N)
-        for _ in range(n_sub):
-            _derivs(s, held, cfg, c1, c2, plant, k1, scratch, work)
+        k1 = d
+        k2 = stages[1]
+        k3 = stages[2]
+        k4 = stages[3]
+        tmp = stages[4]
+        for step in range(n_sub):
+            if step > 0:
+                _derivs(s, held, cfg, c1, c2, plant, k1, scratch, work)
             for i in range(_N):
                 tmp[i] = s[i] + 0.5 * h * k1[i]
             _derivs(tmp, held, cfg, c1, c2, plant, k2, scratch, work)
@@ -155,8 +163,12 @@ def _update(s, held, sample, cfg, c1, c2, n_sub: int, h: float, method: int, pla
 def _run(s, chi, cfg, c1, c2, n_sub: int, h: float, method: int, plant: int, out) -> int:
     """Batch loop; returns the number of samples recorded (less than ``len(chi)`` if flight was left)."""
     held = chi[0].copy()
+    stages = np.empty((5, _N))
+    scratch = np.empty(_NCOL)
+    work = np.empty((6, 3))
     for k in range(chi.shape[0]):
-        ok = _update(s, held, chi[k], cfg, c1, c2, 0 if k == 0 else n_sub, h, method, plant, out[k])
+        ok = _update(s, held, chi[k], cfg, c1, c2, 0 if k == 0 else n_sub, h, method, plant, out[k], stages, scratch,
+                     work)
         if not ok:
             return k
     return chi.shape[0]
