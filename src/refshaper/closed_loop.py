@@ -58,13 +58,17 @@ def _derivs(s, chi, cfg, c1, c2, plant: int, d, rec, work) -> None:
     # plant outputs and attitude
     if plant == 0:
         V, theta, psi = s[15], s[16], s[17]
-        ct = math.cos(theta)
-        y2_0 = V * ct * math.cos(psi)
-        y2_1 = V * math.sin(theta)
-        y2_2 = -V * ct * math.sin(psi)
     else:
         y2_0, y2_1, y2_2 = s[15], s[16], s[17]
         V, theta, psi = _flight_state(y2_0, y2_1, y2_2)
+    # Evaluated once here, where they dominate _b and _rhs below (inlined, same arguments): the compiler
+    # then shares one sin/cos pair per angle instead of evaluating them in each.
+    ct, st = math.cos(theta), math.sin(theta)
+    cp, sp = math.cos(psi), math.sin(psi)
+    if plant == 0:
+        y2_0 = V * ct * cp
+        y2_1 = V * st
+        y2_2 = -V * ct * sp
     y1 = s[12:15]
     B = work[0:3]
     y2 = work[3]
