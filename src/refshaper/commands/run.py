@@ -1,0 +1,40 @@
+"""``refshaper run EXPERIMENT_OR_FILE --out DIR``: one experiment, its metrics, time series and figures."""
+
+from __future__ import annotations
+
+import argparse
+import sys
+
+
+def register(sub) -> None:
+    p = sub.add_parser(
+        "run", help="run one experiment (built-in name or TOML file)",
+        description="Run one experiment and write metrics.json (Table 2 indicators and constraint checks), "
+                    "timeseries.csv and the paper-style figures into DIR.")
+    p.add_argument("experiment", metavar="EXPERIMENT_OR_FILE", help="built-in name (see 'refshaper list') or a TOML file")
+    p.add_argument("--out", required=True, metavar="DIR", help="output directory (must not exist or be empty)")
+    p.add_argument("--seed", type=int, default=None, help="noise seed (default: the experiment's)")
+    p.add_argument("--every", type=int, default=10, metavar="N", help="keep every N-th sample in timeseries.csv (default 10)")
+    p.add_argument("--no-figures", action="store_true", help="skip the PNG figures")
+    p.add_argument("--force", action="store_true", help="replace a non-empty output directory")
+    p.set_defaults(func=_main)
+
+
+def _main(args: argparse.Namespace) -> int:
+    from ..errors import InputError
+    from ..experiments import load_experiment, run_experiment
+    from ..experiments.output import write_run
+    from ..outputs import output_directory
+
+    if args.every < 1:
+        raise InputError("--every must be >= 1")
+    spec = load_experiment(args.experiment)
+    print(f"running {spec.name}: {spec.title} ...", file=sys.stderr)
+    res = run_experiment(spec, seed=args.seed)
+    with output_directory(args.out, force=args.force) as tmp:
+        write_run(res, tmp, every=args.every, figures=not args.no_figures)
+    m = res.metrics
+    print(f"{spec.name}: |e11| mean {m['e11']['mean']:.4g} m, zeta11 max {m['zeta11']['max']:.3g} m, "
+          f"|u1| std {m['u1']['std']:.3g}; constraints {'all hold' if m['constraints']['all_hold'] else 'VIOLATED'}; "
+          f"wrote {args.out}")
+    return 0

@@ -1,0 +1,90 @@
+"""Run an experiment: build the reference and noise, simulate the closed loop, compute Table 2 and checks."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from ..bounds import Bounds
+from ..closed_loop import ClosedLoopResult, simulate
+from ..constraints import check_run
+from ..references import paper_polyline
+from .metrics import table2_indicators
+from .noise import held_gaussian_noise
+from .spec import ExperimentSpec
+
+__all__ = ["ExperimentResult", "run_experiment", "reference_signal", "PAPER_BOUNDS"]
+
+#: Limits the paper's gains are consistent with (our reading: (32)-(35) hold for (39) with V_bar = 4 m/s,
+#: U = 2, X2 = 2 m/s; the paper states no numbers). Used for the design checks (18) of every run.
+PAPER_BOUNDS = Bounds(v_max=4.0, overload_max=2.0, overload_rate_max=800.0, ref_speed_max=2.0)
+
+
+@dataclass(frozen=True)
+class ExperimentResult:
+    """A run: its spec and seed, the loop's time series, Table 2 indicators and constraint checks."""
+
+    spec: ExperimentSpec
+    seed: int | None
+    loop: ClosedLoopResult
+    metrics: dict
+
+
+def reference_signal(spec: ExperimentSpec) -> tuple[np.ndarray, np.ndarray]:
+    """Sample times and the useful reference of ``spec`` (the polyline (38))."""
+    n = int(round(spec.duration / spec.dt)) + 1
+    t = spec.dt * np.arange(n)
+    return t, paper_polyline(t)
+
+
+def run_experiment(spec: ExperimentSpec, seed: int | None = None, *, noise_sample_period: float | None = None,
+                   bounds: Bounds = PAPER_BOUNDS) -> ExperimentResult:
+    """Simulate ``spec`` once.
+
+    Parameters
+    ----------
+    spec : ExperimentSpec
+    seed : int, optional
+        Seed of the noise generator (``np.random.default_rng(seed)``); default ``spec.noise.seed``.
+        Ignored by noise-free experiments.
+    noise_sample_period : float, optional
+        Override the spec's noise sample period (for the sensitivity study).
+    bounds : Bounds
+        Limits for the design checks.
+    """
+    t, chi = reference_signal(spec)
+    chi_in = chi
+    used_seed = None
+    if spec.noise is not None:
+        used_seed = spec.noise.seed if seed is None else int(seed)
+        rng = np.random.default_rng(used_seed)
+        period = spec.noise.sample_period if noise_sample_period is None else noise_sample_period
+        chi_in = chi + held_gaussian_noise(t, 3, schedule=list(spec.noise.schedule), sample_period=period, rng=rng)
+    pre, post = spec.prefilter, spec.postfilter
+    loop = simulate(
+        chi_in, spec.dt, spec.gains, chi_true=chi, c1=spec.c1, c2=spec.c2,
+        prefilter=None if pre is None else pre.constant,
+        postfilter=None if post is None else post.constant,
+        tau1_0=None if pre is None else pre.tau0,
+        tau2_0=0.0 if post is None or post.tau0 is None else post.tau0,
+        x2_0=spec.x2_0,
+        plant_state0=None if spec.plant_initial == "generator" else spec.plant_initial,
+        plant=spec.plant, method=spec.method, step=spec.step,
+    )
+    e1 = loop.e1
+    metrics = table2_indicators(loop.t, e1[:, 0], loop.zeta1[:, 0], loop.u[:, 0])
+    metrics["max_abs_e1"] = np.abs(e1).max(axis=0).tolist()
+    metrics["max_abs_x2"] = np.abs(loop.x2).max(axis=0).tolist()
+    metrics["max_abs_dx2"] = np.abs(loop.dx2).max(axis=0).tolist()
+    metrics["max_abs_u"] = np.abs(loop.u).max(axis=0).tolist()
+    metrics["constraints"] = check_run(loop, bounds=bounds, gains=spec.gains).as_dict()
+    metrics["bounds"] = {"v_max": bounds.v_max, "overload_max": bounds.overload_max,
+                         "overload_rate_max": bounds.overload_rate_max, "ref_speed_max": bounds.ref_speed_max}
+    metrics["seed"] = used_seed
+    metrics["noise_sample_period"] = (None if spec.noise is None else
+                                      (spec.noise.sample_period if noise_sample_period is None else noise_sample_period))
+    metrics["experiment"] = spec.name
+    return ExperimentResult(spec=spec, seed=used_seed, loop=loop, metrics=metrics)
+
+

@@ -1,0 +1,242 @@
+"""Experiment definitions as data: a TOML file a user can copy and edit.
+
+Every built-in experiment of the paper is a TOML file in this package (``refshaper list`` shows them,
+``refshaper run FILE.toml`` runs a user's own). Unknown keys are refused, so a typo is an error, not a
+silently ignored option. See ``docs/experiments.md`` for every key.
+"""
+
+from __future__ import annotations
+
+import math
+import tomllib
+from dataclasses import dataclass, field, replace
+from importlib import resources
+from pathlib import Path
+from typing import Any
+
+from .._validation import positive_finite
+from ..errors import InputError, RefshaperError
+from ..filters import FilterConstant
+from ..gains import Gains
+from ..integrators import METHODS
+
+__all__ = ["ExperimentSpec", "NoiseSpec", "FilterSpec", "load_experiment", "builtin_names", "parse_experiment"]
+
+_REFERENCES = ("paper_polyline",)
+_PLANTS = ("full", "canonical")
+
+
+@dataclass(frozen=True)
+class NoiseSpec:
+    """Noise added to the reference: variance schedule ``[(start, variance), ...]``, sample period, seeds."""
+
+    schedule: tuple[tuple[float, float], ...]
+    sample_period: float
+    seeds: int = 20
+    seed: int = 0
+
+    @property
+    def max_variance(self) -> float:
+        return max(v for _, v in self.schedule)
+
+
+@dataclass(frozen=True)
+class FilterSpec:
+    """A low-pass filter (44)/(46) of an experiment and its initial state (``None``: the first input)."""
+
+    constant: FilterConstant
+    tau0: float | None = 0.0
+
+
+@dataclass(frozen=True)
+class ExperimentSpec:
+    """One experiment: reference, gains, filters, controller, plant, integration and the paper's values."""
+
+    name: str
+    title: str
+    gains: Gains
+    duration: float = 25.0
+    dt: float = 1e-4
+    method: str = "euler"
+    step: float | None = None
+    reference: str = "paper_polyline"
+    figures: str = ""
+    description: str = ""
+    c1: tuple[float, float, float] = (14.0, 15.5, 14.5)
+    c2: tuple[float, float, float] = (167.0, 166.0, 165.0)
+    plant: str = "full"
+    plant_initial: str | tuple[float, ...] = "generator"
+    x2_0: tuple[float, float, float] = (0.01, 0.01, 0.01)
+    noise: NoiseSpec | None = None
+    prefilter: FilterSpec | None = None
+    postfilter: FilterSpec | None = None
+    paper: dict[str, dict[str, float]] = field(default_factory=dict)
+    source: str = ""
+
+    def with_changes(self, **changes: Any) -> "ExperimentSpec":
+        """A copy with some fields replaced (used by the sensitivity studies and sweeps)."""
+        return replace(self, **changes)
+
+
+def _take(table: dict, key: str, where: str, kind=float, default=...):
+    if key not in table:
+        if default is ...:
+            raise InputError(f"{where}: missing key '{key}'")
+        return default
+    v = table[key]
+    try:
+        if kind is float:
+            if isinstance(v, bool):
+                raise TypeError
+            v = float(v)
+            if not math.isfinite(v):
+                raise InputError(f"{where}.{key} must be finite, got {v}")
+        elif kind is str and not isinstance(v, str):
+            raise TypeError
+        elif kind is int:
+            if isinstance(v, bool) or int(v) != v:
+                raise TypeError
+            v = int(v)
+    except (TypeError, ValueError):
+        raise InputError(f"{where}.{key} must be a {kind.__name__}, got {v!r}") from None
+    return v
+
+
+def _no_extra(table: dict, allowed: set[str], where: str) -> None:
+    extra = sorted(set(table) - allowed)
+    if extra:
+        raise InputError(f"{where}: unknown key(s) {', '.join(extra)}; allowed: {', '.join(sorted(allowed))}")
+
+
+def _triple(table: dict, key: str, where: str, default) -> tuple[float, float, float]:
+    v = table.get(key, default)
+    if not (isinstance(v, (list, tuple)) and len(v) == 3):
+        raise InputError(f"{where}.{key} must be a list of 3 numbers, got {v!r}")
+    try:
+        out = tuple(float(x) for x in v)
+    except (TypeError, ValueError):
+        raise InputError(f"{where}.{key} must be a list of 3 numbers, got {v!r}") from None
+    if not all(math.isfinite(x) for x in out):
+        raise InputError(f"{where}.{key} must be finite, got {v!r}")
+    return out  # type: ignore[return-value]
+
+
+def _filter(table: dict, where: str) -> FilterSpec:
+    _no_extra(table, {"time_constant", "cutoff", "tau0"}, where)
+    tc = _take(table, "time_constant", where, default=None)
+    wc = _take(table, "cutoff", where, default=None)
+    try:
+        const = FilterConstant(time_constant=tc, cutoff=wc)
+    except RefshaperError as exc:
+        raise InputError(f"{where}: {exc}") from None
+    tau0 = table.get("tau0", 0.0)
+    if tau0 == "first_sample":
+        tau0 = None
+    elif tau0 is not None:
+        tau0 = _take(table, "tau0", where)
+    return FilterSpec(const, tau0)
+
+
+def parse_experiment(data: dict, *, source: str = "<dict>") -> ExperimentSpec:
+    """Build an :class:`ExperimentSpec` from a parsed TOML table, refusing unknown or malformed keys."""
+    w = source
+    _no_extra(data, {"name", "title", "figures", "description", "duration", "dt", "method", "step", "reference",
+                     "gains", "controller", "plant", "noise", "prefilter", "postfilter", "paper", "generator"}, w)
+    name = _take(data, "name", w, str)
+    title = _take(data, "title", w, str, default=name)
+    g = data.get("gains")
+    if not isinstance(g, dict):
+        raise InputError(f"{w}: missing table [gains] with m1, k1, m2, k2")
+    _no_extra(g, {"m1", "k1", "m2", "k2"}, f"{w} [gains]")
+    try:
+        gains = Gains(*(_take(g, k, f"{w} [gains]") for k in ("m1", "k1", "m2", "k2")))
+    except RefshaperError as exc:
+        raise InputError(f"{w}: {exc}") from None
+    duration = positive_finite(f"{w}: duration", _take(data, "duration", w, default=25.0))
+    dt = positive_finite(f"{w}: dt", _take(data, "dt", w, default=1e-4))
+    method = _take(data, "method", w, str, default="euler")
+    if method not in METHODS:
+        raise InputError(f"{w}: method must be one of {sorted(METHODS)}, got {method!r}")
+    step = _take(data, "step", w, default=None)
+    reference = _take(data, "reference", w, str, default="paper_polyline")
+    if reference not in _REFERENCES:
+        raise InputError(f"{w}: reference must be one of {list(_REFERENCES)}, got {reference!r}")
+    ctrl = data.get("controller", {})
+    _no_extra(ctrl, {"c1", "c2"}, f"{w} [controller]")
+    c1 = _triple(ctrl, "c1", f"{w} [controller]", [14.0, 15.5, 14.5])
+    c2 = _triple(ctrl, "c2", f"{w} [controller]", [167.0, 166.0, 165.0])
+    gen = data.get("generator", {})
+    _no_extra(gen, {"x2_0"}, f"{w} [generator]")
+    x2_0 = _triple(gen, "x2_0", f"{w} [generator]", [0.01, 0.01, 0.01])
+    pl = data.get("plant", {})
+    _no_extra(pl, {"model", "initial"}, f"{w} [plant]")
+    plant = _take(pl, "model", f"{w} [plant]", str, default="full")
+    if plant not in _PLANTS:
+        raise InputError(f"{w} [plant]: model must be one of {list(_PLANTS)}, got {plant!r}")
+    initial = pl.get("initial", "generator")
+    if initial != "generator":
+        if not (isinstance(initial, list) and len(initial) == 6):
+            raise InputError(f"{w} [plant]: initial must be \"generator\" or [L, H, Z, V, theta, Psi]")
+        initial = tuple(float(x) for x in initial)
+    noise = None
+    if "noise" in data:
+        n = data["noise"]
+        _no_extra(n, {"variance", "schedule", "sample_period", "seeds", "seed"}, f"{w} [noise]")
+        if ("variance" in n) == ("schedule" in n):
+            raise InputError(f"{w} [noise]: give exactly one of variance or schedule")
+        if "variance" in n:
+            var = _take(n, "variance", f"{w} [noise]")
+            sched = ((0.0, var),)
+        else:
+            try:
+                sched = tuple((float(a), float(b)) for a, b in n["schedule"])
+            except (TypeError, ValueError):
+                raise InputError(f"{w} [noise]: schedule must be a list of [start_time, variance] pairs") from None
+        if any(v < 0 or not math.isfinite(v) for _, v in sched):
+            raise InputError(f"{w} [noise]: variances must be finite and >= 0")
+        noise = NoiseSpec(sched, positive_finite(f"{w} [noise] sample_period", _take(n, "sample_period", f"{w} [noise]")),
+                          seeds=_take(n, "seeds", f"{w} [noise]", int, default=20),
+                          seed=_take(n, "seed", f"{w} [noise]", int, default=0))
+        if noise.seeds < 1:
+            raise InputError(f"{w} [noise]: seeds must be >= 1")
+    pre = _filter(data["prefilter"], f"{w} [prefilter]") if "prefilter" in data else None
+    post = _filter(data["postfilter"], f"{w} [postfilter]") if "postfilter" in data else None
+    paper = data.get("paper", {})
+    return ExperimentSpec(name=name, title=title, gains=gains, duration=duration, dt=dt, method=method, step=step,
+                          reference=reference, figures=str(data.get("figures", "")),
+                          description=str(data.get("description", "")), c1=c1, c2=c2, plant=plant,
+                          plant_initial=initial, x2_0=x2_0, noise=noise, prefilter=pre, postfilter=post,
+                          paper=paper.get("table2", {}) if isinstance(paper, dict) else {}, source=source)
+
+
+def builtin_names() -> list[str]:
+    """Names of the built-in experiments, in the paper's order."""
+    order = ["deterministic", "exp1a", "exp1b", "exp2", "exp3", "exp4", "exp5"]
+    have = {p.name[:-5] for p in resources.files(__package__).iterdir() if p.name.endswith(".toml")}
+    return [n for n in order if n in have] + sorted(have - set(order))
+
+
+def load_experiment(name_or_file: str | Path) -> ExperimentSpec:
+    """A built-in experiment by name, or a TOML file by path."""
+    s = str(name_or_file)
+    if s in builtin_names():
+        res = resources.files(__package__) / f"{s}.toml"
+        text, source = res.read_text(encoding="utf-8"), f"{s}.toml"
+    else:
+        p = Path(s)
+        if not p.exists():
+            raise InputError(f"no built-in experiment or file named {s!r}: see 'refshaper list'")
+        if p.is_dir():
+            raise InputError(f"{s} is a directory, not an experiment TOML file")
+        if p.stat().st_size > 1_000_000:
+            raise InputError(f"{s} is larger than 1 MB: not an experiment definition")
+        try:
+            text = p.read_text(encoding="utf-8")
+        except (UnicodeDecodeError, OSError) as exc:
+            raise InputError(f"cannot read {s}: {exc}") from None
+        source = str(p)
+    try:
+        data = tomllib.loads(text)
+    except tomllib.TOMLDecodeError as exc:
+        raise InputError(f"{source} is not valid TOML: {exc}") from None
+    return parse_experiment(data, source=source)
