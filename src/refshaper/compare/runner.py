@@ -1,0 +1,114 @@
+"""The comparison loop: every method, tuned the same way, on every scenario; no special cases.
+
+For each scenario and method: :func:`refshaper.compare.tuning.tune` chooses the parameters on the
+training twin, the tuned estimator is run through its *streaming* face on the scenario (the wall
+time per sample is measured there, after a short warm-up that triggers compilation), and
+:func:`score` computes the metrics.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from dataclasses import dataclass, field
+from typing import Any, Callable, Iterable
+
+import numpy as np
+
+from ..errors import RefshaperError
+from ..estimator import EstimateSeries, Estimator
+from . import METHODS, metrics
+from .scenarios import Scenario
+from .tuning import Tuned, tune
+
+__all__ = ["MethodResult", "METRIC_COLUMNS", "score", "stream_timed", "compare"]
+
+#: Metric columns of ``results.csv``, in order.
+METRIC_COLUMNS = (
+    "rmse_x", "rmse_dx", "rmse_ddx", "max_err_x", "max_err_dx", "max_err_ddx", "lag_dx_s", "corner_overshoot",
+    "v_violations", "v_worst_excess", "a_violations", "a_worst_excess", "noise_ddx_std", "us_per_sample",
+    "train_objective", "eval_objective",
+)
+
+
+@dataclass
+class MethodResult:
+    """One method on one scenario: the metrics, the parameters chosen, the estimates."""
+
+    scenario: str
+    method: str
+    metrics: dict[str, float]
+    params: dict[str, Any] = field(default_factory=dict)
+    series: EstimateSeries | None = None
+    note: str = ""
+
+
+def stream_timed(est: Estimator, t: np.ndarray, signal: np.ndarray, *, warmup: int = 5) -> tuple[EstimateSeries, float]:
+    """Run the streaming face over the whole signal; return the estimates and the seconds per sample.
+
+    A separate warm-up stream over the first ``warmup`` samples triggers any compilation first.
+    """
+    w = est.stream()
+    for k in range(min(warmup, t.size)):
+        w.update(float(t[k]), signal[k])
+    st = est.stream()
+    rows = []
+    t0 = time.perf_counter()
+    for k in range(t.size):
+        rows.append(st.update(float(t[k]), signal[k]))
+    elapsed = time.perf_counter() - t0
+    stack = lambda i: None if rows[0][i] is None else np.vstack([r[i] for r in rows])  # noqa: E731
+    series = EstimateSeries(t=t, x=stack(0), dx=stack(1), ddx=stack(2), method=est.name)
+    return series, elapsed / t.size
+
+
+def score(series: EstimateSeries, sc: Scenario) -> dict[str, float]:
+    """Every metric of :data:`METRIC_COLUMNS` except timing and objectives, on the scored samples."""
+    from .tuning import objective
+
+    m = sc.mask
+    b = sc.bounds
+    out = {
+        "rmse_x": metrics.rmse(series.x, sc.x, m),
+        "rmse_dx": metrics.rmse(series.dx, sc.dx, m),
+        "rmse_ddx": metrics.rmse(series.ddx, sc.ddx, m),
+        "max_err_x": metrics.max_error(series.x, sc.x, m),
+        "max_err_dx": metrics.max_error(series.dx, sc.dx, m),
+        "max_err_ddx": metrics.max_error(series.ddx, sc.ddx, m),
+        "lag_dx_s": metrics.lag(sc.t, series.dx, sc.dx, mask=m),
+        "corner_overshoot": metrics.corner_overshoot(sc.t, series.x, sc.x, [c for c in sc.corners if c >= sc.score_from]),
+    }
+    out["v_violations"], out["v_worst_excess"] = metrics.limit_violations(series.dx, b.v_max, m)
+    out["a_violations"], out["a_worst_excess"] = metrics.limit_violations(series.ddx, b.accel_max, m)
+    out["noise_ddx_std"] = metrics.noise_amplification(sc.t, series.ddx, sc.stretch)
+    out["eval_objective"] = objective(series, sc)
+    return out
+
+
+def compare(
+    scenarios: Iterable[Scenario],
+    *,
+    methods: Iterable[str] = METHODS,
+    budget: int = 30,
+    seed: int = 0,
+    progress: Callable[[str], None] | None = None,
+) -> list[MethodResult]:
+    """Tune and score every method on every scenario; a method that cannot run gets a note, not a crash."""
+    results = []
+    for sc in scenarios:
+        for method in methods:
+            if progress is not None:
+                progress(f"{sc.name}: {method}")
+            try:
+                tuned: Tuned = tune(method, sc, budget=budget, seed=seed)
+                series, per_sample = stream_timed(tuned.estimator, sc.t, sc.signal)
+            except (RefshaperError, ImportError) as exc:
+                nan = {c: math.nan for c in METRIC_COLUMNS}
+                results.append(MethodResult(sc.name, method, nan, note=f"not run: {exc}"))
+                continue
+            row = score(series, sc)
+            row["us_per_sample"] = per_sample * 1e6
+            row["train_objective"] = tuned.objective
+            note = f"{tuned.failures} of {tuned.evaluations} candidates could not be built" if tuned.failures else ""
+            results.append(MethodResult(sc.name, method, {c: row[c] for c in METRIC_COLUMNS}, dict(tuned.params), series, note))
+    return results

@@ -1,0 +1,457 @@
+"""Scenarios of the comparison: a sampled input, the truth (signal and derivatives) and the limits.
+
+Every scenario carries a *training twin*: a different signal of the same kind (another noise seed,
+another polyline, other phases, or the first half of a real record) on which the tunable parameters
+of every method are chosen (:mod:`.tuning`); the metrics are computed on the scenario itself.
+
+=============== =================================================================================
+name            what
+=============== =================================================================================
+``paper_clean`` the polyline (38), 0-25 s, sampled at 100 Hz
+``paper_noisy`` (38) plus the paper's noise: normal, zero mean, variance 0.1, one draw per 10 ms sample
+``sine_clean``  a sum of three sinusoids per axis (known derivatives), 0-30 s at 100 Hz
+``sine_noisy``  the same plus the paper's noise
+``tum``         TUM RGB-D freiburg1_xyz motion-capture positions (100 Hz), truth by a smoothing spline
+``mission_*``   each readable mission of ``missions/``, flown at the plan's cruise speed (100 Hz)
+``input``       a user's CSV (``t,x,y,z`` and optional ``vx,vy,vz``), via ``--input``
+=============== =================================================================================
+
+Noise sample period: the paper does not state the sample time of its Simulink "Random Number" block;
+we draw one independent normal value per axis per 10 ms sample (power spectral density
+0.1 m^2 x 0.01 s = 1e-3 m^2/Hz).
+"""
+
+from __future__ import annotations
+
+import csv
+import math
+import os
+from dataclasses import dataclass, field, replace
+from pathlib import Path
+
+import numpy as np
+
+from ..bounds import Bounds
+from ..constants import GRAVITY
+from ..errors import BoundsError, InputError, RefshaperError
+from ..references import PAPER_CORNERS, paper_polyline, paper_polyline_velocity
+from ..synthesis import synthesize
+
+__all__ = [
+    "Scenario",
+    "PAPER_BOUNDS",
+    "NOISE_VARIANCE",
+    "SAMPLE_PERIOD",
+    "SCENARIO_NAMES",
+    "data_dir",
+    "build",
+    "build_all",
+    "paper",
+    "sine",
+    "tum",
+    "missions",
+    "from_csv",
+    "reference_derivatives",
+    "random_polyline",
+]
+
+#: Noise variance of Section 3.3 ("normal random variable with zero mean and variance 0.1").
+NOISE_VARIANCE = 0.1
+#: Sample period of the synthetic scenarios and of the noise, s.
+SAMPLE_PERIOD = 0.01
+#: Limits for the polyline (38) and the sinusoids: V_bar = 4 m/s, U = 0.65 g (3 g U = 19.1 m/s^2),
+#: U_bar = 110 g/s, X2 = 2 m/s. The paper's gains (43) satisfy (27), (32)-(35) and the jerk bound for
+#: them (the paper does not give U or U_bar; these are the smallest round values that admit (43)).
+PAPER_BOUNDS = Bounds(v_max=4.0, overload_max=0.65, overload_rate_max=110.0, ref_speed_max=2.0)
+
+#: Scenario names accepted by :func:`build` ("missions" expands to one scenario per readable file).
+SCENARIO_NAMES = ("paper_clean", "paper_noisy", "sine_clean", "sine_noisy", "tum", "missions")
+
+_TUM_FILE = Path("trajectories") / "tum_freiburg1_xyz_groundtruth.txt"
+_MISSION_DIR = Path("missions")
+
+
+@dataclass(frozen=True)
+class Scenario:
+    """One comparison case.
+
+    Attributes
+    ----------
+    name, description : str
+    t : numpy.ndarray
+        Sample times (n,).
+    signal : numpy.ndarray
+        What every estimator is fed, (n, n_axes).
+    x, dx, ddx : numpy.ndarray or None
+        The truth: signal and first and second derivatives (n, n_axes).
+    bounds : Bounds
+        Vehicle limits: violations are counted against ``v_max`` and ``accel_max``; the generator's gains
+        and Ruckig's limits come from them.
+    corners : tuple of float
+        Times where the true velocity jumps (polylines), for the overshoot metric.
+    stretch : (float, float) or None
+        A constant-velocity interval, for the noise-amplification metric.
+    score_from : float
+        Metrics use samples with ``t >= score_from`` (the second half of real records).
+    notes : tuple of str
+        How the truth was built, its own error, anything skipped.
+    training : Scenario or None
+        The twin the tuning runs on.
+    """
+
+    name: str
+    description: str
+    t: np.ndarray
+    signal: np.ndarray
+    x: np.ndarray
+    dx: np.ndarray | None
+    ddx: np.ndarray | None
+    bounds: Bounds
+    corners: tuple[float, ...] = ()
+    stretch: tuple[float, float] | None = None
+    score_from: float = -math.inf
+    notes: tuple[str, ...] = ()
+    training: "Scenario | None" = field(default=None, repr=False)
+
+    @property
+    def mask(self) -> np.ndarray:
+        """Samples that are scored."""
+        return self.t >= self.score_from
+
+    @property
+    def n_samples(self) -> int:
+        return int(self.t.size)
+
+
+def data_dir(path: str | os.PathLike | None = None) -> Path:
+    """The shared data folder: ``path``, else ``$REFSHAPER_DATA_DIR``, else ``<repo>/../shared/data``."""
+    if path is not None:
+        return Path(path)
+    env = os.environ.get("REFSHAPER_DATA_DIR")
+    if env:
+        return Path(env)
+    return Path(__file__).resolve().parents[3].parent / "shared" / "data"
+
+
+def _noise(rng: np.random.Generator, shape) -> np.ndarray:
+    return math.sqrt(NOISE_VARIANCE) * rng.standard_normal(shape)
+
+
+def _constant_velocity_stretch(t: np.ndarray, dx: np.ndarray, *, keep: float = 0.6) -> tuple[float, float] | None:
+    """The last ``keep`` fraction of the longest interval on which ``dx`` is constant (and moving)."""
+    same = np.all(np.abs(np.diff(dx, axis=0)) < 1e-9, axis=1)
+    best, start, best_len = None, 0, 0.0
+    for k in range(same.size + 1):
+        if k == same.size or not same[k]:
+            length = t[k] - t[start]
+            if length > best_len and np.abs(dx[start]).max() > 0:
+                best, best_len = (start, k), length
+            start = k + 1
+    if best is None or best_len <= 0:
+        return None
+    a, b = t[best[0]], t[best[1]]
+    return (float(b - keep * (b - a)), float(b))
+
+
+def random_polyline(rng: np.random.Generator, *, duration: float = 25.0, segment: float = 5.0,
+                    speed: float = 2.0, start=(0.0, 100.0, 0.0)):
+    """A polyline like (38): per-axis speeds drawn from ``{-speed, -speed/2, 0, speed/2, speed}`` per segment.
+
+    Returns ``(chi(t), dchi(t), corners)`` as functions of an array ``t`` and the corner times.
+    """
+    n_seg = int(math.ceil(duration / segment))
+    levels = speed * np.array([-1.0, -0.5, 0.0, 0.5, 1.0])
+    vel = rng.choice(levels, size=(n_seg, len(start)))
+    for k in range(1, n_seg):  # make every corner a real corner
+        while np.allclose(vel[k], vel[k - 1]):
+            vel[k] = rng.choice(levels, size=len(start))
+    knots_t = segment * np.arange(n_seg + 1)
+    knots_x = np.vstack([np.asarray(start, float), np.asarray(start, float) + np.cumsum(vel * segment, axis=0)])
+
+    def chi(t):
+        return np.column_stack([np.interp(t, knots_t, knots_x[:, j]) for j in range(len(start))])
+
+    def dchi(t):
+        k = np.clip(np.searchsorted(knots_t, t, side="right") - 1, 0, n_seg - 1)
+        return vel[k]
+
+    return chi, dchi, tuple(float(c) for c in knots_t[1:-1])
+
+
+def paper(*, noisy: bool, seed: int = 0, duration: float = 25.0) -> Scenario:
+    """The polyline (38), optionally with the paper's noise; training twin: a random polyline like it."""
+    t = np.arange(0.0, duration + 0.5 * SAMPLE_PERIOD, SAMPLE_PERIOD)
+    x, dx = paper_polyline(t), paper_polyline_velocity(t)
+    rng_eval = np.random.default_rng([seed, 1])
+    rng_train = np.random.default_rng([seed, 2])
+    chi, dchi, corners = random_polyline(rng_train, duration=duration)
+    xt, dxt = chi(t), dchi(t)
+    sig = x + _noise(rng_eval, x.shape) if noisy else x.copy()
+    sig_t = xt + _noise(rng_train, xt.shape) if noisy else xt.copy()
+    kind = "noisy" if noisy else "clean"
+    note = (f"noise: normal, variance {NOISE_VARIANCE}, one draw per axis every {SAMPLE_PERIOD} s, "
+            f"np.random.default_rng([{seed}, 1])") if noisy else "no noise"
+    train = Scenario(f"paper_{kind}/train", "random polyline like (38)", t, sig_t, xt, dxt, np.zeros_like(xt),
+                     PAPER_BOUNDS, corners, _constant_velocity_stretch(t, dxt))
+    return Scenario(
+        f"paper_{kind}", f"polyline (38), {kind}, 100 Hz", t, sig, x, dx, np.zeros_like(x), PAPER_BOUNDS,
+        tuple(PAPER_CORNERS), (7.0, 10.0),
+        notes=(note, "true acceleration: 0 between corners (impulses at the corners are not representable)"),
+        training=train,
+    )
+
+
+#: Amplitudes (m) and angular frequencies (rad/s) of the sinusoids; max speed 1.985 m/s <= X2 = 2.
+_SINE_A = np.array([1.4, 0.4, 0.15])
+_SINE_W = np.array([0.6, 1.7, 3.1])
+
+
+def _sines(t: np.ndarray, phases: np.ndarray):
+    """x, dx, ddx of sum_i A_i sin(w_i t + phase_ij) per axis j; phases (3 terms, n_axes)."""
+    arg = _SINE_W[None, :, None] * t[:, None, None] + phases[None, :, :]
+    a = _SINE_A[None, :, None]
+    w = _SINE_W[None, :, None]
+    return (np.sum(a * np.sin(arg), axis=1), np.sum(a * w * np.cos(arg), axis=1),
+            -np.sum(a * w * w * np.sin(arg), axis=1))
+
+
+def sine(*, noisy: bool, seed: int = 0, duration: float = 30.0) -> Scenario:
+    """Sums of sinusoids with known derivatives, per axis; training twin: other phases (and noise)."""
+    t = np.arange(0.0, duration + 0.5 * SAMPLE_PERIOD, SAMPLE_PERIOD)
+    rng_eval = np.random.default_rng([seed, 3])
+    rng_train = np.random.default_rng([seed, 4])
+    kind = "noisy" if noisy else "clean"
+    out = []
+    for rng in (rng_train, rng_eval):
+        x, dx, ddx = _sines(t, rng.uniform(0.0, 2.0 * math.pi, (3, 3)))
+        sig = x + _noise(rng, x.shape) if noisy else x.copy()
+        out.append((x, dx, ddx, sig))
+    (xt, dxt, ddxt, st), (x, dx, ddx, s) = out
+    train = Scenario(f"sine_{kind}/train", "sinusoids, other phases", t, st, xt, dxt, ddxt, PAPER_BOUNDS)
+    notes = ("x_j = sum_i A_i sin(w_i t + phi_ij), A = (1.4, 0.4, 0.15) m, w = (0.6, 1.7, 3.1) rad/s",)
+    if noisy:
+        notes += (f"noise: normal, variance {NOISE_VARIANCE}, one draw per axis every {SAMPLE_PERIOD} s",)
+    return Scenario(f"sine_{kind}", f"sum of sinusoids, {kind}, 100 Hz", t, s, x, dx, ddx, PAPER_BOUNDS,
+                    notes=notes, training=train)
+
+
+# --------------------------------------------------------------------------------------------- real data
+def reference_derivatives(t: np.ndarray, y: np.ndarray):
+    """Non-causal reference x, dx, ddx of noisy samples: a cubic smoothing spline per axis.
+
+    ``scipy.interpolate.make_smoothing_spline`` with its smoothing parameter chosen by generalised
+    cross-validation (GCV); derivatives are those of the spline. Returns ``(x, dx, ddx, residual_std)``.
+    """
+    from scipy.interpolate import make_smoothing_spline
+
+    xs, dxs, ddxs = [], [], []
+    for j in range(y.shape[1]):
+        spl = make_smoothing_spline(t, y[:, j])
+        xs.append(spl(t))
+        dxs.append(spl.derivative(1)(t))
+        ddxs.append(spl.derivative(2)(t))
+    x, dx, ddx = (np.column_stack(a) for a in (xs, dxs, ddxs))
+    return x, dx, ddx, float(np.std(y - x))
+
+
+def _reference_error(t: np.ndarray, noise_std: float, speed_rms: float, seed: int) -> tuple[float, float, float]:
+    """RMSE of :func:`reference_derivatives` on a synthetic twin: sinusoids with the record's RMS speed,
+    sampled at the record's times, with white noise of the record's residual std."""
+    rng = np.random.default_rng([seed, 9])
+    phases = rng.uniform(0, 2 * math.pi, (3, 3))
+    x, dx, ddx = _sines(t - t[0], phases)
+    k = speed_rms / max(float(np.sqrt(np.mean(dx**2))), 1e-12)
+    x, dx, ddx = k * x, k * dx, k * ddx
+    xr, dxr, ddxr, _ = reference_derivatives(t, x + noise_std * rng.standard_normal(x.shape))
+    inner = slice(int(0.05 * t.size), int(0.95 * t.size))  # spline ends are less accurate
+    r = lambda a, b: float(np.sqrt(np.mean((a[inner] - b[inner]) ** 2)))  # noqa: E731
+    return r(xr, x), r(dxr, dx), r(ddxr, ddx)
+
+
+def derive_bounds(dx: np.ndarray, ddx: np.ndarray, *, margin: float = 1.5) -> tuple[Bounds, str]:
+    """Limits for a record with no vehicle: X2 = max ||dx||, V_bar = margin X2, 3 g U = margin max ||ddx||,
+    and U_bar the smallest of 10 g/s x 2^k for which (33) is solvable, times 4 (room for tuning k2)."""
+    x2 = float(np.abs(dx).max()) * 1.0001
+    amax = margin * float(np.abs(ddx).max())
+    u = amax / (3.0 * GRAVITY)
+    ubar = 10.0
+    for _ in range(60):
+        try:
+            b = Bounds(v_max=margin * x2, overload_max=u, overload_rate_max=ubar, ref_speed_max=x2)
+            synthesize(b)
+            break
+        except BoundsError:
+            ubar *= 2.0
+    else:  # pragma: no cover - (33) always becomes solvable for a large enough U_bar
+        raise InputError("no overload-rate limit makes the gain synthesis (33) solvable for this record")
+    b = Bounds(v_max=margin * x2, overload_max=u, overload_rate_max=4.0 * ubar, ref_speed_max=x2)
+    note = (f"limits derived from the truth (margin {margin}): V_bar = {b.v_max:.3g} m/s, 3gU = {b.accel_max:.3g} m/s^2, "
+            f"U_bar = {b.overload_rate_max:.3g} g/s, X2 = {x2:.3g} m/s")
+    return b, note
+
+
+def _split_record(name: str, description: str, t, signal, x, dx, ddx, bounds, notes, *, corners=(), stretch=None):
+    """Score on the second half; tune on the first half (run on its own)."""
+    half = int(t.size // 2)
+    train = Scenario(f"{name}/train", "first half", t[:half], signal[:half], x[:half],
+                     None if dx is None else dx[:half], None if ddx is None else ddx[:half], bounds,
+                     tuple(c for c in corners if c < t[half - 1]))
+    return Scenario(name, description, t, signal, x, dx, ddx, bounds, tuple(corners), stretch,
+                    score_from=float(t[half]), notes=tuple(notes) + ("tuned on the first half, scored on the second",),
+                    training=train)
+
+
+def tum(*, data: Path | None = None, seed: int = 0) -> Scenario:
+    """The TUM RGB-D freiburg1_xyz ground truth: raw positions in, spline reference as the truth."""
+    path = data_dir(data) / _TUM_FILE
+    if not path.is_file():
+        raise FileNotFoundError(str(path))
+    raw = np.loadtxt(path, comments="#")
+    t = raw[:, 0] - raw[0, 0]
+    keep = np.concatenate(([True], np.diff(t) > 0))
+    t, pos = t[keep], raw[keep, 1:4]
+    x, dx, ddx, res_std = reference_derivatives(t, pos)
+    ex, edx, eddx = _reference_error(t, res_std, float(np.sqrt(np.mean(dx**2))), seed)
+    bounds, bnote = derive_bounds(dx, ddx)
+    notes = (
+        f"{path.name}: {t.size} samples, {t[-1]:.1f} s, median period {np.median(np.diff(t)) * 1e3:.1f} ms",
+        f"truth: cubic smoothing spline per axis (GCV); residual std {res_std * 1e3:.2f} mm",
+        f"truth error on a synthetic twin (same times, same residual noise): x {ex * 1e3:.3f} mm, "
+        f"dx {edx * 1e3:.2f} mm/s, ddx {eddx * 1e3:.1f} mm/s^2 RMSE",
+        bnote,
+    )
+    return _split_record("tum", "TUM RGB-D freiburg1_xyz, hand-held motion capture", t, pos, x, dx, ddx, bounds, notes)
+
+
+def missions(*, data: Path | None = None, dt: float = SAMPLE_PERIOD) -> tuple[list[Scenario], list[str]]:
+    """One scenario per mission file that its reader accepts; returns (scenarios, notes on skipped files)."""
+    from ..missions.smooth import load_input
+    from ..missions.timing import time_parametrise
+    from ..vehicle import DEFAULT_VEHICLE as veh
+
+    folder = data_dir(data) / _MISSION_DIR
+    if not folder.is_dir():
+        raise FileNotFoundError(str(folder))
+    out, skipped = [], []
+    for path in sorted(folder.iterdir()):
+        if not path.is_file():
+            continue
+        try:
+            mission = load_input(path)
+            tp = time_parametrise(mission, default_speed=veh.default_speed, ref_speed_cap=veh.ref_speed_max)
+        except RefshaperError as exc:
+            skipped.append(f"{path.name}: skipped, its reader refuses it ({exc})")
+            continue
+        except AttributeError:
+            skipped.append(f"{path.name}: skipped, not a waypoint mission")
+            continue
+        t = np.arange(0.0, tp.duration + 10.0, dt)
+        x, dx = tp.sample(t), tp.velocity(t)
+        bounds = Bounds(v_max=veh.v_max, overload_max=veh.overload_max, overload_rate_max=veh.overload_rate_max,
+                        ref_speed_max=tp.ref_speed_max)
+        corners = tuple(float(c) for c in np.unique(tp.knot_t[1:-1]) if c < t[-1])
+        notes = (f"{path.name}: {len(mission)} waypoints, {tp.duration:.1f} s at the plan's speeds "
+                 f"(default {veh.default_speed:g} m/s), X2 = {tp.ref_speed_max:.3g} m/s; vehicle {veh.name!r} limits",
+                 "clean polyline input; true acceleration 0 between corners")
+        name = "mission_" + path.stem.replace("-", "_")
+        out.append(_split_record(name, f"mission {path.name}", t, x.copy(), x, dx, np.zeros_like(x), bounds, notes,
+                                 corners=corners, stretch=_constant_velocity_stretch(t, dx)))
+    return out, skipped
+
+
+def from_csv(path: str | os.PathLike, *, seed: int = 0) -> Scenario:
+    """A user's record: columns ``t,x,y,z`` and optional ``vx,vy,vz`` (taken as the true velocity)."""
+    p = Path(path)
+    try:
+        text = p.read_text(encoding="utf-8-sig")
+    except OSError as exc:
+        raise InputError(f"{p}: cannot read the input file: {exc.strerror or exc}") from None
+    rows = list(csv.reader(line for line in text.splitlines() if line.strip() and not line.lstrip().startswith("#")))
+    if not rows:
+        raise InputError(f"{p}: the file is empty: expected a header t,x,y,z[,vx,vy,vz]")
+    head = [h.strip().lower() for h in rows[0]]
+    for col in ("t", "x", "y", "z"):
+        if col not in head:
+            raise InputError(f"{p}: column {col!r} is missing: the header must name t,x,y,z (and optionally vx,vy,vz)")
+    has_v = all(c in head for c in ("vx", "vy", "vz"))
+    if not has_v and any(c in head for c in ("vx", "vy", "vz")):
+        raise InputError(f"{p}: give all of vx,vy,vz or none of them")
+    cols = ["t", "x", "y", "z"] + (["vx", "vy", "vz"] if has_v else [])
+    idx = [head.index(c) for c in cols]
+    data = []
+    for n, row in enumerate(rows[1:], start=2):
+        try:
+            vals = [float(row[i]) for i in idx]
+        except (IndexError, ValueError):
+            raise InputError(f"{p}: line {n}: expected numbers in columns {','.join(cols)}, got {','.join(row)!r}") from None
+        if not all(math.isfinite(v) for v in vals):
+            raise InputError(f"{p}: line {n}: non-finite value")
+        data.append(vals)
+    if len(data) < 20:
+        raise InputError(f"{p}: needs at least 20 samples, got {len(data)}")
+    a = np.array(data)
+    t = a[:, 0]
+    if np.any(np.diff(t) <= 0):
+        k = int(np.flatnonzero(np.diff(t) <= 0)[0]) + 2
+        raise InputError(f"{p}: time is not strictly increasing at data row {k}: sort or de-duplicate the samples")
+    t = t - t[0]
+    pos = a[:, 1:4]
+    x, dx, ddx, res_std = reference_derivatives(t, pos)
+    notes = [f"{p.name}: {t.size} samples, {t[-1]:.2f} s", f"truth x: cubic smoothing spline (GCV), residual std {res_std:.3g}"]
+    if has_v:
+        dx = a[:, 4:7]
+        _, _, ddx_v, _ = reference_derivatives(t, dx)
+        from scipy.interpolate import make_smoothing_spline
+
+        ddx = np.column_stack([make_smoothing_spline(t, dx[:, j]).derivative(1)(t) for j in range(3)])
+        notes.append("truth dx: the file's vx,vy,vz; truth ddx: derivative of a smoothing spline of them")
+    else:
+        ex, edx, eddx = _reference_error(t, res_std, float(np.sqrt(np.mean(dx**2))), seed)
+        notes.append(f"truth dx, ddx: spline derivatives; their error on a synthetic twin: dx {edx:.3g}, ddx {eddx:.3g} RMSE")
+    bounds, bnote = derive_bounds(dx, ddx)
+    notes.append(bnote)
+    return _split_record("input", f"user file {p.name}", t, pos, x, dx, ddx, bounds, notes)
+
+
+def build(name: str, *, seed: int = 0, data: Path | None = None, input_path=None) -> tuple[list[Scenario], list[str]]:
+    """Scenarios for ``name`` (one of :data:`SCENARIO_NAMES`, ``input`` or ``all``) and notes on skipped ones."""
+    if name == "all":
+        return build_all(seed=seed, data=data, input_path=input_path)
+    if name == "input":
+        if input_path is None:
+            raise InputError("--scenario input needs --input FILE.csv")
+        return [from_csv(input_path, seed=seed)], []
+    if name == "paper_clean":
+        return [paper(noisy=False, seed=seed)], []
+    if name == "paper_noisy":
+        return [paper(noisy=True, seed=seed)], []
+    if name == "sine_clean":
+        return [sine(noisy=False, seed=seed)], []
+    if name == "sine_noisy":
+        return [sine(noisy=True, seed=seed)], []
+    if name == "tum":
+        try:
+            return [tum(data=data, seed=seed)], []
+        except FileNotFoundError as exc:
+            return [], [f"tum: skipped, data file {exc} is absent"]
+    if name == "missions" or name.startswith("mission_"):
+        try:
+            found, skipped = missions(data=data)
+        except FileNotFoundError as exc:
+            return [], [f"missions: skipped, folder {exc} is absent"]
+        if name != "missions":
+            found = [s for s in found if s.name == name]
+            if not found:
+                raise InputError(f"no readable mission scenario named {name!r}")
+        return found, skipped
+    raise InputError(f"unknown scenario {name!r}: choose one of {', '.join(SCENARIO_NAMES + ('input', 'all'))}")
+
+
+def build_all(*, seed: int = 0, data: Path | None = None, input_path=None) -> tuple[list[Scenario], list[str]]:
+    """Every scenario (plus ``input`` when a file is given)."""
+    out, notes = [], []
+    for name in SCENARIO_NAMES + (("input",) if input_path is not None else ()):
+        s, n = build(name, seed=seed, data=data, input_path=input_path)
+        out += s
+        notes += n
+    return out, notes
