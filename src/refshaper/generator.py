@@ -330,8 +330,11 @@ class Generator:
         self._out = np.empty((3, x1.size))
         self._t: float | None = None
         self._n = 0
+        #: Largest integration step already checked for stability by _resolve_step.
+        self._h_checked = self.step
         if self.dt is not None:
             self._nominal = substeps(self.dt, self.step)
+            self._h_checked = self._nominal[1]
         #: Whether the last update held an axis because its sample was not finite.
         self.last_held = False
         #: Number of updates in which at least one axis was held.
@@ -389,6 +392,9 @@ class Generator:
             if not (math.isfinite(interval) and interval > 0.0):
                 raise InputError(f"sample time {t!r} is not after the previous one ({self._t!r})")
             n_sub, h = substeps(interval, self.step)
+            if h > self._h_checked:  # with dt given, only substeps(dt, step) was checked at construction
+                check_stable(h, linearised_eigenvalues(self.gains), self.method, what=f"the generator with {self.gains}")
+                self._h_checked = h
         if t is not None:
             self._t = float(t)
         _update(self._state, self._held, s, self._p, n_sub, h, self._code, self._out)
