@@ -92,6 +92,6 @@ def time_vector(name: str, t, n_samples: int) -> np.ndarray:
     if np.any(d <= 0):
         k = int(np.flatnonzero(d <= 0)[0]) + 1
         raise InputError(
-            f"{name} is not strictly increasing at sample {k} ({a[k - 1]!r} then {a[k]!r}): sort or de-duplicate the samples"
+            f"{name} is not strictly increasing at sample {k} ({float(a[k - 1])!r} then {float(a[k])!r}): sort or de-duplicate the samples"
         )
     return a
