@@ -163,7 +163,7 @@ def _update(s, held, sample, cfg, c1, c2, n_sub: int, h: float, method: int, pla
     return True
 
 
-@njit(cache=True)
+@njit(cache=True, nogil=True)  # nogil: refshaper.batch.simulate_many runs several simulate calls in threads
 def _run(s, chi, cfg, c1, c2, n_sub: int, h: float, method: int, plant: int, out) -> int:
     """Batch loop; returns the number of samples recorded (less than ``len(chi)`` if flight was left)."""
     held = chi[0].copy()
