@@ -157,8 +157,10 @@ class LowPass:
         self.method = method
         self.dt = None if dt is None else positive_finite("dt", dt)
         self.step = None if method == "exact" else (default_step(method) if step is None else positive_finite("step", step))
+        #: Largest integration step checked for stability so far (updates with t may need a longer one).
+        self._h_checked = None if self.step is None else (self.step if self.dt is None else substeps(self.dt, self.step)[1])
         if self.step is not None:
-            _check_method(method, self.constant.time_constant, self.step if self.dt is None else substeps(self.dt, self.step)[1])
+            _check_method(method, self.constant.time_constant, self._h_checked)
         self._tau = None if tau0 is None else vector("tau0", tau0, n_axes)
         self._n_axes = int(n_axes)
         self._held = np.zeros(self._n_axes)
@@ -170,10 +172,15 @@ class LowPass:
         if self.method == "exact":
             return 1, math.exp(-interval / self.constant.time_constant)
         n, h = substeps(interval, self.step)
+        if h > self._h_checked:
+            _check_method(self.method, self.constant.time_constant, h)
+            self._h_checked = h
         return n, _decay(h, self.constant.time_constant, self.method)
 
     def update(self, sample, *, t: float | None = None) -> np.ndarray:
         """Take the next sample; return the filter output at its time (held-input integration as in :func:`lowpass`)."""
+        if np.size(sample) != self._n_axes:  # vector() would broadcast a single value over every axis
+            raise InputError(f"sample has {np.size(sample)} values, expected {self._n_axes} (one per axis)")
         s = vector("sample", sample, self._n_axes)
         if self._tau is None:
             self._tau = s.copy()
