@@ -19,7 +19,9 @@ Procedure (for each method and scenario):
 4. The candidate with the smallest J is kept and evaluated on the scenario itself.
 
 The generator is tuned *inside* its guaranteed set: ``k1_fraction`` and ``m2_fraction`` position k1
-and m2 in their intervals (35), and ``k2`` is placed in (33) between ``4.4/(V_bar - X2)`` and
+and m2 in their intervals (35), ``m1_margin`` sets ``alpha`` of (36) (``m1`` above its lower end in
+(34), as a fraction of ``1.25 (V_bar - X2)``; :func:`refshaper.synthesize` falls back to the middle of
+(34) when that is too much) and ``k2`` is placed in (33) between ``4.4/(V_bar - X2)`` and
 ``k2_bar(U_bar)``, so every candidate satisfies (27), (32)-(35) and the jerk bound.
 """
 
@@ -70,7 +72,8 @@ def _c(v):
 SEARCH_SPACES: dict[str, tuple[Param, ...]] = {
     "generator": (Param("k2_position", "lin", _c(0.05), _c(1.0)),
                   Param("k1_fraction", "log", _c(0.01), _c(0.95)),
-                  Param("m2_fraction", "log", _c(0.02), _c(1.0))),
+                  Param("m2_fraction", "log", _c(0.02), _c(1.0)),
+                  Param("m1_margin", "log", _c(0.01), _c(1.0))),
     "hgo": (Param("bandwidth", "log", _c(0.2), _c(50.0)),),
     "levant": (Param("lipschitz", "log", _c(0.01), _c(1000.0)),
                Param("discretisation", "choice", options=("explicit", "implicit"))),
@@ -101,7 +104,8 @@ def _generator(params: dict, sc: Scenario) -> Estimator:
     if params.get("auto"):
         return SigmoidGenerator(synthesize(b))
     k1f, m2f = params["k1_fraction"], params["m2_fraction"]
-    alpha = 0.05
+    # alpha of (36): m1 = 2.75/k2 + 1.25 X2 + alpha, as a fraction of the widest interval (34) allows
+    alpha = params["m1_margin"] * 1.25 * (b.v_max - b.ref_speed_max)
     lo = k2_min(b)
     hi = k2_bar(b, alpha=alpha, k1_fraction=k1f, m2_fraction=m2f) - alpha
     if not (math.isfinite(hi) and hi > lo):

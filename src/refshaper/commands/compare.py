@@ -1,0 +1,84 @@
+"""``refshaper compare``: the generator against the baselines on the comparison scenarios."""
+
+from __future__ import annotations
+
+import argparse
+import sys
+import time
+
+from ..errors import InputError
+
+__all__ = ["register", "run"]
+
+HELP = "compare the generator with the baselines (hgo, levant, han_td, kalman, lowpass_fd, ruckig)"
+
+
+def register(subparsers) -> None:
+    from ..compare.scenarios import SCENARIO_NAMES
+
+    p = subparsers.add_parser(
+        "compare",
+        help=HELP,
+        description=(
+            "Tune every method by the same procedure on a training twin of each scenario, run it through its "
+            "streaming face, and write results.csv, results.md and one plot per scenario to --out."
+        ),
+    )
+    p.add_argument("--scenario", default="all", metavar="NAME",
+                   help=f"one of {', '.join(SCENARIO_NAMES)}, mission_<file>, input, or all (default)")
+    p.add_argument("--input", metavar="FILE.csv", help="a CSV with columns t,x,y,z and optional vx,vy,vz")
+    p.add_argument("--out", required=True, metavar="DIR", help="output directory (must be new or empty)")
+    p.add_argument("--force", action="store_true", help="overwrite a non-empty --out")
+    p.add_argument("--seed", type=int, default=0, help="seed of the noise and of the tuning draws (default 0)")
+    p.add_argument("--budget", type=int, default=30,
+                   help="parameter sets tried per method and scenario (default 30; 1 keeps the defaults)")
+    p.add_argument("--data-dir", metavar="DIR", help="shared data folder (default $REFSHAPER_DATA_DIR or ../shared/data)")
+    p.add_argument("--methods", metavar="M,M", help="comma-separated subset of the methods (default all)")
+    p.add_argument("--no-plots", action="store_true", help="skip the figures")
+    p.add_argument("--quiet", action="store_true", help="no progress on stderr")
+    p.set_defaults(func=run)
+
+
+def run(args: argparse.Namespace) -> int:
+    from ..compare import METHODS
+    from ..compare.plots import plot_scenario
+    from ..compare.report import write_csv, write_markdown
+    from ..compare.runner import compare
+    from ..compare.scenarios import build
+    from ..outputs import output_directory
+
+    if args.budget < 1:
+        raise InputError(f"--budget must be at least 1, got {args.budget}")
+    methods = METHODS
+    if args.methods:
+        methods = tuple(m.strip() for m in args.methods.split(",") if m.strip())
+        bad = [m for m in methods if m not in METHODS]
+        if bad:
+            raise InputError(f"unknown method(s) {', '.join(bad)}: choose from {', '.join(METHODS)}")
+    name = args.scenario
+    if args.input is not None and name == "all":
+        name = "all"
+    elif args.input is not None and name != "input":
+        raise InputError("--input is used by --scenario input (or all): drop one of them")
+    started = time.perf_counter()
+    scenarios, skipped = build(name, seed=args.seed, data=args.data_dir, input_path=args.input)
+    if not scenarios:
+        raise InputError(f"no scenario to run for {name!r}: {'; '.join(skipped) or 'nothing found'}")
+    say = None if args.quiet else (lambda msg: print(f"refshaper compare: {msg}", file=sys.stderr, flush=True))
+    results = compare(scenarios, methods=methods, budget=args.budget, seed=args.seed, progress=say)
+    elapsed = time.perf_counter() - started
+    argv = ["refshaper", "compare", "--scenario", args.scenario, "--seed", str(args.seed), "--budget", str(args.budget)]
+    if args.input:
+        argv += ["--input", args.input]
+    header = [f"Command: `{' '.join(argv)}`; {elapsed:.0f} s wall time.",
+              "Tuning: random search, the same budget and objective for every method, on each scenario's training "
+              "twin (see docs/baselines.md)."]
+    with output_directory(args.out, force=args.force) as tmp:
+        write_csv(tmp / "results.csv", results)
+        write_markdown(tmp / "results.md", results, scenarios, skipped=skipped, header=header)
+        if not args.no_plots:
+            for sc in scenarios:
+                plot_scenario(tmp / f"plot_{sc.name}.png", sc, results)
+    if say:
+        say(f"wrote {args.out} ({len(results)} rows, {elapsed:.0f} s)")
+    return 0

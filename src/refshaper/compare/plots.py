@@ -1,0 +1,63 @@
+"""Plots of a comparison: estimates against the truth, one figure per scenario (matplotlib, Agg, lazy)."""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Sequence
+
+import numpy as np
+
+from . import METHODS
+from .runner import MethodResult
+from .scenarios import Scenario
+
+__all__ = ["plot_scenario"]
+
+
+def _pyplot():
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    return plt
+
+
+def plot_scenario(path: Path, sc: Scenario, results: Sequence[MethodResult], *, axis: int = 0) -> None:
+    """Error of x, and dx, ddx against the truth, for one axis, every method that ran."""
+    plt = _pyplot()
+    fig, axes = plt.subplots(3, 1, figsize=(10, 9), sharex=True)
+    t = sc.t
+    cmap = plt.get_cmap("tab10")
+    rows = [r for r in results if r.scenario == sc.name and r.series is not None]
+    amax = sc.bounds.accel_max
+    if sc.dx is not None:
+        axes[1].plot(t, sc.dx[:, axis], color="black", lw=2.0, label="truth")
+    if sc.ddx is not None:
+        axes[2].plot(t, sc.ddx[:, axis], color="black", lw=2.0, label="truth")
+    for r in rows:
+        c = cmap(METHODS.index(r.method) % 10 if r.method in METHODS else 9)
+        s = r.series
+        if s.x is not None:
+            axes[0].plot(t, s.x[:, axis] - sc.x[:, axis], color=c, lw=0.8, label=r.method)
+        if s.dx is not None:
+            axes[1].plot(t, s.dx[:, axis], color=c, lw=0.8, label=r.method)
+        if s.ddx is not None:
+            axes[2].plot(t, s.ddx[:, axis], color=c, lw=0.6, label=r.method)
+    axes[0].set_ylabel(f"x_hat - x, axis {axis} (m)")
+    axes[1].set_ylabel("dx (m/s)")
+    axes[2].set_ylabel("ddx (m/s^2)")
+    axes[2].set_ylim(-1.5 * amax, 1.5 * amax)
+    for lim in (sc.bounds.v_max, -sc.bounds.v_max):
+        axes[1].axhline(lim, color="grey", ls="--", lw=0.8)
+    for lim in (amax, -amax):
+        axes[2].axhline(lim, color="grey", ls="--", lw=0.8)
+    if np.isfinite(sc.score_from):
+        for ax in axes:
+            ax.axvline(sc.score_from, color="grey", ls=":", lw=0.8)
+    axes[2].set_xlabel("t (s)")
+    axes[0].legend(loc="upper right", fontsize=7, ncol=4)
+    axes[0].set_title(f"{sc.name}: {sc.description}")
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)

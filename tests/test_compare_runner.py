@@ -1,0 +1,178 @@
+"""Scenarios, tuning, runner, report and the ``refshaper compare`` command, on small cases."""
+
+from __future__ import annotations
+
+import csv
+import math
+
+import numpy as np
+import pytest
+
+from refshaper.cli import main
+from refshaper.compare import METHODS, scenarios, tuning
+from refshaper.compare.runner import METRIC_COLUMNS, compare, score, stream_timed
+from refshaper.synthesis import check_gains
+
+
+def _short(sc, n=600):
+    """The first n samples of a scenario and of its twin (fast tests)."""
+    from dataclasses import replace
+
+    cut = lambda s: replace(s, t=s.t[:n], signal=s.signal[:n], x=s.x[:n], dx=s.dx[:n], ddx=s.ddx[:n],  # noqa: E731
+                            corners=tuple(c for c in s.corners if c < s.t[n - 1]),
+                            stretch=None if s.stretch is None or s.stretch[1] > s.t[n - 1] else s.stretch)
+    return replace(cut(sc), training=None if sc.training is None else cut(sc.training))
+
+
+def test_paper_scenario_truth_and_noise():
+    sc = scenarios.paper(noisy=True, seed=3)
+    assert sc.t[1] - sc.t[0] == pytest.approx(scenarios.SAMPLE_PERIOD)
+    noise = sc.signal - sc.x
+    assert np.var(noise) == pytest.approx(scenarios.NOISE_VARIANCE, rel=0.05)
+    # the truth velocity integrates to the truth position (trapezoid on a polyline with corners on samples)
+    x = sc.x[0] + np.concatenate([[0.0 * sc.x[0]], np.cumsum(0.5 * (sc.dx[1:] + sc.dx[:-1]) * 0.01, axis=0)])
+    assert np.abs(x - sc.x).max() < 0.02 + 1e-9  # one sample of the jump at each corner
+    again = scenarios.paper(noisy=True, seed=3)
+    np.testing.assert_array_equal(again.signal, sc.signal)
+    assert not np.array_equal(scenarios.paper(noisy=True, seed=4).signal, sc.signal)
+    assert not np.array_equal(sc.training.signal, sc.signal)  # the tuning never sees the scored noise
+
+
+def test_sine_scenario_derivatives_are_consistent():
+    sc = scenarios.sine(noisy=False)
+    dt = sc.t[1] - sc.t[0]
+    np.testing.assert_allclose(np.gradient(sc.x, dt, axis=0)[1:-1], sc.dx[1:-1], atol=5e-4)
+    np.testing.assert_allclose(np.gradient(sc.dx, dt, axis=0)[1:-1], sc.ddx[1:-1], atol=2e-3)
+    assert np.abs(sc.dx).max() <= sc.bounds.ref_speed_max
+
+
+def test_paper_gains_are_admissible_for_paper_bounds():
+    from refshaper import PAPER_GAINS_43
+
+    assert all(i.holds for i in check_gains(PAPER_GAINS_43, scenarios.PAPER_BOUNDS, jerk=True))
+
+
+def test_reference_derivatives_error_on_a_known_signal():
+    """The smoothing spline used as truth for real records: on 100 Hz samples of sin(t) with 1 mm noise
+    its velocity is within 2 cm/s RMS (a tenth of what the estimators are judged on)."""
+    t = np.arange(0.0, 20.0, 0.01)
+    rng = np.random.default_rng(0)
+    y = np.column_stack([np.sin(t)]) + 1e-3 * rng.standard_normal((t.size, 1))
+    x, dx, ddx, res = scenarios.reference_derivatives(t, y)
+    inner = slice(100, -100)
+    assert np.sqrt(np.mean((dx[inner, 0] - np.cos(t[inner])) ** 2)) < 0.02
+    assert res == pytest.approx(1e-3, rel=0.3)
+
+
+def test_generator_candidates_stay_in_the_guaranteed_set():
+    sc = scenarios.paper(noisy=False)
+    ok = 0
+    for params in tuning.candidates("generator", sc, 12, seed=1)[1:]:
+        try:
+            est = tuning.make_estimator("generator", params, sc)
+        except Exception:
+            continue
+        ok += 1
+        assert all(i.holds for i in check_gains(est.gains, sc.bounds, jerk=True)), params
+    assert ok >= 6
+
+
+def test_tuning_is_seeded_and_respects_budget():
+    sc = _short(scenarios.sine(noisy=True))
+    a = tuning.tune("kalman", sc, budget=5, seed=2)
+    b = tuning.tune("kalman", sc, budget=5, seed=2)
+    assert a.params == b.params and a.evaluations == 5
+    assert tuning.tune("kalman", sc, budget=1).params == tuning.DEFAULTS["kalman"](sc)
+
+
+def test_objective_penalises_limit_violations():
+    sc = _short(scenarios.paper(noisy=False))
+    est = tuning.make_estimator("lowpass_fd", {"tau": 0.01}, sc).run(sc.t, sc.signal)
+    m = score(est, sc)
+    assert m["a_violations"] > 0
+    j_acc = m["rmse_x"] / 2.0 + m["rmse_dx"] / 2.0 + m["rmse_ddx"] / sc.bounds.accel_max
+    assert tuning.objective(est, sc) == pytest.approx(j_acc + 10.0 * m["a_violations"] / sc.n_samples)
+
+
+def test_stream_timed_equals_batch():
+    sc = _short(scenarios.paper(noisy=True))
+    est = tuning.make_estimator("levant", {"lipschitz": 5.0, "discretisation": "implicit"}, sc)
+    series, per = stream_timed(est, sc.t, sc.signal)
+    batch = est.run(sc.t, sc.signal)
+    np.testing.assert_allclose(series.ddx, batch.ddx, rtol=0, atol=1e-12)
+    assert per > 0
+
+
+def test_compare_rows_for_every_method():
+    sc = _short(scenarios.paper(noisy=True), n=400)
+    res = compare([sc], budget=2, seed=0)
+    assert [r.method for r in res] == list(METHODS)
+    for r in res:
+        if r.method == "ruckig" and r.note.startswith("not run"):
+            continue
+        assert set(r.metrics) == set(METRIC_COLUMNS)
+        assert math.isfinite(r.metrics["rmse_dx"]) and r.metrics["v_violations"] >= 0
+    gen = next(r for r in res if r.method == "generator")
+    # the generator's a-priori bounds (29), (31) hold on the noisy input
+    assert gen.metrics["v_violations"] == 0 and gen.metrics["a_violations"] == 0
+
+
+def test_cli_compare_writes_results(tmp_path):
+    out = tmp_path / "res"
+    code = main(["compare", "--scenario", "paper_clean", "--out", str(out), "--budget", "1", "--quiet",
+                 "--methods", "generator,levant,kalman"])
+    assert code == 0
+    rows = list(csv.DictReader(open(out / "results.csv")))
+    assert [r["method"] for r in rows] == ["generator", "levant", "kalman"]
+    assert {"rmse_dx", "rmse_ddx", "lag_dx_s", "a_violations", "us_per_sample"} <= set(rows[0])
+    assert "| generator |" in (out / "results.md").read_text()
+    assert (out / "plot_paper_clean.png").stat().st_size > 1000
+    # a second run into the same directory needs --force
+    assert main(["compare", "--scenario", "paper_clean", "--out", str(out), "--budget", "1", "--quiet",
+                 "--methods", "kalman"]) == 2
+
+
+@pytest.mark.parametrize("argv", [
+    ["compare", "--scenario", "nope", "--out", "X"],
+    ["compare", "--scenario", "input", "--out", "X"],
+    ["compare", "--methods", "generator,foo", "--out", "X"],
+    ["compare", "--budget", "0", "--out", "X"],
+])
+def test_cli_compare_bad_input_is_one_line_exit_2(argv, tmp_path, capsys):
+    argv = [a if a != "X" else str(tmp_path / "o") for a in argv]
+    assert main(argv) == 2
+    err = capsys.readouterr().err.strip()
+    assert err.count("\n") == 0 and "error" in err
+    assert not (tmp_path / "o").exists()
+
+
+def test_user_csv_input(tmp_path):
+    t = np.arange(0.0, 8.0, 0.02)
+    x = np.column_stack([np.sin(t), 0.5 * t, np.cos(t)])
+    v = np.column_stack([np.cos(t), 0.5 + 0 * t, -np.sin(t)])
+    f = tmp_path / "rec.csv"
+    with open(f, "w") as fh:
+        fh.write("t,x,y,z,vx,vy,vz\n")
+        for row in np.column_stack([t, x, v]):
+            fh.write(",".join(f"{a:.9f}" for a in row) + "\n")
+    sc = scenarios.from_csv(f)
+    np.testing.assert_allclose(sc.dx, v)  # given velocity is the truth
+    assert sc.score_from == pytest.approx(t[t.size // 2])
+    bad = tmp_path / "bad.csv"
+    bad.write_text("t,x,y\n0,1,2\n")
+    with pytest.raises(Exception, match="column 'z' is missing"):
+        scenarios.from_csv(bad)
+    bad.write_text("t,x,y,z\n" + "\n".join(f"{k},1,2,3" for k in range(30)) + "\n3,1,2,oops\n")
+    with pytest.raises(Exception, match="line 32"):
+        scenarios.from_csv(bad)
+
+
+def test_real_data_scenarios_or_skip():
+    d = scenarios.data_dir()
+    if not (d / "trajectories" / "tum_freiburg1_xyz_groundtruth.txt").is_file():
+        pytest.skip("shared data absent")
+    found, skipped = scenarios.build("missions")
+    assert found and all(s.name.startswith("mission_") for s in found)
+    assert any("without_mission" in s for s in skipped)  # readers refuse it: skipped with a note
+    for s in found:
+        assert np.abs(s.dx).max() <= s.bounds.ref_speed_max * (1 + 1e-9)
