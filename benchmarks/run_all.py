@@ -1,0 +1,392 @@
+"""Run every refshaper benchmark and write docs/benchmarks.md.
+
+    python benchmarks/run_all.py [--quick] [--mc-seeds N] [--out docs/benchmarks.md]
+
+Every figure is measured in this run, and every ratio compares two figures of this run. Each timing is
+the best of several repetitions (the machine is shared: the minimum is the least disturbed run);
+compared implementations are timed alternately. The C loops of benchmarks/c/kernels.c are compiled here
+with the system C compiler and checked to give the numbers refshaper gives.
+"""
+
+from __future__ import annotations
+
+import argparse
+import ctypes
+import datetime
+import os
+import platform
+import shutil
+import subprocess
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+import numpy as np
+
+HERE = Path(__file__).resolve().parent
+ROOT = HERE.parent
+sys.path.insert(0, str(HERE))
+
+import naive  # noqa: E402
+
+import numba  # noqa: E402
+import refshaper  # noqa: E402
+from refshaper import closed_loop as cl  # noqa: E402
+from refshaper import generator as gen  # noqa: E402
+from refshaper.batch import generate_many  # noqa: E402
+from refshaper.experiments import load_experiment, reference_signal, run_experiment  # noqa: E402
+
+CFLAGS = ["-O3", "-march=native", "-ffp-contract=off", "-shared", "-fPIC"]
+TARGETS = {"gen": 1.5, "loop": 3.0, "batch": 2.0, "speedup": 1.7, "stream_us": 1.0, "mc_s": 15.0}
+
+
+# ----------------------------------------------------------------------------------------------------
+def best(fn, repeat: int) -> float:
+    """Best wall time of ``repeat`` calls of ``fn`` (s)."""
+    times = []
+    for _ in range(repeat):
+        t0 = time.perf_counter()
+        fn()
+        times.append(time.perf_counter() - t0)
+    return min(times)
+
+
+def alternate(fns: dict, repeat: int) -> dict:
+    """Best time of each function, calling them in turn ``repeat`` times."""
+    out = {k: float("inf") for k in fns}
+    for _ in range(repeat):
+        for k, f in fns.items():
+            t0 = time.perf_counter()
+            f()
+            out[k] = min(out[k], time.perf_counter() - t0)
+    return out
+
+
+def build_c(tmp: Path):
+    cc = shutil.which("gcc") or shutil.which("cc")
+    if cc is None:
+        raise SystemExit("no C compiler found (gcc)")
+    lib = tmp / "kernels.so"
+    subprocess.run([cc, *CFLAGS, str(HERE / "c" / "kernels.c"), "-o", str(lib), "-lm"], check=True)
+    version = subprocess.run([cc, "--version"], capture_output=True, text=True).stdout.splitlines()[0]
+    so = ctypes.CDLL(str(lib))
+    P = ctypes.c_void_p
+    L = ctypes.c_long
+    for name in ("gen_run", "gen_run_sample_major"):
+        f = getattr(so, name)
+        f.argtypes = [L, L, P, P, P, P, P, P]
+        f.restype = None
+    so.loop_run.argtypes = [L, P, P, P, P, P, L, ctypes.c_double, ctypes.c_int, P]
+    so.loop_run.restype = L
+    return so, f"{cc} {' '.join(CFLAGS[:3])} ({version})"
+
+
+def ptr(a: np.ndarray):
+    assert a.flags.c_contiguous
+    return a.ctypes.data
+
+
+def machine() -> list[str]:
+    lines = []
+    try:
+        info = subprocess.run(["lscpu"], capture_output=True, text=True).stdout
+        keep = ("Model name", "CPU(s):", "Thread(s) per core", "L1d cache", "L2 cache", "L3 cache", "Hypervisor vendor")
+        lines += [" ".join(l.split()) for l in info.splitlines() if l.startswith(keep)]
+    except OSError:
+        lines.append(platform.processor())
+    lines.append(f"OS: {platform.platform()}; Python {platform.python_version()}; NumPy {np.__version__}; "
+                 f"numba {numba.__version__} (threading layer {numba.config.THREADING_LAYER}, "
+                 f"{numba.config.NUMBA_NUM_THREADS} threads); refshaper {refshaper.__version__}")
+    return lines
+
+
+# ----------------------------------------------------------------------------------------------------
+def bench_single(so, rows, quick):
+    """1. One paper trajectory: generator only and full closed loop (exp2), ns per step."""
+    spec = load_experiment("exp2")
+    rng = np.random.default_rng(0)
+    t, chi_true = reference_signal(spec)
+    chi = np.ascontiguousarray(chi_true + rng.normal(0.0, np.sqrt(0.1), chi_true.shape))
+    n = chi.shape[0]
+    rep = 3 if quick else 7
+    res = {}
+
+    # --- generator: kernel, public function, C loop, NumPy per step
+    p = spec.gains.as_array()
+    n_sub, h = gen.plan_intervals(np.full(n, spec.dt), spec.dt)
+    out_nb = np.empty((n, 3, 3))
+    out_c = np.empty((n, 3, 3))
+
+    def state0():
+        return gen._initial_state(spec.gains, chi[0].copy(), None, 3)
+
+    st = state0()
+    gen._run(st, chi, p, n_sub, h, 0, out_nb)
+    st_c = state0()
+    so.gen_run_sample_major(n, 3, ptr(st_c), ptr(chi), ptr(p), ptr(n_sub), ptr(h), ptr(out_c))
+    res["gen_c_vs_numba_maxdiff"] = float(np.abs(out_c - out_nb).max())
+    tm = alternate({
+        "kernel": lambda: gen._run(state0(), chi, p, n_sub, h, 0, out_nb),
+        "generate": lambda: refshaper.generate(spec.gains, chi, spec.dt),
+        "c": lambda: so.gen_run_sample_major(n, 3, ptr(state0()), ptr(chi), ptr(p), ptr(n_sub), ptr(h), ptr(out_c)),
+    }, rep)
+    m = 25_000  # the NumPy loop is run on the first 2.5 s
+    ref = naive.generator(chi[:m], p, spec.dt)
+    res["gen_numpy_vs_numba_maxdiff"] = float(np.abs(ref - out_nb[:m]).max())
+    tm["numpy"] = best(lambda: naive.generator(chi[:m], p, spec.dt), 1 if quick else 2) * n / m
+    res["gen"] = {k: v / n * 1e9 for k, v in tm.items()}
+
+    # --- closed loop (exp2: canonical plant, pre-filter, Euler 1e-4): kernel, simulate, C, NumPy
+    pre = spec.prefilter
+    kw = dict(chi_true=chi_true, c1=spec.c1, c2=spec.c2, prefilter=pre.constant, tau1_0=pre.tau0,
+              x2_0=spec.x2_0, plant=spec.plant, method=spec.method)
+    r = refshaper.simulate(chi, spec.dt, spec.gains, **kw)
+    s0 = np.concatenate([r.x1[0], r.x2[0], r.tau1[0], r.tau2[0], r.y1[0], r.y2[0]])
+    g = spec.gains
+    cfg = np.array([g.m1, g.k1, g.m2, g.k2, pre.constant.time_constant, 0.0, refshaper.constants.GRAVITY])
+    c1, c2 = np.array(spec.c1), np.array(spec.c2)
+    code = cl.PLANTS[spec.plant]
+    onb = np.empty((n, cl._NCOL))
+    oc = np.empty((n, cl._NCOL))
+    cl._run(s0.copy(), chi, cfg, c1, c2, 1, spec.dt, 0, code, onb)
+    so.loop_run(n, ptr(s0.copy()), ptr(chi), ptr(cfg), ptr(c1), ptr(c2), 1, spec.dt, code, ptr(oc))
+    res["loop_c_vs_numba_maxdiff"] = float(np.abs(oc - onb).max())
+    res["loop_simulate_vs_kernel_maxdiff"] = float(np.abs(r.y1 - onb[:, 15:18]).max())
+    tm = alternate({
+        "kernel": lambda: cl._run(s0.copy(), chi, cfg, c1, c2, 1, spec.dt, 0, code, onb),
+        "simulate": lambda: refshaper.simulate(chi, spec.dt, spec.gains, **kw),
+        "c": lambda: so.loop_run(n, ptr(s0.copy()), ptr(chi), ptr(cfg), ptr(c1), ptr(c2), 1, spec.dt, code, ptr(oc)),
+    }, rep)
+    m = 10_000
+    y1 = naive.closed_loop(s0, chi[:m], cfg, c1, c2, spec.dt)
+    res["loop_numpy_vs_numba_maxdiff"] = float(np.abs(y1 - onb[:m, 15:18]).max())
+    tm["numpy"] = best(lambda: naive.closed_loop(s0, chi[:m], cfg, c1, c2, spec.dt), 1) * n / m
+    res["loop"] = {k: v / n * 1e9 for k, v in tm.items()}
+    return res
+
+
+def bench_batch(so, quick):
+    """2. Batch: ns per channel-step, 1 and 2 threads, 10^3..10^5 channels, against the C loop (1 core)."""
+    gains = refshaper.PAPER_GAINS_43
+    p = gains.as_array()
+    dt, step = 1e-2, 1e-4  # 100 Euler steps per sample
+    total = 5e6 if quick else 2e7  # channel-steps per measurement
+    rep = 2 if quick else 3
+    rng = np.random.default_rng(1)
+    rows = []
+    threads = [1, 2] if numba.config.NUMBA_NUM_THREADS >= 2 else [1]
+    for n_ch in (1_000, 10_000, 100_000):
+        n = max(3, int(round(total / (n_ch * 100))) + 1)
+        chi = np.cumsum(rng.normal(0.0, 0.05, (1, n, n_ch)), axis=1)  # 1 signal x n_ch axes
+        n_sub, h = gen.plan_intervals(np.full(n, dt), step)
+        steps = float(n_sub.sum()) * n_ch
+        x = np.ascontiguousarray(chi[0])
+        out_c = np.empty((n, 3, n_ch))
+
+        def c_run():
+            st = np.full((3, n_ch), np.nan)
+            st[0] = x[0]
+            st[1] = gen.DEFAULT_X2_0
+            so.gen_run_sample_major(n, n_ch, ptr(st), ptr(x), ptr(p), ptr(n_sub), ptr(h), ptr(out_c))
+
+        fns = {"c": c_run}
+        for nt in threads:
+            def nb(nt=nt):
+                numba.set_num_threads(nt)
+                generate_many(gains, chi, dt, step=step)
+            fns[f"numba_{nt}"] = nb
+        nb_out = generate_many(gains, chi, dt, step=step)
+        c_run()
+        diff = float(np.abs(out_c[:, 2, :].T - nb_out.dx2[0].T).max())
+        tm = alternate(fns, rep)
+        numba.set_num_threads(numba.config.NUMBA_NUM_THREADS)
+        rows.append({"channels": n_ch, "samples": n, "diff": diff, **{k: v / steps * 1e9 for k, v in tm.items()}})
+    return rows
+
+
+def bench_stream(quick):
+    """3. Streaming: us per Generator.update of a 3-axis sample, against ruckig's update for 3 DoF."""
+    n = 20_000 if quick else 100_000
+    rng = np.random.default_rng(2)
+    samples = np.cumsum(rng.normal(0.0, 0.01, (n, 3)), axis=0)
+    lists = samples.tolist()
+    res = {}
+
+    def ours(data):
+        g = refshaper.Generator(refshaper.PAPER_GAINS_43, samples[0], dt=1e-4)
+        upd = g.update
+        t0 = time.perf_counter()
+        for s in data:
+            upd(s)
+        return (time.perf_counter() - t0) / len(data) * 1e6
+
+    res["update_ndarray"] = min(ours(samples) for _ in range(3))
+    res["update_list"] = min(ours(lists) for _ in range(3))
+    try:
+        import ruckig
+    except ImportError:
+        return res
+    res["ruckig_version"] = getattr(ruckig, "__version__", "?")
+
+    def rk(new_target: bool):
+        otg = ruckig.Ruckig(3, 1e-4)
+        inp, out = ruckig.InputParameter(3), ruckig.OutputParameter(3)
+        inp.current_position = lists[0]
+        inp.current_velocity = [0.0, 0.0, 0.0]
+        inp.current_acceleration = [0.0, 0.0, 0.0]
+        inp.target_position = lists[-1]
+        inp.max_velocity = [2.0, 2.0, 2.0]
+        inp.max_acceleration = [4.0, 4.0, 4.0]
+        inp.max_jerk = [100.0, 100.0, 100.0]
+        upd = otg.update
+        t0 = time.perf_counter()
+        for s in lists:
+            if new_target:
+                inp.target_position = s
+            upd(inp, out)
+            out.pass_to_input(inp)
+        return (time.perf_counter() - t0) / len(lists) * 1e6
+
+    res["ruckig_new_target"] = min(rk(True) for _ in range(3))
+    res["ruckig_same_target"] = min(rk(False) for _ in range(3))
+    return res
+
+
+def bench_mc(n_seeds: int):
+    """4. Monte Carlo: n_seeds of exp2 through refshaper.sweep (all local cores)."""
+    from refshaper.sweep import run_sweep
+
+    spec = load_experiment("exp2")
+    t0 = time.perf_counter()
+    run_experiment(spec, 0)
+    one = time.perf_counter() - t0
+    t0 = time.perf_counter()
+    res = run_sweep(spec, seeds=range(n_seeds))
+    wall = time.perf_counter() - t0
+    return {"seeds": n_seeds, "wall": wall, "one_run": one, "workers": res.info.get("workers"),
+            "e11_mean": res.summary[0]["e11_mean__mean"] if res.summary else None}
+
+
+def bench_start():
+    """Cold (empty numba cache) and warm start of ``refshaper run deterministic``."""
+    exe = shutil.which("refshaper")
+    if exe is None:
+        return None
+    out = {}
+    with tempfile.TemporaryDirectory() as tmp:
+        env = dict(os.environ, NUMBA_CACHE_DIR=str(Path(tmp) / "cache"))
+        for label in ("cold", "warm", "warm2"):
+            dest = Path(tmp) / f"out-{label}"
+            t0 = time.perf_counter()
+            subprocess.run([exe, "run", "deterministic", "--out", str(dest), "--no-figures"], env=env, check=True,
+                           capture_output=True)
+            out[label] = time.perf_counter() - t0
+        t0 = time.perf_counter()
+        subprocess.run([sys.executable, "-c", "import refshaper"], env=env, check=True)
+        out["import"] = time.perf_counter() - t0
+    out["warm"] = min(out.pop("warm"), out.pop("warm2"))
+    return out
+
+
+# ----------------------------------------------------------------------------------------------------
+def verdict(value: float, target: float, *, at_most: bool = True) -> str:
+    ok = value <= target if at_most else value >= target
+    return f"{'met' if ok else '**missed**'} (target {'<=' if at_most else '>='} {target:g})"
+
+
+def report(single, batch, stream, mc, start, compiler, wall, load, quick, command) -> str:
+    L = ["# Benchmarks", "",
+         f"Produced by `{command}` on {datetime.datetime.now(datetime.timezone.utc):%Y-%m-%d %H:%M} UTC in "
+         f"{wall:.0f} s{' (--quick: fewer repetitions, smaller sizes)' if quick else ''}. "
+         "Every ratio compares two figures measured in this same run; timings are the best of several "
+         "repetitions, compared implementations timed alternately. The machine is shared: load average "
+         f"{load[0]:.2f} at the start, {load[1]:.2f} at the end.", "",
+         "## Machine", ""] + [f"- {l}" for l in machine()] + [f"- C compiler: `{compiler}`", ""]
+    g, lp = single["gen"], single["loop"]
+    L += ["## 1. One paper trajectory (exp2: 25 s, step 1e-4 s, 3 axes, Euler)", "",
+          "ns per integration step (one step per sample).", "",
+          "| implementation | generator only | closed loop |", "|---|---:|---:|",
+          f"| refshaper kernel (`generator._run` / `closed_loop._run`) | {g['kernel']:.0f} | {lp['kernel']:.0f} |",
+          f"| refshaper public call (`generate` / `simulate`, with input checks and outputs) | {g['generate']:.0f} | {lp['simulate']:.0f} |",
+          f"| (b) plain C loop, same equations (`benchmarks/c/kernels.c`) | {g['c']:.0f} | {lp['c']:.0f} |",
+          f"| (a) NumPy per step (`benchmarks/naive.py`, timed on the first 2.5 s / 1 s) | {g['numpy']:.0f} | {lp['numpy']:.0f} |",
+          "", "| ratio | generator | closed loop |", "|---|---:|---:|",
+          f"| kernel / C | {g['kernel'] / g['c']:.2f}: {verdict(g['kernel'] / g['c'], TARGETS['gen'])} | "
+          f"{lp['kernel'] / lp['c']:.2f}: {verdict(lp['kernel'] / lp['c'], TARGETS['loop'])} |",
+          f"| public call / C | {g['generate'] / g['c']:.2f} | {lp['simulate'] / lp['c']:.2f} |",
+          f"| NumPy per step / kernel | {g['numpy'] / g['kernel']:.0f} | {lp['numpy'] / lp['kernel']:.0f} |", "",
+          f"Same numbers: C vs numba max difference {single['gen_c_vs_numba_maxdiff']:.1e} (generator), "
+          f"{single['loop_c_vs_numba_maxdiff']:.1e} (closed loop, all 27 recorded columns); NumPy vs numba "
+          f"{single['gen_numpy_vs_numba_maxdiff']:.1e} / {single['loop_numpy_vs_numba_maxdiff']:.1e}.", ""]
+    L += ["## 2. Batch: many independent channels (`refshaper.batch.generate_many`)", "",
+          "ns per channel-step; 100 Euler steps of 1e-4 s per sample; the C loop is the same sample-major "
+          "loop on one core.", "",
+          "| channels | samples | C loop, 1 core | numba, 1 thread | numba, 2 threads | numba 1 thread / C | speed-up 1 -> 2 |",
+          "|---:|---:|---:|---:|---:|---:|---:|"]
+    for r in batch:
+        two = r.get("numba_2", float("nan"))
+        L.append(f"| {r['channels']:,} | {r['samples']} | {r['c']:.2f} | {r['numba_1']:.2f} | {two:.2f} | "
+                 f"{r['numba_1'] / r['c']:.2f}: {verdict(r['numba_1'] / r['c'], TARGETS['batch'])} | "
+                 f"{r['numba_1'] / two:.2f}: {verdict(r['numba_1'] / two, TARGETS['speedup'], at_most=False)} |")
+    L += ["", f"Max difference numba vs C over all channels: {max(r['diff'] for r in batch):.1e}.", ""]
+    L += ["## 3. Streaming: one 3-axis sample from Python", "",
+          "| call | us per update |", "|---|---:|",
+          f"| `Generator.update(ndarray)` | {stream['update_ndarray']:.2f} |",
+          f"| `Generator.update(list)` | {stream['update_list']:.2f} |"]
+    if "ruckig_new_target" in stream:
+        L += [f"| ruckig {stream['ruckig_version']} `update` + `pass_to_input`, new target each call | {stream['ruckig_new_target']:.2f} |",
+              f"| ruckig `update` + `pass_to_input`, same target | {stream['ruckig_same_target']:.2f} |", "",
+              f"`Generator.update(ndarray)`: {verdict(stream['update_ndarray'], TARGETS['stream_us'])} us; "
+              f"against ruckig with a new target per call {stream['update_ndarray'] / stream['ruckig_new_target']:.2f}x, "
+              f"with a fixed target {stream['update_ndarray'] / stream['ruckig_same_target']:.2f}x (below 1 is faster)."]
+    L.append("")
+    if mc is not None:
+        L += ["## 4. Monte Carlo: exp2 over seeds (`refshaper.sweep.run_sweep`, all local cores)", "",
+              f"{mc['seeds']} seeds in {mc['wall']:.1f} s wall on {mc['workers']} worker processes "
+              f"({mc['wall'] / mc['seeds'] * mc['workers']:.2f} s per run per worker; one run in this process "
+              f"{mc['one_run']:.2f} s). Scaled to 1000 seeds: {mc['wall'] / mc['seeds'] * 1000:.0f} s, "
+              f"{verdict(mc['wall'] / mc['seeds'] * 1000, TARGETS['mc_s'])} s."
+              + ("" if mc["seeds"] == 1000 else " (measured on fewer seeds than 1000, scaled linearly)"), ""]
+    if start is not None:
+        L += ["## Start-up: `refshaper run deterministic --no-figures` in a fresh process", "",
+              f"- cold (empty numba cache: everything compiled): {start['cold']:.1f} s",
+              f"- warm (compiled kernels loaded from the cache): {start['warm']:.1f} s",
+              f"- `import refshaper` alone: {start['import']:.1f} s", ""]
+    return "\n".join(L) + "\n"
+
+
+def main(argv=None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--quick", action="store_true", help="fewer repetitions and smaller sizes (a smoke run)")
+    ap.add_argument("--mc-seeds", type=int, default=1000, help="seeds of the Monte Carlo benchmark (default 1000; 0 skips)")
+    ap.add_argument("--out", default=str(ROOT / "docs" / "benchmarks.md"))
+    args = ap.parse_args(argv)
+    command = "python benchmarks/run_all.py" + (" --quick" if args.quick else "") + (
+        f" --mc-seeds {args.mc_seeds}" if args.mc_seeds != 1000 else "")
+    t0 = time.perf_counter()
+    load0 = os.getloadavg()[0]
+    with tempfile.TemporaryDirectory() as tmp:
+        so, compiler = build_c(Path(tmp))
+        print("1. single trajectory ...", file=sys.stderr)
+        single = bench_single(so, None, args.quick)
+        print("2. batch ...", file=sys.stderr)
+        batch = bench_batch(so, args.quick)
+    print("3. streaming ...", file=sys.stderr)
+    stream = bench_stream(args.quick)
+    print("start-up ...", file=sys.stderr)
+    start = bench_start()
+    mc = None
+    if args.mc_seeds > 0:
+        print(f"4. Monte Carlo, {args.mc_seeds} seeds ...", file=sys.stderr)
+        mc = bench_mc(args.mc_seeds)
+    wall = time.perf_counter() - t0
+    text = report(single, batch, stream, mc, start, compiler, wall, (load0, os.getloadavg()[0]), args.quick, command)
+    Path(args.out).parent.mkdir(parents=True, exist_ok=True)
+    Path(args.out).write_text(text)
+    print(text)
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

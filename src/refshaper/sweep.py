@@ -1,0 +1,346 @@
+"""Monte Carlo over seeds and grids over parameters for any experiment, with Table 2 indicators aggregated.
+
+A sweep is the product ``grid points x seeds``; each pair is one :func:`refshaper.experiments.run_experiment`
+call (a *task*) whose Table 2 indicators are kept. Tasks run
+
+* embedded (default): on a process pool over all local cores, no set-up;
+* on a Dask cluster: ``scheduler="tcp://host:8786"`` (or a ``dask.distributed.Client``), with the
+  ``cluster`` extra installed.
+
+A task depends only on its spec, its parameter values and its seed, so local and distributed sweeps give
+the same numbers for the same seeds.
+
+Parameters that can be swept (``PARAMETERS``): the generator gains ``gains.m1``, ``gains.k1``,
+``gains.m2``, ``gains.k2``; the filters ``prefilter.cutoff`` / ``prefilter.time_constant`` and
+``postfilter.cutoff`` / ``postfilter.time_constant`` (of an experiment that has that filter); the noise
+``noise.variance`` (a constant variance, replacing the schedule) and ``noise.sample_period``.
+
+Examples
+--------
+>>> grid = parse_grid(["gains.k1=1,1.5", "noise.variance=0.1"])
+>>> grid
+{'gains.k1': [1.0, 1.5], 'noise.variance': [0.1]}
+>>> grid_points(grid)
+[{'gains.k1': 1.0, 'noise.variance': 0.1}, {'gains.k1': 1.5, 'noise.variance': 0.1}]
+"""
+
+from __future__ import annotations
+
+import csv
+import itertools
+import math
+import os
+import sys
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Iterable, Sequence
+
+import numpy as np
+
+from .errors import InputError, RefshaperError
+from .experiments.runner import run_experiment
+from .experiments.spec import ExperimentSpec, FilterSpec
+from .filters import FilterConstant
+from .gains import Gains
+
+__all__ = ["PARAMETERS", "INDICATORS", "SweepResult", "parse_grid", "grid_points", "apply_parameters", "run_task",
+           "run_sweep", "summarise"]
+
+PARAMETERS = ("gains.m1", "gains.k1", "gains.m2", "gains.k2", "prefilter.cutoff", "prefilter.time_constant",
+              "postfilter.cutoff", "postfilter.time_constant", "noise.variance", "noise.sample_period")
+
+#: Table 2 indicators kept per run: ``<variable>_<indicator>`` (see refshaper.experiments.metrics).
+INDICATORS = ("e11_mean", "e11_std", "e11_max", "zeta11_mean", "zeta11_std", "zeta11_max", "zeta11_max_abs",
+              "u1_mean", "u1_std", "u1_max")
+_STATS = ("mean", "std", "q05", "q50", "q95")
+
+
+# ----------------------------------------------------------------------------------------------------
+# grids
+# ----------------------------------------------------------------------------------------------------
+def _values(name: str, text: str) -> list[float]:
+    text = text.strip()
+    try:
+        if ":" in text:  # start:stop:count, both ends included
+            a, b, n = text.split(":")
+            count = int(n)
+            if count < 1:
+                raise ValueError
+            vals = np.linspace(float(a), float(b), count).tolist()
+        else:
+            vals = [float(v) for v in text.split(",") if v.strip()]
+    except ValueError:
+        raise InputError(f"bad values for {name}: {text!r}; give a,b,c or start:stop:count") from None
+    if not vals or not all(math.isfinite(v) for v in vals):
+        raise InputError(f"bad values for {name}: {text!r}; give finite numbers")
+    return vals
+
+
+def parse_grid(items: Iterable[str]) -> dict[str, list[float]]:
+    """Parse ``NAME=v1,v2,...`` or ``NAME=start:stop:count`` items into a grid (see ``PARAMETERS``)."""
+    grid: dict[str, list[float]] = {}
+    for item in items:
+        name, sep, text = item.partition("=")
+        name = name.strip()
+        if not sep:
+            raise InputError(f"bad --param {item!r}: write NAME=v1,v2,... or NAME=start:stop:count")
+        if name not in PARAMETERS:
+            raise InputError(f"unknown parameter {name!r}: choose from {', '.join(PARAMETERS)}")
+        if name in grid:
+            raise InputError(f"parameter {name} given twice")
+        grid[name] = _values(name, text)
+    return grid
+
+
+def grid_points(grid: dict[str, Sequence[float]] | None) -> list[dict[str, float]]:
+    """All combinations of the grid's values (one empty point for no grid), first parameter slowest."""
+    if not grid:
+        return [{}]
+    names = list(grid)
+    return [dict(zip(names, combo)) for combo in itertools.product(*(grid[n] for n in names))]
+
+
+def _filter(spec: ExperimentSpec, which: str, kind: str, value: float) -> ExperimentSpec:
+    f: FilterSpec | None = getattr(spec, which)
+    if f is None:
+        raise InputError(f"{spec.name} has no {which}: {which}.{kind} cannot be swept on it")
+    const = FilterConstant(**{kind: value})
+    return spec.with_changes(**{which: FilterSpec(const, f.tau0)})
+
+
+def apply_parameters(spec: ExperimentSpec, values: dict[str, float]) -> ExperimentSpec:
+    """``spec`` with the swept parameters replaced (names from ``PARAMETERS``)."""
+    for name, v in values.items():
+        group, _, key = name.partition(".")
+        if name not in PARAMETERS:
+            raise InputError(f"unknown parameter {name!r}: choose from {', '.join(PARAMETERS)}")
+        if group == "gains":
+            g = spec.gains
+            spec = spec.with_changes(gains=Gains(**{**{k: getattr(g, k) for k in ("m1", "k1", "m2", "k2")}, key: v}))
+        elif group in ("prefilter", "postfilter"):
+            spec = _filter(spec, group, key, v)
+        else:
+            if spec.noise is None:
+                raise InputError(f"{spec.name} has no noise: {name} cannot be swept on it")
+            if key == "variance":
+                if not v >= 0:
+                    raise InputError(f"noise.variance must be >= 0, got {v}")
+                noise = type(spec.noise)(((0.0, v),), spec.noise.sample_period, spec.noise.seeds, spec.noise.seed)
+            else:
+                if not v > 0:
+                    raise InputError(f"noise.sample_period must be > 0, got {v}")
+                noise = type(spec.noise)(spec.noise.schedule, v, spec.noise.seeds, spec.noise.seed)
+            spec = spec.with_changes(noise=noise)
+    return spec
+
+
+# ----------------------------------------------------------------------------------------------------
+# one task
+# ----------------------------------------------------------------------------------------------------
+def run_task(spec: ExperimentSpec, values: dict[str, float], seed: int | None) -> dict:
+    """One run of ``spec`` with ``values`` applied: its Table 2 indicators (NaN and ``error`` if it failed)."""
+    row: dict = {**values, "seed": seed}
+    try:
+        m = run_experiment(apply_parameters(spec, values), seed).metrics
+    except RefshaperError as exc:  # a grid point outside what the loop can fly, an unstable step, ...
+        row.update({k: math.nan for k in INDICATORS})
+        row["constraints_hold"] = False
+        row["error"] = f"{type(exc).__name__}: {exc}"
+        return row
+    for k in INDICATORS:
+        var, _, ind = k.partition("_")
+        row[k] = float(m[var][ind])
+    row["constraints_hold"] = bool(m["constraints"]["all_hold"])
+    row["error"] = ""
+    return row
+
+
+def _run_task_tuple(task: tuple) -> dict:
+    return run_task(*task)
+
+
+# ----------------------------------------------------------------------------------------------------
+# results
+# ----------------------------------------------------------------------------------------------------
+def summarise(runs: list[dict], parameters: Sequence[str]) -> list[dict]:
+    """Per grid point: runs, failures, and mean / std (ddof 1) / 5-50-95 % quantiles of each indicator."""
+    groups: dict[tuple, list[dict]] = {}
+    for r in runs:
+        groups.setdefault(tuple(r[p] for p in parameters), []).append(r)
+    out = []
+    for key, rows in groups.items():
+        ok = [r for r in rows if not r["error"]]
+        s: dict = {**dict(zip(parameters, key)), "runs": len(rows), "failed": len(rows) - len(ok),
+                   "constraints_hold": sum(bool(r["constraints_hold"]) for r in ok)}
+        for k in INDICATORS:
+            x = np.array([r[k] for r in ok], dtype=float)
+            stats = dict.fromkeys(_STATS, math.nan)
+            if x.size:
+                q = np.quantile(x, [0.05, 0.5, 0.95])
+                stats = {"mean": float(x.mean()), "std": float(x.std(ddof=1)) if x.size > 1 else 0.0,
+                         "q05": float(q[0]), "q50": float(q[1]), "q95": float(q[2])}
+            for st, v in stats.items():
+                s[f"{k}__{st}"] = v
+        out.append(s)
+    return out
+
+
+@dataclass(frozen=True)
+class SweepResult:
+    """All runs of a sweep (one row per grid point and seed) and their summary per grid point."""
+
+    experiment: str
+    parameters: tuple[str, ...]
+    runs: list[dict]
+    summary: list[dict]
+    info: dict = field(default_factory=dict)
+
+    def write_csv(self, runs_path, summary_path) -> None:
+        """``runs.csv`` (every run) and ``summary.csv`` (per grid point)."""
+        for rows, path in ((self.runs, runs_path), (self.summary, summary_path)):
+            if not rows:
+                continue
+            with open(path, "w", newline="") as f:
+                w = csv.DictWriter(f, fieldnames=list(rows[0]))
+                w.writeheader()
+                w.writerows(rows)
+
+    def plot(self, path) -> None:
+        """Table 2 indicators against the first swept parameter (median and 5-95 % band), or their spread over seeds."""
+        import matplotlib
+
+        matplotlib.use("Agg")
+        import matplotlib.pyplot as plt
+
+        panels = [("e11_mean", "|e11| mean, m"), ("e11_std", "|e11| std, m"), ("e11_max", "|e11| max, m"),
+                  ("zeta11_mean", "zeta11 mean, m"), ("zeta11_std", "zeta11 std, m"), ("zeta11_max", "zeta11 max, m"),
+                  ("u1_mean", "|u1| mean"), ("u1_std", "|u1| std"), ("u1_max", "|u1| max")]
+        fig, axes = plt.subplots(3, 3, figsize=(11, 8.5), constrained_layout=True)
+        for ax, (k, label) in zip(axes.flat, panels):
+            if self.parameters:
+                p = self.parameters[0]
+                others = self.parameters[1:]
+                lines: dict[tuple, list[dict]] = {}
+                for s in self.summary:
+                    lines.setdefault(tuple(s[o] for o in others), []).append(s)
+                for key, rows in lines.items():
+                    x = [r[p] for r in rows]
+                    mid = np.array([r[f"{k}__q50"] for r in rows])
+                    lab = ", ".join(f"{o}={v:g}" for o, v in zip(others, key)) or None
+                    ax.plot(x, mid, "o-", label=lab)
+                    ax.fill_between(x, [r[f"{k}__q05"] for r in rows], [r[f"{k}__q95"] for r in rows], alpha=0.25)
+                ax.set_xlabel(p)
+                if others and k == "e11_mean":
+                    ax.legend(fontsize=7)
+            else:
+                x = np.array([r[k] for r in self.runs if not r["error"]])
+                ax.hist(x, bins=max(5, min(40, x.size // 5 or 1)))
+                ax.set_xlabel("value over seeds")
+            ax.set_title(label, fontsize=9)
+        fig.suptitle(f"{self.experiment}: Table 2 indicators, {self.info.get('seeds', '?')} seeds per point")
+        fig.savefig(path, dpi=110)
+        plt.close(fig)
+
+
+# ----------------------------------------------------------------------------------------------------
+# running
+# ----------------------------------------------------------------------------------------------------
+def _local(tasks: list[tuple], workers: int, bar) -> list[dict]:
+    from concurrent.futures import ProcessPoolExecutor, as_completed
+    from multiprocessing import get_context
+
+    if workers == 1 or len(tasks) == 1:
+        out = []
+        for t in tasks:
+            out.append(_run_task_tuple(t))
+            if bar is not None:
+                bar.update()
+        return out
+    results: dict[int, dict] = {}
+    with ProcessPoolExecutor(max_workers=workers, mp_context=get_context("fork")) as pool:
+        futs = {pool.submit(_run_task_tuple, t): i for i, t in enumerate(tasks)}
+        for f in as_completed(futs):
+            results[futs[f]] = f.result()
+            if bar is not None:
+                bar.update()
+    return [results[i] for i in range(len(tasks))]
+
+
+def _distributed(tasks: list[tuple], scheduler, bar) -> tuple[list[dict], int]:
+    try:
+        from dask.distributed import Client, as_completed
+    except ImportError:
+        raise InputError("--scheduler needs dask.distributed: install refshaper with the 'cluster' extra") from None
+    own = not isinstance(scheduler, Client)
+    try:
+        client = Client(scheduler, timeout="10s") if own else scheduler
+    except (OSError, TimeoutError, ValueError) as exc:
+        raise InputError(f"cannot reach the Dask scheduler at {scheduler!r}: {exc}") from None
+    try:
+        futs = client.map(_run_task_tuple, tasks, pure=False)
+        index = {f.key: i for i, f in enumerate(futs)}
+        results: dict[int, dict] = {}
+        for f in as_completed(futs):
+            results[index[f.key]] = f.result()
+            if bar is not None:
+                bar.update()
+        n_workers = len(client.scheduler_info().get("workers", {}))
+    finally:
+        if own:
+            client.close()
+    return [results[i] for i in range(len(tasks))], n_workers
+
+
+def run_sweep(spec: ExperimentSpec, *, seeds: Iterable[int] | None = None, grid: dict[str, Sequence[float]] | None = None,
+              scheduler=None, workers: int | None = None, progress: bool = False) -> SweepResult:
+    """Run ``spec`` for every grid point and seed; aggregate the Table 2 indicators.
+
+    Parameters
+    ----------
+    spec : ExperimentSpec
+        E.g. ``refshaper.experiments.load_experiment("exp2")``.
+    seeds : iterable of int, optional
+        Noise seeds (default: the experiment's ``noise.seeds`` seeds from its ``noise.seed``; a
+        noise-free experiment runs once per point).
+    grid : dict, optional
+        ``{parameter: [values]}`` (see ``PARAMETERS`` and :func:`parse_grid`).
+    scheduler : str or dask.distributed.Client, optional
+        Run on this Dask cluster instead of the local process pool.
+    workers : int, optional
+        Local processes (default: all cores). Ignored with ``scheduler``.
+    progress : bool
+        Show a progress bar on stderr.
+    """
+    if not isinstance(spec, ExperimentSpec):
+        raise InputError("spec must be a refshaper.experiments.ExperimentSpec (see load_experiment)")
+    if seeds is None:
+        seeds = [None] if spec.noise is None else [spec.noise.seed + i for i in range(spec.noise.seeds)]
+    seeds = [None if s is None else int(s) for s in seeds]
+    if not seeds:
+        raise InputError("no seeds to run")
+    if spec.noise is None and len(seeds) > 1:
+        seeds = seeds[:1]  # no noise: every seed gives the same run
+    points = grid_points(grid)
+    for p in points:  # refuse a bad grid before starting any run
+        apply_parameters(spec, p)
+    tasks = [(spec, p, s) for p in points for s in seeds]
+    bar = None
+    if progress:
+        from tqdm import tqdm
+
+        bar = tqdm(total=len(tasks), desc=f"sweep {spec.name}", unit="run", file=sys.stderr, leave=False)
+    try:
+        if scheduler is not None:
+            runs, n_workers = _distributed(tasks, scheduler, bar)
+            where = "dask"
+        else:
+            n_workers = max(1, int(workers or os.cpu_count() or 1))
+            runs = _local(tasks, n_workers, bar)
+            where = "local"
+    finally:
+        if bar is not None:
+            bar.close()
+    params = tuple(grid or ())
+    info = {"runner": where, "workers": n_workers, "seeds": len(seeds), "points": len(points), "tasks": len(tasks),
+            "failed": sum(1 for r in runs if r["error"])}
+    return SweepResult(experiment=spec.name, parameters=params, runs=runs, summary=summarise(runs, params), info=info)
