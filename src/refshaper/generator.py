@@ -108,6 +108,22 @@ def _run(state, chi, p, n_sub, h, method: int, out) -> None:
         _update(state, held, chi[k], p, n_sub[k], h[k], method, out[k])
 
 
+@njit(cache=True)
+def _stream(buf, sample, out, n_sub: int, h: float, method: int) -> bool:
+    """Streaming entry: :func:`_update` on the packed buffer of a :class:`Generator`.
+
+    ``buf`` is ``state`` (3 n_axes), ``held`` (n_axes) and the gains (4) in one array, so that a call from
+    Python unboxes three arrays instead of five. Returns False, touching nothing, if ``sample`` is not
+    finite (the caller then applies its ``nan_policy``).
+    """
+    n = sample.shape[0]
+    for j in range(n):
+        if not math.isfinite(sample[j]):
+            return False
+    _update(buf[:3 * n].reshape((3, n)), buf[3 * n:4 * n], sample, buf[4 * n:4 * n + 4], n_sub, h, method, out)
+    return True
+
+
 # ----------------------------------------------------------------------------------------------------
 # helpers shared by both faces
 # ----------------------------------------------------------------------------------------------------
@@ -323,11 +339,17 @@ class Generator:
         self.method = method
         self.step = _resolve_step(gains, method, step, self.dt)
         self.nan_policy = nan_policy
-        self._state = _initial_state(gains, x1, x2_0, x1.size)
-        self._p = gains.as_array()
+        n = x1.size
+        # state (3, n), held (n) and gains (4) are views of one buffer: one array for the kernel call
+        self._buf = np.zeros(4 * n + 4)
+        self._state = self._buf[:3 * n].reshape(3, n)
+        self._state[...] = _initial_state(gains, x1, x2_0, n)
+        self._held = self._buf[3 * n:4 * n]
+        self._p = self._buf[4 * n:]
+        self._p[:] = gains.as_array()
         self._code = method_code(method)
-        self._held = np.zeros(x1.size)
-        self._out = np.empty((3, x1.size))
+        self._shape = (n,)
+        self._out_shape = (3, n)
         self._t: float | None = None
         self._n = 0
         #: Largest integration step already checked for stability by _resolve_step.
@@ -378,6 +400,19 @@ class Generator:
             interval since the previous sample, so irregular sampling and dropouts are handled; when
             omitted, the nominal ``dt`` is used.
         """
+        if t is None and self._n and self.dt is not None:
+            # fast path (a finite float sample of the right shape at the nominal period): one kernel call
+            try:
+                s = np.asarray(sample, dtype=np.float64)
+            except (TypeError, ValueError):
+                s = None
+            if s is not None and s.shape == self._shape:
+                o = np.empty(self._out_shape)
+                n_sub, h = self._nominal
+                if _stream(self._buf, s, o, n_sub, h, self._code):
+                    self._n += 1
+                    self.last_held = False
+                    return Estimate(o[0], o[1], o[2])
         s = self._clean(sample)
         if self._n == 0:
             n_sub, h = 0, 0.0
@@ -397,9 +432,9 @@ class Generator:
                 self._h_checked = h
         if t is not None:
             self._t = float(t)
-        _update(self._state, self._held, s, self._p, n_sub, h, self._code, self._out)
+        o = np.empty(self._out_shape)
+        _update(self._state, self._held, s, self._p, n_sub, h, self._code, o)
         self._n += 1
-        o = self._out.copy()
         return Estimate(o[0], o[1], o[2])
 
 
