@@ -17,7 +17,7 @@ from .bounds import Bounds
 from .constants import GRAVITY
 from .errors import InputError
 from .gains import Gains
-from .plant import A_GRAVITY, _b, _flight_state
+from .plant import A_GRAVITY
 
 __all__ = ["Check", "ConstraintReport", "check_run", "implied_overload"]
 
@@ -64,22 +64,30 @@ class ConstraintReport:
 def implied_overload(x2: np.ndarray, dx2: np.ndarray, g: float = GRAVITY) -> np.ndarray:
     """Overload ``w = B^T (dx2 - a g)/g`` a vehicle needs to fly ``(x2, dx2)`` exactly; shape (n, 3).
 
-    Where ``x2`` has no horizontal part the flight-path angle is undefined and the previous one is kept.
+    The angles come from ``x2`` by (7) (``Psi = atan2(-x23, x21)``); where ``x2`` has no horizontal part the
+    flight-path angle is undefined and the previous one is kept (0 before the first defined one).
     """
     x2 = np.asarray(x2, float)
     dx2 = np.asarray(dx2, float)
     if x2.ndim != 2 or x2.shape[1] != 3 or dx2.shape != x2.shape:
         raise InputError("implied_overload needs x2 and dx2 of shape (n, 3)")
-    out = np.empty_like(x2)
-    B = np.empty((3, 3))
-    theta = psi = 0.0
-    for k in range(x2.shape[0]):
-        V, th, ps = _flight_state(x2[k, 0], x2[k, 1], x2[k, 2])
-        if V > 0.0 and (x2[k, 0] != 0.0 or x2[k, 2] != 0.0):
-            theta, psi = th, ps
-        _b(theta, psi, B)
-        out[k] = B.T @ (dx2[k] - A_GRAVITY * g) / g
-    return out
+    V = np.sqrt(np.sum(x2 * x2, axis=1))
+    defined = (V > 0) & ((x2[:, 0] != 0) | (x2[:, 2] != 0))
+    idx = np.where(defined, np.arange(x2.shape[0]), -1)
+    np.maximum.accumulate(idx, out=idx)  # index of the last defined sample, -1 if none yet
+    safe_v = np.where(V > 0, V, 1.0)
+    theta = np.where(defined, np.arcsin(np.clip(x2[:, 1] / safe_v, -1.0, 1.0)), 0.0)
+    psi = np.where(defined, np.arctan2(-x2[:, 2], x2[:, 0]), 0.0)
+    theta = np.where(idx >= 0, theta[np.maximum(idx, 0)], 0.0)
+    psi = np.where(idx >= 0, psi[np.maximum(idx, 0)], 0.0)
+    v = (dx2 - A_GRAVITY * g) / g
+    ct, st, cp, sp = np.cos(theta), np.sin(theta), np.cos(psi), np.sin(psi)
+    # rows of B^T are the columns of B (6)
+    w = np.empty_like(x2)
+    w[:, 0] = ct * cp * v[:, 0] + st * v[:, 1] - ct * sp * v[:, 2]
+    w[:, 1] = -st * cp * v[:, 0] + ct * v[:, 1] + st * sp * v[:, 2]
+    w[:, 2] = sp * v[:, 0] + cp * v[:, 2]
+    return w
 
 
 def _worst(name, equation, values, t, limit, kind) -> Check:

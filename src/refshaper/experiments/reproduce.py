@@ -1,0 +1,256 @@
+"""``refshaper reproduce``: every experiment, Table 2 side by side with the paper, the studies behind our
+choices of what the paper leaves open, and a report.
+
+Runs are independent, so they are spread over the local cores (a process pool); each run returns only
+its metrics. The figures come from seed 0 of each experiment, re-run in the main process.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import os
+import sys
+import time
+from concurrent.futures import ProcessPoolExecutor, as_completed
+from dataclasses import dataclass, field
+from multiprocessing import get_context
+from pathlib import Path
+
+import numpy as np
+
+from ..filters import FilterConstant
+from .output import write_run
+from .runner import run_experiment
+from .spec import ExperimentSpec, FilterSpec, builtin_names, load_experiment
+
+__all__ = ["Job", "reproduce", "run_jobs", "NOISE_PERIODS", "TABLE2_EXPERIMENTS"]
+
+#: Noise sample periods of the sensitivity study (s).
+NOISE_PERIODS = (1e-4, 1e-3, 1e-2, 0.1)
+#: Experiments that have a column in Table 2.
+TABLE2_EXPERIMENTS = ("exp1b", "exp2", "exp3", "exp4")
+_INDICATORS = [("e11", "mean"), ("e11", "std"), ("e11", "max"), ("zeta11", "mean"), ("zeta11", "std"),
+               ("zeta11", "max"), ("u1", "mean"), ("u1", "std"), ("u1", "max")]
+
+
+@dataclass(frozen=True)
+class Job:
+    """One run: a study label, the spec, a seed and an optional noise period override."""
+
+    study: str
+    spec: ExperimentSpec
+    seed: int | None
+    noise_period: float | None = None
+
+
+def _run_job(job: Job) -> tuple[Job, dict]:
+    from ..errors import FlightModeError
+
+    try:
+        m = run_experiment(job.spec, seed=job.seed, noise_sample_period=job.noise_period).metrics
+    except FlightModeError as exc:
+        m = {"error": str(exc)}
+    return job, m
+
+
+def run_jobs(jobs: list[Job], *, workers: int | None = None, progress: bool = True) -> list[tuple[Job, dict]]:
+    """Run jobs on ``workers`` processes (default: all cores); results in the order of ``jobs``."""
+    workers = workers or os.cpu_count() or 1
+    bar = None
+    if progress:
+        from tqdm import tqdm
+
+        bar = tqdm(total=len(jobs), desc="runs", unit="run", file=sys.stderr, leave=False)
+    results: dict[int, tuple[Job, dict]] = {}
+    if workers == 1:
+        for i, j in enumerate(jobs):
+            results[i] = _run_job(j)
+            if bar:
+                bar.update()
+    else:
+        with ProcessPoolExecutor(max_workers=workers, mp_context=get_context("fork")) as pool:
+            futs = {pool.submit(_run_job, j): i for i, j in enumerate(jobs)}
+            for f in as_completed(futs):
+                results[futs[f]] = f.result()
+                if bar:
+                    bar.update()
+    if bar:
+        bar.close()
+    return [results[i] for i in range(len(jobs))]
+
+
+def _seeds(spec: ExperimentSpec, n: int | None) -> list[int | None]:
+    if spec.noise is None:
+        return [None]
+    count = spec.noise.seeds if n is None else n
+    return [spec.noise.seed + i for i in range(count)]
+
+
+def _study_jobs(specs: dict[str, ExperimentSpec], n_seeds: int) -> list[Job]:
+    jobs: list[Job] = []
+    for name in TABLE2_EXPERIMENTS:
+        s = specs[name]
+        for period in NOISE_PERIODS:
+            if math.isclose(period, s.noise.sample_period):
+                continue  # the main runs cover it
+            jobs += [Job(f"noise_period={period:g}", s, seed, period) for seed in _seeds(s, n_seeds)]
+    # mu read as a time constant (mu_1 = 10 s, mu_2 = 20 s) instead of 1/omega_c
+    e2, e3 = specs["exp2"], specs["exp3"]
+    e2_tc = e2.with_changes(prefilter=FilterSpec(FilterConstant(time_constant=10.0), e2.prefilter.tau0))
+    e3_tc = e3.with_changes(postfilter=FilterSpec(FilterConstant(time_constant=20.0), e3.postfilter.tau0))
+    jobs += [Job("mu_as_time_constant", e2_tc, seed) for seed in _seeds(e2, n_seeds)]
+    jobs += [Job("mu_as_time_constant", e3_tc, seed) for seed in _seeds(e3, n_seeds)]
+    # the literal tau_1(0) = 0 of (44)
+    e2_lit = e2.with_changes(prefilter=FilterSpec(e2.prefilter.constant, 0.0))
+    jobs += [Job("tau1_0=0", e2_lit, seed) for seed in _seeds(e2, n_seeds)]
+    # the full nonlinear model (1) instead of the canonical form (6)
+    for name in ("deterministic", "exp1b", "exp2"):
+        s = specs[name]
+        jobs += [Job("plant=full", s.with_changes(plant="full"), seed) for seed in _seeds(s, n_seeds)]
+    return jobs
+
+
+def _aggregate(rows: list[dict]) -> dict:
+    """Mean, sample std, min and max over seeds of each Table 2 indicator (failed runs excluded)."""
+    ok = [r for r in rows if "error" not in r]
+    out: dict = {"n": len(ok), "failed": len(rows) - len(ok)}
+    if rows and not ok:
+        out["error"] = rows[0]["error"]
+    for var, ind in _INDICATORS:
+        vals = np.array([r[var][ind] for r in ok])
+        if vals.size:
+            out[f"{var}.{ind}"] = {"mean": float(vals.mean()), "std": float(vals.std(ddof=1)) if vals.size > 1 else 0.0,
+                                   "min": float(vals.min()), "max": float(vals.max())}
+    if ok:
+        out["all_constraints_hold"] = all(r["constraints"]["all_hold"] for r in ok)
+        fails = sorted({c["name"] + " " + c["equation"] for r in ok for c in r["constraints"]["checks"] if not c["holds"]})
+        out["constraint_failures"] = fails
+    return out
+
+
+def _fmt(x: float) -> str:
+    if x == 0 or not math.isfinite(x):
+        return f"{x:g}"
+    return f"{x:.3g}" if 1e-3 <= abs(x) < 1e4 else f"{x:.2e}"
+
+
+def _table2(specs: dict[str, ExperimentSpec], agg: dict[str, dict]) -> tuple[str, list[list[str]]]:
+    header = ["variable", "indicator"]
+    for name in TABLE2_EXPERIMENTS:
+        header += [f"{name} paper", f"{name} ours", f"{name} ratio"]
+    csv_rows = [header]
+    md = ["| variable | indicator | " + " | ".join(f"{n} paper | {n} ours (mean ± sd over seeds) | ratio"
+                                                  for n in TABLE2_EXPERIMENTS) + " |",
+          "|---|---|" + "---|---|---|" * len(TABLE2_EXPERIMENTS)]
+    for var, ind in _INDICATORS:
+        cells_md = [var, ind]
+        cells_csv = [var, ind]
+        for name in TABLE2_EXPERIMENTS:
+            paper = specs[name].paper.get(var, {}).get(ind)
+            ours = agg[name].get(f"{var}.{ind}")
+            ratio = (ours["mean"] / paper) if (paper and ours) else float("nan")
+            cells_md += [_fmt(paper) if paper is not None else "-",
+                         f"{_fmt(ours['mean'])} ± {_fmt(ours['std'])}" if ours else "-",
+                         _fmt(ratio)]
+            cells_csv += ["" if paper is None else repr(paper), "" if not ours else repr(ours["mean"]),
+                          "" if not math.isfinite(ratio) else repr(ratio)]
+        md.append("| " + " | ".join(cells_md) + " |")
+        csv_rows.append(cells_csv)
+    return "\n".join(md), csv_rows
+
+
+def _study_table(studies: dict[str, dict[str, dict]], keys: list[tuple[str, str]]) -> str:
+    lines = ["| study | experiment | runs | " + " | ".join(f"{v} {i}" for v, i in keys) + " |",
+             "|---|---|---|" + "---|" * len(keys)]
+    for study, per in studies.items():
+        for name, a in per.items():
+            if "error" in a:
+                lines.append(f"| {study} | {name} | {a['n']} ok, {a['failed']} failed | "
+                             + " | ".join("-" for _ in keys) + f" |\n|  |  | failure: {a['error']} |")
+                continue
+            cells = [f"{_fmt(a[f'{v}.{i}']['mean'])} ± {_fmt(a[f'{v}.{i}']['std'])}" for v, i in keys]
+            runs = f"{a['n']}" + (f" (+{a['failed']} failed)" if a["failed"] else "")
+            lines.append(f"| {study} | {name} | {runs} | " + " | ".join(cells) + " |")
+    return "\n".join(lines)
+
+
+@dataclass
+class ReproduceSummary:
+    """What :func:`reproduce` computed: aggregates per experiment and per study, and timings."""
+
+    main: dict[str, dict]
+    studies: dict[str, dict[str, dict]]
+    seconds: float
+    n_runs: int
+    files: list[str] = field(default_factory=list)
+
+
+def reproduce(out_dir: Path, *, seeds: int | None = None, study_seeds: int = 5, workers: int | None = None,
+              progress: bool = True, studies: bool = True, figures: bool = True) -> ReproduceSummary:
+    """Run every built-in experiment (noisy ones over ``seeds`` seeds, default each spec's 20) and the studies.
+
+    Writes into ``out_dir`` (which must exist): ``table2.md``, ``table2.csv``, ``summary.json``,
+    ``REPORT.md`` and, per experiment, a folder with the seed-0 run (metrics, time series, figures).
+    """
+    t_start = time.perf_counter()
+    specs = {n: load_experiment(n) for n in builtin_names()}
+    jobs = [Job("main", s, seed) for s in specs.values() for seed in _seeds(s, seeds)]
+    if studies:
+        jobs += _study_jobs(specs, study_seeds)
+    results = run_jobs(jobs, workers=workers, progress=progress)
+
+    main: dict[str, list[dict]] = {}
+    study_rows: dict[str, dict[str, list[dict]]] = {}
+    for job, m in results:
+        if job.study == "main":
+            main.setdefault(job.spec.name, []).append(m)
+        else:
+            study_rows.setdefault(job.study, {}).setdefault(job.spec.name, []).append(m)
+    # the main runs are the noise_period = spec default study point
+    agg = {n: _aggregate(rows) for n, rows in main.items()}
+    study_agg = {s: {n: _aggregate(r) for n, r in per.items()} for s, per in study_rows.items()}
+    if studies:
+        for name in TABLE2_EXPERIMENTS:
+            p = specs[name].noise.sample_period
+            study_agg.setdefault(f"noise_period={p:g}", {})[name] = agg[name]
+    study_agg = dict(sorted(study_agg.items(), key=lambda kv: _study_order(kv[0])))
+
+    files: list[str] = []
+    md, csv_rows = _table2(specs, agg)
+    (out_dir / "table2.md").write_text(
+        "# Table 2: the paper's values and ours\n\n"
+        f"Ours: mean ± standard deviation over {agg['exp1b']['n']} noise seeds of each indicator.\n\n" + md + "\n",
+        encoding="utf-8")
+    (out_dir / "table2.csv").write_text("\n".join(",".join(r) for r in csv_rows) + "\n", encoding="utf-8")
+    files += ["table2.md", "table2.csv"]
+
+    figure_paths: dict[str, list[str]] = {}
+    if figures:
+        from .figures import noise_figure
+
+        seed0: dict = {}
+        for name, spec in specs.items():
+            res = run_experiment(spec, seed=None)
+            d = out_dir / name
+            d.mkdir()
+            figure_paths[name] = [str(p.relative_to(out_dir)) for p in write_run(res, d, every=100) if p.suffix == ".png"]
+            if name in ("exp1b", "exp5"):
+                seed0[name] = res
+            del res
+        if {"exp1b", "exp5"} <= set(seed0):
+            figure_paths["noise"] = [str(noise_figure(seed0["exp1b"], seed0["exp5"], out_dir).relative_to(out_dir))]
+    seconds = time.perf_counter() - t_start
+    summary = ReproduceSummary(main=agg, studies=study_agg, seconds=seconds, n_runs=len(jobs), files=files)
+    (out_dir / "summary.json").write_text(json.dumps({"main": agg, "studies": study_agg, "seconds": seconds,
+                                                       "n_runs": len(jobs)}, indent=2) + "\n", encoding="utf-8")
+    from .report import write_report
+
+    write_report(out_dir, specs, summary, md, figure_paths)
+    return summary
+
+
+def _study_order(name: str) -> tuple:
+    if name.startswith("noise_period="):
+        return (0, float(name.split("=")[1]))
+    return (1, name)
