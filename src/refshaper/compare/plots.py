@@ -35,6 +35,8 @@ def plot_scenario(path: Path, sc: Scenario, results: Sequence[MethodResult], *, 
         axes[1].plot(t, sc.dx[:, axis], color="black", lw=2.0, label="truth")
     if sc.ddx is not None:
         axes[2].plot(t, sc.ddx[:, axis], color="black", lw=2.0, label="truth")
+    # noisiest second derivative first, so that it does not hide the others
+    rows.sort(key=lambda r: -float(np.nanstd(r.series.ddx)) if r.series.ddx is not None else 0.0)
     for r in rows:
         c = cmap(METHODS.index(r.method) % 10 if r.method in METHODS else 9)
         s = r.series
@@ -43,7 +45,7 @@ def plot_scenario(path: Path, sc: Scenario, results: Sequence[MethodResult], *, 
         if s.dx is not None:
             axes[1].plot(t, s.dx[:, axis], color=c, lw=0.8, label=r.method)
         if s.ddx is not None:
-            axes[2].plot(t, s.ddx[:, axis], color=c, lw=0.6, label=r.method)
+            axes[2].plot(t, s.ddx[:, axis], color=c, lw=0.6, alpha=0.8, label=r.method)
     axes[0].set_ylabel(f"x_hat - x, axis {axis} (m)")
     axes[1].set_ylabel("dx (m/s)")
     axes[2].set_ylabel("ddx (m/s^2)")

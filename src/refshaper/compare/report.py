@@ -69,7 +69,7 @@ def baseline_wins(results: Sequence[MethodResult], scenario: str) -> list[str]:
         if better:
             best = min(better, key=lambda mv: abs(mv[1]))
             out.append(f"{col}: {len(better)} baseline(s) beat the generator ({_fmt(g)}); best {best[0]} ({_fmt(best[1])})")
-    for col in ("v_violations", "a_violations"):
+    for col in ("v_violations", "a_violations", "j_violations"):
         bad = [m for m, v in rows.items() if m != "generator" and v.get(col, 0) and v[col] > 0]
         if bad and gen.get(col, 0) == 0:
             out.append(f"{col}: the generator keeps within the limit; {', '.join(bad)} do not")
@@ -86,7 +86,7 @@ def write_markdown(path: Path, results: Sequence[MethodResult], scenarios: Itera
     lines += [
         "Columns: RMSE of x, dx, ddx against the truth; lag = delay best aligning dx with the truth (s);",
         "overshoot = largest excursion past the truth's local range after a corner (m); v/a viol = samples over",
-        "V_bar / 3gU (worst excess); noise = std of ddx on a constant-velocity stretch (m/s^2); us = wall time per",
+        "V_bar / 3gU / g U_bar/sqrt3 (worst excess; jerk by differences of ddx, reported, not tuned for); noise = std of ddx on a constant-velocity stretch (m/s^2); us = wall time per",
         "sample of the streaming face; J = tuning objective on the training twin / on this scenario.",
         "",
     ]
@@ -100,18 +100,19 @@ def write_markdown(path: Path, results: Sequence[MethodResult], scenarios: Itera
         lines += [f"- {n}" for n in sc.notes]
         lines += [f"- limits: V_bar = {b.v_max:.4g} m/s, 3gU = {b.accel_max:.4g} m/s^2, jerk g U_bar/sqrt3 = "
                   f"{b.jerk_max:.4g} m/s^3, X2 = {b.ref_speed_max:.4g} m/s; {sc.n_samples} samples", ""]
-        lines.append("| method | rmse x | rmse dx | rmse ddx | lag (s) | overshoot | v viol | a viol | noise ddx | us | J train / eval | parameters |")
-        lines.append("|---|---|---|---|---|---|---|---|---|---|---|---|")
+        lines.append("| method | rmse x | rmse dx | rmse ddx | lag (s) | overshoot | v viol | a viol | jerk viol | noise ddx | us | J train / eval | parameters |")
+        lines.append("|---|---|---|---|---|---|---|---|---|---|---|---|---|")
         for r in rows:
             m = r.metrics
             if r.note.startswith("not run"):
-                lines.append(f"| {r.method} | {r.note} |||||||||||")
+                lines.append(f"| {r.method} | {r.note} ||||||||||||")
                 continue
             viol = lambda n, w: "0" if not n else f"{n} ({_fmt(w)})"  # noqa: E731
             lines.append(
                 f"| {r.method} | {_fmt(m['rmse_x'])} | {_fmt(m['rmse_dx'])} | {_fmt(m['rmse_ddx'])} | {_fmt(m['lag_dx_s'])} "
                 f"| {_fmt(m['corner_overshoot'])} | {viol(m['v_violations'], m['v_worst_excess'])} "
-                f"| {viol(m['a_violations'], m['a_worst_excess'])} | {_fmt(m['noise_ddx_std'])} | {_fmt(m['us_per_sample'], 2)} "
+                f"| {viol(m['a_violations'], m['a_worst_excess'])} | {viol(m['j_violations'], m['j_worst_excess'])} "
+                f"| {_fmt(m['noise_ddx_std'])} | {_fmt(m['us_per_sample'], 2)} "
                 f"| {_fmt(m['train_objective'])} / {_fmt(m['eval_objective'])} | `{_params_text(r.params)}` |"
             )
         wins = baseline_wins(results, sc.name)

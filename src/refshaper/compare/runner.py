@@ -26,7 +26,8 @@ __all__ = ["MethodResult", "METRIC_COLUMNS", "score", "stream_timed", "compare"]
 #: Metric columns of ``results.csv``, in order.
 METRIC_COLUMNS = (
     "rmse_x", "rmse_dx", "rmse_ddx", "max_err_x", "max_err_dx", "max_err_ddx", "lag_dx_s", "corner_overshoot",
-    "v_violations", "v_worst_excess", "a_violations", "a_worst_excess", "noise_ddx_std", "us_per_sample",
+    "v_violations", "v_worst_excess", "a_violations", "a_worst_excess", "j_violations", "j_worst_excess",
+    "noise_ddx_std", "us_per_sample",
     "train_objective", "eval_objective",
 )
 
@@ -80,6 +81,11 @@ def score(series: EstimateSeries, sc: Scenario) -> dict[str, float]:
     }
     out["v_violations"], out["v_worst_excess"] = metrics.limit_violations(series.dx, b.v_max, m)
     out["a_violations"], out["a_worst_excess"] = metrics.limit_violations(series.ddx, b.accel_max, m)
+    if series.ddx is None:
+        out["j_violations"], out["j_worst_excess"] = 0, math.nan
+    else:  # jerk of the estimate by backward differences, against g U_bar / sqrt(3) (not in the objective)
+        jerk = np.diff(series.ddx, axis=0) / np.diff(sc.t)[:, None]
+        out["j_violations"], out["j_worst_excess"] = metrics.limit_violations(jerk, b.jerk_max, m[1:])
     out["noise_ddx_std"] = metrics.noise_amplification(sc.t, series.ddx, sc.stretch)
     out["eval_objective"] = objective(series, sc)
     return out
