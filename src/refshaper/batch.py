@@ -228,7 +228,7 @@ def simulate_many(chi, dt: float, gains: Gains, *, chi_true=None, workers: int |
     truth = None
     if chi_true is not None:
         truth = np.asarray(chi_true, dtype=np.float64)
-        if truth.ndim == 2:
+        if truth.ndim == 2 and truth.shape == a.shape[1:]:
             truth = np.broadcast_to(truth, a.shape)
         if truth.shape != a.shape:
             raise InputError(f"chi_true must have shape (n_samples, 3) or {a.shape}, got {truth.shape}")
