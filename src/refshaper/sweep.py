@@ -53,6 +53,8 @@ PARAMETERS = ("gains.m1", "gains.k1", "gains.m2", "gains.k2", "prefilter.cutoff"
 INDICATORS = ("e11_mean", "e11_std", "e11_max", "zeta11_mean", "zeta11_std", "zeta11_max", "zeta11_max_abs",
               "u1_mean", "u1_std", "u1_max")
 _STATS = ("mean", "std", "q05", "q50", "q95")
+#: How long to wait for a Dask scheduler before giving up.
+CONNECT_TIMEOUT = "10s"
 
 
 # ----------------------------------------------------------------------------------------------------
@@ -273,7 +275,7 @@ def _distributed(tasks: list[tuple], scheduler, bar) -> tuple[list[dict], int]:
         raise InputError("--scheduler needs dask.distributed: install refshaper with the 'cluster' extra") from None
     own = not isinstance(scheduler, Client)
     try:
-        client = Client(scheduler, timeout="10s") if own else scheduler
+        client = Client(scheduler, timeout=CONNECT_TIMEOUT) if own else scheduler
     except (OSError, TimeoutError, ValueError) as exc:
         raise InputError(f"cannot reach the Dask scheduler at {scheduler!r}: {exc}") from None
     try:

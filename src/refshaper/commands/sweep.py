@@ -56,11 +56,11 @@ def _main(args: argparse.Namespace) -> int:
     if spec.noise is not None and (args.seeds is not None or args.seed_start is not None):
         start = spec.noise.seed if args.seed_start is None else args.seed_start
         seeds = range(start, start + (spec.noise.seeds if args.seeds is None else args.seeds))
-    t0 = time.perf_counter()
-    res = run_sweep(spec, seeds=seeds, grid=grid, scheduler=args.scheduler, workers=args.workers,
-                    progress=not args.no_progress)
-    wall = time.perf_counter() - t0
-    with output_directory(args.out, force=args.force) as tmp:
+    with output_directory(args.out, force=args.force) as tmp:  # refused before any run; nothing left on failure
+        t0 = time.perf_counter()
+        res = run_sweep(spec, seeds=seeds, grid=grid, scheduler=args.scheduler, workers=args.workers,
+                        progress=not args.no_progress)
+        wall = time.perf_counter() - t0
         res.write_csv(tmp / "runs.csv", tmp / "summary.csv")
         if not args.no_plot:
             res.plot(tmp / "sweep.png")
