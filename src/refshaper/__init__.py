@@ -9,6 +9,7 @@ from __future__ import annotations
 
 __version__ = "0.1.0"
 
+from . import references
 from .bounds import Bounds
 from .closed_loop import ClosedLoopResult, simulate
 from .constraints import ConstraintReport, check_run

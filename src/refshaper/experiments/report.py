@@ -6,6 +6,7 @@ from __future__ import annotations
 import math
 from pathlib import Path
 
+from ..steady_state import ramp_tracking_error
 from .spec import ExperimentSpec
 
 __all__ = ["write_report", "best_noise_period"]
@@ -42,6 +43,7 @@ def write_report(out_dir: Path, specs: dict[str, ExperimentSpec], summary, table
 
     main, studies = summary.main, summary.studies
     best, score = best_noise_period(studies, specs)
+    mu_tc = studies.get("mu_as_time_constant", {})
     e1b, e2, e3, e4 = (main[n] for n in ("exp1b", "exp2", "exp3", "exp4"))
     det = main["deterministic"]
     L = []
@@ -54,11 +56,12 @@ def write_report(out_dir: Path, specs: dict[str, ExperimentSpec], summary, table
              "u1 std match to Table 2 per period (mean abs log-ratio over 1b-4, lower is better): "
              + ", ".join(f"{p:g} s: {s:.2f}" for p, s in sorted(score.items()))
              + (f"; best: {best:g} s |" if best is not None else " |"))
-    mu_tc = studies.get("mu_as_time_constant", {})
-    L.append("| mu_1 = 10, mu_2 = 20 | cutoff omega_c = mu (time constants 0.1 s and 0.05 s) | "
-             f"with omega_c: exp2 |e11| mean {_v(e2, 'e11.mean'):.3g} m (paper 0.81); with mu as a time constant of 10 s: "
-             f"{_v(mu_tc.get('exp2', {}), 'e11.mean'):.3g} m. The paper's exp2 - exp1b offset of |e11| (0.81 - 0.58 = 0.23 m) "
-             f"is the lag of a 0.1 s filter on a 2 m/s ramp (0.2 m); ours: {_v(e2, 'e11.mean') - _v(e1b, 'e11.mean'):.3g} m |")
+    e2_tc = mu_tc.get("exp2", {})
+    L.append("| mu_1 = 10, mu_2 = 20 | cutoff omega_c = mu (time constants 0.1 s and 0.05 s) | exp2 |e11| mean: "
+             f"{_v(e2, 'e11.mean'):.3g} m with omega_c = 10 rad/s, {_v(e2_tc, 'e11.mean'):.3g} m with a 10 s time "
+             f"constant (paper 0.81); exp2 u1 std: {_v(e2, 'u1.std'):.3g} vs {_v(e2_tc, 'u1.std'):.3g} (paper 0.02). "
+             "A 10 s filter lags the 2 m/s ramp by about 20 m at steady state; only the cutoff reading keeps e11 "
+             "near the paper's |")
     lit = studies.get("tau1_0=0", {}).get("exp2", {})
     L.append("| tau_1(0) of (44) | the first reference sample (the text says 0) | "
              f"exp2 u1 mean over (2;5): {_v(e2, 'u1.mean'):.3g} with tau_1(0) = chi(0), {_v(lit, 'u1.mean'):.3g} with "
@@ -83,19 +86,28 @@ def write_report(out_dir: Path, specs: dict[str, ExperimentSpec], summary, table
     L.append(
         f"* **Tracking error e11.** Our |e11| mean over (7;10) is {_v(e1b, 'e11.mean'):.3g} m in 1b and "
         f"{_v(e2, 'e11.mean'):.3g} m in 2 (paper 0.58 and 0.81). The noise-free steady state of (24) on the 2 m/s ramp "
-        "is 0.787 m for gains (43) and 0.294 m for gains (39) (closed form, tests/test_generator.py); our deterministic "
+        f"is {abs(ramp_tracking_error(specs['exp1b'].gains, 2.0)[0]):.3g} m for gains (43) and "
+        f"{abs(ramp_tracking_error(specs['deterministic'].gains, 2.0)[0]):.3g} m for gains (39) "
+        "(refshaper.steady_state.ramp_tracking_error); our deterministic "
         f"run reaches {_v(det, 'e11.max'):.3g} m, while the paper's text reports |e11| <= 0.256 m for (39). The paper's "
         "values are below the steady state that (24) implies, for both gain sets; we found no reading of sigma or of "
         "(30) that gives both. Our std of |e11| is small because x11 is smooth; the paper's std (0.30-0.31) and max "
-        "(1.91-2.11) are those of the noise itself (sd 0.316): they look computed against the noisy reference. "
-        "Against the noisy reference our std is 0.32 (see the time series).")
+        "(1.91-2.11) are of the size of the noise itself (sd 0.316), as if e11 had been computed against the noisy "
+        f"reference. Computed that way ours are: 1b std {_v(e1b, 'e11_vs_received.std'):.3g}, max "
+        f"{_v(e1b, 'e11_vs_received.max'):.3g}; 2 std {_v(e2, 'e11_vs_received.std'):.3g}, max "
+        f"{_v(e2, 'e11_vs_received.max'):.3g} (the means do not change: {_v(e1b, 'e11_vs_received.mean'):.3g} and "
+        f"{_v(e2, 'e11_vs_received.mean'):.3g}).")
+    order_ours = sorted(("exp1b", "exp2", "exp3", "exp4"), key=lambda n: _v(main[n], "u1.std"))
+    order_paper = sorted(("exp1b", "exp2", "exp3", "exp4"), key=lambda n: specs[n].paper["u1"]["std"])
     L.append(
-        f"* **Control u1.** With a new noise draw every step, the ratio of u1 std between experiments follows the "
-        f"paper: exp2/exp1b {_v(e2, 'u1.std') / _v(e1b, 'u1.std'):.3g} (paper 0.020), exp3/exp1b "
-        f"{_v(e3, 'u1.std') / _v(e1b, 'u1.std'):.3g} (paper 0.10), exp4/exp1b {_v(e4, 'u1.std') / _v(e1b, 'u1.std'):.3g} "
-        "(paper 0.020). Filtering the reference (exp2) beats filtering dx2 (exp3), as the paper concludes. The paper's "
-        "u1 mean of 0.71 = sin(45 deg) in every experiment is the signed mean: the mean of |u1| must exceed it once the "
-        f"noise makes u1 change sign (our |u1| mean in 1b: {_v(e1b, 'u1.mean'):.3g}).")
+        f"* **Control u1.** Ratios of u1 std to Experiment 1b, ours vs paper: exp2 "
+        f"{_v(e2, 'u1.std') / _v(e1b, 'u1.std'):.3g} vs 0.020, exp3 {_v(e3, 'u1.std') / _v(e1b, 'u1.std'):.3g} vs "
+        f"0.10, exp4 {_v(e4, 'u1.std') / _v(e1b, 'u1.std'):.3g} vs 0.020. Ordering from smoothest u1: ours "
+        f"{' < '.join(order_ours)}, paper {' < '.join(order_paper)} (exp2 and exp4 tie in the paper). Filtering the "
+        "reference (exp2) smooths the control more than filtering dx2 (exp3), as the paper concludes. The paper's u1 "
+        "mean of 0.71 = sin(45 deg) in every experiment fits the signed mean: ours, signed, "
+        f"{_v(e1b, 'u1_signed.mean'):.3g} (std {_v(e1b, 'u1_signed.std'):.3g}) in 1b, while the mean of |u1| is "
+        f"{_v(e1b, 'u1.mean'):.3g} once the noise makes u1 change sign.")
     L.append(
         f"* **Plant error zeta11.** With the canonical form and a plant started on the generator, zeta11 is at "
         f"rounding level (mean {_v(e1b, 'zeta11.mean'):.2g} m in 1b) unless a post-filter makes the control law (47) "

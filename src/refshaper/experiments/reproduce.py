@@ -122,6 +122,13 @@ def _aggregate(rows: list[dict]) -> dict:
         if vals.size:
             out[f"{var}.{ind}"] = {"mean": float(vals.mean()), "std": float(vals.std(ddof=1)) if vals.size > 1 else 0.0,
                                    "min": float(vals.min()), "max": float(vals.max())}
+    for key in ("e11_vs_received", "u1_signed"):
+        for ind in ("mean", "std", "max"):
+            vals = np.array([r[key][ind] for r in ok if key in r and ind in r[key]])
+            if vals.size:
+                out[f"{key}.{ind}"] = {"mean": float(vals.mean()),
+                                       "std": float(vals.std(ddof=1)) if vals.size > 1 else 0.0,
+                                       "min": float(vals.min()), "max": float(vals.max())}
     if ok:
         out["all_constraints_hold"] = all(r["constraints"]["all_hold"] for r in ok)
         fails = sorted({c["name"] + " " + c["equation"] for r in ok for c in r["constraints"]["checks"] if not c["holds"]})

@@ -74,6 +74,12 @@ def run_experiment(spec: ExperimentSpec, seed: int | None = None, *, noise_sampl
     )
     e1 = loop.e1
     metrics = table2_indicators(loop.t, e1[:, 0], loop.zeta1[:, 0], loop.u[:, 0])
+    # the same e11 indicators against the reference the loop received (noisy): Table 2's std and max of e11
+    # look computed this way (docs/reproduction.md)
+    metrics["e11_vs_received"] = table2_indicators(loop.t, (loop.x1 - loop.chi)[:, 0], loop.zeta1[:, 0],
+                                                   loop.u[:, 0])["e11"]
+    w = (loop.t > 2.0) & (loop.t < 5.0)
+    metrics["u1_signed"] = {"mean": float(loop.u[w, 0].mean()), "std": float(loop.u[w, 0].std(ddof=1))}
     metrics["max_abs_e1"] = np.abs(e1).max(axis=0).tolist()
     metrics["max_abs_x2"] = np.abs(loop.x2).max(axis=0).tolist()
     metrics["max_abs_dx2"] = np.abs(loop.dx2).max(axis=0).tolist()
