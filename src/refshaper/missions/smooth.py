@@ -284,7 +284,13 @@ def _closed_loop(res, dt: float):
     simulate = getattr(cl_mod, "simulate", None)
     if simulate is None:
         raise InputError("--closed-loop: refshaper.closed_loop.simulate is not available in this version")
-    return simulate(res.x1, res.x2, res.dx2, dt=dt)
+    from ..errors import FlightModeError
+
+    try:
+        return simulate(res.chi, dt, res.gains, x2_0=np.zeros(res.chi.shape[1]), plant="full")
+    except FlightModeError as exc:
+        raise FlightModeError(f"--closed-loop: the aircraft model (1) of the paper cannot fly this reference: {exc} "
+                              "(hover and vertical legs are outside its flight mode)") from None
 
 
 # ----------------------------------------------------------------------------------------------------

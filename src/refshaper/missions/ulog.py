@@ -100,6 +100,32 @@ def _topic(ulog, name: str, source: str, notes: list[str]) -> TopicStream | None
     return TopicStream(name, (ts - t0) / 1e6, pos, vel, dropped)
 
 
+class _ReadBudgetExceeded(RuntimeError):
+    """Raised by :class:`_BudgetedReader`; not one of the exception types pyulog swallows."""
+
+
+class _BudgetedReader(io.BytesIO):
+    """The log bytes, with a cap on read calls and bytes read.
+
+    pyulog 1.x can loop forever on some corrupt definition sections (it seeks back further than it read
+    near the end of the data); a normal parse reads each byte about once, so a budget of a few passes
+    over the data stops that loop without touching valid logs.
+    """
+
+    def __init__(self, data: bytes) -> None:
+        super().__init__(data)
+        self._calls_left = 4 * len(data) + 10_000
+        self._bytes_left = 8 * len(data) + 1_000_000
+
+    def read(self, size: int | None = -1) -> bytes:
+        out = super().read(size)
+        self._calls_left -= 1
+        self._bytes_left -= len(out)
+        if self._calls_left < 0 or self._bytes_left < 0:
+            raise _ReadBudgetExceeded("the parser keeps re-reading the same bytes")
+        return out
+
+
 def read_ulog(path: str | os.PathLike) -> LogStreams:
     """Read the reference streams of a PX4 ULog file.
 
@@ -119,7 +145,7 @@ def read_ulog(path: str | os.PathLike) -> LogStreams:
     sink = io.StringIO()
     try:
         with contextlib.redirect_stdout(sink), contextlib.redirect_stderr(sink):
-            ulog = ULog(io.BytesIO(data), topics)
+            ulog = ULog(_BudgetedReader(data), topics)
     except Exception as exc:  # pyulog raises many types on corrupt input; the boundary turns them into one
         raise InputError(f"{p}: cannot read the ULog ({type(exc).__name__}: {str(exc)[:80]}): the file is corrupt or truncated") from None
     notes: list[str] = []
