@@ -23,6 +23,7 @@ from .synthesis import check_gains, k2_bar, synthesize
 
 __all__ = [
     "__version__",
+    "references",
     "Bounds",
     "Gains",
     "PAPER_GAINS_39",

@@ -66,6 +66,31 @@ class Bounds:
         """Acceleration bound ``3 g U`` of (15) and (18), m/s^2."""
         return 3.0 * GRAVITY * self.overload_max
 
+    def accel_budget(self, overload_norm: str = "paper") -> float:
+        """Acceleration budget ``A`` the synthesis (32)-(35) distributes, m/s^2.
+
+        ``"paper"``: ``A = 3 g U`` of (15)/(18). It bounds the acceleration a vehicle with ``||u|| <= U`` can
+        have, but an acceleration within it may still need ``||w|| > U`` (up to ``sqrt(3) (A + g) / g``).
+        ``"strict"``: ``A = g (U - 1) / sqrt(3)``, which guarantees ``||w|| <= U`` for the overload
+        ``w = B^T (dx2 - a g) / g`` (``||w||_inf <= ||w||_2 = ||dx2 - a g||_2 / g <= (sqrt(3) A + g) / g``);
+        it needs ``U > 1``: gravity alone takes 1 g.
+
+        Examples
+        --------
+        >>> b = Bounds(5.0, 2.0, 100.0, 2.0)
+        >>> round(b.accel_budget("paper"), 2), round(b.accel_budget("strict"), 3)
+        (58.8, 5.658)
+        """
+        if overload_norm == "paper":
+            return self.accel_max
+        if overload_norm == "strict":
+            if not self.overload_max > 1.0:
+                raise BoundsError(
+                    f"overload_norm='strict' needs overload_max U > 1 (gravity alone takes 1 g), got {self.overload_max:g}: "
+                    "raise overload_max or use overload_norm='paper'")
+            return GRAVITY * (self.overload_max - 1.0) / math.sqrt(3.0)
+        raise BoundsError(f"overload_norm must be 'paper' or 'strict', got {overload_norm!r}")
+
     @property
     def jerk_max(self) -> float:
         """Jerk allowed by ``U_bar``: ``g U_bar / sqrt(3)``, m/s^3 (see ``docs/k2_bar.md``).

@@ -52,21 +52,27 @@ def k2_min(bounds: Bounds) -> float:
     return 4.4 / (bounds.v_max - bounds.ref_speed_max)
 
 
-def _dependent_gains(bounds: Bounds, k2: float, alpha: float, k1_fraction: float, m2_fraction: float) -> Gains:
-    """m1 by (34) (lower end + alpha), then k1 and m2 by (35), for a given k2."""
-    vb, x2, u = bounds.v_max, bounds.ref_speed_max, bounds.overload_max
+def _dependent_gains(bounds: Bounds, k2: float, alpha: float, k1_fraction: float, m2_fraction: float,
+                     overload_norm: str = "paper") -> Gains:
+    """m1 by (34) (lower end + alpha), then k1 and m2 by (35), for a given k2.
+
+    (35) is written for the budget ``A = 3 g U``: ``6 g U = 2 A`` and ``3.75 g U = 1.25 A``.
+    """
+    vb, x2 = bounds.v_max, bounds.ref_speed_max
+    acc = bounds.accel_budget(overload_norm)
     m1 = 2.75 / k2 + 1.25 * x2 + alpha
     m1_hi = 1.25 * vb - 2.75 / k2
     if m1 > m1_hi:  # alpha too large for a k2 this close to k2_min: take the middle of (34)
         m1 = 0.5 * (2.75 / k2 + 1.25 * x2 + m1_hi)
-    k1 = k1_fraction * 6.0 * GRAVITY * u / (m1 * (vb + x2))
+    k1 = k1_fraction * 2.0 * acc / (m1 * (vb + x2))
     m2_lo = 0.625 * m1 * k1 * x2
-    m2_hi = 3.75 * GRAVITY * u - 0.625 * m1 * k1 * vb
+    m2_hi = 1.25 * acc - 0.625 * m1 * k1 * vb
     m2 = m2_lo + m2_fraction * (m2_hi - m2_lo)
     return Gains(m1=m1, k1=k1, m2=m2, k2=k2)
 
 
-def k2_bar(bounds: Bounds, *, alpha: float = 0.05, k1_fraction: float = 0.9, m2_fraction: float = 0.5) -> float:
+def k2_bar(bounds: Bounds, *, alpha: float = 0.05, k1_fraction: float = 0.9, m2_fraction: float = 0.5,
+           overload_norm: str = "paper") -> float:
     """Largest ``k2`` for which the jerk bound of the resulting gains stays within ``g U_bar / sqrt(3)``.
 
     The paper names ``k2_bar(U_bar)`` in (33) without deriving it. With m1, k1, m2 chosen from k2 by the
@@ -79,7 +85,8 @@ def k2_bar(bounds: Bounds, *, alpha: float = 0.05, k1_fraction: float = 0.9, m2_
     jmax = bounds.jerk_max
 
     def ok(k2: float) -> bool:
-        return _dependent_gains(bounds, k2, alpha, k1_fraction, m2_fraction).jerk_bound(bounds.ref_speed_max) <= jmax
+        g = _dependent_gains(bounds, k2, alpha, k1_fraction, m2_fraction, overload_norm)
+        return g.jerk_bound(bounds.ref_speed_max) <= jmax
 
     grid = lo * np.logspace(1e-9, 9, 600)
     feasible = np.array([ok(float(k)) for k in grid])
@@ -106,6 +113,7 @@ def synthesize(
     alpha: float = 0.05,
     k1_fraction: float | None = None,
     m2_fraction: float | None = None,
+    overload_norm: str = "paper",
 ) -> Gains:
     """Gains (m1, k1, m2, k2) that satisfy (32)-(35) for ``bounds``, minimising the tracking error (36).
 
@@ -125,6 +133,10 @@ def synthesize(
         When neither fraction is given, the pair (0.9, 0.5) is tried first; if the overload-rate limit
         U_bar leaves (33) without solution, k1 and m2 are lowered step by step (smaller corrective
         actions, a slower but admissible generator) and the first pair that admits (33) is kept.
+    overload_norm : {"paper", "strict"}
+        The acceleration budget of (32)-(35) (:meth:`Bounds.accel_budget`): the paper's ``3 g U``, or
+        ``g (U - 1) / sqrt(3)``, which also guarantees that the overload needed to fly the reference,
+        ``||B^T (dx2 - a g)|| / g``, stays within ``U`` (the paper's budget does not, see ``docs/k2_bar.md``).
 
     Raises
     ------
@@ -151,17 +163,18 @@ def synthesize(
     auto = k2 is None and k1_fraction is None and m2_fraction is None
     if auto:
         for k1f, m2f in _AUTO_FRACTIONS:
-            kbar = k2_bar(bounds, alpha=alpha, k1_fraction=k1f, m2_fraction=m2f)
+            kbar = k2_bar(bounds, alpha=alpha, k1_fraction=k1f, m2_fraction=m2f, overload_norm=overload_norm)
             if math.isfinite(kbar) and kbar - alpha > kmin:
-                return _dependent_gains(bounds, kbar - alpha, alpha, k1f, m2f)
+                return _dependent_gains(bounds, kbar - alpha, alpha, k1f, m2f, overload_norm)
     k1_fraction = 0.9 if k1_fraction is None else k1_fraction
     m2_fraction = 0.5 if m2_fraction is None else m2_fraction
     if k2 is None:
-        kbar = k2_bar(bounds, alpha=alpha, k1_fraction=k1_fraction, m2_fraction=m2_fraction)
+        kbar = k2_bar(bounds, alpha=alpha, k1_fraction=k1_fraction, m2_fraction=m2_fraction,
+                      overload_norm=overload_norm)
         if not math.isfinite(kbar) or kbar - alpha <= kmin:
             # the smallest overload rate that would admit k2 just above k2_min
             k1f, m2f = _AUTO_FRACTIONS[-1] if auto else (k1_fraction, m2_fraction)
-            g_min = _dependent_gains(bounds, kmin * (1 + 1e-6) + alpha, alpha, k1f, m2f)
+            g_min = _dependent_gains(bounds, kmin * (1 + 1e-6) + alpha, alpha, k1f, m2f, overload_norm)
             need = g_min.jerk_bound(bounds.ref_speed_max) * math.sqrt(3.0) / GRAVITY
             raise BoundsError(
                 f"(33) has no solution: k2_bar(U_bar) must exceed 4.4/(V_bar - X2) = {kmin:.4g}, but with "
@@ -175,15 +188,18 @@ def synthesize(
             raise BoundsError(
                 f"(33) fails: k2 = {k2:g} must exceed 4.4/(V_bar - X2) = {kmin:.4g}; raise k2 or v_max"
             )
-    return _dependent_gains(bounds, k2, alpha, k1_fraction, m2_fraction)
+    return _dependent_gains(bounds, k2, alpha, k1_fraction, m2_fraction, overload_norm)
 
 
-def check_gains(gains: Gains, bounds: Bounds, *, jerk: bool = False) -> list[Inequality]:
+def check_gains(gains: Gains, bounds: Bounds, *, jerk: bool = False, overload_norm: str = "paper") -> list[Inequality]:
     """Evaluate (27) and (32)-(35) (and, with ``jerk=True``, the jerk limit behind (33)) for ``gains``.
 
     Returns one :class:`Inequality` per condition; a condition fails when ``holds`` is False.
     """
-    vb, x2, u = bounds.v_max, bounds.ref_speed_max, bounds.overload_max
+    vb, x2 = bounds.v_max, bounds.ref_speed_max
+    acc = bounds.accel_budget(overload_norm)
+    paper = overload_norm == "paper"
+    two_a, a125, a1 = ("6 g U", "3.75 g U", "3 g U") if paper else ("2 A", "1.25 A", "A = g (U - 1)/sqrt 3")
     m1, k1, m2, k2 = gains.m1, gains.k1, gains.m2, gains.k2
     inf = math.inf
     rows = [
@@ -191,17 +207,17 @@ def check_gains(gains: Gains, bounds: Bounds, *, jerk: bool = False) -> list[Ine
         ("(27) m1 > 2.75/k2 + 1.25 X2", 2.75 / k2 + 1.25 * x2, m1, inf),
         ("(33) k2 > 4.4/(V_bar - X2)", 4.4 / (vb - x2), k2, inf),
         ("(34) 2.75/k2 + 1.25 X2 < m1 <= 1.25 V_bar - 2.75/k2", 2.75 / k2 + 1.25 * x2, m1, 1.25 * vb - 2.75 / k2),
-        ("(35) 0 < k1 < 6 g U / (m1 (V_bar + X2))", 0.0, k1, 6 * GRAVITY * u / (m1 * (vb + x2))),
-        ("(35) 0.625 m1 k1 X2 < m2 <= 3.75 g U - 0.625 m1 k1 V_bar", 0.625 * m1 * k1 * x2, m2,
-         3.75 * GRAVITY * u - 0.625 * m1 * k1 * vb),
+        (f"(35) 0 < k1 < {two_a} / (m1 (V_bar + X2))", 0.0, k1, 2.0 * acc / (m1 * (vb + x2))),
+        (f"(35) 0.625 m1 k1 X2 < m2 <= {a125} - 0.625 m1 k1 V_bar", 0.625 * m1 * k1 * x2, m2,
+         1.25 * acc - 0.625 * m1 * k1 * vb),
         ("(29) ||x2|| bound 2.2/k2 + 0.8 m1 <= V_bar", 0.0, gains.speed_bound(), vb),
-        ("(31) ||dx2|| bound <= 3 g U", 0.0, gains.accel_bound(), bounds.accel_max),
+        (f"(31) ||dx2|| bound <= {a1}", 0.0, gains.accel_bound(), acc),
     ]
     if jerk:
         rows.append(("(33) jerk bound <= g U_bar / sqrt 3", 0.0, gains.jerk_bound(x2), bounds.jerk_max))
     out = []
     for label, lo, val, hi in rows:
-        strict_hi = "(35) 0 < k1" in label
+        strict_hi = label.startswith("(35) 0 < k1")
         holds = (val > lo) and (val < hi if strict_hi else val <= hi * (1 + 1e-12))
         out.append(Inequality(label, lo, val, hi, bool(holds)))
     return out
