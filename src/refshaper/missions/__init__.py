@@ -11,6 +11,9 @@ from __future__ import annotations
 from .mavlink import MissionItem, build_mission
 from .model import AXES, Mission, SkippedItem, Waypoint
 from .qgc_plan import parse_plan, read_plan
+from .csv_waypoints import read_csv_waypoints
+from .wpl import read_wpl
+from .smooth import SmoothResult, load_input, smooth_mission, smooth_stream, write_outputs
 
 __all__ = [
     "AXES",
@@ -21,4 +24,11 @@ __all__ = [
     "build_mission",
     "parse_plan",
     "read_plan",
+    "read_wpl",
+    "read_csv_waypoints",
+    "load_input",
+    "smooth_mission",
+    "smooth_stream",
+    "write_outputs",
+    "SmoothResult",
 ]
