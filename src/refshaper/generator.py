@@ -103,7 +103,13 @@ def _update(state, held, sample, p, n_sub: int, h: float, method: int, out) -> N
 @njit(cache=True)
 def _run(state, chi, p, n_sub, h, method: int, out) -> None:
     """Batch face: ``_update`` over every row of ``chi`` (n, n_axes); ``out`` is (n, 3, n_axes)."""
-    held = chi[0].copy()
+    _loop(state, chi[0].copy(), chi, p, n_sub, h, method, out)
+
+
+@njit(cache=True, _nrt=False)
+def _loop(state, held, chi, p, n_sub, h, method: int, out) -> None:
+    """The sample loop of :func:`_run`, without reference counting (``_nrt=False``: it allocates nothing),
+    so that taking the rows ``chi[k]``, ``out[k]`` costs no atomic operations per sample."""
     for k in range(chi.shape[0]):
         _update(state, held, chi[k], p, n_sub[k], h[k], method, out[k])
 
