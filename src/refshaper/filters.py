@@ -66,7 +66,7 @@ def _decay(h: float, T: float, method: str) -> float:
     return float(stability_function(-h / T, method).real)
 
 
-@njit(cache=True)
+@njit(cache=True, _nrt=False)  # allocates nothing: no reference counting of its array arguments
 def _update(tau, held, sample, decay: float, n_sub: int, out) -> None:
     """Advance ``tau`` over ``n_sub`` steps with ``held`` held (``tau <- u + (tau - u) decay``), output at ``sample``."""
     d = decay**n_sub
@@ -79,7 +79,12 @@ def _update(tau, held, sample, decay: float, n_sub: int, out) -> None:
 
 @njit(cache=True)
 def _run(tau, signal, decay, n_sub, out) -> None:
-    held = signal[0].copy()
+    _loop(tau, signal[0].copy(), signal, decay, n_sub, out)
+
+
+@njit(cache=True, _nrt=False)
+def _loop(tau, held, signal, decay, n_sub, out) -> None:
+    """The sample loop of :func:`_run`, without reference counting (no atomics per row view)."""
     for k in range(signal.shape[0]):
         _update(tau, held, signal[k], decay[k], n_sub[k], out[k])
 
