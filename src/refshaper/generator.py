@@ -49,21 +49,22 @@ def _accel(x1: float, x2: float, chi: float, m1: float, k1: float, m2: float, k2
 
 
 @njit(cache=True, inline="always")
-def _step(x1: float, x2: float, a1: float, chi: float, p, h: float, method: int):
-    """One explicit step of length ``h`` of one axis with the input held at ``chi``.
+def _step(x1: float, x2: float, a1: float, chi_mid: float, chi_end: float, p, h: float, method: int):
+    """One explicit step of length ``h`` of one axis; the input is ``chi_mid`` at mid-step, ``chi_end`` at its end.
 
-    ``a1 = _accel(x1, x2, chi, ...)`` is passed in: it is the first stage of both schemes, and the
-    caller usually has it already (see :func:`_update`).
+    ``a1 = _accel(x1, x2, chi_start, ...)`` is passed in: it is the first stage of both schemes, and the
+    caller usually has it already (see :func:`_update`). Euler uses only ``a1``; RK4 evaluates its middle
+    stages at ``chi_mid`` and its last at ``chi_end`` (all three equal under a zero-order hold).
     """
     m1, k1, m2, k2 = p[0], p[1], p[2], p[3]
-    if method == 0:
+    if method & 1 == 0:
         return x1 + h * x2, x2 + h * a1
     v2 = x2 + 0.5 * h * a1
-    a2 = _accel(x1 + 0.5 * h * x2, v2, chi, m1, k1, m2, k2)
+    a2 = _accel(x1 + 0.5 * h * x2, v2, chi_mid, m1, k1, m2, k2)
     v3 = x2 + 0.5 * h * a2
-    a3 = _accel(x1 + 0.5 * h * v2, v3, chi, m1, k1, m2, k2)
+    a3 = _accel(x1 + 0.5 * h * v2, v3, chi_mid, m1, k1, m2, k2)
     v4 = x2 + h * a3
-    a4 = _accel(x1 + h * v3, v4, chi, m1, k1, m2, k2)
+    a4 = _accel(x1 + h * v3, v4, chi_end, m1, k1, m2, k2)
     return (x1 + h / 6.0 * (x2 + 2.0 * v2 + 2.0 * v3 + v4),
             x2 + h / 6.0 * (a1 + 2.0 * a2 + 2.0 * a3 + a4))
 
@@ -72,9 +73,14 @@ def _step(x1: float, x2: float, a1: float, chi: float, p, h: float, method: int)
 def _update(state, held, sample, p, n_sub: int, h: float, method: int, out) -> None:
     """The step kernel both faces call.
 
-    Integrates ``state`` (3, n_axes: rows x1, x2, dx2) over ``n_sub`` steps of ``h`` with the previous
-    sample ``held`` (n_axes) held, then writes the outputs at the new ``sample`` into ``out`` (3, n_axes:
-    x1, x2, dx2) and stores ``sample`` into ``held``. ``n_sub = 0`` for the first sample.
+    Integrates ``state`` (3, n_axes: rows x1, x2, dx2) over ``n_sub`` steps of ``h`` from the previous
+    sample ``held`` (n_axes) to the new ``sample``, then writes the outputs at the new ``sample`` into ``out``
+    (3, n_axes: x1, x2, dx2) and stores ``sample`` into ``held``. ``n_sub = 0`` for the first sample.
+
+    ``method`` is the scheme (bit 0: 0 Euler, 1 RK4) plus the input hold (bit 1): 0, zero-order hold (the
+    previous sample is held over the interval, Simulink's semantics); 2, first-order hold (the input moves
+    linearly from the previous sample to the new one over the interval). Both are causal: the interval
+    is integrated when its closing sample arrives.
 
     Row 2 of ``state`` caches ``dx2`` of the previous call, which is ``_accel`` at the current state with
     the held sample: exactly the first stage of the next step, so it is not evaluated twice (bitwise the
@@ -86,10 +92,12 @@ def _update(state, held, sample, p, n_sub: int, h: float, method: int, out) -> N
         x2 = state[1, j]
         a = state[2, j]
         c = held[j]
+        dc = (sample[j] - c) / n_sub if (method & 2 and n_sub > 0) else 0.0
         for i in range(n_sub):
+            c0 = c + i * dc
             if i > 0:
-                a = _accel(x1, x2, c, m1, k1, m2, k2)
-            x1, x2 = _step(x1, x2, a, c, p, h, method)
+                a = _accel(x1, x2, c0, m1, k1, m2, k2)
+            x1, x2 = _step(x1, x2, a, c0 + 0.5 * dc, c0 + dc, p, h, method)
         a = _accel(x1, x2, sample[j], m1, k1, m2, k2)
         state[0, j] = x1
         state[1, j] = x2
@@ -114,19 +122,21 @@ def _loop(state, held, chi, p, n_sub, h, method: int, out) -> None:
         _update(state, held, chi[k], p, n_sub[k], h[k], method, out[k])
 
 
-@njit(cache=True)
-def _stream(buf, sample, out, n_sub: int, h: float, method: int) -> bool:
-    """Streaming entry: :func:`_update` on the packed buffer of a :class:`Generator`.
+@njit(cache=True, _nrt=False)
+def _stream(buf, sample, out) -> bool:
+    """Streaming entry: one :func:`_update` at the nominal sample period, on the packed buffer of a :class:`Generator`.
 
-    ``buf`` is ``state`` (3 n_axes), ``held`` (n_axes) and the gains (4) in one array, so that a call from
-    Python unboxes three arrays instead of five. Returns False, touching nothing, if ``sample`` is not
-    finite (the caller then applies its ``nan_policy``).
+    ``buf`` is ``state`` (3 n_axes), ``held`` (n_axes), the gains (4), then ``n_sub, h, method`` of the
+    nominal period, in one array: a call from Python unboxes three arrays and nothing else. Returns
+    False, touching nothing, if ``sample`` is not finite (the caller then applies its ``nan_policy``).
     """
     n = sample.shape[0]
     for j in range(n):
         if not math.isfinite(sample[j]):
             return False
-    _update(buf[:3 * n].reshape((3, n)), buf[3 * n:4 * n], sample, buf[4 * n:4 * n + 4], n_sub, h, method, out)
+    m = 4 * n + 4
+    _update(buf[:3 * n].reshape((3, n)), buf[3 * n:4 * n], sample, buf[4 * n:m], int(buf[m]), buf[m + 1],
+            int(buf[m + 2]), out)
     return True
 
 
@@ -224,8 +234,19 @@ def plan_intervals(intervals: np.ndarray, step: float) -> tuple[np.ndarray, np.n
     return n_sub, h
 
 
+#: Input holds between samples and their bit in the kernel's ``method`` code (see :func:`_update`).
+HOLDS = {"zoh": 0, "linear": 2}
+
+
+def kernel_code(method: str, hold: str) -> int:
+    """The ``method`` integer of :func:`_update`: scheme (Euler 0, RK4 1) plus input hold (zoh 0, linear 2)."""
+    if hold not in HOLDS:
+        raise InputError(f"unknown input hold {hold!r}: choose 'linear' (first-order hold) or 'zoh' (zero-order hold)")
+    return method_code(method) + HOLDS[hold]
+
+
 def _batch(gains: Gains, t: np.ndarray, intervals: np.ndarray, chi: np.ndarray, x1_0, x2_0, method: str,
-           step: float) -> GeneratorResult:
+           step: float, hold: str = "linear") -> GeneratorResult:
     n, n_axes = chi.shape
     x1 = chi[0].copy() if x1_0 is None else vector("x1_0", x1_0, n_axes)
     state = _initial_state(gains, x1, x2_0, n_axes)
@@ -233,9 +254,10 @@ def _batch(gains: Gains, t: np.ndarray, intervals: np.ndarray, chi: np.ndarray, 
     if n > 1:
         check_stable(float(h.max()), linearised_eigenvalues(gains), method, what=f"the generator with {gains}")
     out = np.empty((n, 3, n_axes))
-    _run(state, chi, gains.as_array(), n_sub, h, method_code(method), out)
+    _run(state, chi, gains.as_array(), n_sub, h, kernel_code(method, hold), out)
     x1, x2, dx2 = (np.ascontiguousarray(out[:, i, :]) for i in range(3))
-    return GeneratorResult(t=t, chi=chi, x1=x1, x2=x2, dx2=dx2, gains=gains, method=method, step=step)
+    return GeneratorResult(t=t, chi=chi, x1=x1, x2=x2, dx2=dx2, gains=gains, method=method, step=step,
+                           info={"hold": hold})
 
 
 def generate(
@@ -247,6 +269,7 @@ def generate(
     x2_0=None,
     method: str = "euler",
     step: float | None = None,
+    hold: str = "linear",
     t0: float = 0.0,
 ) -> GeneratorResult:
     """Run the generator (30)/(40) over a whole signal sampled every ``dt``.
@@ -297,7 +320,7 @@ def generate(
     chi = signal_2d("chi", chi)
     step = _resolve_step(gains, method, step, dt)
     t = float(t0) + dt * np.arange(chi.shape[0])
-    return _batch(gains, t, np.full(chi.shape[0], dt), chi, x1_0, x2_0, method, step)
+    return _batch(gains, t, np.full(chi.shape[0], dt), chi, x1_0, x2_0, method, step, hold)
 
 
 # ----------------------------------------------------------------------------------------------------
@@ -333,7 +356,7 @@ class Generator:
     """
 
     def __init__(self, gains: Gains, x1_0, *, x2_0=None, dt: float | None = None, method: str = "euler",
-                 step: float | None = None, nan_policy: str = "raise") -> None:
+                 step: float | None = None, hold: str = "linear", nan_policy: str = "raise") -> None:
         if not isinstance(gains, Gains):
             raise InputError(f"gains must be a refshaper.Gains, got {type(gains).__name__}")
         if nan_policy not in ("raise", "hold"):
@@ -346,16 +369,19 @@ class Generator:
         self.step = _resolve_step(gains, method, step, self.dt)
         self.nan_policy = nan_policy
         n = x1.size
-        # state (3, n), held (n) and gains (4) are views of one buffer: one array for the kernel call
-        self._buf = np.zeros(4 * n + 4)
+        # state (3, n), held (n), gains (4) and the nominal (n_sub, h, method) are views of one buffer:
+        # one array for the kernel call of the fast path (see _stream)
+        self._buf = np.zeros(4 * n + 7)
         self._state = self._buf[:3 * n].reshape(3, n)
         self._state[...] = _initial_state(gains, x1, x2_0, n)
         self._held = self._buf[3 * n:4 * n]
-        self._p = self._buf[4 * n:]
+        self._p = self._buf[4 * n:4 * n + 4]
         self._p[:] = gains.as_array()
-        self._code = method_code(method)
-        self._shape = (n,)
+        self.hold = hold
+        self._code = kernel_code(method, hold)
         self._out_shape = (3, n)
+        #: (buffer, sample shape, output shape) once the fast path is open (dt given, first sample taken).
+        self._fast: tuple | None = None
         self._t: float | None = None
         self._n = 0
         #: Largest integration step already checked for stability by _resolve_step.
@@ -363,6 +389,7 @@ class Generator:
         if self.dt is not None:
             self._nominal = substeps(self.dt, self.step)
             self._h_checked = self._nominal[1]
+            self._buf[4 * n + 4:] = (self._nominal[0], self._nominal[1], self._code)
         #: Whether the last update held an axis because its sample was not finite.
         self.last_held = False
         #: Number of updates in which at least one axis was held.
@@ -406,18 +433,19 @@ class Generator:
             interval since the previous sample, so irregular sampling and dropouts are handled; when
             omitted, the nominal ``dt`` is used.
         """
-        if t is None and self._n and self.dt is not None:
+        fast = self._fast
+        if fast is not None and t is None:
             # fast path (a finite float sample of the right shape at the nominal period): one kernel call
             try:
                 s = np.asarray(sample, dtype=np.float64)
             except (TypeError, ValueError):
                 s = None
-            if s is not None and s.shape == self._shape:
-                o = np.empty(self._out_shape)
-                n_sub, h = self._nominal
-                if _stream(self._buf, s, o, n_sub, h, self._code):
+            if s is not None and s.shape == fast[1]:
+                o = np.empty(fast[2])
+                if _stream(fast[0], s, o):
                     self._n += 1
-                    self.last_held = False
+                    if self.last_held:
+                        self.last_held = False
                     return Estimate(o[0], o[1], o[2])
         s = self._clean(sample)
         if self._n == 0:
@@ -441,6 +469,8 @@ class Generator:
         o = np.empty(self._out_shape)
         _update(self._state, self._held, s, self._p, n_sub, h, self._code, o)
         self._n += 1
+        if self._fast is None and self.dt is not None:
+            self._fast = (self._buf, (self.n_axes,), self._out_shape)
         return Estimate(o[0], o[1], o[2])
 
 
@@ -458,7 +488,8 @@ class _GeneratorStream(Stream):
             x1_0 = np.array(sample, dtype=np.float64).reshape(-1)
             if not np.all(np.isfinite(x1_0)):
                 raise InputError("the first sample is not finite: there is no valid value to start from")
-            self._gen = Generator(o.gains, x1_0, x2_0=o.x2_0, method=o.method, step=o.step, nan_policy=o.nan_policy)
+            self._gen = Generator(o.gains, x1_0, x2_0=o.x2_0, method=o.method, step=o.step, hold=o.hold,
+                                  nan_policy=o.nan_policy)
         return self._gen.update(sample, t=t)
 
 
@@ -483,9 +514,11 @@ class SigmoidGenerator(Estimator):
     name = "generator"
 
     def __init__(self, gains: Gains, *, x2_0=None, method: str = "euler", step: float | None = None,
-                 nan_policy: str = "raise") -> None:
+                 hold: str = "linear", nan_policy: str = "raise") -> None:
         if not isinstance(gains, Gains):
             raise InputError(f"gains must be a refshaper.Gains, got {type(gains).__name__}")
+        kernel_code(method, hold)
+        self.hold = hold
         self.gains = gains
         self.x2_0 = x2_0
         self.method = method
@@ -499,4 +532,4 @@ class SigmoidGenerator(Estimator):
         s = signal_2d("signal", signal)
         t = time_vector("t", t, s.shape[0])
         intervals = np.concatenate(([0.0], np.diff(t)))
-        return _batch(self.gains, t, intervals, s, None, self.x2_0, self.method, self.step).as_series()
+        return _batch(self.gains, t, intervals, s, None, self.x2_0, self.method, self.step, self.hold).as_series()
