@@ -165,10 +165,14 @@ def _update(s, held, sample, cfg, c1, c2, n_sub: int, h: float, method: int, pla
 
 @njit(cache=True, nogil=True)  # nogil: refshaper.batch.simulate_many runs several simulate calls in threads
 def _run(s, chi, cfg, c1, c2, n_sub: int, h: float, method: int, plant: int, out) -> int:
-    """Batch loop; returns the number of samples recorded (less than ``len(chi)`` if flight was left)."""
+    """Batch loop; returns the number of samples recorded (less than ``len(chi)`` if flight was left).
+
+    ``out`` has shape (9, n, 3): ``out[g, k]`` are columns ``3g .. 3g + 2`` of the record of sample ``k``
+    (see ``_COLS``), so each recorded quantity is a C-contiguous (n, 3) block.
+    """
     held = chi[0].copy()
     stages = np.empty((5, _N))
-    scratch = np.empty(_NCOL)
+    scratch = np.empty((2, _NCOL))  # row 0: records of intermediate stages (discarded), row 1: the sample's
     work = np.empty((6, 3))
     return _loop(s, held, chi, cfg, c1, c2, n_sub, h, method, plant, out, stages, scratch, work)
 
@@ -182,11 +186,15 @@ def _loop(s, held, chi, cfg, c1, c2, n_sub: int, h: float, method: int, plant: i
     ``_update`` and ``_derivs`` paid an atomic increment and decrement per array argument, which the
     profile showed as ~40 % of the closed loop's time (the numbers are bitwise the same).
     """
+    rec = scratch[1]
     for k in range(chi.shape[0]):
-        ok = _update(s, held, chi[k], cfg, c1, c2, 0 if k == 0 else n_sub, h, method, plant, out[k], stages, scratch,
+        ok = _update(s, held, chi[k], cfg, c1, c2, 0 if k == 0 else n_sub, h, method, plant, rec, stages, scratch[0],
                      work)
         if not ok:
             return k
+        for g in range(out.shape[0]):  # out (9, n, 3): each recorded quantity contiguous, no copy afterwards
+            for j in range(3):
+                out[g, k, j] = rec[3 * g + j]
     return chi.shape[0]
 
 
@@ -328,7 +336,7 @@ def simulate(
         s[12:15] = ps[0:3]
         s[15:18] = canonical_velocity(ps[3], ps[4], ps[5])
     cfg = np.array([gains.m1, gains.k1, gains.m2, gains.k2, T1, T2, GRAVITY])
-    out = np.empty((n, _NCOL))
+    out = np.empty((_NCOL // 3, n, 3))
     m = _run(s, chi, cfg, c1, c2, n_sub, h, code, PLANTS[plant], out)
     info = {"method": method, "step": h, "plant": plant, "gains": gains, "c1": c1.tolist(), "c2": c2.tolist(),
             "prefilter_time_constant": T1 or None, "postfilter_time_constant": T2 or None,
@@ -339,8 +347,7 @@ def simulate(
         if on_exit == "raise":
             raise FlightModeError(msg)
         info["exit_message"] = msg
-    out = out[:m]
-    col = lambda name: np.ascontiguousarray(out[:, _COLS[name]:_COLS[name] + 3])  # noqa: E731
+    col = lambda name: out[_COLS[name] // 3, :m]  # noqa: E731  (C-contiguous blocks, no copy)
     t = dt * np.arange(m)
     return ClosedLoopResult(t=t, chi=chi[:m], chi_true=None if truth is None else truth[:m], x1=col("x1"),
                             x2=col("x2"), dx2=col("dx2"), tau1=col("tau1"), tau2=col("tau2"), y1=col("y1"),
