@@ -52,14 +52,24 @@ def best(fn, repeat: int) -> float:
     return min(times)
 
 
+CPU_OF_BEST: dict = {}
+
+
 def alternate(fns: dict, repeat: int) -> dict:
-    """Best time of each function, calling them in turn ``repeat`` times."""
+    """Best wall time of each function, calling them in turn ``repeat`` times.
+
+    The process CPU time of each best run is kept in ``CPU_OF_BEST`` (CPU / wall = cores actually used).
+    """
     out = {k: float("inf") for k in fns}
     for _ in range(repeat):
         for k, f in fns.items():
+            c0 = time.process_time()
             t0 = time.perf_counter()
             f()
-            out[k] = min(out[k], time.perf_counter() - t0)
+            wall = time.perf_counter() - t0
+            if wall < out[k]:
+                out[k] = wall
+                CPU_OF_BEST[k] = time.process_time() - c0
     return out
 
 
@@ -147,12 +157,12 @@ def bench_single(so, rows, quick):
     cfg = np.array([g.m1, g.k1, g.m2, g.k2, pre.constant.time_constant, 0.0, refshaper.constants.GRAVITY])
     c1, c2 = np.array(spec.c1), np.array(spec.c2)
     code = cl.PLANTS[spec.plant]
-    onb = np.empty((n, cl._NCOL))
-    oc = np.empty((n, cl._NCOL))
+    onb = np.empty((cl._NCOL // 3, n, 3))
+    oc = np.empty((cl._NCOL // 3, n, 3))
     cl._run(s0.copy(), chi, cfg, c1, c2, 1, spec.dt, 0, code, onb)
     so.loop_run(n, ptr(s0.copy()), ptr(chi), ptr(cfg), ptr(c1), ptr(c2), 1, spec.dt, code, ptr(oc))
     res["loop_c_vs_numba_maxdiff"] = float(np.abs(oc - onb).max())
-    res["loop_simulate_vs_kernel_maxdiff"] = float(np.abs(r.y1 - onb[:, 15:18]).max())
+    res["loop_simulate_vs_kernel_maxdiff"] = float(np.abs(r.y1 - onb[5]).max())
     tm = alternate({
         "kernel": lambda: cl._run(s0.copy(), chi, cfg, c1, c2, 1, spec.dt, 0, code, onb),
         "simulate": lambda: refshaper.simulate(chi, spec.dt, spec.gains, **kw),
@@ -160,7 +170,7 @@ def bench_single(so, rows, quick):
     }, rep)
     m = 10_000
     y1 = naive.closed_loop(s0, chi[:m], cfg, c1, c2, spec.dt)
-    res["loop_numpy_vs_numba_maxdiff"] = float(np.abs(y1 - onb[:m, 15:18]).max())
+    res["loop_numpy_vs_numba_maxdiff"] = float(np.abs(y1 - onb[5, :m]).max())
     tm["numpy"] = best(lambda: naive.closed_loop(s0, chi[:m], cfg, c1, c2, spec.dt), 1) * n / m
     res["loop"] = {k: v / n * 1e9 for k, v in tm.items()}
     return res
@@ -201,7 +211,8 @@ def bench_batch(so, quick):
         diff = float(np.abs(out_c[:, 2, :].T - nb_out.dx2[0].T).max())
         tm = alternate(fns, rep)
         numba.set_num_threads(numba.config.NUMBA_NUM_THREADS)
-        rows.append({"channels": n_ch, "samples": n, "diff": diff, **{k: v / steps * 1e9 for k, v in tm.items()}})
+        cores = {f"cores_{k}": CPU_OF_BEST[k] / tm[k] for k in tm}
+        rows.append({"channels": n_ch, "samples": n, "diff": diff, **{k: v / steps * 1e9 for k, v in tm.items()}, **cores})
     return rows
 
 
@@ -322,13 +333,14 @@ def report(single, batch, stream, mc, start, compiler, wall, load, quick, comman
     L += ["## 2. Batch: many independent channels (`refshaper.batch.generate_many`)", "",
           "ns per channel-step; 100 Euler steps of 1e-4 s per sample; the C loop is the same sample-major "
           "loop on one core.", "",
-          "| channels | samples | C loop, 1 core | numba, 1 thread | numba, 2 threads | numba 1 thread / C | speed-up 1 -> 2 |",
-          "|---:|---:|---:|---:|---:|---:|---:|"]
+          "| channels | samples | C loop, 1 core | numba, 1 thread | numba, 2 threads | numba 1 thread / C | speed-up 1 -> 2 | cores the 2-thread run got (CPU/wall) |",
+          "|---:|---:|---:|---:|---:|---:|---:|---:|"]
     for r in batch:
         two = r.get("numba_2", float("nan"))
         L.append(f"| {r['channels']:,} | {r['samples']} | {r['c']:.2f} | {r['numba_1']:.2f} | {two:.2f} | "
                  f"{r['numba_1'] / r['c']:.2f}: {verdict(r['numba_1'] / r['c'], TARGETS['batch'])} | "
-                 f"{r['numba_1'] / two:.2f}: {verdict(r['numba_1'] / two, TARGETS['speedup'], at_most=False)} |")
+                 f"{r['numba_1'] / two:.2f}: {verdict(r['numba_1'] / two, TARGETS['speedup'], at_most=False)} | "
+                 f"{r.get('cores_numba_2', float('nan')):.2f} |")
     L += ["", f"Max difference numba vs C over all channels: {max(r['diff'] for r in batch):.1e}.", ""]
     L += ["## 3. Streaming: one 3-axis sample from Python", "",
           "| call | us per update |", "|---|---:|",

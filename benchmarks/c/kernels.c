@@ -9,7 +9,7 @@
  *            per sample, n_sub Euler steps with the previous sample held, then the outputs (x1, x2, dx2)
  *            at the new sample; dx2 is kept as the first stage of the next step (as refshaper does).
  * loop_run:  closed loop (6)/(1) + (37)/(47) + filters (44)/(46), explicit Euler, 18 states, 27 recorded
- *            outputs per sample, in the column layout of refshaper.closed_loop.
+ *            outputs per sample, in the (9, n, 3) layout of refshaper.closed_loop.
  */
 #include <math.h>
 
@@ -132,10 +132,11 @@ static int in_flight(const double *s, int plant) {
     return v2 > 0.0 && s[15] * s[15] + s[17] * s[17] > 0.0;
 }
 
-/* s: 18 states (in/out); chi: n x 3; out: n x 27; returns the number of samples recorded */
+/* s: 18 states (in/out); chi: n x 3; out: 9 x n x 3 (record columns 3g..3g+2 of sample k at out[g][k], the
+ * layout refshaper.closed_loop records into); returns the number of samples recorded */
 long loop_run(long n, double *s, const double *chi, const double *cfg, const double *c1, const double *c2,
               long n_sub, double h, int plant, double *out) {
-    double d[NS], scratch[NCOL];
+    double d[NS], scratch[NCOL], rec[NCOL];
     const double *held = chi;
     for (long k = 0; k < n; k++) {
         long steps = k == 0 ? 0 : n_sub;
@@ -144,7 +145,9 @@ long loop_run(long n, double *s, const double *chi, const double *cfg, const dou
             for (int q = 0; q < NS; q++) s[q] += h * d[q];
             if (!in_flight(s, plant)) return k;
         }
-        derivs(s, chi + 3 * k, cfg, c1, c2, plant, d, out + NCOL * k);
+        derivs(s, chi + 3 * k, cfg, c1, c2, plant, d, rec);
+        for (int g = 0; g < NCOL / 3; g++)
+            for (int j = 0; j < 3; j++) out[(g * n + k) * 3 + j] = rec[3 * g + j];
         held = chi + 3 * k;
     }
     return n;
