@@ -13,6 +13,7 @@ from __future__ import annotations
 import argparse
 import ctypes
 import datetime
+import inspect
 import os
 import platform
 import shutil
@@ -131,13 +132,15 @@ def bench_single(so, rows, quick):
     def state0():
         return gen._initial_state(spec.gains, chi[0].copy(), None, 3)
 
+    # the kernel code generate() uses by default (with one Euler step per sample every input hold is the same)
+    code = gen.kernel_code("euler", "linear") if hasattr(gen, "kernel_code") else 0
     st = state0()
-    gen._run(st, chi, p, n_sub, h, 0, out_nb)
+    gen._run(st, chi, p, n_sub, h, code, out_nb)
     st_c = state0()
     so.gen_run_sample_major(n, 3, ptr(st_c), ptr(chi), ptr(p), ptr(n_sub), ptr(h), ptr(out_c))
     res["gen_c_vs_numba_maxdiff"] = float(np.abs(out_c - out_nb).max())
     tm = alternate({
-        "kernel": lambda: gen._run(state0(), chi, p, n_sub, h, 0, out_nb),
+        "kernel": lambda: gen._run(state0(), chi, p, n_sub, h, code, out_nb),
         "generate": lambda: refshaper.generate(spec.gains, chi, spec.dt),
         "c": lambda: so.gen_run_sample_major(n, 3, ptr(state0()), ptr(chi), ptr(p), ptr(n_sub), ptr(h), ptr(out_c)),
     }, rep)
@@ -186,6 +189,8 @@ def bench_batch(so, quick):
     rng = np.random.default_rng(1)
     rows = []
     threads = [1, 2] if numba.config.NUMBA_NUM_THREADS >= 2 else [1]
+    # the input held between samples, as the C loop integrates it
+    hold = {"hold": "zoh"} if "hold" in inspect.signature(generate_many).parameters else {}
     for n_ch in (1_000, 10_000, 100_000):
         n = max(3, int(round(total / (n_ch * 100))) + 1)
         chi = np.cumsum(rng.normal(0.0, 0.05, (1, n, n_ch)), axis=1)  # 1 signal x n_ch axes
@@ -204,9 +209,9 @@ def bench_batch(so, quick):
         for nt in threads:
             def nb(nt=nt):
                 numba.set_num_threads(nt)
-                generate_many(gains, chi, dt, step=step)
+                generate_many(gains, chi, dt, step=step, **hold)
             fns[f"numba_{nt}"] = nb
-        nb_out = generate_many(gains, chi, dt, step=step)
+        nb_out = generate_many(gains, chi, dt, step=step, **hold)
         c_run()
         diff = float(np.abs(out_c[:, 2, :].T - nb_out.dx2[0].T).max())
         tm = alternate(fns, rep)
@@ -331,8 +336,8 @@ def report(single, batch, stream, mc, start, compiler, wall, load, quick, comman
           f"{single['loop_c_vs_numba_maxdiff']:.1e} (closed loop, all 27 recorded columns); NumPy vs numba "
           f"{single['gen_numpy_vs_numba_maxdiff']:.1e} / {single['loop_numpy_vs_numba_maxdiff']:.1e}.", ""]
     L += ["## 2. Batch: many independent channels (`refshaper.batch.generate_many`)", "",
-          "ns per channel-step; 100 Euler steps of 1e-4 s per sample; the C loop is the same sample-major "
-          "loop on one core.", "",
+          "ns per channel-step; 100 Euler steps of 1e-4 s per sample, the sample held over them (zero-order "
+          "hold); the C loop is the same sample-major loop on one core.", "",
           "| channels | samples | C loop, 1 core | numba, 1 thread | numba, 2 threads | numba 1 thread / C | speed-up 1 -> 2 | cores the 2-thread run got (CPU/wall) |",
           "|---:|---:|---:|---:|---:|---:|---:|---:|"]
     for r in batch:
