@@ -123,7 +123,8 @@ class GeneratorBatch:
 
 
 def generate_many(gains: Gains, chi, dt: float, *, x1_0=None, x2_0=None, method: str = "euler",
-                  step: float | None = None, t0: float = 0.0, n_blocks: int | None = None) -> GeneratorBatch:
+                  step: float | None = None, hold: str = "zoh", t0: float = 0.0,
+                  n_blocks: int | None = None) -> GeneratorBatch:
     """Run the generator (30)/(40) over many signals at once, in parallel over cores.
 
     Parameters
@@ -131,7 +132,7 @@ def generate_many(gains: Gains, chi, dt: float, *, x1_0=None, x2_0=None, method:
     gains : Gains
     chi : array_like, shape (n_signals, n_samples, n_axes) or (n_signals, n_samples)
         One reference per signal, all sampled every ``dt``.
-    dt, method, step, t0 :
+    dt, method, step, hold, t0 :
         As for :func:`refshaper.generate`.
     x1_0, x2_0 : array_like, optional
         Initial state, broadcast to (n_signals, n_axes); defaults as for :func:`refshaper.generate`.
@@ -166,7 +167,8 @@ def generate_many(gains: Gains, chi, dt: float, *, x1_0=None, x2_0=None, method:
     state[1] = _per_channel("x2_0", x2_0, _gen.DEFAULT_X2_0, n_sig, n_axes)
     n_sub, h = _gen.plan_intervals(np.full(n, dt), step)
     out = np.empty((n, 3, n_ch))
-    _generate_blocks(state, x, gains.as_array(), n_sub, h, method_code(method), out, channel_blocks(n_ch, n_blocks))
+    code = _gen.kernel_code(method, hold)
+    _generate_blocks(state, x, gains.as_array(), n_sub, h, code, out, channel_blocks(n_ch, n_blocks))
     back = lambda i: np.ascontiguousarray(out[:, i, :].reshape(n, n_sig, n_axes).transpose(1, 0, 2))  # noqa: E731
     return GeneratorBatch(t=float(t0) + dt * np.arange(n), x1=back(0), x2=back(1), dx2=back(2), gains=gains,
                           method=method, step=step)

@@ -31,7 +31,8 @@ from .gains import Gains
 from .integrators import check_stable, default_step, method_code, substeps
 from .sigmoid import LINEAR_ZONE
 
-__all__ = ["generate", "Generator", "GeneratorResult", "SigmoidGenerator", "linearised_eigenvalues", "DEFAULT_X2_0"]
+__all__ = ["generate", "Generator", "GeneratorResult", "SigmoidGenerator", "linearised_eigenvalues", "DEFAULT_X2_0",
+           "HOLDS", "kernel_code"]
 
 #: Default initial speed per axis, x2(0) = 0.01 as in the paper's simulations after (39).
 DEFAULT_X2_0 = 0.01
@@ -246,7 +247,7 @@ def kernel_code(method: str, hold: str) -> int:
 
 
 def _batch(gains: Gains, t: np.ndarray, intervals: np.ndarray, chi: np.ndarray, x1_0, x2_0, method: str,
-           step: float, hold: str = "linear") -> GeneratorResult:
+           step: float, hold: str = "zoh") -> GeneratorResult:
     n, n_axes = chi.shape
     x1 = chi[0].copy() if x1_0 is None else vector("x1_0", x1_0, n_axes)
     state = _initial_state(gains, x1, x2_0, n_axes)
@@ -269,7 +270,7 @@ def generate(
     x2_0=None,
     method: str = "euler",
     step: float | None = None,
-    hold: str = "linear",
+    hold: str = "zoh",
     t0: float = 0.0,
 ) -> GeneratorResult:
     """Run the generator (30)/(40) over a whole signal sampled every ``dt``.
@@ -291,6 +292,13 @@ def generate(
     step : float, optional
         Largest integration step; each sample interval is split into equal steps no longer than this.
         Default 1e-4 s for Euler (the paper's), 1e-3 s for RK4, never longer than ``dt``.
+    hold : {"linear", "zoh"}
+        How the input moves between samples while an interval is integrated (when it closes, i.e. causally):
+        ``"linear"`` (first-order hold) or ``"zoh"`` (the previous sample held, as a Simulink
+        source; the default). With one integration step per sample and Euler both are identical. With several steps per
+        sample a zero-order hold makes the generator chase a staircase: on a ramp of speed ``v`` its ``dx2``
+        at the sample times is biased by about ``(m1 k1 m2 k2 / 4) v dt / 2`` (4.7 m/s^2 for gains (39),
+        v = 2 m/s, dt = 0.01 s), where the linear hold gives the exact ramp.
     t0 : float
         Time of the first sample.
 
@@ -341,6 +349,8 @@ class Generator:
     method : {"euler", "rk4"}
     step : float, optional
         Largest integration step (see :func:`generate`).
+    hold : {"linear", "zoh"}
+        Input between samples (see :func:`generate`).
     nan_policy : {"raise", "hold"}
         What a non-finite sample does: raise :class:`InputError`, or hold the last valid value of that
         axis (the update is then flagged in :attr:`last_held` and counted in :attr:`held_count`).
@@ -356,7 +366,7 @@ class Generator:
     """
 
     def __init__(self, gains: Gains, x1_0, *, x2_0=None, dt: float | None = None, method: str = "euler",
-                 step: float | None = None, hold: str = "linear", nan_policy: str = "raise") -> None:
+                 step: float | None = None, hold: str = "zoh", nan_policy: str = "raise") -> None:
         if not isinstance(gains, Gains):
             raise InputError(f"gains must be a refshaper.Gains, got {type(gains).__name__}")
         if nan_policy not in ("raise", "hold"):
@@ -514,7 +524,7 @@ class SigmoidGenerator(Estimator):
     name = "generator"
 
     def __init__(self, gains: Gains, *, x2_0=None, method: str = "euler", step: float | None = None,
-                 hold: str = "linear", nan_policy: str = "raise") -> None:
+                 hold: str = "zoh", nan_policy: str = "raise") -> None:
         if not isinstance(gains, Gains):
             raise InputError(f"gains must be a refshaper.Gains, got {type(gains).__name__}")
         kernel_code(method, hold)

@@ -64,7 +64,7 @@ class ExperimentSpec:
     description: str = ""
     c1: tuple[float, float, float] = (14.0, 15.5, 14.5)
     c2: tuple[float, float, float] = (167.0, 166.0, 165.0)
-    plant: str = "full"
+    plant: str = "canonical"
     plant_initial: str | tuple[float, ...] = "generator"
     x2_0: tuple[float, float, float] = (0.01, 0.01, 0.01)
     noise: NoiseSpec | None = None
@@ -170,7 +170,7 @@ def parse_experiment(data: dict, *, source: str = "<dict>") -> ExperimentSpec:
     x2_0 = _triple(gen, "x2_0", f"{w} [generator]", [0.01, 0.01, 0.01])
     pl = data.get("plant", {})
     _no_extra(pl, {"model", "initial"}, f"{w} [plant]")
-    plant = _take(pl, "model", f"{w} [plant]", str, default="full")
+    plant = _take(pl, "model", f"{w} [plant]", str, default="canonical")
     if plant not in _PLANTS:
         raise InputError(f"{w} [plant]: model must be one of {list(_PLANTS)}, got {plant!r}")
     initial = pl.get("initial", "generator")
