@@ -18,6 +18,8 @@ OPTIONAL = {"ruckig", "filterpy", "dask", "distributed"}
 def _modules():
     names = [refshaper.__name__]
     for info in pkgutil.walk_packages(refshaper.__path__, refshaper.__name__ + "."):
+        if info.name.rsplit(".", 1)[-1] == "__main__":
+            continue  # importing it runs the command line
         names.append(info.name)
     return sorted(names)
 
