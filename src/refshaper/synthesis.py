@@ -19,6 +19,7 @@ is therefore checked on simulated runs (:mod:`refshaper.constraints`), not only 
 from __future__ import annotations
 
 import math
+import warnings
 from dataclasses import dataclass
 
 import numpy as np
@@ -28,6 +29,7 @@ from .bounds import Bounds
 from .constants import GRAVITY
 from .errors import BoundsError
 from .gains import Gains
+from .steady_state import ramp_tracking_error
 
 __all__ = ["synthesize", "k2_bar", "k2_min", "check_gains", "Inequality"]
 
@@ -165,7 +167,14 @@ def synthesize(
         for k1f, m2f in _AUTO_FRACTIONS:
             kbar = k2_bar(bounds, alpha=alpha, k1_fraction=k1f, m2_fraction=m2f, overload_norm=overload_norm)
             if math.isfinite(kbar) and kbar - alpha > kmin:
-                return _dependent_gains(bounds, kbar - alpha, alpha, k1f, m2f, overload_norm)
+                gains = _dependent_gains(bounds, kbar - alpha, alpha, k1f, m2f, overload_norm)
+                if k1f <= 0.1:  # a tenth of the admissible slope or less: say so
+                    warnings.warn(
+                        f"overload_rate_max U_bar = {bounds.overload_rate_max:g} only admits (33) with k1 at "
+                        f"{k1f:g} of its bound (35) and m2 near its lower end: the generator is slow "
+                        f"(steady lag on a ramp at X2: {abs(ramp_tracking_error(gains, bounds.ref_speed_max)[0]):.3g} m); "
+                        "raise overload_rate_max for a tighter reference", RuntimeWarning, stacklevel=2)
+                return gains
     k1_fraction = 0.9 if k1_fraction is None else k1_fraction
     m2_fraction = 0.5 if m2_fraction is None else m2_fraction
     if k2 is None:
