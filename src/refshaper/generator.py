@@ -491,22 +491,39 @@ class _GeneratorStream(Stream):
     def __init__(self, owner: "SigmoidGenerator") -> None:
         self._owner = owner
         self._gen: Generator | None = None
+        self._filter = None
+        self._last: np.ndarray | None = None
 
     def update(self, t: float, sample) -> Estimate:
+        o = self._owner
+        s = np.array(sample, dtype=np.float64).reshape(-1)
         if self._gen is None:
-            o = self._owner
-            x1_0 = np.array(sample, dtype=np.float64).reshape(-1)
-            if not np.all(np.isfinite(x1_0)):
+            if not np.all(np.isfinite(s)):
                 raise InputError("the first sample is not finite: there is no valid value to start from")
-            self._gen = Generator(o.gains, x1_0, x2_0=o.x2_0, method=o.method, step=o.step, hold=o.hold,
+            if o.prefilter is not None:
+                from .filters import LowPass
+
+                self._filter = LowPass(s.size, time_constant=o.prefilter.time_constant, method="exact")
+            self._gen = Generator(o.gains, s, x2_0=o.x2_0, method=o.method, step=o.step, hold=o.hold,
                                   nan_policy=o.nan_policy)
-        return self._gen.update(sample, t=t)
+        if self._filter is None:
+            return self._gen.update(s, t=t)
+        # with the pre-filter (44) the nan_policy acts before the filter (which checks the shape)
+        bad = ~np.isfinite(s)
+        if bad.any() and self._last is not None and s.size == self._last.size:
+            if o.nan_policy == "raise":
+                raise InputError(f"sample at t = {t!r} is not finite: use nan_policy='hold'")
+            s[bad] = self._last[bad]
+        self._last = s
+        return self._gen.update(self._filter.update(s, t=t), t=t)
 
 
 class SigmoidGenerator(Estimator):
     """The generator (30) under the common estimator contract (:mod:`refshaper.estimator`).
 
-    The first sample initialises ``x1`` per (28); sample times may be irregular.
+    The first sample initialises ``x1`` per (28); sample times may be irregular. With ``prefilter``, the
+    samples first pass the low-pass filter (44) (exact discretisation, started on the first sample) and
+    the generator is driven by its output, as in the paper's Experiment 2 (the generator (45)).
 
     Examples
     --------
@@ -524,15 +541,22 @@ class SigmoidGenerator(Estimator):
     name = "generator"
 
     def __init__(self, gains: Gains, *, x2_0=None, method: str = "euler", step: float | None = None,
-                 hold: str = "zoh", nan_policy: str = "raise") -> None:
+                 hold: str = "zoh", prefilter=None, nan_policy: str = "raise") -> None:
+        from .filters import FilterConstant
+
         if not isinstance(gains, Gains):
             raise InputError(f"gains must be a refshaper.Gains, got {type(gains).__name__}")
+        if prefilter is not None and not isinstance(prefilter, FilterConstant):
+            raise InputError("prefilter must be a refshaper.FilterConstant (time constant or cutoff) or None")
+        if nan_policy not in ("raise", "hold"):
+            raise InputError(f"nan_policy must be 'raise' or 'hold', got {nan_policy!r}")
         kernel_code(method, hold)
         self.hold = hold
         self.gains = gains
         self.x2_0 = x2_0
         self.method = method
         self.step = _resolve_step(gains, method, step, None)
+        self.prefilter = prefilter
         self.nan_policy = nan_policy
 
     def stream(self) -> Stream:
@@ -542,4 +566,17 @@ class SigmoidGenerator(Estimator):
         s = signal_2d("signal", signal)
         t = time_vector("t", t, s.shape[0])
         intervals = np.concatenate(([0.0], np.diff(t)))
+        if self.prefilter is not None:
+            from .filters import _run as _lowpass_run
+
+            n_sub = np.ones(s.shape[0], dtype=np.int64)
+            n_sub[0] = 0
+            T = self.prefilter.time_constant
+            decay = np.array([math.exp(-d / T) for d in intervals])  # as LowPass.update computes it
+            filtered = np.empty_like(s)
+            _lowpass_run(s[0].copy(), s, decay, n_sub, filtered)
+            res = _batch(self.gains, t, intervals, filtered, s[0], self.x2_0, self.method, self.step, self.hold)
+            return EstimateSeries(t, res.x1, res.x2, res.dx2, method=self.name,
+                                  info={"gains": self.gains, "method": self.method, "step": self.step,
+                                        "hold": self.hold, "prefilter_time_constant": self.prefilter.time_constant})
         return _batch(self.gains, t, intervals, s, None, self.x2_0, self.method, self.step, self.hold).as_series()

@@ -73,7 +73,10 @@ SEARCH_SPACES: dict[str, tuple[Param, ...]] = {
     "generator": (Param("k2_position", "lin", _c(0.05), _c(1.0)),
                   Param("k1_fraction", "log", _c(0.01), _c(0.95)),
                   Param("m2_fraction", "log", _c(0.02), _c(1.0)),
-                  Param("m1_margin", "log", _c(0.01), _c(1.0))),
+                  Param("m1_margin", "log", _c(0.01), _c(1.0)),
+                  Param("hold", "choice", options=("zoh", "linear")),
+                  Param("prefilter", "choice", options=(False, True)),
+                  Param("prefilter_cutoff", "log", _c(1.0), _c(100.0))),
     "hgo": (Param("bandwidth", "log", _c(0.2), _c(50.0)),),
     "levant": (Param("lipschitz", "log", _c(0.01), _c(1000.0)),
                Param("discretisation", "choice", options=("explicit", "implicit"))),
@@ -86,7 +89,7 @@ SEARCH_SPACES: dict[str, tuple[Param, ...]] = {
 
 #: Candidate 0 of every search: the method's defaults (documented in docs/baselines.md).
 DEFAULTS: dict[str, Callable[[Scenario], dict]] = {
-    "generator": lambda sc: {"auto": True},
+    "generator": lambda sc: {"auto": True, "hold": "linear"},
     "hgo": lambda sc: {"bandwidth": 5.0},
     "levant": lambda sc: {"lipschitz": 1.0, "discretisation": "implicit"},
     "han_td": lambda sc: {"r": sc.bounds.accel_max, "h0_ratio": 1.0},
@@ -100,9 +103,14 @@ def _generator(params: dict, sc: Scenario) -> Estimator:
     from ..generator import SigmoidGenerator
     from ..synthesis import k2_bar, k2_min, synthesize
 
+    from ..filters import FilterConstant
+
     b = sc.bounds
+    # input hold between samples, and the pre-filter (44) of the paper's Experiment 2 (cutoff in rad/s)
+    opts = {"hold": params.get("hold", "linear"),
+            "prefilter": FilterConstant(cutoff=params["prefilter_cutoff"]) if params.get("prefilter") else None}
     if params.get("auto"):
-        return SigmoidGenerator(synthesize(b))
+        return SigmoidGenerator(synthesize(b), **opts)
     k1f, m2f = params["k1_fraction"], params["m2_fraction"]
     # alpha of (36): m1 = 2.75/k2 + 1.25 X2 + alpha, as a fraction of the widest interval (34) allows
     alpha = params["m1_margin"] * 1.25 * (b.v_max - b.ref_speed_max)
@@ -111,7 +119,7 @@ def _generator(params: dict, sc: Scenario) -> Estimator:
     if not (math.isfinite(hi) and hi > lo):
         raise RefshaperError(f"(33) has no solution for k1_fraction={k1f:.3g}, m2_fraction={m2f:.3g}")
     k2 = lo + params["k2_position"] * (hi - lo)
-    return SigmoidGenerator(synthesize(b, k2=k2, alpha=alpha, k1_fraction=k1f, m2_fraction=m2f))
+    return SigmoidGenerator(synthesize(b, k2=k2, alpha=alpha, k1_fraction=k1f, m2_fraction=m2f), **opts)
 
 
 def make_estimator(method: str, params: dict, sc: Scenario) -> Estimator:
