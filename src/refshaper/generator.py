@@ -487,6 +487,23 @@ class Generator:
 # ----------------------------------------------------------------------------------------------------
 # the estimator contract
 # ----------------------------------------------------------------------------------------------------
+def _hold_non_finite(signal):
+    """Batch form of ``nan_policy='hold'``: forward-fill non-finite values per axis (shape errors left to signal_2d)."""
+    try:
+        a = np.array(signal, dtype=np.float64)
+    except (TypeError, ValueError):
+        return signal
+    if a.ndim not in (1, 2) or a.shape[0] == 0:
+        return a
+    a = a if a.ndim == 2 else a[:, None]
+    bad = ~np.isfinite(a)
+    if bad[0].any():
+        raise InputError("the first sample is not finite: there is no valid value to hold")
+    for k in np.flatnonzero(bad.any(axis=1)):
+        a[k, bad[k]] = a[k - 1, bad[k]]
+    return a
+
+
 class _GeneratorStream(Stream):
     def __init__(self, owner: "SigmoidGenerator") -> None:
         self._owner = owner
@@ -563,6 +580,8 @@ class SigmoidGenerator(Estimator):
         return _GeneratorStream(self)
 
     def run(self, t, signal) -> EstimateSeries:
+        if self.nan_policy == "hold":  # as the stream does: each bad value takes its axis' last valid one
+            signal = _hold_non_finite(signal)
         s = signal_2d("signal", signal)
         t = time_vector("t", t, s.shape[0])
         intervals = np.concatenate(([0.0], np.diff(t)))
