@@ -9,8 +9,8 @@ from hypothesis import strategies as st
 from scipy.optimize import fsolve
 
 import naive
-from refshaper import (PAPER_GAINS_39, PAPER_GAINS_43, Gains, Generator, InputError, SigmoidGenerator,
-                       StabilityError, generate)
+from refshaper import (PAPER_GAINS_39, PAPER_GAINS_43, FilterConstant, Gains, Generator, InputError,
+                       SigmoidGenerator, StabilityError, generate)
 from refshaper.generator import linearised_eigenvalues
 from refshaper.integrators import max_stable_step
 from refshaper.references import paper_polyline
@@ -325,6 +325,16 @@ def test_nan_policy_hold_holds_the_last_value_and_flags_it():
     s = est.stream()
     outs = [s.update(0.01 * k, b) for k, b in enumerate(bad)]
     np.testing.assert_allclose(outs[-1].x, gc.state[0], rtol=0, atol=1e-12)  # t-based intervals differ by ulps
-    # but the batch face refuses NaN (it has no policy): a clear error naming the sample
+    # the batch face honours it too and agrees with the stream sample for sample (estimator contract);
+    # it used to refuse the NaN while the stream held it
+    t = 0.01 * np.arange(30)
+    for e in (est, SigmoidGenerator(PAPER_GAINS_39, nan_policy="hold", prefilter=FilterConstant(time_constant=0.1))):
+        st_ = e.stream()
+        rows = [st_.update(tk, b) for tk, b in zip(t, bad)]
+        batch = e.run(t, bad)
+        np.testing.assert_allclose(np.vstack([r.ddx for r in rows]), batch.ddx, rtol=0, atol=1e-12)
+    # with the default policy both faces refuse, naming the sample
     with pytest.raises(InputError, match="sample 10, axis 0"):
-        est.run(0.01 * np.arange(30), bad)
+        SigmoidGenerator(PAPER_GAINS_39).run(t, bad)
+    with pytest.raises(InputError, match="first sample"):
+        est.run(t[:2], [[math.nan, 0.0], [0.0, 0.0]])

@@ -26,6 +26,7 @@ def failing(rows):
     return [str(r) for r in rows if not r.holds]
 
 
+@pytest.mark.filterwarnings("ignore:overload_rate_max U_bar:RuntimeWarning")  # slow-generator notice
 @settings(max_examples=50, deadline=None)
 @given(b=admissible_bounds())
 def test_synthesised_gains_satisfy_27_and_32_to_35(b):
