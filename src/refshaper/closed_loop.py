@@ -328,8 +328,9 @@ def simulate(
         ps = np.array([*s[0:3], V, theta, psi])
     else:
         ps = vector("plant_state0", plant_state0, 6)
-        if not (ps[3] > 0 and abs(ps[4]) < math.pi / 2):
-            raise FlightModeError(f"plant_state0 is outside the flight mode (V = {ps[3]:g}, theta = {ps[4]:g})")
+        if plant == "full" and not (ps[3] > 0 and abs(ps[4]) < math.pi / 2):
+            raise FlightModeError(f"plant_state0 is outside the flight mode (V = {ps[3]:g}, theta = {ps[4]:g}): "
+                                  "model (1) needs V > 0 and |theta| < pi/2 (the canonical form (6) accepts V = 0)")
     if plant == "full":
         s[12:18] = ps
     else:

@@ -11,7 +11,8 @@ from .spec import ExperimentSpec
 
 __all__ = ["write_report", "best_noise_period"]
 
-_KEYS = [("e11", "mean"), ("e11", "std"), ("zeta11", "max"), ("u1", "mean"), ("u1", "std"), ("u1", "max")]
+_KEYS = [("e11", "mean"), ("e11", "std"), ("zeta11", "mean"), ("zeta11", "std"), ("zeta11", "max_abs"), ("u1", "mean"),
+         ("u1", "std"), ("u1", "max")]
 
 
 def _v(agg: dict, key: str) -> float:
@@ -67,10 +68,14 @@ def write_report(out_dir: Path, specs: dict[str, ExperimentSpec], summary, table
              f"exp2 u1 mean over (2;5): {_v(e2, 'u1.mean'):.3g} with tau_1(0) = chi(0), {_v(lit, 'u1.mean'):.3g} with "
              "tau_1(0) = 0 (paper 0.71): starting the filter at 0 drags the altitude channel from 100 m and the "
              "transient is still on in (2;5) |")
-    L.append("| plant initial state | y1(0) = x1(0), y2(0) = x2(0) (V(0) = 0.017 m/s) | zeta11 stays at rounding level "
-             f"(|max| {_v(det, 'zeta11.max'):.2g} m deterministic), like the paper's means 1e-14..1e-16; any velocity "
-             "mismatch excites the slow closed-loop pole of C1 = 14, C2 = 167 (s = -0.084 1/s) and would keep "
-             "zeta11 far above those means over (2;5) |")
+    sw = studies.get("C_swapped_plant_at_rest", {})
+    L.append("| plant initial state, C1/C2 | y1(0) = x1(0) = chi(0), y2(0) = x2(0) (V(0) = 0.017 m/s); C1, C2 as printed | "
+             f"printed: 1b max|zeta11| {_v(e1b, 'zeta11.max_abs'):.2g} m (paper Max 4.3e-4), exp3 zeta11 std "
+             f"{_v(e3, 'zeta11.std'):.2g} m (paper 5.3e-5). With C1, C2 exchanged and the plant at rest (y2(0) = 0): "
+             f"1b max|zeta11| {_v(sw.get('exp1b', {}), 'zeta11.max_abs'):.2g} m, mean {_v(sw.get('exp1b', {}), 'zeta11.mean'):.2g} "
+             f"(paper 1.1e-14), exp3 std {_v(sw.get('exp3', {}), 'zeta11.std'):.2g} m. Neither reading fits every "
+             "zeta11 column; we keep the printed values. With the printed C (poles -0.084 and -167 1/s) any initial "
+             "velocity mismatch leaves a slow tail far above the paper's means over (2;5) |")
     full = studies.get("plant=full", {})
     full_b = full.get("exp1b", {})
     L.append("| plant model | canonical form (6), as the figure captions say (\"closed-loop system (6), (37)\") | "

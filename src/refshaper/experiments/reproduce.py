@@ -32,6 +32,7 @@ NOISE_PERIODS = (1e-4, 1e-3, 1e-2, 0.1)
 TABLE2_EXPERIMENTS = ("exp1b", "exp2", "exp3", "exp4")
 _INDICATORS = [("e11", "mean"), ("e11", "std"), ("e11", "max"), ("zeta11", "mean"), ("zeta11", "std"),
                ("zeta11", "max"), ("u1", "mean"), ("u1", "std"), ("u1", "max")]
+_EXTRA = [("zeta11", "max_abs")]
 
 
 @dataclass(frozen=True)
@@ -104,6 +105,11 @@ def _study_jobs(specs: dict[str, ExperimentSpec], n_seeds: int) -> list[Job]:
     # the literal tau_1(0) = 0 of (44)
     e2_lit = e2.with_changes(prefilter=FilterSpec(e2.prefilter.constant, 0.0))
     jobs += [Job("tau1_0=0", e2_lit, seed) for seed in _seeds(e2, n_seeds)]
+    # C1 and C2 exchanged, with the plant started at rest (y2(0) = 0): fits Table 2's zeta11 max of 1b and 2
+    for name in ("deterministic", "exp1b", "exp3"):
+        s = specs[name]
+        swapped = s.with_changes(c1=s.c2, c2=s.c1, plant_initial=(0.0, 100.0, 0.0, 0.0, 0.0, 0.0))
+        jobs += [Job("C_swapped_plant_at_rest", swapped, seed) for seed in _seeds(s, n_seeds)]
     # the full nonlinear model (1) instead of the canonical form (6)
     for name in ("deterministic", "exp1b", "exp2"):
         s = specs[name]
@@ -117,7 +123,7 @@ def _aggregate(rows: list[dict]) -> dict:
     out: dict = {"n": len(ok), "failed": len(rows) - len(ok)}
     if rows and not ok:
         out["error"] = rows[0]["error"]
-    for var, ind in _INDICATORS:
+    for var, ind in _INDICATORS + _EXTRA:
         vals = np.array([r[var][ind] for r in ok])
         if vals.size:
             out[f"{var}.{ind}"] = {"mean": float(vals.mean()), "std": float(vals.std(ddof=1)) if vals.size > 1 else 0.0,

@@ -62,11 +62,16 @@ def run_experiment(spec: ExperimentSpec, seed: int | None = None, *, noise_sampl
         period = spec.noise.sample_period if noise_sample_period is None else noise_sample_period
         chi_in = chi + held_gaussian_noise(t, 3, schedule=list(spec.noise.schedule), sample_period=period, rng=rng)
     pre, post = spec.prefilter, spec.postfilter
+    # the paper: x1(0) = chi_1(0) = (0, 100, 0), the useful signal's first value, not a noisy sample; a
+    # pre-filter "started on the first sample" starts there too
+    x1_0 = chi[0]
+    tau1_0 = None if pre is None else (x1_0 if pre.tau0 is None else pre.tau0)
     loop = simulate(
         chi_in, spec.dt, spec.gains, chi_true=chi, c1=spec.c1, c2=spec.c2,
         prefilter=None if pre is None else pre.constant,
         postfilter=None if post is None else post.constant,
-        tau1_0=None if pre is None else pre.tau0,
+        tau1_0=tau1_0,
+        x1_0=x1_0,
         tau2_0=0.0 if post is None or post.tau0 is None else post.tau0,
         x2_0=spec.x2_0,
         plant_state0=None if spec.plant_initial == "generator" else spec.plant_initial,
