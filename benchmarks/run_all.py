@@ -221,6 +221,27 @@ def bench_batch(so, quick):
     return rows
 
 
+def _spin(_=None) -> float:
+    t0 = time.perf_counter()
+    x = 0
+    for i in range(3_000_000):
+        x += i
+    return time.perf_counter() - t0
+
+
+def bench_capacity() -> float:
+    """Cores this machine gives us right now: the same pure-Python loop in 1 process, then in 2 at once."""
+    from concurrent.futures import ProcessPoolExecutor
+
+    one = min(_spin() for _ in range(3))
+    with ProcessPoolExecutor(2) as pool:
+        list(pool.map(_spin, range(2)))  # start the workers
+        t0 = time.perf_counter()
+        list(pool.map(_spin, range(2)))
+        both = time.perf_counter() - t0
+    return 2.0 * one / both
+
+
 def bench_stream(quick):
     """3. Streaming: us per Generator.update of a 3-axis sample, against ruckig's update for 3 DoF."""
     n = 20_000 if quick else 100_000
@@ -311,7 +332,7 @@ def verdict(value: float, target: float, *, at_most: bool = True) -> str:
     return f"{'met' if ok else '**missed**'} (target {'<=' if at_most else '>='} {target:g})"
 
 
-def report(single, batch, stream, mc, start, compiler, wall, load, quick, command) -> str:
+def report(single, batch, stream, mc, start, compiler, wall, load, quick, command, capacity) -> str:
     L = ["# Benchmarks", "",
          f"Produced by `{command}` on {datetime.datetime.now(datetime.timezone.utc):%Y-%m-%d %H:%M} UTC in "
          f"{wall:.0f} s{' (--quick: fewer repetitions, smaller sizes)' if quick else ''}. "
@@ -346,7 +367,10 @@ def report(single, batch, stream, mc, start, compiler, wall, load, quick, comman
                  f"{r['numba_1'] / r['c']:.2f}: {verdict(r['numba_1'] / r['c'], TARGETS['batch'])} | "
                  f"{r['numba_1'] / two:.2f}: {verdict(r['numba_1'] / two, TARGETS['speedup'], at_most=False)} | "
                  f"{r.get('cores_numba_2', float('nan')):.2f} |")
-    L += ["", f"Max difference numba vs C over all channels: {max(r['diff'] for r in batch):.1e}.", ""]
+    L += ["", f"Max difference numba vs C over all channels: {max(r['diff'] for r in batch):.1e}.",
+          "", f"Cores the machine gave at that time (a pure-Python loop in 1 process vs 2 processes at once, "
+          f"before and after the batch runs): {capacity[0]:.2f} and {capacity[1]:.2f} of 2. The speed-up 1 -> 2 "
+          "threads cannot exceed this; the last column shows what the 2-thread runs got.", ""]
     L += ["## 3. Streaming: one 3-axis sample from Python", "",
           "| call | us per update |", "|---|---:|",
           f"| `Generator.update(ndarray)` | {stream['update_ndarray']:.2f} |",
@@ -388,7 +412,9 @@ def main(argv=None) -> int:
         print("1. single trajectory ...", file=sys.stderr)
         single = bench_single(so, None, args.quick)
         print("2. batch ...", file=sys.stderr)
+        capacity = [bench_capacity()]
         batch = bench_batch(so, args.quick)
+        capacity.append(bench_capacity())
     print("3. streaming ...", file=sys.stderr)
     stream = bench_stream(args.quick)
     print("start-up ...", file=sys.stderr)
@@ -398,7 +424,8 @@ def main(argv=None) -> int:
         print(f"4. Monte Carlo, {args.mc_seeds} seeds ...", file=sys.stderr)
         mc = bench_mc(args.mc_seeds)
     wall = time.perf_counter() - t0
-    text = report(single, batch, stream, mc, start, compiler, wall, (load0, os.getloadavg()[0]), args.quick, command)
+    text = report(single, batch, stream, mc, start, compiler, wall, (load0, os.getloadavg()[0]), args.quick, command,
+                  capacity)
     Path(args.out).parent.mkdir(parents=True, exist_ok=True)
     Path(args.out).write_text(text)
     print(text)
