@@ -62,8 +62,29 @@ def n_substeps(interval, step):
     return max(1, int(math.ceil(interval / step - 1e-9)))
 
 
-def generate(gains, chi, t, *, step, method="euler", x1_0=None, x2_0=0.01):
-    """Naive generator run over samples ``chi`` (n, n_axes) at times ``t``; returns ``(x1, x2, dx2)``."""
+def euler_step_t(f, y, tau, h):
+    return y + h * f(y, tau)
+
+
+def rk4_step_t(f, y, tau, h):
+    a = f(y, tau)
+    b = f(y + 0.5 * h * a, tau + 0.5 * h)
+    c = f(y + 0.5 * h * b, tau + 0.5 * h)
+    d = f(y + h * c, tau + h)
+    return y + h / 6.0 * (a + 2.0 * b + 2.0 * c + d)
+
+
+STEPPERS_T = {"euler": euler_step_t, "rk4": rk4_step_t}
+
+
+def generate(gains, chi, t, *, step, method="euler", x1_0=None, x2_0=0.01, hold="linear"):
+    """Naive generator run over samples ``chi`` (n, n_axes) at times ``t``; returns ``(x1, x2, dx2)``.
+
+    ``hold="zoh"``: the previous sample is held over each interval; ``hold="linear"``: the input moves
+    linearly from the previous sample to the new one over the interval (first-order hold).
+    """
+    if hold == "linear":
+        return _generate_linear(gains, chi, t, step=step, method=method, x1_0=x1_0, x2_0=x2_0)
     chi = np.asarray(chi, dtype=float)
     if chi.ndim == 1:
         chi = chi[:, None]
@@ -85,6 +106,35 @@ def generate(gains, chi, t, *, step, method="euler", x1_0=None, x2_0=0.01):
             y = np.concatenate([x1, x2])
             for _ in range(m):
                 y = stepper(f, y, interval / m)
+            x1, x2 = y[:na], y[na:]
+        out[0, k], out[1, k] = x1, x2
+        out[2, k] = generator_rhs(x1, x2, chi[k], gains)[1]
+    return out[0], out[1], out[2]
+
+
+def _generate_linear(gains, chi, t, *, step, method, x1_0, x2_0):
+    chi = np.asarray(chi, dtype=float)
+    if chi.ndim == 1:
+        chi = chi[:, None]
+    n, na = chi.shape
+    x1 = chi[0].copy() if x1_0 is None else np.broadcast_to(np.asarray(x1_0, float), (na,)).copy()
+    x2 = np.broadcast_to(np.asarray(x2_0, float), (na,)).copy()
+    stepper = STEPPERS_T[method]
+    out = np.empty((3, n, na))
+    for k in range(n):
+        if k > 0:
+            interval = t[k] - t[k - 1]
+            c0, c1 = chi[k - 1], chi[k]
+
+            def f(y, tau, c0=c0, c1=c1, interval=interval):  # tau: time since the previous sample
+                d1, d2 = generator_rhs(y[:na], y[na:], c0 + (c1 - c0) * (tau / interval), gains)
+                return np.concatenate([d1, d2])
+
+            m = n_substeps(interval, step)
+            h = interval / m
+            y = np.concatenate([x1, x2])
+            for i in range(m):
+                y = stepper(f, y, i * h, h)
             x1, x2 = y[:na], y[na:]
         out[0, k], out[1, k] = x1, x2
         out[2, k] = generator_rhs(x1, x2, chi[k], gains)[1]

@@ -38,7 +38,7 @@ def test_loop_generator_equals_standalone_generator():
     t = np.arange(0.0, 6.0, dt)
     chi = paper_polyline(t)
     res = simulate(chi, dt, PAPER_GAINS_43, method="rk4")
-    gen = generate(PAPER_GAINS_43, chi, dt, method="rk4")
+    gen = generate(PAPER_GAINS_43, chi, dt, method="rk4", hold="zoh")  # the loop holds its reference
     for name in ("x1", "x2", "dx2"):
         np.testing.assert_allclose(getattr(res, name), getattr(gen, name), rtol=0, atol=1e-11)
 
@@ -53,7 +53,7 @@ def test_filters_inside_the_loop_are_44_and_46():
     np.testing.assert_allclose(res.tau1, lowpass(chi, dt, time_constant=0.1, method="rk4", step=1e-3), rtol=0,
                                atol=1e-10)
     # (45): the generator reads tau1, and x1(0) = tau1(0) = chi(0)
-    gen = generate(PAPER_GAINS_43, res.tau1, dt, method="rk4")
+    gen = generate(PAPER_GAINS_43, res.tau1, dt, method="rk4", hold="zoh")
     np.testing.assert_allclose(res.x1[:50], gen.x1[:50], rtol=0, atol=0.05)  # differ only by the hold of tau1
     # (46) first order on dx2 from tau2(0) = 0; the law (47) uses tau2, so u differs from (37)
     assert res.tau2[0].tolist() == [0.0, 0.0, 0.0]

@@ -75,7 +75,7 @@ def test_overload_finding_31_does_not_imply_w_le_U():
     # docs/k2_bar.md: gains (39) meet (32)-(35) for V_bar = 4, U = 2, X2 = 2, and the run of (38) keeps
     # ||dx2|| <= 3 g U, but the overload w = B^T (dx2 - a g) / g reaches 2.53 > U = 2.
     t = np.arange(0.0, 25.0, 1e-3)
-    res = generate(PAPER_GAINS_39, paper_polyline(t), dt=1e-3)
+    res = generate(PAPER_GAINS_39, paper_polyline(t), dt=1e-3, hold="zoh")
     rep = check_run(res, bounds=Bounds(4.0, 2.0, 800.0, 2.0))
     assert [c.name for c in rep.failures()] == ["overload"]
     (ov,) = rep.failures()
@@ -134,7 +134,7 @@ def test_closed_loop_run_checks_the_control_too():
 def test_violations_are_found():
     # U = 0.05 g: 3 g U = 1.47 m/s^2 < the 17 m/s^2 the (39) generator uses at the corners
     t = np.arange(0.0, 8.0, 1e-3)
-    res = generate(PAPER_GAINS_39, paper_polyline(t), dt=1e-3)
+    res = generate(PAPER_GAINS_39, paper_polyline(t), dt=1e-3, hold="zoh")
     rep = check_run(res, bounds=Bounds(4.0, 0.05, 800.0, 2.0))
     failed = {(c.name, c.kind) for c in rep.failures()}
     assert ("acceleration", "design") in failed and ("acceleration", "guaranteed") not in failed

@@ -41,7 +41,7 @@ def test_ramp_steady_state_error_24(g, v, method, dt):
     # the equilibrium lies in the neighbourhoods (25) when (27) holds
     assert abs(e2) <= 2.2 / g.k2 and abs(e1) <= 2.2 / g.k1
     t = np.arange(0.0, 10.0, dt)  # slowest mode: -8 (39), -3 (43), -1.6 (soft): settled by t = 10 s
-    res = generate(g, v * t, dt=dt, method=method)
+    res = generate(g, v * t, dt=dt, method=method, hold="zoh")
     # Zero-order hold: the generator sees a staircase = the ramp delayed by dt/2 plus a zero-mean sawtooth,
     # so at the sample times e1 = x1 - chi(t_k) = e1_ss - v dt/2 + ripple. The ripple is the sawtooth
     # (amplitude |v| dt/2) passed through error dynamics whose fastest mode is |lam|: O(|v| dt^2 |lam| / 8).
@@ -56,6 +56,24 @@ def test_ramp_steady_state_error_24(g, v, method, dt):
     assert abs(np.mean(res.dx2[last, 0])) < abs(v) * dt * lam**2 / 4 + 1e-9
 
 
+@pytest.mark.parametrize("g", [PAPER_GAINS_39, PAPER_GAINS_43, SOFT], ids=["39", "43", "soft"])
+@pytest.mark.parametrize("v", [2.0, -1.5, 0.5])
+@pytest.mark.parametrize("method, dt", [("rk4", 1e-3), ("rk4", 1e-2), ("euler", 1e-3)])
+def test_ramp_steady_state_with_linear_hold_is_exact(g, v, method, dt):
+    # First-order hold: between samples the generator sees the ramp itself, so at the sample times
+    # e1 = e1_ss of (24) up to the scheme's own error (Euler, step h = 1e-4: a bias of order |v| h; RK4 at
+    # h = 1e-3 with |lambda| <= 110: below 1e-9), with no dt/2 shift, and dx2 = 0 (no staircase bias).
+    e1, _ = ramp_steady_state(g, v)
+    t = np.arange(0.0, 10.0, dt)
+    res = generate(g, v * t, dt=dt, method=method, hold="linear")
+    tol = (abs(v) * res.step if method == "euler" else 1e-9) + 1e-12
+    assert res.e1[-1, 0] == pytest.approx(e1, abs=tol)
+    assert abs(v) * dt / 2 > 10 * tol or method == "euler"  # a zero-order hold's shift would be seen
+    last = t > 9.0
+    assert np.max(np.abs(res.x2[last, 0] - v)) < 1e-6
+    assert np.max(np.abs(res.dx2[last, 0])) < 1e-6
+
+
 def test_steady_state_numbers_for_the_papers_gains():
     # For reference in docs and the report: (39) and (43) at the 2 m/s of the polyline (38)
     assert ramp_steady_state(PAPER_GAINS_39, 2.0)[0] == pytest.approx(-0.294427, abs=1e-6)
@@ -68,7 +86,7 @@ def test_polyline_38_error_exceeds_the_papers_0256():
     # 2 m/s is 0.2944 m: the true sup is above 0.256. We test what is true.
     dt = 1e-3
     t = np.arange(0.0, 12.0, dt)
-    res = generate(PAPER_GAINS_39, paper_polyline(t), dt=dt, method="rk4")
+    res = generate(PAPER_GAINS_39, paper_polyline(t), dt=dt, method="rk4", hold="zoh")
     worst = np.max(np.abs(res.e1[:, 0]))
     assert worst == pytest.approx(0.294427 + 2.0 * dt / 2, abs=2e-4)
     assert worst > 0.256
@@ -105,8 +123,9 @@ gains_st = st.builds(Gains, m1=st.floats(0.5, 6), k1=st.floats(0.3, 6), m2=st.fl
 
 
 @settings(max_examples=30, deadline=None)
-@given(g=gains_st, method=st.sampled_from(["euler", "rk4"]), n_axes=st.integers(1, 4), seed=st.integers(0, 2**32 - 1))
-def test_kernel_matches_naive_twin(g, method, n_axes, seed):
+@given(g=gains_st, method=st.sampled_from(["euler", "rk4"]), n_axes=st.integers(1, 4), seed=st.integers(0, 2**32 - 1),
+       hold=st.sampled_from(["zoh", "linear"]))
+def test_kernel_matches_naive_twin(g, method, n_axes, seed, hold):
     rng = np.random.default_rng(seed)
     dt = 0.01
     step = 1e-3
@@ -116,8 +135,9 @@ def test_kernel_matches_naive_twin(g, method, n_axes, seed):
     chi = np.cumsum(rng.normal(0, 0.05, (n, n_axes)), axis=0) + rng.normal(0, 1, n_axes)
     x1_0 = chi[0] + rng.normal(0, 0.1, n_axes)
     x2_0 = rng.normal(0, 0.05, n_axes)
-    res = generate(g, chi, dt=dt, method=method, step=step, x1_0=x1_0, x2_0=x2_0)
-    x1, x2, dx2 = naive.generate(g.as_array(), chi, dt * np.arange(n), step=step, method=method, x1_0=x1_0, x2_0=x2_0)
+    res = generate(g, chi, dt=dt, method=method, step=step, x1_0=x1_0, x2_0=x2_0, hold=hold)
+    x1, x2, dx2 = naive.generate(g.as_array(), chi, dt * np.arange(n), step=step, method=method, x1_0=x1_0, x2_0=x2_0,
+                                 hold=hold)
     scale = 1.0 + np.max(np.abs(chi))
     assert np.max(np.abs(res.x1 - x1)) <= 1e-12 * scale
     assert np.max(np.abs(res.x2 - x2)) <= 1e-12 * scale
@@ -177,20 +197,22 @@ def test_regular_t_equals_nominal_dt():
 
 
 # --- tier 4: convergence order ----------------------------------------------------------------------
+@pytest.mark.parametrize("hold", ["zoh", "linear"])
 @pytest.mark.parametrize("g", [PAPER_GAINS_39, PAPER_GAINS_43], ids=["39", "43"])
 @pytest.mark.parametrize("method, ns, order, slack", [("euler", [8, 16, 32, 64], 1.0, 0.15),
-                                                      ("rk4", [2, 4, 8, 16], 4.0, 0.4)])
-def test_convergence_order(g, method, ns, order, slack):
-    # Smooth input held piecewise constant at a coarse sample period (the same for every step), so the
-    # right side is smooth inside each sample interval and the scheme's order is visible; reference: RK4
-    # with 400 steps per sample. Errors are taken at the sample times.
+                                                      ("rk4", [4, 8, 16, 32], 4.0, 0.4)])
+def test_convergence_order(g, method, ns, order, slack, hold):
+    # Smooth input held piecewise constant (zoh) or piecewise linear (linear) at a coarse sample period
+    # (the same for every step), so the right side is smooth inside each sample interval and the scheme's
+    # order is visible; reference: RK4 with 400 steps per sample, same hold. Errors at the sample times.
+    # RK4 starts at 4 steps per sample: at 2 (h |lambda| = 1.1 for (39)) it is not yet asymptotic.
     dts = 0.02
     t = np.arange(0.0, 3.0, dts)
     chi = np.column_stack([np.sin(1.3 * t), 0.5 * np.cos(0.7 * t) + t, 2 * np.sin(2 * t)])
-    ref = generate(g, chi, dts, method="rk4", step=dts / 400)
+    ref = generate(g, chi, dts, method="rk4", step=dts / 400, hold=hold)
     hs, errs = [], []
     for n in ns:
-        r = generate(g, chi, dts, method=method, step=dts / n)
+        r = generate(g, chi, dts, method=method, step=dts / n, hold=hold)
         assert r.step == pytest.approx(dts / n)
         hs.append(dts / n)
         errs.append(max(np.max(np.abs(r.x1 - ref.x1)), np.max(np.abs(r.x2 - ref.x2))))

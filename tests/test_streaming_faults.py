@@ -81,8 +81,8 @@ def test_irregular_times_equal_batch_on_held_signal(seed, method):
     # what a real-time loop holds between received samples
     held = chi_fine[idx[np.searchsorted(idx, np.arange(idx[-1] + 1), side="right") - 1]]
     step = 1e-4 if method == "euler" else 1e-3
-    batch = generate(GAINS, held, base, method=method, step=step)
-    gen = Generator(GAINS, chi_fine[0], method=method, step=step)
+    batch = generate(GAINS, held, base, method=method, step=step, hold="zoh")  # a zero-order hold across dropouts
+    gen = Generator(GAINS, chi_fine[0], method=method, step=step, hold="zoh")
     for k in idx:
         est = gen.update(chi_fine[k], t=k * base)
         np.testing.assert_allclose(est.x, batch.x1[k], rtol=0, atol=1e-9)

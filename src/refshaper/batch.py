@@ -123,7 +123,7 @@ class GeneratorBatch:
 
 
 def generate_many(gains: Gains, chi, dt: float, *, x1_0=None, x2_0=None, method: str = "euler",
-                  step: float | None = None, hold: str = "zoh", t0: float = 0.0,
+                  step: float | None = None, hold: str = "linear", t0: float = 0.0,
                   n_blocks: int | None = None) -> GeneratorBatch:
     """Run the generator (30)/(40) over many signals at once, in parallel over cores.
 

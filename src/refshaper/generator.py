@@ -247,7 +247,7 @@ def kernel_code(method: str, hold: str) -> int:
 
 
 def _batch(gains: Gains, t: np.ndarray, intervals: np.ndarray, chi: np.ndarray, x1_0, x2_0, method: str,
-           step: float, hold: str = "zoh") -> GeneratorResult:
+           step: float, hold: str = "linear") -> GeneratorResult:
     n, n_axes = chi.shape
     x1 = chi[0].copy() if x1_0 is None else vector("x1_0", x1_0, n_axes)
     state = _initial_state(gains, x1, x2_0, n_axes)
@@ -270,7 +270,7 @@ def generate(
     x2_0=None,
     method: str = "euler",
     step: float | None = None,
-    hold: str = "zoh",
+    hold: str = "linear",
     t0: float = 0.0,
 ) -> GeneratorResult:
     """Run the generator (30)/(40) over a whole signal sampled every ``dt``.
@@ -294,8 +294,8 @@ def generate(
         Default 1e-4 s for Euler (the paper's), 1e-3 s for RK4, never longer than ``dt``.
     hold : {"linear", "zoh"}
         How the input moves between samples while an interval is integrated (when it closes, i.e. causally):
-        ``"linear"`` (first-order hold) or ``"zoh"`` (the previous sample held, as a Simulink
-        source; the default). With one integration step per sample and Euler both are identical. With several steps per
+        ``"linear"`` (first-order hold, the default) or ``"zoh"`` (the previous sample held, as a Simulink
+        source). With one integration step per sample and Euler both are identical. With several steps per
         sample a zero-order hold makes the generator chase a staircase: on a ramp of speed ``v`` its ``dx2``
         at the sample times is biased by about ``(m1 k1 m2 k2 / 4) v dt / 2`` (4.7 m/s^2 for gains (39),
         v = 2 m/s, dt = 0.01 s), where the linear hold gives the exact ramp.
@@ -366,7 +366,7 @@ class Generator:
     """
 
     def __init__(self, gains: Gains, x1_0, *, x2_0=None, dt: float | None = None, method: str = "euler",
-                 step: float | None = None, hold: str = "zoh", nan_policy: str = "raise") -> None:
+                 step: float | None = None, hold: str = "linear", nan_policy: str = "raise") -> None:
         if not isinstance(gains, Gains):
             raise InputError(f"gains must be a refshaper.Gains, got {type(gains).__name__}")
         if nan_policy not in ("raise", "hold"):
@@ -558,7 +558,7 @@ class SigmoidGenerator(Estimator):
     name = "generator"
 
     def __init__(self, gains: Gains, *, x2_0=None, method: str = "euler", step: float | None = None,
-                 hold: str = "zoh", prefilter=None, nan_policy: str = "raise") -> None:
+                 hold: str = "linear", prefilter=None, nan_policy: str = "raise") -> None:
         from .filters import FilterConstant
 
         if not isinstance(gains, Gains):
