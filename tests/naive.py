@@ -83,36 +83,6 @@ def generate(gains, chi, t, *, step, method="euler", x1_0=None, x2_0=0.01, hold=
     ``hold="zoh"``: the previous sample is held over each interval; ``hold="linear"``: the input moves
     linearly from the previous sample to the new one over the interval (first-order hold).
     """
-    if hold == "linear":
-        return _generate_linear(gains, chi, t, step=step, method=method, x1_0=x1_0, x2_0=x2_0)
-    chi = np.asarray(chi, dtype=float)
-    if chi.ndim == 1:
-        chi = chi[:, None]
-    n, na = chi.shape
-    x1 = chi[0].copy() if x1_0 is None else np.broadcast_to(np.asarray(x1_0, float), (na,)).copy()
-    x2 = np.broadcast_to(np.asarray(x2_0, float), (na,)).copy()
-    stepper = STEPPERS[method]
-    out = np.empty((3, n, na))
-    for k in range(n):
-        if k > 0:
-            held = chi[k - 1]
-
-            def f(y, held=held):
-                d1, d2 = generator_rhs(y[:na], y[na:], held, gains)
-                return np.concatenate([d1, d2])
-
-            interval = t[k] - t[k - 1]
-            m = n_substeps(interval, step)
-            y = np.concatenate([x1, x2])
-            for _ in range(m):
-                y = stepper(f, y, interval / m)
-            x1, x2 = y[:na], y[na:]
-        out[0, k], out[1, k] = x1, x2
-        out[2, k] = generator_rhs(x1, x2, chi[k], gains)[1]
-    return out[0], out[1], out[2]
-
-
-def _generate_linear(gains, chi, t, *, step, method, x1_0, x2_0):
     chi = np.asarray(chi, dtype=float)
     if chi.ndim == 1:
         chi = chi[:, None]
@@ -124,10 +94,11 @@ def _generate_linear(gains, chi, t, *, step, method, x1_0, x2_0):
     for k in range(n):
         if k > 0:
             interval = t[k] - t[k - 1]
-            c0, c1 = chi[k - 1], chi[k]
+            c0 = chi[k - 1]
+            slope = (chi[k] - c0) / interval if hold == "linear" else 0.0 * c0
 
-            def f(y, tau, c0=c0, c1=c1, interval=interval):  # tau: time since the previous sample
-                d1, d2 = generator_rhs(y[:na], y[na:], c0 + (c1 - c0) * (tau / interval), gains)
+            def f(y, tau, c0=c0, slope=slope):  # tau: time since the previous sample
+                d1, d2 = generator_rhs(y[:na], y[na:], c0 + slope * tau, gains)
                 return np.concatenate([d1, d2])
 
             m = n_substeps(interval, step)
