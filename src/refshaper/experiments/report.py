@@ -64,10 +64,11 @@ def write_report(out_dir: Path, specs: dict[str, ExperimentSpec], summary, table
              "A 10 s filter lags the 2 m/s ramp by about 20 m at steady state; only the cutoff reading keeps e11 "
              "near the paper's |")
     lit = studies.get("tau1_0=0", {}).get("exp2", {})
-    L.append("| tau_1(0) of (44) | the first reference sample (the text says 0) | "
-             f"exp2 u1 mean over (2;5): {_v(e2, 'u1.mean'):.3g} with tau_1(0) = chi(0), {_v(lit, 'u1.mean'):.3g} with "
-             "tau_1(0) = 0 (paper 0.71): starting the filter at 0 drags the altitude channel from 100 m and the "
-             "transient is still on in (2;5) |")
+    L.append("| tau_1(0) of (44) | the useful chi(0) = (0, 100, 0) (the text says 0) | "
+             f"exp2 u1 max over (0;5): {_v(e2, 'u1.max'):.3g} with tau_1(0) = chi(0), {_v(lit, 'u1.max'):.3g} with "
+             f"tau_1(0) = 0 (paper 1.36); u1 mean over (2;5): {_v(e2, 'u1.mean'):.3g} and {_v(lit, 'u1.mean'):.3g} "
+             "(paper 0.71). Started at 0, the filter drags the altitude channel of the generator down from 100 m for "
+             "the first second, and the control peaks with it |")
     sw = studies.get("C_swapped_plant_at_rest", {})
     L.append("| plant initial state, C1/C2 | y1(0) = x1(0) = chi(0), y2(0) = x2(0) (V(0) = 0.017 m/s); C1, C2 as printed | "
              f"printed: 1b max|zeta11| {_v(e1b, 'zeta11.max_abs'):.2g} m (paper Max 4.3e-4), exp3 zeta11 std "
