@@ -260,6 +260,25 @@ def bench_stream(quick):
 
     res["update_ndarray"] = min(ours(samples) for _ in range(3))
     res["update_list"] = min(ours(lists) for _ in range(3))
+    # where an update's time goes: its parts timed alone
+    g = refshaper.Generator(refshaper.PAPER_GAINS_43, samples[0], dt=1e-4)
+    g.update(samples[0])
+    s, o = samples[1], np.empty((3, 3))
+    Est = refshaper.Estimate
+
+    def each(fn, m=n):
+        t0 = time.perf_counter()
+        for _ in range(m):
+            fn()
+        return (time.perf_counter() - t0) / m * 1e6
+
+    parts = {
+        "np.asarray(sample, float64)": lambda: np.asarray(s, dtype=np.float64),
+        "np.empty((3, 3)) for the result": lambda: np.empty((3, 3)),
+        "compiled kernel call gen._stream(buf, sample, out) (dispatch + step)": lambda: gen._stream(g._buf, s, o),
+        "Estimate(o[0], o[1], o[2]) (three row views + NamedTuple)": lambda: Est(o[0], o[1], o[2]),
+    }
+    res["parts"] = {k: min(each(f) for _ in range(3)) for k, f in parts.items()}
     try:
         import ruckig
     except ImportError:
@@ -298,10 +317,27 @@ def bench_mc(n_seeds: int):
     t0 = time.perf_counter()
     run_experiment(spec, 0)
     one = time.perf_counter() - t0
+    import cProfile
+    import pstats
+
+    prof = cProfile.Profile()
+    prof.enable()
+    run_experiment(spec, 1)
+    prof.disable()
+    st = pstats.Stats(prof)
+    total = max(v[3] for v in st.stats.values())  # cumulative time of run_experiment
+    shares = {}
+    for (file, _, name), v in st.stats.items():
+        for label, want in (("constraint checks (check_run)", "check_run"), ("closed-loop kernel (_run)", "_run"),
+                            ("noise (held_gaussian_noise)", "held_gaussian_noise"),
+                            ("Table 2 indicators", "table2_indicators"), ("simulate, whole", "simulate")):
+            if name == want and ("closed_loop" in file or want != "_run"):
+                shares[label] = v[3] / total
     t0 = time.perf_counter()
     res = run_sweep(spec, seeds=range(n_seeds))
     wall = time.perf_counter() - t0
-    return {"seeds": n_seeds, "wall": wall, "one_run": one, "workers": res.info.get("workers"),
+    return {"seeds": n_seeds, "wall": wall, "one_run": one, "workers": res.info.get("workers"), "shares": shares,
+            "steps": int(round(spec.duration / spec.dt)),
             "e11_mean": res.summary[0]["e11_mean__mean"] if res.summary else None}
 
 
@@ -381,14 +417,22 @@ def report(single, batch, stream, mc, start, compiler, wall, load, quick, comman
               f"`Generator.update(ndarray)`: {verdict(stream['update_ndarray'], TARGETS['stream_us'])} us; "
               f"against ruckig with a new target per call {stream['update_ndarray'] / stream['ruckig_new_target']:.2f}x, "
               f"with a fixed target {stream['update_ndarray'] / stream['ruckig_same_target']:.2f}x (below 1 is faster)."]
-    L.append("")
+    L += ["", "Where an update's time goes (each part timed alone, us): "
+          + "; ".join(f"{k} {v:.2f}" for k, v in stream["parts"].items())
+          + f"; the rest ({stream['update_ndarray'] - sum(stream['parts'].values()):.2f}) is the Python method "
+          "itself (argument handling, attribute look-ups, the fast-path checks).", ""]
     if mc is not None:
         L += ["## 4. Monte Carlo: exp2 over seeds (`refshaper.sweep.run_sweep`, all local cores)", "",
               f"{mc['seeds']} seeds in {mc['wall']:.1f} s wall on {mc['workers']} worker processes "
               f"({mc['wall'] / mc['seeds'] * mc['workers']:.2f} s per run per worker; one run in this process "
               f"{mc['one_run']:.2f} s). Scaled to 1000 seeds: {mc['wall'] / mc['seeds'] * 1000:.0f} s, "
               f"{verdict(mc['wall'] / mc['seeds'] * 1000, TARGETS['mc_s'])} s."
-              + ("" if mc["seeds"] == 1000 else " (measured on fewer seeds than 1000, scaled linearly)"), ""]
+              + ("" if mc["seeds"] == 1000 else " (measured on fewer seeds than 1000, scaled linearly)"), "",
+              "Profile of one run (`cProfile`, share of the run): "
+              + "; ".join(f"{k} {v:.0%}" for k, v in mc["shares"].items()) + ".",
+              f"Lower bound from the C loop of section 1 alone: 1000 x {mc['steps']:,} steps x {single['loop']['c']:.0f} ns "
+              f"= {1000 * mc['steps'] * single['loop']['c'] * 1e-9:.0f} s of CPU, "
+              f"{1000 * mc['steps'] * single['loop']['c'] * 1e-9 / 2:.0f} s on 2 fully available cores.", ""]
     if start is not None:
         L += ["## Start-up: `refshaper run deterministic --no-figures` in a fresh process", "",
               f"- cold (empty numba cache: everything compiled): {start['cold']:.1f} s",
