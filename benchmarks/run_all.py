@@ -224,22 +224,29 @@ def bench_batch(so, quick):
 def _spin(_=None) -> float:
     t0 = time.perf_counter()
     x = 0
-    for i in range(3_000_000):
+    for i in range(5_000_000):
         x += i
     return time.perf_counter() - t0
 
 
 def bench_capacity() -> float:
     """Cores this machine gives us right now: the same pure-Python loop in 1 process, then in 2 at once."""
-    from concurrent.futures import ProcessPoolExecutor
+    import multiprocessing as mp
 
-    one = min(_spin() for _ in range(3))
-    with ProcessPoolExecutor(2) as pool:
-        list(pool.map(_spin, range(2)))  # start the workers
+    ctx = mp.get_context("fork")
+
+    def run(k: int) -> float:
+        procs = [ctx.Process(target=_spin) for _ in range(k)]
         t0 = time.perf_counter()
-        list(pool.map(_spin, range(2)))
-        both = time.perf_counter() - t0
-    return 2.0 * one / both
+        for p in procs:
+            p.start()
+        for p in procs:
+            p.join()
+        return time.perf_counter() - t0
+
+    one = min(run(1) for _ in range(2))
+    two = min(run(2) for _ in range(2))
+    return 2.0 * one / two
 
 
 def bench_stream(quick):
@@ -247,6 +254,7 @@ def bench_stream(quick):
     n = 20_000 if quick else 100_000
     rng = np.random.default_rng(2)
     samples = np.cumsum(rng.normal(0.0, 0.01, (n, 3)), axis=0)
+    rows = list(samples)  # 1-D float64 arrays, made before timing
     lists = samples.tolist()
     res = {}
 
@@ -258,8 +266,8 @@ def bench_stream(quick):
             upd(s)
         return (time.perf_counter() - t0) / len(data) * 1e6
 
-    res["update_ndarray"] = min(ours(samples) for _ in range(3))
-    res["update_list"] = min(ours(lists) for _ in range(3))
+    res["update_ndarray"] = min(ours(rows) for _ in range(5))
+    res["update_list"] = min(ours(lists) for _ in range(5))
     # where an update's time goes: its parts timed alone
     g = refshaper.Generator(refshaper.PAPER_GAINS_43, samples[0], dt=1e-4)
     g.update(samples[0])
@@ -276,9 +284,10 @@ def bench_stream(quick):
         "np.asarray(sample, float64)": lambda: np.asarray(s, dtype=np.float64),
         "np.empty((3, 3)) for the result": lambda: np.empty((3, 3)),
         "compiled kernel call gen._stream(buf, sample, out) (dispatch + step)": lambda: gen._stream(g._buf, s, o),
-        "Estimate(o[0], o[1], o[2]) (three row views + NamedTuple)": lambda: Est(o[0], o[1], o[2]),
+        "the Estimate of three row views of it": lambda: gen._tuple_new(Est, (o[0], o[1], o[2])),
     }
-    res["parts"] = {k: min(each(f) for _ in range(3)) for k, f in parts.items()}
+    empty = min(each(lambda: None) for _ in range(5))  # the timing loop's own cost, subtracted
+    res["parts"] = {k: max(0.0, min(each(f) for _ in range(5)) - empty) for k, f in parts.items()}
     try:
         import ruckig
     except ImportError:
@@ -304,8 +313,8 @@ def bench_stream(quick):
             out.pass_to_input(inp)
         return (time.perf_counter() - t0) / len(lists) * 1e6
 
-    res["ruckig_new_target"] = min(rk(True) for _ in range(3))
-    res["ruckig_same_target"] = min(rk(False) for _ in range(3))
+    res["ruckig_new_target"] = min(rk(True) for _ in range(5))
+    res["ruckig_same_target"] = min(rk(False) for _ in range(5))
     return res
 
 
