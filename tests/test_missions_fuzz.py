@@ -6,6 +6,8 @@ from __future__ import annotations
 import json
 from pathlib import Path
 
+from conftest import SHARED_DATA
+
 import numpy as np
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
@@ -17,7 +19,7 @@ from refshaper.missions.ulog import LogStreams, read_ulog
 
 DATA = Path(__file__).parent / "data" / "missions"
 REAL = {p.name: p.read_bytes() for p in sorted(DATA.iterdir()) if p.suffix != ".md"}
-ULOG = Path("/work/shared/data/ulog/pyulog_sample_px4_events.ulg")
+ULOG = SHARED_DATA / "ulog" / "pyulog_sample_px4_events.ulg"
 FUZZ = settings(max_examples=80, deadline=None, suppress_health_check=[HealthCheck.function_scoped_fixture,
                                                                         HealthCheck.too_slow])
 

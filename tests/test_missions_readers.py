@@ -8,6 +8,8 @@ import json
 import math
 from pathlib import Path
 
+from conftest import SHARED_DATA
+
 import numpy as np
 import pytest
 
@@ -19,7 +21,7 @@ from refshaper.missions.smooth import load_input
 from refshaper.missions.wpl import parse_wpl, read_wpl
 
 DATA = Path(__file__).parent / "data" / "missions"
-SHARED = Path("/work/shared/data/missions")
+SHARED = SHARED_DATA / "missions"
 
 # (file, number of waypoints including the start at home, number of skipped items) -- counted by hand
 # from the files: e.g. the box is start, takeoff climb, takeoff point, 4 waypoints, land (above, ground).

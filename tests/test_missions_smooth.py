@@ -5,6 +5,8 @@ from __future__ import annotations
 import json
 from pathlib import Path
 
+from conftest import SHARED_DATA
+
 import numpy as np
 import pytest
 
@@ -18,7 +20,7 @@ from refshaper.vehicle import DEFAULT_VEHICLE, Vehicle, load_vehicle
 
 DATA = Path(__file__).parent / "data" / "missions"
 BOX = DATA / "px4_MC_mission_box.plan"
-ULOG = Path("/work/shared/data/ulog/pyulog_sample_px4_events.ulg")
+ULOG = SHARED_DATA / "ulog" / "pyulog_sample_px4_events.ulg"
 
 
 # ------------------------------------------------------------------------------------------ timing

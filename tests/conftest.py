@@ -1,0 +1,19 @@
+"""Shared test configuration: where the real data files of ``../shared/data`` are.
+
+The repository's CI runs on a fresh clone with a copy of ``shared/`` beside it; a developer's checkout may
+have it at ``/work/shared``. Tests that need it skip when neither exists. The package is installed (not
+imported from ``src``), so its own default (``<repo>/../shared/data`` from its source file) may not apply:
+``REFSHAPER_DATA_DIR`` is set here for the commands the tests run.
+"""
+
+from __future__ import annotations
+
+import os
+from pathlib import Path
+
+_CANDIDATES = (Path(__file__).resolve().parents[1].parent / "shared" / "data", Path("/work/shared/data"))
+
+#: The shared data folder (may not exist: tests using it skip then).
+SHARED_DATA = next((p for p in _CANDIDATES if p.is_dir()), _CANDIDATES[0])
+
+os.environ.setdefault("REFSHAPER_DATA_DIR", str(SHARED_DATA))
