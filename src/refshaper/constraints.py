@@ -12,6 +12,7 @@ import math
 from dataclasses import dataclass
 
 import numpy as np
+from numba import njit
 
 from .bounds import Bounds
 from .constants import GRAVITY
@@ -90,11 +91,44 @@ def implied_overload(x2: np.ndarray, dx2: np.ndarray, g: float = GRAVITY) -> np.
     return w
 
 
-def _worst(name, equation, values, t, limit, kind) -> Check:
-    norm = np.max(np.abs(values), axis=1) if values.ndim == 2 else np.abs(values)
-    k = int(np.argmax(norm))
-    worst = float(norm[k])
-    return Check(name, equation, worst, float(limit), float(t[k]), bool(worst <= limit * (1 + 1e-9)), kind)
+@njit(cache=True)
+def _linf_peak(v, t, rate: bool):
+    """Largest l-inf norm over rows of ``v`` (n, m), or of its time derivative, and the row where it occurs.
+
+    The derivative is taken as :func:`numpy.gradient` takes it on the sample times ``t`` (second-order
+    central differences inside, one-sided at the ends), in one pass with no temporary arrays.
+    """
+    n, m = v.shape
+    best = -1.0
+    at = 0
+    for k in range(n):
+        for j in range(m):
+            if not rate:
+                a = abs(v[k, j])
+            elif n == 1:
+                a = 0.0
+            elif k == 0:
+                a = abs((v[1, j] - v[0, j]) / (t[1] - t[0]))
+            elif k == n - 1:
+                a = abs((v[k, j] - v[k - 1, j]) / (t[k] - t[k - 1]))
+            else:
+                hs = t[k] - t[k - 1]
+                hd = t[k + 1] - t[k]
+                a = abs((hs * hs * v[k + 1, j] + (hd * hd - hs * hs) * v[k, j] - hd * hd * v[k - 1, j])
+                        / (hs * hd * (hd + hs)))
+            if a > best or not math.isfinite(a):
+                best = a
+                at = k
+                if not math.isfinite(a):
+                    return best, at
+    return best, at
+
+
+def _worst(name, equation, values, t, limit, kind, *, rate: bool = False) -> Check:
+    v = np.asarray(values, dtype=np.float64)
+    v = v[:, None] if v.ndim == 1 else v
+    worst, k = _linf_peak(v, np.asarray(t, dtype=np.float64), rate)
+    return Check(name, equation, float(worst), float(limit), float(t[k]), bool(worst <= limit * (1 + 1e-9)), kind)
 
 
 def check_run(result, *, bounds: Bounds | None = None, gains: Gains | None = None) -> ConstraintReport:
@@ -135,21 +169,21 @@ def check_run(result, *, bounds: Bounds | None = None, gains: Gains | None = Non
         checks.append(_worst("speed", "(18) ||x2|| <= V_bar", x2, t, bounds.v_max, "design"))
         checks.append(_worst("acceleration", "(18) ||dx2|| <= 3 g U", dx2, t, bounds.accel_max, "design"))
         if t.size > 2:
-            jerk = np.gradient(dx2, t, axis=0)
-            checks.append(_worst("jerk", "(33) ||d dx2/dt|| <= g U_bar / sqrt 3", jerk, t, bounds.jerk_max, "design"))
+            checks.append(_worst("jerk", "(33) ||d dx2/dt|| <= g U_bar / sqrt 3", dx2, t, bounds.jerk_max, "design",
+                                 rate=True))
         if x2.shape[1] == 3:
             w = implied_overload(x2, dx2)
             checks.append(_worst("overload", "(18) ||w|| <= U", w, t, bounds.overload_max, "design"))
             if t.size > 2:
-                checks.append(_worst("overload rate", "(18) ||dw/dt|| <= U_bar", np.gradient(w, t, axis=0), t,
-                                     bounds.overload_rate_max, "design"))
+                checks.append(_worst("overload rate", "(18) ||dw/dt|| <= U_bar", w, t, bounds.overload_rate_max,
+                                     "design", rate=True))
         u = getattr(result, "u", None)
         if u is not None:
             u = np.asarray(u, float)
             checks.append(_worst("control", "(14) ||u|| <= U", u, t, bounds.overload_max, "design"))
             if t.size > 2:
-                checks.append(_worst("control rate", "(14) ||du/dt|| <= U_bar", np.gradient(u, t, axis=0), t,
-                                     bounds.overload_rate_max, "design"))
+                checks.append(_worst("control rate", "(14) ||du/dt|| <= U_bar", u, t, bounds.overload_rate_max,
+                                     "design", rate=True))
     if not checks:
         raise InputError("check_run needs gains (for (29), (31)) or bounds (for (18)), or a result that carries gains")
     return ConstraintReport(tuple(checks))
