@@ -17,3 +17,11 @@ _CANDIDATES = (Path(__file__).resolve().parents[1].parent / "shared" / "data", P
 SHARED_DATA = next((p for p in _CANDIDATES if p.is_dir()), _CANDIDATES[0])
 
 os.environ.setdefault("REFSHAPER_DATA_DIR", str(SHARED_DATA))
+
+# Property tests: random examples on a developer's machine (new cases each run, failures kept in the local
+# .hypothesis database), a fixed sequence in CI (CI=true), so that a green or red CI run repeats.
+from hypothesis import settings  # noqa: E402
+
+settings.register_profile("ci", derandomize=True, print_blob=True)
+settings.register_profile("dev", print_blob=True)
+settings.load_profile("ci" if os.environ.get("CI") else "dev")

@@ -159,6 +159,8 @@ def parse_plan(text: str, *, source: str = "<plan>") -> Mission:
     if not items_raw:
         raise InputError(f"{source}: the mission is empty (no items)")
     vehicle = mission.get("vehicleType")
+    if vehicle is not None and (isinstance(vehicle, bool) or not isinstance(vehicle, int)):
+        raise InputError(f"{where}: 'vehicleType' must be a MAV_TYPE number, got {json.dumps(vehicle)[:40]}")
     key = "hoverSpeed" if vehicle in ROTARY_WING_TYPES or vehicle is None else "cruiseSpeed"
     default_speed = None
     notes: list[str] = []
