@@ -118,7 +118,8 @@ def write_report(out_dir: Path, specs: dict[str, ExperimentSpec], summary, table
         f"* **Plant error zeta11.** With the canonical form and a plant started on the generator, zeta11 is at "
         f"rounding level (mean {_v(e1b, 'zeta11.mean'):.2g} m in 1b) unless a post-filter makes the control law (47) "
         f"use tau2 instead of dx2 (exp3: std {_v(e3, 'zeta11.std'):.2g} m, paper 5.3e-5). We do not reproduce the "
-        "paper's zeta11 max of 4.3e-4 m in (0;5); it needs an initial mismatch that the text does not give.")
+        "paper's zeta11 max of 4.3e-4 m in (0;5) with the printed C1, C2; exchanged, with the plant at rest, it is "
+        f"{_v(studies.get('C_swapped_plant_at_rest', {}).get('exp1b', {}), 'zeta11.max_abs'):.2g} m (see the first table).")
     L.append(
         "* **Limits.** Every run is checked against (29), (31) and the design limits (18) with V_bar = 4 m/s, U = 2, "
         "U_bar = 800 1/s (the paper gives no numbers; gains (39) satisfy (32)-(35) for these). Failures seen: "
