@@ -3,9 +3,7 @@ the semantics of the MAVLink items, and bad input refused with one-line InputErr
 
 from __future__ import annotations
 
-import copy
 import json
-import math
 from pathlib import Path
 
 from conftest import SHARED_DATA

@@ -29,7 +29,7 @@ from . import generator as _gen
 from ._validation import positive_finite
 from .errors import InputError
 from .gains import Gains
-from .integrators import default_step, method_code, substeps
+from .integrators import default_step, substeps
 
 __all__ = ["generate_many", "GeneratorBatch", "lowpass_many", "simulate_many", "channel_blocks"]
 

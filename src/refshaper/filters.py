@@ -25,7 +25,7 @@ from numba import njit
 
 from ._validation import positive_finite, signal_2d, vector
 from .errors import InputError
-from .integrators import check_stable, default_step, stability_function, substeps
+from .integrators import check_stable, default_step, elapsed, stability_function, substeps
 
 __all__ = ["FilterConstant", "LowPass", "lowpass", "FILTER_METHODS"]
 
@@ -189,19 +189,8 @@ class LowPass:
         s = vector("sample", sample, self._n_axes)
         if self._tau is None:
             self._tau = s.copy()
-        if self._n == 0:
-            n_sub, decay = 0, 1.0
-        elif t is None:
-            if self.dt is None:
-                raise InputError("this LowPass has no dt: pass the sample time t to every update")
-            n_sub, decay = self._plan(self.dt)
-        else:
-            if self._t is None:
-                raise InputError("pass t to every update, including the first, or to none")
-            interval = float(t) - self._t
-            if not (math.isfinite(interval) and interval > 0.0):
-                raise InputError(f"sample time {t!r} is not after the previous one ({self._t!r})")
-            n_sub, decay = self._plan(interval)
+        interval = elapsed(t, self._t, self._n, self.dt, what="LowPass")
+        n_sub, decay = (0, 1.0) if interval is None else self._plan(interval)
         self._n += 1
         if t is not None:
             self._t = float(t)

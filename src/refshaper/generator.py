@@ -28,8 +28,7 @@ from ._validation import positive_finite, signal_2d, time_vector, vector
 from .errors import InputError
 from .estimator import Estimate, EstimateSeries, Estimator, Stream
 from .gains import Gains
-from .integrators import check_stable, default_step, method_code, substeps
-from .sigmoid import LINEAR_ZONE
+from .integrators import check_stable, default_step, elapsed, method_code, substeps
 
 __all__ = ["generate", "Generator", "GeneratorResult", "SigmoidGenerator", "linearised_eigenvalues", "DEFAULT_X2_0",
            "HOLDS", "kernel_code"]
@@ -461,18 +460,12 @@ class Generator:
                         self.last_held = False
                     return _tuple_new(Estimate, (o[0], o[1], o[2]))  # Estimate(...) without its Python __new__
         s = self._clean(sample)
-        if self._n == 0:
+        interval = elapsed(t, self._t, self._n, self.dt, what="Generator")
+        if interval is None:
             n_sub, h = 0, 0.0
         elif t is None:
-            if self.dt is None:
-                raise InputError("this Generator has no dt: pass the sample time t to every update")
             n_sub, h = self._nominal
         else:
-            if self._t is None:
-                raise InputError("pass t to every update, including the first, or to none")
-            interval = float(t) - self._t
-            if not (math.isfinite(interval) and interval > 0.0):
-                raise InputError(f"sample time {t!r} is not after the previous one ({self._t!r})")
             n_sub, h = substeps(interval, self.step)
             if h > self._h_checked:  # with dt given, only substeps(dt, step) was checked at construction
                 check_stable(h, linearised_eigenvalues(self.gains), self.method, what=f"the generator with {self.gains}")

@@ -19,7 +19,8 @@ import numpy as np
 from ._validation import positive_finite
 from .errors import InputError, StabilityError
 
-__all__ = ["METHODS", "method_code", "default_step", "substeps", "stability_function", "max_stable_step", "check_stable"]
+__all__ = ["METHODS", "method_code", "default_step", "substeps", "elapsed", "stability_function", "max_stable_step",
+           "check_stable"]
 
 #: Integration methods and the integer code the kernels take.
 METHODS = {"euler": 0, "rk4": 1}
@@ -52,6 +53,27 @@ def substeps(interval: float, step: float) -> tuple[int, float]:
     """
     n = max(1, int(math.ceil(interval / step * (1.0 - 1e-12))))
     return n, interval / n
+
+
+def elapsed(t: float | None, previous_t: float | None, n_seen: int, dt: float | None, *, what: str) -> float | None:
+    """Interval a streaming face integrates on this update: ``None`` for the first sample, else ``t - previous_t``
+    when the sample carries its time, else the nominal ``dt``.
+
+    Raises :class:`InputError` when neither is available, when times are given to some updates only, or
+    when ``t`` is not after the previous sample time.
+    """
+    if n_seen == 0:
+        return None
+    if t is None:
+        if dt is None:
+            raise InputError(f"this {what} has no dt: pass the sample time t to every update")
+        return dt
+    if previous_t is None:
+        raise InputError("pass t to every update, including the first, or to none")
+    interval = float(t) - previous_t
+    if not (math.isfinite(interval) and interval > 0.0):
+        raise InputError(f"sample time {t!r} is not after the previous one ({previous_t!r})")
+    return interval
 
 
 def stability_function(z, method: str):

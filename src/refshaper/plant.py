@@ -24,7 +24,7 @@ from numba import njit
 
 from ._validation import vector
 from .constants import GRAVITY
-from .errors import FlightModeError, InputError
+from .errors import FlightModeError
 
 __all__ = [
     "b_matrix",

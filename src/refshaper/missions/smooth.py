@@ -18,7 +18,7 @@ import numpy as np
 
 from .._validation import positive_finite
 from ..bounds import Bounds
-from ..errors import InputError, RefshaperError
+from ..errors import InputError
 from ..gains import Gains
 from ..outputs import output_directory
 from ..vehicle import DEFAULT_VEHICLE, Vehicle
