@@ -8,6 +8,7 @@ A vehicle file holds the design limits (14) of the paper and two mission-plannin
     overload_rate_max = 200.0 # U_bar, g/s: largest rate of change of the overload
     ref_speed_max = 6.0       # m/s: cap on a leg's largest speed component (X2 <= this < v_max)
     default_speed = 5.0       # m/s: leg speed when neither the mission nor --speed gives one
+    overload_norm = "paper"   # "paper": ||dx2|| <= 3 g U; "strict": also ||B^T (dx2 - a g)||/g <= U (slower)
 
 Every key but ``name`` is optional; missing ones take the default vehicle's value.
 """
@@ -46,6 +47,11 @@ class Vehicle:
         are flown slower (reported). Must be below ``v_max``.
     default_speed : float
         Leg speed (m/s, along the leg) when the mission has none.
+    overload_norm : {"paper", "strict"}
+        Acceleration budget of the synthesis (:meth:`refshaper.Bounds.accel_budget`): the paper's ``3 g U``
+        (default; the overload needed to fly the reference may then exceed ``U``, ``docs/k2_bar.md``), or
+        ``"strict"``, ``g (U - 1)/sqrt 3``, which keeps it within ``U`` at the price of a much slower
+        generator (the box mission: corner deviation 7.7 m instead of 0.97 m).
 
     Examples
     --------
@@ -63,10 +69,16 @@ class Vehicle:
     overload_rate_max: float = 200.0
     ref_speed_max: float = 6.0
     default_speed: float = 5.0
+    overload_norm: str = "paper"
 
     def __post_init__(self) -> None:
         if not isinstance(self.name, str) or not self.name.strip():
             raise InputError(f"vehicle name must be a non-empty string, got {self.name!r}")
+        if self.overload_norm not in ("strict", "paper"):
+            raise InputError(f"vehicle {self.name!r}: overload_norm must be \"strict\" or \"paper\", got {self.overload_norm!r}")
+        if self.overload_norm == "strict" and not float(self.overload_max) > 1.0:
+            raise InputError(f"vehicle {self.name!r}: overload_norm \"strict\" needs overload_max > 1 g "
+                             f"(gravity alone takes 1 g), got {self.overload_max!r}; raise it or use \"paper\"")
         for f in ("v_max", "overload_max", "overload_rate_max", "ref_speed_max", "default_speed"):
             object.__setattr__(self, f, positive_finite(f"vehicle {self.name!r}: {f}", getattr(self, f)))
         if not self.ref_speed_max < self.v_max:
@@ -111,9 +123,13 @@ def load_vehicle(path: str | os.PathLike) -> Vehicle:
     if unknown:
         raise InputError(f"{p}: unknown vehicle key(s) {', '.join(unknown)} (known: {', '.join(sorted(_KEYS))})")
     for k, v in data.items():
-        if k != "name" and (isinstance(v, bool) or not isinstance(v, (int, float)) or not math.isfinite(v)):
+        if k in ("name", "overload_norm"):
+            continue
+        if isinstance(v, bool) or not isinstance(v, (int, float)) or not math.isfinite(v):
             raise InputError(f"{p}: vehicle key {k} must be a finite number, got {v!r}")
     try:
-        return dataclasses.replace(DEFAULT_VEHICLE, name=data.get("name", p.stem), **{k: float(v) for k, v in data.items() if k != "name"})
+        return dataclasses.replace(DEFAULT_VEHICLE, name=data.get("name", p.stem),
+                                   **{k: (v if k == "overload_norm" else float(v))
+                                      for k, v in data.items() if k != "name"})
     except InputError as exc:
         raise InputError(f"{p}: {exc}") from None

@@ -27,6 +27,9 @@ def register(sub) -> None:
     p.add_argument("--overload", type=float, metavar="U", help="overload bound U, g (default: the vehicle's)")
     p.add_argument("--overload-rate", type=float, metavar="UBAR", help="overload-rate bound U_bar, g/s (default: the vehicle's)")
     p.add_argument("--vehicle", metavar="FILE.toml", help="vehicle limits file (default: the built-in default multicopter)")
+    p.add_argument("--overload-norm", choices=("paper", "strict"), default=None,
+                   help="acceleration budget of the gain synthesis: the paper's 3 g U, or 'strict' g (U - 1)/sqrt 3 "
+                        "that keeps the overload the reference needs within U (slower; default: the vehicle's)")
     p.add_argument("--closed-loop", action="store_true", help="also fly the reference with the UAV model and controller (1), (37)")
     p.add_argument("--dt", type=float, default=None, metavar="S", help="sample period of the reference, s (default 0.01)")
     p.add_argument("--no-plots", action="store_true", help="do not draw the PNG plots")
@@ -39,7 +42,11 @@ def run(args: argparse.Namespace) -> int:
     from ..missions.smooth import DEFAULT_DT, load_input, smooth_mission, write_outputs
     from ..vehicle import load_vehicle
 
+    from ..vehicle import DEFAULT_VEHICLE
+
     vehicle = load_vehicle(args.vehicle) if args.vehicle else None
+    if args.overload_norm is not None:
+        vehicle = (vehicle or DEFAULT_VEHICLE).replace(overload_norm=args.overload_norm)
     data = load_input(args.mission)
     dt = DEFAULT_DT if args.dt is None else args.dt
     if isinstance(data, Mission):

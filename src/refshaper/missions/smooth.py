@@ -96,7 +96,7 @@ def _synthesize(vehicle: Vehicle, x2: float) -> tuple[Bounds, Gains]:
 
     bounds = Bounds(v_max=vehicle.v_max, overload_max=vehicle.overload_max,
                     overload_rate_max=vehicle.overload_rate_max, ref_speed_max=x2)
-    return bounds, synthesize(bounds)
+    return bounds, synthesize(bounds, overload_norm=vehicle.overload_norm)
 
 
 def _generate(gains: Gains, chi: np.ndarray, dt: float, method: str):
