@@ -10,6 +10,11 @@ Every compiled baseline is three module-level numba kernels over a per-axis stat
 
 The streaming face (:class:`KernelStream`) calls the very same ``init`` / ``step`` kernels once per
 sample, so the two faces agree to the last bit; nothing of the maths is written twice.
+
+The ten-line ``run`` loop does stand in every module, on purpose: numba's on-disk cache (``cache=True``)
+does not serve a kernel that receives another jitted function as an argument, nor a closure made by a
+factory (the cache misses on every new process), so one shared loop over a passed-in ``step`` would
+recompile in every process. The loops differ only in the ``init``/``step`` they call.
 """
 
 from __future__ import annotations
