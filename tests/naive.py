@@ -42,19 +42,6 @@ def generator_rhs(x1, x2, chi, gains):
     return x2, -m2 * sigma(k2 * e2) - 0.5 * m1 * k1 * lam1 * x2
 
 
-def euler_step(f, y, h):
-    return y + h * f(y)
-
-
-def rk4_step(f, y, h):
-    a = f(y)
-    b = f(y + 0.5 * h * a)
-    c = f(y + 0.5 * h * b)
-    d = f(y + h * c)
-    return y + h / 6.0 * (a + 2.0 * b + 2.0 * c + d)
-
-
-STEPPERS = {"euler": euler_step, "rk4": rk4_step}
 
 
 def n_substeps(interval, step):
@@ -168,8 +155,11 @@ def loop_rhs(s, chi, gains, c1, c2, T1, T2, plant):
     return np.concatenate([dx1, dx2, dtau1, dtau2, dp]), dx2, u, y2
 
 
-def simulate(chi, dt, gains, *, c1, c2, T1=0.0, T2=0.0, plant="full", method="rk4", step, plant_state0=None):
+def simulate(chi, dt, gains, *, c1, c2, T1=0.0, T2=0.0, plant="full", method="rk4", step, plant_state0=None,
+             hold="linear"):
     """Naive closed loop over samples ``chi`` (n, 3) every ``dt``; returns a dict of (n, 3) arrays.
+
+    ``hold``: the reference between samples, linear from one to the next or the previous one held ("zoh").
 
     Initial state as the package documents: ``x1 = tau1 = chi[0]``, ``x2 = 0.01``, ``tau2 = 0``, plant on the
     generator (``y1 = x1``, ``y2 = x2``) unless ``plant_state0 = (L, H, Z, V, theta, Psi)`` is given.
@@ -182,14 +172,16 @@ def simulate(chi, dt, gains, *, c1, c2, T1=0.0, T2=0.0, plant="full", method="rk
     s[6:9] = chi[0]
     ps = np.array([*s[0:3], *attitude(s[3:6])]) if plant_state0 is None else np.asarray(plant_state0, float)
     s[12:18] = ps if plant == "full" else np.concatenate([ps[0:3], velocity(*ps[3:6])])
-    stepper = STEPPERS[method]
+    stepper = STEPPERS_T[method]
     m = n_substeps(dt, step)
     rec = {k: np.empty((len(chi), 3)) for k in ("x1", "x2", "dx2", "y1", "y2", "u")}
     for k in range(len(chi)):
         if k > 0:
-            held = chi[k - 1]
-            for _ in range(m):
-                s = stepper(lambda y: loop_rhs(y, held, gains, c1, c2, T1, T2, plant)[0], s, dt / m)
+            c0 = chi[k - 1]
+            slope = (chi[k] - c0) / dt if hold == "linear" else 0.0 * c0
+            for i in range(m):
+                s = stepper(lambda y, tau: loop_rhs(y, c0 + slope * tau, gains, c1, c2, T1, T2, plant)[0], s,
+                            i * dt / m, dt / m)
         _, dx2, u, y2 = loop_rhs(s, chi[k], gains, c1, c2, T1, T2, plant)
         rec["x1"][k], rec["x2"][k], rec["dx2"][k] = s[0:3], s[3:6], dx2
         rec["y1"][k], rec["y2"][k], rec["u"][k] = s[12:15], y2, u

@@ -17,16 +17,17 @@ ON_FIRST_SEGMENT = [0.0, 100.0, 0.0, 2 * math.sqrt(2), math.pi / 4, -math.pi / 2
 @pytest.mark.parametrize("plant", ["full", "canonical"])
 @pytest.mark.parametrize("method, step", [("rk4", 1e-3), ("euler", 1e-4)])
 @pytest.mark.parametrize("filters", [(0.0, 0.0), (0.1, 0.05)], ids=["nofilter", "filters"])
-def test_kernel_matches_naive_loop(plant, method, step, filters):
+@pytest.mark.parametrize("hold", ["zoh", "linear"])
+def test_kernel_matches_naive_loop(plant, method, step, filters, hold):
     dt = 0.01
     t = np.arange(0.0, 0.3, dt)
     chi = paper_polyline(t + 4.85)  # crosses the corner at t = 5 s of (38)
     T1, T2 = filters
-    res = simulate(chi, dt, PAPER_GAINS_39, plant=plant, method=method, step=step,
+    res = simulate(chi, dt, PAPER_GAINS_39, plant=plant, method=method, step=step, hold=hold,
                    prefilter=FilterConstant(time_constant=T1) if T1 else None,
                    postfilter=FilterConstant(time_constant=T2) if T2 else None)
     ref = naive.simulate(chi, dt, tuple(PAPER_GAINS_39.as_array()), c1=PAPER_C1, c2=PAPER_C2, T1=T1, T2=T2,
-                         plant=plant, method=method, step=step)
+                         plant=plant, method=method, step=step, hold=hold)
     for name, tol in (("x1", 1e-12), ("x2", 1e-12), ("dx2", 1e-11), ("y1", 1e-11), ("y2", 1e-11), ("u", 1e-10)):
         scale = 1.0 + np.max(np.abs(ref[name]))
         assert np.max(np.abs(getattr(res, name) - ref[name])) <= tol * scale, name
@@ -37,7 +38,7 @@ def test_loop_generator_equals_standalone_generator():
     dt = 0.01
     t = np.arange(0.0, 6.0, dt)
     chi = paper_polyline(t)
-    res = simulate(chi, dt, PAPER_GAINS_43, method="rk4")
+    res = simulate(chi, dt, PAPER_GAINS_43, method="rk4", hold="zoh")
     gen = generate(PAPER_GAINS_43, chi, dt, method="rk4", hold="zoh")  # the loop holds its reference
     for name in ("x1", "x2", "dx2"):
         np.testing.assert_allclose(getattr(res, name), getattr(gen, name), rtol=0, atol=1e-11)
@@ -47,7 +48,7 @@ def test_filters_inside_the_loop_are_44_and_46():
     dt = 0.01
     t = np.arange(0.0, 3.0, dt)
     chi = paper_polyline(t + 3.0)
-    res = simulate(chi, dt, PAPER_GAINS_43, method="rk4", prefilter=FilterConstant(time_constant=0.1),
+    res = simulate(chi, dt, PAPER_GAINS_43, method="rk4", hold="zoh", prefilter=FilterConstant(time_constant=0.1),
                    postfilter=FilterConstant(cutoff=20.0), tau2_0=0.0)
     # (44) is linear and independent: the same as the standalone filter integrated with the same RK4 steps
     np.testing.assert_allclose(res.tau1, lowpass(chi, dt, time_constant=0.1, method="rk4", step=1e-3), rtol=0,

@@ -26,8 +26,8 @@ from .controller import PAPER_C1, PAPER_C2, _control
 from .errors import FlightModeError, InputError
 from .filters import FilterConstant
 from .gains import Gains
-from .generator import DEFAULT_X2_0, _accel, linearised_eigenvalues
-from .integrators import check_stable, default_step, method_code, substeps
+from .generator import DEFAULT_X2_0, _accel, kernel_code, linearised_eigenvalues
+from .integrators import check_stable, default_step, substeps
 from .plant import _flight_state, _rhs, canonical_velocity, flight_state
 
 __all__ = ["simulate", "ClosedLoopResult", "PLANTS"]
@@ -117,8 +117,12 @@ def _in_flight(s, plant: int) -> bool:
 
 @njit(cache=True, _nrt=False)
 def _update(s, held, sample, cfg, c1, c2, n_sub: int, h: float, method: int, plant: int, rec, stages, scratch,
-            work) -> bool:
-    """Integrate the loop over ``n_sub`` steps with ``held``, then record outputs at ``sample``; False on leaving flight.
+            work, ref) -> bool:
+    """Integrate the loop over ``n_sub`` steps from ``held`` to ``sample``, then record outputs at ``sample``.
+
+    Returns False on leaving the flight mode. ``method``: bit 0 the scheme (0 Euler, 1 RK4), bit 1 the
+    input hold (0: ``held`` over the whole interval; 2: linear from ``held`` to ``sample``); ``ref`` (3, 3) is
+    scratch for the reference at the start, middle and end of a step.
 
     Scratch space is the caller's (no allocation per sample): ``stages`` (5, 18), ``scratch`` (27,),
     ``work`` (6, 3). ``stages[0]`` carries the derivative at ``(s, held)`` between calls: the record at the
@@ -127,10 +131,19 @@ def _update(s, held, sample, cfg, c1, c2, n_sub: int, h: float, method: int, pla
     Euler step instead of two). The first call must have ``n_sub = 0``.
     """
     d = stages[0]
-    if method == 0:
+    linear = (method & 2) != 0 and n_sub > 0
+    c0, cm, ce = ref[0], ref[1], ref[2]
+    for j in range(3):
+        c0[j] = held[j]
+        cm[j] = held[j]
+        ce[j] = held[j]
+    if method & 1 == 0:
         for step in range(n_sub):
+            if linear:
+                for j in range(3):
+                    c0[j] = held[j] + (sample[j] - held[j]) * step / n_sub
             if step > 0:
-                _derivs(s, held, cfg, c1, c2, plant, d, scratch, work)
+                _derivs(s, c0, cfg, c1, c2, plant, d, scratch, work)
             for i in range(_N):
                 s[i] += h * d[i]
             if not _in_flight(s, plant):
@@ -142,17 +155,23 @@ def _update(s, held, sample, cfg, c1, c2, n_sub: int, h: float, method: int, pla
         k4 = stages[3]
         tmp = stages[4]
         for step in range(n_sub):
+            if linear:
+                for j in range(3):
+                    dc = (sample[j] - held[j]) / n_sub
+                    c0[j] = held[j] + dc * step
+                    cm[j] = c0[j] + 0.5 * dc
+                    ce[j] = c0[j] + dc
             if step > 0:
-                _derivs(s, held, cfg, c1, c2, plant, k1, scratch, work)
+                _derivs(s, c0, cfg, c1, c2, plant, k1, scratch, work)
             for i in range(_N):
                 tmp[i] = s[i] + 0.5 * h * k1[i]
-            _derivs(tmp, held, cfg, c1, c2, plant, k2, scratch, work)
+            _derivs(tmp, cm, cfg, c1, c2, plant, k2, scratch, work)
             for i in range(_N):
                 tmp[i] = s[i] + 0.5 * h * k2[i]
-            _derivs(tmp, held, cfg, c1, c2, plant, k3, scratch, work)
+            _derivs(tmp, cm, cfg, c1, c2, plant, k3, scratch, work)
             for i in range(_N):
                 tmp[i] = s[i] + h * k3[i]
-            _derivs(tmp, held, cfg, c1, c2, plant, k4, scratch, work)
+            _derivs(tmp, ce, cfg, c1, c2, plant, k4, scratch, work)
             for i in range(_N):
                 s[i] += h / 6.0 * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i])
             if not _in_flight(s, plant):
@@ -174,11 +193,13 @@ def _run(s, chi, cfg, c1, c2, n_sub: int, h: float, method: int, plant: int, out
     stages = np.empty((5, _N))
     scratch = np.empty((2, _NCOL))  # row 0: records of intermediate stages (discarded), row 1: the sample's
     work = np.empty((6, 3))
-    return _loop(s, held, chi, cfg, c1, c2, n_sub, h, method, plant, out, stages, scratch, work)
+    ref = np.empty((3, 3))
+    return _loop(s, held, chi, cfg, c1, c2, n_sub, h, method, plant, out, stages, scratch, work, ref)
 
 
 @njit(cache=True, nogil=True, _nrt=False)
-def _loop(s, held, chi, cfg, c1, c2, n_sub: int, h: float, method: int, plant: int, out, stages, scratch, work) -> int:
+def _loop(s, held, chi, cfg, c1, c2, n_sub: int, h: float, method: int, plant: int, out, stages, scratch, work,
+          ref) -> int:
     """The time loop of :func:`_run`, on arrays it allocated.
 
     ``_loop``, ``_update`` and ``_derivs`` are compiled without numba's reference counting (``_nrt=False``:
@@ -189,7 +210,7 @@ def _loop(s, held, chi, cfg, c1, c2, n_sub: int, h: float, method: int, plant: i
     rec = scratch[1]
     for k in range(chi.shape[0]):
         ok = _update(s, held, chi[k], cfg, c1, c2, 0 if k == 0 else n_sub, h, method, plant, rec, stages, scratch[0],
-                     work)
+                     work, ref)
         if not ok:
             return k
         for g in range(out.shape[0]):  # out (9, n, 3): each recorded quantity contiguous, no copy afterwards
@@ -250,6 +271,7 @@ def simulate(
     plant: str = "full",
     method: str = "euler",
     step: float | None = None,
+    hold: str = "linear",
     on_exit: str = "raise",
 ) -> ClosedLoopResult:
     """Simulate the closed loop of Sections 3.2-3.3 over a reference sampled every ``dt``.
@@ -257,7 +279,7 @@ def simulate(
     Parameters
     ----------
     chi : array_like, shape (n_samples, 3)
-        Reference received by the loop (``chi_bar`` of (40) when noisy), held between samples.
+        Reference received by the loop (``chi_bar`` of (40) when noisy), sampled every ``dt``.
     dt : float
         Sample period of ``chi``, s.
     gains : Gains
@@ -281,6 +303,9 @@ def simulate(
     plant : {"full", "canonical"}
         Integrate model (1) or the canonical form (6).
     method : {"euler", "rk4"}
+    hold : {"linear", "zoh"}
+        The reference between samples: linear from one sample to the next (default), or the previous
+        sample held (the paper's Simulink semantics). Identical for Euler with one step per sample.
     step : float, optional
         Largest integration step (default 1e-4 s for Euler, 1e-3 s for RK4, at most ``dt``).
     on_exit : {"raise", "truncate"}
@@ -305,7 +330,7 @@ def simulate(
     c2 = vector("c2", c2, 3)
     if np.any(c1 <= 0) or np.any(c2 <= 0):
         raise InputError("c1 and c2 must be > 0 on every axis")
-    code = method_code(method)
+    code = kernel_code(method, hold)
     step = min(default_step(method), dt) if step is None else positive_finite("step", step)
     n_sub, h = substeps(dt, step)
     T1 = 0.0 if prefilter is None else prefilter.time_constant
@@ -339,7 +364,7 @@ def simulate(
     cfg = np.array([gains.m1, gains.k1, gains.m2, gains.k2, T1, T2, GRAVITY])
     out = np.empty((_NCOL // 3, n, 3))
     m = _run(s, chi, cfg, c1, c2, n_sub, h, code, PLANTS[plant], out)
-    info = {"method": method, "step": h, "plant": plant, "gains": gains, "c1": c1.tolist(), "c2": c2.tolist(),
+    info = {"method": method, "step": h, "hold": hold, "plant": plant, "gains": gains, "c1": c1.tolist(), "c2": c2.tolist(),
             "prefilter_time_constant": T1 or None, "postfilter_time_constant": T2 or None,
             "completed": m == n, "exit_time": None if m == n else float(m * dt)}
     if m < n:

@@ -75,7 +75,7 @@ def run_experiment(spec: ExperimentSpec, seed: int | None = None, *, noise_sampl
         tau2_0=0.0 if post is None or post.tau0 is None else post.tau0,
         x2_0=spec.x2_0,
         plant_state0=None if spec.plant_initial == "generator" else spec.plant_initial,
-        plant=spec.plant, method=spec.method, step=spec.step,
+        plant=spec.plant, method=spec.method, step=spec.step, hold=spec.hold,
     )
     e1 = loop.e1
     metrics = table2_indicators(loop.t, e1[:, 0], loop.zeta1[:, 0], loop.u[:, 0])

@@ -59,6 +59,7 @@ class ExperimentSpec:
     dt: float = 1e-4
     method: str = "euler"
     step: float | None = None
+    hold: str = "zoh"
     reference: str = "paper_polyline"
     figures: str = ""
     description: str = ""
@@ -140,7 +141,7 @@ def _filter(table: dict, where: str) -> FilterSpec:
 def parse_experiment(data: dict, *, source: str = "<dict>") -> ExperimentSpec:
     """Build an :class:`ExperimentSpec` from a parsed TOML table, refusing unknown or malformed keys."""
     w = source
-    _no_extra(data, {"name", "title", "figures", "description", "duration", "dt", "method", "step", "reference",
+    _no_extra(data, {"name", "title", "figures", "description", "duration", "dt", "method", "step", "hold", "reference",
                      "gains", "controller", "plant", "noise", "prefilter", "postfilter", "paper", "generator"}, w)
     name = _take(data, "name", w, str)
     title = _take(data, "title", w, str, default=name)
@@ -158,6 +159,9 @@ def parse_experiment(data: dict, *, source: str = "<dict>") -> ExperimentSpec:
     if method not in METHODS:
         raise InputError(f"{w}: method must be one of {sorted(METHODS)}, got {method!r}")
     step = _take(data, "step", w, default=None)
+    hold = _take(data, "hold", w, str, default="zoh")
+    if hold not in ("zoh", "linear"):
+        raise InputError(f"{w}: hold must be \"zoh\" or \"linear\", got {hold!r}")
     reference = _take(data, "reference", w, str, default="paper_polyline")
     if reference not in _REFERENCES:
         raise InputError(f"{w}: reference must be one of {list(_REFERENCES)}, got {reference!r}")
@@ -202,7 +206,7 @@ def parse_experiment(data: dict, *, source: str = "<dict>") -> ExperimentSpec:
     pre = _filter(data["prefilter"], f"{w} [prefilter]") if "prefilter" in data else None
     post = _filter(data["postfilter"], f"{w} [postfilter]") if "postfilter" in data else None
     paper = data.get("paper", {})
-    return ExperimentSpec(name=name, title=title, gains=gains, duration=duration, dt=dt, method=method, step=step,
+    return ExperimentSpec(name=name, title=title, gains=gains, duration=duration, dt=dt, method=method, step=step, hold=hold,
                           reference=reference, figures=str(data.get("figures", "")),
                           description=str(data.get("description", "")), c1=c1, c2=c2, plant=plant,
                           plant_initial=initial, x2_0=x2_0, noise=noise, prefilter=pre, postfilter=post,
