@@ -95,3 +95,20 @@ def time_vector(name: str, t, n_samples: int) -> np.ndarray:
             f"{name} is not strictly increasing at sample {k} ({float(a[k - 1])!r} then {float(a[k])!r}): sort or de-duplicate the samples"
         )
     return a
+
+
+def sample_vector(name: str, values, n_axes: int | None = None) -> np.ndarray:
+    """One sample as a float64 vector (non-finite values allowed: the caller's NaN policy decides).
+
+    Refuses non-numeric or ragged input, and a length other than ``n_axes`` (no broadcasting of a single
+    value); with ``n_axes=None`` any length >= 1 is accepted.
+    """
+    try:
+        a = np.array(values, dtype=np.float64).reshape(-1)
+    except (TypeError, ValueError):
+        raise InputError(f"{name} must be a numeric vector (one value per axis)") from None
+    if a.size == 0:
+        raise InputError(f"{name} has no values: give one per axis")
+    if n_axes is not None and a.size != n_axes:
+        raise InputError(f"{name} has {a.size} values, expected {n_axes} (one per axis)")
+    return a

@@ -23,7 +23,7 @@ from dataclasses import dataclass
 import numpy as np
 from numba import njit
 
-from ._validation import positive_finite, signal_2d, vector
+from ._validation import positive_finite, sample_vector, signal_2d, vector
 from .errors import InputError
 from .integrators import check_stable, default_step, elapsed, stability_function, substeps
 
@@ -128,6 +128,8 @@ def lowpass(signal, dt: float, *, time_constant: float | None = None, cutoff: fl
     0.6321
     """
     c = FilterConstant(time_constant, cutoff)
+    if method not in FILTER_METHODS:
+        raise InputError(f"unknown filter method {method!r}: choose one of {list(FILTER_METHODS)}")
     dt = positive_finite("dt", dt)
     x = signal_2d("signal", signal)
     n, n_axes = x.shape
@@ -184,9 +186,7 @@ class LowPass:
 
     def update(self, sample, *, t: float | None = None) -> np.ndarray:
         """Take the next sample; return the filter output at its time (held-input integration as in :func:`lowpass`)."""
-        if np.size(sample) != self._n_axes:  # vector() would broadcast a single value over every axis
-            raise InputError(f"sample has {np.size(sample)} values, expected {self._n_axes} (one per axis)")
-        s = vector("sample", sample, self._n_axes)
+        s = vector("sample", sample_vector("sample", sample, self._n_axes), self._n_axes)
         if self._tau is None:
             self._tau = s.copy()
         interval = elapsed(t, self._t, self._n, self.dt, what="LowPass")

@@ -24,7 +24,7 @@ from dataclasses import dataclass, field
 import numpy as np
 from numba import njit
 
-from ._validation import positive_finite, signal_2d, time_vector, vector
+from ._validation import finite, positive_finite, sample_vector, signal_2d, time_vector, vector
 from .errors import InputError
 from .estimator import Estimate, EstimateSeries, Estimator, Stream
 from .gains import Gains
@@ -282,7 +282,7 @@ def generate(
     gains : Gains
         Generator gains, e.g. from :func:`refshaper.synthesize` or the paper's (39), (43).
     chi : array_like, shape (n_samples, n_axes) or (n_samples,)
-        Reference samples, held constant between samples (zero-order hold).
+        Reference samples, every ``dt``; between samples the input follows ``hold``.
     dt : float
         Sample period of ``chi``, s.
     x1_0 : array_like, optional
@@ -299,8 +299,8 @@ def generate(
         ``"linear"`` (first-order hold, the default) or ``"zoh"`` (the previous sample held, as a Simulink
         source). With one integration step per sample and Euler both are identical. With several steps per
         sample a zero-order hold makes the generator chase a staircase: on a ramp of speed ``v`` its ``dx2``
-        at the sample times is biased by about ``(m1 k1 m2 k2 / 4) v dt / 2`` (4.7 m/s^2 for gains (39),
-        v = 2 m/s, dt = 0.01 s), where the linear hold gives the exact ramp.
+        at the sample times is biased (measured: 4.7 m/s^2 for gains (39), v = 2 m/s, dt = 0.01 s), where the
+        linear hold gives the exact ramp.
     t0 : float
         Time of the first sample.
 
@@ -329,7 +329,7 @@ def generate(
     dt = positive_finite("dt", dt)
     chi = signal_2d("chi", chi)
     step = _resolve_step(gains, method, step, dt)
-    t = float(t0) + dt * np.arange(chi.shape[0])
+    t = finite("t0", t0) + dt * np.arange(chi.shape[0])
     return _batch(gains, t, np.full(chi.shape[0], dt), chi, x1_0, x2_0, method, step, hold)
 
 
@@ -373,7 +373,7 @@ class Generator:
             raise InputError(f"gains must be a refshaper.Gains, got {type(gains).__name__}")
         if nan_policy not in ("raise", "hold"):
             raise InputError(f"nan_policy must be 'raise' or 'hold', got {nan_policy!r}")
-        x1 = np.atleast_1d(np.asarray(x1_0, dtype=np.float64)).reshape(-1)
+        x1 = sample_vector("x1_0", x1_0)
         x1 = vector("x1_0", x1, x1.size)
         self.gains = gains
         self.dt = None if dt is None else positive_finite("dt", dt)
@@ -417,12 +417,7 @@ class Generator:
         return self._state[0].copy(), self._state[1].copy()
 
     def _clean(self, sample) -> np.ndarray:
-        try:
-            s = np.array(sample, dtype=np.float64).reshape(-1)
-        except (TypeError, ValueError):
-            raise InputError("sample must be numeric") from None
-        if s.size != self.n_axes:
-            raise InputError(f"sample has {s.size} values, expected {self.n_axes} (one per axis)")
+        s = sample_vector("sample", sample, self.n_axes)
         bad = ~np.isfinite(s)
         self.last_held = bool(bad.any())
         if self.last_held:
@@ -475,7 +470,7 @@ class Generator:
         o = np.empty(self._out_shape)
         _update(self._state, self._held, s, self._p, n_sub, h, self._code, o)
         self._n += 1
-        if self._fast is None and self.dt is not None:
+        if self._fast is None and self.dt is not None and self._t is None:  # an untimed stream at the nominal dt
             self._fast = (self._buf, (self.n_axes,), self._out_shape)
         return Estimate(o[0], o[1], o[2])
 
@@ -509,7 +504,7 @@ class _GeneratorStream(Stream):
 
     def update(self, t: float, sample) -> Estimate:
         o = self._owner
-        s = np.array(sample, dtype=np.float64).reshape(-1)
+        s = sample_vector("sample", sample, None if self._gen is None else self._gen.n_axes)
         if self._gen is None:
             if not np.all(np.isfinite(s)):
                 raise InputError("the first sample is not finite: there is no valid value to start from")

@@ -16,7 +16,7 @@ import math
 
 import numpy as np
 
-from ._validation import positive_finite
+from ._validation import finite, positive_finite
 from .errors import InputError, StabilityError
 
 __all__ = ["METHODS", "method_code", "default_step", "substeps", "elapsed", "stability_function", "max_stable_step",
@@ -57,20 +57,28 @@ def substeps(interval: float, step: float) -> tuple[int, float]:
 
 def elapsed(t: float | None, previous_t: float | None, n_seen: int, dt: float | None, *, what: str) -> float | None:
     """Interval a streaming face integrates on this update: ``None`` for the first sample, else ``t - previous_t``
-    when the sample carries its time, else the nominal ``dt``.
+    when the samples carry their times, else the nominal ``dt``.
 
-    Raises :class:`InputError` when neither is available, when times are given to some updates only, or
-    when ``t`` is not after the previous sample time.
+    The first update decides: a stream whose first sample came with its time ``t`` needs ``t`` on every
+    update, one started without needs none (mixing would integrate the wrong interval).
+
+    Raises :class:`InputError` for a non-finite or non-numeric ``t``, a mix of timed and untimed updates, no
+    ``dt`` for an untimed stream, or a ``t`` not after the previous sample time.
     """
+    if t is not None:
+        t = finite("sample time t", t)
     if n_seen == 0:
         return None
     if t is None:
+        if previous_t is not None:
+            raise InputError(f"this {what} was started with sample times: pass t to every update")
         if dt is None:
             raise InputError(f"this {what} has no dt: pass the sample time t to every update")
         return dt
     if previous_t is None:
-        raise InputError("pass t to every update, including the first, or to none")
-    interval = float(t) - previous_t
+        raise InputError(f"this {what} was started without sample times: pass t to every update, including the "
+                         "first, or to none")
+    interval = t - previous_t
     if not (math.isfinite(interval) and interval > 0.0):
         raise InputError(f"sample time {t!r} is not after the previous one ({previous_t!r})")
     return interval

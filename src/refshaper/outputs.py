@@ -30,12 +30,16 @@ def output_directory(out: str | os.PathLike, *, force: bool = False) -> Iterator
     >>> sorted(p.name for p in (root / "res").iterdir())
     ['a.txt']
     """
-    out = Path(out)
+    out = Path(out).resolve()
+    cwd = Path.cwd().resolve()
+    if out == cwd or out in cwd.parents or out.parent == out:
+        raise InputError(f"output {out} is the current directory, one of its parents or the root: "
+                         "name a new directory for --out")
     if out.exists() and not out.is_dir():
         raise InputError(f"output {out} exists and is not a directory: choose another --out")
     if out.is_dir() and any(out.iterdir()) and not force:
         raise InputError(f"output directory {out} is not empty: pass --force to overwrite it, or choose another --out")
-    parent = out.resolve().parent
+    parent = out.parent
     try:
         parent.mkdir(parents=True, exist_ok=True)
         tmp = Path(tempfile.mkdtemp(prefix=f".{out.name}.partial-", dir=parent))

@@ -3,6 +3,8 @@
 from __future__ import annotations
 
 import argparse
+
+from . import nonnegative_int
 import sys
 import time
 
@@ -29,7 +31,7 @@ def register(subparsers) -> None:
     p.add_argument("--input", metavar="FILE.csv", help="a CSV with columns t,x,y,z and optional vx,vy,vz")
     p.add_argument("--out", required=True, metavar="DIR", help="output directory (must be new or empty)")
     p.add_argument("--force", action="store_true", help="overwrite a non-empty --out")
-    p.add_argument("--seed", type=int, default=0, help="seed of the noise and of the tuning draws (default 0)")
+    p.add_argument("--seed", type=nonnegative_int, default=0, help="seed of the noise and of the tuning draws (default 0)")
     p.add_argument("--budget", type=int, default=30,
                    help="parameter sets tried per method and scenario (default 30; 1 keeps the defaults)")
     p.add_argument("--data-dir", metavar="DIR", help="shared data folder (default $REFSHAPER_DATA_DIR or ../shared/data)")

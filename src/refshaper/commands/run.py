@@ -3,6 +3,8 @@
 from __future__ import annotations
 
 import argparse
+
+from . import nonnegative_int
 import sys
 
 
@@ -13,7 +15,7 @@ def register(sub) -> None:
                     "timeseries.csv and the paper-style figures into DIR.")
     p.add_argument("experiment", metavar="EXPERIMENT_OR_FILE", help="built-in name (see 'refshaper list') or a TOML file")
     p.add_argument("--out", required=True, metavar="DIR", help="output directory (must not exist or be empty)")
-    p.add_argument("--seed", type=int, default=None, help="noise seed (default: the experiment's)")
+    p.add_argument("--seed", type=nonnegative_int, default=None, help="noise seed (default: the experiment's)")
     p.add_argument("--every", type=int, default=10, metavar="N", help="keep every N-th sample in timeseries.csv (default 10)")
     p.add_argument("--no-figures", action="store_true", help="skip the PNG figures")
     p.add_argument("--force", action="store_true", help="replace a non-empty output directory")

@@ -7,6 +7,8 @@ Writes ``runs.csv`` (one row per grid point and seed), ``summary.csv`` (per grid
 from __future__ import annotations
 
 import argparse
+
+from . import nonnegative_int
 import sys
 
 
@@ -24,7 +26,7 @@ def register(sub) -> None:
     p.add_argument("--out", required=True, metavar="DIR", help="output directory (must not exist or be empty)")
     p.add_argument("--seeds", type=int, default=None, metavar="N",
                    help="number of noise seeds per grid point (default: the experiment's noise.seeds)")
-    p.add_argument("--seed-start", type=int, default=None, metavar="S",
+    p.add_argument("--seed-start", type=nonnegative_int, default=None, metavar="S",
                    help="first seed (default: the experiment's noise.seed); seeds are S, S+1, ...")
     p.add_argument("--param", action="append", default=[], metavar="NAME=VALUES",
                    help="a swept parameter: NAME=v1,v2,... or NAME=start:stop:count (repeat for a grid)")

@@ -19,7 +19,8 @@ def variance_at(t: np.ndarray, schedule: list[tuple[float, float]]) -> np.ndarra
     """Piecewise-constant variance: ``schedule`` is a list of ``(start_time, variance)``, sorted by time."""
     starts = np.array([s for s, _ in schedule], dtype=float)
     values = np.array([v for _, v in schedule], dtype=float)
-    if starts.size == 0 or np.any(np.diff(starts) <= 0) or np.any(values < 0) or not np.all(np.isfinite(values)):
+    if (starts.size == 0 or not np.all(np.isfinite(starts)) or np.any(np.diff(starts) <= 0) or np.any(values < 0)
+            or not np.all(np.isfinite(values))):
         raise InputError("noise schedule must be (start_time, variance) pairs with increasing times and variances >= 0")
     k = np.clip(np.searchsorted(starts, t, side="right") - 1, 0, starts.size - 1)
     return values[k]
@@ -43,6 +44,9 @@ def held_gaussian_noise(t: np.ndarray, n_axes: int, *, schedule: list[tuple[floa
         raise InputError("noise needs an explicit numpy.random.Generator (np.random.default_rng(seed))")
     ts = positive_finite("noise sample_period", sample_period)
     t = np.asarray(t, dtype=float)
+    if t.size and t.max() / ts > 10 * t.size + 1e6:
+        raise InputError(f"noise sample_period {ts:g} s is far below the sample spacing of the run: "
+                         f"{t.max() / ts:.3g} draws for {t.size} samples; use a period of at least the step")
     idx = np.floor(t / ts + 1e-9).astype(np.int64)
     n_draws = int(idx.max()) + 1 if idx.size else 0
     draws = rng.standard_normal((n_draws, n_axes))

@@ -8,6 +8,7 @@ import numpy as np
 
 from ..bounds import Bounds
 from ..closed_loop import ClosedLoopResult, simulate
+from ..errors import InputError
 from ..constraints import check_run
 from ..references import paper_polyline
 from .metrics import table2_indicators
@@ -58,6 +59,8 @@ def run_experiment(spec: ExperimentSpec, seed: int | None = None, *, noise_sampl
     used_seed = None
     if spec.noise is not None:
         used_seed = spec.noise.seed if seed is None else int(seed)
+        if used_seed < 0:
+            raise InputError(f"seed must be >= 0, got {used_seed}")
         rng = np.random.default_rng(used_seed)
         period = spec.noise.sample_period if noise_sample_period is None else noise_sample_period
         chi_in = chi + held_gaussian_noise(t, 3, schedule=list(spec.noise.schedule), sample_period=period, rng=rng)

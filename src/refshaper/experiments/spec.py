@@ -98,12 +98,14 @@ def _take(table: dict, key: str, where: str, kind=float, default=...):
             if isinstance(v, bool) or int(v) != v:
                 raise TypeError
             v = int(v)
-    except (TypeError, ValueError):
+    except (TypeError, ValueError, OverflowError):
         raise InputError(f"{where}.{key} must be a {kind.__name__}, got {v!r}") from None
     return v
 
 
 def _no_extra(table: dict, allowed: set[str], where: str) -> None:
+    if not isinstance(table, dict):
+        raise InputError(f"{where} must be a table (a [section] with keys), got {table!r}")
     extra = sorted(set(table) - allowed)
     if extra:
         raise InputError(f"{where}: unknown key(s) {', '.join(extra)}; allowed: {', '.join(sorted(allowed))}")
@@ -130,11 +132,10 @@ def _filter(table: dict, where: str) -> FilterSpec:
         const = FilterConstant(time_constant=tc, cutoff=wc)
     except RefshaperError as exc:
         raise InputError(f"{where}: {exc}") from None
-    tau0 = table.get("tau0", 0.0)
-    if tau0 == "first_sample":
+    if table.get("tau0") == "first_sample":
         tau0 = None
-    elif tau0 is not None:
-        tau0 = _take(table, "tau0", where)
+    else:
+        tau0 = _take(table, "tau0", where, default=0.0)
     return FilterSpec(const, tau0)
 
 
@@ -181,7 +182,12 @@ def parse_experiment(data: dict, *, source: str = "<dict>") -> ExperimentSpec:
     if initial != "generator":
         if not (isinstance(initial, list) and len(initial) == 6):
             raise InputError(f"{w} [plant]: initial must be \"generator\" or [L, H, Z, V, theta, Psi]")
-        initial = tuple(float(x) for x in initial)
+        try:
+            initial = tuple(float(x) for x in initial)
+        except (TypeError, ValueError):
+            raise InputError(f"{w} [plant]: initial must be 6 numbers [L, H, Z, V, theta, Psi], got {initial!r}") from None
+        if not all(math.isfinite(x) for x in initial):
+            raise InputError(f"{w} [plant]: initial must be finite, got {initial!r}")
     noise = None
     if "noise" in data:
         n = data["noise"]
@@ -203,6 +209,8 @@ def parse_experiment(data: dict, *, source: str = "<dict>") -> ExperimentSpec:
                           seed=_take(n, "seed", f"{w} [noise]", int, default=0))
         if noise.seeds < 1:
             raise InputError(f"{w} [noise]: seeds must be >= 1")
+        if noise.seed < 0:
+            raise InputError(f"{w} [noise]: seed must be >= 0 (numpy seeds are non-negative)")
     pre = _filter(data["prefilter"], f"{w} [prefilter]") if "prefilter" in data else None
     post = _filter(data["postfilter"], f"{w} [postfilter]") if "postfilter" in data else None
     paper = data.get("paper", {})
