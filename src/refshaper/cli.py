@@ -50,6 +50,12 @@ def main(argv: list[str] | None = None) -> int:
     if getattr(args, "func", None) is None:
         parser.print_help()
         return 2
+    import warnings
+
+    def one_line(message, category, filename, lineno, file=None, line=None):  # no source path or code line
+        print(f"refshaper {args.command}: warning: {message}", file=sys.stderr)
+
+    warnings.showwarning = one_line
     try:
         return int(args.func(args) or 0)
     except RefshaperError as exc:

@@ -11,7 +11,21 @@ from typing import Iterator
 
 from .errors import InputError
 
-__all__ = ["output_directory"]
+__all__ = ["output_directory", "check_output"]
+
+
+def check_output(out: str | os.PathLike, *, force: bool = False) -> Path:
+    """Refuse an output path :func:`output_directory` would refuse, before any work is done; return it resolved."""
+    out = Path(out).resolve()
+    cwd = Path.cwd().resolve()
+    if out == cwd or out in cwd.parents or out.parent == out:
+        raise InputError(f"output {out} is the current directory, one of its parents or the root: "
+                         "name a new directory for --out")
+    if out.exists() and not out.is_dir():
+        raise InputError(f"output {out} exists and is not a directory: choose another --out")
+    if out.is_dir() and any(out.iterdir()) and not force:
+        raise InputError(f"output directory {out} is not empty: pass --force to overwrite it, or choose another --out")
+    return out
 
 
 @contextlib.contextmanager
@@ -30,15 +44,7 @@ def output_directory(out: str | os.PathLike, *, force: bool = False) -> Iterator
     >>> sorted(p.name for p in (root / "res").iterdir())
     ['a.txt']
     """
-    out = Path(out).resolve()
-    cwd = Path.cwd().resolve()
-    if out == cwd or out in cwd.parents or out.parent == out:
-        raise InputError(f"output {out} is the current directory, one of its parents or the root: "
-                         "name a new directory for --out")
-    if out.exists() and not out.is_dir():
-        raise InputError(f"output {out} exists and is not a directory: choose another --out")
-    if out.is_dir() and any(out.iterdir()) and not force:
-        raise InputError(f"output directory {out} is not empty: pass --force to overwrite it, or choose another --out")
+    out = check_output(out, force=force)
     parent = out.parent
     try:
         parent.mkdir(parents=True, exist_ok=True)

@@ -26,8 +26,9 @@ def register(subparsers) -> None:
             "streaming face, and write results.csv, results.md and one plot per scenario to --out."
         ),
     )
-    p.add_argument("--scenario", default="all", metavar="NAME",
-                   help=f"one of {', '.join(SCENARIO_NAMES)}, mission_<file>, input, or all (default)")
+    p.add_argument("--scenario", default=None, metavar="NAME",
+                   help=f"one of {', '.join(SCENARIO_NAMES)}, mission_<file>, input, or all "
+                        "(default: all, or input when --input is given)")
     p.add_argument("--input", metavar="FILE.csv", help="a CSV with columns t,x,y,z and optional vx,vy,vz")
     p.add_argument("--out", required=True, metavar="DIR", help="output directory (must be new or empty)")
     p.add_argument("--force", action="store_true", help="overwrite a non-empty --out")
@@ -47,8 +48,9 @@ def run(args: argparse.Namespace) -> int:
     from ..compare.report import write_csv, write_markdown
     from ..compare.runner import compare
     from ..compare.scenarios import build
-    from ..outputs import output_directory
+    from ..outputs import check_output, output_directory
 
+    check_output(args.out, force=args.force)  # before the work, not after it
     if args.budget < 1:
         raise InputError(f"--budget must be at least 1, got {args.budget}")
     methods = METHODS
@@ -57,13 +59,20 @@ def run(args: argparse.Namespace) -> int:
         bad = [m for m in methods if m not in METHODS]
         if bad:
             raise InputError(f"unknown method(s) {', '.join(bad)}: choose from {', '.join(METHODS)}")
+    if args.scenario is None:
+        args.scenario = "input" if args.input is not None else "all"
     name = args.scenario
-    if args.input is not None and name == "all":
-        name = "all"
-    elif args.input is not None and name != "input":
+    if args.input is not None and name not in ("input", "all"):
         raise InputError("--input is used by --scenario input (or all): drop one of them")
     started = time.perf_counter()
     scenarios, skipped = build(name, seed=args.seed, data=args.data_dir, input_path=args.input)
+    import importlib.util
+
+    if "ruckig" in methods and importlib.util.find_spec("ruckig") is None:
+        methods = tuple(m for m in methods if m != "ruckig")
+        note = "ruckig: not installed, not run (pip install 'refshaper[compare]')"
+        skipped = [*skipped, note]
+        print(f"refshaper compare: warning: {note}", file=sys.stderr)
     if not scenarios:
         raise InputError(f"no scenario to run for {name!r}: {'; '.join(skipped) or 'nothing found'}")
     say = None if args.quiet else (lambda msg: print(f"refshaper compare: {msg}", file=sys.stderr, flush=True))

@@ -26,8 +26,9 @@ def _main(args: argparse.Namespace) -> int:
     from ..errors import InputError
     from ..experiments import load_experiment, run_experiment
     from ..experiments.output import write_run
-    from ..outputs import output_directory
+    from ..outputs import check_output, output_directory
 
+    check_output(args.out, force=args.force)  # before the run, not after it
     if args.every < 1:
         raise InputError("--every must be >= 1")
     spec = load_experiment(args.experiment)

@@ -124,13 +124,18 @@ class Scenario:
 
 
 def data_dir(path: str | os.PathLike | None = None) -> Path:
-    """The shared data folder: ``path``, else ``$REFSHAPER_DATA_DIR``, else ``<repo>/../shared/data``."""
+    """The shared data folder: ``path``, else ``$REFSHAPER_DATA_DIR``, else the first that exists of
+    ``<checkout>/../shared/data`` (when running from a source checkout), ``./shared/data`` and
+    ``../shared/data`` (from the working directory); the first candidate when none does."""
     if path is not None:
         return Path(path)
     env = os.environ.get("REFSHAPER_DATA_DIR")
     if env:
         return Path(env)
-    return Path(__file__).resolve().parents[3].parent / "shared" / "data"
+    root = Path(__file__).resolve().parents[3]
+    candidates = ([root.parent / "shared" / "data"] if (root / "pyproject.toml").exists() else []) + [
+        Path.cwd() / "shared" / "data", Path.cwd().parent / "shared" / "data"]
+    return next((c for c in candidates if c.is_dir()), candidates[0])
 
 
 def _noise(rng: np.random.Generator, shape) -> np.ndarray:
@@ -433,12 +438,12 @@ def build(name: str, *, seed: int = 0, data: Path | None = None, input_path=None
         try:
             return [tum(data=data, seed=seed)], []
         except FileNotFoundError as exc:
-            return [], [f"tum: skipped, data file {exc} is absent"]
+            return [], [f"tum: skipped, data file {exc} is absent (give the data folder with --data-dir or REFSHAPER_DATA_DIR)"]
     if name == "missions" or name.startswith("mission_"):
         try:
             found, skipped = missions(data=data)
         except FileNotFoundError as exc:
-            return [], [f"missions: skipped, folder {exc} is absent"]
+            return [], [f"missions: skipped, folder {exc} is absent (give the data folder with --data-dir or REFSHAPER_DATA_DIR)"]
         if name != "missions":
             found = [s for s in found if s.name == name]
             if not found:

@@ -150,11 +150,14 @@ def parse_experiment(data: dict, *, source: str = "<dict>") -> ExperimentSpec:
     if not isinstance(g, dict):
         raise InputError(f"{w}: missing table [gains] with m1, k1, m2, k2")
     _no_extra(g, {"m1", "k1", "m2", "k2"}, f"{w} [gains]")
+    values = [_take(g, k, f"{w} [gains]") for k in ("m1", "k1", "m2", "k2")]
     try:
-        gains = Gains(*(_take(g, k, f"{w} [gains]") for k in ("m1", "k1", "m2", "k2")))
+        gains = Gains(*values)
     except RefshaperError as exc:
         raise InputError(f"{w}: {exc}") from None
     duration = positive_finite(f"{w}: duration", _take(data, "duration", w, default=25.0))
+    if duration <= 10.0:
+        raise InputError(f"{w}: duration = {duration:g} s, but Table 2's windows reach t = 10 s: make it longer than 10")
     dt = positive_finite(f"{w}: dt", _take(data, "dt", w, default=1e-4))
     method = _take(data, "method", w, str, default="euler")
     if method not in METHODS:

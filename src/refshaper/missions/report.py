@@ -94,9 +94,9 @@ class LimitsReport:
             "",
             "| quantity (largest axis component) | worst | bound | |",
             "|---|---|---|---|",
-            f"| speed ||x2|| (m/s) | {self.worst_speed_inf:.3f} | {b['v_max']:g} (V_bar); (29): {self.speed_bound_29:.3f} | {ok(self.speed_ok)} |",
-            f"| acceleration ||dx2/dt|| (m/s^2) | {self.worst_accel_inf:.3f} | {3 * GRAVITY * b['overload_max']:.3g} (3gU); (31): {self.accel_bound_31:.3f} | {ok(self.accel_ok)} |",
-            f"| jerk ||d^2x2/dt^2|| (m/s^3) | {self.worst_jerk_inf:.3f} | {self.jerk_max:.4g} (g U_bar/sqrt 3) | {ok(self.jerk_ok)} |",
+            f"| speed ‖x2‖∞ (m/s) | {self.worst_speed_inf:.3f} | {b['v_max']:g} (V_bar); (29): {self.speed_bound_29:.3f} | {ok(self.speed_ok)} |",
+            f"| acceleration ‖dx2/dt‖∞ (m/s^2) | {self.worst_accel_inf:.3f} | {3 * GRAVITY * b['overload_max']:.3g} (3gU); (31): {self.accel_bound_31:.3f} | {ok(self.accel_ok)} |",
+            f"| jerk ‖d²x2/dt²‖∞ (m/s^3) | {self.worst_jerk_inf:.3f} | {self.jerk_max:.4g} (g U_bar/sqrt 3) | {ok(self.jerk_ok)} |",
             "",
             f"Euclidean speed at most {self.worst_speed_euclid:.3f} m/s. Largest tracking error |x1 - chi| "
             f"{self.max_tracking_error_m:.3f} m. Largest corner deviation {self.max_corner_deviation_m:.3f} m.",

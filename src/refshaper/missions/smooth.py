@@ -162,6 +162,7 @@ def smooth_mission(
     bounds, gains = _synthesize(veh, path.ref_speed_max)
     target = mission.positions[-1]
     tail = _TAIL_S
+    _check_samples((path.duration + tail) / dt, dt)
     while True:
         t = np.arange(0.0, path.duration + tail + 0.5 * dt, dt)
         chi = path.sample(t)
@@ -232,6 +233,7 @@ def smooth_stream(
     tt, s, finite = tt[first:], s[first:], finite[first:]
     dt = positive_finite("dt", dt)
     veh = _limits(vehicle, overload=overload, overload_rate=overload_rate)
+    _check_samples((tt[-1] - tt[0]) / dt, dt)
     grid = np.arange(tt[0], tt[-1] + 0.5 * dt, dt)
     idx = np.searchsorted(tt, grid, side="right") - 1  # zero-order hold: last sample received
     chi_raw = s[idx]
@@ -275,6 +277,15 @@ def smooth_stream(
                         x2=xd, dx2=xdd, held=held, report=rep, info={"t0": float(grid[0])})
 
 
+#: Most samples a smoothing run builds (about 1.2 GB of float64 arrays for the reference and its outputs).
+_MAX_SAMPLES = 10_000_000
+
+
+def _check_samples(n: float, dt: float) -> None:
+    if n > _MAX_SAMPLES:
+        raise InputError(f"--dt {dt:g} s gives {n:.3g} samples (more than {_MAX_SAMPLES:.0e}): use a larger --dt")
+
+
 def _closed_loop(res, dt: float):
     """Fly the reference with the UAV model and controller, if :mod:`refshaper.closed_loop` is there."""
     try:
@@ -286,8 +297,13 @@ def _closed_loop(res, dt: float):
         raise InputError("--closed-loop: refshaper.closed_loop.simulate is not available in this version")
     from ..errors import FlightModeError
 
+    # the aircraft cannot start at rest (V > 0 in (1)): start the loop's generator, and the plant with it,
+    # at a small speed along the first leg (a vertical first leg is still outside the flight mode)
+    moved = np.flatnonzero(np.any(res.chi != res.chi[0], axis=1))
+    lead = res.chi[moved[0]] - res.chi[0] if moved.size else np.zeros(res.chi.shape[1])
+    x2_0 = 0.01 * lead / max(float(np.linalg.norm(lead)), 1e-300)
     try:
-        return simulate(res.chi, dt, res.gains, x2_0=np.zeros(res.chi.shape[1]), plant="full")
+        return simulate(res.chi, dt, res.gains, x2_0=x2_0, plant="full")
     except FlightModeError as exc:
         raise FlightModeError(f"--closed-loop: the aircraft model (1) of the paper cannot fly this reference: {exc} "
                               "(hover and vertical legs are outside its flight mode)") from None
