@@ -111,17 +111,18 @@ def _no_extra(table: dict, allowed: set[str], where: str) -> None:
         raise InputError(f"{where}: unknown key(s) {', '.join(extra)}; allowed: {', '.join(sorted(allowed))}")
 
 
-def _triple(table: dict, key: str, where: str, default) -> tuple[float, float, float]:
+def _numbers(table: dict, key: str, where: str, default, n: int = 3) -> tuple[float, ...]:
+    """``table[key]`` as a tuple of ``n`` finite floats (``default`` when absent)."""
     v = table.get(key, default)
-    if not (isinstance(v, (list, tuple)) and len(v) == 3):
-        raise InputError(f"{where}.{key} must be a list of 3 numbers, got {v!r}")
+    if not (isinstance(v, (list, tuple)) and len(v) == n):
+        raise InputError(f"{where}.{key} must be a list of {n} numbers, got {v!r}")
     try:
         out = tuple(float(x) for x in v)
     except (TypeError, ValueError):
-        raise InputError(f"{where}.{key} must be a list of 3 numbers, got {v!r}") from None
+        raise InputError(f"{where}.{key} must be a list of {n} numbers, got {v!r}") from None
     if not all(math.isfinite(x) for x in out):
         raise InputError(f"{where}.{key} must be finite, got {v!r}")
-    return out  # type: ignore[return-value]
+    return out
 
 
 def _filter(table: dict, where: str) -> FilterSpec:
@@ -171,26 +172,19 @@ def parse_experiment(data: dict, *, source: str = "<dict>") -> ExperimentSpec:
         raise InputError(f"{w}: reference must be one of {list(_REFERENCES)}, got {reference!r}")
     ctrl = data.get("controller", {})
     _no_extra(ctrl, {"c1", "c2"}, f"{w} [controller]")
-    c1 = _triple(ctrl, "c1", f"{w} [controller]", [14.0, 15.5, 14.5])
-    c2 = _triple(ctrl, "c2", f"{w} [controller]", [167.0, 166.0, 165.0])
+    c1 = _numbers(ctrl, "c1", f"{w} [controller]", [14.0, 15.5, 14.5])
+    c2 = _numbers(ctrl, "c2", f"{w} [controller]", [167.0, 166.0, 165.0])
     gen = data.get("generator", {})
     _no_extra(gen, {"x2_0"}, f"{w} [generator]")
-    x2_0 = _triple(gen, "x2_0", f"{w} [generator]", [0.01, 0.01, 0.01])
+    x2_0 = _numbers(gen, "x2_0", f"{w} [generator]", [0.01, 0.01, 0.01])
     pl = data.get("plant", {})
     _no_extra(pl, {"model", "initial"}, f"{w} [plant]")
     plant = _take(pl, "model", f"{w} [plant]", str, default="canonical")
     if plant not in _PLANTS:
         raise InputError(f"{w} [plant]: model must be one of {list(_PLANTS)}, got {plant!r}")
     initial = pl.get("initial", "generator")
-    if initial != "generator":
-        if not (isinstance(initial, list) and len(initial) == 6):
-            raise InputError(f"{w} [plant]: initial must be \"generator\" or [L, H, Z, V, theta, Psi]")
-        try:
-            initial = tuple(float(x) for x in initial)
-        except (TypeError, ValueError):
-            raise InputError(f"{w} [plant]: initial must be 6 numbers [L, H, Z, V, theta, Psi], got {initial!r}") from None
-        if not all(math.isfinite(x) for x in initial):
-            raise InputError(f"{w} [plant]: initial must be finite, got {initial!r}")
+    if initial != "generator":  # [L, H, Z, V, theta, Psi]
+        initial = _numbers(pl, "initial", f"{w} [plant]", None, 6)
     noise = None
     if "noise" in data:
         n = data["noise"]
