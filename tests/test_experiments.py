@@ -179,3 +179,13 @@ def test_reproduce_writes_table2_and_report(tmp_path):
     assert summary["main"]["exp2"]["n"] == 2 and summary["main"]["deterministic"]["n"] == 1
     report = (out / "REPORT.md").read_text()
     assert "## Table 2" in report and "## Discussion" in report
+
+
+def test_list_show_prints_a_toml_that_runs_as_a_user_file(tmp_path, capsys):
+    assert main(["list", "--show", "exp2"]) == 0
+    text = capsys.readouterr().out
+    f = tmp_path / "mine.toml"
+    f.write_text(text.replace('name = "exp2"', 'name = "mine"').replace("duration = 25.0", "duration = 10.5"))
+    spec = load_experiment(f)
+    assert spec.name == "mine" and spec.prefilter is not None and spec.gains == PAPER_GAINS_43
+    assert main(["list", "--show", "nope"]) == 2
