@@ -30,6 +30,9 @@ def register(subparsers) -> None:
                    help=f"one of {', '.join(SCENARIO_NAMES)}, mission_<file>, input, or all "
                         "(default: all, or input when --input is given)")
     p.add_argument("--input", metavar="FILE.csv", help="a CSV with columns t,x,y,z and optional vx,vy,vz")
+    p.add_argument("--vehicle", metavar="FILE.toml",
+                   help="limits for the --input record (the vehicle file of 'refshaper smooth'; default: derived "
+                        "from the record)")
     p.add_argument("--out", required=True, metavar="DIR", help="output directory (must be new or empty)")
     p.add_argument("--force", action="store_true", help="overwrite a non-empty --out")
     p.add_argument("--seed", type=nonnegative_int, default=0, help="seed of the noise and of the tuning draws (default 0)")
@@ -65,7 +68,14 @@ def run(args: argparse.Namespace) -> int:
     if args.input is not None and name not in ("input", "all"):
         raise InputError("--input is used by --scenario input (or all): drop one of them")
     started = time.perf_counter()
-    scenarios, skipped = build(name, seed=args.seed, data=args.data_dir, input_path=args.input)
+    vehicle = None
+    if args.vehicle is not None:
+        if args.input is None:
+            raise InputError("--vehicle sets the limits of the --input record: give --input FILE.csv too")
+        from ..vehicle import load_vehicle
+
+        vehicle = load_vehicle(args.vehicle)
+    scenarios, skipped = build(name, seed=args.seed, data=args.data_dir, input_path=args.input, vehicle=vehicle)
     import importlib.util
 
     if "ruckig" in methods and importlib.util.find_spec("ruckig") is None:

@@ -364,7 +364,7 @@ def missions(*, data: Path | None = None, dt: float = SAMPLE_PERIOD) -> tuple[li
     return out, skipped
 
 
-def from_csv(path: str | os.PathLike, *, seed: int = 0) -> Scenario:
+def from_csv(path: str | os.PathLike, *, seed: int = 0, vehicle=None) -> Scenario:
     """A user's record: columns ``t,x,y,z`` and optional ``vx,vy,vz`` (taken as the true velocity)."""
     p = Path(path)
     try:
@@ -413,19 +413,34 @@ def from_csv(path: str | os.PathLike, *, seed: int = 0) -> Scenario:
     else:
         ex, edx, eddx = _reference_error(t, res_std, float(np.sqrt(np.mean(dx**2))), seed)
         notes.append(f"truth dx, ddx: spline derivatives; their error on a synthetic twin: dx {edx:.3g}, ddx {eddx:.3g} RMSE")
-    bounds, bnote = derive_bounds(dx, ddx)
+    if vehicle is None:
+        bounds, bnote = derive_bounds(dx, ddx)
+    else:  # the user's vehicle limits; X2 is the record's own largest speed component
+        x2 = float(np.abs(dx).max()) * 1.0001
+        try:
+            bounds = Bounds(v_max=vehicle.v_max, overload_max=vehicle.overload_max,
+                            overload_rate_max=vehicle.overload_rate_max, ref_speed_max=x2)
+        except BoundsError as exc:
+            raise InputError(f"{p}: the record does not fit vehicle {vehicle.name!r}: {exc}") from None
+        bnote = (f"limits of vehicle {vehicle.name!r}: V_bar = {bounds.v_max:.3g} m/s, 3gU = {bounds.accel_max:.3g} m/s^2, "
+                 f"U_bar = {bounds.overload_rate_max:.3g} g/s; X2 = {x2:.3g} m/s from the record")
     notes.append(bnote)
     return _split_record("input", f"user file {p.name}", t, pos, x, dx, ddx, bounds, notes)
 
 
-def build(name: str, *, seed: int = 0, data: Path | None = None, input_path=None) -> tuple[list[Scenario], list[str]]:
-    """Scenarios for ``name`` (one of :data:`SCENARIO_NAMES`, ``input`` or ``all``) and notes on skipped ones."""
+def build(name: str, *, seed: int = 0, data: Path | None = None, input_path=None,
+          vehicle=None) -> tuple[list[Scenario], list[str]]:
+    """Scenarios for ``name`` (one of :data:`SCENARIO_NAMES`, ``input`` or ``all``) and notes on skipped ones.
+
+    ``vehicle`` (a :class:`refshaper.vehicle.Vehicle`) sets the limits of the ``input`` scenario; without
+    it they are derived from the record (:func:`derive_bounds`).
+    """
     if name == "all":
-        return build_all(seed=seed, data=data, input_path=input_path)
+        return build_all(seed=seed, data=data, input_path=input_path, vehicle=vehicle)
     if name == "input":
         if input_path is None:
             raise InputError("--scenario input needs --input FILE.csv")
-        return [from_csv(input_path, seed=seed)], []
+        return [from_csv(input_path, seed=seed, vehicle=vehicle)], []
     if name == "paper_clean":
         return [paper(noisy=False, seed=seed)], []
     if name == "paper_noisy":
@@ -445,18 +460,20 @@ def build(name: str, *, seed: int = 0, data: Path | None = None, input_path=None
         except FileNotFoundError as exc:
             return [], [f"missions: skipped, folder {exc} is absent (give the data folder with --data-dir or REFSHAPER_DATA_DIR)"]
         if name != "missions":
+            names = [s.name for s in found]
             found = [s for s in found if s.name == name]
             if not found:
-                raise InputError(f"no readable mission scenario named {name!r}")
+                raise InputError(f"no readable mission scenario named {name!r}: choose one of {', '.join(names)}")
         return found, skipped
     raise InputError(f"unknown scenario {name!r}: choose one of {', '.join(SCENARIO_NAMES + ('input', 'all'))}")
 
 
-def build_all(*, seed: int = 0, data: Path | None = None, input_path=None) -> tuple[list[Scenario], list[str]]:
+def build_all(*, seed: int = 0, data: Path | None = None, input_path=None,
+              vehicle=None) -> tuple[list[Scenario], list[str]]:
     """Every scenario (plus ``input`` when a file is given)."""
     out, notes = [], []
     for name in SCENARIO_NAMES + (("input",) if input_path is not None else ()):
-        s, n = build(name, seed=seed, data=data, input_path=input_path)
+        s, n = build(name, seed=seed, data=data, input_path=input_path, vehicle=vehicle)
         out += s
         notes += n
     return out, notes
