@@ -23,9 +23,13 @@ def _pyplot():
     return plt
 
 
-def plot_scenario(path: Path, sc: Scenario, results: Sequence[MethodResult], *, axis: int = 0) -> None:
-    """Error of x, and dx, ddx against the truth, for one axis, every method that ran."""
+def plot_scenario(path: Path, sc: Scenario, results: Sequence[MethodResult], *, axis: int | None = None) -> None:
+    """Error of x, and dx, ddx against the truth, for one axis (default: the one whose true speed varies
+    most), every method that ran."""
     plt = _pyplot()
+    if axis is None:
+        ref = sc.dx if sc.dx is not None else sc.x
+        axis = int(np.argmax(np.nanstd(ref, axis=0))) if ref is not None and ref.ndim == 2 else 0
     fig, axes = plt.subplots(3, 1, figsize=(10, 9), sharex=True)
     t = sc.t
     cmap = plt.get_cmap("tab10")
@@ -59,6 +63,8 @@ def plot_scenario(path: Path, sc: Scenario, results: Sequence[MethodResult], *, 
             ax.axvline(sc.score_from, color="grey", ls=":", lw=0.8)
     axes[2].set_xlabel("t (s)")
     axes[0].legend(loc="upper right", fontsize=7, ncol=4)
+    if sc.dx is not None:
+        axes[1].legend(handles=axes[1].get_lines()[:1], loc="upper right", fontsize=7)  # the truth curve
     axes[0].set_title(f"{sc.name}: {sc.description}")
     fig.tight_layout()
     fig.savefig(path, dpi=110)
