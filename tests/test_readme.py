@@ -27,3 +27,13 @@ def test_quick_start_commands_are_what_ci_runs():
     assert bash[1].strip() == 'pip install ".[test]" && python -m pytest'
     ci = (ROOT / ".ci" / "run").read_text(encoding="utf-8")
     assert ci.strip().splitlines()[-1] == bash[1].strip()
+
+
+def test_package_version_is_the_changelogs():
+    import tomllib
+
+    import refshaper
+
+    meta = tomllib.loads((ROOT / "pyproject.toml").read_text(encoding="utf-8"))["project"]["version"]
+    assert meta == refshaper.__version__
+    assert f"## {meta}" in (ROOT / "CHANGELOG.md").read_text(encoding="utf-8")
