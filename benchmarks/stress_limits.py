@@ -34,6 +34,7 @@ def main(argv=None) -> int:
     ap.add_argument("--chunk", type=int, default=100_000)
     ap.add_argument("--out", default=str(ROOT / "docs" / "reliability.md"))
     args = ap.parse_args(argv)
+    load_start = os.getloadavg()[0]
     started = time.perf_counter()
     stress(200, seed=999, n_samples=50, gain_pool=20)  # compile (numba caches it) before timing
     compile_s = time.perf_counter() - started
@@ -62,7 +63,8 @@ def main(argv=None) -> int:
              f"{os.cpu_count()} cores: {args.runs:,} runs per generator of {args.samples} samples (one axis) in "
              f"{wall:.0f} s wall, of which compilation {compile_s:.0f} s and the kernels "
              + ", ".join(f"{m} {s:.0f} s" for m, s in seconds.items()) + ". A run violates a bound when its worst "
-             f"ratio exceeds 1 + {LIMIT_RTOL:g}.", ""]
+             f"ratio exceeds 1 + {LIMIT_RTOL:g}. Load average (1 min) {load_start:.2f} at the start, "
+             f"{os.getloadavg()[0]:.2f} at the end; the target is 10 minutes.", ""]
     for method in seconds:
         quantities = [q for (m, k, q) in totals if m == method and k == INPUT_KINDS[0]]
         lines += [f"| {method}: input | " + " | ".join(f"{q}: violations / worst ratio" for q in quantities) + " |",
