@@ -39,6 +39,65 @@ def finite(name: str, value, *, error=InputError) -> float:
     return v
 
 
+
+def axis_limit(name: str, value, *, negative: bool = False, error=InputError) -> float | tuple[float, ...]:
+    """Return a limit given as one number (a float) or one number per axis (a tuple of floats).
+
+    Parameters
+    ----------
+    name : str
+        The parameter's name, for the message.
+    value : float or sequence of float
+        The limit.
+    negative : bool
+        Whether the limit is a lower bound (every value finite and < 0) rather than an upper one (finite and > 0).
+    error : type
+        The exception raised for a bad limit.
+
+    Returns
+    -------
+    float or tuple of float
+        A float for a scalar, a tuple of floats for a sequence (hashable, JSON-friendly in a description).
+    """
+    if not isinstance(value, (list, tuple, np.ndarray)) or (isinstance(value, np.ndarray) and value.ndim == 0):
+        if not negative:
+            return positive_finite(name, value, error=error)
+        v = finite(name, value, error=error)
+        if v >= 0.0:
+            raise error(f"{name} must be < 0, got {v!r}")
+        return v
+    try:
+        a = np.array(value, dtype=np.float64)
+    except (TypeError, ValueError):
+        raise error(f"{name} must be a number or one number per axis, got {value!r}") from None
+    if a.ndim > 1 or a.size == 0:
+        raise error(f"{name} must be a number or one number per axis, got {value!r}")
+    ok = np.isfinite(a) & ((a < 0.0) if negative else (a > 0.0))
+    if not ok.all():
+        raise error(f"{name} must be finite and {'< 0' if negative else '> 0'} on every axis, got {a.tolist()}")
+    return tuple(float(v) for v in a)
+
+
+def axis_limits_length(**limits) -> int | None:
+    """The common number of axes of the limits given one value per axis (None when every one is a scalar).
+
+    Raises :class:`~refshaper.errors.InputError` when two of them give different numbers of values.
+    """
+    sized = {k: len(v) for k, v in limits.items() if isinstance(v, tuple)}
+    if len(set(sized.values())) > 1:
+        raise InputError("the per-axis limits have different lengths: "
+                         + ", ".join(f"{k} {n}" for k, n in sized.items()))
+    return next(iter(sized.values()), None)
+
+
+def limit_per_axis(name: str, value: float | tuple[float, ...], n_axes: int) -> np.ndarray:
+    """A limit of :func:`axis_limit` as one float64 value per axis of a signal with ``n_axes`` axes."""
+    if isinstance(value, tuple):
+        if len(value) != n_axes:
+            raise InputError(f"{name} has {len(value)} values for a signal with {n_axes} axes")
+        return np.array(value, dtype=np.float64)
+    return np.full(n_axes, float(value))
+
 def signal_2d(name: str, values, *, n_axes: int | None = None, min_samples: int = 1) -> np.ndarray:
     """Return ``values`` as a C-contiguous float64 array of shape (n_samples, n_axes).
 
