@@ -286,6 +286,80 @@ def test_ruckig_respects_limits_and_reaches_target():
     assert np.abs(jerk).max() <= 10.0 * (1 + 1e-6)
 
 
+def _ruckig_signal(n=700, seed=3):
+    rng = np.random.default_rng(seed)
+    t = np.cumsum(rng.uniform(0.005, 0.02, n))
+    s = np.column_stack([np.sin(t), 3.0 * np.sign(np.sin(0.7 * t)), 0.3 * t - 0.1 * t**2])
+    return t, s + 0.02 * rng.standard_normal((n, 3))
+
+
+@pytest.mark.parametrize("target", ["rest", "estimated"])
+def test_ruckig_per_axis_limits_of_equal_values_are_the_scalar_limits_bitwise(target):
+    pytest.importorskip("ruckig")
+    from refshaper.baselines import RuckigOnline
+
+    t, s = _ruckig_signal()
+    a = RuckigOnline(v_max=2.0, a_max=3.0, j_max=12.0, target=target).run(t, s)
+    b = RuckigOnline(v_max=(2.0,) * 3, v_min=[-2.0] * 3, a_max=np.full(3, 3.0), j_max=(12.0,) * 3,
+                     target=target).run(t, s)
+    for f in ("x", "dx", "ddx"):
+        np.testing.assert_array_equal(getattr(a, f), getattr(b, f))
+
+
+@pytest.mark.parametrize("target", ["rest", "estimated"])
+def test_ruckig_per_axis_asymmetric_limits_hold_per_axis(target):
+    pytest.importorskip("ruckig")
+    from refshaper.baselines import RuckigOnline
+    from refshaper.limits import exceedances
+
+    t, s = _ruckig_signal()
+    v_hi, v_lo, acc, jerk = (2.0, 1.5, 0.4), (-2.0, -0.7, -0.25), (3.0, 1.0, 2.0), (12.0, 30.0, 4.0)
+    est = RuckigOnline(v_max=v_hi, v_min=v_lo, a_max=acc, j_max=jerk, target=target)
+    out = est.run(t, s)
+    assert exceedances(out.dx, v_hi, v_lo)[0] == 0 and exceedances(out.ddx, acc)[0] == 0
+    # the lower bounds bind, each its own (the step of axis 1, the braking ramp of axis 2)
+    assert out.dx[:, 1].min() == pytest.approx(-0.7, rel=1e-6) and out.dx[:, 2].min() == pytest.approx(-0.25, rel=1e-6)
+    # the same limits on the stream (Ruckig's per-axis limits are set on the first cycle)
+    st = est.stream()
+    rows = np.array([np.concatenate(st.update(y, t=tk)) for tk, y in zip(t, s)])
+    np.testing.assert_array_equal(rows, np.hstack([out.x, out.dx, out.ddx]))
+    d = est.describe()
+    assert d["v_max"] == v_hi and d["v_min"] == v_lo and d["a_max"] == acc and d["j_max"] == jerk
+    assert "v_min" not in RuckigOnline(v_max=1.0, a_max=1.0, j_max=1.0).describe()  # the scalar description as before
+
+
+@pytest.mark.parametrize("opts,match", [
+    (dict(v_max=(1.0, 0.0), a_max=1.0, j_max=1.0), "v_max must be finite and > 0"),
+    (dict(v_max=1.0, a_max=(1.0, np.nan), j_max=1.0), "a_max must be finite and > 0"),
+    (dict(v_max=1.0, a_max=1.0, j_max=[]), "j_max must be a number or one number per axis"),
+    (dict(v_max=1.0, a_max=1.0, j_max=1.0, v_min=1.0), "v_min must be < 0"),
+    (dict(v_max=1.0, a_max=1.0, j_max=1.0, v_min=(-1.0, 0.0)), "v_min must be finite and < 0"),
+    (dict(v_max=(1.0, 1.0), a_max=1.0, j_max=1.0, v_min=(-1.0, -1.0, -1.0)), "per-axis limits have different"),
+])
+def test_ruckig_bad_per_axis_limits_are_refused(opts, match):
+    pytest.importorskip("ruckig")
+    from refshaper.baselines import RuckigOnline
+    from refshaper.errors import InputError
+
+    with pytest.raises(InputError, match=match):
+        RuckigOnline(**opts)
+
+
+def test_ruckig_signal_the_per_axis_limits_do_not_fit_is_refused():
+    pytest.importorskip("ruckig")
+    from refshaper.baselines import RuckigOnline
+    from refshaper.errors import InputError
+
+    est = RuckigOnline(v_max=1.0, v_min=(-1.0, -0.5), a_max=1.0, j_max=1.0)
+    with pytest.raises(InputError, match="v_min has 2 values for a signal with 3 axes"):
+        est.run([0.0, 0.1], np.zeros((2, 3)))
+    st = est.stream(dt=0.01)
+    with pytest.raises(InputError, match="v_min has 2 values for a signal with 3 axes"):
+        st.update([0.0, 0.0, 0.0])
+    st.update([0.0, 0.0])  # the refused update changed nothing: the stream starts on this one
+    assert st.update([-1.0, -1.0]).dx[1] < 0.0
+
+
 def test_ruckig_missing_is_one_line_error(monkeypatch):
     from refshaper.baselines import MissingDependencyError, RuckigOnline
 

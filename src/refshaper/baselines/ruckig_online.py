@@ -4,18 +4,20 @@ Source: L. Berscheid and T. Kroeger, "Jerk-limited real-time trajectory generati
 target states", Robotics: Science and Systems XVII, 2021, and its ``ruckig`` Python package (an
 optional extra: ``pip install "refshaper[compare]"``; imported only when this baseline is built).
 
-Each sample ``s_k`` at ``t_k``: the current kinematic state is the one Ruckig output at the previous
-cycle, the target is ``(position, velocity, acceleration) = (s_k, v_k, a_k)`` and Ruckig, with the same
-velocity, acceleration and jerk limits per axis, computes the time-optimal jerk-limited trajectory to it and
-advances it by ``dt = t_k - t_{k-1}``; that new state is the estimate at ``t_k``. The target's own derivatives are
-unknown online; two choices:
+Each sample ``s_k`` at ``t_k``: the current kinematic state is the one Ruckig output at the previous cycle, the
+target is ``(position, velocity, acceleration) = (s_k, v_k, a_k)`` and Ruckig, with the velocity bounds
+``[V_lo, V]``, acceleration and jerk limits of each axis (one value for every axis, or one per axis), computes the
+time-optimal jerk-limited trajectory to it and advances it by ``dt = t_k - t_{k-1}``; that new state is the
+estimate at ``t_k``. The target's own derivatives are unknown online; two choices:
 
 * ``target="rest"``: ``v_k = a_k = 0`` (Ruckig stops at every sample and goes again: it lags a moving target);
 * ``target="estimated"``: ``v_k`` is the backward difference of the samples passed through a first-order low-pass
   filter of time constant ``ff_time_constant`` (exact discretisation, ``alpha = 1 - exp(-dt / T)``), ``a_k`` the
-  backward difference of that estimate through the same filter; both clipped to 99 % of the limits, and ``a_k``
-  further to ``sqrt(2 J (0.99 V - |v_k|))`` toward the limit so that the target state is one Ruckig accepts; a cycle
-  whose target state Ruckig still refuses aims at the target at rest (``fallbacks`` counts them).
+  backward difference of that estimate through the same filter; both clipped to 99 % of the limits (``v_k`` to
+  ``[0.99 V_lo, 0.99 V]`` when the velocity bound is asymmetric), and ``a_k`` further toward the limit it heads
+  for, to ``sqrt(2 J (0.99 V - v_k))`` when ``v_k > 0`` and to ``sqrt(2 J (v_k - 0.99 V_lo))`` when ``v_k < 0``
+  (``V_lo = -V`` by default), so that the target state is one Ruckig accepts; a cycle whose target state Ruckig
+  still refuses aims at the target at rest (``fallbacks`` counts them).
  Axes are not synchronised
 (``Synchronization.No``), like the per-axis l-inf limits of the paper. The first sample sets the
 state ``(s_0, 0, 0)``.
@@ -32,7 +34,7 @@ import math
 import numpy as np
 
 from .._optional import MissingDependencyError, import_optional
-from .._validation import positive_finite, sample_vector
+from .._validation import axis_limit, axis_limits_length, limit_per_axis, positive_finite, sample_vector
 from ..errors import InputError
 from ..estimator import Estimate, Estimator, Stream, check_finite, legacy_order
 from ..integrators import elapsed
@@ -66,6 +68,8 @@ class _RuckigStream(Stream):
         self.fallbacks = 0
         self._v_est: np.ndarray | None = None
         self._a_est: np.ndarray | None = None
+        #: ``(v_lo, v_hi, a_max, j_max)`` per axis, set on the first sample.
+        self._limits: tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray] | None = None
 
     def _targets(self, y: np.ndarray, dt: float) -> tuple[list, list]:
         """Target velocity and acceleration: zero, or estimated online from the samples (module docstring)."""
@@ -77,12 +81,14 @@ class _RuckigStream(Stream):
         v_old = self._v_est
         self._v_est = self._v_est + alpha * (raw_v - self._v_est)
         self._a_est = self._a_est + alpha * ((self._v_est - v_old) / dt - self._a_est)
-        v = np.clip(self._v_est, -0.99 * o.v_max, 0.99 * o.v_max)
+        v_lo, v_hi, a_max, j_max = self._limits
+        v = np.clip(self._v_est, 0.99 * v_lo, 0.99 * v_hi)
         # a target state Ruckig accepts: within the acceleration limit, and braking from it at the jerk limit stays
-        # within the velocity limit (|v| + a^2 / 2J <= v_max)
-        room = np.sqrt(np.maximum(2.0 * o.j_max * (0.99 * o.v_max - np.abs(v)), 0.0))
-        a = np.clip(self._a_est, -np.minimum(0.99 * o.a_max, np.where(v < 0, room, np.inf)),
-                    np.minimum(0.99 * o.a_max, np.where(v > 0, room, np.inf)))
+        # within the velocity bound it heads for (v + a^2 / 2J <= v_hi when v > 0, v - a^2 / 2J >= v_lo when v < 0)
+        room_up = np.sqrt(np.maximum(2.0 * j_max * (0.99 * v_hi - v), 0.0))
+        room_down = np.sqrt(np.maximum(2.0 * j_max * (v - 0.99 * v_lo), 0.0))
+        a = np.clip(self._a_est, -np.minimum(0.99 * a_max, np.where(v < 0, room_down, np.inf)),
+                    np.minimum(0.99 * a_max, np.where(v > 0, room_up, np.inf)))
         return v.tolist(), a.tolist()
 
     @property
@@ -95,12 +101,14 @@ class _RuckigStream(Stream):
         self._dt = positive_finite("dt", value)
 
     def _setup(self, n: int, dt: float) -> None:
-        rk, o = self._rk, self._owner
+        rk = self._rk
+        v_lo, v_hi, a_max, j_max = self._limits
         self._otg = rk.Ruckig(n, dt)
         inp = rk.InputParameter(n)
-        inp.max_velocity = [o.v_max] * n
-        inp.max_acceleration = [o.a_max] * n
-        inp.max_jerk = [o.j_max] * n
+        inp.max_velocity = v_hi.tolist()
+        inp.min_velocity = v_lo.tolist()
+        inp.max_acceleration = a_max.tolist()
+        inp.max_jerk = j_max.tolist()
         inp.target_velocity = [0.0] * n
         inp.target_acceleration = [0.0] * n
         inp.synchronization = rk.Synchronization.No
@@ -114,6 +122,7 @@ class _RuckigStream(Stream):
         check_finite(y, self._seen, "raise", hint="wrap the estimator in refshaper.NanHold")
         interval = elapsed(t, self._t, self._seen, self._dt, what="ruckig stream")
         if self._n == 0:
+            self._limits = self._owner.per_axis(y.size)  # refuses a signal the per-axis limits do not fit
             self._n = y.size
             self._pos, self._vel, self._acc = y.copy(), np.zeros(y.size), np.zeros(y.size)
             self._v_est, self._a_est = np.zeros(y.size), np.zeros(y.size)
@@ -165,12 +174,16 @@ class RuckigOnline(Estimator):
 
     Parameters
     ----------
-    v_max, a_max, j_max : float
-        Velocity, acceleration and jerk limits, the same for every axis.
+    v_max, a_max, j_max : float or sequence of float
+        Velocity, acceleration and jerk limits: one value for every axis, or one value per axis (Ruckig's
+        ``max_velocity``, ``max_acceleration``, ``max_jerk``).
     target : {"rest", "estimated"}
         The target velocity and acceleration of every cycle (module docstring).
     ff_time_constant : float
         Time constant of the estimate's low-pass filters, s (``target="estimated"``).
+    v_min : float or sequence of float, optional
+        Lower velocity bound (< 0), one value or one per axis (Ruckig's ``min_velocity``), for an asymmetric bound
+        (a climb faster than the descent, say); default ``-v_max``.
 
     Examples
     --------
@@ -179,16 +192,27 @@ class RuckigOnline(Estimator):
     >>> est = RuckigOnline(v_max=2.0, a_max=4.0, j_max=20.0).run(t, np.where(t > 0, 1.0, 0.0))
     >>> round(float(est.x[-1, 0]), 9), float(abs(est.dx).max()) <= 2.0
     (1.0, True)
+
+    A descent limited to 1.5 m/s on the third axis (and a climb to 3 m/s):
+
+    >>> rk = RuckigOnline(v_max=(12.0, 12.0, 3.0), v_min=(-12.0, -12.0, -1.5), a_max=3.0, j_max=4.0)
+    >>> down = rk.run(t, np.column_stack([0 * t, 0 * t, -4.0 * t]))
+    >>> bool(down.dx[:, 2].min() >= -1.5)
+    True
     """
 
     name = "ruckig"
 
-    def __init__(self, *, v_max: float, a_max: float, j_max: float, target: str = "rest",
-                 ff_time_constant: float = 0.1) -> None:
+    def __init__(self, *, v_max: float | tuple[float, ...], a_max: float | tuple[float, ...],
+                 j_max: float | tuple[float, ...], target: str = "rest", ff_time_constant: float = 0.1,
+                 v_min: float | tuple[float, ...] | None = None) -> None:
         import_ruckig()
-        self.v_max = positive_finite("v_max", v_max)
-        self.a_max = positive_finite("a_max", a_max)
-        self.j_max = positive_finite("j_max", j_max)
+        self.v_max = axis_limit("v_max", v_max)
+        self.a_max = axis_limit("a_max", a_max)
+        self.j_max = axis_limit("j_max", j_max)
+        self.v_min = None if v_min is None else axis_limit("v_min", v_min, negative=True)
+        #: Number of axes the limits are given for (None: the same limits on any number of axes).
+        self.n_axes = axis_limits_length(v_max=self.v_max, a_max=self.a_max, j_max=self.j_max, v_min=self.v_min)
         if target not in ("rest", "estimated"):
             raise InputError(f"target must be 'rest' or 'estimated', got {target!r}")
         self.target = target
@@ -201,8 +225,19 @@ class RuckigOnline(Estimator):
     def stream(self, *, dt: float | None = None) -> Stream:
         return _RuckigStream(self, dt)
 
+    def per_axis(self, n_axes: int) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+        """``(v_lo, v_hi, a_max, j_max)`` for a signal with ``n_axes`` axes, one float64 value per axis.
+
+        Raises :class:`~refshaper.errors.InputError` when a limit given per axis has another number of values.
+        """
+        v_hi = limit_per_axis("v_max", self.v_max, n_axes)
+        v_lo = -v_hi if self.v_min is None else limit_per_axis("v_min", self.v_min, n_axes)
+        return v_lo, v_hi, limit_per_axis("a_max", self.a_max, n_axes), limit_per_axis("j_max", self.j_max, n_axes)
+
     def describe(self) -> dict:
         d = {"v_max": self.v_max, "a_max": self.a_max, "j_max": self.j_max, "target": self.target}
+        if self.v_min is not None:
+            d["v_min"] = self.v_min
         if self.target == "estimated":
             d["ff_time_constant"] = self.ff_time_constant
         return d
