@@ -2,7 +2,8 @@
 
 Tiers: closed forms (the square-root controller's joint, the steady ramp lag 2 A v / J without feedforward and
 none with it, the limits by construction), the compiled kernel against a naive twin written here from the module's
-description, and the Ruckig variants on a ramp.
+description (the same limits on every axis, and per-axis limits with an asymmetric velocity bound), the vertical
+limits of a climb and a descent, and the Ruckig variants on a ramp.
 """
 
 from __future__ import annotations
@@ -89,23 +90,29 @@ def _naive_sqrt(e, p, d, dt):
     return max(-abs(e) / dt, min(abs(e) / dt, r))
 
 
-def _clip(x, lim):
-    return max(-lim, min(lim, x))
+def _clip(x, lim, lo=None):
+    return max(-lim if lo is None else lo, min(lim, x))
 
 
-def naive_sqrt_shaper(t, s, V, A, J, tau):
-    """Per axis, per sample, as the module docstring describes it (plain Python floats)."""
+def naive_sqrt_shaper(t, s, V, A, J, tau, V_lo=None):
+    """Per axis, per sample, as the module docstring describes it (plain Python floats); ``V, A, J`` (and the lower
+    velocity bound ``V_lo``, default ``-V``) one number or one per axis."""
     n, m = s.shape
     out = np.zeros((3, n, m))
+    per_axis = lambda x, j: float(x[j]) if np.ndim(x) else float(x)  # noqa: E731
+    limits = (V, A, J)
     for j in range(m):
+        V, A, J = (per_axis(x, j) for x in limits)
+        lo = -V if V_lo is None else per_axis(V_lo, j)
         p, v, a, ff, held = s[0, j], 0.0, 0.0, 0.0, s[0, j]
         out[:, 0, j] = p, v, a
         for k in range(1, n):
             dt = t[k] - t[k - 1]
             if tau:
                 ff = ff + (1 - math.exp(-dt / tau)) * ((s[k, j] - held) / dt - ff)
-            p, v = p + v * dt + a * dt * dt / 2, v + a * dt
-            v_target = _clip(_clip(_naive_sqrt(s[k, j] - p, J / (2 * A), A / 2, dt), V) + _clip(ff, V), V)
+            # the increment summed first, as the kernel sums it (else a rounding the sqrt amplifies exceeds 1e-12)
+            p, v = p + (v * dt + a * dt * dt / 2), v + a * dt
+            v_target = _clip(_clip(_naive_sqrt(s[k, j] - p, J / (2 * A), A / 2, dt), V, lo) + _clip(ff, V, lo), V, lo)
             a_target = _clip(_naive_sqrt(v_target - v, J / A, J, dt), A)
             a = a + _clip(a_target - a, J * dt)
             held = s[k, j]
@@ -113,15 +120,114 @@ def naive_sqrt_shaper(t, s, V, A, J, tau):
     return out
 
 
-@pytest.mark.parametrize("tau", [None, 0.2])
-def test_kernel_matches_the_naive_twin(tau):
+#: Limits of the naive-twin tests: the same on every axis, then per axis with an asymmetric velocity bound (a
+#: climb and a descent limit on axis 2), then a scalar asymmetric bound (broadcast to every axis).
+TWIN_LIMITS = {
+    "scalar": dict(v_max=2.0, a_max=3.0, j_max=12.0),
+    "per_axis": dict(v_max=(2.0, 1.5, 0.4), v_min=(-2.0, -0.7, -0.25), a_max=(3.0, 1.0, 2.0), j_max=(12.0, 30.0, 4.0)),
+    "scalar_asymmetric": dict(v_max=2.0, v_min=-0.5, a_max=3.0, j_max=12.0),
+}
+
+
+def _twin_signal():
     rng = np.random.default_rng(4)
     t = np.cumsum(rng.uniform(0.005, 0.02, 700))
-    s = np.column_stack([np.sin(t), 3 * np.sign(np.sin(0.7 * t)), 0.3 * t]) + 0.02 * rng.standard_normal((700, 3))
-    out = SqrtShaper(v_max=2.0, a_max=3.0, j_max=12.0, ff_time_constant=tau).run(t, s)
-    twin = naive_sqrt_shaper(t, s, 2.0, 3.0, 12.0, tau)
+    s = np.column_stack([np.sin(t), 3 * np.sign(np.sin(0.7 * t)), 0.3 * t - 0.1 * t**2])
+    return t, s + 0.02 * rng.standard_normal((700, 3))
+
+
+@pytest.mark.parametrize("limits", list(TWIN_LIMITS))
+@pytest.mark.parametrize("tau", [None, 0.2])
+def test_kernel_matches_the_naive_twin(tau, limits):
+    t, s = _twin_signal()
+    lim = TWIN_LIMITS[limits]
+    out = SqrtShaper(**lim, ff_time_constant=tau).run(t, s)
+    twin = naive_sqrt_shaper(t, s, lim["v_max"], lim["a_max"], lim["j_max"], tau, V_lo=lim.get("v_min"))
     for got, want in zip((out.x, out.dx, out.ddx), twin):
         np.testing.assert_allclose(got, want, rtol=1e-12, atol=1e-12)
+    if limits != "scalar":  # the bounds bind: the asymmetric ones are not a symmetric run in disguise
+        assert (out.dx.min(axis=0) <= 0.99 * np.asarray(lim["v_min"])).any()
+
+
+@pytest.mark.parametrize("tau", [None, 0.2])
+def test_per_axis_limits_of_equal_values_are_the_scalar_limits_bitwise(tau):
+    t, s = _twin_signal()
+    scalar = SqrtShaper(v_max=2.0, a_max=3.0, j_max=12.0, ff_time_constant=tau)
+    per_axis = SqrtShaper(v_max=(2.0,) * 3, v_min=(-2.0,) * 3, a_max=[3.0] * 3, j_max=np.full(3, 12.0),
+                          ff_time_constant=tau)
+    assert scalar.params().size == 4 and per_axis.params().size == 4 + 4 * 3  # the scalar vector is unchanged
+    a, b = scalar.run(t, s), per_axis.run(t, s)
+    for f in ("x", "dx", "ddx"):
+        np.testing.assert_array_equal(getattr(a, f), getattr(b, f))
+
+
+def test_per_axis_stream_equals_batch_and_describes_its_limits():
+    t, s = _twin_signal()
+    est = SqrtShaper(**TWIN_LIMITS["per_axis"])
+    batch = est.run(t, s)
+    st = est.stream()
+    rows = np.array([np.concatenate(st.update(y, t=tk)) for tk, y in zip(t, s)])
+    np.testing.assert_array_equal(rows, np.hstack([batch.x, batch.dx, batch.ddx]))
+    d = est.describe()
+    assert d["v_max"] == (2.0, 1.5, 0.4) and d["v_min"] == (-2.0, -0.7, -0.25) and d["j_max"] == (12.0, 30.0, 4.0)
+    assert "v_min" not in SqrtShaper(v_max=1.0, a_max=1.0, j_max=1.0).describe()  # the scalar description as before
+
+
+@pytest.mark.parametrize("opts,match", [
+    (dict(v_max=(1.0, -1.0), a_max=1.0, j_max=1.0), "v_max must be finite and > 0"),
+    (dict(v_max=1.0, a_max=(1.0, np.inf), j_max=1.0), "a_max must be finite and > 0"),
+    (dict(v_max=1.0, a_max=1.0, j_max=[[1.0]]), "j_max must be a number or one number per axis"),
+    (dict(v_max=1.0, a_max=1.0, j_max=()), "j_max must be a number or one number per axis"),
+    (dict(v_max=1.0, a_max=1.0, j_max=1.0, v_min=0.5), "v_min must be < 0"),
+    (dict(v_max=1.0, a_max=1.0, j_max=1.0, v_min=(-1.0, np.nan)), "v_min must be finite and < 0"),
+    (dict(v_max=(1.0, 2.0), a_max=(1.0, 1.0, 1.0), j_max=1.0), "per-axis limits have different lengths"),
+])
+def test_bad_per_axis_limits_are_refused(opts, match):
+    from refshaper.errors import InputError
+
+    with pytest.raises(InputError, match=match):
+        SqrtShaper(**opts)
+
+
+def test_a_signal_the_per_axis_limits_do_not_fit_is_refused_on_both_faces():
+    from refshaper.errors import InputError
+
+    est = SqrtShaper(v_max=(1.0, 2.0), a_max=1.0, j_max=1.0)
+    with pytest.raises(InputError, match="v_max has 2 values for a signal with 3 axes"):
+        est.run([0.0, 0.1], np.zeros((2, 3)))
+    st = est.stream(dt=0.01)
+    with pytest.raises(InputError, match="v_max has 2 values for a signal with 3 axes"):
+        st.update([0.0, 0.0, 0.0])
+    st.update([0.0, 0.0])  # the refused update changed nothing: the stream starts on this one
+    assert st.n_axes == 2
+
+
+# --- vertical limits: a climb and a descent --------------------------------------------------------------------
+def vertical_case():
+    """PX4-like multicopter limits (12 m/s horizontally, climb 3 m/s, descent 1.5 m/s on axis 2) and a 3-axis
+    reference that climbs 40 m at 4 m/s, holds, then descends 40 m at 4 m/s, while it moves horizontally: the
+    vertical bounds bind."""
+    from refshaper import Limits
+
+    lim = Limits(v_max=12.0, accel_max=3.0, jerk_max=4.0, v_up_max=3.0, v_down_max=1.5, vertical_axis=2)
+    t = np.arange(0.0, 75.0, 0.01)
+    z = 4.0 * (np.clip(t - 5.0, 0.0, 10.0) - np.clip(t - 35.0, 0.0, 10.0))
+    return lim, t, np.column_stack([2.0 * t, 5.0 * np.sin(0.3 * t), z])
+
+
+@pytest.mark.parametrize("ff", [0.1, None])
+def test_vertical_limits_hold_on_a_descent_and_a_climb(ff):
+    from refshaper.limits import exceedances
+
+    lim, t, s = vertical_case()
+    v_lo, v_hi, acc, jerk = lim.per_axis(3)
+    out = SqrtShaper(v_max=v_hi, v_min=v_lo, a_max=acc, j_max=jerk, ff_time_constant=ff).run(t, s)
+    assert exceedances(out.dx, v_hi, v_lo)[0] == 0  # within [v_lo, v_hi] per axis, to LIMIT_RTOL = 1e-9
+    assert exceedances(out.ddx, acc)[0] == 0
+    assert out.dx[:, 2].min() == pytest.approx(-1.5, rel=1e-3) and out.dx[:, 2].max() == pytest.approx(3.0, rel=1e-3)
+    # told only the horizontal limit (what the comparison gave it before 0.2.0), it breaks the descent limit
+    blind = SqrtShaper(v_max=12.0, a_max=3.0, j_max=4.0, ff_time_constant=ff).run(t, s)
+    assert exceedances(blind.dx, v_hi, v_lo)[0] > 100
 
 
 # --- Ruckig with an estimated target velocity ------------------------------------------------------------------
@@ -167,3 +273,20 @@ def test_ruckig_bad_target_is_refused():
 
     with pytest.raises(InputError, match="target must be 'rest' or 'estimated'"):
         RuckigOnline(v_max=1.0, a_max=1.0, j_max=1.0, target="moving")
+
+
+@pytest.mark.parametrize("target", ["rest", "estimated"])
+def test_ruckig_vertical_limits_hold_on_a_descent_and_a_climb(target):
+    pytest.importorskip("ruckig")
+    from refshaper.baselines import RuckigOnline
+    from refshaper.limits import exceedances
+
+    lim, t, s = vertical_case()
+    v_lo, v_hi, acc, jerk = lim.per_axis(3)
+    out = RuckigOnline(v_max=v_hi, v_min=v_lo, a_max=acc, j_max=jerk, target=target).run(t, s)
+    assert exceedances(out.dx, v_hi, v_lo)[0] == 0  # within [v_lo, v_hi] per axis, to LIMIT_RTOL = 1e-9
+    assert exceedances(out.ddx, acc)[0] == 0
+    assert out.dx[:, 2].min() == pytest.approx(-1.5, rel=1e-6) and out.dx[:, 2].max() == pytest.approx(3.0, rel=1e-6)
+    np.testing.assert_allclose(out.x[-1, 2], s[-1, 2], atol=1e-6)  # it gets there, at the vertical speeds
+    blind = RuckigOnline(v_max=12.0, a_max=3.0, j_max=4.0, target=target).run(t, s)  # the horizontal limit only
+    assert exceedances(blind.dx, v_hi, v_lo)[0] > 100

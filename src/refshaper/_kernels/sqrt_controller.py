@@ -2,8 +2,11 @@
 
 The method and its sources are in :mod:`refshaper.baselines.sqrt_shaper`. State rows: ``P, V, A`` (the shaped
 target), ``FF`` (the low-passed velocity feedforward estimated from the samples) and ``HELD`` (the last sample).
-Parameters: ``VMAX, AMAX, JMAX`` (the limits), ``FF_TAU`` (time constant of the feedforward filter; 0 = no
-feedforward).
+Parameters: ``VMAX, AMAX, JMAX`` (the limits, the same on every axis, the velocity bound symmetric), ``FF_TAU``
+(time constant of the feedforward filter; 0 = no feedforward). Per-axis limits and an asymmetric velocity bound
+follow these ``N_PARAMS`` values as four blocks of ``m`` values each: ``v_hi, v_lo, a_max, j_max`` (``v_lo < 0``),
+``m = 1`` for the same values on every axis or ``m = n_axes``; ``VMAX, AMAX, JMAX`` are then not read. The caller
+checks that ``m`` fits the signal (:meth:`refshaper.baselines.SqrtShaper.initial_state`).
 """
 
 from __future__ import annotations
@@ -53,21 +56,33 @@ def init(state, y, p) -> None:
         state[HELD, j] = y[j]
 
 
+@njit(cache=True, inline="always")
+def axis_limits(p, j: int) -> tuple[float, float, float, float]:
+    """``(v_hi, v_lo, a_max, j_max)`` of axis ``j``: the scalars ``VMAX, AMAX, JMAX`` (``v_lo = -VMAX``), or the
+    per-axis blocks after them (module docstring)."""
+    m = (p.shape[0] - N_PARAMS) // 4
+    if m == 0:
+        return p[VMAX], -p[VMAX], p[AMAX], p[JMAX]
+    i = N_PARAMS + (j if m > 1 else 0)
+    return p[i], p[i + m], p[i + 2 * m], p[i + 3 * m]
+
+
 @njit(cache=True)
 def step(state, y, dt: float, p) -> None:
-    vmax, amax, jmax, tau = p[VMAX], p[AMAX], p[JMAX], p[FF_TAU]
-    kpv = 0.5 * jmax / amax  # the outer loop at half the inner one's gain and acceleration (stable cascade)
-    kpa = jmax / amax
+    tau = p[FF_TAU]
     for j in range(state.shape[1]):
+        vhi, vlo, amax, jmax = axis_limits(p, j)
+        kpv = 0.5 * jmax / amax  # the outer loop at half the inner one's gain and acceleration (stable cascade)
+        kpa = jmax / amax
         if tau > 0.0:  # velocity feedforward: backward difference of the samples, first-order low pass
             raw = (y[j] - state[HELD, j]) / dt
             state[FF, j] += (1.0 - math.exp(-dt / tau)) * (raw - state[FF, j])
         pos, vel, acc = state[P, j], state[V, j], state[A, j]
         pos += vel * dt + 0.5 * acc * dt * dt  # the internal target moves on first
         vel += acc * dt
-        v_ff = min(max(state[FF, j], -vmax), vmax)
-        v_corr = min(max(sqrt_controller(y[j] - pos, kpv, 0.5 * amax, dt), -vmax), vmax)
-        v_target = min(max(v_corr + v_ff, -vmax), vmax)
+        v_ff = min(max(state[FF, j], vlo), vhi)
+        v_corr = min(max(sqrt_controller(y[j] - pos, kpv, 0.5 * amax, dt), vlo), vhi)
+        v_target = min(max(v_corr + v_ff, vlo), vhi)
         a_corr = min(max(sqrt_controller(v_target - vel, kpa, jmax, dt), -amax), amax)
         acc += min(max(a_corr - acc, -jmax * dt), jmax * dt)  # jerk slew
         state[P, j] = pos
