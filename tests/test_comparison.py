@@ -112,6 +112,41 @@ def test_objective_is_the_documented_formula_and_limits_are_constraints():
     assert not tuned.limits_ok
 
 
+def _vertical_scenario():
+    """A 3-axis climb and descent at 4 m/s under PX4-like multicopter limits (12 m/s horizontally, climb 3 m/s,
+    descent 1.5 m/s, vertical acceleration 2 m/s^2 on axis 2), its own training twin."""
+    from refshaper import Limits
+
+    lim = Limits(v_max=12.0, accel_max=3.0, jerk_max=(4.0, 5.0, 6.0), v_up_max=3.0, v_down_max=1.5,
+                 accel_vertical_max=2.0, vertical_axis=2)
+    t = np.arange(0.0, 40.0, 0.01)
+    z = 4.0 * (np.clip(t - 2.0, 0.0, 5.0) - np.clip(t - 20.0, 0.0, 5.0))
+    x = np.column_stack([2.0 * t, 0.0 * t, z])
+    dx = np.gradient(x, t, axis=0)
+    return scenarios.Scenario("vertical", "climb and descent", t, x, x, dx, np.gradient(dx, t, axis=0),
+                              scenarios.COMPARISON_BOUNDS, limits=lim)
+
+
+def test_shapers_are_built_on_the_per_axis_and_vertical_limits():
+    # Ruckig (both targets) and the square-root shaper get the scenario's bounds per axis, the vertical ones
+    # included (before 0.2.0 they got the smallest horizontal scalar and broke the descent limit)
+    pytest.importorskip("ruckig")
+    sc = _vertical_scenario()
+    v_lo, v_hi, acc, jerk = (tuple(a.tolist()) for a in sc.limits.per_axis(3))
+    assert v_lo == (-12.0, -12.0, -1.5) and v_hi == (12.0, 12.0, 3.0) and acc == (3.0, 3.0, 2.0)
+    cases = {"ruckig": {"jerk_fraction": 0.5}, "ruckig_ff": {"jerk_fraction": 0.5, "ff_time_constant": 0.1},
+             "sqrt_shaper": {"feedforward": True, "ff_time_constant": 0.1}}
+    for method, params in cases.items():
+        est = tuning.make_estimator(method, params, sc)
+        d = est.describe()
+        assert (d["v_min"], d["v_max"], d["a_max"]) == (v_lo, v_hi, acc), method
+        assert d["j_max"] == (jerk if method == "sqrt_shaper" else tuple(0.5 * j for j in jerk)), method
+        series = est.run(sc.t, sc.signal)
+        assert tuning.violations(series, sc)["v"] == 0, method  # the comparison's own limits checker
+        assert score(series, sc)["v_violations"] == 0, method
+        assert series.dx[:, 2].min() == pytest.approx(-1.5, rel=1e-3), method  # the descent limit binds
+
+
 def test_stream_timed_equals_batch():
     sc = _short(scenarios.paper(noisy=True))
     est = tuning.make_estimator("levant", {"lipschitz": 5.0, "discretisation": "implicit"}, sc)

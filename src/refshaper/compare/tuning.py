@@ -27,7 +27,9 @@ The sigmoid generators are tuned *inside* their guaranteed sets: ``k1_fraction``
 m2 in their intervals, ``m1_margin`` sets ``alpha`` of (36) and ``k2`` lies between the lower end of (33) and
 ``k2_bar(U_bar)``, for the printed synthesis (``generator``, ``guarantee="paper"``) and the any-input one
 (``generator_any``). The tracking generator, the square-root shaper and Ruckig are built on the scenario's limits
-(their tuning parameters do not loosen them).
+per axis, vertical ones included (:meth:`refshaper.limits.Limits.per_axis` of the scenario's signal: the velocity
+bounds ``[v_lo, v_hi]``, the acceleration and jerk limits of each axis); their tuning parameters do not loosen them
+(Ruckig's ``jerk_fraction`` scales every axis' jerk limit down).
 """
 
 from __future__ import annotations
@@ -90,8 +92,9 @@ def _vmax(sc: Scenario) -> float:
     return float(np.min(np.atleast_1d(sc.limits.v_max)))
 
 
-def _jmax(sc: Scenario) -> float:
-    return float(np.min(np.atleast_1d(sc.limits.jerk_max)))
+def _axis_limits(sc: Scenario) -> tuple[tuple[float, ...], ...]:
+    """``(v_lo, v_hi, accel_max, jerk_max)`` of the scenario's limits, one value per axis of its signal (tuples)."""
+    return tuple(tuple(float(v) for v in a) for a in sc.limits.per_axis(sc.signal.shape[1]))
 
 
 _GENERATOR_SPACE = (Param("k2_position", "lin", _c(0.05), _c(1.0)),
@@ -175,11 +178,14 @@ def make_estimator(method: str, params: dict, sc: Scenario) -> Estimator:
         return TrackingGenerator(sc.limits, dt=dt, noise_std=noise, snap_intensity=q,
                                  bandwidth_ratio=params.get("bandwidth_ratio", 1.0), order=order)
     if method == "sqrt_shaper":
-        return SqrtShaper(v_max=_vmax(sc), a_max=_amax(sc), j_max=_jmax(sc),
+        v_lo, v_hi, acc, jerk = _axis_limits(sc)
+        return SqrtShaper(v_max=v_hi, v_min=v_lo, a_max=acc, j_max=jerk,
                           ff_time_constant=params["ff_time_constant"] if params.get("feedforward") else None)
     if method in ("ruckig", "ruckig_ff"):
         extra = {"target": "estimated", "ff_time_constant": params["ff_time_constant"]} if method == "ruckig_ff" else {}
-        return BASELINES["ruckig"](v_max=_vmax(sc), a_max=_amax(sc), j_max=params["jerk_fraction"] * _jmax(sc), **extra)
+        v_lo, v_hi, acc, jerk = _axis_limits(sc)
+        return BASELINES["ruckig"](v_max=v_hi, v_min=v_lo, a_max=acc,
+                                   j_max=tuple(params["jerk_fraction"] * j for j in jerk), **extra)
     return BASELINES[method](**params)
 
 
