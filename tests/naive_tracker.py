@@ -12,6 +12,7 @@ from __future__ import annotations
 import math
 
 EPS = 2.220446049250313e-16
+AUTH_FLOOR = 0.1  # docs/tracker.md, section 3: the braking authority left by the feedforward, at least 0.1 A (0.1 J)
 
 
 def v_stop(v, a, J, hmax):
@@ -219,8 +220,10 @@ class Axis:
             vh = min(max(x1 + tau * x2 + tau ** 2 / 2 * x3, self.vlo), self.vhi)
             ah = min(max(x2 + tau * x3, -self.A), self.A)
             jh = min(max(x3, -self.J), self.J)
-            v_cmd = min(max(vh - self.capped_jerk(m1, k1, self.p - r, o["b1"] * self.A), self.vlo), self.vhi)
-            a_cmd = min(max(ah - self.capped(self.A, k2, self.v - v_cmd, o["b2"] * self.J), -self.A), self.A)
+            b1 = o["b1"] * max(self.A - abs(ah), AUTH_FLOOR * self.A)  # the authority the feedforward leaves
+            b2 = o["b2"] * max(self.J - abs(jh), AUTH_FLOOR * self.J)
+            v_cmd = min(max(vh - self.capped_jerk(m1, k1, self.p - r, b1), self.vlo), self.vhi)
+            a_cmd = min(max(ah - self.capped(self.A, k2, self.v - v_cmd, b2), -self.A), self.A)
             jn = min(max(jh - self.J * sig(k3 * (self.a - a_cmd)), -self.J), self.J)
             j = safe_jerk(self.v, self.a, jn, self.vlo, self.vhi, self.A, self.J, h, self.h_max)
             self.p += h * self.v + h * h / 2 * self.a + h ** 3 / 6 * j

@@ -46,6 +46,26 @@ def test_zero_steady_error_on_clean_targets_within_the_limits(name, make):
     within_limits(res, SMALL)
 
 
+@pytest.mark.parametrize("order", [4, pytest.param(3, marks=pytest.mark.xfail(
+    strict=True, reason="order 3 predicts no jerk, so the law cannot tell the authority the target's jerk takes: the "
+                        "limit cycle remains at 0.67 and 0.9 (docs/tracker.md, section 3)"))])
+@pytest.mark.parametrize("fraction", [0.67, 0.9])
+def test_a_demanding_target_started_from_rest_is_caught_not_circled(fraction, order):
+    # A sinusoid whose jerk uses `fraction` of the limit, its velocity and acceleration less (PX4-like limits), from
+    # rest: the catch-up saturates the law. With braking curves at the full limits the correction overshot (the
+    # feedforward already used most of the authority) and the tracker settled into a limit cycle of about twice the
+    # amplitude (tail error 1.6-2.4 x the amplitude before the authority rule of docs/tracker.md, section 3).
+    lim = Limits(v_max=8.0, accel_max=3.0, jerk_max=4.0)
+    w = 4.0 / 3.0                                              # J / A: the jerk binds first
+    amp = fraction * min(8.0 / w, 3.0 / w**2, 4.0 / w**3)
+    t = np.arange(0.0, 40.0 / w, DT)
+    x = amp * np.sin(w * t + 0.3)
+    res = track(lim, x, DT, order=order)
+    tail = t > 0.75 * t[-1]
+    assert np.abs(res.x[tail, 0] - x[tail]).max() < 1e-2 * amp
+    within_limits(res, lim)
+
+
 def test_ramp_from_rest_settles_to_machine_precision():
     t = np.arange(0.0, 30.0, DT)
     res = track(SMALL, 2.0 * t, DT)

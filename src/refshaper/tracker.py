@@ -52,7 +52,7 @@ NoiseStd = float | Literal["auto"]
 #: The rules that set the tracker from the limits (``docs/tracker.md``, section 3).
 BANDWIDTH_PER_JERK_TIME = 4.0   # tracker bandwidth omega = 4 J / A (at most 1 / (3 h))
 STEP_BANDWIDTH = 1.0            # h kappa3 = 3 omega h <= 1
-BRAKING_FRACTIONS = (0.5, 0.7)  # the corrections are undone braking at 0.5 A and 0.7 J
+BRAKING_FRACTIONS = (0.5, 0.7)  # corrections undone braking at these fractions of the authority the target leaves
 SNAP_SCALE = 3e-3               # white-snap intensity of the order-4 predictor: q = 3e-3 J^3 / A
 JERK_SCALE = SNAP_SCALE / 16.0  # white-jerk intensity of the order-3 predictor: q = JERK_SCALE J A (the same omega_e
                                 # as order 4's where that equals the tracker's bandwidth 4 J / A: q3 = q4 (A / 4J)^2)

@@ -13,7 +13,8 @@ per sample of interval ``dt``:
 2. **tracking** (:func:`integrate`): over ``[t_{k-1}, t_k]`` in ``n`` equal steps ``h <= HMAX``, the estimate
    extrapolated back over the interval it closes drives the nested law
    ``v_cmd = v_hat - c1(e1)``, ``a_cmd = a_hat - c2(v - v_cmd)``, ``j = j_hat - J sigma(k3 (a - a_cmd))``
-   (``sigma(x) = tanh(x/2)``, each correction capped by a braking curve);
+   (``sigma(x) = tanh(x/2)``, each correction capped by a braking curve at the authority the feedforward leaves,
+   ``b1 = B1 max(A - |a_hat|, AUTH_FLOOR A)`` and ``b2 = B2 max(J - |j_hat|, AUTH_FLOOR J)``);
 3. **the guarantee** (:func:`safe_jerk`): the jerk is the nominal one when the next state stays in the invariant
    set ``S``, else the feasible end of a bisection toward the braking jerk; the state advances exactly for a
    constant jerk over the step.
@@ -28,7 +29,7 @@ step, which carry nothing from one sample to the next: the law's slopes ``K1, K2
 ``VCMD, ACMD``, the sample's noise variance ``RNOISE`` and ``GO`` (the sample goes on to the correction); and a cache
 of what depends only on the interval, the limits and ``p`` (:func:`_cache`, valid for the interval ``C_DT``, NaN after
 :func:`init`): the steps ``C_N`` and ``C_H``, the bandwidth's bound ``C_W0 = min(COMEGA J / A, HK / (3 h))``,
-``C_U = (B1 A)^2 / 2J``, ``C_DTT = dt / TEWMA``, the largest rounding margin of :func:`step_ok` ``C_MM``; ``K1 .. K3``
+``C_DTT = dt / TEWMA``, the largest rounding margin of :func:`step_ok` ``C_MM``; ``K1 .. K3``
 are kept for the bandwidth ``KW`` they were computed for.
 
 Speed: a step is a chain of dependent ``exp``, ``sqrt`` and divisions on each axis, while the axes are independent;
@@ -66,18 +67,21 @@ BUF = PK + 16
 BUFI = BUF + NBUF
 NFILT, NREJ, NRESET = BUFI + NBUF, BUFI + NBUF + 1, BUFI + NBUF + 2
 K1, K2, K3, M1, VCMD, ACMD, RNOISE, GO = range(NRESET + 1, NRESET + 9)
-C_DT, C_N, C_H, C_W0, C_U, C_DTT, C_MM, KW = range(GO + 1, GO + 9)
+C_DT, C_N, C_H, C_W0, C_DTT, C_MM, KW = range(GO + 1, GO + 8)
 N_STATE = KW + 1
 STATE_NAMES = (("p", "v", "a", "jerk", "held", "v_lo", "v_hi", "a_max", "j_max", "r_hat", "v_hat", "a_hat", "j_hat",
                  "s2", "n_d3", "y1", "y2", "y3", "i1", "i2", "rejected", "s_nu", "fading", "omega_e", "n_kf", "n_seen", "v0")
                + tuple(f"pk{i}" for i in range(16)) + tuple(f"buf{i}" for i in range(NBUF))
                + tuple(f"bufi{i}" for i in range(NBUF)) + ("n_filtered", "n_rejected", "n_reacquired", "k1", "k2", "k3", "m1", "v_cmd", "a_cmd", "r_noise", "go",
-                  "c_dt", "c_n", "c_h", "c_w0", "c_u", "c_dtt", "c_mm", "k_w"))
+                  "c_dt", "c_n", "c_h", "c_w0", "c_dtt", "c_mm", "k_w"))
 
 HMAX, NOISE, Q, GATE, KACC, CCLIP, TEWMA, NWARM, BETA, SIGFLOOR, COMEGA, HK, B1, B2, FF, CE, ORDER = range(17)
 N_PARAMS = 17
 
 EPS = 2.220446049250313e-16
+#: The braking curves of the law assume at least this fraction of the acceleration (jerk) limit is left to undo a
+#: correction when the feedforward takes the rest (``docs/tracker.md``, section 3).
+AUTH_FLOOR = 0.1
 
 
 # ------------------------------------------------------------------------------------------- the guarantee
@@ -189,7 +193,7 @@ def _capped(m: float, k: float, e: float, b: float) -> float:
 @njit(cache=True, inline="always", _nrt=False)
 def _capped_jerk(m: float, k: float, e: float, b: float, u: float) -> float:
     """``m sigma(k e)`` capped by the speed whose braking distance at ``b`` with the jerk phase, ``c^2/(2 b) + c b/(2 J)``,
-    is ``|e|``: ``c = sqrt(u^2 + 2 b |e|) - u``, ``u = b^2 / (2 J)`` (:func:`_cache`'s ``C_U``)."""
+    is ``|e|``: ``c = sqrt(u^2 + 2 b |e|) - u``, ``u = b^2 / (2 J)``."""
     c = m * tanh_exp(0.5 * k * e)
     cap = math.sqrt(u * u + 2.0 * b * abs(e)) - u
     return min(max(c, -cap), cap)
@@ -224,10 +228,8 @@ def _fill_cache(st, dt: float, p) -> None:
     dtt = dt / p[TEWMA]
     for j in range(st.shape[1]):
         vlo, vhi, amax, jmax = st[VLO, j], st[VHI, j], st[AMAX, j], st[JMAX, j]
-        b = p[B1] * amax
         st[C_DT, j], st[C_N, j], st[C_H, j], st[C_DTT, j] = dt, n, h, dtt
         st[C_W0, j] = min(p[COMEGA] * jmax / amax, p[HK] / (3.0 * h))
-        st[C_U, j] = 0.5 * b * b / jmax
         st[C_MM, j] = 4.0 * EPS * (abs(vhi) + abs(vlo)) * (amax / (jmax * h) + 2.0)
         st[M1, j] = max(vhi, -vlo)
         st[KW, j] = math.nan
@@ -271,12 +273,16 @@ def integrate(st, dt: float, p) -> None:
             x0, x1, x2, x3 = st[XR, j], st[XV, j], st[XA, j], st[XJ, j]
             r = x0 + tau * (x1 + tau * (0.5 * x2 + tau * x3 / 6.0))
             vh = min(max(x1 + tau * (x2 + 0.5 * tau * x3), vlo), vhi)
-            c1 = _capped_jerk(st[M1, j], st[K1, j], st[P, j] - r, pb1 * st[AMAX, j], st[C_U, j])
+            amax, jmax = st[AMAX, j], st[JMAX, j]
+            b1 = pb1 * max(amax - min(abs(x2 + tau * x3), amax), AUTH_FLOOR * amax)  # what a^ leaves to brake with
+            c1 = _capped_jerk(st[M1, j], st[K1, j], st[P, j] - r, b1, 0.5 * b1 * b1 / jmax)
             st[VCMD, j] = min(max(vh - c1, vlo), vhi)
         for j in range(na):  # a_cmd = a_hat - c2(v - v_cmd)
             amax = st[AMAX, j]
             ah = min(max(st[XA, j] + tau * st[XJ, j], -amax), amax)
-            c2 = _capped(amax, st[K2, j], st[V, j] - st[VCMD, j], pb2 * st[JMAX, j])
+            jmax = st[JMAX, j]
+            b2 = pb2 * max(jmax - min(abs(st[XJ, j]), jmax), AUTH_FLOOR * jmax)  # what j^ leaves to brake with
+            c2 = _capped(amax, st[K2, j], st[V, j] - st[VCMD, j], b2)
             st[ACMD, j] = min(max(ah - c2, -amax), amax)
         for j in range(na):  # j = j_hat - J sigma(k3 (a - a_cmd)), then the safety filter and the exact advance
             vlo, vhi, amax, jmax = st[VLO, j], st[VHI, j], st[AMAX, j], st[JMAX, j]
