@@ -26,7 +26,7 @@ import math
 import warnings
 from abc import ABC, abstractmethod
 from types import ModuleType
-from typing import Any, ClassVar, Literal
+from typing import TYPE_CHECKING, Any, ClassVar, Literal, cast
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
@@ -91,7 +91,7 @@ def forward_fill(signal: NDArray[np.float64]) -> tuple[NDArray[np.float64], NDAr
     """
     a = np.array(signal, dtype=np.float64)
     bad = ~np.isfinite(a)
-    rows = bad.any(axis=1)
+    rows: NDArray[np.bool_] = np.any(bad, axis=1)
     if rows.size and rows[0]:
         raise InputError("the first sample is not finite: there is no valid value to hold")
     for k in np.flatnonzero(rows):
@@ -122,6 +122,14 @@ class Stream(ABC):
     NaN policy, times, gaps, ``dt`` changes).
     """
 
+    if TYPE_CHECKING:  # every stream of the package has this property (declared for the type checker only)
+        @property
+        def dt(self) -> float | None:
+            """Nominal sample period of untimed updates, s (None: not given); assign it to change the period."""
+
+        @dt.setter
+        def dt(self, value: float) -> None: ...
+
     @abstractmethod
     def update(self, sample: ArrayLike, *legacy, t: float | None = None) -> Estimate:
         """Take the next sample (at time ``t``, or one nominal period after the previous) and return estimates there."""
@@ -142,10 +150,11 @@ class Estimator(ABC):
     state: :meth:`stream` creates a fresh state each time.
     """
 
-    #: Short name used in result tables and in the registry (``generator``, ``tracker``, ``levant``, ...).
-    name: ClassVar[str] = ""
-    #: Which of ``(x, dx, ddx)`` the method estimates.
-    outputs: ClassVar[tuple[bool, bool, bool]] = (True, True, True)
+    #: Short name used in result tables and in the registry (``generator``, ``tracker``, ``levant``, ...); a class
+    #: attribute of a method, an instance attribute of a wrapper (the wrapped estimator's).
+    name: str = ""
+    #: Which of ``(x, dx, ddx)`` the method estimates (set as ``name`` is).
+    outputs: tuple[bool, bool, bool] = (True, True, True)
 
     @abstractmethod
     def stream(self, *, dt: float | None = None) -> Stream:
@@ -164,7 +173,8 @@ class Estimator(ABC):
         t, signal = as_samples(t, signal)
         st = self.stream()
         rows = [st.update(sk, t=float(tk)) for tk, sk in zip(t, signal)]
-        stack = lambda i: None if rows[0][i] is None else np.vstack([r[i] for r in rows])  # noqa: E731
+        # a method estimates the same orders at every sample: a row is None in one estimate only if in all of them
+        stack = lambda i: None if rows[0][i] is None else np.vstack([cast(NDArray[np.float64], r[i]) for r in rows])
         return Series(t=t, x=stack(0), dx=stack(1), ddx=stack(2), method=self.name, info=self.describe())
 
     def describe(self) -> dict[str, Any]:
@@ -342,6 +352,7 @@ class KernelStream(Stream):
             # typed signature and shape check refuse anything else, which then takes the checked path; text is not
             # parsed as numbers)
             try:
+                s: NDArray[Any] | None
                 if sample.__class__ is np.ndarray and sample.dtype == np.float64:
                     s = sample
                 else:
@@ -397,7 +408,8 @@ class KernelStream(Stream):
         # accepted: from here on the state changes
         self.last_held = False
         if not finite:
-            self.last_held = fill_nonfinite(s, self._state[self._kernel.HELD])
+            # a first sample that is not finite was refused above, so a state exists to hold from
+            self.last_held = fill_nonfinite(s, None if self._state is None else self._state[self._kernel.HELD])
             self.held_count += 1
         if t is not None:
             self._t = float(t)
@@ -432,6 +444,7 @@ class KernelStream(Stream):
         if buf is None:
             self._buf = self._state = self._fast = None
         else:
+            assert self._buf is not None, "a snapshot with a buffer restores a stream that has one"
             self._buf[:] = buf
 
 

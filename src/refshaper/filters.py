@@ -18,7 +18,8 @@ for ``method="exact"``).
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import Literal
+from types import ModuleType
+from typing import ClassVar, Literal
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
@@ -79,7 +80,7 @@ class FirstOrderLowPass(KernelEstimator):
     """
 
     name = "lowpass"
-    kernel = _kernel
+    kernel: ClassVar[ModuleType] = _kernel
     outputs = (True, False, False)
 
     def __init__(self, constant: FilterConstant, *, method: FilterMethod = "exact", step: float | None = None,
@@ -107,8 +108,10 @@ class FirstOrderLowPass(KernelEstimator):
 
     def check_interval(self, interval: float) -> None:
         if self.step is not None:
-            check_stable(substeps(interval, self.step)[1], [-1.0 / self.constant.time_constant], self.method,
-                         what=f"a low-pass filter with time constant {self.constant.time_constant:g} s")
+            T = self.constant.time_constant
+            assert T is not None  # FilterConstant.__post_init__ sets both the time constant and the cutoff
+            check_stable(substeps(interval, self.step)[1], [-1.0 / T], self.method,
+                         what=f"a low-pass filter with time constant {T:g} s")
 
     def describe(self) -> dict:
         return {"time_constant": self.constant.time_constant, "method": self.method}
@@ -159,7 +162,9 @@ def lowpass(signal: ArrayLike, dt: float, *, time_constant: float | None = None,
     est = FirstOrderLowPass(c, method=method, step=step, tau0=tau0)
     intervals = np.full(x.shape[0], dt)
     intervals[0] = 0.0
-    return est.run_checked(dt * np.arange(x.shape[0]), x, intervals).x
+    y = est.run_checked(dt * np.arange(x.shape[0], dtype=np.float64), x, intervals).x
+    assert y is not None  # the filter estimates x
+    return y
 
 
 class LowPass(KernelStream):
@@ -200,4 +205,6 @@ def run_lowpass(constant: FilterConstant, t: NDArray[np.float64], signal: NDArra
                 intervals: NDArray[np.float64] | None = None, tau0: ArrayLike | None = None) -> NDArray[np.float64]:
     """The exact filter over validated samples at times ``t`` (a pre-filter's batch face)."""
     est = FirstOrderLowPass(constant, tau0=tau0)
-    return est.run_checked(t, signal, intervals_of(t) if intervals is None else intervals).x
+    y = est.run_checked(t, signal, intervals_of(t) if intervals is None else intervals).x
+    assert y is not None  # the filter estimates x
+    return y

@@ -18,7 +18,8 @@ returns: the state at ``t_k`` and ``dx2`` evaluated with ``chi(t_k)``.
 
 from __future__ import annotations
 
-from typing import Literal
+from types import ModuleType
+from typing import ClassVar, Literal
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
@@ -78,7 +79,7 @@ class _SigmoidCore(KernelEstimator):
     """The generator (30) on its kernel: the piece every face of this module is built on."""
 
     name = "generator"
-    kernel = _kernel
+    kernel: ClassVar[ModuleType] = _kernel
 
     def __init__(self, gains: Gains, *, x2_0: ArrayLike | None = None, method: Method = "euler",
                  step: float | None = None, hold: Hold = "linear", dt: float | None = None) -> None:
@@ -250,6 +251,7 @@ class Generator(KernelStream):
     def state(self) -> tuple[np.ndarray, np.ndarray]:  # type: ignore[override]
         """Copies of the current ``(x1, x2)``."""
         s = self._state if self._state is not None else self._preset
+        assert s is not None  # a generator stream is built with its preset state
         return s[_kernel.X1].copy(), s[_kernel.X2].copy()
 
 

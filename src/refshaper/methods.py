@@ -18,8 +18,12 @@ True
 from __future__ import annotations
 
 import importlib
+from typing import TYPE_CHECKING, Any
 
 from .errors import InputError
+
+if TYPE_CHECKING:
+    from .estimator import Estimator
 
 __all__ = ["REGISTRY", "names", "get", "create"]
 
@@ -43,7 +47,7 @@ def names() -> list[str]:
     return list(REGISTRY)
 
 
-def get(name: str) -> type:
+def get(name: str) -> type[Estimator]:
     """The estimator class registered under ``name``."""
     try:
         target = REGISTRY[name]
@@ -53,7 +57,7 @@ def get(name: str) -> type:
     return getattr(importlib.import_module(module), cls)
 
 
-def create(name: str, **params):
+def create(name: str, **params: Any) -> Estimator:
     """An instance of method ``name`` with ``params`` (its keyword options); :meth:`example` when none are given."""
     cls = get(name)
     return cls.example() if not params else cls(**params)

@@ -31,7 +31,8 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
-from typing import Literal
+from types import ModuleType
+from typing import ClassVar, Literal
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
@@ -225,7 +226,7 @@ class TrackingGenerator(KernelEstimator):
     """
 
     name = "tracker"
-    kernel = _kernel
+    kernel: ClassVar[ModuleType] = _kernel
 
     def __init__(self, limits: Limits, *, dt: float = 0.01, noise_std: NoiseStd = "auto", step: float | None = None,
                  v0: ArrayLike | None = None, a0: ArrayLike | None = None, snap_intensity: float | None = None,
@@ -274,7 +275,8 @@ class TrackingGenerator(KernelEstimator):
 
     def run(self, t: ArrayLike, signal: ArrayLike, *, nan_policy: NanPolicy = "raise") -> Series:
         if check_nan_policy(nan_policy) == "hold":
-            signal, _ = forward_fill(np.asarray(signal, dtype=np.float64).reshape(len(signal), -1))
+            a = np.asarray(signal, dtype=np.float64)
+            signal, _ = forward_fill(a.reshape(len(a), -1))
         t, s = as_samples(t, signal)
         return self._run(t, s, intervals_of(t))
 
@@ -415,7 +417,8 @@ class Tracker(KernelStream):
                acceleration: ArrayLike | None = None) -> Estimate:
         """Take the next sample (and, with ``feedforward="given"``, the target's velocity and acceleration)."""
         if self.feedforward == "given":
-            return self._update_given(sample, t, velocity, acceleration)
+            o = self._update_given(sample, t, velocity, acceleration)
+            return Estimate(o[0], o[1], o[2])
         if velocity is not None or acceleration is not None:
             raise InputError("this Tracker estimates the feedforward: build it with feedforward='given' to pass velocity")
         return super().update(sample, *legacy, t=t)
@@ -425,11 +428,12 @@ class Tracker(KernelStream):
         """As :meth:`update`, writing ``x, dx, ddx`` into the rows of ``out`` ((3, n_axes) float64, C-contiguous)."""
         if self.feedforward == "given":
             check_out(out, (3, self.n_axes or sample_vector("sample", sample).size))
-            out[...] = np.stack(self._update_given(sample, t, velocity, acceleration))
+            out[...] = self._update_given(sample, t, velocity, acceleration)
             return
         super().update_into(sample, out, t=t)
 
-    def _update_given(self, sample, t, velocity, acceleration) -> Estimate:
+    def _update_given(self, sample, t, velocity, acceleration) -> NDArray[np.float64]:
+        """One update with the given feedforward: the rows x, dx, ddx of its estimate, shape (3, n_axes)."""
         if velocity is None:
             raise InputError("feedforward='given': pass the target's velocity to every update")
         n = self.n_axes or sample_vector("sample", sample).size
@@ -441,4 +445,4 @@ class Tracker(KernelStream):
 
         out = np.empty((3, n))
         self._slow(sample, t, out, prepare=prepare)
-        return Estimate(out[0], out[1], out[2])
+        return out

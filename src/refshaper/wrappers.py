@@ -54,6 +54,7 @@ class Prefiltered(Estimator):
         s = signal_2d("signal", signal)
         t = time_vector("t", t, s.shape[0])
         filtered = self._filter.run_checked(t, s, intervals_of(t)).x
+        assert filtered is not None  # the filter estimates x
         inner = self.inner.run(t, filtered)
         return Series(t=inner.t, x=inner.x, dx=inner.dx, ddx=inner.ddx, method=self.name, info=self.describe(),
                       dddx=inner.dddx)
@@ -88,6 +89,7 @@ class _PrefilteredStream(Stream):
             sample, t = legacy_order(sample, legacy, t)
         before = self._filter._snapshot()
         filtered = self._filter.update(sample, t=t).x
+        assert filtered is not None  # the filter estimates x
         try:
             return self._inner.update(filtered, t=t)
         except BaseException:
@@ -165,6 +167,7 @@ class _NanHoldStream(Stream):
 
     def update_into(self, sample, out, *, t=None) -> None:
         e = self.update(sample, t=t)
+        assert self._last is not None  # set by the accepted update
         check_out(out, (3, self._last.size))
         for i, v in enumerate(e):
             out[i] = np.nan if v is None else v

@@ -29,6 +29,9 @@ x2 integrates). Initial state ``x1 = v(t0)``, ``x2 = 0``, ``fh = 0``.
 
 from __future__ import annotations
 
+from types import ModuleType
+from typing import ClassVar
+
 import numpy as np
 
 from .._kernels import han_fhan as _kernel
@@ -76,7 +79,7 @@ class HanTrackingDifferentiator(KernelEstimator):
     """
 
     name = "han_td"
-    kernel = _kernel
+    kernel: ClassVar[ModuleType] = _kernel
 
     def __init__(self, *, r: float, h0: float | None = None, h0_ratio: float | None = None) -> None:
         self.r = positive_finite("r", r)

@@ -22,6 +22,9 @@ corners fall on samples. Estimates: ``x = z1``, ``dx = z2``, ``ddx = z3``; the i
 
 from __future__ import annotations
 
+from types import ModuleType
+from typing import ClassVar
+
 import numpy as np
 
 from .._kernels import high_gain_observer as _kernel
@@ -53,7 +56,7 @@ class HighGainObserver(KernelEstimator):
     """
 
     name = "hgo"
-    kernel = _kernel
+    kernel: ClassVar[ModuleType] = _kernel
 
     def __init__(self, *, bandwidth: float, coefficients: tuple[float, float, float] = (3.0, 3.0, 1.0)) -> None:
         self.bandwidth = positive_finite("bandwidth", bandwidth)

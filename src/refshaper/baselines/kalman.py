@@ -18,6 +18,9 @@ form. The filter is started from the first sample: ``(p, v, a) = (y0, 0, 0)``,
 
 from __future__ import annotations
 
+from types import ModuleType
+from typing import ClassVar
+
 import numpy as np
 
 from .._kernels import kalman_ca as _kernel
@@ -49,7 +52,7 @@ class ConstantAccelerationKalman(KernelEstimator):
     """
 
     name = "kalman"
-    kernel = _kernel
+    kernel: ClassVar[ModuleType] = _kernel
 
     def __init__(self, *, q: float, r: float, velocity_var0: float = 1.0, accel_var0: float = 1.0) -> None:
         self.q = positive_finite("q", q)

@@ -55,6 +55,8 @@ Estimates: ``x = z0``, ``dx = z1``, ``ddx = z2``; initial state ``z0 = f(t0)``, 
 from __future__ import annotations
 
 import math
+from types import ModuleType
+from typing import ClassVar
 
 import numpy as np
 
@@ -94,7 +96,7 @@ class LevantDifferentiator(KernelEstimator):
     """
 
     name = "levant"
-    kernel = _kernel
+    kernel: ClassVar[ModuleType] = _kernel
 
     def __init__(self, *, lipschitz: float, discretisation: str = "implicit",
                  lambdas: tuple[float, float, float] = LEVANT_LAMBDAS) -> None:

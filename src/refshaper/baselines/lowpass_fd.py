@@ -12,6 +12,9 @@ in slope (``dx = c``, ``ddx = 0``) with the lag ``c h (1 - alpha) / alpha`` in p
 
 from __future__ import annotations
 
+from types import ModuleType
+from typing import ClassVar
+
 import numpy as np
 
 from .._kernels import lowpass_difference as _kernel
@@ -34,7 +37,7 @@ class LowPassFiniteDifference(KernelEstimator):
     """
 
     name = "lowpass_fd"
-    kernel = _kernel
+    kernel: ClassVar[ModuleType] = _kernel
 
     def __init__(self, *, tau: float) -> None:
         self.tau = positive_finite("tau", tau)

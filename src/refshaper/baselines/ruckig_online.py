@@ -28,6 +28,7 @@ jerk at every sample.
 from __future__ import annotations
 
 import math
+from typing import Any
 
 import numpy as np
 
@@ -54,9 +55,10 @@ class _RuckigStream(Stream):
     def __init__(self, owner: RuckigOnline, dt: float | None) -> None:
         self._owner = owner
         self._rk = import_ruckig()
-        self._otg = None
-        self._inp = None
-        self._out = None
+        # ruckig's Ruckig, InputParameter and OutputParameter (no type information), made on the second sample
+        self._otg: Any = None
+        self._inp: Any = None
+        self._out: Any = None
         self._dt = None if dt is None else positive_finite("dt", dt)
         self._t: float | None = None
         self._seen = 0
@@ -119,6 +121,7 @@ class _RuckigStream(Stream):
             self._v_est, self._a_est = np.zeros(y.size), np.zeros(y.size)
         else:
             dt = interval
+            assert dt is not None  # elapsed() gives an interval from the second sample on
             if self._otg is None:
                 self._setup(self._n, dt)
             elif abs(self._otg.delta_time - dt) > 1e-12 * dt:

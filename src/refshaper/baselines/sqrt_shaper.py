@@ -25,6 +25,9 @@ carry ``v`` past ``V`` while ``a`` comes down), which the comparison reports.
 
 from __future__ import annotations
 
+from types import ModuleType
+from typing import ClassVar
+
 import numpy as np
 
 from .._kernels import sqrt_controller as _kernel
@@ -67,7 +70,7 @@ class SqrtShaper(KernelEstimator):
     """
 
     name = "sqrt_shaper"
-    kernel = _kernel
+    kernel: ClassVar[ModuleType] = _kernel
 
     def __init__(self, *, v_max: float, a_max: float, j_max: float, ff_time_constant: float | None = 0.1) -> None:
         self.v_max = positive_finite("v_max", v_max)
