@@ -154,7 +154,7 @@ def generate_many(gains: Gains, chi: ArrayLike, dt: float, *, x1_0: ArrayLike | 
     state[_gen_kernel.X2] = _per_channel("x2_0", x2_0, DEFAULT_X2_0, n_sig, n_axes)
     out = np.empty((3, n, x.shape[1]))
     _generator_blocks(state, _uniform(n, dt), x, core.params(), out, channel_blocks(x.shape[1], n_blocks))
-    return Series(t=float(t0) + dt * np.arange(n), x=_back(out, 0, n_sig, n_axes), dx=_back(out, 1, n_sig, n_axes),
+    return Series(t=float(t0) + dt * np.arange(n, dtype=np.float64), x=_back(out, 0, n_sig, n_axes), dx=_back(out, 1, n_sig, n_axes),
                   ddx=_back(out, 2, n_sig, n_axes), method=core.name, info=core.describe(), input=a)
 
 

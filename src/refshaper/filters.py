@@ -37,7 +37,7 @@ FilterMethod = Literal["exact", "euler", "rk4"]
 _SCHEME = {"exact": _kernel.EXACT, "euler": _kernel.EULER, "rk4": _kernel.RK4}
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, init=False)
 class FilterConstant:
     """The constant of a first-order low-pass filter, given as a time constant or as a cutoff frequency.
 
@@ -49,18 +49,19 @@ class FilterConstant:
     10.0
     """
 
-    time_constant: float | None = None
-    cutoff: float | None = None
+    #: Both are set once built, whichever was given (``cutoff = 1 / time_constant``).
+    time_constant: float
+    cutoff: float
 
-    def __post_init__(self) -> None:
-        if (self.time_constant is None) == (self.cutoff is None):
+    def __init__(self, time_constant: float | None = None, cutoff: float | None = None) -> None:
+        if (time_constant is None) == (cutoff is None):
             raise InputError("give exactly one of time_constant (s) or cutoff (rad/s) for a low-pass filter")
-        if self.time_constant is not None:
-            T = positive_finite("time_constant", self.time_constant)
+        if time_constant is not None:
+            T = positive_finite("time_constant", time_constant)
             object.__setattr__(self, "time_constant", T)
             object.__setattr__(self, "cutoff", 1.0 / T)
         else:
-            w = positive_finite("cutoff", self.cutoff)
+            w = positive_finite("cutoff", cutoff)
             object.__setattr__(self, "cutoff", w)
             object.__setattr__(self, "time_constant", 1.0 / w)
 
@@ -109,7 +110,6 @@ class FirstOrderLowPass(KernelEstimator):
     def check_interval(self, interval: float) -> None:
         if self.step is not None:
             T = self.constant.time_constant
-            assert T is not None  # FilterConstant.__post_init__ sets both the time constant and the cutoff
             check_stable(substeps(interval, self.step)[1], [-1.0 / T], self.method,
                          what=f"a low-pass filter with time constant {T:g} s")
 

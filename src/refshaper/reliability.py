@@ -72,7 +72,9 @@ def _tracker_runs(rng, n_runs: int, n: int):
 
 
 def _gain_pool(rng, size: int):
-    rows, v_max, a_max = [], [], []
+    rows: list[list[float]] = []
+    v_max: list[float] = []
+    a_max: list[float] = []
     tries = 0
     while len(rows) < size and tries < 20 * size:
         tries += 1

@@ -35,6 +35,7 @@ import os
 import tomllib
 from dataclasses import dataclass
 from pathlib import Path
+from typing import Any
 
 from ._validation import positive_finite
 from .bounds import Bounds
@@ -302,8 +303,8 @@ def load_vehicle(path: str | os.PathLike, *, require: tuple[str, ...] = ()) -> V
     base = data.get("base", "px4-multicopter")
     try:
         start = vehicle_preset(base)
-        return dataclasses.replace(start, name=data.get("name", p.stem),
-                                   **{k: (v if k in _TEXT_KEYS else float(v))
-                                      for k, v in data.items() if k not in ("name", "base")})
+        fields: dict[str, Any] = {k: (v if k in _TEXT_KEYS else float(v))
+                                  for k, v in data.items() if k not in ("name", "base")}
+        return dataclasses.replace(start, name=data.get("name", p.stem), **fields)
     except InputError as exc:
         raise InputError(f"{p}: {exc}") from None

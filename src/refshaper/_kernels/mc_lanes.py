@@ -43,6 +43,7 @@ from __future__ import annotations
 import functools
 import math
 import types as _pytypes
+from typing import Any
 
 import numpy as np
 from numba import njit
@@ -332,9 +333,10 @@ def run_blocks(b0, b1, chi, sdk, par, ilim, x0, keys0, keys1, out):
 
 
 # the functions of one variant, in dependency order, with their decorators' options
-_CHAIN = (("angles_of", dict()), ("rate", dict()), ("draw_pair", dict(inline="always")),
-          ("accumulate", dict(inline="always")), ("record_and_step", dict(inline="always")),
-          ("block", dict(nogil=True, pipeline_class=NoAliasCompiler, _nrt=False)), ("run_blocks", dict(nogil=True)))
+_CHAIN: tuple[tuple[str, dict[str, Any]], ...] = (
+    ("angles_of", dict()), ("rate", dict()), ("draw_pair", dict(inline="always")),
+    ("accumulate", dict(inline="always")), ("record_and_step", dict(inline="always")),
+    ("block", dict(nogil=True, pipeline_class=NoAliasCompiler, _nrt=False)), ("run_blocks", dict(nogil=True)))
 
 
 @functools.cache
