@@ -16,6 +16,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field
+from typing import Any
 
 import numpy as np
 
@@ -72,7 +73,7 @@ class ClosedLoopResult:
         """Plant tracking error against the generator, ``zeta1 = y1 - x1`` (Table 2)."""
         return self.y1 - self.x1
 
-    def to_dataframe(self):
+    def to_dataframe(self) -> Any:
         """Every time series as a :class:`pandas.DataFrame`, one row per sample (columns in ``docs/data.md``: ``t``,
         then ``chi_1``, ..., ``u_3`` with axes 1, 2, 3 = L, H, Z, then ``V``, ``theta``, ``Psi``; SI units, rad).
 

@@ -31,6 +31,7 @@ import math
 import os
 from dataclasses import dataclass, field
 from pathlib import Path
+from typing import Any
 from collections.abc import Sequence
 
 import numpy as np
@@ -335,7 +336,7 @@ def _colour_of(name: str, colours: dict) -> str:
     return colours[name]
 
 
-def _build_plot(go, *, x, panels, xlabel, title, height):
+def _build_plot(go, *, x, panels, xlabel, title, height) -> Any:
     subplots = import_optional("plotly.subplots", extra=EXTRA, package="plotly")
     n = len(panels)
     fig = subplots.make_subplots(rows=n, cols=1, shared_xaxes=True, vertical_spacing=min(0.08, 0.3 / max(n, 1)))
@@ -366,7 +367,7 @@ def _build_plot(go, *, x, panels, xlabel, title, height):
     return fig
 
 
-def _build_path3d(go, *, traces, labels, title, equal_axes):
+def _build_path3d(go, *, traces, labels, title, equal_axes) -> Any:
     fig = go.Figure()
     colours: dict = {}
     for tr in traces:

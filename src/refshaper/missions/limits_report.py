@@ -129,6 +129,7 @@ class LimitsReport:
         ]
         if self.bounds is not None:
             b, g = self.bounds, self.gains
+            assert g is not None  # the paper's shaper reports its bounds and its gains together
             lines += [f"Paper's bounds: V_bar = {b['v_max']:g} m/s, U = {b['overload_max']:.4g} g, U_bar = "
                       f"{b['overload_rate_max']:.4g} g/s; gains (30): m1 = {g['m1']:.4g}, k1 = {g['k1']:.4g}, "
                       f"m2 = {g['m2']:.4g}, k2 = {g['k2']:.4g}; a-priori bounds (29) {self.speed_bound_29:.3f} m/s, "
@@ -302,7 +303,8 @@ def limits_report(
             if len(w) > 5 and w[5] is not None:  # a loiter: the distance to its circle
                 dev = float(distance_to_circle(x1, w[2], w[5]).min())
             allow = w[4] if len(w) > 4 else None
-            devs.append(WaypointDeviation(i, w[0], w[1], tuple(float(v) for v in w[2]), float(w[3]), dev, allow,
+            xyz = (float(w[2][0]), float(w[2][1]), float(w[2][2]))
+            devs.append(WaypointDeviation(i, w[0], w[1], xyz, float(w[3]), dev, allow,
                                           None if allow is None else bool(dev <= allow * (1 + 1e-9))))
     orbit_devs = []
     for o in orbits:

@@ -139,8 +139,8 @@ def _limits_from_log(params: dict, vehicle: Vehicle, notes: list[str]) -> tuple[
             changes[fld] = float(v)
         else:
             missing.append(name)
-    acc_v = [params.get(k) for k in ("MPC_ACC_UP_MAX", "MPC_ACC_DOWN_MAX")]
-    acc_v = [float(a) for a in acc_v if a is not None and math.isfinite(a) and a > 0]
+    acc_logged = [params.get(k) for k in ("MPC_ACC_UP_MAX", "MPC_ACC_DOWN_MAX")]
+    acc_v = [float(a) for a in acc_logged if a is not None and math.isfinite(a) and a > 0]
     if acc_v:
         changes["accel_vertical_max"] = min(acc_v)
     else:
@@ -304,6 +304,7 @@ def replay(logs: LogStreams, *, vehicle: Vehicle | None = None, dt: float = 0.01
     chi, vel, acc = _plan(targets, start, veh, speeds, grid)
     res = track(limits, chi, dt, x0=start, velocity=vel, acceleration=acc, t0=t_first)
     x, dx, ddx, jerk = res.x, res.dx, res.ddx, res.dddx
+    assert x is not None and dx is not None and ddx is not None and jerk is not None  # the tracker estimates all
     extra_sp = logs.extra.get("trajectory_setpoint")
     sp_acc = sp_jerk = np.full_like(sp.position, math.nan)
     if extra_sp is not None and extra_sp["timestamp"].size == sp.t.size + sp.dropped:

@@ -147,6 +147,7 @@ class TimedPath:
 
     def _polyline_eval(self, t: np.ndarray, order: int) -> np.ndarray:
         kt, kx = self.phase_t, self.polyline_knots
+        assert kx is not None  # called for a polyline only
         if order == 0:
             return np.stack([np.interp(t, kt, kx[:, j]) for j in range(3)], axis=1)
         out = np.zeros((t.size, 3))
@@ -498,6 +499,7 @@ def _planned(mission: Mission, default_speed: float, cap: float, speed: float | 
         elif o.turns is not None:
             prim.length = 2.0 * math.pi * r * o.turns
         else:
+            assert o.duration is not None  # an orbit has exactly one of turns, duration, to_height
             prim.length = v * o.duration
         caps.arc(prim)
         prims.append(prim)
@@ -671,6 +673,16 @@ def _profile(mission, prims, corner_accel, leg_speed, leg_velocity, slowed) -> T
         if p.kind != _HOLD:
             junction[k] = _reach(junction[k + 1], junction[k], p.length, p.accel, p.jerk)
     pt, pp, ps, pv, pa, pj = [0.0], [], [], [], [], []
+
+    def phase_end(t_end: float, k: int, s: float, v: float, a: float, j: float) -> None:
+        """Append one phase: its end time, primitive, start arc length, speed, acceleration and jerk."""
+        pt.append(t_end)
+        pp.append(k)
+        ps.append(s)
+        pv.append(v)
+        pa.append(a)
+        pj.append(j)
+
     t = 0.0
     arrival = np.full(len(mission.waypoints), -1.0)
     arrival[0] = 0.0
@@ -679,7 +691,7 @@ def _profile(mission, prims, corner_accel, leg_speed, leg_velocity, slowed) -> T
         t_start = t
         if p.kind == _HOLD:
             t += p.hold
-            pt.append(t), pp.append(k), ps.append(0.0), pv.append(0.0), pa.append(0.0), pj.append(0.0)
+            phase_end(t, k, 0.0, 0.0, 0.0, 0.0)
         else:
             v0, v1, L = junction[k], junction[k + 1], p.length
             if math.isinf(p.accel) and math.isinf(p.jerk):
@@ -696,7 +708,7 @@ def _profile(mission, prims, corner_accel, leg_speed, leg_velocity, slowed) -> T
                 if dur <= 0.0:
                     continue
                 t += dur
-                pt.append(t), pp.append(k), ps.append(s), pv.append(v), pa.append(a0), pj.append(jj)
+                phase_end(t, k, s, v, a0, jj)
                 s += v * dur + 0.5 * a0 * dur * dur + jj * dur**3 / 6.0
                 v += a0 * dur + 0.5 * jj * dur * dur
         if p.orbit is not None:
