@@ -31,8 +31,8 @@ import math
 import os
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any
 from collections.abc import Sequence
+from typing import Any
 
 import numpy as np
 

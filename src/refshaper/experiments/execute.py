@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 
@@ -146,7 +147,7 @@ def _run(spec: ExperimentSpec, seed: int | None, noise_sample_period: float | No
         chi_in = chi + held_gaussian_noise(t, 3, schedule=list(spec.noise.schedule), sample_period=period, rng=rng)
     loop = simulate(chi_in, spec.dt, spec.gains, chi_true=chi, **loop_options(spec, chi))
     e1 = loop.e1
-    metrics = table2_indicators(loop.t, e1[:, 0], loop.zeta1[:, 0], loop.u[:, 0])
+    metrics: dict[str, Any] = table2_indicators(loop.t, e1[:, 0], loop.zeta1[:, 0], loop.u[:, 0])
     # the same e11 indicators against the reference the loop received (noisy): Table 2's std and max of e11
     # look computed this way (docs/reproduction.md)
     metrics["e11_vs_received"] = table2_indicators(loop.t, (loop.x1 - loop.chi)[:, 0], loop.zeta1[:, 0],

@@ -185,8 +185,8 @@ def plot_sweep(result, *, fig: Any = None) -> Any:
             if others and k == "e11_mean":
                 ax.legend(fontsize=7)
         else:
-            x = np.array([r[k] for r in result.runs if not r["error"]])
-            ax.hist(x, bins=max(5, min(40, x.size // 5 or 1)))
+            values = np.array([r[k] for r in result.runs if not r["error"]])
+            ax.hist(values, bins=max(5, min(40, values.size // 5 or 1)))
             ax.set_xlabel("value over seeds")
         ax.set_title(label, fontsize=9)
     fig.suptitle(f"{result.experiment}: Table 2 indicators, {result.info.get('seeds', '?')} seeds per point")

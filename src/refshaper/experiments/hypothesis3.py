@@ -25,6 +25,7 @@ model needs a non-zero speed), as (40) does in the reproduction.
 from __future__ import annotations
 
 import math
+from typing import Any
 
 import numpy as np
 
@@ -65,8 +66,9 @@ def run_tracker_experiment(spec: ExperimentSpec, seed: int | None, setting: str)
                               method=spec.method, step=spec.step)
     e1 = loop.x1 - chi[: loop.t.size]
     zeta = loop.y1 - loop.x1
-    metrics = table2_indicators(loop.t, e1[:, 0], zeta[:, 0], loop.u[:, 0])
+    metrics: dict[str, Any] = table2_indicators(loop.t, e1[:, 0], zeta[:, 0], loop.u[:, 0])
     metrics["dx2"] = {"std": dx2_std(loop.t, loop.dx2)}
+    assert ref.dx is not None and ref.ddx is not None and ref.dddx is not None  # the tracker estimates all
     checks = check_limits(ref.t, ref.dx, ref.ddx, limits)
     metrics["constraints"] = {
         "all_hold": all(c.holds for c in checks),

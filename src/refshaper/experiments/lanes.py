@@ -110,6 +110,7 @@ class LanesSetup:
         why = unsupported(spec)
         if why is not None:
             raise ValueError(f"{spec.name} is outside the lanes kernel's class: {why}")
+        assert spec.noise is not None  # unsupported() turns a noiseless experiment away
         t, chi = reference_signal(spec)
         opts = loop_options(spec, chi)
         # record 0 of the per-run path's own loop: the initial state, and its checks (StabilityError, ...)

@@ -70,12 +70,14 @@ def _study_jobs(specs: dict[str, ExperimentSpec], n_seeds: int) -> list[Job]:
     jobs: list[Job] = []
     for name in TABLE2_EXPERIMENTS:
         s = specs[name]
+        assert s.noise is not None  # the Table 2 experiments are noisy
         for period in NOISE_PERIODS:
             if math.isclose(period, s.noise.sample_period):
                 continue  # the main runs cover it
             jobs += [Job(f"noise_period={period:g}", s, seed, period) for seed in _seeds(s, n_seeds)]
     # mu read as a time constant (mu_1 = 10 s, mu_2 = 20 s) instead of 1/omega_c
     e2, e3 = specs["exp2"], specs["exp3"]
+    assert e2.prefilter is not None and e3.postfilter is not None  # experiment 2 prefilters, 3 postfilters
     e2_tc = e2.with_changes(prefilter=FilterSpec(FilterConstant(time_constant=10.0), e2.prefilter.tau0))
     e3_tc = e3.with_changes(postfilter=FilterSpec(FilterConstant(time_constant=20.0), e3.postfilter.tau0))
     jobs += [Job("mu_as_time_constant", e2_tc, seed) for seed in _seeds(e2, n_seeds)]
@@ -173,7 +175,9 @@ def reproduce(out_dir: Path, *, seeds: int | None = None, study_seeds: int = 5, 
     study_agg = {s: {n: _aggregate(r) for n, r in per.items()} for s, per in study_rows.items()}
     if studies:
         for name in TABLE2_EXPERIMENTS:
-            p = specs[name].noise.sample_period
+            noise = specs[name].noise
+            assert noise is not None  # the Table 2 experiments are noisy
+            p = noise.sample_period
             study_agg.setdefault(f"noise_period={p:g}", {})[name] = agg[name]
     study_agg = dict(sorted(study_agg.items(), key=lambda kv: _study_order(kv[0])))
 

@@ -36,7 +36,7 @@ def best_noise_period(studies: dict, specs: dict[str, ExperimentSpec]) -> tuple[
             score[float(study.split("=")[1])] = sum(logs) / len(logs)
     if not score:
         return None, score
-    return min(score, key=score.get), score
+    return min(score, key=score.__getitem__), score
 
 
 def fmt(x: float) -> str:
@@ -152,7 +152,9 @@ def write_report(out_dir: Path, specs: dict[str, ExperimentSpec], summary, table
              "on this machine. Paper: Antipov, Kokunko, Krasnova, Utkin, *Sensors* 2022, 22(23), 9472.\n")
     L.append("## What the paper leaves open, and what we chose\n")
     L.append("| question | our choice | evidence (from this run) |\n|---|---|---|")
-    L.append(f"| noise sample period | {specs['exp1b'].noise.sample_period:g} s (a new draw every integration step) | "
+    noise_1b = specs["exp1b"].noise
+    assert noise_1b is not None  # experiment 1b is a noisy one
+    L.append(f"| noise sample period | {noise_1b.sample_period:g} s (a new draw every integration step) | "
              "u1 std match to Table 2 per period (mean abs log-ratio over 1b-4, lower is better): "
              + ", ".join(f"{p:g} s: {s:.2f}" for p, s in sorted(score.items()))
              + (f"; best: {best:g} s |" if best is not None else " |"))

@@ -12,7 +12,7 @@ import tomllib
 from dataclasses import dataclass, field, replace
 from importlib import resources
 from pathlib import Path
-from typing import Any
+from typing import Any, cast
 
 from .._validation import positive_finite
 from ..errors import InputError, RefshaperError
@@ -117,6 +117,9 @@ def _no_extra(table: dict, allowed: set[str], where: str) -> None:
         raise InputError(f"{where}: unknown key(s) {', '.join(extra)}; allowed: {', '.join(sorted(allowed))}")
 
 
+_Triple = tuple[float, float, float]
+
+
 def _numbers(table: dict, key: str, where: str, default, n: int = 3) -> tuple[float, ...]:
     """``table[key]`` as a tuple of ``n`` finite floats (``default`` when absent)."""
     v = table.get(key, default)
@@ -185,11 +188,11 @@ def parse_experiment(data: dict, *, source: str = "<dict>") -> ExperimentSpec:
         raise InputError(f"{w}: reference must be one of {list(_REFERENCES)}, got {reference!r}")
     ctrl = data.get("controller", {})
     _no_extra(ctrl, {"c1", "c2"}, f"{w} [controller]")
-    c1 = _numbers(ctrl, "c1", f"{w} [controller]", [14.0, 15.5, 14.5])
-    c2 = _numbers(ctrl, "c2", f"{w} [controller]", [167.0, 166.0, 165.0])
+    c1 = cast(_Triple, _numbers(ctrl, "c1", f"{w} [controller]", [14.0, 15.5, 14.5]))  # n = 3
+    c2 = cast(_Triple, _numbers(ctrl, "c2", f"{w} [controller]", [167.0, 166.0, 165.0]))  # n = 3
     gen = data.get("generator", {})
     _no_extra(gen, {"x2_0"}, f"{w} [generator]")
-    x2_0 = _numbers(gen, "x2_0", f"{w} [generator]", [0.01, 0.01, 0.01])
+    x2_0 = cast(_Triple, _numbers(gen, "x2_0", f"{w} [generator]", [0.01, 0.01, 0.01]))  # n = 3
     pl = data.get("plant", {})
     _no_extra(pl, {"model", "initial"}, f"{w} [plant]")
     plant = _take(pl, "model", f"{w} [plant]", str, default="canonical")
@@ -204,6 +207,7 @@ def parse_experiment(data: dict, *, source: str = "<dict>") -> ExperimentSpec:
         _no_extra(n, {"variance", "schedule", "sample_period", "seeds", "seed", "generator"}, f"{w} [noise]")
         if ("variance" in n) == ("schedule" in n):
             raise InputError(f"{w} [noise]: give exactly one of variance or schedule")
+        sched: tuple[tuple[float, float], ...]
         if "variance" in n:
             var = _take(n, "variance", f"{w} [noise]")
             sched = ((0.0, var),)

@@ -33,7 +33,8 @@ import math
 import os
 from dataclasses import dataclass, field, replace
 from operator import itemgetter
-from collections.abc import Iterable, Sequence
+from collections.abc import Iterable, Mapping, Sequence, Sized
+from typing import Any, cast
 
 import numpy as np
 
@@ -108,7 +109,7 @@ def parse_grid(items: Iterable[str]) -> dict[str, list[float]]:
     return grid
 
 
-def grid_points(grid: dict[str, Sequence[float]] | None) -> list[dict[str, float]]:
+def grid_points(grid: Mapping[str, Sequence[float]] | None) -> list[dict[str, float]]:
     """All combinations of the grid's values (one empty point for no grid), first parameter slowest."""
     if not grid:
         return [{}]
@@ -290,7 +291,8 @@ class SweepResult:
 # ----------------------------------------------------------------------------------------------------
 # running
 # ----------------------------------------------------------------------------------------------------
-def run_sweep(spec: ExperimentSpec, *, seeds: Iterable[int] | None = None, grid: dict[str, Sequence[float]] | None = None,
+def run_sweep(spec: ExperimentSpec, *, seeds: Iterable[int | None] | None = None,
+              grid: Mapping[str, Sequence[float]] | None = None,
               scheduler=None, workers: int | None = None, progress: bool = False, engine: str = "auto") -> SweepResult:
     """Run ``spec`` for every grid point and seed; aggregate the Table 2 indicators.
 
@@ -337,7 +339,7 @@ def run_sweep(spec: ExperimentSpec, *, seeds: Iterable[int] | None = None, grid:
         raise InputError(f"{spec.name} cannot run on the lanes engine: {why}")
     use_lanes = engine != "per-run" and why is None
     if hasattr(seeds, "__len__") and spec.noise is not None:
-        check_size(spec, len(seeds) * len(points), engine="lanes" if use_lanes else "per-run", threads=workers,
+        check_size(spec, len(cast(Sized, seeds)) * len(points), engine="lanes" if use_lanes else "per-run", threads=workers,
                    distributed=scheduler is not None)
     seeds = [None if s is None else int(s) for s in seeds]
     if not seeds:
@@ -373,7 +375,8 @@ def _run_lanes_sweep(spec, specs, points, seeds, params, *, scheduler, workers) 
     row per seed, as the per-run path does."""
     runs: list[dict] = []
     threads = max(1, int(workers or _lanes.default_threads()))
-    tasks, where = [], []
+    tasks: list[tuple[Any, dict[str, float], list[int | None]]] = []
+    where: list[tuple[dict[str, float], Any, TaskError | None]] = []  # (point, its rows or its tasks' range, error)
     for sp, p in zip(specs, points):
         setup = call_guarded(_lanes.LanesSetup.from_spec, sp)
         if isinstance(setup, TaskError):

@@ -16,20 +16,20 @@ import math
 import os
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any
+from typing import Any, cast
 
 import numpy as np
 
 from .._validation import positive_finite, time_vector
 from ..atomic_output import output_directory
 from ..bounds import Bounds
-from ..closed_loop import simulate, simulate_reference
+from ..closed_loop import ClosedLoopResult, simulate, simulate_reference
 from ..dataframes import axis_columns, frame
 from ..errors import FlightModeError, InputError
 from ..gains import Gains
-from ..generator import Generator, generate
+from ..generator import Generator, Method, generate
 from ..limits import Limits, rate
-from ..multicopter import MulticopterModel
+from ..multicopter import MulticopterModel, MulticopterResult
 from ..multicopter import simulate as simulate_multicopter
 from ..synthesis import synthesize
 from ..tracker import track
@@ -116,7 +116,7 @@ class SmoothResult:
     closed_loop: Any = None
     info: dict[str, Any] = field(default_factory=dict)
 
-    def to_dataframe(self):
+    def to_dataframe(self) -> Any:
         """The reference as a :class:`pandas.DataFrame` with the columns of ``reference.csv``
         (:data:`REFERENCE_COLUMNS`, ``docs/data.md``). Needs pandas: ``pip install "refshaper[data]"``."""
         cols: dict[str, Any] = {"t": self.t}
@@ -144,7 +144,7 @@ def _synthesize(vehicle: Vehicle, x2: float) -> tuple[Bounds, Gains]:
 
 
 def _shape(shaper: str, vehicle: Vehicle, limits: Limits, chi: np.ndarray, vel: np.ndarray | None,
-           acc: np.ndarray | None, dt: float, method: str, x2: float, v0: np.ndarray | None):
+           acc: np.ndarray | None, dt: float, method: Method, x2: float, v0: np.ndarray | None):
     """Run a shaper over ``chi``: ``(t, x, dx, ddx, jerk, bounds, gains)``."""
     if shaper == "tracker":
         res = track(limits, chi, dt, velocity=vel, acceleration=acc, v0=v0)
@@ -163,7 +163,7 @@ def smooth_mission(
     overload: float | None = None,
     overload_rate: float | None = None,
     dt: float = DEFAULT_DT,
-    method: str = "euler",
+    method: Method = "euler",
     closed_loop: bool = False,
 ) -> SmoothResult:
     """Smooth a waypoint mission into a flyable reference with its derivatives, within the vehicle's limits.
@@ -271,6 +271,7 @@ def _lead(path: TimedPath) -> np.ndarray:
 
 def _closed_loop(veh: Vehicle, shaper: str, t, x, dx, ddx, chi, dt: float, gains, mission: Mission | None):
     """Fly the reference: the multicopter model, or the paper's aircraft (1) under (37); (result, summary)."""
+    res: MulticopterResult | ClosedLoopResult
     if veh.kind == "multicopter":
         model = MulticopterModel.from_vehicle(veh)
         res = simulate_multicopter((x, dx, ddx), dt, model)
@@ -322,7 +323,7 @@ def smooth_stream(
     overload_rate: float | None = None,
     ref_speed: float | None = None,
     dt: float = DEFAULT_DT,
-    method: str = "euler",
+    method: Method = "euler",
     truth_velocity: tuple[np.ndarray, np.ndarray] | None = None,
     notes: tuple[str, ...] = (),
 ) -> SmoothResult:
@@ -362,7 +363,7 @@ def smooth_stream(
     if s.ndim != 2 or s.shape[0] < 2 or s.shape[1] != 3:
         raise InputError(f"{source}: need a (n >= 2, 3) array of positions, got shape {s.shape}")
     tt = time_vector(f"{source}: t", t, s.shape[0])
-    finite = np.isfinite(s).all(axis=1)
+    finite = cast(np.ndarray, np.isfinite(s).all(axis=1))  # all() over an axis: an array, not a numpy bool
     if finite.sum() < 2:
         raise InputError(f"{source}: fewer than two finite samples: nothing to smooth")
     first = int(np.argmax(finite))
@@ -377,11 +378,12 @@ def smooth_stream(
     grid = np.arange(tt[0], tt[-1] + 0.5 * dt, dt)
     idx = np.searchsorted(tt, grid, side="right") - 1  # zero-order hold: last sample received
     chi_raw = s[idx]
-    held = ~np.isfinite(chi_raw).all(axis=1)
+    held = cast(np.ndarray, ~np.isfinite(chi_raw).all(axis=1))  # all() over an axis: an array
     bounds = gains = None
     if shaper == "tracker":
         res = track(limits, chi_raw, dt, nan_policy="hold")
         x1, xd, xdd, jerk = res.x, res.dx, res.ddx, res.dddx
+        assert x1 is not None and xd is not None and xdd is not None and jerk is not None  # the tracker estimates all
         x2 = None
     else:
         if ref_speed is None:
@@ -446,6 +448,7 @@ def smooth_log(logs: LogStreams, *, vehicle=None, shaper: str = "tracker", overl
         stream = logs.local_position
     if not usable(stream):
         raise InputError(f"{logs.source}: {topic} has fewer than two finite position samples")
+    assert stream is not None  # usable() says so
     nfirst = int(np.argmax(np.isfinite(stream.position).all(axis=1)))
     if nfirst:
         notes.append(f"{stream.topic}: the first {nfirst} samples have no position (velocity control): the "
@@ -548,6 +551,7 @@ def _write_waypoints(path: Path, r: SmoothResult) -> None:
         w.writerow(["index", "item", "kind", "L", "H", "Z", "speed_in", "hold_s", "chi_arrival_s", "closest_pass_m",
                     "allowance_m"])
         speeds = [math.nan] + list(r.path.leg_speed) if r.path is not None else []
+        assert r.mission is not None  # written for a mission only
         for dev, wp, s in zip(r.report.waypoints, r.mission.waypoints, speeds):
             w.writerow([dev.index, dev.item or "", dev.kind, *(f"{v:.4f}" for v in dev.position),
                         "" if math.isnan(s) else f"{s:.4g}", f"{wp.hold:g}", f"{dev.arrival_s:.4f}",
