@@ -95,7 +95,7 @@ def stream_timed(est: Estimator, t: np.ndarray, signal: np.ndarray, *, warmup: i
     for k in range(min(warmup, t.size)):
         w.update(signal[k], t=float(t[k]))
     st = est.stream()
-    rows = []
+    rows: list[tuple[Any, ...]] = []  # (x, dx, ddx) per sample: a stream gives the same ones (or None) every sample
     t0 = time.perf_counter()
     for k in range(t.size):
         rows.append(st.update(signal[k], t=float(t[k])))
@@ -122,6 +122,7 @@ def score(series: Series, sc: Scenario) -> dict[str, float]:
     of ``ddx``) break them on some axis.
     """
     m = sc.mask
+    assert sc.limits is not None  # Scenario.__post_init__ fills it in
     v_lo, v_hi, acc, jerk_max = sc.limits.per_axis(sc.signal.shape[1])
     out = {
         "rmse_x": error_metrics.rmse(series.x, sc.x, m),

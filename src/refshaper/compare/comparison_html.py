@@ -117,6 +117,7 @@ def _figures(page: HtmlReport, sc: Scenario, ran: list[MethodResult], lim) -> No
         ddx.append(Trace("truth", sc.ddx[:, axis], group="truth", color="#000000", width=2.4))
     for r in ran:
         s = r.series
+        assert s is not None  # ran: the methods with a series
         if s.x is not None:
             x_err.append(Trace(r.method, s.x[:, axis] - sc.x[:, axis], group=r.method))
         if s.dx is not None:
@@ -139,7 +140,7 @@ def _figures(page: HtmlReport, sc: Scenario, ran: list[MethodResult], lim) -> No
                                     "scenario's limits (dotted). Click a method in the legend to hide it in every panel.")
     if sc.x.ndim == 2 and sc.x.shape[1] == 3:
         traces = [Trace3D("truth", sc.x, color="#000000"), Trace3D("input (as received)", sc.signal, color="#aaaaaa")]
-        traces += [Trace3D(r.method, r.series.x) for r in ran if r.series.x is not None]
+        traces += [Trace3D(r.method, r.series.x) for r in ran if r.series is not None and r.series.x is not None]
         page.path3d(traces, labels=("axis 0 (m)", "axis 1 (m)", "axis 2 (m)"),
                     caption=f"{sc.name}, seed {seed}: the paths of the truth, of the input and of each method's x.")
 

@@ -35,6 +35,7 @@ def plot_scenario(sc: Scenario, results: Sequence[MethodResult], *, axis: int | 
     t = sc.t
     cmap = colormaps["tab10"]
     rows = [r for r in results if r.scenario == sc.name and r.series is not None]
+    assert sc.limits is not None  # Scenario.__post_init__ fills it in
     amax = float(np.min(np.atleast_1d(sc.limits.accel_max)))
     vmax = float(np.min(np.atleast_1d(sc.limits.v_max)))
     if sc.dx is not None:
@@ -42,10 +43,12 @@ def plot_scenario(sc: Scenario, results: Sequence[MethodResult], *, axis: int | 
     if sc.ddx is not None:
         axes[2].plot(t, sc.ddx[:, axis], color="black", lw=2.0, label="truth")
     # noisiest second derivative first, so that it does not hide the others
-    rows.sort(key=lambda r: -float(np.nanstd(r.series.ddx)) if r.series.ddx is not None else 0.0)
+    rows.sort(key=lambda r: -float(np.nanstd(r.series.ddx)) if r.series is not None and r.series.ddx is not None
+              else 0.0)
     for r in rows:
         c = cmap(METHODS.index(r.method) % 10 if r.method in METHODS else 9)
         s = r.series
+        assert s is not None  # rows: the methods that ran
         if s.x is not None:
             axes[0].plot(t, s.x[:, axis] - sc.x[:, axis], color=c, lw=0.8, label=r.method)
         if s.dx is not None:

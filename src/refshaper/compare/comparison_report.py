@@ -167,7 +167,7 @@ def targets(summaries: Sequence[Summary], scenarios: Sequence[Scenario]) -> list
             ratio = rows["tracker"].mean["rmse_dx"] / rows[best].mean["rmse_dx"]
             out.append((f"{name}: tracker dx RMSE within 1.1 x the best within the limits ({best})", ratio <= 1.1,
                         f"ratio {ratio:.3g}"))
-    clean_everywhere = {}
+    clean_everywhere: dict[str, bool] = {}
     for s in summaries:
         if s.ran:
             clean_everywhere[s.method] = clean_everywhere.get(s.method, True) and s.within_limits
@@ -176,10 +176,11 @@ def targets(summaries: Sequence[Summary], scenarios: Sequence[Scenario]) -> list
                 only == ["tracker"], "within the limits everywhere: " + (", ".join(only) or "none")))
     flown = [sc.name for sc in scenarios if sc.kind == "noisy" and sc.name.startswith("paper_")]
     for name in flown:
-        rows = [s for s in summaries if s.scenario == name and s.ran and math.isfinite(s.mean.get("u_std", math.nan))]
-        if rows:
-            smooth = min(rows, key=lambda s: s.mean["u_std"])
-            ok = [s for s in rows if s.within_limits]
+        flown_rows = [s for s in summaries
+                      if s.scenario == name and s.ran and math.isfinite(s.mean.get("u_std", math.nan))]
+        if flown_rows:
+            smooth = min(flown_rows, key=lambda s: s.mean["u_std"])
+            ok = [s for s in flown_rows if s.within_limits]
             smooth_ok = min(ok, key=lambda s: s.mean["u_std"]) if ok else None
             evidence = f"lowest control std: {smooth.method} ({smooth.mean['u_std']:.3g})"
             if smooth_ok is not None and smooth_ok is not smooth:
@@ -252,7 +253,7 @@ def write_markdown(path: Path, results: Sequence[MethodResult], scenarios: Itera
         "*outside limits* = broke a limit on some seed; P = on the Pareto front of (dx RMSE, roughness).",
         "",
     ]
-    by_scenario = {}
+    by_scenario: dict[str, list[Summary]] = {}
     for s in summaries:
         by_scenario.setdefault(s.scenario, []).append(s)
     for sc in scenarios:
@@ -260,6 +261,7 @@ def write_markdown(path: Path, results: Sequence[MethodResult], scenarios: Itera
         best, tied = best_and_tied(summaries, sc.name)
         front = pareto_methods(summaries, sc.name)
         lim = sc.limits
+        assert lim is not None  # Scenario.__post_init__ fills it in
         lines += [f"## {sc.name}: {sc.description}", ""]
         lines += [f"- {n}" for n in sc.notes]
         lines += [f"- limits: v {_fmt(np.min(lim.v_max), 4)} m/s, a {_fmt(np.min(lim.accel_max), 4)} m/s^2, "

@@ -29,6 +29,7 @@ import os
 import warnings
 from dataclasses import dataclass, field
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 
@@ -246,11 +247,12 @@ def paper(*, noisy: bool, seed: int = 0, duration: float = 25.0, tight: bool = F
     bounds = bounds_of(TIGHT_LIMITS, 2.0) if tight else COMPARISON_BOUNDS
     note = (f"noise: normal, variance {NOISE_VARIANCE}, one draw per axis every {SAMPLE_PERIOD} s, "
             f"np.random.default_rng([{seed}, 1])") if noisy else "no noise"
-    notes = (note, "true acceleration: 0 between corners (impulses at the corners are not representable)")
+    notes: tuple[str, ...] = (note, "true acceleration: 0 between corners (impulses at the corners are not "
+                                    "representable)")
     if tight:
         notes += ("tight limits: v 4 m/s, a 1.5 m/s^2, jerk 2 m/s^3; a corner of (38) needs up to 2.7 s of full "
                   "acceleration, so no method can follow the polyline within them",)
-    common = dict(limits=limits, seed=seed, kind=kind, tight=tight)
+    common: dict[str, Any] = dict(limits=limits, seed=seed, kind=kind, tight=tight)
     train = Scenario(f"{name}/train", "random polyline like (38)", t, sig_t, xt, dxt, np.zeros_like(xt),
                      bounds, corners, _constant_velocity_stretch(t, dxt), **common)
     return Scenario(name, f"polyline (38), {kind}{', tight limits' if tight else ''}, 100 Hz", t, sig, x, dx,
@@ -284,10 +286,10 @@ def sine(*, noisy: bool, seed: int = 0, duration: float = 30.0) -> Scenario:
         sig = x + _noise(rng, x.shape) if noisy else x.copy()
         out.append((x, dx, ddx, sig))
     (xt, dxt, ddxt, st), (x, dx, ddx, s) = out
-    common = dict(seed=seed, kind=kind)
+    common: dict[str, Any] = dict(seed=seed, kind=kind)
     train = Scenario(f"sine_{kind}/train", "sinusoids, other phases", t, st, xt, dxt, ddxt, COMPARISON_BOUNDS,
                      **common)
-    notes = ("x_j = sum_i A_i sin(w_i t + phi_ij), A = (1.4, 0.4, 0.15) m, w = (0.6, 1.7, 3.1) rad/s",)
+    notes: tuple[str, ...] = ("x_j = sum_i A_i sin(w_i t + phi_ij), A = (1.4, 0.4, 0.15) m, w = (0.6, 1.7, 3.1) rad/s",)
     if noisy:
         notes += (f"noise: normal, variance {NOISE_VARIANCE}, one draw per axis every {SAMPLE_PERIOD} s",)
     return Scenario(f"sine_{kind}", f"sum of sinusoids, {kind}, 100 Hz", t, s, x, dx, ddx, COMPARISON_BOUNDS,
@@ -356,7 +358,7 @@ def pynumdiff(signal: str, *, noisy: bool, seed: int = 0) -> Scenario:
     t = np.arange(0.0, 4.0 + 0.5 * dt, dt)
     f = _pynumdiff_sine if signal == "sine" else _pynumdiff_triangle
     kind = "noisy" if noisy else "clean"
-    notes = (f"PyNumDiff's {signal} test signal (pynumdiff/utils/simulate.py), 4 s at dt = 0.01 s",)
+    notes: tuple[str, ...] = (f"PyNumDiff's {signal} test signal (pynumdiff/utils/simulate.py), 4 s at dt = 0.01 s",)
     limits_from = None
     if signal == "triangle":  # acceleration and jerk are impulses at the corners: take the sine's for the limits
         sine_truth = _pynumdiff_sine(t)
