@@ -17,6 +17,9 @@ See ``docs/baselines.md`` for each method's discretisation and the tuning proced
 
 from __future__ import annotations
 
+from collections.abc import Callable
+
+from ..estimator import Estimator
 from .han_td import HanTrackingDifferentiator, fhan
 from .hgo import HighGainObserver
 from .kalman import ConstantAccelerationKalman
@@ -38,8 +41,8 @@ __all__ = [
     "fhan",
 ]
 
-#: Baseline name (as in result tables) -> estimator class.
-BASELINES = {
+#: Baseline name (as in result tables) -> estimator class (each takes its own keyword parameters).
+BASELINES: dict[str, Callable[..., Estimator]] = {
     cls.name: cls
     for cls in (
         HighGainObserver,
