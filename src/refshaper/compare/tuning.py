@@ -48,8 +48,8 @@ from ..filters import FilterConstant
 from ..generator import SigmoidGenerator
 from ..limits import exceedances, rate
 from ..series import Series
-from ..synthesis import k2_bar, k2_min, synthesize
-from ..tracker import PREDICTOR_ORDER, TrackingGenerator, design
+from ..synthesis import Guarantee, k2_bar, k2_min, synthesize
+from ..tracker import PREDICTOR_ORDER, NoiseStd, TrackingGenerator, design
 from . import METHODS, error_metrics
 from .scenarios import Scenario
 
@@ -72,6 +72,7 @@ class Param:
     def draw(self, rng: np.random.Generator, sc: Scenario):
         if self.kind == "choice":
             return self.options[int(rng.integers(len(self.options)))]
+        assert self.lo is not None and self.hi is not None  # a "log" or "lin" parameter has its range
         lo, hi = self.lo(sc), self.hi(sc)
         if self.kind == "log":
             return float(math.exp(rng.uniform(math.log(lo), math.log(hi))))
@@ -83,14 +84,17 @@ def _c(v):
 
 
 def _amax(sc: Scenario) -> float:
+    assert sc.limits is not None  # Scenario.__post_init__ fills it in
     return float(np.min(np.atleast_1d(sc.limits.accel_max)))
 
 
 def _vmax(sc: Scenario) -> float:
+    assert sc.limits is not None  # Scenario.__post_init__ fills it in
     return float(np.min(np.atleast_1d(sc.limits.v_max)))
 
 
 def _jmax(sc: Scenario) -> float:
+    assert sc.limits is not None  # Scenario.__post_init__ fills it in
     return float(np.min(np.atleast_1d(sc.limits.jerk_max)))
 
 
@@ -140,7 +144,7 @@ DEFAULTS: dict[str, Callable[[Scenario], dict]] = {
 }
 
 
-def _generator(params: dict, sc: Scenario, guarantee: str) -> Estimator:
+def _generator(params: dict, sc: Scenario, guarantee: Guarantee) -> Estimator:
     b = sc.bounds
     # input hold between samples, and the pre-filter (44) of the paper's Experiment 2 (cutoff in rad/s)
     opts = {"hold": params.get("hold", "linear"),
@@ -169,7 +173,8 @@ def make_estimator(method: str, params: dict, sc: Scenario) -> Estimator:
     if method == "generator_any":
         return _generator(params, sc, "any_input")
     if method == "tracker":
-        noise = "auto" if params.get("noise", "auto") == "auto" else params["noise_std"]
+        noise: NoiseStd = "auto" if params.get("noise", "auto") == "auto" else params["noise_std"]
+        assert sc.limits is not None  # Scenario.__post_init__ fills it in
         order = params.get("order", PREDICTOR_ORDER)
         q = design(sc.limits, dt, order=order).snap_intensity * params.get("snap_scale", 1.0)  # its intensity, scaled
         return TrackingGenerator(sc.limits, dt=dt, noise_std=noise, snap_intensity=q,
@@ -195,6 +200,7 @@ def roughness_weight(dt: float, cutoff_hz: float = 1.0) -> float:
 def violations(series: Series, sc: Scenario) -> dict[str, int]:
     """Scored samples whose velocity, acceleration or jerk breaks ``sc.limits`` (the one limits checker)."""
     m = sc.mask
+    assert sc.limits is not None  # Scenario.__post_init__ fills it in
     v_lo, v_hi, acc, jerk = sc.limits.per_axis(sc.signal.shape[1])
     out = {"v": 0, "a": 0, "j": 0}
     if series.dx is not None:
@@ -282,5 +288,6 @@ def tune(method: str, sc: Scenario, *, budget: int = 30, seed: int = 0) -> Tuned
     if best_ok is not None:
         j, params = best_ok
         return Tuned(method, params, j, len(cands), failures, make_estimator(method, params, sc), True, discarded)
+    assert best_bad is not None  # raised above when neither is set
     _, j, params = best_bad
     return Tuned(method, params, j, len(cands), failures, make_estimator(method, params, sc), False, discarded)
