@@ -408,8 +408,8 @@ class KernelStream(Stream):
         # accepted: from here on the state changes
         self.last_held = False
         if not finite:
-            # a first sample that is not finite was refused above, so a state exists to hold from
-            self.last_held = fill_nonfinite(s, None if self._state is None else self._state[self._kernel.HELD])
+            assert self._state is not None  # a first sample that is not finite was refused above
+            self.last_held = fill_nonfinite(s, self._state[self._kernel.HELD])
             self.held_count += 1
         if t is not None:
             self._t = float(t)
