@@ -18,7 +18,8 @@ for ``method="exact"``).
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import Literal
+from types import ModuleType
+from typing import ClassVar, Literal
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
@@ -36,7 +37,7 @@ FilterMethod = Literal["exact", "euler", "rk4"]
 _SCHEME = {"exact": _kernel.EXACT, "euler": _kernel.EULER, "rk4": _kernel.RK4}
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, init=False)
 class FilterConstant:
     """The constant of a first-order low-pass filter, given as a time constant or as a cutoff frequency.
 
@@ -48,18 +49,19 @@ class FilterConstant:
     10.0
     """
 
-    time_constant: float | None = None
-    cutoff: float | None = None
+    #: Both are set once built, whichever was given (``cutoff = 1 / time_constant``).
+    time_constant: float
+    cutoff: float
 
-    def __post_init__(self) -> None:
-        if (self.time_constant is None) == (self.cutoff is None):
+    def __init__(self, time_constant: float | None = None, cutoff: float | None = None) -> None:
+        if (time_constant is None) == (cutoff is None):
             raise InputError("give exactly one of time_constant (s) or cutoff (rad/s) for a low-pass filter")
-        if self.time_constant is not None:
-            T = positive_finite("time_constant", self.time_constant)
+        if time_constant is not None:
+            T = positive_finite("time_constant", time_constant)
             object.__setattr__(self, "time_constant", T)
             object.__setattr__(self, "cutoff", 1.0 / T)
         else:
-            w = positive_finite("cutoff", self.cutoff)
+            w = positive_finite("cutoff", cutoff)
             object.__setattr__(self, "cutoff", w)
             object.__setattr__(self, "time_constant", 1.0 / w)
 
@@ -79,7 +81,7 @@ class FirstOrderLowPass(KernelEstimator):
     """
 
     name = "lowpass"
-    kernel = _kernel
+    kernel: ClassVar[ModuleType] = _kernel
     outputs = (True, False, False)
 
     def __init__(self, constant: FilterConstant, *, method: FilterMethod = "exact", step: float | None = None,
@@ -107,8 +109,9 @@ class FirstOrderLowPass(KernelEstimator):
 
     def check_interval(self, interval: float) -> None:
         if self.step is not None:
-            check_stable(substeps(interval, self.step)[1], [-1.0 / self.constant.time_constant], self.method,
-                         what=f"a low-pass filter with time constant {self.constant.time_constant:g} s")
+            T = self.constant.time_constant
+            check_stable(substeps(interval, self.step)[1], [-1.0 / T], self.method,
+                         what=f"a low-pass filter with time constant {T:g} s")
 
     def describe(self) -> dict:
         return {"time_constant": self.constant.time_constant, "method": self.method}
@@ -159,7 +162,9 @@ def lowpass(signal: ArrayLike, dt: float, *, time_constant: float | None = None,
     est = FirstOrderLowPass(c, method=method, step=step, tau0=tau0)
     intervals = np.full(x.shape[0], dt)
     intervals[0] = 0.0
-    return est.run_checked(dt * np.arange(x.shape[0]), x, intervals).x
+    y = est.run_checked(dt * np.arange(x.shape[0], dtype=np.float64), x, intervals).x
+    assert y is not None  # the filter estimates x
+    return y
 
 
 class LowPass(KernelStream):
@@ -200,4 +205,6 @@ def run_lowpass(constant: FilterConstant, t: NDArray[np.float64], signal: NDArra
                 intervals: NDArray[np.float64] | None = None, tau0: ArrayLike | None = None) -> NDArray[np.float64]:
     """The exact filter over validated samples at times ``t`` (a pre-filter's batch face)."""
     est = FirstOrderLowPass(constant, tau0=tau0)
-    return est.run_checked(t, signal, intervals_of(t) if intervals is None else intervals).x
+    y = est.run_checked(t, signal, intervals_of(t) if intervals is None else intervals).x
+    assert y is not None  # the filter estimates x
+    return y

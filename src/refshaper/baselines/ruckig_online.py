@@ -30,6 +30,7 @@ jerk at every sample.
 from __future__ import annotations
 
 import math
+from typing import Any
 
 import numpy as np
 
@@ -56,9 +57,10 @@ class _RuckigStream(Stream):
     def __init__(self, owner: RuckigOnline, dt: float | None) -> None:
         self._owner = owner
         self._rk = import_ruckig()
-        self._otg = None
-        self._inp = None
-        self._out = None
+        # ruckig's Ruckig, InputParameter and OutputParameter (no type information), made on the second sample
+        self._otg: Any = None
+        self._inp: Any = None
+        self._out: Any = None
         self._dt = None if dt is None else positive_finite("dt", dt)
         self._t: float | None = None
         self._seen = 0
@@ -81,6 +83,7 @@ class _RuckigStream(Stream):
         v_old = self._v_est
         self._v_est = self._v_est + alpha * (raw_v - self._v_est)
         self._a_est = self._a_est + alpha * ((self._v_est - v_old) / dt - self._a_est)
+        assert self._limits is not None  # set by the first sample, before any target or set-up
         v_lo, v_hi, a_max, j_max = self._limits
         v = np.clip(self._v_est, 0.99 * v_lo, 0.99 * v_hi)
         # a target state Ruckig accepts: within the acceleration limit, and braking from it at the jerk limit stays
@@ -102,6 +105,7 @@ class _RuckigStream(Stream):
 
     def _setup(self, n: int, dt: float) -> None:
         rk = self._rk
+        assert self._limits is not None  # set by the first sample, before any target or set-up
         v_lo, v_hi, a_max, j_max = self._limits
         self._otg = rk.Ruckig(n, dt)
         inp = rk.InputParameter(n)
@@ -128,6 +132,7 @@ class _RuckigStream(Stream):
             self._v_est, self._a_est = np.zeros(y.size), np.zeros(y.size)
         else:
             dt = interval
+            assert dt is not None  # elapsed() gives an interval from the second sample on
             if self._otg is None:
                 self._setup(self._n, dt)
             elif abs(self._otg.delta_time - dt) > 1e-12 * dt:

@@ -25,6 +25,9 @@ carry ``v`` past ``V`` while ``a`` comes down), which the comparison reports.
 
 from __future__ import annotations
 
+from types import ModuleType
+from typing import ClassVar
+
 import numpy as np
 
 from .._kernels import sqrt_controller as _kernel
@@ -83,7 +86,7 @@ class SqrtShaper(KernelEstimator):
     """
 
     name = "sqrt_shaper"
-    kernel = _kernel
+    kernel: ClassVar[ModuleType] = _kernel
 
     def __init__(self, *, v_max: float | tuple[float, ...], a_max: float | tuple[float, ...],
                  j_max: float | tuple[float, ...], ff_time_constant: float | None = 0.1,
