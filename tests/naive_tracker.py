@@ -12,6 +12,7 @@ from __future__ import annotations
 import math
 
 EPS = 2.220446049250313e-16
+ORDER3_JERK_SHARE = 0.5  # the same section: the share of J the order-3 law assumes the target takes
 AUTH_FLOOR = 0.1  # docs/tracker.md, section 3: the braking authority left by the feedforward, at least 0.1 A (0.1 J)
 
 
@@ -221,7 +222,8 @@ class Axis:
             ah = min(max(x2 + tau * x3, -self.A), self.A)
             jh = min(max(x3, -self.J), self.J)
             b1 = o["b1"] * max(self.A - abs(ah), AUTH_FLOOR * self.A)  # the authority the feedforward leaves
-            b2 = o["b2"] * max(self.J - abs(jh), AUTH_FLOOR * self.J)
+            taken = abs(jh) if self.m == 4 else ORDER3_JERK_SHARE * self.J  # order 3 estimates no jerk
+            b2 = o["b2"] * max(self.J - taken, AUTH_FLOOR * self.J)
             v_cmd = min(max(vh - self.capped_jerk(m1, k1, self.p - r, b1), self.vlo), self.vhi)
             a_cmd = min(max(ah - self.capped(self.A, k2, self.v - v_cmd, b2), -self.A), self.A)
             jn = min(max(jh - self.J * sig(k3 * (self.a - a_cmd)), -self.J), self.J)

@@ -46,11 +46,9 @@ def test_zero_steady_error_on_clean_targets_within_the_limits(name, make):
     within_limits(res, SMALL)
 
 
-@pytest.mark.parametrize("order", [4, pytest.param(3, marks=pytest.mark.xfail(
-    strict=True, reason="order 3 predicts no jerk, so the law cannot tell the authority the target's jerk takes: the "
-                        "limit cycle remains at 0.67 and 0.9 (docs/tracker.md, section 3)"))])
-@pytest.mark.parametrize("fraction", [0.67, 0.9])
-def test_a_demanding_target_started_from_rest_is_caught_not_circled(fraction, order):
+@pytest.mark.parametrize("order, steady", [(4, 1e-2), (3, 5e-2)])  # order 3 lags a sinusoid by 2-3 % of it
+@pytest.mark.parametrize("fraction", [0.67, 0.8, 0.9])
+def test_a_demanding_target_started_from_rest_is_caught_not_circled(fraction, order, steady):
     # A sinusoid whose jerk uses `fraction` of the limit, its velocity and acceleration less (PX4-like limits), from
     # rest: the catch-up saturates the law. With braking curves at the full limits the correction overshot (the
     # feedforward already used most of the authority) and the tracker settled into a limit cycle of about twice the
@@ -62,7 +60,7 @@ def test_a_demanding_target_started_from_rest_is_caught_not_circled(fraction, or
     x = amp * np.sin(w * t + 0.3)
     res = track(lim, x, DT, order=order)
     tail = t > 0.75 * t[-1]
-    assert np.abs(res.x[tail, 0] - x[tail]).max() < 1e-2 * amp
+    assert np.abs(res.x[tail, 0] - x[tail]).max() < steady * amp  # a limit cycle: 1.6-2.4 amplitudes
     within_limits(res, lim)
 
 

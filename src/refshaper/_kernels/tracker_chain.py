@@ -14,7 +14,8 @@ per sample of interval ``dt``:
    extrapolated back over the interval it closes drives the nested law
    ``v_cmd = v_hat - c1(e1)``, ``a_cmd = a_hat - c2(v - v_cmd)``, ``j = j_hat - J sigma(k3 (a - a_cmd))``
    (``sigma(x) = tanh(x/2)``, each correction capped by a braking curve at the authority the feedforward leaves,
-   ``b1 = B1 max(A - |a_hat|, AUTH_FLOOR A)`` and ``b2 = B2 max(J - |j_hat|, AUTH_FLOOR J)``);
+   ``b1 = B1 max(A - |a_hat|, AUTH_FLOOR A)`` and ``b2 = B2 max(J - |j_hat|, AUTH_FLOOR J)``, with
+   ``|j_hat| = ORDER3_JERK_SHARE J`` for the order-3 predictor, which estimates no jerk);
 3. **the guarantee** (:func:`safe_jerk`): the jerk is the nominal one when the next state stays in the invariant
    set ``S``, else the feasible end of a bisection toward the braking jerk; the state advances exactly for a
    constant jerk over the step.
@@ -82,6 +83,8 @@ EPS = 2.220446049250313e-16
 #: The braking curves of the law assume at least this fraction of the acceleration (jerk) limit is left to undo a
 #: correction when the feedforward takes the rest (``docs/tracker.md``, section 3).
 AUTH_FLOOR = 0.1
+#: The order-3 predictor has no jerk estimate: the law assumes the target takes this share of the jerk limit.
+ORDER3_JERK_SHARE = 0.5
 
 
 # ------------------------------------------------------------------------------------------- the guarantee
@@ -281,7 +284,8 @@ def integrate(st, dt: float, p) -> None:
             amax = st[AMAX, j]
             ah = min(max(st[XA, j] + tau * st[XJ, j], -amax), amax)
             jmax = st[JMAX, j]
-            b2 = pb2 * max(jmax - min(abs(st[XJ, j]), jmax), AUTH_FLOOR * jmax)  # what j^ leaves to brake with
+            taken = min(abs(st[XJ, j]), jmax) if p[ORDER] != 3.0 else ORDER3_JERK_SHARE * jmax  # by the target
+            b2 = pb2 * max(jmax - taken, AUTH_FLOOR * jmax)  # what the target's jerk leaves to brake with
             c2 = _capped(amax, st[K2, j], st[V, j] - st[VCMD, j], b2)
             st[ACMD, j] = min(max(ah - c2, -amax), amax)
         for j in range(na):  # j = j_hat - J sigma(k3 (a - a_cmd)), then the safety filter and the exact advance
