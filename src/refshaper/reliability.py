@@ -28,7 +28,7 @@ from .errors import BoundsError
 from .generator import kernel_code
 from .limits import LIMIT_RTOL, Limits
 from .synthesis import any_input_step, synthesize
-from .tracker import SNAP_SCALE, design
+from .tracker import JERK_SCALE, SNAP_SCALE, design
 
 __all__ = ["StressResult", "stress", "INPUT_KINDS"]
 
@@ -65,10 +65,11 @@ def _tracker_runs(rng, n_runs: int, n: int):
     jerk = _loguniform(rng, 0.1, 300.0, n_runs)
     dts = rng.uniform(1e-3, 3e-2, n_runs)
     steps = np.minimum(dts, acc / (12.0 * jerk))  # design(): 3 omega h <= 1 with omega = 4 J / A
-    qs = SNAP_SCALE * jerk ** 3 / acc
+    orders = np.where(rng.random(n_runs) < 0.5, 3.0, 4.0)  # half the runs with each predictor order
+    qs = np.where(orders == 4.0, SNAP_SCALE * jerk ** 3 / acc, JERK_SCALE * jerk * acc)  # design()'s intensities
     limits = np.column_stack([v_lo, v_hi, acc, jerk])
     p_base = design(Limits(1.0, 1.0, 1.0), 0.01).params()
-    return limits, dts, steps, qs, p_base
+    return limits, dts, steps, qs, orders, p_base
 
 
 def _gain_pool(rng, size: int):
@@ -105,12 +106,14 @@ def stress(n_runs: int, *, seed: int = 0, n_samples: int = 400, methods=("tracke
     seconds: dict = {}
     notes = []
     if "tracker" in methods:
-        limits, dts, steps, qs, p_base = _tracker_runs(rng, n_runs, n_samples)
+        limits, dts, steps, qs, orders, p_base = _tracker_runs(rng, n_runs, n_samples)
         worst = np.empty((n_runs, 3))
         t0 = time.perf_counter()
-        _loops.stress_tracker(seeds, kinds, limits, dts, steps, qs, p_base, n_samples, worst)
+        _loops.stress_tracker(seeds, kinds, limits, dts, steps, qs, orders, p_base, n_samples, worst)
         seconds["tracker"] = time.perf_counter() - t0
         table["tracker"] = _tabulate(kinds, worst, ("velocity", "acceleration", "jerk"))
+        notes.append(f"the tracker: predictor order 3 in {int(np.sum(orders == 3.0)):,} runs, order 4 in the others, "
+                     "each with design()'s intensity for its limits")
     if "generator" in methods:
         gains, v_max, a_max = _gain_pool(rng, gain_pool)
         idx = rng.integers(0, gains.shape[0], n_runs)

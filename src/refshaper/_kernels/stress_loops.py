@@ -65,9 +65,10 @@ def draw_input(kind: int, n: int, scale: float, dt: float, x, iv) -> None:
 
 
 @njit(cache=True, parallel=True)
-def stress_tracker(seeds, kinds, limits, dts, steps, qs, p_base, n: int, worst) -> None:
+def stress_tracker(seeds, kinds, limits, dts, steps, qs, orders, p_base, n: int, worst) -> None:
     """Run ``len(seeds)`` tracker runs of ``n`` samples on one axis: run ``r`` has limits ``limits[r]`` = (v_lo, v_hi,
-    a_max, j_max), sample period ``dts[r]``, largest step ``steps[r]``, snap intensity ``qs[r]``.
+    a_max, j_max), sample period ``dts[r]``, largest step ``steps[r]``, predictor order ``orders[r]`` (3 or 4) and its
+    intensity ``qs[r]``.
     ``worst[r]`` receives the largest ``v / v_hi`` (or ``v / v_lo``), ``|a| / a_max``, ``|j| / j_max`` at every step."""
     for r in prange(seeds.shape[0]):
         np.random.seed(seeds[r])
@@ -77,6 +78,7 @@ def stress_tracker(seeds, kinds, limits, dts, steps, qs, p_base, n: int, worst) 
         p = p_base.copy()
         p[trk.HMAX] = steps[r]
         p[trk.Q] = qs[r]
+        p[trk.ORDER] = orders[r]
         state = np.zeros((trk.N_STATE, 1))
         state[trk.P, 0] = x[0]
         state[trk.V, 0] = np.random.uniform(limits[r, 0], limits[r, 1])  # any initial speed within the limits
