@@ -112,8 +112,8 @@ def stress(n_runs: int, *, seed: int = 0, n_samples: int = 400, methods=("tracke
         _loops.stress_tracker(seeds, kinds, limits, dts, steps, qs, orders, p_base, n_samples, worst)
         seconds["tracker"] = time.perf_counter() - t0
         table["tracker"] = _tabulate(kinds, worst, ("velocity", "acceleration", "jerk"))
-        notes.append(f"the tracker: predictor order 3 in {int(np.sum(orders == 3.0)):,} runs, order 4 in the others, "
-                     "each with design()'s intensity for its limits")
+        notes.append("the tracker: predictor order 3 or 4 with probability 1/2 each per run, each with design()'s "
+                     "intensity for its limits")
     if "generator" in methods:
         gains, v_max, a_max = _gain_pool(rng, gain_pool)
         idx = rng.integers(0, gains.shape[0], n_runs)
