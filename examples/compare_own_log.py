@@ -34,13 +34,14 @@ def make_log(path):
 def main():
     log = sys.argv[1] if len(sys.argv) > 1 else make_log(out_dir() / "my_log.csv")
     scenarios, skipped = build("input", input_path=log)
-    methods = ("generator", "hgo", "levant", "kalman") if SMALL else ("generator", "hgo", "levant", "han_td",
-                                                                       "kalman", "lowpass_fd")
+    # refshaper's generators first; Ruckig ("ruckig", "ruckig_ff") needs the compare extra
+    methods = ("tracker", "generator_any", "hgo", "kalman") if SMALL else (
+        "tracker", "generator_any", "generator", "sqrt_shaper", "hgo", "levant", "han_td", "kalman", "lowpass_fd")
     results = compare(scenarios, methods=methods, budget=1 if SMALL else 20)
-    print(f"{'method':12s} {'rmse x':>9s} {'rmse dx':>9s} {'v viol':>7s}")
+    print(f"{'method':14s} {'rmse x':>9s} {'rmse dx':>9s} {'v viol':>7s}")
     for r in results:
         m = r.metrics
-        print(f"{r.method:12s} {m['rmse_x']:9.4f} {m['rmse_dx']:9.4f} {m['v_violations']:7d}")
+        print(f"{r.method:14s} {m['rmse_x']:9.4f} {m['rmse_dx']:9.4f} {m['v_violations']:7d}")
     path = out_dir() / "comparison.md"
     write_markdown(path, results, scenarios, skipped=skipped)
     print(f"wrote {path}")

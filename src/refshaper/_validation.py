@@ -123,7 +123,7 @@ def signal_2d(name: str, values, *, n_axes: int | None = None, min_samples: int 
         row, col = np.argwhere(~np.isfinite(a))[0]
         raise InputError(
             f"{name} has a non-finite value ({a[row, col]}) at sample {row}, axis {col}: "
-            "clean the signal or use nan_policy='hold' on the streaming Generator"
+            "clean the signal, or pass nan_policy='hold' (the last valid sample is held)"
         )
     return a
 
