@@ -102,7 +102,8 @@ def run(args: argparse.Namespace) -> int:
                         finish=lambda tmp: outputs.finish(tmp, lambda p: write_mission_html(p, result)))
     r = result.report
     ttc = "not settled" if r.time_to_complete_s is None else f"{r.time_to_complete_s:.2f} s"
-    worst = ", ".join(f"{c['name']} {c['worst']:.3f}/{c['limit']:.3g}" for c in r.checks)
+    # per quantity, the axis nearest its own limit (the vertical axis has its own): value / that axis' limit
+    worst = "worst axis: " + ", ".join(f"{c['name']} {c['worst']:.3f}/{c['limit']:.3g}" for c in r.checks)
     where = (f"max corner deviation {r.max_corner_deviation_m:.3f} m, time to complete {ttc} (polyline "
              f"{r.polyline_duration_s:.2f} s)" if r.waypoints
              else f"max tracking error {r.max_tracking_error_m:.3f} m, {r.held_samples} held samples")
