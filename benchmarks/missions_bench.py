@@ -22,12 +22,12 @@ import argparse
 import datetime
 import os
 import platform
-import re
 import sys
 import time
 from pathlib import Path
 
 import refshaper as rs
+from refshaper._markdown import replace_block
 from refshaper.errors import RefshaperError
 from refshaper.missions import Mission, load_input, read_ulog, replay, smooth_mission
 from refshaper.vehicle import DEFAULT_VEHICLE
@@ -112,13 +112,7 @@ def main(argv=None) -> int:
              "**PX4's own trajectory as the yardstick** (`refshaper replay ulog/pyulog_sample_px4_events.ulg`):", "",
              *replay_rows(folder / "ulog" / "pyulog_sample_px4_events.ulg"), "",
              f"Whole run: {time.perf_counter() - started:.0f} s."]
-    doc = Path(args.out)
-    text = doc.read_text(encoding="utf-8")
-    block = "<!-- missions_bench:begin -->\n" + "\n".join(lines) + "\n<!-- missions_bench:end -->"
-    if "<!-- missions_bench:begin -->" not in text:
-        raise SystemExit(f"{doc} has no <!-- missions_bench:begin --> ... <!-- missions_bench:end --> markers")
-    text = re.sub(r"<!-- missions_bench:begin -->.*<!-- missions_bench:end -->", lambda m: block, text, flags=re.S)
-    doc.write_text(text, encoding="utf-8")
+    replace_block(args.out, "missions_bench", "\n".join(lines), append=False)
     print("\n".join(lines))
     return 0
 

@@ -13,14 +13,13 @@ from __future__ import annotations
 import argparse
 import datetime
 import os
-import re
 import sys
 import time
 from pathlib import Path
 
-import numpy as np
 
 from refshaper import __version__
+from refshaper._markdown import replace_block
 from refshaper.limits import LIMIT_RTOL
 from refshaper.reliability import INPUT_KINDS, stress
 
@@ -75,11 +74,7 @@ def main(argv=None) -> int:
         total_v = sum(totals[(method, k, q)][0] for k in INPUT_KINDS for q in quantities)
         lines += ["", f"{method}: **{total_v} violations** in {args.runs:,} runs.", ""]
     lines += [f"- {n}" for n in notes]
-    doc = Path(args.out)
-    text = doc.read_text(encoding="utf-8")
-    block = "<!-- stress:begin -->\n" + "\n".join(lines) + "\n<!-- stress:end -->"
-    doc.write_text(re.sub(r"<!-- stress:begin -->.*<!-- stress:end -->", lambda m: block, text, flags=re.S),
-                   encoding="utf-8")
+    replace_block(args.out, "stress", "\n".join(lines), append=False)
     print("\n".join(lines))
     return 0
 

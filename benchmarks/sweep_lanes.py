@@ -14,7 +14,6 @@ from __future__ import annotations
 
 import argparse
 import os
-import re
 import shutil
 import subprocess
 import sys
@@ -25,7 +24,6 @@ from pathlib import Path
 ROOT = Path(__file__).resolve().parents[1]
 SRC = ROOT / "src"
 DOC = ROOT / "docs" / "benchmarks.md"
-BEGIN, END = "<!-- lanes:begin -->", "<!-- lanes:end -->"
 
 
 def clear_cache() -> None:
@@ -89,7 +87,7 @@ def main() -> int:
         rows.append((kind, best, min(loads), max(loads)))
     cpu_ns, wall_ns = kernel_ns()
     load = os.getloadavg()[0]
-    lines = [BEGIN, "",
+    lines = ["",
              f"`refshaper sweep exp2 --seeds {args.seeds}` (`benchmarks/sweep_lanes.py`, {time.strftime('%Y-%m-%d')}, "
              f"{os.cpu_count()} CPUs; best of {args.repeat}; a new process each, plot included):", "",
              "| cache | wall (s) | CPU (s) | load average (1 min) during the runs |", "|---|---:|---:|---|"]
@@ -98,17 +96,14 @@ def main() -> int:
     lines += ["", f"Fast lanes kernel on exp2 (250,001 steps): **{cpu_ns:.0f} CPU-ns per run-step** on one thread, "
               f"{wall_ns:.0f} wall-ns per run-step on all threads (load {load:.1f}). The target is under 10 s wall, "
               "cold; a load average near or above the CPU count means another process had a core, and the wall "
-              "time then grows by up to the ratio shown by CPU / wall.", "", f"Closing line: `{rows[-1][1][2]}`", "",
-              END]
+              "time then grows by up to the ratio shown by CPU / wall.", "", f"Closing line: `{rows[-1][1][2]}`", ""]
     section = "\n".join(lines)
     print(section)
     if not args.no_write:
-        text = DOC.read_text()
-        if BEGIN in text:
-            text = re.sub(re.escape(BEGIN) + ".*?" + re.escape(END), lambda _: section, text, flags=re.S)
-        else:
-            text = text.rstrip() + "\n\n## Monte Carlo lanes\n\n" + section + "\n"
-        DOC.write_text(text)
+        sys.path.insert(0, str(SRC))
+        from refshaper._markdown import replace_block
+
+        replace_block(DOC, "lanes", section, heading="## Monte Carlo lanes")
     return 0
 
 

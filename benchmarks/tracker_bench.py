@@ -24,7 +24,6 @@ import argparse
 import datetime
 import math
 import platform
-import re
 import sys
 import time
 import warnings
@@ -33,6 +32,7 @@ from pathlib import Path
 import numpy as np
 
 import refshaper as rs
+from refshaper._markdown import replace_block
 from refshaper.baselines.ruckig_online import RuckigOnline
 from refshaper.constants import GRAVITY
 from refshaper.limits import rate
@@ -241,11 +241,7 @@ def main(argv=None) -> int:
               f"{stream['update_into'] / stream['ruckig']:.2f} x Ruckig's | <= 0.5 us (speed issue): "
               f"{'met' if stream['update_into'] <= 0.5e-6 else '**missed**'} |", "",
               f"Whole run: {time.perf_counter() - started:.0f} s."]
-    doc = Path(args.out)
-    text = doc.read_text(encoding="utf-8")
-    block = "<!-- tracker_bench:begin -->\n" + "\n".join(lines) + "\n<!-- tracker_bench:end -->"
-    text = re.sub(r"<!-- tracker_bench:begin -->.*<!-- tracker_bench:end -->", lambda m: block, text, flags=re.S)
-    doc.write_text(text, encoding="utf-8")
+    replace_block(args.out, "tracker_bench", "\n".join(lines), append=False)
     print("\n".join(lines))
     return 0
 

@@ -25,7 +25,6 @@ import argparse
 import datetime
 import itertools
 import platform
-import re
 import sys
 import time
 from pathlib import Path
@@ -33,6 +32,7 @@ from pathlib import Path
 import numpy as np
 
 import refshaper as rs
+from refshaper._markdown import replace_block
 from refshaper._kernels import tracker_chain as K
 from refshaper.compare import scenarios, tuning
 from refshaper.compare.comparison import score
@@ -176,13 +176,7 @@ def main(argv=None) -> int:
               "|---|---:|---:|---:|---:|"]
     lines += [f"| {name} | " + " | ".join(fmt(c) for c in cells) + " |" for name, cells in clean_checks()]
     lines += ["", f"Whole run: {time.perf_counter() - started:.0f} s."]
-    doc = Path(args.out)
-    text = doc.read_text(encoding="utf-8")
-    block = "<!-- predictor-order:begin -->\n" + "\n".join(lines) + "\n<!-- predictor-order:end -->"
-    if "<!-- predictor-order:begin -->" not in text:
-        raise SystemExit(f"{doc} has no <!-- predictor-order:begin --> marker")
-    text = re.sub(r"<!-- predictor-order:begin -->.*<!-- predictor-order:end -->", lambda m: block, text, flags=re.S)
-    doc.write_text(text, encoding="utf-8")
+    replace_block(args.out, "predictor-order", "\n".join(lines), append=False)
     print("\n".join(lines))
     return 0
 

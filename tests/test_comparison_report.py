@@ -81,3 +81,17 @@ def test_update_docs_replaces_only_the_marked_block(tmp_path):
     other.write_text("text\n")
     rep.update_docs(other, "block")
     assert other.read_text() == "text\n\n<!-- compare:begin -->\nblock\n<!-- compare:end -->\n"
+
+
+def test_a_benchmark_block_is_rewritten_in_place_appended_under_a_heading_or_refused(tmp_path):
+    from refshaper._markdown import replace_block
+    from refshaper.errors import InputError
+
+    doc = tmp_path / "b.md"
+    doc.write_text("a\n<!-- x:begin -->\n1\n<!-- x:end -->\nb\n<!-- y:begin -->\n2\n<!-- y:end -->\n")
+    replace_block(doc, "x", "one", append=False)  # only its own block, the others kept
+    assert doc.read_text() == "a\n<!-- x:begin -->\none\n<!-- x:end -->\nb\n<!-- y:begin -->\n2\n<!-- y:end -->\n"
+    replace_block(doc, "z", "three", heading="## Z")
+    assert doc.read_text().endswith("\n\n## Z\n\n<!-- z:begin -->\nthree\n<!-- z:end -->\n")
+    with pytest.raises(InputError, match="no <!-- w:begin -->"):
+        replace_block(doc, "w", "four", append=False)

@@ -10,13 +10,13 @@ from __future__ import annotations
 import csv
 import json
 import math
-import re
 from dataclasses import dataclass
 from pathlib import Path
 from collections.abc import Iterable, Sequence
 
 import numpy as np
 
+from .._markdown import replace_block
 from . import METHODS, OURS
 from .comparison import FLIGHT_COLUMNS, METRIC_COLUMNS, MethodResult
 from .error_metrics import intervals_overlap, pareto_front
@@ -311,10 +311,4 @@ def write_markdown(path: Path, results: Sequence[MethodResult], scenarios: Itera
 def update_docs(path: Path, text: str, marker: str = "compare") -> None:
     """Replace the text between ``<!-- marker:begin -->`` and ``<!-- marker:end -->`` of a Markdown file (appended
     when the markers are absent)."""
-    p = Path(path)
-    doc = p.read_text(encoding="utf-8") if p.exists() else ""
-    block = f"<!-- {marker}:begin -->\n{text}\n<!-- {marker}:end -->"
-    pattern = rf"<!-- {marker}:begin -->.*<!-- {marker}:end -->"
-    doc = re.sub(pattern, lambda m: block, doc, flags=re.S) if re.search(pattern, doc, flags=re.S) \
-        else doc.rstrip() + "\n\n" + block + "\n"
-    p.write_text(doc, encoding="utf-8")
+    replace_block(path, marker, text)
