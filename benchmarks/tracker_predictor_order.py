@@ -33,7 +33,8 @@ import numpy as np
 
 import refshaper as rs
 from refshaper._markdown import replace_block
-from refshaper._kernels import tracker_chain as K
+from refshaper.methods.tracker import _tracker_kernel as K
+from refshaper.methods.tracker import _tracker_layout as L
 from refshaper.compare import scenarios, tuning
 from refshaper.compare.comparison import score
 from refshaper.compare.error_metrics import rmse
@@ -63,7 +64,7 @@ def run_tracker(est, sc):
     for k in range(n):
         K.init(state, s[0], p) if k == 0 else K.step(state, s[k], intervals[k], p)
         out[:, k] = state[:3]
-        vh[k] = state[K.XV]
+        vh[k] = state[L.XV]
     return Series(t=sc.t, x=out[0], dx=out[1], ddx=out[2], method="tracker"), vh
 
 

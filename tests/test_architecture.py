@@ -127,11 +127,20 @@ def find_cycle(graph: dict[str, set[str]]) -> list[str] | None:
     return None
 
 
+def is_kernel(name: str) -> bool:
+    """A kernel-layer module: in ``_kernels/``, or a kernel beside the module it serves (``_<name>_kernel.py``) or
+    the layout its kernels share (``_<name>_layout.py``)."""
+    parts = name.split(".")
+    last = parts[-1]
+    return (len(parts) > 1 and parts[1] == "_kernels") or (
+        last.startswith("_") and (last.endswith("_kernel") or last.endswith("_layout")))
+
+
 def _layer(name: str) -> str:
     parts = name.split(".")
     if len(parts) == 1:
         return "core"  # refshaper/__init__.py
-    if parts[1] == "_kernels":
+    if is_kernel(name):
         return "kernels"
     if parts[1] in APPLICATIONS:
         return "application"

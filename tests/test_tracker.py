@@ -13,9 +13,12 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from refshaper import BoundsError, InputError, Limits, Tracker, TrackingGenerator, track
-from refshaper._kernels import tracker_chain as K
+from refshaper.methods.tracker import _predictor_kernel as PK
+from refshaper.methods.tracker import _safety_filter_kernel as SF
+from refshaper.methods.tracker import _tracker_kernel as K
+from refshaper.methods.tracker import _tracker_layout as L
 from refshaper.limits import LIMIT_RTOL
-from refshaper.tracker import admissible, design
+from refshaper.methods.tracker import admissible, design
 
 import naive_tracker as naive
 
@@ -80,14 +83,14 @@ def test_linearised_error_dynamics_has_a_triple_pole_at_minus_omega():
     e0 = 1e-4
     state = est.initial_state(np.array([0.0]), x0=[e0])
     p = est.params()
-    p[K.FF] = 0.0  # feed the exact target (rest at 0) forward, the estimator out of the loop
+    p[L.FF] = 0.0  # feed the exact target (rest at 0) forward, the estimator out of the loop
     t = np.arange(0.0, 3.0, DT)
     errs = []
     K.init(state, np.array([0.0]), p)
     for _ in t[1:]:
-        state[K.XR, 0] = state[K.XV, 0] = state[K.XA, 0] = state[K.XJ, 0] = 0.0
+        state[L.XR, 0] = state[L.XV, 0] = state[L.XA, 0] = state[L.XJ, 0] = 0.0
         K.step(state, np.array([0.0]), DT, p)
-        errs.append(state[K.P, 0])
+        errs.append(state[L.P, 0])
     tt = t[1:]
     expected = e0 * (1 + w * tt + (w * tt) ** 2 / 2) * np.exp(-w * tt)
     assert np.abs(np.array(errs) - expected).max() < 0.02 * e0  # explicit steps of h = 0.01 s against w = 5.3 rad/s
@@ -101,7 +104,7 @@ def test_braking_keeps_the_invariant_set():
         v = 5.0 - (a * a / (2 * J) + J * h * h / 8)
         vmax = v
         while a > 0:
-            j = K.brake(a, J, h)
+            j = SF.brake(a, J, h)
             v, a = v + a * h + 0.5 * j * h * h, a + j * h
             vmax = max(vmax, v)
         assert vmax <= 5.0 * (1 + 1e-15)
@@ -159,7 +162,7 @@ def test_safety_filter_keeps_any_admissible_state_admissible(v, a, jn, h, J):
     v, a = 3.0 * v, 2.0 * a
     if not admissible(v, a, vlo, vhi, A, J, h):
         return
-    j = K.safe_jerk(v, a, jn, vlo, vhi, A, J, h, h)
+    j = SF.safe_jerk(v, a, jn, vlo, vhi, A, J, h, h)
     assert abs(j) <= J
     v1, a1 = v + a * h + 0.5 * j * h * h, a + j * h
     assert abs(a1) <= A * (1 + 1e-12) and vlo * (1 + 1e-12) <= v1 <= vhi * (1 + 1e-12)
@@ -204,7 +207,7 @@ def test_kernel_matches_the_naive_twin(kind):
     est = TrackingGenerator(SMALL, dt=DT)
     res = est.run(t, x)
     d = est.design
-    opts = dict(gate=5.0, k_accept=1, c_clip=3.0, t_ewma=1.5, n_warm=20, beta=est.params()[K.BETA], floor=1e-12,
+    opts = dict(gate=5.0, k_accept=1, c_clip=3.0, t_ewma=1.5, n_warm=20, beta=est.params()[L.BETA], floor=1e-12,
                 c_omega=4.0, hk=1.0, b1=0.5, b2=0.7)
     ax = naive.Axis(x[0], x[0], 0.0, 0.0, (-5.0, 5.0, 3.0, 4.0), (d.step, d.snap_intensity, -1.0), opts)
     rows = [(x[0], 0.0, 0.0, 0.0)] + [ax.update(x[k], t[k] - t[k - 1]) for k in range(1, n)]
@@ -263,7 +266,7 @@ def _char_poly(M):
 @pytest.mark.parametrize("rho", [0.0, 0.3, 0.9, 0.99, 0.9995])
 @pytest.mark.parametrize("dt", [1.0, 0.01, 0.05])
 def test_order3_fading_gains_give_a_triple_eigenvalue_rho(rho, dt):
-    g0, g1, g2 = K.fading_gains3(rho)
+    g0, g1, g2 = PK.fading_gains3(rho)
     F = np.array([[1.0, dt, dt * dt / 2], [0.0, 1.0, dt], [0.0, 0.0, 1.0]])
     L = np.array([[g0], [g1 / dt], [g2 / dt ** 2]])
     M = (np.eye(3) - L @ np.array([[1.0, 0.0, 0.0]])) @ F
@@ -279,14 +282,14 @@ def test_order3_fading_gains_give_a_triple_eigenvalue_rho(rho, dt):
 def test_order3_innovation_ratio_is_the_white_noise_innovation_variance(rho):
     # steady error covariance P = M P M^T + L L^T of the fading observer under unit white noise; innovation variance
     # 1 + (F P F^T)_00 (docs/tracker.md, section 4)
-    g = np.array(K.fading_gains3(rho))
+    g = np.array(PK.fading_gains3(rho))
     F = np.array([[1.0, 1.0, 0.5], [0.0, 1.0, 1.0], [0.0, 0.0, 1.0]])
     M = (np.eye(3) - np.outer(g, [1.0, 0.0, 0.0])) @ F
     P = np.zeros((3, 3))
     for _ in range(20000):
         P = M @ P @ M.T + np.outer(g, g)
-    assert abs(1.0 + (F @ P @ F.T)[0, 0] - K.innovation_ratio3(rho)) < 1e-9
-    assert K.innovation_ratio3(0.0) == 20.0  # dead-beat: the variance of a third difference
+    assert abs(1.0 + (F @ P @ F.T)[0, 0] - PK.innovation_ratio3(rho)) < 1e-9
+    assert PK.innovation_ratio3(0.0) == 20.0  # dead-beat: the variance of a third difference
 
 
 @pytest.mark.parametrize("q, R, dt", [(1.0, 0.1, 0.01), (1.0, 1e-3, 0.05), (1e-3, 0.1, 0.01)])
@@ -326,7 +329,7 @@ def test_order3_kernel_matches_the_naive_twin(kind):
     est = TrackingGenerator(SMALL, dt=DT, order=3, noise_std=noise, bandwidth_ratio=2.0)
     res = est.run(t, x)
     d = est.design
-    opts = dict(gate=5.0, k_accept=1, c_clip=3.0, t_ewma=1.5, n_warm=20, beta=est.params()[K.BETA], floor=1e-12,
+    opts = dict(gate=5.0, k_accept=1, c_clip=3.0, t_ewma=1.5, n_warm=20, beta=est.params()[L.BETA], floor=1e-12,
                 c_omega=4.0, hk=1.0, b1=0.5, b2=0.7, c_e=2.0, order=3)
     ax = naive.Axis(x[0], x[0], 0.0, 0.0, (-5.0, 5.0, 3.0, 4.0),
                     (d.step, d.snap_intensity, -1.0 if noise == "auto" else noise), opts)
@@ -343,7 +346,7 @@ def test_order3_predictor_keeps_no_jerk_and_a_lower_default_intensity():
     rng = np.random.default_rng(0)
     for k in range(300):
         s.update([0.01 * k * k * DT * DT + 0.05 * rng.normal()])
-    assert s._state[K.XJ, 0] == 0.0 and s._state[K.FADE, 0] == 1.0
+    assert s._state[L.XJ, 0] == 0.0 and s._state[L.FADE, 0] == 1.0
     q4 = design(SMALL, DT, order=4).snap_intensity
     assert design(SMALL, DT, order=3).snap_intensity == pytest.approx(q4 * (3.0 / 16.0) ** 2, rel=1e-12)
     assert est.run(np.arange(3) * DT, np.zeros(3)).info["order"] == 3

@@ -20,9 +20,9 @@ _EXPORTS = {
     "references": None,
     "Bounds": "bounds",
     "Limits": "limits",
-    "track": "tracker",
-    "Tracker": "tracker",
-    "TrackingGenerator": "tracker",
+    "track": "methods.tracker.tracker",
+    "Tracker": "methods.tracker.tracker",
+    "TrackingGenerator": "methods.tracker.tracker",
     "Gains": "gains",
     "PAPER_GAINS_39": "gains",
     "PAPER_GAINS_43": "gains",
@@ -56,6 +56,10 @@ _EXPORTS = {
 
 #: Names of 0.1 that still work for this release, with a warning naming their replacement.
 _DEPRECATED = {"GeneratorResult": "Series", "EstimateSeries": "Series"}
+
+from ._moved import install as _install_moved  # noqa: E402
+
+_install_moved()  # the old import paths of moved modules (refshaper/_moved.py)
 
 # ``sigmoid`` names both a submodule and its function: bind the function now (the module needs NumPy only), so that
 # importing the submodule elsewhere cannot shadow it
@@ -100,5 +104,5 @@ if TYPE_CHECKING:  # what static analysers and IDEs see
     from .limits import Limits
     from .series import Estimate, Series
     from .synthesis import check_gains, k2_bar, synthesize
-    from .tracker import Tracker, TrackingGenerator, track
+    from .methods.tracker.tracker import Tracker, TrackingGenerator, track
     from .wrappers import NanHold, Prefiltered

@@ -29,7 +29,7 @@ from ._validation import positive_finite, vector
 from .errors import InputError
 from .filters import FirstOrderLowPass
 from .generator import DEFAULT_X2_0, SigmoidGenerator
-from .tracker import TrackingGenerator
+from .methods.tracker import TrackingGenerator
 
 __all__ = ["as_iosystem", "initial_state"]
 

@@ -28,7 +28,7 @@ from .errors import BoundsError
 from .generator import kernel_code
 from .limits import LIMIT_RTOL, Limits
 from .synthesis import any_input_step, synthesize
-from .tracker import JERK_SCALE, SNAP_SCALE, design
+from .methods.tracker import JERK_SCALE, SNAP_SCALE, design
 
 __all__ = ["StressResult", "stress", "INPUT_KINDS"]
 

@@ -15,7 +15,8 @@ import numpy as np
 from numba import njit, prange
 
 from . import sigmoid_generator as gen
-from . import tracker_chain as trk
+from ..methods.tracker import _tracker_kernel as trk
+from ..methods.tracker import _tracker_layout as trl
 
 STEPS, NOISE, OUTLIERS, FAST_RAMP, NAN_BURSTS, JITTERED = 0, 1, 2, 3, 4, 5
 N_KINDS = 6
@@ -76,13 +77,13 @@ def stress_tracker(seeds, kinds, limits, dts, steps, qs, orders, p_base, n: int,
         iv = np.empty(n)
         draw_input(kinds[r], n, limits[r, 1], dts[r], x, iv)
         p = p_base.copy()
-        p[trk.HMAX] = steps[r]
-        p[trk.Q] = qs[r]
-        p[trk.ORDER] = orders[r]
-        state = np.zeros((trk.N_STATE, 1))
-        state[trk.P, 0] = x[0]
-        state[trk.V, 0] = np.random.uniform(limits[r, 0], limits[r, 1])  # any initial speed within the limits
-        state[trk.VLO, 0], state[trk.VHI, 0], state[trk.AMAX, 0], state[trk.JMAX, 0] = (
+        p[trl.HMAX] = steps[r]
+        p[trl.Q] = qs[r]
+        p[trl.ORDER] = orders[r]
+        state = np.zeros((trl.N_STATE, 1))
+        state[trl.P, 0] = x[0]
+        state[trl.V, 0] = np.random.uniform(limits[r, 0], limits[r, 1])  # any initial speed within the limits
+        state[trl.VLO, 0], state[trl.VHI, 0], state[trl.AMAX, 0], state[trl.JMAX, 0] = (
             limits[r, 0], limits[r, 1], limits[r, 2], limits[r, 3])
         y = np.empty(1)
         y[0] = x[0]
@@ -93,11 +94,11 @@ def stress_tracker(seeds, kinds, limits, dts, steps, qs, orders, p_base, n: int,
         for k in range(1, n):
             y[0] = x[k]
             trk.step(state, y, iv[k], p)
-            v = state[trk.V, 0]
+            v = state[trl.V, 0]
             wv = max(wv, v / limits[r, 1] if v >= 0.0 else v / limits[r, 0])
-            wa = max(wa, abs(state[trk.A, 0]) / limits[r, 2])
-            wj = max(wj, abs(state[trk.JERK, 0]) / limits[r, 3])
-            if not (math.isfinite(v) and math.isfinite(state[trk.A, 0])):
+            wa = max(wa, abs(state[trl.A, 0]) / limits[r, 2])
+            wj = max(wj, abs(state[trl.JERK, 0]) / limits[r, 3])
+            if not (math.isfinite(v) and math.isfinite(state[trl.A, 0])):
                 wv = math.inf
         worst[r, 0] = wv
         worst[r, 1] = wa

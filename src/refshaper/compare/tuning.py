@@ -51,7 +51,7 @@ from ..generator import SigmoidGenerator
 from ..limits import exceedances, rate
 from ..series import Series
 from ..synthesis import Guarantee, k2_bar, k2_min, synthesize
-from ..tracker import PREDICTOR_ORDER, NoiseStd, TrackingGenerator, design
+from ..methods.tracker import PREDICTOR_ORDER, NoiseStd, TrackingGenerator, design
 from . import METHODS, error_metrics
 from .scenarios import Scenario
 

@@ -2,7 +2,7 @@
 
 Section 3.3.1 of the paper proposes to build the generator on the extended canonical model, one more integrator
 block, so that the second derivative fed to the control law is the output of an integrator rather than the noisy
-right side of (30); it leaves the hypothesis untested. :mod:`refshaper.tracker` is that generator (with an online
+right side of (30); it leaves the hypothesis untested. :mod:`refshaper.methods.tracker` is that generator (with an online
 predictor of the target). This study runs it in the conditions of Experiments 1b-4: the polyline (38) with the
 noise of the spec (variance 0.1, a new draw every 1e-4 s), sampled every 1e-4 s, flown by the paper's law (37) on
 the canonical plant (6) with the printed C1, C2 (:func:`refshaper.closed_loop.simulate_reference`), and reports the
@@ -32,7 +32,7 @@ import numpy as np
 from ..closed_loop import simulate_reference
 from ..errors import InputError
 from ..limits import Limits, check_limits
-from ..tracker import track
+from ..methods.tracker import track
 from .execute import REPRODUCTION_BOUNDS, reference_signal
 from .noise import held_gaussian_noise
 from .spec import ExperimentSpec

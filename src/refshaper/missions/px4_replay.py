@@ -39,7 +39,7 @@ from .._validation import positive_finite
 from ..atomic_output import output_directory
 from ..errors import InputError
 from ..limits import Limits, check_limits, peak, rate
-from ..tracker import track
+from ..methods.tracker import track
 from ..vehicle import DEFAULT_VEHICLE, Vehicle
 from .geodetic import ned_to_local, to_local
 from .mission_plots import plot_replay

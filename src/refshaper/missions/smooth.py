@@ -32,7 +32,7 @@ from ..limits import Limits, rate
 from ..multicopter import MulticopterModel, MulticopterResult
 from ..multicopter import simulate as simulate_multicopter
 from ..synthesis import synthesize
-from ..tracker import track
+from ..methods.tracker import track
 from ..vehicle import DEFAULT_VEHICLE, Vehicle
 from ._io import read_bytes, read_text
 from .csv_waypoints import parse_csv_waypoints

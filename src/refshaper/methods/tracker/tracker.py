@@ -9,7 +9,7 @@ actions, with an online predictor of the target fed forward, and a safety filter
 on every axis at every integration step, **for any input** (steps, noise, outliers, targets faster than the
 limits, NaN runs under the NaN policy) and any initial state from which the limits can be kept. The derivation,
 the rules that set every parameter from the limits, and what is guaranteed versus only measured are in
-``docs/tracker.md``; the kernel is :mod:`refshaper._kernels.tracker_chain`.
+``docs/tracker.md``; the room's files are listed in :mod:`refshaper.methods.tracker`.
 
 Faces, one kernel: :func:`track` (batch), :class:`Tracker` (streaming; ``update(sample, *, t=None)`` returns
 ``(x, dx, ddx)`` at the sample, ``update_into`` writes them allocation-free) and :class:`TrackingGenerator` (the
@@ -30,177 +30,27 @@ True
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
 from types import ModuleType
 from typing import ClassVar, Literal
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from ._kernels import tracker_chain as _kernel
-from ._validation import finite, positive_finite, sample_vector, signal_2d, vector
-from .errors import BoundsError, InputError
-from .estimator import (Estimate, KernelEstimator, KernelStream, NanPolicy, as_samples, check_nan_policy, check_out,
-                        forward_fill, intervals_of)
-from .integrators import substeps
-from .limits import Limits
-from .series import Series
+from ..._validation import finite, positive_finite, sample_vector, signal_2d, vector
+from ...errors import BoundsError, InputError
+from ...estimator import (Estimate, KernelEstimator, KernelStream, NanPolicy, as_samples, check_nan_policy, check_out,
+                          forward_fill, intervals_of)
+from ...integrators import substeps
+from ...limits import Limits
+from ...series import Series
+from . import _tracker_kernel as _kernel
+from ._tracker_layout import (FF, JERK, N_STATE, NFILT, NREJ, NRESET, VHI, VLO, XA, XJ, XR, XV, A, AMAX, JMAX, P,
+                              V)
+from .design import design
+from .predictor import PREDICTOR_ORDER, NoiseStd
+from .safety_filter import admissible, stop_velocity
 
-__all__ = ["Tracker", "TrackingGenerator", "TrackerDesign", "design", "track", "admissible", "NoiseStd"]
-
-NoiseStd = float | Literal["auto"]
-
-#: The rules that set the tracker from the limits (``docs/tracker.md``, section 3).
-BANDWIDTH_PER_JERK_TIME = 4.0   # tracker bandwidth omega = 4 J / A (at most 1 / (3 h))
-STEP_BANDWIDTH = 1.0            # h kappa3 = 3 omega h <= 1
-BRAKING_FRACTIONS = (0.5, 0.7)  # corrections undone braking at these fractions of the authority the target leaves
-SNAP_SCALE = 3e-3               # white-snap intensity of the order-4 predictor: q = 3e-3 J^3 / A
-JERK_SCALE = SNAP_SCALE / 16.0  # white-jerk intensity of the order-3 predictor: q = JERK_SCALE J A (the same omega_e
-                                # as order 4's where that equals the tracker's bandwidth 4 J / A: q3 = q4 (A / 4J)^2)
-PREDICTOR_ORDER = 4             # the predictor's default order (states position .. jerk); 3: position .. acceleration
-GATE_SIGMAS = 5.0               # an innovation beyond 5 of its standard deviations is an outlier ...
-ACCEPT_AFTER = 1                # ... unless the previous sample was one too (then: a real step)
-NOISE_CLIP, NOISE_TIME, WARMUP_SAMPLES = 3.0, 1.5, 20
-_BETA = 0.9946287364000004      # E[min(chi2_1, 9 beta)] = beta: the clipped EWMA is consistent
-SIGMA_FLOOR = 1e-12             # relative floor of the noise estimate (rounding of the samples)
-
-
-@dataclass(frozen=True)
-class TrackerDesign:
-    """Every parameter of the tracker for one set of limits and sample period (from :func:`design`).
-
-    Attributes
-    ----------
-    limits : Limits
-    dt : float
-        Nominal sample period, s.
-    step : float
-        Largest integration step ``h``, s (each interval is split into equal steps no longer than this).
-    bandwidth : float
-        Tracker bandwidth ``omega`` of the linear zone, rad/s: the error dynamics
-        ``e''' + 3 omega e'' + 3 omega^2 e' + omega^3 e = 0`` (a triple pole at ``-omega``); it is further capped by
-        the predictor's bandwidth ``omega_e`` at run time.
-    snap_intensity : float
-        ``q`` of the predictor's noise model: white snap (m^2/s^7) for ``order`` 4, white jerk (m^2/s^5) for 3.
-    noise_std : float or "auto"
-        The measurement noise the predictor assumes, m, or online estimation.
-    bandwidth_ratio : float
-        The tracker's bandwidth is at most this times the predictor's (default 1: no faster than its predictor).
-    order : int
-        The predictor's order: 4 (position, velocity, acceleration, jerk; white snap) or 3 (position, velocity,
-        acceleration; white jerk, the jerk estimate 0).
-    """
-
-    limits: Limits
-    dt: float
-    step: float
-    bandwidth: float
-    snap_intensity: float
-    noise_std: NoiseStd
-    bandwidth_ratio: float = 1.0
-    order: int = PREDICTOR_ORDER
-
-    def params(self) -> NDArray[np.float64]:
-        """The kernel's parameter vector (:mod:`refshaper._kernels.tracker_chain`)."""
-        p = np.zeros(_kernel.N_PARAMS)
-        p[_kernel.HMAX] = self.step
-        p[_kernel.NOISE] = -1.0 if self.noise_std == "auto" else float(self.noise_std)
-        p[_kernel.Q] = self.snap_intensity
-        p[_kernel.GATE] = GATE_SIGMAS
-        p[_kernel.KACC] = ACCEPT_AFTER
-        p[_kernel.CCLIP] = NOISE_CLIP
-        p[_kernel.TEWMA] = NOISE_TIME
-        p[_kernel.NWARM] = WARMUP_SAMPLES
-        p[_kernel.BETA] = _BETA
-        p[_kernel.SIGFLOOR] = SIGMA_FLOOR
-        p[_kernel.COMEGA] = BANDWIDTH_PER_JERK_TIME
-        p[_kernel.HK] = STEP_BANDWIDTH
-        p[_kernel.B1], p[_kernel.B2] = BRAKING_FRACTIONS
-        p[_kernel.FF] = 1.0
-        p[_kernel.CE] = self.bandwidth_ratio
-        p[_kernel.ORDER] = self.order
-        return p
-
-
-def _tightest(limits: Limits) -> tuple[float, float]:
-    """The smallest ``A / J`` over the axes (the fastest jerk phase) and the matching ``J^3 / A`` of the predictor."""
-    v_lo, v_hi, acc, jerk = limits.per_axis(max(1, _n_axes_of(limits)))
-    k = int(np.argmin(acc / jerk))
-    return float(acc[k] / jerk[k]), float(jerk[k] ** 3 / acc[k])
-
-
-def _n_axes_of(limits: Limits) -> int:
-    sizes = [len(v) for v in (limits.v_max, limits.accel_max, limits.jerk_max) if isinstance(v, tuple)]
-    return max(sizes + [1 if limits.vertical_axis is None else limits.vertical_axis + 1])
-
-
-def check_order(order) -> int:
-    """The predictor's order, 3 or 4 (else a one-line :class:`InputError`)."""
-    if isinstance(order, bool) or not isinstance(order, (int, np.integer)) or int(order) not in (3, 4):
-        raise InputError(f"order must be 3 or 4 (the predictor's states: position .. acceleration or .. jerk), "
-                         f"got {order!r}")
-    return int(order)
-
-
-def design(limits: Limits, dt: float, *, noise_std: NoiseStd = "auto", step: float | None = None,
-           snap_intensity: float | None = None, bandwidth_ratio: float = 1.0,
-           order: int = PREDICTOR_ORDER) -> TrackerDesign:
-    """The tracker's parameters from the limits (``docs/tracker.md``, section 3).
-
-    * bandwidth ``omega = 4 J / A`` (the tightest axis): the jerk phase ``A / J`` spans a quarter of the tracker's
-      time constant;
-    * largest integration step ``h`` with ``3 omega h <= 1``: ``h = min(dt, A / (12 J))`` by default;
-    * the predictor's white-snap intensity ``q = 3e-3 J^3 / A`` (its bandwidth then follows the noise), unless
-      ``snap_intensity`` gives it (m^2/s^7): a smaller ``q`` smooths more and lags more (``docs/tracker.md``, 4);
-    * ``order`` 3: a predictor of position, velocity and acceleration driven by white jerk of intensity
-      ``q = 1.875e-4 J A`` (m^2/s^5; ``snap_intensity`` then gives this one).
-
-    Raises
-    ------
-    BoundsError
-        ``step`` too large for the bandwidth (the message names the step that works and the limit to lower).
-    """
-    if not isinstance(limits, Limits):
-        raise InputError(f"limits must be a refshaper.Limits (v_max, accel_max, jerk_max), got {type(limits).__name__}")
-    dt = positive_finite("dt", dt)
-    if noise_std != "auto":
-        noise_std = float(noise_std) if isinstance(noise_std, (int, float)) and not isinstance(noise_std, bool) \
-            else noise_std
-        if not isinstance(noise_std, float) or not (math.isfinite(noise_std) and noise_std >= 0.0):
-            raise InputError(f"noise_std must be a number >= 0 (m) or 'auto', got {noise_std!r}")
-    order = check_order(order)
-    a_over_j, j3_over_a = _tightest(limits)
-    omega = BANDWIDTH_PER_JERK_TIME / a_over_j
-    h_ok = STEP_BANDWIDTH / (3.0 * omega)
-    if step is None:
-        h = min(dt, h_ok)
-    else:
-        h = positive_finite("step", step)
-        if h > h_ok * (1.0 + 1e-12):
-            j_ratio = STEP_BANDWIDTH / (3.0 * BANDWIDTH_PER_JERK_TIME * h)
-            raise BoundsError(
-                f"step {h:g} s is too large for the tracker's bandwidth 4 jerk_max/accel_max = {omega:.4g} rad/s "
-                f"(it needs 3 omega step <= 1): use step <= {h_ok:.4g} s (or leave step unset), or lower jerk_max "
-                f"to at most {j_ratio:.4g} accel_max per second")
-    if snap_intensity is not None:
-        q = positive_finite("snap_intensity", snap_intensity)
-    elif order == 4:
-        q = SNAP_SCALE * j3_over_a
-    else:  # J A = (J^3 / A) (A / J)^2
-        q = JERK_SCALE * j3_over_a * a_over_j * a_over_j
-    return TrackerDesign(limits, dt, h, omega, q, noise_std, positive_finite("bandwidth_ratio", bandwidth_ratio),
-                         order)
-
-
-def admissible(v: float, a: float, v_lo: float, v_hi: float, a_max: float, j_max: float, step: float) -> bool:
-    """Whether ``(v, a)`` is in the set the tracker keeps invariant: within the limits, and braking from it at the
-    jerk limit keeps the velocity within them (``v + sign(a) (a^2 / 2J + min(|a| h / 2, J h^2 / 8))`` inside
-    ``[v_lo, v_hi]``)."""
-    if not (v_lo <= v <= v_hi and abs(a) <= a_max):
-        return False
-    vs = float(_kernel.v_stop(v, a, j_max, step))
-    return v_lo <= vs <= v_hi
-
+__all__ = ["Tracker", "TrackingGenerator", "track"]
 
 class TrackingGenerator(KernelEstimator):
     """The tracking generator under the estimator contract (``name = "tracker"``).
@@ -247,19 +97,19 @@ class TrackingGenerator(KernelEstimator):
     def initial_state(self, first: NDArray[np.float64], x0: ArrayLike | None = None) -> NDArray[np.float64]:
         n = first.shape[0]
         v_lo, v_hi, acc, jerk = self.limits.per_axis(n)
-        state = np.zeros((_kernel.N_STATE, n))
-        state[_kernel.P] = first if x0 is None else vector("x0", x0, n)
+        state = np.zeros((N_STATE, n))
+        state[P] = first if x0 is None else vector("x0", x0, n)
         v0 = np.zeros(n) if self.v0 is None else vector("v0", self.v0, n)
         a0 = np.zeros(n) if self.a0 is None else vector("a0", self.a0, n)
         for j in range(n):
             if not admissible(v0[j], a0[j], v_lo[j], v_hi[j], acc[j], jerk[j], self.design.step):
                 raise BoundsError(
                     f"initial state of axis {j} (v0 = {v0[j]:g} m/s, a0 = {a0[j]:g} m/s^2) cannot be kept within the "
-                    f"limits: braking at jerk_max from it ends at {float(_kernel.v_stop(v0[j], a0[j], jerk[j], self.design.step)):.4g} "
+                    f"limits: braking at jerk_max from it ends at {stop_velocity(v0[j], a0[j], jerk[j], self.design.step):.4g} "
                     f"m/s, outside [{v_lo[j]:g}, {v_hi[j]:g}]; start with a smaller |a0| or a v0 further from the limit")
-        state[_kernel.V] = v0
-        state[_kernel.A] = a0
-        state[_kernel.VLO], state[_kernel.VHI], state[_kernel.AMAX], state[_kernel.JMAX] = v_lo, v_hi, acc, jerk
+        state[V] = v0
+        state[A] = a0
+        state[VLO], state[VHI], state[AMAX], state[JMAX] = v_lo, v_hi, acc, jerk
         return state
 
     def check_interval(self, interval: float) -> None:
@@ -288,10 +138,10 @@ class TrackingGenerator(KernelEstimator):
             _kernel.run_with_jerk(state, intervals, s, self.params(), out, jerk)
         else:
             p = self.params()
-            p[_kernel.FF] = 0.0
+            p[FF] = 0.0
             _kernel.run_feedforward(state, intervals, s, velocity, acceleration, p, out, jerk)
-        info = {**self.describe(), "filtered_steps": state[_kernel.NFILT].tolist(),
-                "rejected_samples": state[_kernel.NREJ].tolist(), "reacquisitions": state[_kernel.NRESET].tolist(),
+        info = {**self.describe(), "filtered_steps": state[NFILT].tolist(),
+                "rejected_samples": state[NREJ].tolist(), "reacquisitions": state[NRESET].tolist(),
                 "feedforward": "estimated" if velocity is None else "given"}
         return Series(t=t, x=out[0], dx=out[1], ddx=out[2], method=self.name, info=info, dddx=jerk, input=s)
 
@@ -404,14 +254,14 @@ class Tracker(KernelStream):
         super().__init__(est, dt=dt, nan_policy=nan_policy, state=preset)
         if feedforward == "given":
             self._p = self._p.copy()
-            self._p[_kernel.FF] = 0.0
+            self._p[FF] = 0.0
         self.limits = limits
         self.design = est.design
 
     @property
     def jerk(self) -> NDArray[np.float64] | None:
         """The jerk applied over the last interval, per axis (None before the first sample)."""
-        return None if self._state is None else self._state[_kernel.JERK].copy()
+        return None if self._state is None else self._state[JERK].copy()
 
     def update(self, sample: ArrayLike, *legacy, t: float | None = None, velocity: ArrayLike | None = None,  # type: ignore[override]
                acceleration: ArrayLike | None = None) -> Estimate:
@@ -441,7 +291,7 @@ class Tracker(KernelStream):
         acc = np.zeros(n) if acceleration is None else vector("acceleration", acceleration, n)
 
         def prepare(state, y):  # the estimate of this sample: the sample itself and the given derivatives
-            state[_kernel.XR], state[_kernel.XV], state[_kernel.XA], state[_kernel.XJ] = y, vel, acc, 0.0
+            state[XR], state[XV], state[XA], state[XJ] = y, vel, acc, 0.0
 
         out = np.empty((3, n))
         self._slow(sample, t, out, prepare=prepare)

@@ -20,17 +20,17 @@ from __future__ import annotations
 import importlib
 from typing import TYPE_CHECKING, Any
 
-from .errors import InputError
+from ..errors import InputError
 
 if TYPE_CHECKING:
-    from .estimator import Estimator
+    from ..estimator import Estimator
 
 __all__ = ["REGISTRY", "names", "get", "create"]
 
 #: Method name -> ``"module:Class"`` of its estimator (a :class:`refshaper.estimator.Estimator`).
 REGISTRY: dict[str, str] = {
     "generator": "refshaper.generator:SigmoidGenerator",
-    "tracker": "refshaper.tracker:TrackingGenerator",
+    "tracker": "refshaper.methods.tracker.tracker:TrackingGenerator",
     "lowpass": "refshaper.filters:FirstOrderLowPass",
     "hgo": "refshaper.baselines.hgo:HighGainObserver",
     "levant": "refshaper.baselines.levant:LevantDifferentiator",

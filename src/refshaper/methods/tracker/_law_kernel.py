@@ -1,0 +1,132 @@
+"""Kernel of the tracker's nested law: ``v_cmd``, ``a_cmd``, the nominal jerk, integrated over an interval.
+
+Over ``[t_{k-1}, t_k]`` in ``n`` equal steps ``h <= HMAX``, the estimate extrapolated back over the interval it
+closes drives the nested law ``v_cmd = v_hat - c1(e1)``, ``a_cmd = a_hat - c2(v - v_cmd)``,
+``j = j_hat - J sigma(k3 (a - a_cmd))`` (``sigma(x) = tanh(x/2)``, each correction capped by a braking curve at the
+authority the feedforward leaves, ``b1 = B1 max(A - |a_hat|, AUTH_FLOOR A)`` and
+``b2 = B2 max(J - |j_hat|, AUTH_FLOOR J)``, with ``|j_hat| = ORDER3_JERK_SHARE J`` for the order-3 predictor, which
+estimates no jerk); the safety filter (:mod:`._safety_filter_kernel`) then decides the jerk of each step. The rules
+that set the law from the limits are :mod:`.law`; the derivation is ``docs/tracker.md``, section 3.
+
+Speed: the axes are independent, so each step runs its stages for every axis in turn (the processor overlaps the
+axes' chains of ``exp``, ``sqrt`` and divisions; the numbers are those of axis by axis, bit for bit). What depends
+only on the interval, the limits and ``p`` is cached in the rows ``C_*`` (:func:`_cache`), and the nominal jerk is
+accepted with the largest rounding margin (:func:`._safety_filter_kernel._nominal_ok`) before the exact test.
+State rows and parameters: :mod:`._tracker_layout`.
+"""
+
+from __future__ import annotations
+
+import math
+
+from numba import njit
+
+from ..._kernels.elementary import tanh_exp
+from ._safety_filter_kernel import EPS, _nominal_ok, safe_jerk
+from ._tracker_layout import (ACMD, AMAX, B1, B2, CE, COMEGA, HK, HMAX, JERK, JMAX, K1, K2, K3, KW, M1, NFILT, ORDER,
+                              TEWMA, VCMD, VHI, VLO, WE, XA, XJ, XR, XV, A, C_DT, C_DTT, C_H, C_MM, C_N, C_W0, P, V)
+
+#: The braking curves of the law assume at least this fraction of the acceleration (jerk) limit is left to undo a
+#: correction when the feedforward takes the rest (``docs/tracker.md``, section 3).
+AUTH_FLOOR = 0.1
+#: The order-3 predictor has no jerk estimate: the law assumes the target takes this share of the jerk limit.
+ORDER3_JERK_SHARE = 0.5
+
+
+@njit(cache=True, inline="always", _nrt=False)
+def _capped(m: float, k: float, e: float, b: float) -> float:
+    """``m sigma(k e)`` capped by ``sqrt(2 b |e|)``: a correction that braking at ``b`` can undo within ``e``."""
+    c = m * tanh_exp(0.5 * k * e)
+    cap = math.sqrt(2.0 * b * abs(e))
+    return min(max(c, -cap), cap)
+
+
+@njit(cache=True, inline="always", _nrt=False)
+def _capped_jerk(m: float, k: float, e: float, b: float, u: float) -> float:
+    """``m sigma(k e)`` capped by the speed whose braking distance at ``b`` with the jerk phase, ``c^2/(2 b) + c b/(2 J)``,
+    is ``|e|``: ``c = sqrt(u^2 + 2 b |e|) - u``, ``u = b^2 / (2 J)``."""
+    c = m * tanh_exp(0.5 * k * e)
+    cap = math.sqrt(u * u + 2.0 * b * abs(e)) - u
+    return min(max(c, -cap), cap)
+
+
+@njit(cache=True, _nrt=False)
+def _fill_cache(st, dt: float, p) -> None:
+    hmax = p[HMAX]
+    n = max(1, int(math.ceil(dt / hmax * (1.0 - 1e-12))))
+    h = dt / n
+    dtt = dt / p[TEWMA]
+    for j in range(st.shape[1]):
+        vlo, vhi, amax, jmax = st[VLO, j], st[VHI, j], st[AMAX, j], st[JMAX, j]
+        st[C_DT, j], st[C_N, j], st[C_H, j], st[C_DTT, j] = dt, n, h, dtt
+        st[C_W0, j] = min(p[COMEGA] * jmax / amax, p[HK] / (3.0 * h))
+        st[C_MM, j] = 4.0 * EPS * (abs(vhi) + abs(vlo)) * (amax / (jmax * h) + 2.0)
+        st[M1, j] = max(vhi, -vlo)
+        st[KW, j] = math.nan
+
+
+@njit(cache=True, inline="always", _nrt=False)
+def _cache(st, dt: float, p) -> None:
+    """Make the cache rows valid for the interval ``dt`` (the limits rows and ``p`` do not change over a state's
+    life)."""
+    if st.shape[1] > 0 and st[C_DT, 0] != dt:
+        _fill_cache(st, dt, p)
+
+
+@njit(cache=True, _nrt=False)
+def integrate(st, dt: float, p) -> None:
+    """Advance every axis (the columns of the state ``st``) over the interval ``dt`` closed by the current estimate.
+
+    ``n`` equal steps ``h <= HMAX``; on step ``i`` the estimate is extrapolated back to ``tau = -dt + i h``. Each step
+    runs its three stages (``v_cmd``, ``a_cmd``, the jerk and the state's advance) for every axis in turn.
+    """
+    na = st.shape[1]
+    if na == 0:
+        return
+    _cache(st, dt, p)
+    hmax = p[HMAX]
+    n = int(st[C_N, 0])
+    h = st[C_H, 0]
+    ce, pb1, pb2 = p[CE], p[B1], p[B2]
+    for j in range(na):  # w = min(COMEGA J / A, HK / (3 h), CE omega_e)
+        w = min(st[C_W0, j], ce * st[WE, j])
+        if w != st[KW, j]:
+            m1 = st[M1, j]
+            st[K1, j] = 2.0 * (w / 3.0) / m1  # kappa1 = m1 k1 / 2 = w / 3, kappa2 = w, kappa3 = 3 w: a triple pole at -w
+            st[K2, j] = 2.0 * w / st[AMAX, j]
+            st[K3, j] = 6.0 * w / st[JMAX, j]
+            st[KW, j] = w
+    for i in range(n):
+        tau = -dt + i * h
+        for j in range(na):  # v_cmd = v_hat - c1(e1)
+            vlo, vhi = st[VLO, j], st[VHI, j]
+            x0, x1, x2, x3 = st[XR, j], st[XV, j], st[XA, j], st[XJ, j]
+            r = x0 + tau * (x1 + tau * (0.5 * x2 + tau * x3 / 6.0))
+            vh = min(max(x1 + tau * (x2 + 0.5 * tau * x3), vlo), vhi)
+            amax, jmax = st[AMAX, j], st[JMAX, j]
+            b1 = pb1 * max(amax - min(abs(x2 + tau * x3), amax), AUTH_FLOOR * amax)  # what a^ leaves to brake with
+            c1 = _capped_jerk(st[M1, j], st[K1, j], st[P, j] - r, b1, 0.5 * b1 * b1 / jmax)
+            st[VCMD, j] = min(max(vh - c1, vlo), vhi)
+        for j in range(na):  # a_cmd = a_hat - c2(v - v_cmd)
+            amax = st[AMAX, j]
+            ah = min(max(st[XA, j] + tau * st[XJ, j], -amax), amax)
+            jmax = st[JMAX, j]
+            taken = min(abs(st[XJ, j]), jmax) if p[ORDER] != 3.0 else ORDER3_JERK_SHARE * jmax  # by the target
+            b2 = pb2 * max(jmax - taken, AUTH_FLOOR * jmax)  # what the target's jerk leaves to brake with
+            c2 = _capped(amax, st[K2, j], st[V, j] - st[VCMD, j], b2)
+            st[ACMD, j] = min(max(ah - c2, -amax), amax)
+        for j in range(na):  # j = j_hat - J sigma(k3 (a - a_cmd)), then the safety filter and the exact advance
+            vlo, vhi, amax, jmax = st[VLO, j], st[VHI, j], st[AMAX, j], st[JMAX, j]
+            pos, vel, acc = st[P, j], st[V, j], st[A, j]
+            jh = min(max(st[XJ, j], -jmax), jmax)
+            jn = min(max(jh - jmax * tanh_exp(0.5 * st[K3, j] * (acc - st[ACMD, j])), -jmax), jmax)
+            if math.isfinite(jn) and _nominal_ok(vel, acc, jn, vlo, vhi, amax, jmax, h, hmax, st[C_MM, j]):
+                jerk = jn  # what safe_jerk returns then (jn is already within +-J)
+            else:
+                jerk = safe_jerk(vel, acc, jn, vlo, vhi, amax, jmax, h, hmax)
+            if jerk != jn:
+                st[NFILT, j] += 1.0
+            st[P, j] = pos + h * (vel + h * (0.5 * acc + h * jerk / 6.0))
+            st[V, j] = vel + h * (acc + 0.5 * h * jerk)
+            st[A, j] = acc + h * jerk
+            st[JERK, j] = jerk

@@ -1,0 +1,285 @@
+"""Kernel of the tracker's predictor: the target's position, velocity, acceleration and jerk, and the noise.
+
+Per axis and per sample (:func:`estimate`): a 4-state observer of the target on the chain of integrators,
+fading-memory gains (a quadruple closed-loop eigenvalue ``rho = exp(-omega_e dt)``) after a Kalman start-up
+(``ORDER = 3``: a 3-state observer of position, velocity and acceleration, a triple eigenvalue, the jerk estimate 0);
+the bandwidth ``omega_e`` follows the noise, given or estimated online from third differences of the samples
+(:func:`_noise`); an innovation gate rejects outliers and re-acquires after two rejections in a row (a real step,
+:func:`_correct`). The rules that set it are :mod:`.predictor`; the derivation is ``docs/tracker.md``, section 4.
+State rows and parameters: :mod:`._tracker_layout`.
+"""
+
+from __future__ import annotations
+
+import math
+
+from numba import njit
+
+from ._tracker_layout import (AMAX, BETA, BUF, BUFI, CCLIP, FADE, GATE, I1, I2, JMAX, KACC, ND3, NKF, NOISE, NREJ,
+                              NRESET, NSEEN, NWARM, ORDER, PK, RNOISE, S2, SIGFLOOR, SNU, V0, VHI, VLO, WE, XA, XJ, XR,
+                              XV, Y1, Y2, Y3, C_DTT, Q, REJ)
+
+
+@njit(cache=True, inline="always", _nrt=False)
+def _root8(x: float) -> float:
+    return math.sqrt(math.sqrt(math.sqrt(x)))
+
+
+@njit(cache=True, inline="always", _nrt=False)
+def fading_gains(rho: float):
+    """Scaled gains ``L_i dt^i`` that give ``(I - L H) F`` the quadruple eigenvalue ``rho`` (derived with sympy)."""
+    s = 1.0 - rho
+    r2 = rho * rho
+    return (1.0 - r2 * r2, s * s * ((11.0 * rho + 14.0) * rho + 11.0) / 6.0, 2.0 * s * s * s * (1.0 + rho),
+            s * s * s * s)
+
+
+@njit(cache=True, inline="always", _nrt=False)
+def fading_gains3(rho: float):
+    """Order 3: scaled gains ``L_i dt^i`` that give ``(I - L H) F`` (``F`` the 3-state chain) the triple eigenvalue
+    ``rho`` (derived with sympy, matching the characteristic polynomial to ``(z - rho)^3``)::
+
+        L0 = 1 - rho^3,   L1 dt = 3 (1 - rho)^2 (1 + rho) / 2,   L2 dt^2 = (1 - rho)^3.
+
+    At ``rho = 0`` it is dead-beat: the parabola through the last three samples."""
+    s = 1.0 - rho
+    return 1.0 - rho * rho * rho, 1.5 * s * s * (1.0 + rho), s * s * s
+
+
+@njit(cache=True, inline="always", _nrt=False)
+def innovation_ratio3(rho: float) -> float:
+    """Order 3: steady innovation variance over ``sigma^2`` under white noise, ``2 (rho^2 + 5 rho + 10) / (1 + rho)^5``
+    (20 at ``rho = 0``: the variance of a third difference; 1 at ``rho = 1``)."""
+    r1 = 1.0 + rho
+    r2 = r1 * r1
+    return 2.0 * ((rho + 5.0) * rho + 10.0) / (r1 * r2 * r2)
+
+
+@njit(cache=True, inline="always", _nrt=False)
+def innovation_ratio(rho: float) -> float:
+    """Steady innovation variance over ``sigma^2`` of the fading-memory observer under white noise."""
+    r1 = 1.0 + rho
+    r2 = r1 * r1
+    return 2.0 * (((rho + 7.0) * rho + 21.0) * rho + 35.0) / (r1 * r2 * r2 * r2)
+
+
+@njit(cache=True, inline="always", _nrt=False)
+def _predict(st, j: int, dt: float) -> None:
+    x0, x1, x2, x3 = st[XR, j], st[XV, j], st[XA, j], st[XJ, j]
+    st[XR, j] = x0 + dt * (x1 + dt * (0.5 * x2 + dt * x3 / 6.0))
+    st[XV, j] = x1 + dt * (x2 + 0.5 * dt * x3)
+    st[XA, j] = x2 + dt * x3
+
+
+@njit(cache=True, _nrt=False)
+def _kf_prior(st, j: int, pos_var: float, order: int) -> None:
+    """Kalman covariance from the limits: position ``pos_var``, velocity ~ V, acceleration ~ A, jerk ~ J (order 3:
+    jerk 0, the jerk row and column stay 0, so the correction leaves ``XJ`` at 0)."""
+    vm = max(st[VHI, j], -st[VLO, j])
+    d0, d1, d2 = pos_var, vm * vm, st[AMAX, j] * st[AMAX, j]
+    d3 = st[JMAX, j] * st[JMAX, j] if order == 4 else 0.0
+    for i in range(16):
+        st[PK + i, j] = 0.0
+    st[PK, j], st[PK + 5, j], st[PK + 10, j], st[PK + 15, j] = d0, d1, d2, d3
+
+
+@njit(cache=True, _nrt=False)
+def _kf_predict(st, j: int, dt: float, q: float) -> None:
+    """``P <- F P F^T + Q`` for the chain over ``dt``; white snap of intensity ``q``:
+    ``Q_ij = q dt^(7-i-j) / ((3-i)! (3-j)! (7-i-j))``."""
+    f01, f02, f03, f12, f13, f23 = dt, 0.5 * dt * dt, dt * dt * dt / 6.0, dt, 0.5 * dt * dt, dt
+    # M = F P (F upper triangular with unit diagonal)
+    for c in range(4):
+        p0, p1, p2, p3 = st[PK + c, j], st[PK + 4 + c, j], st[PK + 8 + c, j], st[PK + 12 + c, j]
+        st[PK + c, j] = p0 + f01 * p1 + f02 * p2 + f03 * p3
+        st[PK + 4 + c, j] = p1 + f12 * p2 + f13 * p3
+        st[PK + 8 + c, j] = p2 + f23 * p3
+    # P = M F^T + Q
+    fact = (6.0, 2.0, 1.0, 1.0)
+    for r in range(4):
+        m0, m1, m2, m3 = st[PK + 4 * r, j], st[PK + 4 * r + 1, j], st[PK + 4 * r + 2, j], st[PK + 4 * r + 3, j]
+        st[PK + 4 * r, j] = m0 + f01 * m1 + f02 * m2 + f03 * m3
+        st[PK + 4 * r + 1, j] = m1 + f12 * m2 + f13 * m3
+        st[PK + 4 * r + 2, j] = m2 + f23 * m3
+    for r in range(4):
+        for c in range(4):
+            st[PK + 4 * r + c, j] += q * dt ** (7 - r - c) / (fact[r] * fact[c] * (7 - r - c))
+    for r in range(4):  # keep it symmetric
+        for c in range(r + 1, 4):
+            m = 0.5 * (st[PK + 4 * r + c, j] + st[PK + 4 * c + r, j])
+            st[PK + 4 * r + c, j] = m
+            st[PK + 4 * c + r, j] = m
+
+
+@njit(cache=True, _nrt=False)
+def _kf_predict3(st, j: int, dt: float, q: float) -> None:
+    """Order 3: ``P <- F P F^T + Q`` on the upper-left 3 x 3 block of ``PK`` (row 3 and column 3 stay 0); white jerk
+    of intensity ``q``: ``Q_ij = q dt^(5-i-j) / ((2-i)! (2-j)! (5-i-j))``."""
+    f01, f02, f12 = dt, 0.5 * dt * dt, dt
+    for c in range(3):  # M = F P
+        p0, p1, p2 = st[PK + c, j], st[PK + 4 + c, j], st[PK + 8 + c, j]
+        st[PK + c, j] = p0 + f01 * p1 + f02 * p2
+        st[PK + 4 + c, j] = p1 + f12 * p2
+    fact = (2.0, 1.0, 1.0)
+    for r in range(3):  # P = M F^T + Q
+        m0, m1, m2 = st[PK + 4 * r, j], st[PK + 4 * r + 1, j], st[PK + 4 * r + 2, j]
+        st[PK + 4 * r, j] = m0 + f01 * m1 + f02 * m2
+        st[PK + 4 * r + 1, j] = m1 + f12 * m2
+    for r in range(3):
+        for c in range(3):
+            st[PK + 4 * r + c, j] += q * dt ** (5 - r - c) / (fact[r] * fact[c] * (5 - r - c))
+    for r in range(3):  # keep it symmetric
+        for c in range(r + 1, 3):
+            m = 0.5 * (st[PK + 4 * r + c, j] + st[PK + 4 * c + r, j])
+            st[PK + 4 * r + c, j] = m
+            st[PK + 4 * c + r, j] = m
+
+
+@njit(cache=True, _nrt=False)
+def _kf_correct(st, j: int, nu: float, R: float) -> float:
+    """Kalman correction with innovation ``nu`` on the predicted covariance; returns the position gain."""
+    s = st[PK, j] + R
+    k0, k1, k2, k3 = st[PK, j] / s, st[PK + 4, j] / s, st[PK + 8, j] / s, st[PK + 12, j] / s
+    kk = (k0, k1, k2, k3)
+    for r in range(4):
+        for c in range(4):
+            st[PK + 4 * r + c, j] -= kk[r] * kk[c] * s
+    st[XR, j] += k0 * nu
+    st[XV, j] += k1 * nu
+    st[XA, j] += k2 * nu
+    st[XJ, j] += k3 * nu
+    return k0
+
+
+@njit(cache=True, _nrt=False)
+def _replay(st, j: int, n: int, R: float, q: float, order: int) -> None:
+    """Start-up: restart the Kalman filter from the first buffered sample and run it over the buffer with ``R``."""
+    st[XR, j], st[XV, j], st[XA, j], st[XJ, j] = st[BUF, j], st[V0, j], 0.0, 0.0
+    _kf_prior(st, j, R, order)
+    for i in range(1, n + 1):
+        d = st[BUFI + i, j]
+        _predict(st, j, d)
+        if order == 4:
+            _kf_predict(st, j, d, q)
+        else:
+            _kf_predict3(st, j, d, q)
+        _kf_correct(st, j, st[BUF + i, j] - st[XR, j], R)
+
+
+@njit(cache=True, inline="always", _nrt=False)
+def _noise(st, j: int, y: float, dt: float, p) -> bool:
+    """The first half of :func:`estimate`: the noise estimate, ``R`` (into ``RNOISE``), ``omega_e`` (``WE``) and the
+    start-up; whether the sample goes on to :func:`_correct`."""
+    n = int(st[NSEEN, j])
+    auto = p[NOISE] < 0.0
+    q = p[Q]
+    order = 3 if p[ORDER] == 3.0 else 4
+    # noise: third differences of equally spaced samples, robust EWMA (clipped at CCLIP^2 times the estimate)
+    if auto:
+        if n >= 3 and abs(dt - st[I1, j]) <= 1e-6 * dt and abs(dt - st[I2, j]) <= 1e-6 * dt:
+            d3 = y - 3.0 * st[Y1, j] + 3.0 * st[Y2, j] - st[Y3, j]
+            z = d3 * d3 / 20.0
+            m = st[ND3, j] + 1.0
+            s2 = st[S2, j]
+            if m > 4.0:
+                z = min(z, p[CCLIP] * p[CCLIP] * s2)
+            dtt = st[C_DTT, j]  # max(dt / TEWMA, 1 / m): 1 / m < dt / TEWMA for sure once m dt / TEWMA > 1 + 1e-9
+            st[S2, j] = s2 + (dtt if m * dtt > 1.0 + 1e-9 else max(dtt, 1.0 / m)) * (z - s2)
+            st[ND3, j] = m
+        sig = math.sqrt(st[S2, j] / p[BETA]) if st[ND3, j] > 0.0 else 0.0
+    else:
+        sig = p[NOISE]
+    sig = max(sig, p[SIGFLOOR] * (1.0 + abs(y)))
+    R = sig * sig
+    st[Y3, j], st[Y2, j], st[Y1, j] = st[Y2, j], st[Y1, j], y
+    st[I2, j], st[I1, j] = st[I1, j], dt
+    if R > 0.0 and dt > 0.0:  # the steady Kalman bandwidth of the chain: (q / (R dt))^(1 / (2 order))
+        we = _root8(q / (R * dt)) if order == 4 else (q / (R * dt)) ** (1.0 / 6.0)
+    else:
+        we = math.inf
+    st[WE, j] = we
+    st[RNOISE, j] = R
+    st[NSEEN, j] = n + 1.0
+    if n == 0:  # the first sample: the level, the velocity prior of the initial state
+        st[XR, j], st[XV, j], st[XA, j], st[XJ, j] = y, st[V0, j], 0.0, 0.0
+        _kf_prior(st, j, R, order)
+        st[BUF, j] = y
+        return False
+    nw = int(p[NWARM])
+    if auto and n < nw:  # start-up: replay the buffered samples with the current noise estimate
+        st[BUF + n, j] = y
+        st[BUFI + n, j] = dt
+        if st[ND3, j] < 3.0:  # too few third differences to tell noise from motion: follow the level only
+            st[XR, j] = y
+            return False
+        _replay(st, j, n, R, q, order)
+        return False
+    return True
+
+
+@njit(cache=True, inline="always", _nrt=False)
+def _correct(st, j: int, y: float, dt: float, p) -> None:
+    """The second half of :func:`estimate` (after :func:`_noise` returned True): predict, gate, correct."""
+    auto = p[NOISE] < 0.0
+    q = p[Q]
+    order = 3 if p[ORDER] == 3.0 else 4
+    R = st[RNOISE, j]
+    we = st[WE, j]
+    nw = int(p[NWARM])
+    _predict(st, j, dt)
+    rho = math.exp(-we * dt)
+    fade = st[FADE, j] > 0.0
+    if fade:
+        ratio = innovation_ratio(rho) if order == 4 else innovation_ratio3(rho)
+        scale2 = max(ratio * R, st[SNU, j])
+    else:
+        if order == 4:
+            _kf_predict(st, j, dt, q)
+        else:
+            _kf_predict3(st, j, dt, q)
+        scale2 = st[PK, j] + R
+    nu = y - st[XR, j]
+    gate = p[GATE]
+    if gate > 0.0:
+        if fade:  # robust EWMA of nu^2: the model mismatch on top of the noise
+            c = p[CCLIP]
+            st[SNU, j] += st[C_DTT, j] * (min(nu * nu, c * c * scale2) - st[SNU, j])
+        if nu * nu > gate * gate * scale2:
+            st[REJ, j] += 1.0
+            if st[REJ, j] <= p[KACC]:  # an outlier: keep the prediction
+                st[NREJ, j] += 1.0
+                return
+            st[NRESET, j] += 1.0  # the second rejection in a row: a real step, re-acquire
+            st[REJ, j] = 0.0
+            _kf_prior(st, j, nu * nu, order)
+            st[FADE, j] = 0.0
+            st[NKF, j] = 0.0
+            fade = False
+        else:
+            st[REJ, j] = 0.0
+    if fade:
+        if order == 4:
+            g0, g1, g2, g3 = fading_gains(rho)
+            st[XR, j] += g0 * nu
+            st[XV, j] += g1 * nu / dt
+            st[XA, j] += g2 * nu / (dt * dt)
+            st[XJ, j] += g3 * nu / (dt * dt * dt)
+        else:
+            g0, g1, g2 = fading_gains3(rho)
+            st[XR, j] += g0 * nu
+            st[XV, j] += g1 * nu / dt
+            st[XA, j] += g2 * nu / (dt * dt)
+    else:
+        k0 = _kf_correct(st, j, nu, R)
+        st[NKF, j] += 1.0
+        g0 = 1.0 - rho ** 4 if order == 4 else 1.0 - rho ** 3
+        if k0 <= g0 and st[NKF, j] >= order and (not auto or st[ND3, j] >= nw):
+            st[FADE, j] = 1.0  # the Kalman gain has fallen to the fading one: switch
+            st[SNU, j] = (innovation_ratio(rho) if order == 4 else innovation_ratio3(rho)) * R
+
+
+@njit(cache=True, _nrt=False)
+def estimate(st, j: int, y: float, dt: float, p) -> None:
+    """One sample ``y`` (finite) at ``dt`` after the previous one: noise estimate, predict, gate, correct."""
+    if _noise(st, j, y, dt, p):
+        _correct(st, j, y, dt, p)

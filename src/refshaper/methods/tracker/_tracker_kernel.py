@@ -1,0 +1,116 @@
+"""Kernel of the tracking generator: its faces ``init``, ``step``, ``run``, ``stream`` (the estimator contract) and
+the batch loops with the jerk recorded or the caller's feedforward.
+
+A chain of three integrators per axis, nested sigmoid corrective actions, an online predictor of the target and a
+safety filter that keeps velocity, acceleration and jerk within limits. Per sample of interval ``dt``:
+
+1. **prediction** (:mod:`._predictor_kernel`): the target's estimate ``XR .. XJ`` and the noise;
+2. **tracking** (:mod:`._law_kernel`): the nested law over ``n`` equal steps ``h <= HMAX``;
+3. **the guarantee** (:mod:`._safety_filter_kernel`): the safe jerk of each step, the exact advance.
+
+:func:`step` runs the axes stage by stage (every axis' noise estimate, then their corrections, then
+:func:`._law_kernel.integrate`), so that the processor overlaps the axes' chains; the numbers are those of axis by
+axis, bit for bit. The method, its derivation and its guarantee are in :mod:`.tracker` and ``docs/tracker.md``;
+the state rows and parameter slots are declared once in :mod:`._tracker_layout` (re-exported here, the contract's
+``N_STATE``, ``HELD``, ``N_PARAMS``, ``STATE_NAMES``).
+"""
+
+from __future__ import annotations
+
+import math
+
+from numba import njit
+
+from ..._kernels.contract import all_finite, emit, fits, record, unpack
+from ._law_kernel import _cache, integrate
+from ._predictor_kernel import _correct, _noise, estimate
+from ._tracker_layout import (FF, GO, HELD, JERK, N_PARAMS, N_STATE, PARAMS, STATE, STATE_NAMES, V0, WE, XA, XJ, XR,
+                              XV, C_DT, P, V)
+
+__all__ = ["init", "step", "run", "stream", "run_feedforward", "run_with_jerk", "N_STATE", "N_PARAMS", "HELD",
+           "STATE_NAMES", "STATE", "PARAMS"]
+
+
+@njit(cache=True, _nrt=False)
+def step(state, y, dt: float, p) -> None:
+    """One sample ``y`` at ``dt`` after the previous: predict (or take the caller's feedforward), then track.
+
+    The axes go stage by stage (the module docstring): every axis' noise estimate, then every correction, then
+    :func:`integrate`."""
+    st = state
+    na = state.shape[1]
+    _cache(st, dt, p)
+    ff = p[FF] > 0.0
+    for j in range(na):
+        yj = y[j] if math.isfinite(y[j]) else st[HELD, j]
+        st[HELD, j] = yj
+        if ff:
+            st[GO, j] = 1.0 if _noise(st, j, yj, dt, p) else 0.0
+    if ff:
+        for j in range(na):
+            if st[GO, j] > 0.0:
+                _correct(st, j, st[HELD, j], dt, p)
+    integrate(st, dt, p)
+
+
+@njit(cache=True, _nrt=False)
+def init(state, y, p) -> None:
+    """Start at the first sample: ``P, V, A``, the limits rows and ``JERK = 0`` are presets; the estimator starts."""
+    st = state
+    for j in range(state.shape[1]):
+        yj = y[j] if math.isfinite(y[j]) else st[P, j]
+        st[HELD, j] = yj
+        for i in range(XR, N_STATE):
+            st[i, j] = 0.0
+        st[WE, j] = math.inf
+        st[V0, j] = st[V, j]
+        st[C_DT, j] = math.nan
+        if p[FF] > 0.0:
+            estimate(st, j, yj, 0.0, p)
+        else:
+            st[XR, j] = yj
+
+
+@njit(cache=True, _nrt=False)
+def run(state, intervals, signal, p, out) -> None:
+    for k in range(signal.shape[0]):
+        init(state, signal[0], p) if k == 0 else step(state, signal[k], intervals[k], p)
+        record(out, k, state)
+
+
+@njit(cache=True, _nrt=False)
+def stream(buf, y, out) -> bool:
+    if not (fits(buf, y, out, N_STATE) and all_finite(y)):
+        return False
+    dt, p, state = unpack(buf, y.shape[0], N_STATE)
+    step(state, y, dt, p), emit(out, state)
+    return True
+
+
+@njit(cache=True, _nrt=False)
+def run_feedforward(state, intervals, signal, velocity, acceleration, p, out, jerk) -> None:
+    """Batch loop with the caller's feedforward (a mission's planned speeds): ``p[FF] = 0``; the estimate of sample
+    ``k`` is ``(signal[k], velocity[k], acceleration[k], 0)``. ``jerk[k]`` receives the last jerk applied."""
+    for k in range(signal.shape[0]):
+        if k == 0:
+            init(state, signal[0], p)
+        st = state
+        for j in range(state.shape[1]):
+            st[XR, j], st[XV, j], st[XA, j], st[XJ, j] = signal[k, j], velocity[k, j], acceleration[k, j], 0.0
+            if k > 0:
+                st[HELD, j] = signal[k, j]
+        if k > 0:
+            integrate(st, intervals[k], p)
+        for j in range(state.shape[1]):
+            jerk[k, j] = st[JERK, j]
+        record(out, k, state)
+
+
+@njit(cache=True, _nrt=False)
+def run_with_jerk(state, intervals, signal, p, out, jerk) -> None:
+    """:func:`run` that also records the jerk applied over each interval (``jerk[k]``, the last step's)."""
+    for k in range(signal.shape[0]):
+        init(state, signal[0], p) if k == 0 else step(state, signal[k], intervals[k], p)
+        record(out, k, state)
+        for j in range(state.shape[1]):
+            jerk[k, j] = state[JERK, j]

@@ -1,0 +1,96 @@
+"""The tracker's state rows and parameter slots, declared once (:mod:`refshaper._kernels.layout`).
+
+Every kernel of the tracker (:mod:`._predictor_kernel`, :mod:`._law_kernel`, :mod:`._tracker_kernel`) reads the
+constants below; the Python side (:mod:`.design`, :mod:`.tracker`) reads :data:`STATE` and :data:`PARAMS`. The state
+is ``(N_STATE, n_axes)``: the output and the presets, the predictor's estimate and its bookkeeping, then working
+rows of one step (they carry nothing from one sample to the next) and a cache of what depends only on the interval,
+the limits and ``p`` (valid for the interval ``C_DT``, NaN after ``init``).
+"""
+
+from __future__ import annotations
+
+from ..._kernels.layout import Declaration
+
+NBUF = 24  #: samples the start-up buffer holds (``NWARM`` <= NBUF)
+
+_s = Declaration("tracker state")
+# the output (rows 0-2: what record and emit copy), the last jerk, the last valid sample
+P = _s.add("P", doc="position output")
+V = _s.add("V", doc="velocity output (preset: the initial velocity)")
+A = _s.add("A", doc="acceleration output (preset: the initial acceleration)")
+JERK = _s.add("JERK", doc="the jerk applied over the last step")
+HELD = _s.add("HELD", doc="the last valid sample (the NaN policy 'hold')")
+# the per-axis limits (presets)
+VLO = _s.add("VLO", label="v_lo", doc="lower velocity limit")
+VHI = _s.add("VHI", label="v_hi", doc="upper velocity limit")
+AMAX = _s.add("AMAX", label="a_max", doc="acceleration limit")
+JMAX = _s.add("JMAX", label="j_max", doc="jerk limit")
+# the predictor's estimate of the target
+XR = _s.add("XR", label="r_hat", doc="target position estimate")
+XV = _s.add("XV", label="v_hat", doc="target velocity estimate")
+XA = _s.add("XA", label="a_hat", doc="target acceleration estimate")
+XJ = _s.add("XJ", label="j_hat", doc="target jerk estimate (0 for the order-3 predictor)")
+# the noise estimate
+S2 = _s.add("S2", doc="robust EWMA of the squared third differences / 20")
+ND3 = _s.add("ND3", label="n_d3", doc="third differences seen")
+Y1 = _s.add("Y1", doc="the previous sample")
+Y2 = _s.add("Y2", doc="the sample before")
+Y3 = _s.add("Y3", doc="the sample before that")
+I1 = _s.add("I1", doc="the previous interval")
+I2 = _s.add("I2", doc="the interval before")
+# the gate and the mode
+REJ = _s.add("REJ", label="rejected", doc="rejections in a row")
+SNU = _s.add("SNU", label="s_nu", doc="robust EWMA of the squared innovation")
+FADE = _s.add("FADE", label="fading", doc="1 once the fading-memory gains replaced the Kalman start-up")
+WE = _s.add("WE", label="omega_e", doc="the predictor's bandwidth omega_e")
+NKF = _s.add("NKF", label="n_kf", doc="Kalman corrections since the (re)start")
+NSEEN = _s.add("NSEEN", label="n_seen", doc="samples seen")
+V0 = _s.add("V0", doc="the initial velocity (the estimator's prior)")
+PK = _s.add("PK", size=16, doc="Kalman covariance, 4 x 4 row-major (order 3: the upper-left 3 x 3 block)")
+BUF = _s.add("BUF", size=NBUF, doc="start-up buffer: samples")
+BUFI = _s.add("BUFI", size=NBUF, doc="start-up buffer: intervals")
+# counters
+NFILT = _s.add("NFILT", label="n_filtered", doc="steps the safety filter corrected")
+NREJ = _s.add("NREJ", label="n_rejected", doc="samples rejected as outliers")
+NRESET = _s.add("NRESET", label="n_reacquired", doc="re-acquisitions (a real step)")
+# working rows of one step
+K1 = _s.add("K1", doc="the law's slope k1 (for the bandwidth KW)")
+K2 = _s.add("K2", doc="the law's slope k2")
+K3 = _s.add("K3", doc="the law's slope k3")
+M1 = _s.add("M1", doc="the law's velocity amplitude max(v_hi, -v_lo)")
+VCMD = _s.add("VCMD", label="v_cmd", doc="the velocity command")
+ACMD = _s.add("ACMD", label="a_cmd", doc="the acceleration command")
+RNOISE = _s.add("RNOISE", label="r_noise", doc="the sample's noise variance R")
+GO = _s.add("GO", doc="1: the sample goes on to the correction")
+# the cache of what depends only on the interval, the limits and p
+C_DT = _s.add("C_DT", doc="the interval the cache is valid for")
+C_N = _s.add("C_N", doc="steps per interval")
+C_H = _s.add("C_H", doc="the step h")
+C_W0 = _s.add("C_W0", doc="the bandwidth's bound min(COMEGA J / A, HK / (3 h))")
+C_DTT = _s.add("C_DTT", doc="dt / TEWMA")
+C_MM = _s.add("C_MM", doc="the largest rounding margin of step_ok")
+KW = _s.add("KW", label="k_w", doc="the bandwidth K1 .. K3 were computed for")
+N_STATE = _s.size
+STATE = _s.done(globals())
+STATE_NAMES = STATE.names
+
+_p = Declaration("tracker parameters")
+HMAX = _p.add("HMAX", doc="the largest integration step h, s")
+NOISE = _p.add("NOISE", doc="the noise std, m (>= 0 given, < 0 estimated online)")
+Q = _p.add("Q", doc="the predictor's white-snap (order 3: white-jerk) intensity")
+GATE = _p.add("GATE", doc="innovation gate, standard deviations (0: no gate)")
+KACC = _p.add("KACC", doc="rejections in a row before a re-acquisition")
+CCLIP = _p.add("CCLIP", doc="clip of the robust EWMAs, standard deviations")
+TEWMA = _p.add("TEWMA", doc="time constant of the noise EWMA, s")
+NWARM = _p.add("NWARM", doc="start-up samples replayed (<= NBUF)")
+BETA = _p.add("BETA", doc="consistency factor of the clipped EWMA")
+SIGFLOOR = _p.add("SIGFLOOR", doc="relative floor of the noise estimate")
+COMEGA = _p.add("COMEGA", doc="bandwidth per jerk time: omega <= COMEGA J / A")
+HK = _p.add("HK", doc="step bandwidth: omega <= HK / (3 h)")
+B1 = _p.add("B1", doc="braking fraction of the velocity correction")
+B2 = _p.add("B2", doc="braking fraction of the acceleration correction")
+FF = _p.add("FF", doc="1: the predictor's feedforward, 0: the caller's (in XR .. XJ)")
+CE = _p.add("CE", doc="bandwidth ratio: omega <= CE omega_e")
+ORDER = _p.add("ORDER", doc="the predictor's order, 3 or 4")
+N_PARAMS = _p.size
+PARAMS = _p.done(globals())

@@ -1,0 +1,38 @@
+"""The tracker's predictor: the rules that set it from the limits, and its order.
+
+The predictor (kernel :mod:`._predictor_kernel`) estimates the target's position, velocity, acceleration and jerk
+(order 4, white snap of intensity ``q``) or position, velocity and acceleration (order 3, white jerk; the jerk
+estimate 0), with the noise given or estimated online from third differences; an innovation gate rejects outliers.
+Its bandwidth ``omega_e = (q / (R dt))^(1 / (2 order))`` follows the noise. ``docs/tracker.md``, section 4.
+"""
+
+from __future__ import annotations
+
+from typing import Literal
+
+import numpy as np
+
+from ...errors import InputError
+
+__all__ = ["NoiseStd", "SNAP_SCALE", "JERK_SCALE", "PREDICTOR_ORDER", "GATE_SIGMAS", "ACCEPT_AFTER", "NOISE_CLIP",
+           "NOISE_TIME", "WARMUP_SAMPLES", "SIGMA_FLOOR", "check_order"]
+
+NoiseStd = float | Literal["auto"]
+
+SNAP_SCALE = 3e-3               # white-snap intensity of the order-4 predictor: q = 3e-3 J^3 / A
+JERK_SCALE = SNAP_SCALE / 16.0  # white-jerk intensity of the order-3 predictor: q = JERK_SCALE J A (the same omega_e
+                                # as order 4's where that equals the tracker's bandwidth 4 J / A: q3 = q4 (A / 4J)^2)
+PREDICTOR_ORDER = 4             # the predictor's default order (states position .. jerk); 3: position .. acceleration
+GATE_SIGMAS = 5.0               # an innovation beyond 5 of its standard deviations is an outlier ...
+ACCEPT_AFTER = 1                # ... unless the previous sample was one too (then: a real step)
+NOISE_CLIP, NOISE_TIME, WARMUP_SAMPLES = 3.0, 1.5, 20
+_BETA = 0.9946287364000004      # E[min(chi2_1, 9 beta)] = beta: the clipped EWMA is consistent
+SIGMA_FLOOR = 1e-12             # relative floor of the noise estimate (rounding of the samples)
+
+
+def check_order(order) -> int:
+    """The predictor's order, 3 or 4 (else a one-line :class:`InputError`)."""
+    if isinstance(order, bool) or not isinstance(order, (int, np.integer)) or int(order) not in (3, 4):
+        raise InputError(f"order must be 3 or 4 (the predictor's states: position .. acceleration or .. jerk), "
+                         f"got {order!r}")
+    return int(order)

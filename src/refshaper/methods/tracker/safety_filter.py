@@ -1,0 +1,29 @@
+"""The tracker's safety filter: the invariant set it keeps, the guarantee's Python face.
+
+Whatever the law asks, the jerk of each integration step is the one closest to it whose step ends in the set ``S``
+of states from which braking at the jerk limit keeps the velocity within its limits (kernel
+:mod:`._safety_filter_kernel`; the proof is ``docs/tracker.md``, section 2). :func:`admissible` tells whether a
+state is in ``S`` (an initial state must be), :func:`stop_velocity` where braking from it takes the velocity.
+"""
+
+from __future__ import annotations
+
+from . import _safety_filter_kernel as _kernel
+
+__all__ = ["admissible", "stop_velocity"]
+
+
+def stop_velocity(v: float, a: float, j_max: float, step: float) -> float:
+    """The bound of the velocity braking from ``(v, a)`` at ``j_max`` reaches with steps ``<= step``:
+    ``v + sign(a) (a^2 / 2J + min(|a| h / 2, J h^2 / 8))``."""
+    return float(_kernel.v_stop(v, a, j_max, step))
+
+
+def admissible(v: float, a: float, v_lo: float, v_hi: float, a_max: float, j_max: float, step: float) -> bool:
+    """Whether ``(v, a)`` is in the set the tracker keeps invariant: within the limits, and braking from it at the
+    jerk limit keeps the velocity within them (``v + sign(a) (a^2 / 2J + min(|a| h / 2, J h^2 / 8))`` inside
+    ``[v_lo, v_hi]``)."""
+    if not (v_lo <= v <= v_hi and abs(a) <= a_max):
+        return False
+    vs = float(_kernel.v_stop(v, a, j_max, step))
+    return v_lo <= vs <= v_hi
