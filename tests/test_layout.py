@@ -100,10 +100,11 @@ OLD_TRACKER_NAMES = ("Tracker", "TrackingGenerator", "TrackerDesign", "design", 
 
 @pytest.mark.parametrize("old", sorted(MOVED))
 def test_an_old_import_path_warns_and_is_the_moved_module(old):
+    old, new = f"refshaper.{old}", f"refshaper.{MOVED[old]}"
     sys.modules.pop(old, None)
-    with pytest.warns(DeprecationWarning, match=MOVED[old].replace(".", r"\.")):
+    with pytest.warns(DeprecationWarning, match=new.replace(".", r"\.")):
         module = importlib.import_module(old)
-    assert module is importlib.import_module(MOVED[old])
+    assert module is importlib.import_module(new) and module.__spec__.name == new
     with warnings.catch_warnings():
         warnings.simplefilter("error")
         importlib.import_module(old)  # imported: no second warning

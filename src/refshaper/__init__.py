@@ -15,6 +15,11 @@ from typing import TYPE_CHECKING
 
 __version__ = "0.2.0"
 
+# the 0.2 paths of moved modules import the new ones, with a DeprecationWarning (one release)
+from ._moved import install as _install_moved  # noqa: E402
+
+_install_moved()
+
 #: Public name -> the module that defines it (relative to the package).
 _EXPORTS = {
     "references": None,
@@ -56,10 +61,6 @@ _EXPORTS = {
 
 #: Names of 0.1 that still work for this release, with a warning naming their replacement.
 _DEPRECATED = {"GeneratorResult": "Series", "EstimateSeries": "Series"}
-
-from ._moved import install as _install_moved  # noqa: E402
-
-_install_moved()  # the old import paths of moved modules (refshaper/_moved.py)
 
 # ``sigmoid`` names both a submodule and its function: bind the function now (the module needs NumPy only), so that
 # importing the submodule elsewhere cannot shadow it

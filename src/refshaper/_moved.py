@@ -1,9 +1,21 @@
-"""Old import paths of modules that moved in 0.3.0, kept for one release with a :class:`DeprecationWarning`.
+"""Modules moved in 0.3.0 (the concept rooms, ``docs/architecture.md``): their 0.2 import path keeps working for one
+release, with a :class:`DeprecationWarning` naming the new one.
 
-``import refshaper.tracker`` (a module of 0.2) still works: a finder on :data:`sys.meta_path`, installed by
-``refshaper/__init__.py``, answers the old name with the module now at the new path (the same module object, so
-every name and every patch of it is shared) and warns once, naming the new path. :data:`MOVED` is the one list of
-moves (CHANGELOG 0.3.0 lists them too); nothing else in the package uses the old paths. The shims go in 0.4.
+:data:`MOVED` is the one table of the moves (``CHANGELOG.md`` 0.3.0 lists the same). :class:`MovedFinder`, put on
+``sys.meta_path`` by ``refshaper/__init__.py``, answers an import of an old path with the new module itself, so
+``refshaper.tracker is refshaper.methods.tracker`` and a monkeypatch on either name patches both. No file is left
+at an old path (the package root keeps its handful of modules). Private modules (``_kernels.*``, ``_markdown``)
+moved without an alias.
+
+Examples
+--------
+>>> import importlib, warnings
+>>> import refshaper.methods.tracker
+>>> with warnings.catch_warnings():
+...     warnings.simplefilter("ignore", DeprecationWarning)
+...     old = importlib.import_module("refshaper.tracker")
+>>> old is refshaper.methods.tracker
+True
 """
 
 from __future__ import annotations
@@ -16,38 +28,42 @@ import sys
 import warnings
 from types import ModuleType
 
-__all__ = ["MOVED", "install"]
+__all__ = ["MOVED", "MovedFinder", "install"]
 
-#: Old module path -> the module that holds its public names now.
-MOVED: dict[str, str] = {
-    "refshaper.tracker": "refshaper.methods.tracker",
+#: Old module -> new module, both relative to ``refshaper``.
+MOVED = {
+    # methods/: the tracker's room
+    "tracker": "methods.tracker",
 }
 
-
-class _Alias(importlib.abc.Loader):
-    """Loads an old path as the module at its new path."""
-
-    def __init__(self, old: str, new: str) -> None:
-        self.old, self.new = old, new
-
-    def create_module(self, spec: importlib.machinery.ModuleSpec) -> ModuleType:
-        warnings.warn(f"{self.old} is deprecated since 0.3.0 and goes in 0.4: import {self.new}", DeprecationWarning,
-                      stacklevel=2)  # warnings skips importlib's frames: the import statement
-        return importlib.import_module(self.new)
-
-    def exec_module(self, module: ModuleType) -> None:
-        """Nothing to run: the module is the one already imported at its new path."""
+_ROOT = __name__.rpartition(".")[0]
 
 
-class _MovedFinder(importlib.abc.MetaPathFinder):
-    """Finds the old paths of :data:`MOVED` (and nothing else)."""
+class MovedFinder(importlib.abc.MetaPathFinder, importlib.abc.Loader):
+    """Finds an old module path of :data:`MOVED` and loads it as the new module (with a DeprecationWarning)."""
 
     def find_spec(self, fullname: str, path=None, target=None) -> importlib.machinery.ModuleSpec | None:
-        new = MOVED.get(fullname)
-        return None if new is None else importlib.util.spec_from_loader(fullname, _Alias(fullname, new))
+        root, _, rest = fullname.partition(".")
+        if root != _ROOT or rest not in MOVED:
+            return None
+        return importlib.util.spec_from_loader(fullname, self)
+
+    def create_module(self, spec: importlib.machinery.ModuleSpec) -> ModuleType:
+        new = f"{_ROOT}.{MOVED[spec.name.partition('.')[2]]}"
+        # stacklevel 2 is the importing line: the warnings module skips the import system's own frames
+        warnings.warn(f"{spec.name} is deprecated since 0.3.0 and will be removed in 0.4.0: import {new}",
+                      DeprecationWarning, stacklevel=2)
+        module = importlib.import_module(new)
+        spec.loader_state = module.__spec__  # the import system sets this alias spec on the module: keep its own
+        return module
+
+    def exec_module(self, module: ModuleType) -> None:
+        alias = module.__spec__
+        if alias is not None and alias.loader_state is not None:
+            module.__spec__ = alias.loader_state
 
 
 def install() -> None:
-    """Put the finder on :data:`sys.meta_path` (once)."""
-    if not any(isinstance(f, _MovedFinder) for f in sys.meta_path):
-        sys.meta_path.insert(0, _MovedFinder())
+    """Put one :class:`MovedFinder` on ``sys.meta_path`` (idempotent)."""
+    if not any(isinstance(f, MovedFinder) for f in sys.meta_path):
+        sys.meta_path.append(MovedFinder())
