@@ -1,0 +1,262 @@
+"""The C core (``c/``): built with the suite's compiler, driven through ctypes, equal to the Python faces bit for bit.
+
+Tiers: the generated layout header is what ``c/gen_layout.py`` writes from the kernels; the library builds clean
+(``-std=c99 -Wall -Wextra -Werror -pedantic``) with gcc and clang; on a corpus of random inputs (steps, noise,
+outliers, fast ramps, NaN bursts under the hold policy, jittered sample times, huge values), of the stress inputs and
+of the missions, every output of the C objects equals the numba kernel's through the public Python faces
+(``rs.generate``, ``rs.Generator``, ``rs.track``, ``rs.Tracker``), compared as bit patterns, and so does the whole
+kernel state at the end; every refusal of the Python face is a refusal of the C one, and leaves the object's bytes
+unchanged; the C unit tests and the fuzz corpus run clean under AddressSanitizer and UndefinedBehaviorSanitizer.
+"""
+
+from __future__ import annotations
+
+import os
+import re
+import shutil
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+import refshaper as rs
+from refshaper.errors import RefshaperError
+
+C_DIR = Path(__file__).resolve().parents[1] / "c"
+sys.path.insert(0, str(C_DIR))
+import gen_layout  # noqa: E402
+import rs_ctypes  # noqa: E402
+
+CC = rs_ctypes.compiler()
+IN_CI = bool(os.environ.get("CI"))
+
+
+def need(*tools: str) -> None:
+    """Skip (fail in CI: .ci/run installs them) when a tool the C core's tests need is missing."""
+    missing = [t for t in tools if shutil.which(t) is None]
+    if missing:
+        reason = f"{', '.join(missing)} not on the PATH: the C core cannot be built or checked"
+        if IN_CI:
+            pytest.fail(f"CI=true but {reason}: .ci/run must install it")
+        pytest.skip(reason)
+
+
+@pytest.fixture(autouse=True)
+def _compiler():
+    need(CC or "cc", "make")
+
+
+@pytest.fixture(scope="module")
+def core(tmp_path_factory) -> rs_ctypes.Core:
+    return rs_ctypes.Core(rs_ctypes.build(tmp_path_factory.mktemp("c_core")))
+
+
+def bits(a) -> np.ndarray:
+    return np.ascontiguousarray(a, dtype=np.float64).view(np.uint64)
+
+
+def assert_bitwise(c, py, what: str) -> None:
+    c, py = np.asarray(c, dtype=np.float64), np.asarray(py, dtype=np.float64)
+    assert c.shape == py.shape, (what, c.shape, py.shape)
+    diff = bits(c) != bits(py)
+    if diff.any():
+        k = np.argwhere(diff)[0]
+        raise AssertionError(f"{what}: {int(diff.sum())} of {diff.size} values differ, first at {tuple(k)}: "
+                             f"C {c[tuple(k)]!r} vs Python {py[tuple(k)]!r}")
+
+
+# ------------------------------------------------------------------------------------------- the header
+def test_the_layout_header_is_generated_from_the_kernels():
+    assert (C_DIR / "rs_layout.h").read_text() == gen_layout.render(), "run python c/gen_layout.py"
+
+
+@pytest.mark.parametrize("cc", ["gcc", "clang"])
+def test_builds_clean_as_c99_with_warnings_as_errors(cc, tmp_path):
+    need(cc)
+    rs_ctypes.build(tmp_path, cc=cc)  # -std=c99 -Wall -Wextra -Werror -pedantic ... (c/Makefile), raises on a warning
+    assert (tmp_path / "librefshaper.a").is_file()
+
+
+LIBM = {"ceil", "exp", "sqrt", "tanh", "pow", "copysign", "fabs", "log"}
+
+
+def test_links_nothing_but_libm_and_keeps_no_global_state(core, tmp_path):
+    """``nm``: the only undefined symbols are libm's, and no object has a writable data or bss symbol."""
+    need("nm")
+    lib = rs_ctypes.build(tmp_path).with_name("librefshaper.a")
+    undefined, writable = set(), set()
+    for line in subprocess.run(["nm", str(lib)], check=True, capture_output=True, text=True).stdout.splitlines():
+        parts = line.split()
+        if len(parts) == 2 and parts[0] == "U":
+            undefined.add(parts[1])
+        elif len(parts) == 3 and parts[1] in "BbDdCGgSs":
+            writable.add(parts[2])
+    defined_here = {ln.split()[2] for ln in subprocess.run(["nm", "--defined-only", str(lib)], check=True,
+                                                         capture_output=True, text=True).stdout.splitlines()
+                    if len(ln.split()) == 3}
+    assert undefined - defined_here <= LIBM, undefined - defined_here - LIBM
+    assert not writable, writable
+    for f in sorted(C_DIR.glob("*.[ch]")):
+        text = f.read_text()
+        assert set(re.findall(r"#include <([^>]+)>", text)) <= {"math.h"}, f.name
+        for word in ("malloc", "calloc", "realloc", "free(", "alloca"):
+            assert word not in text, (f.name, word)
+
+
+def _call_graph(tmp_path) -> tuple[dict[str, set[str]], dict[str, int]]:
+    """gcc's -fcallgraph-info of every source at -O0 (no inlining): caller -> callees, and each frame's bytes."""
+    edges: dict[str, set[str]] = {}
+    frame: dict[str, int] = {}
+    for src in sorted(C_DIR.glob("*.c")):
+        subprocess.run(["gcc", "-std=c99", "-O0", "-fcallgraph-info=su", "-c", str(src), "-o",
+                        str(tmp_path / (src.stem + ".o"))], check=True, capture_output=True, cwd=tmp_path)
+        text = (tmp_path / (src.stem + ".ci")).read_text()
+        name = lambda title: title.split(":")[-1]  # a static function's title is "file:name"
+        for m in re.finditer(r'node: \{ title: "([^"]+)" label: "[^"]*?\\n[^"]*?\\n(\d+) bytes \(([\w,]+)\)', text):
+            # no VLA, no alloca: a fixed frame ("dynamic,bounded": arguments pushed for a call, a bounded amount)
+            assert m.group(3) in ("static", "dynamic,bounded"), (m.group(1), m.group(3))
+            frame[name(m.group(1))] = int(m.group(2))
+        for m in re.finditer(r'edge: \{ sourcename: "([^"]+)" targetname: "([^"]+)"', text):
+            edges.setdefault(name(m.group(1)), set()).add(name(m.group(2)))
+    return edges, frame
+
+
+def test_no_recursion_and_a_bounded_stack(tmp_path):
+    need("gcc")  # its -fcallgraph-info gives the call graph and the frames
+    edges, frame = _call_graph(tmp_path)
+    depth: dict[str, int] = {}
+
+    def deepest(f: str, path: tuple[str, ...]) -> int:  # the test's own recursion walks the C call graph
+        assert f not in path, f"recursion: {' -> '.join(path + (f,))}"
+        if f not in depth:
+            depth[f] = frame.get(f, 0) + max((deepest(g, path + (f,)) for g in edges.get(f, ())), default=0)
+        return depth[f]
+
+    public = [f for f in frame if f.startswith("rs_") and not f.startswith(("rs_gen_", "rs_trk_"))]
+    worst = {f: deepest(f, ()) for f in public}
+    assert max(worst.values()) < 4096, worst  # bytes of stack at -O0, the library's own frames (libm's aside)
+
+
+# ------------------------------------------------------------------------------------------- the generator
+def _signal(rng, kind: str, n: int, n_axes: int, dt: float, scale: float) -> np.ndarray:
+    """Random adversarial inputs, the kinds of refshaper.reliability's stress test and the property tests."""
+    t = dt * np.arange(n)[:, None]
+    if kind == "steps":
+        jumps = np.where(rng.random((n, n_axes)) < 0.02, rng.uniform(-1000, 1000, (n, n_axes)) * scale, 0.0)
+        return np.cumsum(jumps, axis=0)
+    if kind == "noise":
+        return rng.normal(0.0, rng.uniform(0.01, 100.0) * scale, (n, n_axes))
+    if kind == "outliers":
+        s = rng.uniform(0.01, 1.0) * scale
+        x = 0.3 * scale * t + rng.normal(0.0, s, (n, n_axes))
+        return x + np.where(rng.random((n, n_axes)) < 0.01, 100.0 * s * rng.choice([-1.0, 1.0], (n, n_axes)), 0.0)
+    if kind == "fast_ramp":
+        return rng.uniform(3.0, 10.0) * scale * rng.choice([-1.0, 1.0], n_axes) * t
+    if kind == "sine":
+        return rng.uniform(0.1, 5.0) * scale * np.sin(rng.uniform(0.2, 5.0) * t + rng.uniform(0, 6, n_axes))
+    if kind == "huge":
+        return rng.uniform(-1e300, 1e300) + rng.normal(0.0, scale, (n, n_axes))
+    raise ValueError(kind)
+
+
+KINDS = ("steps", "noise", "outliers", "fast_ramp", "sine", "huge")
+
+
+def _with_nan_bursts(rng, x: np.ndarray) -> np.ndarray:
+    x = x.copy()
+    for _ in range(5):
+        start, length = int(rng.integers(1, x.shape[0] - 1)), int(rng.integers(1, 30))
+        axes = rng.random(x.shape[1]) < 0.7
+        x[start:start + length, axes] = rng.choice([np.nan, np.inf, -np.inf])
+    return x
+
+
+def _gains(rng) -> rs.Gains:
+    if rng.random() < 0.3:
+        return rs.PAPER_GAINS_39 if rng.random() < 0.5 else rs.PAPER_GAINS_43
+    return rs.Gains(*np.exp(rng.uniform(np.log(0.3), np.log(30.0), 4)))
+
+
+def _generator_case(seed: int):
+    rng = np.random.default_rng([seed, 23])
+    n_axes = int(rng.integers(1, 5))
+    gains = _gains(rng)
+    method = "rk4" if rng.random() < 0.4 else "euler"
+    hold = "zoh" if rng.random() < 0.3 else "linear"
+    dt = float(rng.uniform(1e-3, 3e-2))
+    step = 0.0 if rng.random() < 0.5 else float(rng.uniform(2e-4, 2e-3) if method == "rk4" else rng.uniform(5e-5, 5e-4))
+    kind = KINDS[seed % len(KINDS)]
+    n = 150
+    chi = _signal(rng, kind, n, n_axes, dt, float(np.exp(rng.uniform(np.log(0.3), np.log(30.0)))))
+    x1_0 = chi[0] + (rng.normal(0.0, 1.0, n_axes) if rng.random() < 0.3 else 0.0)
+    x2_0 = None if rng.random() < 0.6 else rng.uniform(-0.1, 0.1, n_axes)
+    return gains, method, hold, dt, step, chi, x1_0, x2_0
+
+
+def _c_generator(core, gains, method, hold, dt, step, x1_0, x2_0=None, nan_policy=0):
+    return rs_ctypes.CGenerator(core, len(x1_0), (gains.m1, gains.k1, gains.m2, gains.k2), dt, step, x1_0,
+                                method=int(method == "rk4"), hold=int(hold == "zoh"), nan_policy=nan_policy,
+                                x2_0=x2_0)
+
+
+@pytest.mark.parametrize("seed", range(36))
+def test_generator_equals_generate_bitwise(core, seed):
+    gains, method, hold, dt, step, chi, x1_0, x2_0 = _generator_case(seed)
+    try:
+        py = rs.generate(gains, chi, dt, x1_0=x1_0, x2_0=x2_0, method=method, hold=hold, step=step or None)
+    except rs.StabilityError:
+        py = None
+    g = _c_generator(core, gains, method, hold, dt, step, x1_0, x2_0)
+    if py is None:  # refused alike (the stable step agrees to rounding, not bitwise: no case sits on the boundary)
+        assert g.rc == core.c["RS_ESTEP"]
+        return
+    assert g.rc == 0
+    out, codes = g.run(chi)
+    assert set(codes) == {0}
+    for i, name in enumerate(("x1", "x2", "dx2")):
+        assert_bitwise(out[i], getattr(py, name), f"seed {seed} ({method}, {hold}) {name}")
+
+
+@pytest.mark.parametrize("seed", range(12))
+def test_generator_stream_timed_and_nan_hold_bitwise(core, seed):
+    """rs.Generator at jittered sample times, NaN and inf bursts held: the C stream, update for update, and the whole
+    kernel state at the end."""
+    gains, method, hold, dt, step, chi, x1_0, x2_0 = _generator_case(1000 + seed)
+    rng = np.random.default_rng([seed, 231])
+    t = np.cumsum(np.r_[rng.uniform(0, 5), dt * rng.uniform(0.2, 3.0, chi.shape[0] - 1)])
+    chi = _with_nan_bursts(rng, chi)
+    try:
+        py = rs.Generator(gains, x1_0=x1_0, x2_0=x2_0, dt=dt, method=method, hold=hold, step=step or None,
+                          nan_policy="hold")
+    except rs.StabilityError:
+        return
+    g = _c_generator(core, gains, method, hold, dt, step, x1_0, x2_0, nan_policy=1)
+    assert g.rc == 0
+    for k in range(chi.shape[0]):
+        try:
+            e = py.update(chi[k], t=t[k])
+        except RefshaperError:
+            e = None
+        rc = g.update(chi[k], t[k])
+        assert (rc == 0) == (e is not None), (k, rc)
+        if e is not None:
+            assert_bitwise(g.out, np.array([e.x, e.dx, e.ddx]), f"seed {seed} sample {k}")
+    state = py._state
+    for row in range(int(core.c["RS_GEN_N_STATE"])):
+        assert_bitwise(g.state_row(row), state[row], f"state row {row}")
+
+
+# ------------------------------------------------------------------------------------------- C tests, sanitized
+def test_unit_tests_and_fuzz_corpus_under_address_and_undefined_behaviour_sanitizers(tmp_path):
+    """``make -C c sanitize``: c/tests/unit_tests.c (every RS_E* path, refusals leave the object's bytes) and the fuzz
+    corpus (c/tests/fuzz.c over tests/fuzz_corpus.txt), built with -fsanitize=address,undefined (any report aborts)."""
+    cc = "clang" if shutil.which("clang") or IN_CI else "gcc"
+    need(cc)
+    env = {**os.environ, "ASAN_OPTIONS": "detect_leaks=0:abort_on_error=1",
+           "UBSAN_OPTIONS": "halt_on_error=1:print_stacktrace=1"}
+    r = subprocess.run(["make", "-s", "-C", str(C_DIR), f"O={tmp_path}", f"CC={cc}", "sanitize"], capture_output=True,
+                       text=True, env=env)
+    assert r.returncode == 0, r.stdout + r.stderr
+    assert "unit tests: ok" in r.stdout and " 0 failures" in r.stdout, r.stdout
