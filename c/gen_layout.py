@@ -20,14 +20,20 @@ HEADER = Path(__file__).resolve().parent / "rs_layout.h"
 
 def sources() -> dict:
     """The Python modules the layouts come from: the ONE place to change when a module moves."""
+    from types import SimpleNamespace
+
     import refshaper.generator as generator_face
     import refshaper.integrators as integrators
-    import refshaper.tracker as tracker_face
     from refshaper import _validation
-    from refshaper._kernels import sigmoid_generator, stepping, tracker_chain
+    from refshaper._kernels import sigmoid_generator, stepping
+    from refshaper.methods.tracker import _law_kernel, _safety_filter_kernel, _tracker_layout, law, predictor
 
+    # the tracker's rows and slots are declared once in _tracker_layout.STATE / PARAMS (plain data: as_dict())
+    tracker_kernel = SimpleNamespace(**vars(_tracker_layout), EPS=_safety_filter_kernel.EPS,
+                                     AUTH_FLOOR=_law_kernel.AUTH_FLOOR, ORDER3_JERK_SHARE=_law_kernel.ORDER3_JERK_SHARE)
+    tracker_face = SimpleNamespace(**{**vars(law), **vars(predictor)})
     return {"generator_kernel": sigmoid_generator, "generator_face": generator_face, "stepping": stepping,
-            "tracker_kernel": tracker_chain, "tracker_face": tracker_face, "integrators": integrators,
+            "tracker_kernel": tracker_kernel, "tracker_face": tracker_face, "integrators": integrators,
             "validation": _validation}
 
 
