@@ -9,7 +9,7 @@ import math
 
 import numpy as np
 import pytest
-from hypothesis import given, settings
+from hypothesis import assume, given, settings
 from hypothesis import strategies as st
 
 from refshaper import BoundsError, InputError, Limits, Tracker, TrackingGenerator, track
@@ -21,6 +21,7 @@ from refshaper.limits import LIMIT_RTOL
 from refshaper.methods.tracker import admissible, design
 
 import naive_tracker as naive
+import step_check
 
 SMALL = Limits(v_max=5.0, accel_max=3.0, jerk_max=4.0)
 DT = 0.01
@@ -115,12 +116,50 @@ def limits_and_input(draw):
     v = draw(st.floats(0.3, 30.0))
     acc = draw(st.floats(0.1, 30.0))
     jerk = draw(st.floats(0.1, 300.0))
-    vertical = draw(st.booleans())
-    lim = (Limits(v, acc, jerk, v_up_max=v * draw(st.floats(0.1, 1.0)), v_down_max=v * draw(st.floats(0.1, 1.0)),
-                  accel_vertical_max=acc * draw(st.floats(0.1, 1.0)), vertical_axis=1)
-           if vertical else Limits(v, acc, jerk))
+    mode = draw(st.sampled_from(["symmetric", "vertical", "per_axis"]))
+    if mode == "vertical":
+        lim = Limits(v, acc, jerk, v_up_max=v * draw(st.floats(0.1, 1.0)), v_down_max=v * draw(st.floats(0.1, 1.0)),
+                     accel_vertical_max=acc * draw(st.floats(0.1, 1.0)), vertical_axis=1)
+    elif mode == "per_axis":  # a limit of its own per axis, the last one vertical
+        f = [draw(st.floats(0.1, 1.0)) for _ in range(7)]
+        lim = Limits((v, v * f[0], v * f[1]), (acc, acc * f[2], acc * f[3]), (jerk, jerk * f[4], jerk * f[5]),
+                     v_up_max=v * f[6], v_down_max=v * f[1], vertical_axis=2)
+    else:
+        lim = Limits(v, acc, jerk)
     kind = draw(st.sampled_from(["steps", "noise", "outliers", "fast_ramp", "nan_bursts", "jittered"]))
-    return lim, kind, draw(st.integers(0, 2**31 - 1)), draw(st.floats(1e-3, 5e-2))
+    start = draw(st.sampled_from(["rest", "inside", "boundary"]))
+    return lim, kind, draw(st.integers(0, 2**31 - 1)), draw(st.floats(1e-3, 5e-2)), start
+
+
+def admissible_start(lim, h, start, rng, n_axes=3):
+    """``(v0, a0)`` per axis in the invariant set S: rest, uniform in S, or on its boundary (braking ends on a limit)."""
+    v_lo, v_hi, acc, jerk = lim.per_axis(n_axes)
+    v0, a0 = np.zeros(n_axes), np.zeros(n_axes)
+    for j in range(n_axes):
+        if start == "rest":
+            continue
+        a = rng.uniform(-acc[j], acc[j])
+        d = a * a / (2 * jerk[j]) + min(abs(a) * h / 2, jerk[j] * h * h / 8)  # docs/tracker.md, section 2
+        lo, hi = (v_lo[j], v_hi[j] - d) if a > 0 else (v_lo[j] + d, v_hi[j])
+        if lo > hi:
+            continue
+        v = hi if start == "boundary" and a > 0 else lo if start == "boundary" else rng.uniform(lo, hi)
+        while not admissible(v, a, v_lo[j], v_hi[j], acc[j], jerk[j], h):  # rounding: move inward by ulps
+            v = np.nextafter(v, lo if a > 0 else hi)
+        v0[j], a0[j] = v, a
+    return v0, a0
+
+
+def checked(lim, dt, t, x, start, rng, **kw):
+    """The run through the kernel's checking path (every step observed, NaN fed to the kernel), which must give
+    bitwise the numbers of the production face ``run(..., nan_policy="hold")``, and every step within the limits."""
+    est = TrackingGenerator(lim, dt=dt, **kw)
+    v0, a0 = admissible_start(lim, est.design.step, start, rng)
+    est = TrackingGenerator(lim, dt=dt, v0=v0, a0=a0, **kw)
+    out, obs = step_check.tracker_run(est, t, x)
+    res = est.run(t, x, nan_policy="hold")
+    assert np.array_equal(out, np.stack([res.x, res.dx, res.ddx]))  # the checking path is the production kernel
+    step_check.assert_within(obs, lim)
 
 
 def adversarial(kind, rng, n, v, dt):
@@ -147,26 +186,52 @@ def adversarial(kind, rng, n, v, dt):
 @settings(max_examples=60, deadline=None)
 @given(case=limits_and_input())
 def test_no_limit_is_ever_broken_on_adversarial_inputs(case):
-    lim, kind, seed, dt = case
+    lim, kind, seed, dt, start = case
     rng = np.random.default_rng(seed)
     t, x = adversarial(kind, rng, 600, float(np.max(lim.v_max)), dt)
-    res = TrackingGenerator(lim, dt=dt).run(t, x, nan_policy="hold")
-    within_limits(res, lim)
+    checked(lim, dt, t, x, start, rng)
+
+
+def in_S(v, a, vlo, vhi, A, J, hmax, tol=0.0):
+    """The invariant set S of docs/tracker.md, section 2, written from its definition (not the kernel's function):
+    within the limits, and braking at J with steps <= hmax ends within [vlo, vhi]: v + sign(a) (a^2 / 2J +
+    min(|a| hmax / 2, J hmax^2 / 8))."""
+    d = a * a / (2.0 * J) + min(abs(a) * hmax / 2.0, J * hmax * hmax / 8.0)
+    vs = v + math.copysign(d, a)
+    s = tol * (abs(vlo) + abs(vhi))
+    return vlo - s <= v <= vhi + s and abs(a) <= A * (1 + tol) and vlo - s <= vs <= vhi + s
+
+
+def step_extremes(v, a, j, h):
+    """Lowest and highest velocity over a step of constant jerk j from (v, a): its ends and, where a changes sign
+    inside the step, the extremum v - a^2 / 2j."""
+    v1 = v + a * h + 0.5 * j * h * h
+    a1 = a + j * h
+    vals = [v, v1] + ([v - a * a / (2.0 * j)] if a * a1 < 0.0 else [])
+    return min(vals), max(vals), v1, a1
 
 
 @settings(max_examples=200, deadline=None)
-@given(v=st.floats(-1.0, 1.0), a=st.floats(-1.0, 1.0), jn=st.floats(-1e300, 1e300) | st.just(math.nan),
-       h=st.floats(1e-4, 0.1), J=st.floats(0.1, 100.0))
-def test_safety_filter_keeps_any_admissible_state_admissible(v, a, jn, h, J):
+@given(u=st.floats(0.0, 1.0), a=st.floats(-1.0, 1.0), jn=st.lists(st.floats(-1e300, 1e300) | st.just(math.nan),
+       min_size=1, max_size=30), hmax=st.floats(1e-4, 0.1), hfrac=st.floats(1e-3, 1.0), J=st.floats(0.1, 100.0),
+       boundary=st.booleans())
+def test_safety_filter_keeps_any_admissible_state_admissible(u, a, jn, hmax, hfrac, J, boundary):
+    # a state anywhere in S (or on its boundary), steps of any h <= hmax, any sequence of nominal jerks (NaN too):
+    # every step's jerk within J, the velocity within its limits at every instant of the step, the state in S after
     vlo, vhi, A = -1.5, 3.0, 2.0
-    v, a = 3.0 * v, 2.0 * a
-    if not admissible(v, a, vlo, vhi, A, J, h):
-        return
-    j = SF.safe_jerk(v, a, jn, vlo, vhi, A, J, h, h)
-    assert abs(j) <= J
-    v1, a1 = v + a * h + 0.5 * j * h * h, a + j * h
-    assert abs(a1) <= A * (1 + 1e-12) and vlo * (1 + 1e-12) <= v1 <= vhi * (1 + 1e-12)
-    assert admissible(v1, a1, vlo - 1e-12, vhi + 1e-12, A * (1 + 1e-12), J, h)
+    a = A * a
+    d = a * a / (2 * J) + min(abs(a) * hmax / 2, J * hmax * hmax / 8)
+    lo, hi = (vlo, vhi - d) if a > 0 else (vlo + d, vhi)
+    assume(lo <= hi)
+    v = (hi if a > 0 else lo) if boundary else lo + u * (hi - lo)
+    assume(in_S(v, a, vlo, vhi, A, J, hmax))
+    h = hmax * hfrac
+    for jk in jn:
+        j = SF.safe_jerk(v, a, jk, vlo, vhi, A, J, h, hmax)
+        assert abs(j) <= J
+        lo_v, hi_v, v, a = step_extremes(v, a, j, h)
+        assert vlo * (1 + 1e-12) <= lo_v and hi_v <= vhi * (1 + 1e-12), (lo_v, hi_v)
+        assert in_S(v, a, vlo, vhi, A, J, hmax, tol=1e-12)
 
 
 # --- faces, twin ---------------------------------------------------------------------------------------------------
@@ -369,11 +434,10 @@ def test_order3_zero_steady_error_on_ramps_and_parabolas(name, make):
 @settings(max_examples=40, deadline=None)
 @given(case=limits_and_input())
 def test_no_limit_is_ever_broken_on_adversarial_inputs_order3(case):
-    lim, kind, seed, dt = case
+    lim, kind, seed, dt, start = case
     rng = np.random.default_rng(seed)
     t, x = adversarial(kind, rng, 600, float(np.max(lim.v_max)), dt)
-    res = TrackingGenerator(lim, dt=dt, order=3).run(t, x, nan_policy="hold")
-    within_limits(res, lim)
+    checked(lim, dt, t, x, start, rng, order=3)
 
 
 def test_order_is_threaded_through_every_face_and_validated():

@@ -20,6 +20,7 @@ import math
 from numba import njit
 
 from .contract import all_finite, emit, fits, record, unpack
+from .step_observer import observe_euler_step
 from .stepping import hold_points, substeps
 
 X1, X2, DX2, HELD = 0, 1, 2, 3
@@ -63,8 +64,11 @@ def _explicit_step(x1: float, x2: float, a1: float, chi_mid: float, chi_end: flo
 
 @njit(cache=True, inline="always", _nrt=False)
 def _advance(state, y, n_sub: int, h: float, m1: float, k1: float, m2: float, k2: float, rk4: bool,
-             linear: bool) -> None:
-    """Integrate every axis over ``n_sub`` steps of ``h`` from the held sample to ``y``, then evaluate ``DX2``."""
+             linear: bool, obs, step_max: float) -> None:
+    """Integrate every axis over ``n_sub`` steps of ``h`` from the held sample to ``y``, then evaluate ``DX2``.
+
+    ``obs``: ``None`` (compiled away) or the observer of :mod:`.step_observer`, told of every sub-step (the velocity
+    at its ends, the acceleration at its start, ``h / step_max``)."""
     for j in range(state.shape[1]):
         x1 = state[X1, j]
         x2 = state[X2, j]
@@ -74,7 +78,9 @@ def _advance(state, y, n_sub: int, h: float, m1: float, k1: float, m2: float, k2
             c0, cm, ce = hold_points(c, y[j], i, n_sub, linear)
             if i > 0:
                 a = accel(x1, x2, c0, m1, k1, m2, k2)
+            x2_start = x2
             x1, x2 = _explicit_step(x1, x2, a, cm, ce, m1, k1, m2, k2, h, rk4)
+            observe_euler_step(obs, j, x2_start, a, x2, h, step_max)
         state[X1, j] = x1
         state[X2, j] = x2
         state[DX2, j] = accel(x1, x2, y[j], m1, k1, m2, k2)
@@ -82,11 +88,13 @@ def _advance(state, y, n_sub: int, h: float, m1: float, k1: float, m2: float, k2
 
 
 @njit(cache=True, _nrt=False)
-def step(state, y, dt: float, p) -> None:
-    """Integrate every axis over ``dt`` from the held sample to ``y`` (sub-steps and hold of :mod:`.stepping`)."""
+def step(state, y, dt: float, p, obs=None) -> None:
+    """Integrate every axis over ``dt`` from the held sample to ``y`` (sub-steps and hold of :mod:`.stepping`).
+
+    ``obs`` (the checking path, :mod:`.step_observer`): omitted in production, where it compiles to nothing."""
     code = int(p[CODE])
     n_sub, h = substeps(dt, p[STEP])
-    _advance(state, y, n_sub, h, p[M1], p[K1], p[M2], p[K2], (code & 1) != 0, (code & 2) != 0)
+    _advance(state, y, n_sub, h, p[M1], p[K1], p[M2], p[K2], (code & 1) != 0, (code & 2) != 0, obs, p[STEP])
 
 
 @njit(cache=True, _nrt=False)
@@ -108,7 +116,7 @@ def run(state, intervals, signal, p, out) -> None:
         if dt != last:
             n_sub, h = substeps(dt, step_max)
             last = dt
-        _advance(state, signal[k], n_sub, h, m1, k1, m2, k2, rk4, linear)
+        _advance(state, signal[k], n_sub, h, m1, k1, m2, k2, rk4, linear, None, step_max)
         record(out, k, state)
 
 
@@ -119,3 +127,12 @@ def stream(buf, y, out) -> bool:
     dt, p, state = unpack(buf, y.shape[0], N_STATE)
     step(state, y, dt, p), emit(out, state)
     return True
+
+
+@njit(cache=True, _nrt=False)
+def run_observed(state, intervals, signal, p, out, obs) -> None:
+    """:func:`run` through the checking path: :func:`step` per sample with the observer ``obs`` of
+    :mod:`.step_observer` (the same numbers as :func:`run`: its sub-step plan is a function of the interval alone)."""
+    for k in range(signal.shape[0]):
+        step(state, signal[k], 0.0 if k == 0 else intervals[k], p, obs)
+        record(out, k, state)

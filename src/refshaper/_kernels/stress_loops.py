@@ -1,10 +1,16 @@
 """Kernels of the stress test of the guarantees (:mod:`refshaper.reliability`): many random runs, inputs drawn in the
 kernel, only the worst ratio of each guaranteed quantity to its limit kept per run.
 
+The runs go through the checking path of the production kernels (the same source, with the observer of
+:mod:`.step_observer`): every integration sub-step is checked, with the velocity's extremum inside a constant-jerk
+step, not only the state at the samples (which is also kept, to show what a sample-level check misses).
+
 Inputs (``draw_input``), one kind per run, from numba's per-thread generator seeded with the run's seed (so a run
 does not depend on how runs are split across threads): random steps of up to 1000 times the speed limit times a
 second, white noise of up to 100 times that, 1 % outliers of 100 sigma on a moving target, ramps at 3 to 10 times
-the speed limit, NaN bursts (held, the NaN policy "hold"), and irregular, jittered sample times.
+the speed limit, NaN bursts, and irregular, jittered sample times. The NaN bursts reach the tracker's kernel as NaN
+(it holds them itself, the NaN policy "hold"); the paper's generator, whose kernel has no NaN policy, gets them held
+as its ``NanHold`` wrapper hands them on.
 """
 
 from __future__ import annotations
@@ -15,16 +21,20 @@ import numpy as np
 from numba import njit, prange
 
 from . import sigmoid_generator as gen
+from . import step_observer as so
 from ..methods.tracker import _tracker_kernel as trk
 from ..methods.tracker import _tracker_layout as trl
+from ..methods.tracker._safety_filter_kernel import v_stop
 
 STEPS, NOISE, OUTLIERS, FAST_RAMP, NAN_BURSTS, JITTERED = 0, 1, 2, 3, 4, 5
 N_KINDS = 6
 
 
 @njit(cache=True)
-def draw_input(kind: int, n: int, scale: float, dt: float, x, iv) -> None:
-    """Fill ``x`` (n,) and the intervals ``iv`` (n,) with an input of ``kind``; ``scale`` is the speed limit (m/s)."""
+def draw_input(kind: int, n: int, scale: float, dt: float, x, iv, raw_nan: bool = False) -> None:
+    """Fill ``x`` (n,) and the intervals ``iv`` (n,) with an input of ``kind``; ``scale`` is the speed limit (m/s).
+
+    ``raw_nan``: the NaN bursts are NaN (else held at the last valid sample, what a ``NanHold`` wrapper passes on)."""
     iv[0] = 0.0
     for k in range(1, n):
         iv[k] = dt if kind != JITTERED else dt * np.random.uniform(0.2, 3.0)
@@ -53,11 +63,11 @@ def draw_input(kind: int, n: int, scale: float, dt: float, x, iv) -> None:
         for k in range(n):
             level += np.random.normal(0.0, 5.0 * scale * dt)
             x[k] = level + np.random.normal(0.0, 0.1 * scale)
-        for _ in range(5):  # held at the last valid value (nan_policy "hold"): the value the kernel sees
+        for _ in range(5):  # NaN, or held at the last valid value (nan_policy "hold")
             start = np.random.randint(1, n - 1)
             length = np.random.randint(1, 50)
             for k in range(start, min(n, start + length)):
-                x[k] = x[start - 1]
+                x[k] = math.nan if raw_nan else x[start - 1]
     else:  # jittered times, steps and noise
         t = 0.0
         for k in range(n):
@@ -65,72 +75,139 @@ def draw_input(kind: int, n: int, scale: float, dt: float, x, iv) -> None:
             x[k] = np.random.normal(0.0, 10.0 * scale) + (100.0 * scale if k > n // 2 else 0.0)
 
 
+
+#: Columns of ``worst`` (tracker): the step-level worst ratios, the sub-steps checked, the largest ``h / HMAX``, the
+#: sample-level velocity ratio (the old check, kept to show what it misses), and the initial state's class.
+W_V, W_A, W_J, W_NSTEP, W_HRATIO, W_V_SAMPLE = 0, 1, 2, 3, 4, 5
+N_WORST = 6
+#: Initial states: at rest, anywhere in the admissible set ``S``, on its boundary (braking ends on a velocity limit).
+INIT_REST, INIT_INSIDE, INIT_BOUNDARY = 0, 1, 2
+
+
+@njit(cache=True)
+def _initial_state(vlo: float, vhi: float, amax: float, jmax: float, hmax: float, how: int):
+    """``(v0, a0)`` in the set ``S`` the tracker keeps invariant (``safety_filter.admissible``): at rest with a random
+    velocity, uniform over ``S`` (rejection from the box), or on its boundary (``a0`` random, ``v0`` where braking from
+    it ends on a limit, moved inward by ulps until admissible)."""
+    if how == INIT_REST:
+        return np.random.uniform(vlo, vhi), 0.0
+    for _ in range(1000):
+        v = np.random.uniform(vlo, vhi)
+        a = np.random.uniform(-amax, amax)
+        if how == INIT_BOUNDARY:
+            d = v_stop(0.0, a, jmax, hmax)  # the braking overshoot of a (signed)
+            v = vhi - d if a > 0.0 else vlo - d
+            if not (vlo <= v <= vhi):
+                continue
+            for _ in range(64):
+                vs = v_stop(v, a, jmax, hmax)
+                if vlo <= vs <= vhi:
+                    break
+                v = np.nextafter(v, vlo if a > 0.0 else vhi)
+        vs = v_stop(v, a, jmax, hmax)
+        if vlo <= v <= vhi and vlo <= vs <= vhi:
+            return v, a
+    return np.random.uniform(vlo, vhi), 0.0
+
+
 @njit(cache=True, parallel=True)
-def stress_tracker(seeds, kinds, limits, dts, steps, qs, orders, p_base, n: int, worst) -> None:
-    """Run ``len(seeds)`` tracker runs of ``n`` samples on one axis: run ``r`` has limits ``limits[r]`` = (v_lo, v_hi,
+def stress_tracker(seeds, kinds, limits, n_axes, dts, steps, qs, orders, inits, p_base, n: int, worst) -> None:
+    """Run ``len(seeds)`` tracker runs of ``n`` samples through the checking path of its kernel: run ``r`` has
+    ``n_axes[r]`` axes (1, or 3 with limits of their own), axis ``i`` the limits ``limits[r, i]`` = (v_lo, v_hi,
     a_max, j_max), sample period ``dts[r]``, largest step ``steps[r]``, predictor order ``orders[r]`` (3 or 4) and its
-    intensity ``qs[r]``.
-    ``worst[r]`` receives the largest ``v / v_hi`` (or ``v / v_lo``), ``|a| / a_max``, ``|j| / j_max`` at every step."""
+    intensity ``qs[r]``, initial state of class ``inits[r]`` (:func:`_initial_state`), NaN bursts as NaN.
+    ``worst[r]`` receives the columns ``W_*`` over every sub-step of every axis: ``v / v_hi`` or ``v / v_lo`` (with
+    the extremum inside each step), ``|a| / a_max``, ``|j| / j_max``, the sub-steps, ``h / HMAX``, and the velocity
+    ratio at the samples only."""
     for r in prange(seeds.shape[0]):
         np.random.seed(seeds[r])
-        x = np.empty(n)
+        na = n_axes[r]
+        x = np.empty((n, na))
         iv = np.empty(n)
-        draw_input(kinds[r], n, limits[r, 1], dts[r], x, iv)
+        col = np.empty(n)
+        for i in range(na):
+            draw_input(kinds[r], n, limits[r, i, 1], dts[r], col, iv, True)
+            x[:, i] = col
+        if kinds[r] == JITTERED:  # one time base for every axis
+            np.random.seed(seeds[r] + 1)
+            for k in range(1, n):
+                iv[k] = dts[r] * np.random.uniform(0.2, 3.0)
         p = p_base.copy()
         p[trl.HMAX] = steps[r]
         p[trl.Q] = qs[r]
         p[trl.ORDER] = orders[r]
-        state = np.zeros((trl.N_STATE, 1))
-        state[trl.P, 0] = x[0]
-        state[trl.V, 0] = np.random.uniform(limits[r, 0], limits[r, 1])  # any initial speed within the limits
-        state[trl.VLO, 0], state[trl.VHI, 0], state[trl.AMAX, 0], state[trl.JMAX, 0] = (
-            limits[r, 0], limits[r, 1], limits[r, 2], limits[r, 3])
-        y = np.empty(1)
-        y[0] = x[0]
+        state = np.zeros((trl.N_STATE, na))
+        for i in range(na):
+            vlo, vhi, amax, jmax = limits[r, i, 0], limits[r, i, 1], limits[r, i, 2], limits[r, i, 3]
+            state[trl.P, i] = x[0, i]
+            state[trl.V, i], state[trl.A, i] = _initial_state(vlo, vhi, amax, jmax, steps[r], inits[r])
+            state[trl.VLO, i], state[trl.VHI, i], state[trl.AMAX, i], state[trl.JMAX, i] = vlo, vhi, amax, jmax
+        obs = np.empty((na, so.N_OBS))
+        so.reset(obs)
+        y = np.empty(na)
+        y[:] = x[0]
         trk.init(state, y, p)
-        wv = 0.0
-        wa = 0.0
-        wj = 0.0
+        ws = 0.0
+        for i in range(na):  # the initial state counts
+            v = state[trl.V, i]
+            obs[i, so.O_VMAX], obs[i, so.O_VMIN], obs[i, so.O_AABS] = v, v, abs(state[trl.A, i])
         for k in range(1, n):
-            y[0] = x[k]
-            trk.step(state, y, iv[k], p)
-            v = state[trl.V, 0]
-            wv = max(wv, v / limits[r, 1] if v >= 0.0 else v / limits[r, 0])
-            wa = max(wa, abs(state[trl.A, 0]) / limits[r, 2])
-            wj = max(wj, abs(state[trl.JERK, 0]) / limits[r, 3])
-            if not (math.isfinite(v) and math.isfinite(state[trl.A, 0])):
+            y[:] = x[k]
+            trk.step(state, y, iv[k], p, obs)
+            for i in range(na):
+                v = state[trl.V, i]
+                ws = max(ws, v / limits[r, i, 1] if v >= 0.0 else v / limits[r, i, 0])
+                if not (math.isfinite(v) and math.isfinite(state[trl.A, i])):
+                    ws = math.inf
+        wv = wa = wj = wh = 0.0
+        ns = 0.0
+        for i in range(na):
+            hi, lo = obs[i, so.O_VMAX], obs[i, so.O_VMIN]
+            wv = max(wv, hi / limits[r, i, 1], lo / limits[r, i, 0])
+            if not (math.isfinite(hi) and math.isfinite(lo) and math.isfinite(obs[i, so.O_AABS])):
                 wv = math.inf
-        worst[r, 0] = wv
-        worst[r, 1] = wa
-        worst[r, 2] = wj
+            wa = max(wa, obs[i, so.O_AABS] / limits[r, i, 2])
+            wj = max(wj, obs[i, so.O_JABS] / limits[r, i, 3])
+            wh = max(wh, obs[i, so.O_HRATIO])
+            ns += obs[i, so.O_NSTEP]
+        worst[r, W_V], worst[r, W_A], worst[r, W_J] = wv, wa, wj
+        worst[r, W_NSTEP], worst[r, W_HRATIO], worst[r, W_V_SAMPLE] = ns, wh, ws
 
 
 @njit(cache=True, parallel=True)
 def stress_generator(seeds, kinds, gains_idx, gains, v_max, a_max, dts, n: int, worst) -> None:
-    """Run ``len(seeds)`` runs of the paper's generator (Euler, steps ``gains[g, STEP]``) on one axis: run ``r`` uses the
-    gains row ``gains_idx[r]`` (a kernel parameter vector) with limits ``v_max[g]``, ``a_max[g]``. ``worst[r]`` gets
-    the largest ``|x2| / V_bar`` and ``|dx2| / (3 g U)`` over the samples (the step's end states)."""
+    """Run ``len(seeds)`` runs of the paper's generator (Euler, steps ``gains[g, STEP]``) on one axis through the
+    checking path of its kernel: run ``r`` uses the gains row ``gains_idx[r]`` (a kernel parameter vector) with limits
+    ``v_max[g]``, ``a_max[g]``. ``worst[r]`` gets the largest ``|x2| / V_bar`` and ``|dx2| / (3 g U)`` over every
+    Euler sub-step (the velocity at both ends, the slope of the step), the sub-steps, the largest ``h / STEP`` and the
+    speed ratio at the samples only (columns ``W_V, W_A, W_NSTEP, W_HRATIO, W_V_SAMPLE`` less one: 0, 1, 2, 3, 4)."""
     for r in prange(seeds.shape[0]):
         np.random.seed(seeds[r])
         g = gains_idx[r]
         x = np.empty(n)
         iv = np.empty(n)
-        draw_input(kinds[r], n, v_max[g], dts[r], x, iv)
+        draw_input(kinds[r], n, v_max[g], dts[r], x, iv, False)
         p = gains[g].copy()
         state = np.empty((gen.N_STATE, 1))
         state[gen.X1, 0] = x[0]
         state[gen.X2, 0] = np.random.uniform(-1.0, 1.0) * v_max[g]  # any initial speed within the bound
+        obs = np.empty((1, so.N_OBS))
+        so.reset(obs)
         y = np.empty(1)
         y[0] = x[0]
         gen.init(state, y, p)
-        wv = 0.0
-        wa = 0.0
+        ws = abs(state[gen.X2, 0]) / v_max[g]
         for k in range(1, n):
             y[0] = x[k]
-            gen.step(state, y, iv[k], p)
-            wv = max(wv, abs(state[gen.X2, 0]) / v_max[g])
-            wa = max(wa, abs(state[gen.DX2, 0]) / a_max[g])
+            gen.step(state, y, iv[k], p, obs)
+            ws = max(ws, abs(state[gen.X2, 0]) / v_max[g])
             if not math.isfinite(state[gen.X2, 0]):
-                wv = math.inf
+                ws = math.inf
+        wv = max(obs[0, so.O_VMAX], -obs[0, so.O_VMIN]) / v_max[g]
+        if not (math.isfinite(obs[0, so.O_VMAX]) and math.isfinite(obs[0, so.O_VMIN])):
+            wv = math.inf
         worst[r, 0] = wv
-        worst[r, 1] = wa
+        worst[r, 1] = obs[0, so.O_AABS] / a_max[g]
+        worst[r, 2] = obs[0, so.O_NSTEP]
+        worst[r, 3] = obs[0, so.O_HRATIO]
+        worst[r, 4] = ws

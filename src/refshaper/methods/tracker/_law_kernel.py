@@ -22,6 +22,7 @@ import math
 from numba import njit
 
 from ..._kernels.elementary import tanh_exp
+from ..._kernels.step_observer import observe_jerk_step
 from ._safety_filter_kernel import EPS, _nominal_ok, safe_jerk
 from ._tracker_layout import (ACMD, AMAX, B1, B2, CE, COMEGA, HK, HMAX, JERK, JMAX, K1, K2, K3, KW, M1, NFILT, ORDER,
                               TEWMA, VCMD, VHI, VLO, WE, XA, XJ, XR, XV, A, C_DT, C_DTT, C_H, C_MM, C_N, C_W0, P, V)
@@ -53,8 +54,8 @@ def _capped_jerk(m: float, k: float, e: float, b: float, u: float) -> float:
 @njit(cache=True, _nrt=False)
 def _fill_cache(st, dt: float, p) -> None:
     hmax = p[HMAX]
-    n = max(1, int(math.ceil(dt / hmax * (1.0 - 1e-12))))
-    h = dt / n
+    n = max(1, int(math.ceil(dt / hmax * (1.0 - 1e-12))))  # a whole number of steps up to rounding stays that number
+    h = min(dt / n, hmax)  # ... and no step beyond HMAX, not even by that rounding: the braking bound assumes h <= HMAX
     dtt = dt / p[TEWMA]
     for j in range(st.shape[1]):
         vlo, vhi, amax, jmax = st[VLO, j], st[VHI, j], st[AMAX, j], st[JMAX, j]
@@ -74,11 +75,13 @@ def _cache(st, dt: float, p) -> None:
 
 
 @njit(cache=True, _nrt=False)
-def integrate(st, dt: float, p) -> None:
+def integrate(st, dt: float, p, obs=None) -> None:
     """Advance every axis (the columns of the state ``st``) over the interval ``dt`` closed by the current estimate.
 
     ``n`` equal steps ``h <= HMAX``; on step ``i`` the estimate is extrapolated back to ``tau = -dt + i h``. Each step
-    runs its three stages (``v_cmd``, ``a_cmd``, the jerk and the state's advance) for every axis in turn.
+    runs its three stages (``v_cmd``, ``a_cmd``, the jerk and the state's advance) for every axis in turn. ``obs``:
+    omitted in production (compiled to nothing), else the observer of :mod:`refshaper._kernels.step_observer`, told
+    of every step (the checking path of the stress test and the property tests).
     """
     na = st.shape[1]
     if na == 0:
@@ -130,3 +133,4 @@ def integrate(st, dt: float, p) -> None:
             st[V, j] = vel + h * (acc + 0.5 * h * jerk)
             st[A, j] = acc + h * jerk
             st[JERK, j] = jerk
+            observe_jerk_step(obs, j, vel, acc, jerk, st[V, j], st[A, j], h, hmax)

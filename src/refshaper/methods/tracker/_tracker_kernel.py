@@ -27,16 +27,16 @@ from ._predictor_kernel import _correct, _noise, estimate
 from ._tracker_layout import (FF, GO, HELD, JERK, N_PARAMS, N_STATE, PARAMS, STATE, STATE_NAMES, V0, WE, XA, XJ, XR,
                               XV, C_DT, P, V)
 
-__all__ = ["init", "step", "run", "stream", "run_feedforward", "run_with_jerk", "N_STATE", "N_PARAMS", "HELD",
-           "STATE_NAMES", "STATE", "PARAMS"]
+__all__ = ["init", "step", "run", "stream", "run_feedforward", "run_with_jerk", "run_observed", "N_STATE",
+           "N_PARAMS", "HELD", "STATE_NAMES", "STATE", "PARAMS"]
 
 
 @njit(cache=True, _nrt=False)
-def step(state, y, dt: float, p) -> None:
+def step(state, y, dt: float, p, obs=None) -> None:
     """One sample ``y`` at ``dt`` after the previous: predict (or take the caller's feedforward), then track.
 
     The axes go stage by stage (the module docstring): every axis' noise estimate, then every correction, then
-    :func:`integrate`."""
+    :func:`integrate` (``obs``: its observer, omitted in production)."""
     st = state
     na = state.shape[1]
     _cache(st, dt, p)
@@ -50,7 +50,7 @@ def step(state, y, dt: float, p) -> None:
         for j in range(na):
             if st[GO, j] > 0.0:
                 _correct(st, j, st[HELD, j], dt, p)
-    integrate(st, dt, p)
+    integrate(st, dt, p, obs)
 
 
 @njit(cache=True, _nrt=False)
@@ -88,9 +88,10 @@ def stream(buf, y, out) -> bool:
 
 
 @njit(cache=True, _nrt=False)
-def run_feedforward(state, intervals, signal, velocity, acceleration, p, out, jerk) -> None:
+def run_feedforward(state, intervals, signal, velocity, acceleration, p, out, jerk, obs=None) -> None:
     """Batch loop with the caller's feedforward (a mission's planned speeds): ``p[FF] = 0``; the estimate of sample
-    ``k`` is ``(signal[k], velocity[k], acceleration[k], 0)``. ``jerk[k]`` receives the last jerk applied."""
+    ``k`` is ``(signal[k], velocity[k], acceleration[k], 0)``. ``jerk[k]`` receives the last jerk applied; ``obs``:
+    the observer of every step (the checking path), omitted in production."""
     for k in range(signal.shape[0]):
         if k == 0:
             init(state, signal[0], p)
@@ -100,7 +101,7 @@ def run_feedforward(state, intervals, signal, velocity, acceleration, p, out, je
             if k > 0:
                 st[HELD, j] = signal[k, j]
         if k > 0:
-            integrate(st, intervals[k], p)
+            integrate(st, intervals[k], p, obs)
         for j in range(state.shape[1]):
             jerk[k, j] = st[JERK, j]
         record(out, k, state)
@@ -114,3 +115,13 @@ def run_with_jerk(state, intervals, signal, p, out, jerk) -> None:
         record(out, k, state)
         for j in range(state.shape[1]):
             jerk[k, j] = state[JERK, j]
+
+
+@njit(cache=True, _nrt=False)
+def run_observed(state, intervals, signal, p, out, obs) -> None:
+    """:func:`run` through the checking path: the same :func:`step`, with the observer ``obs`` of
+    :mod:`refshaper._kernels.step_observer` told of every integration step (non-finite samples held by
+    :func:`step` itself, the NaN policy "hold" inside the kernel)."""
+    for k in range(signal.shape[0]):
+        init(state, signal[0], p) if k == 0 else step(state, signal[k], intervals[k], p, obs)
+        record(out, k, state)
