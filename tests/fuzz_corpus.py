@@ -559,6 +559,14 @@ def check(case: Case, command: Command, folder: Path, support: dict) -> tuple[st
 
 
 # --------------------------------------------------------------------------------------------- the table
+def cell(verdicts: list[str] | None) -> str:
+    """A cell of the table: ``exit 2 (refused)``, ``exit 0 (results)``, both, or ``n/a`` (no such case)."""
+    if not verdicts:
+        return "n/a"
+    r, ok = verdicts.count("refused"), verdicts.count("result")
+    return f"exit 2 ({r})" if not ok else f"exit 0 ({ok})" if not r else f"exit 2 ({r}), exit 0 ({ok})"
+
+
 def table(root: Path) -> str:
     """Run the corpus (in process) and return the markdown table input class x command -> outcome."""
     support = support_files(root / "support")
@@ -573,19 +581,23 @@ def table(root: Path) -> str:
     head = "| input class | " + " | ".join(f"`{c}`" for c in COMMANDS) + " |"
     rows = [head, "|---|" + "---|" * len(COMMANDS)]
     for cls in classes:
-        cells = []
-        for cname in COMMANDS:
-            v = results.get((cls, cname))
-            if not v:
-                cells.append("n/a")
-            else:
-                r, ok = v.count("refused"), v.count("result")
-                cells.append(f"exit 2 ({r})" if not ok else f"exit 0 ({ok})" if not r else f"exit 2 ({r}), exit 0 ({ok})")
-        rows.append(f"| {cls} | " + " | ".join(cells) + " |")
+        rows.append(f"| {cls} | " + " | ".join(cell(results.get((cls, cname))) for cname in COMMANDS) + " |")
     return "\n".join(rows)
 
 
-if __name__ == "__main__":  # pragma: no cover
-    import tempfile
+def documented(doc: Path) -> dict[tuple[str, str], str]:
+    """The cells of the ``fuzz`` block of ``doc``: (input class, command) -> cell text."""
+    text = doc.read_text(encoding="utf-8")
+    block = text.split("<!-- fuzz:begin -->", 1)[1].split("<!-- fuzz:end -->", 1)[0]
+    rows = [r for r in block.splitlines() if r.startswith("|")]
+    commands = [c.strip().strip("`") for c in rows[0].strip("|").split("|")][1:]
+    cells = {}
+    for r in rows[2:]:
+        parts = [c.strip() for c in r.strip("|").split("|")]
+        for cname, c in zip(commands, parts[1:]):
+            cells[(parts[0], cname)] = c
+    return cells
 
-    print(table(Path(tempfile.mkdtemp(prefix="refshaper-fuzz-"))))
+
+if __name__ == "__main__":  # pragma: no cover
+    print("the table is written into docs/reliability.md by: python benchmarks/fuzz_table.py")

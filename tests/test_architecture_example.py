@@ -32,7 +32,7 @@ from refshaper.wrappers import NanHold
 DOC = Path(__file__).resolve().parents[1] / "docs" / "architecture.md"
 KERNEL_FILE = "src/refshaper/_kernels/alpha_beta_filter.py"
 ESTIMATOR_FILE = "src/refshaper/baselines/alpha_beta.py"
-REGISTRY_FILE = "src/refshaper/methods.py"
+REGISTRY_FILE = "src/refshaper/methods/__init__.py"
 FIELDS = ("x", "dx", "ddx")
 
 

@@ -251,7 +251,7 @@ def test_generator_stream_timed_and_nan_hold_bitwise(core, seed):
 # ------------------------------------------------------------------------------------------- C tests, sanitized
 def test_unit_tests_and_fuzz_corpus_under_address_and_undefined_behaviour_sanitizers(tmp_path):
     """``make -C c sanitize``: c/tests/unit_tests.c (every RS_E* path, refusals leave the object's bytes) and the fuzz
-    corpus (c/tests/fuzz.c over tests/fuzz_corpus.txt), built with -fsanitize=address,undefined (any report aborts)."""
+    corpus (c/tests/fuzz.c over c/tests/fuzz_corpus.txt), built with -fsanitize=address,undefined (any report aborts)."""
     cc = "clang" if shutil.which("clang") or IN_CI else "gcc"
     need(cc)
     env = {**os.environ, "ASAN_OPTIONS": "detect_leaks=0:abort_on_error=1",

@@ -24,6 +24,7 @@ from hypothesis import strategies as st
 import refshaper
 
 SRC = str(Path(refshaper.__file__).resolve().parents[1])
+DOCS = Path(__file__).resolve().parents[1] / "docs"
 
 
 @pytest.fixture(scope="module")
@@ -34,10 +35,17 @@ def support(tmp_path_factory):
 @pytest.mark.parametrize("command", list(fc.COMMANDS))
 def test_every_case_of_the_corpus_ends_in_a_result_or_one_line(command, support, tmp_path):
     cmd = fc.COMMANDS[command]
-    verdicts = {}
+    verdicts: dict[str, set] = {}
+    counted: dict[str, list] = {}
     for i, case in enumerate(fc.corpus(cmd.kind)):
         verdict, _ = fc.check(case, cmd, tmp_path / str(i), support)
         verdicts.setdefault(case.cls, set()).add(verdict)
+        counted.setdefault(case.cls, []).append(verdict)
+    # every cell of the table in docs/reliability.md (benchmarks/fuzz_table.py writes it) is what the corpus gives
+    doc = fc.documented(DOCS / "reliability.md")
+    column = {cls: c for (cls, cname), c in doc.items() if cname == command}
+    assert column == {cls: fc.cell(counted.get(cls)) for cls in column}, "docs/reliability.md's fuzz table is stale"
+    assert set(counted) <= set(column), f"classes missing from the documented table: {set(counted) - set(column)}"
     # every class of issue 11 is in the corpus of every command (times: their analogue where a format has none)
     expected = {"binary garbage", "empty file", "truncated file", "directory", "missing file", "wrong encoding",
                 "huge 1e300", "tiny 1e-300", "subnormal 5e-324", "non-finite", "a million rows"}
