@@ -27,7 +27,7 @@ import time
 from pathlib import Path
 
 import refshaper as rs
-from refshaper._markdown import replace_block
+from refshaper.output.markdown import replace_block
 from refshaper.errors import RefshaperError
 from refshaper.missions import Mission, load_input, read_ulog, replay, smooth_mission
 from refshaper.vehicle import DEFAULT_VEHICLE

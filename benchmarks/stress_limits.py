@@ -19,7 +19,7 @@ from pathlib import Path
 
 
 from refshaper import __version__
-from refshaper._markdown import replace_block
+from refshaper.output.markdown import replace_block
 from refshaper.limits import LIMIT_RTOL
 from refshaper.reliability import INPUT_KINDS, stress
 

@@ -101,7 +101,7 @@ def main() -> int:
     print(section)
     if not args.no_write:
         sys.path.insert(0, str(SRC))
-        from refshaper._markdown import replace_block
+        from refshaper.output.markdown import replace_block
 
         replace_block(DOC, "lanes", section, heading="## Monte Carlo lanes")
     return 0

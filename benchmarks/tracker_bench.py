@@ -32,7 +32,7 @@ from pathlib import Path
 import numpy as np
 
 import refshaper as rs
-from refshaper._markdown import replace_block
+from refshaper.output.markdown import replace_block
 from refshaper.baselines.ruckig_online import RuckigOnline
 from refshaper.constants import GRAVITY
 from refshaper.limits import rate

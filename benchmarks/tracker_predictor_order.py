@@ -32,7 +32,7 @@ from pathlib import Path
 import numpy as np
 
 import refshaper as rs
-from refshaper._markdown import replace_block
+from refshaper.output.markdown import replace_block
 from refshaper._kernels import tracker_chain as K
 from refshaper.compare import scenarios, tuning
 from refshaper.compare.comparison import score

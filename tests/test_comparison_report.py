@@ -84,7 +84,7 @@ def test_update_docs_replaces_only_the_marked_block(tmp_path):
 
 
 def test_a_benchmark_block_is_rewritten_in_place_appended_under_a_heading_or_refused(tmp_path):
-    from refshaper._markdown import replace_block
+    from refshaper.output.markdown import replace_block
     from refshaper.errors import InputError
 
     doc = tmp_path / "b.md"

@@ -11,9 +11,9 @@ import numpy as np
 import pytest
 
 from conftest import SHARED_DATA
-from refshaper import html_report
+from refshaper.output import html as html_report
 from refshaper.cli import main
-from refshaper.html_report import MAX_POINTS, HtmlReport, Panel, Trace, Trace3D, decimation
+from refshaper.output.html import MAX_POINTS, HtmlPage, Panel, Trace, Trace3D, decimation
 
 BOX = SHARED_DATA / "missions" / "px4_MC_mission_box.plan"
 needs_plotly = pytest.mark.skipif(not html_report.available(), reason="plotly is not installed (refshaper[report])")
@@ -37,7 +37,7 @@ def test_decimation_rule():
 
 @needs_plotly
 def test_page_is_self_contained_and_states_the_decimation(tmp_path):
-    page = HtmlReport("demo <page>", intro="an `intro`")
+    page = HtmlPage("demo <page>", intro="an `intro`")
     page.section("Tables")
     page.table(["quantity", "value", "verdict"], [["speed", "1.0", "ok"], ["jerk", "9", "EXCEEDED"]],
                caption="limits")
@@ -61,7 +61,7 @@ def test_page_is_self_contained_and_states_the_decimation(tmp_path):
 def test_missing_plotly_names_the_extra(monkeypatch):
     monkeypatch.setitem(sys.modules, "plotly.io", None)
     with pytest.raises(ImportError, match=r'pip install "refshaper\[report\]"'):
-        HtmlReport("x").to_html()
+        HtmlPage("x").to_html()
 
 
 # --- the commands ------------------------------------------------------------------------------------------

@@ -58,7 +58,7 @@ def browser():
 
 @pytest.fixture(scope="module")
 def reports(tmp_path_factory):
-    from refshaper import html_report
+    from refshaper.output import html as html_report
 
     if not html_report.available():
         _need("the test extra (plotly)", "plotly is not installed")

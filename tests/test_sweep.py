@@ -7,7 +7,7 @@ import math
 import numpy as np
 import pytest
 
-from refshaper import html_report
+from refshaper.output import html as html_report
 from refshaper.cli import main
 from refshaper.errors import InputError
 from refshaper.experiments import load_experiment

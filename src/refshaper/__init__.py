@@ -15,6 +15,11 @@ from typing import TYPE_CHECKING
 
 __version__ = "0.2.0"
 
+# the 0.2 paths of moved modules import the new ones, with a DeprecationWarning (one release)
+from ._moved import install as _install_moved  # noqa: E402
+
+_install_moved()
+
 #: Public name -> the module that defines it (relative to the package).
 _EXPORTS = {
     "references": None,

@@ -10,7 +10,7 @@ never switches backends).
 
 Interruptions: SIGINT (Ctrl-C, ``KeyboardInterrupt``), and SIGTERM and SIGHUP, which :func:`main` turns into an
 exception for the time of the command, unwind the command like an error, so that its all-or-nothing output
-(:func:`refshaper.atomic_output.output_directory`) removes what it had written and its worker processes are
+(:func:`refshaper.output.atomic.output_directory`) removes what it had written and its worker processes are
 stopped; the command then prints one line and exits with 128 + the signal number (130, 143, 129).
 """
 

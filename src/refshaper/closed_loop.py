@@ -24,7 +24,7 @@ from ._kernels import loop as _kernel
 from ._validation import positive_finite, signal_2d, vector
 from .constants import GRAVITY
 from .controller import PAPER_C1, PAPER_C2
-from .dataframes import axis_columns, frame
+from .output.dataframes import axis_columns, frame
 from .errors import FlightModeError, InputError
 from .filters import FilterConstant
 from .gains import Gains

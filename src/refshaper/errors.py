@@ -39,4 +39,4 @@ class FlightModeError(RefshaperError):
 
 class OutputError(RefshaperError):
     """An output could not be written (the disk full, a file-size limit, permissions): nothing was written, and an
-    existing output is unchanged (:func:`refshaper.atomic_output.output_directory`)."""
+    existing output is unchanged (:func:`refshaper.output.atomic.output_directory`)."""

@@ -3,7 +3,7 @@
 A :class:`Series` holds the estimates of a signal and of its derivatives at the sample times, as arrays of
 shape ``(n_samples, n_axes)``, or ``(n_signals, n_samples, n_axes)`` for a batch of many signals (the
 optional leading *channel axis*, see :attr:`Series.n_signals`). It is data: conversions (:meth:`to_csv`,
-:meth:`to_dataframe`) and :meth:`plot` only read it, and plotting lives in :mod:`refshaper.plotting`.
+:meth:`to_dataframe`) and :meth:`plot` only read it, and plotting lives in :mod:`refshaper.output.plots`.
 
 Column names of a table (``to_csv``, ``to_dataframe``; documented once in ``docs/data.md``): ``t`` (s), then
 per axis ``a`` (``0, 1, ...`` or the names in ``info["axes"]``) ``input_a``, ``x_a``, ``dx_a``, ``ddx_a``,
@@ -22,7 +22,7 @@ from collections.abc import Mapping
 import numpy as np
 from numpy.typing import NDArray
 
-from .dataframes import pandas
+from .output.dataframes import pandas
 
 __all__ = ["Estimate", "Series", "SERIES_FIELDS"]
 
@@ -189,6 +189,6 @@ class Series:
 
     def plot(self, *, fig=None, axis: int | None = None, title: str | None = None):
         """Draw x, dx, ddx (and the input) against time on ``fig`` (a new figure if None); return the figure."""
-        from .plotting import plot_series
+        from .output.plots import plot_series
 
         return plot_series(self, fig=fig, axis=axis, title=title)

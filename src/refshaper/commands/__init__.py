@@ -1,10 +1,10 @@
 """Sub-commands of the ``refshaper`` CLI, one module ``cmd_<name>`` each, registered by
 :func:`refshaper.cli.build_parser`; and the output options they share (``--format``, ``--html`` / ``--no-html``).
 
-``report.html`` (:mod:`refshaper.html_report`) is written by default when plotly is installed; when it is not, the
+``report.html`` (:mod:`refshaper.output.html`) is written by default when plotly is installed; when it is not, the
 command says so once on stderr and writes everything else. ``--html`` asks for it explicitly: then a missing plotly
 is refused at once (one line, exit 2, nothing written). ``--format parquet`` writes the tables as Parquet files
-(:mod:`refshaper.table_files`); missing pandas or pyarrow is refused at once too.
+(:mod:`refshaper.output.tables`); missing pandas or pyarrow is refused at once too.
 """
 
 from __future__ import annotations
@@ -15,9 +15,9 @@ from dataclasses import dataclass
 from pathlib import Path
 from collections.abc import Callable
 
-from .. import html_report
+from ..output import html as html_page
 from .._optional import MissingDependencyError
-from ..table_files import FORMATS, check_format, convert_tables
+from ..output.tables import FORMATS, check_format, convert_tables
 
 
 def nonnegative_int(text: str) -> int:
@@ -56,7 +56,7 @@ class Outputs:
     @property
     def html_wanted(self) -> bool:
         """Whether ``report.html`` will be written."""
-        return self.html == "require" or (self.html == "auto" and html_report.available())
+        return self.html == "require" or (self.html == "auto" and html_page.available())
 
     def finish(self, folder: Path, write_html: Callable[[Path], object] | None = None) -> None:
         """In the command's temporary output folder, after its own files: ``report.html`` (through
@@ -65,7 +65,7 @@ class Outputs:
             write_html(Path(folder) / "report.html")
         elif write_html is not None and self.html == "auto":
             print(f"refshaper {self.command}: warning: report.html not written: it needs plotly "
-                  f"(pip install \"refshaper[{html_report.EXTRA}]\")", file=sys.stderr)
+                  f"(pip install \"refshaper[{html_page.EXTRA}]\")", file=sys.stderr)
         convert_tables(folder, self.format)
 
 
@@ -74,7 +74,7 @@ def output_options(args: argparse.Namespace, command: str) -> Outputs:
     fmt = getattr(args, "format", "csv")
     check_format(fmt)
     html = getattr(args, "html", "off")
-    if html == "require" and not html_report.available():
+    if html == "require" and not html_page.available():
         raise MissingDependencyError(f"--html needs the optional package plotly: pip install "
-                                     f"\"refshaper[{html_report.EXTRA}]\"")
+                                     f"\"refshaper[{html_page.EXTRA}]\"")
     return Outputs(command, fmt, html)

@@ -7,7 +7,7 @@ import importlib.util
 import sys
 import time
 
-from ..atomic_output import check_output, output_directory
+from ..output.atomic import check_output, output_directory
 from ..compare import METHODS
 from ..compare.comparison import compare_tasks
 from ..compare.comparison_html import write_comparison_html

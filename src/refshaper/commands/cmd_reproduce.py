@@ -5,7 +5,7 @@ from __future__ import annotations
 import argparse
 import sys
 
-from ..atomic_output import output_directory
+from ..output.atomic import output_directory
 from ..errors import InputError
 from ..experiments.reproduce import reproduce
 from ..experiments.reproduction_html import write_reproduction_html

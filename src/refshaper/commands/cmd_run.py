@@ -5,7 +5,7 @@ from __future__ import annotations
 import argparse
 import sys
 
-from ..atomic_output import check_output, output_directory
+from ..output.atomic import check_output, output_directory
 from ..errors import InputError
 from ..experiments import check_fits, load_experiment, run_experiment
 from ..experiments.run_files import write_run

@@ -13,7 +13,7 @@ import json
 import sys
 import time
 
-from ..atomic_output import output_directory
+from ..output.atomic import output_directory
 from ..errors import InputError
 from ..experiments import load_experiment
 from ..experiments.figures import DPI

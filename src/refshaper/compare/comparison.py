@@ -20,7 +20,7 @@ from collections.abc import Callable, Iterable
 import numpy as np
 
 from ..closed_loop import simulate_reference
-from ..dataframes import frame
+from ..output.dataframes import frame
 from ..errors import RefshaperError
 from ..estimator import Estimator
 from ..experiments.tasks import TaskError, run_tasks

@@ -1,6 +1,6 @@
 """``report.html`` of ``refshaper compare``: the verdict ("which method when" and the targets), one table per scenario
 (mean ± sd over the seeds), the estimates against the truth and the 3-D paths, on one self-contained page
-(:mod:`refshaper.html_report`). Only formatting; the numbers and the verdicts are those of
+(:mod:`refshaper.output.html`). Only formatting; the numbers and the verdicts are those of
 :mod:`refshaper.compare.comparison_report` (``results.md``), from :func:`refshaper.compare.comparison.compare`."""
 
 from __future__ import annotations
@@ -12,7 +12,7 @@ from collections.abc import Iterable, Sequence
 
 import numpy as np
 
-from ..html_report import HtmlReport, Panel, Trace, Trace3D
+from ..output.html import HtmlPage, Panel, Trace, Trace3D
 from . import METHODS
 from .comparison import MethodResult
 from .comparison_report import VIOLATION_COLUMNS, Summary, best_and_tied, pareto_methods, summarise, targets, verdict
@@ -45,11 +45,11 @@ def _order(name: str) -> int:
 
 
 def comparison_page(results: Sequence[MethodResult], scenarios: Iterable[Scenario], *, header: Sequence[str] = (),
-                    skipped: Sequence[str] = ()) -> HtmlReport:
+                    skipped: Sequence[str] = ()) -> HtmlPage:
     """The page of one comparison run."""
     scenarios = list(scenarios)
     summaries = summarise(results)
-    page = HtmlReport("refshaper compare: refshaper's generators against the baselines", intro=" ".join(header))
+    page = HtmlPage("refshaper compare: refshaper's generators against the baselines", intro=" ".join(header))
     page.section("Verdict")
     page.table(["when", "lowest dx error within the limits", "smoothest acceleration within the limits",
                 "smoothest control in closed loop"], [list(r) for r in verdict(summaries, scenarios)],
@@ -75,7 +75,7 @@ def comparison_page(results: Sequence[MethodResult], scenarios: Iterable[Scenari
     return page
 
 
-def _scenario(page: HtmlReport, sc: Scenario, summaries: Sequence[Summary], results: list[MethodResult]) -> None:
+def _scenario(page: HtmlPage, sc: Scenario, summaries: Sequence[Summary], results: list[MethodResult]) -> None:
     lim = sc.limits
     page.section(f"{sc.name}: {sc.description}")
     rows = sorted((s for s in summaries if s.scenario == sc.name), key=lambda s: _order(s.method))
@@ -107,7 +107,7 @@ def _scenario(page: HtmlReport, sc: Scenario, summaries: Sequence[Summary], resu
         _figures(page, sc, ran, lim)
 
 
-def _figures(page: HtmlReport, sc: Scenario, ran: list[MethodResult], lim) -> None:
+def _figures(page: HtmlPage, sc: Scenario, ran: list[MethodResult], lim) -> None:
     ref = sc.dx if sc.dx is not None else sc.x
     axis = int(np.argmax(np.nanstd(ref, axis=0))) if ref is not None and ref.ndim == 2 else 0
     x_err, dx, ddx = [], [], []

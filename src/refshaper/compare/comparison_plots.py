@@ -1,6 +1,6 @@
 """Plots of a comparison: estimates against the truth, one figure per scenario.
 
-:func:`plot_scenario` draws on the figure it is given, or on a new one (:func:`refshaper.plotting.new_figure`), and
+:func:`plot_scenario` draws on the figure it is given, or on a new one (:func:`refshaper.output.plots.new_figure`), and
 returns it; :func:`write_scenario_plot` writes it as a PNG. matplotlib is imported only when a figure is made, and
 the backend is never switched here.
 """
@@ -13,7 +13,7 @@ from collections.abc import Sequence
 
 import numpy as np
 
-from ..plotting import new_figure
+from ..output.plots import new_figure
 from . import METHODS
 from .comparison import MethodResult
 from .error_metrics import pareto_front

@@ -16,7 +16,7 @@ from collections.abc import Iterable, Sequence
 
 import numpy as np
 
-from .._markdown import replace_block
+from ..output.markdown import replace_block
 from . import METHODS, OURS
 from .comparison import FLIGHT_COLUMNS, METRIC_COLUMNS, MethodResult
 from .error_metrics import intervals_overlap, pareto_front

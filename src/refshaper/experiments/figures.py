@@ -1,6 +1,6 @@
 """Figures laid out like the paper's (Figures 1-3 for each experiment, Figure 19 for the noise), and of a sweep.
 
-Each ``plot_*`` function draws on the figure it is given, or on a new one (:func:`refshaper.plotting.new_figure`),
+Each ``plot_*`` function draws on the figure it is given, or on a new one (:func:`refshaper.output.plots.new_figure`),
 and returns it; :func:`experiment_figures` and :func:`noise_figure` write them as PNG files. matplotlib is imported
 only when a figure is made, and the backend is never switched here: ``refshaper`` commands choose the
 non-interactive one (:func:`refshaper.cli.main`).
@@ -13,7 +13,7 @@ from typing import Any
 
 import numpy as np
 
-from ..plotting import new_figure
+from ..output.plots import new_figure
 from .execute import ExperimentResult
 
 __all__ = ["plot_tracking", "plot_derivatives", "plot_closed_loop", "plot_noise", "plot_sweep", "experiment_figures",

@@ -1,6 +1,6 @@
 """``report.html`` of ``refshaper reproduce``: Table 2 side by side with the paper, the constraint checks, the studies
 and, per experiment, the interactive time series and 3-D path of its seed-0 run, on one self-contained page
-(:mod:`refshaper.html_report`)."""
+(:mod:`refshaper.output.html`)."""
 
 from __future__ import annotations
 
@@ -10,7 +10,7 @@ from pathlib import Path
 
 import numpy as np
 
-from ..html_report import Decimation, HtmlReport, Panel, Trace, Trace3D, decimation
+from ..output.html import Decimation, HtmlPage, Panel, Trace, Trace3D, decimation
 from .execute import ExperimentResult
 from .reproduction_report import fmt, table2_tables
 from .spec import ExperimentSpec
@@ -23,7 +23,7 @@ _AXES = ("L (range)", "H (altitude)", "Z (cross-range)")
 
 @dataclass(frozen=True)
 class RunSeries:
-    """The time series of one run, decimated for the page (:data:`refshaper.html_report.DECIMATION_RULE`)."""
+    """The time series of one run, decimated for the page (:data:`refshaper.output.html.DECIMATION_RULE`)."""
 
     name: str
     seed: int | None
@@ -47,10 +47,10 @@ def run_series(res: ExperimentResult) -> RunSeries:
     return RunSeries(res.spec.name, res.seed, d, L.t[i], chi[i], L.chi[i], L.x1[i], L.x2[i], L.dx2[i], L.y1[i], L.u[i])
 
 
-def reproduction_page(summary) -> HtmlReport:
+def reproduction_page(summary) -> HtmlPage:
     """The page of one ``reproduce`` run (``summary``: a ``ReproduceSummary``; its ``series`` are shown when kept)."""
     main, specs = summary.main, summary.specs
-    page = HtmlReport("refshaper reproduce: the paper's experiments",
+    page = HtmlPage("refshaper reproduce: the paper's experiments",
                       intro=f"{summary.n_runs} closed-loop runs of the paper's experiments in {summary.seconds:.1f} s. "
                             "Paper: Antipov, Kokunko, Krasnova, Utkin, Dynamic Smoothing, Filtering and "
                             "Differentiation of Signals Defining the Path of the UAV, Sensors 2022, 22(23), 9472. "
@@ -106,7 +106,7 @@ def reproduction_page(summary) -> HtmlReport:
     return page
 
 
-def _experiment(page: HtmlReport, spec: ExperimentSpec, s: RunSeries) -> None:
+def _experiment(page: HtmlPage, spec: ExperimentSpec, s: RunSeries) -> None:
     page.section(spec.title, level=3)
     if spec.description:
         page.text(spec.description, note=True)

@@ -38,7 +38,7 @@ from typing import Any, cast
 
 import numpy as np
 
-from ..dataframes import pandas
+from ..output.dataframes import pandas
 from ..errors import InputError
 from ..filters import FilterConstant
 from ..gains import Gains

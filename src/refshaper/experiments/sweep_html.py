@@ -1,5 +1,5 @@
 """``report.html`` of ``refshaper sweep``: the summary per grid point and the Table 2 indicators against the swept
-parameter (or over the seeds), on one self-contained page (:mod:`refshaper.html_report`)."""
+parameter (or over the seeds), on one self-contained page (:mod:`refshaper.output.html`)."""
 
 from __future__ import annotations
 
@@ -8,7 +8,7 @@ from pathlib import Path
 
 import numpy as np
 
-from ..html_report import HtmlReport, Panel, Trace
+from ..output.html import HtmlPage, Panel, Trace
 from .figures import _SWEEP_PANELS
 from .reproduction_report import fmt
 from .sweep import SweepResult
@@ -16,11 +16,11 @@ from .sweep import SweepResult
 __all__ = ["sweep_page", "write_sweep_html"]
 
 
-def sweep_page(result: SweepResult, *, title: str = "", wall_time_s: float | None = None) -> HtmlReport:
+def sweep_page(result: SweepResult, *, title: str = "", wall_time_s: float | None = None) -> HtmlPage:
     """The page of one sweep."""
     i = result.info
     wall = "" if wall_time_s is None else f" in {wall_time_s:.1f} s"
-    page = HtmlReport(f"refshaper sweep: {result.experiment}",
+    page = HtmlPage(f"refshaper sweep: {result.experiment}",
                       intro=f"{title + ': ' if title else ''}{i.get('tasks', len(result.runs))} runs "
                             f"({i.get('points', '?')} grid point(s) x {i.get('seeds', '?')} seed(s)) on "
                             f"{i.get('workers', '?')} {i.get('runner', '')} worker(s){wall}, {i.get('failed', 0)} "

@@ -1,5 +1,5 @@
 """``report.html`` of ``refshaper smooth``: the limits table, the waypoints, the time series and the 3-D path of a
-:class:`~refshaper.missions.smooth.SmoothResult`, on one self-contained page (:mod:`refshaper.html_report`)."""
+:class:`~refshaper.missions.smooth.SmoothResult`, on one self-contained page (:mod:`refshaper.output.html`)."""
 
 from __future__ import annotations
 
@@ -8,14 +8,14 @@ from pathlib import Path
 
 import numpy as np
 
-from ..html_report import HtmlReport, Panel, Trace, Trace3D
+from ..output.html import HtmlPage, Panel, Trace, Trace3D
 
 __all__ = ["mission_page", "write_mission_html"]
 
 _NAMES = ("L (North)", "H (Up)", "Z (East)")
 
 
-def mission_page(result) -> HtmlReport:
+def mission_page(result) -> HtmlPage:
     """The page of one smoothing run (``result``: a ``SmoothResult``)."""
     r = result.report
     lim = r.limits
@@ -23,7 +23,7 @@ def mission_page(result) -> HtmlReport:
     name = os.path.basename(result.source)
     how = ("the tracking generator (the plan's velocity and acceleration fed forward)" if r.shaper == "tracker"
            else "the paper's generator (30) with gains synthesised by (32)-(35)")
-    page = HtmlReport(f"refshaper smooth: {name}",
+    page = HtmlPage(f"refshaper smooth: {name}",
                       intro=f"{result.source} smoothed by {how} within the limits of the vehicle {r.vehicle}; "
                             f"{r.n_samples} samples every {r.dt:g} s. Axes (L, H, Z) = (North, Up, East), SI units.")
     page.section("Limits")

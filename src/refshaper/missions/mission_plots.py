@@ -1,6 +1,6 @@
 """Plots of a :class:`~refshaper.missions.smooth.SmoothResult` and of a :class:`~refshaper.missions.px4_replay.Replay`.
 
-Each function draws on the figure it is given, or on a new one (:func:`refshaper.plotting.new_figure`), and returns
+Each function draws on the figure it is given, or on a new one (:func:`refshaper.output.plots.new_figure`), and returns
 it; :func:`refshaper.missions.smooth.write_outputs` writes them. matplotlib is imported only when a figure is made,
 and the backend is never switched here.
 """
@@ -12,7 +12,7 @@ from typing import Any
 
 import numpy as np
 
-from ..plotting import new_figure
+from ..output.plots import new_figure
 
 __all__ = ["plot_path3d", "plot_timeseries", "plot_replay"]
 

@@ -36,7 +36,7 @@ from typing import Any
 import numpy as np
 
 from .._validation import positive_finite
-from ..atomic_output import output_directory
+from ..output.atomic import output_directory
 from ..errors import InputError
 from ..limits import Limits, check_limits, peak, rate
 from ..tracker import track

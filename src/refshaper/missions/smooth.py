@@ -21,10 +21,10 @@ from typing import Any, cast
 import numpy as np
 
 from .._validation import positive_finite, time_vector
-from ..atomic_output import output_directory
+from ..output.atomic import output_directory
 from ..bounds import Bounds
 from ..closed_loop import ClosedLoopResult, simulate, simulate_reference
-from ..dataframes import axis_columns, frame
+from ..output.dataframes import axis_columns, frame
 from ..errors import FlightModeError, InputError
 from ..gains import Gains
 from ..generator import Generator, Method, generate

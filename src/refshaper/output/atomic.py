@@ -26,7 +26,7 @@ import threading
 from pathlib import Path
 from collections.abc import Iterator
 
-from .errors import InputError, OutputError
+from ..errors import InputError, OutputError
 
 __all__ = ["output_directory", "check_output", "signals_held"]
 

@@ -1,6 +1,8 @@
-"""Self-contained HTML reports: one file with tables, captions and interactive plots that opens offline.
+"""Self-contained HTML pages: one file with tables, captions and interactive plots that opens offline.
 
-:class:`HtmlReport` collects sections, paragraphs, tables and figures and :meth:`HtmlReport.write` writes them as one
+The commands' reports (``report.html``) are pages built here; the builder itself is a page, not a report.
+
+:class:`HtmlPage` collects sections, paragraphs, tables and figures and :meth:`HtmlPage.write` writes them as one
 HTML file: plotly.js is inlined once in the page's head, every style is inlined, the page's Content-Security-Policy
 forbids any network request (``default-src 'none'``), and no MathJax is loaded. Each figure is a plotly figure
 (zoom, pan, hover, click a legend entry to hide or show a curve) with a caption.
@@ -15,7 +17,7 @@ with this module. plotly is imported when a page is written: ``pip install "refs
 Examples
 --------
 >>> import numpy as np
->>> page = HtmlReport("demo")
+>>> page = HtmlPage("demo")
 >>> page.table(["quantity", "value"], [["speed", "1.0"]], caption="a table")
 >>> t = np.linspace(0.0, 1.0, 11)
 >>> page.plot(t, [Panel("x (m)", [Trace("x", t ** 2)])], caption="a curve")
@@ -36,9 +38,9 @@ from typing import Any
 
 import numpy as np
 
-from ._optional import import_optional
+from .._optional import import_optional
 
-__all__ = ["HtmlReport", "Panel", "Trace", "Trace3D", "Decimation", "decimation", "available", "MAX_POINTS",
+__all__ = ["HtmlPage", "Panel", "Trace", "Trace3D", "Decimation", "decimation", "available", "MAX_POINTS",
            "DECIMATION_RULE", "PLOTLY_CONFIG", "EXTRA"]
 
 #: The extra that installs what a report needs.
@@ -83,6 +85,16 @@ _OK = {"ok", "holds", "yes", "pass", "all hold"}
 _BAD = {"exceeded", "violated", "fails", "no", "fail"}
 _COLOURS = ("#1f77b4", "#ff7f0e", "#2ca02c", "#d62728", "#9467bd", "#8c564b", "#e377c2", "#7f7f7f", "#bcbd22",
             "#17becf", "#393b79", "#e7969c", "#637939", "#7b4173")
+
+
+def __getattr__(name: str):
+    if name == "HtmlReport":  # the name of 0.2: "report" now means what a command writes, not the page builder
+        import warnings
+
+        warnings.warn("refshaper.output.html.HtmlReport is deprecated since 0.3.0: use HtmlPage", DeprecationWarning,
+                      stacklevel=2)
+        return HtmlPage
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
 
 
 def available() -> bool:
@@ -160,7 +172,7 @@ class Trace3D:
 
 
 @dataclass
-class HtmlReport:
+class HtmlPage:
     """A page under construction (module docstring); :meth:`write` writes it."""
 
     title: str

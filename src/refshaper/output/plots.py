@@ -18,7 +18,7 @@ def new_figure(fig=None, **kwargs) -> Any:
     """``fig`` itself, or a new figure (``matplotlib.pyplot.figure(**kwargs)``)."""
     if fig is not None:
         return fig
-    from ._optional import import_optional
+    from .._optional import import_optional
 
     plt = import_optional("matplotlib.pyplot", extra="plot", package="matplotlib")
     return plt.figure(**kwargs)

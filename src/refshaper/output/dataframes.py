@@ -10,7 +10,7 @@ from collections.abc import Iterable, Mapping
 
 import numpy as np
 
-from ._optional import import_optional
+from .._optional import import_optional
 
 __all__ = ["frame", "axis_columns", "pandas"]
 

@@ -9,7 +9,7 @@ from __future__ import annotations
 import os
 from pathlib import Path
 
-from ._optional import import_optional
+from .._optional import import_optional
 
 __all__ = ["FORMATS", "check_format", "convert_tables"]
 

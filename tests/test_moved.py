@@ -1,0 +1,43 @@
+"""The 0.2 import paths of moved modules (``refshaper._moved.MOVED``): each still imports, warns once with a
+DeprecationWarning naming the new path, and is the new module itself (not a copy)."""
+
+from __future__ import annotations
+
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+import refshaper
+from refshaper._moved import MOVED
+
+PACKAGE_DIR = Path(refshaper.__file__).resolve().parent
+
+
+@pytest.mark.parametrize("old", sorted(MOVED))
+def test_an_old_path_warns_and_is_the_new_module(old):
+    code = (
+        "import importlib, warnings\n"
+        "with warnings.catch_warnings(record=True) as caught:\n"
+        "    warnings.simplefilter('always')\n"
+        f"    old = importlib.import_module('refshaper.{old}')\n"
+        f"new = importlib.import_module('refshaper.{MOVED[old]}')\n"
+        "dep = [str(w.message) for w in caught if w.category is DeprecationWarning]\n"
+        "assert old is new, (old, new)\n"
+        "assert new.__spec__.name == new.__name__, new.__spec__\n"
+        f"assert len(dep) == 1 and 'refshaper.{MOVED[old]}' in dep[0], dep\n"
+    )
+    subprocess.run([sys.executable, "-c", code], check=True)
+
+
+def test_no_file_is_left_at_an_old_path():
+    # a file or package there would be imported instead of the alias, silently
+    left = [old for old in MOVED
+            if (PACKAGE_DIR / (old.replace(".", "/") + ".py")).exists() or (PACKAGE_DIR / old.replace(".", "/")).is_dir()]
+    assert not left
+
+
+def test_a_name_that_never_existed_is_still_an_import_error():
+    with pytest.raises(ModuleNotFoundError):
+        __import__("refshaper.no_such_module")
