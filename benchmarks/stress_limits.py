@@ -3,7 +3,7 @@
     python benchmarks/stress_limits.py [--runs 1000000] [--samples 400]
 
 For each generator with a guarantee (the tracking generator; the paper's generator with any-input gains) the runs
-draw random limits and a random adversarial input (refshaper.reliability) and count the violations of each
+draw random limits and a random adversarial input (refshaper.experiments.reliability) and count the violations of each
 guaranteed bound beyond rounding (relative 1e-9). The runs are split into chunks so that memory stays small; the
 wall time is this machine's, 2 cores (numba threads).
 """
@@ -21,7 +21,7 @@ from pathlib import Path
 from refshaper import __version__
 from refshaper.output.markdown import replace_block
 from refshaper.limits import LIMIT_RTOL
-from refshaper.reliability import INPUT_KINDS, stress
+from refshaper.experiments.reliability import INPUT_KINDS, stress
 
 ROOT = Path(__file__).resolve().parents[1]
 

@@ -1,4 +1,4 @@
-"""The Monte Carlo lanes (refshaper._kernels.mc_lanes, refshaper.experiments.lanes) and the Philox noise.
+"""The Monte Carlo lanes (refshaper.experiments._lanes_kernel, refshaper.experiments.lanes) and the Philox noise.
 
 Tiers: the generator's known answers and its (seed, draw, axis) reproducibility; the exact variant against the
 per-run path on the same Philox noise; the fast variant against the exact one within docs/lanes.md's bounds; a
@@ -13,7 +13,8 @@ from importlib import resources
 import numpy as np
 import pytest
 
-from refshaper._kernels import mc_lanes, philox
+from refshaper._kernels import philox
+from refshaper.experiments import _lanes_kernel as mc_lanes
 from refshaper.cli import main
 from refshaper.errors import InputError
 from refshaper.experiments import load_experiment, parse_experiment, run_experiment

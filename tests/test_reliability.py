@@ -6,7 +6,7 @@ jittered times); zero runs may break a guaranteed bound beyond rounding (docs/re
 
 from __future__ import annotations
 
-from refshaper.reliability import INPUT_KINDS, stress
+from refshaper.experiments.reliability import INPUT_KINDS, stress
 
 
 def test_ten_thousand_random_runs_break_no_guaranteed_bound():

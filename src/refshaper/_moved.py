@@ -38,6 +38,8 @@ MOVED = {
     "plotting": "output.plots",
     "table_files": "output.tables",
     "dataframes": "output.dataframes",
+    # experiments/: the stress study of the guarantees
+    "reliability": "experiments.reliability",
 }
 
 _ROOT = __name__.rpartition(".")[0]

@@ -1,4 +1,4 @@
-"""Vectorisable elementary functions for lane loops (:mod:`.mc_lanes`): exp, log, sin/cos of 2 pi v, tanh.
+"""Vectorisable elementary functions for lane loops (:mod:`refshaper.experiments._lanes_kernel`): exp, log, sin/cos of 2 pi v, tanh.
 
 numba cannot vectorise a loop that calls libm (``math.tanh``, ``math.log``, ...) on this platform: SVML is not
 available to it, so such a loop runs one scalar libm call per lane. Everything here is straight-line arithmetic,
@@ -152,5 +152,5 @@ def tanh_vexp(x):
 
 @_jit
 def tanh_libm(x):
-    """libm's tanh (the exact variant of :mod:`.mc_lanes`)."""
+    """libm's tanh (the exact variant of :mod:`refshaper.experiments._lanes_kernel`)."""
     return math.tanh(x)

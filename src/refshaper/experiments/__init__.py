@@ -3,7 +3,9 @@
 :mod:`.spec` reads an experiment's TOML, :mod:`.execute` runs one (:func:`run_experiment`), :mod:`.table2` computes
 the paper's Table 2 indicators, :mod:`.run_files` and :mod:`.figures` write a run; :mod:`.reproduce` (every
 experiment and the studies, with :mod:`.reproduction_report`) and :mod:`.sweep` (seeds and parameter grids) share
-the task engine and the seed aggregation of :mod:`.tasks`.
+the task engine and the seed aggregation of :mod:`.tasks`; :mod:`.lanes` runs many seeds of one experiment in one
+compiled kernel (:mod:`._lanes_kernel`). :mod:`.reliability` is the stress study of the guarantees (random limits
+and adversarial inputs, on :mod:`._reliability_kernel`).
 """
 
 import warnings

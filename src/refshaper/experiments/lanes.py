@@ -1,4 +1,4 @@
-"""Monte Carlo lanes: one compiled kernel advances many runs of an experiment at once (:mod:`refshaper._kernels.mc_lanes`).
+"""Monte Carlo lanes: one compiled kernel advances many runs of an experiment at once (:mod:`refshaper.experiments._lanes_kernel`).
 
 What ``refshaper sweep`` runs when the experiment is in the supported class (:func:`unsupported` says why not):
 
@@ -16,7 +16,7 @@ with :func:`.execute.loop_options`, which also raises what the per-run path rais
 outside the flight mode), the Table 2 windows (:data:`.table2.WINDOWS`) and the limits of
 :func:`refshaper.constraints.check_run` (:data:`.execute.REPRODUCTION_BOUNDS`).
 
-Threads: the lanes are padded to whole blocks of :data:`refshaper._kernels.mc_lanes.L`; the blocks are split into
+Threads: the lanes are padded to whole blocks of :data:`refshaper.experiments._lanes_kernel.L`; the blocks are split into
 ``threads`` contiguous shares (default: the CPUs this process may use, at most one per block), each run by a Python
 thread calling the ``nogil`` kernel. A run's numbers depend on its seed only, not on the blocks, threads or tasks.
 """
@@ -29,7 +29,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .._kernels import mc_lanes as K
+from . import _lanes_kernel as K
 from .._kernels.philox import key_of
 from ..bounds import Bounds
 from ..closed_loop import simulate
@@ -142,10 +142,10 @@ class LanesSetup:
 
 
 def run_lanes(setup: LanesSetup, seeds, *, threads: int | None = None, exact: bool = False) -> dict[str, np.ndarray]:
-    """The accumulators (``mc_lanes.ACC_NAMES``) of every seed: arrays of ``len(seeds)``, in the seeds' order.
+    """The accumulators (``_lanes_kernel.ACC_NAMES``) of every seed: arrays of ``len(seeds)``, in the seeds' order.
 
     ``threads``: Python threads over the blocks (default :func:`default_threads`, at most one per block).
-    ``exact``: the exact variant (:func:`refshaper._kernels.mc_lanes.exact_variant`; the test oracle, slower).
+    ``exact``: the exact variant (:func:`refshaper.experiments._lanes_kernel.exact_variant`; the test oracle, slower).
     """
     seeds = [int(s) for s in seeds]
     n_real = len(seeds)

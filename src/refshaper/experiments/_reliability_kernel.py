@@ -1,5 +1,5 @@
-"""Kernels of the stress test of the guarantees (:mod:`refshaper.reliability`): many random runs, inputs drawn in the
-kernel, only the worst ratio of each guaranteed quantity to its limit kept per run.
+"""Kernels of the stress test of the guarantees (:mod:`refshaper.experiments.reliability`): many random runs,
+inputs drawn in the kernel, only the worst ratio of each guaranteed quantity to its limit kept per run.
 
 Inputs (``draw_input``), one kind per run, from numba's per-thread generator seeded with the run's seed (so a run
 does not depend on how runs are split across threads): random steps of up to 1000 times the speed limit times a
@@ -14,8 +14,8 @@ import math
 import numpy as np
 from numba import njit, prange
 
-from . import sigmoid_generator as gen
-from . import tracker_chain as trk
+from .._kernels import sigmoid_generator as gen
+from .._kernels import tracker_chain as trk
 
 STEPS, NOISE, OUTLIERS, FAST_RAMP, NAN_BURSTS, JITTERED = 0, 1, 2, 3, 4, 5
 N_KINDS = 6

@@ -3,7 +3,7 @@
 For each generator with a guarantee — the tracking generator (velocity, acceleration and jerk within
 :class:`refshaper.Limits`, ``docs/tracker.md``) and the paper's generator with ``synthesize(...,
 guarantee="any_input")`` gains (``||x2|| <= V_bar``, ``||dx2/dt|| <= 3 g U``, ``docs/k2_bar.md`` section 7) —
-:func:`stress` draws random limits and random adversarial inputs (:mod:`refshaper._kernels.stress_loops`: steps,
+:func:`stress` draws random limits and random adversarial inputs (:mod:`refshaper.experiments._reliability_kernel`: steps,
 white noise, 1 % outliers of 100 sigma, ramps beyond the limits, NaN bursts held by the NaN policy, jittered sample
 times), runs each through the compiled kernel on all cores, and keeps per run the worst ratio of each guaranteed
 quantity to its limit. A run violates a bound when the ratio exceeds ``1 + LIMIT_RTOL`` (rounding).
@@ -22,13 +22,13 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from ._kernels import stress_loops as _loops
-from .bounds import Bounds
-from .errors import BoundsError
-from .generator import kernel_code
-from .limits import LIMIT_RTOL, Limits
-from .synthesis import any_input_step, synthesize
-from .tracker import JERK_SCALE, SNAP_SCALE, design
+from . import _reliability_kernel as _loops
+from ..bounds import Bounds
+from ..errors import BoundsError
+from ..generator import kernel_code
+from ..limits import LIMIT_RTOL, Limits
+from ..synthesis import any_input_step, synthesize
+from ..tracker import JERK_SCALE, SNAP_SCALE, design
 
 __all__ = ["StressResult", "stress", "INPUT_KINDS"]
 

@@ -1,9 +1,9 @@
 """Kernel of the Monte Carlo lanes: many closed-loop runs advanced together, one run per lane.
 
-The closed loop is :mod:`.loop`'s for one class of experiments: Euler with one step per sample (so the input hold
+The closed loop is :mod:`refshaper._kernels.loop`'s for one class of experiments: Euler with one step per sample (so the input hold
 does not matter), the canonical plant (6), the law (37), the generator (30)/(45) fed by the pre-filter (44) or by
-the noisy reference itself, no post-filter, Gaussian noise drawn in the kernel from :mod:`.philox` by
-``(seed, step, axis)``. The operations are :func:`.loop.derivs`'s and :func:`.loop.update`'s, in the same order.
+the noisy reference itself, no post-filter, Gaussian noise drawn in the kernel from :mod:`refshaper._kernels.philox` by
+``(seed, step, axis)``. The operations are :func:`refshaper._kernels.loop.derivs`'s and :func:`refshaper._kernels.loop.update`'s, in the same order.
 
 **Layout.** A block is ``L = 32`` runs. Everything a block needs sits in one flat float64 buffer of
 ``BUF_ROWS * L`` values, row ``r`` of lane ``l`` at ``S[r * L + l]`` (the lane contiguous): 15 rows of state, 4 rows
@@ -12,22 +12,22 @@ normals of the current chunk of ``KC`` steps. The innermost loops run over the l
 vectorises (4 lanes per instruction with 256-bit vectors, 8 with 512).
 
 **Per step k.** Once per ``KC`` steps one lane loop draws the chunk's ``3 KC / 2`` Box-Muller pairs (normal
-``3 k + j`` is half ``(3 k + j) & 1`` of pair ``(3 k + j) >> 1``, :mod:`.philox`). Then one lane loop records
+``3 k + j`` is half ``(3 k + j) & 1`` of pair ``(3 k + j) >> 1``, :mod:`refshaper._kernels.philox`). Then one lane loop records
 sample ``k`` (generator, law, implied overload, every accumulator) and takes the Euler step to ``k + 1``.
 
 **Accumulated in the same pass** (rows ``ACC ..``, names ``ACC_NAMES``): the Table 2 sums (shifted by the window's
 first value) and maxima of ``|e11|``, ``zeta11``, ``|u1|`` on index windows computed by the caller from the same
 sample times; the l-inf peaks of ``x2``, ``dx2``, ``w``, ``u`` and of the rates of ``dx2``, ``w``, ``u`` as
-``numpy.gradient`` takes them on ``t = dt k`` (the coefficients of :func:`.peaks.linf_peak`); the flight-mode flag
+``numpy.gradient`` takes them on ``t = dt k`` (the coefficients of :func:`refshaper._kernels.peaks.linf_peak`); the flight-mode flag
 (``y21^2 + y23^2 > 0`` at every sample, which NaN fails too, and a finite end state: under ``s += h d`` a non-finite
 state never becomes finite again).
 
 **Two variants of one source.** The module-level functions are the *fast* variant the sweep runs: tanh through
-:func:`.vector_math.tanh_vexp`, the cosines and sines of theta and Psi formed algebraically from the velocity
+:func:`refshaper._kernels.vector_math.tanh_vexp`, the cosines and sines of theta and Psi formed algebraically from the velocity
 (``cos theta = h / V``, ``sin theta = v2 / V``, ``cos Psi = v1 / h``, ``sin Psi = -v3 / h``, ``h`` the horizontal
 speed: no trig at all), numba fastmath without ``nnan``/``ninf``. :func:`exact_variant` compiles the same source
 with libm ``tanh``, ``asin``/``atan2``/``cos``/``sin`` and strict IEEE arithmetic (not cached): its time series are
-bitwise those of :func:`.loop.run` on the same noise, which makes it the test oracle. ``docs/lanes.md`` gives the
+bitwise those of :func:`refshaper._kernels.loop.run` on the same noise, which makes it the test oracle. ``docs/lanes.md`` gives the
 measured differences.
 
 Why it is written the way it is (each measured; without any of them the lane loop stays scalar, ~3x slower):
@@ -49,9 +49,9 @@ import numpy as np
 from numba import njit
 from numba.core.compiler import CompilerBase, DefaultPassBuilder
 
-from . import philox as _philox
-from . import vector_math as _vm
-from .vector_math import FASTMATH, tanh_libm, tanh_vexp
+from .._kernels import philox as _philox
+from .._kernels import vector_math as _vm
+from .._kernels.vector_math import FASTMATH, tanh_libm, tanh_vexp
 
 
 def _copy(fn, g: dict, name: str, **opts):
