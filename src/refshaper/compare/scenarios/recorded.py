@@ -1,0 +1,239 @@
+"""Scenarios from files: the TUM RGB-D motion-capture record, the missions of the data folder flown at their plan's
+speeds, and a user's record (``--input``, a CSV of ``t,x,y,z`` and optional ``vx,vy,vz``), each refused in one line
+when it is not what the comparison takes. Tuned on the first half, scored on the second.
+"""
+
+from __future__ import annotations
+
+import csv
+import math
+import os
+from pathlib import Path
+
+import numpy as np
+
+from ...errors import BoundsError, InputError, RefshaperError
+from ...limits import Limits
+from ...missions.smooth import load_input
+from ...missions.timing import time_parametrise
+from ...vehicle import DEFAULT_VEHICLE
+from .scenario import SAMPLE_PERIOD, Scenario, _constant_velocity_stretch, _split_record, data_dir
+from .truth import _reference_error, derive_bounds, reference_derivatives
+
+__all__ = ["tum", "missions", "from_csv", "input_limits", "MAX_RECORD_BYTES", "MAX_RECORD_SAMPLES",
+           "MAX_RECORD_MAGNITUDE", "MIN_RECORD_INTERVAL", "MIN_RECORD_SPEED"]
+
+_TUM_FILE = Path("trajectories") / "tum_freiburg1_xyz_groundtruth.txt"
+_MISSION_DIR = Path("missions")
+
+
+def tum(*, data: Path | None = None, seed: int = 0) -> Scenario:
+    """The TUM RGB-D freiburg1_xyz ground truth: raw positions in, spline reference as the truth."""
+    path = data_dir(data) / _TUM_FILE
+    if not path.is_file():
+        raise FileNotFoundError(str(path))
+    raw = np.loadtxt(path, comments="#")
+    t = raw[:, 0] - raw[0, 0]
+    keep = np.concatenate(([True], np.diff(t) > 0))
+    t, pos = t[keep], raw[keep, 1:4]
+    x, dx, ddx, res_std = reference_derivatives(t, pos)
+    ex, edx, eddx = _reference_error(t, res_std, float(np.sqrt(np.mean(dx**2))), seed)
+    bounds, bnote = derive_bounds(dx, ddx)
+    notes = (
+        f"{path.name}: {t.size} samples, {t[-1]:.1f} s, median period {np.median(np.diff(t)) * 1e3:.1f} ms",
+        f"truth: cubic smoothing spline per axis (GCV); residual std {res_std * 1e3:.2f} mm",
+        f"truth error on a synthetic twin (same times, same residual noise): x {ex * 1e3:.3f} mm, "
+        f"dx {edx * 1e3:.2f} mm/s, ddx {eddx * 1e3:.1f} mm/s^2 RMSE",
+        bnote,
+    )
+    return _split_record("tum", "TUM RGB-D freiburg1_xyz, hand-held motion capture", t, pos, x, dx, ddx, bounds, notes)
+
+
+def missions(*, data: Path | None = None, dt: float = SAMPLE_PERIOD) -> tuple[list[Scenario], list[str]]:
+    """One scenario per mission file that its reader accepts; returns (scenarios, notes on skipped files).
+
+    The truth is the plan flown leg by leg at constant speed (the polyline, at the plan's speeds, default 5 m/s), the
+    input the same polyline sampled; the binding limits are those of the default vehicle, PX4's multicopter
+    (:data:`refshaper.vehicle.DEFAULT_VEHICLE`: v 12 m/s horizontal, 3 up, 1.5 down, a 3 m/s^2, jerk 4 m/s^3,
+    vertical axis H of the missions' frame (North, Up, East)). Its corners need an infinite acceleration, so these
+    limits bind at every corner (``tight``): every method must round them. (Before 0.2 the comparison used the
+    loose limits of 0.1's default vehicle, ``PRESETS["refshaper-0.1"]``.)
+    """
+    veh = DEFAULT_VEHICLE
+    folder = data_dir(data) / _MISSION_DIR
+    if not folder.is_dir():
+        raise FileNotFoundError(str(folder))
+    out, skipped = [], []
+    for path in sorted(folder.iterdir()):
+        if not path.is_file():
+            continue
+        try:
+            mission = load_input(path)
+            tp = time_parametrise(mission, default_speed=veh.default_speed, ref_speed_cap=veh.ref_speed_max)
+        except RefshaperError as exc:
+            skipped.append(f"{path.name}: skipped, its reader refuses it ({exc})")
+            continue
+        except AttributeError:
+            skipped.append(f"{path.name}: skipped, not a waypoint mission")
+            continue
+        t = np.arange(0.0, tp.duration + 10.0, dt)
+        x, dx = tp.sample(t), tp.velocity(t)
+        bounds = veh.bounds(tp.ref_speed_max)
+        corners = tuple(float(c) for c in np.unique(tp.knot_t[1:-1]) if c < t[-1])
+        notes = (f"{path.name}: {len(mission)} waypoints, {tp.duration:.1f} s at the plan's speeds "
+                 f"(default {veh.default_speed:g} m/s), X2 = {tp.ref_speed_max:.3g} m/s; vehicle {veh.name!r} limits",
+                 "clean polyline input; true acceleration 0 between corners",
+                 "tight limits: the corners need an infinite acceleration, every method must round them",
+                 "closed loop: the point-mass multicopter of refshaper.multicopter (PX4's gains and limits)")
+        name = "mission_" + path.stem.replace("-", "_")
+        out.append(_split_record(name, f"mission {path.name}", t, x.copy(), x, dx, np.zeros_like(x), bounds, notes,
+                                 corners=corners, stretch=_constant_velocity_stretch(t, dx), kind="clean",
+                                 limits=veh.limits(), tight=True))
+    return out, skipped
+
+
+#: Largest ``--input`` record file (bytes) and number of samples: the comparison tunes every method on the record
+#: (``--budget`` runs per method) and runs each through its streaming face, so a longer record takes hours.
+MAX_RECORD_BYTES = 64 * 1024 * 1024
+MAX_RECORD_SAMPLES = 200_000
+
+#: Largest magnitude of a value of an ``--input`` record (s, m, m/s). Beyond it the record is not in SI units,
+#: and the spline truth (its squared second differences) would overflow.
+MAX_RECORD_MAGNITUDE = 1e10
+
+#: Shortest interval between two samples of a record, s (the streaming faces refuse shorter ones).
+MIN_RECORD_INTERVAL = 1e-9
+
+#: Slowest record the comparison takes: its largest speed component must reach this, m/s.
+MIN_RECORD_SPEED = 1e-6
+
+
+def _record_text(p: Path) -> str:
+    """The text of a record file, refusing what is not a UTF-8 text file of a sensible size, in one line."""
+    try:
+        size = p.stat().st_size
+        if p.is_dir():
+            raise InputError(f"{p}: is a directory: give a CSV file with the header t,x,y,z[,vx,vy,vz]")
+        if size > MAX_RECORD_BYTES:
+            raise InputError(f"{p}: {size} bytes is larger than a record can be ({MAX_RECORD_BYTES} bytes, "
+                             f"{MAX_RECORD_SAMPLES} samples): cut or decimate it")
+        data = p.read_bytes()
+    except OSError as exc:
+        raise InputError(f"{p}: cannot read the input file: {exc.strerror or exc}") from None
+    try:
+        text = data.decode("utf-8-sig")
+    except UnicodeDecodeError as exc:
+        line = data[: exc.start].count(b"\n") + 1
+        raise InputError(f"{p}: line {line}: not UTF-8 text (byte {exc.start}): save the record as a UTF-8 CSV "
+                         "with the header t,x,y,z[,vx,vy,vz]") from None
+    if "\x00" in text:
+        line = text[: text.index("\x00")].count("\n") + 1
+        raise InputError(f"{p}: line {line}: contains NUL bytes, so it is not a text CSV (UTF-16?): save it as UTF-8")
+    return text
+
+
+def from_csv(path: str | os.PathLike, *, seed: int = 0, vehicle=None) -> Scenario:
+    """A user's record: columns ``t,x,y,z`` and optional ``vx,vy,vz`` (taken as the true velocity).
+
+    Refused with an :class:`InputError` naming the file and line: a file that is not UTF-8 CSV text, more than
+    :data:`MAX_RECORD_SAMPLES` samples, a missing column, a non-numeric or non-finite value, a value beyond
+    :data:`MAX_RECORD_MAGNITUDE` (not SI units), times not increasing by at least :data:`MIN_RECORD_INTERVAL`,
+    fewer than 20 samples, a record that does not move.
+    """
+    p = Path(path)
+    text = _record_text(p)
+    lines = [(n, line) for n, line in enumerate(text.splitlines(), start=1)
+             if line.strip() and not line.lstrip().startswith("#")]
+    if not lines:
+        raise InputError(f"{p}: the file is empty: expected a header t,x,y,z[,vx,vy,vz]")
+    if len(lines) - 1 > MAX_RECORD_SAMPLES:
+        n = lines[MAX_RECORD_SAMPLES + 1][0]
+        raise InputError(f"{p}: line {n}: more than {MAX_RECORD_SAMPLES} samples, the most the comparison takes "
+                         "(it tunes every method on the record): cut or decimate it")
+    try:
+        rows = [(n, row) for (n, _), row in zip(lines, csv.reader(line for _, line in lines))]
+    except csv.Error as exc:
+        raise InputError(f"{p}: malformed CSV: {exc}") from None
+    head = [h.strip().lower() for h in rows[0][1]]
+    for col in ("t", "x", "y", "z"):
+        if col not in head:
+            raise InputError(f"{p}: column {col!r} is missing: the header must name t,x,y,z (and optionally vx,vy,vz)")
+    has_v = all(c in head for c in ("vx", "vy", "vz"))
+    if not has_v and any(c in head for c in ("vx", "vy", "vz")):
+        raise InputError(f"{p}: give all of vx,vy,vz or none of them")
+    cols = ["t", "x", "y", "z"] + (["vx", "vy", "vz"] if has_v else [])
+    idx = [head.index(c) for c in cols]
+    data = []
+    for n, row in rows[1:]:
+        try:
+            vals = [float(row[i]) for i in idx]
+        except (IndexError, ValueError):
+            raise InputError(f"{p}: line {n}: expected numbers in columns {','.join(cols)}, "
+                             f"got {','.join(row)[:80]!r}") from None
+        for c, v in zip(cols, vals):
+            if not math.isfinite(v):
+                raise InputError(f"{p}: line {n}: column {c} is not finite ({v}): remove or fill the sample")
+            if abs(v) > MAX_RECORD_MAGNITUDE:
+                raise InputError(f"{p}: line {n}: column {c} = {v:g} is beyond +-{MAX_RECORD_MAGNITUDE:g}: the record "
+                                 "must be in s, m and m/s")
+        data.append(vals)
+    if len(data) < 20:
+        raise InputError(f"{p}: needs at least 20 samples, got {len(data)}")
+    a = np.array(data)
+    t = a[:, 0]
+    short = np.flatnonzero(~(np.diff(t) >= MIN_RECORD_INTERVAL))
+    if short.size:
+        k = int(short[0]) + 1
+        what = ("decreasing" if t[k] < t[k - 1] else "repeated" if t[k] == t[k - 1]
+                else f"less than {MIN_RECORD_INTERVAL:g} s after the previous")
+        raise InputError(f"{p}: line {rows[k + 1][0]}: time t = {float(t[k])!r} is {what} ({float(t[k - 1])!r} "
+                         "before it): sort, de-duplicate or resample the samples")
+    t = t - t[0]
+    pos = a[:, 1:4]
+    x, dx, ddx, res_std = reference_derivatives(t, pos)
+    notes = [f"{p.name}: {t.size} samples, {t[-1]:.2f} s", f"truth x: cubic smoothing spline (GCV), residual std {res_std:.3g}"]
+    if has_v:
+        dx = a[:, 4:7]
+        from scipy.interpolate import make_smoothing_spline
+
+        ddx = np.column_stack([make_smoothing_spline(t, dx[:, j]).derivative(1)(t) for j in range(3)])
+        notes.append("truth dx: the file's vx,vy,vz; truth ddx: derivative of a smoothing spline of them")
+    else:
+        ex, edx, eddx = _reference_error(t, res_std, float(np.sqrt(np.mean(dx**2))), seed)
+        notes.append(f"truth dx, ddx: spline derivatives; their error on a synthetic twin: dx {edx:.3g}, ddx {eddx:.3g} RMSE")
+    speed = float(np.abs(dx).max())
+    if not speed >= MIN_RECORD_SPEED:
+        raise InputError(f"{p}: the record does not move (largest speed component {speed:.3g} m/s, below "
+                         f"{MIN_RECORD_SPEED:g}): nothing to compare the methods on")
+    limits = None
+    if vehicle is None:
+        try:
+            bounds, bnote = derive_bounds(dx, ddx)
+        except RefshaperError as exc:
+            raise InputError(f"{p}: no limits can be derived from the record ({exc}): give them with --vehicle") from None
+    else:  # the user's vehicle limits; X2 is the record's own largest speed component
+        x2 = float(np.abs(dx).max()) * 1.0001
+        try:
+            bounds = vehicle.bounds(x2)
+        except BoundsError as exc:
+            raise InputError(f"{p}: the record does not fit vehicle {vehicle.name!r}: {exc}") from None
+        limits = input_limits(vehicle)
+        bnote = (f"binding limits of vehicle {vehicle.name!r}: v {vehicle.v_max:.3g} m/s, a {vehicle.accel_max:.3g} "
+                 f"m/s^2, jerk {vehicle.jerk_max:.3g} m/s^3"
+                 + ("" if limits.vertical_axis is None else
+                    f" (z: up {vehicle.v_up_max:.3g}, down {vehicle.v_down_max:.3g} m/s, a {limits.accel_vertical_max:.3g} m/s^2)")
+                 + f"; the sigmoid generators' V_bar = {bounds.v_max:.3g} m/s, 3gU = {bounds.accel_max:.3g} m/s^2, "
+                 f"U_bar = {bounds.overload_rate_max:.3g} g/s; X2 = {x2:.3g} m/s from the record")
+    notes.append(bnote)
+    return _split_record("input", f"user file {p.name}", t, pos, x, dx, ddx, bounds, notes, limits=limits)
+
+
+def input_limits(vehicle) -> Limits:
+    """The binding limits of a ``--input`` record flown by ``vehicle``: its ``v_max``, ``accel_max`` and ``jerk_max``
+    on every axis, and its vertical limits (``v_up_max``, ``v_down_max``, ``accel_vertical_max``, when it has them)
+    on the record's third column, ``z`` (the columns are ``t, x, y, z`` with ``z`` up)."""
+    vertical = any(getattr(vehicle, k, None) is not None for k in ("v_up_max", "v_down_max", "accel_vertical_max"))
+    if not vertical:
+        return Limits(vehicle.v_max, vehicle.accel_max, vehicle.jerk_max)
+    return Limits(vehicle.v_max, vehicle.accel_max, vehicle.jerk_max, v_up_max=vehicle.v_up_max,
+                  v_down_max=vehicle.v_down_max, accel_vertical_max=vehicle.accel_vertical_max, vertical_axis=2)
