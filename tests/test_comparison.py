@@ -3,13 +3,15 @@
 from __future__ import annotations
 
 import csv
+import importlib.util
 import math
 
 import numpy as np
 import pytest
 
 from refshaper.cli import main
-from refshaper.compare import METHODS, scenarios, tuning
+from refshaper import methods
+from refshaper.compare import METHODS, entries, scenarios, tuning
 from refshaper.compare.comparison import FLIGHT_COLUMNS, METRIC_COLUMNS, compare, score, stream_timed
 from refshaper.limits import exceedances, rate
 from refshaper.series import Series
@@ -145,6 +147,22 @@ def test_shapers_are_built_on_the_per_axis_and_vertical_limits():
         assert tuning.violations(series, sc)["v"] == 0, method  # the comparison's own limits checker
         assert score(series, sc)["v_violations"] == 0, method
         assert series.dx[:, 2].min() == pytest.approx(-1.5, rel=1e-3), method  # the descent limit binds
+
+
+def test_the_entries_are_the_registry_s_methods():
+    # every registry method is compared (as one entry or more) or excluded with a reason, and nothing else is
+    compared = {e.method for e in entries.ENTRIES}
+    assert compared | set(entries.EXCLUDED) == set(methods.names())
+    assert not compared & set(entries.EXCLUDED)
+    assert all(entries.EXCLUDED.values())
+    assert len(set(METHODS)) == len(METHODS)
+    # each entry builds its registry method's class
+    sc = _short(scenarios.paper(noisy=False), n=50)
+    for e in entries.ENTRIES:
+        if e.method == "ruckig" and importlib.util.find_spec("ruckig") is None:
+            continue
+        est = tuning.make_estimator(e.name, tuning.DEFAULTS[e.name](sc), sc)
+        assert type(est) is methods.get(e.method), e
 
 
 def test_stream_timed_equals_batch():

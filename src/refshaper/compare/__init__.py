@@ -2,16 +2,15 @@
 its report and its plots.
 
 ``refshaper compare`` (:mod:`refshaper.commands.cmd_compare`) is a thin caller of :func:`.comparison.compare`.
-Error metrics are pure functions on arrays (:mod:`.error_metrics`); plots import matplotlib lazily
-(:mod:`.comparison_plots`).
+The compared entries are methods of the one registry, :mod:`refshaper.methods` (:mod:`.entries`); the scenarios
+are a package by kind (:mod:`.scenarios`); error metrics are pure functions on arrays (:mod:`.error_metrics`);
+:mod:`.tuning` chooses every entry's parameters by one procedure; :mod:`.comparison_report` writes the report's
+tables (Markdown, CSV), :mod:`.comparison_html` its page and :mod:`.comparison_plots` its figures (matplotlib
+imported lazily).
 """
 
 from __future__ import annotations
 
-__all__ = ["METHODS", "OURS"]
+from .entries import METHODS, OURS
 
-#: Method names in result tables, in the order they are reported.
-METHODS = ("tracker", "generator_any", "generator", "sqrt_shaper", "ruckig", "ruckig_ff", "hgo", "levant", "han_td",
-           "kalman", "lowpass_fd")
-#: refshaper's own generators (the others are the baselines).
-OURS = ("tracker", "generator_any", "generator")
+__all__ = ["METHODS", "OURS"]

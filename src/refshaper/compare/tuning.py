@@ -42,17 +42,15 @@ from collections.abc import Callable
 
 import numpy as np
 
-from ..baselines import BASELINES
-from ..baselines.sqrt_shaper import SqrtShaper
 from ..errors import RefshaperError
 from ..estimator import Estimator
 from ..filters import FilterConstant
-from ..generator import SigmoidGenerator
 from ..limits import exceedances, rate
 from ..series import Series
 from ..synthesis import Guarantee, k2_bar, k2_min, synthesize
-from ..tracker import PREDICTOR_ORDER, NoiseStd, TrackingGenerator, design
+from ..tracker import PREDICTOR_ORDER, NoiseStd, design
 from . import METHODS, error_metrics
+from .entries import estimator_class
 from .scenarios import Scenario
 
 __all__ = ["SEARCH_SPACES", "DEFAULTS", "make_estimator", "objective", "violations", "tune", "Tuned",
@@ -155,7 +153,7 @@ def _generator(params: dict, sc: Scenario, guarantee: Guarantee) -> Estimator:
     with warnings.catch_warnings():  # the synthesis' notices (a slow generator, a short step) are not errors here
         warnings.simplefilter("ignore", RuntimeWarning)
         if params.get("auto"):
-            return SigmoidGenerator(synthesize(b, guarantee=guarantee), **opts)
+            return estimator_class("generator")(synthesize(b, guarantee=guarantee), **opts)
         k1f, m2f = params["k1_fraction"], params["m2_fraction"]
         # alpha of (36): m1 above the lower end of its interval, as a fraction of the widest interval allows
         alpha = params["m1_margin"] * 1.25 * (b.v_max - b.ref_speed_max)
@@ -165,11 +163,12 @@ def _generator(params: dict, sc: Scenario, guarantee: Guarantee) -> Estimator:
             raise RefshaperError(f"(33) has no solution for k1_fraction={k1f:.3g}, m2_fraction={m2f:.3g}")
         k2 = lo + params["k2_position"] * (hi - lo)
         gains = synthesize(b, k2=k2, alpha=alpha, k1_fraction=k1f, m2_fraction=m2f, guarantee=guarantee)
-    return SigmoidGenerator(gains, **opts)
+    return estimator_class("generator")(gains, **opts)
 
 
 def make_estimator(method: str, params: dict, sc: Scenario) -> Estimator:
-    """Build ``method`` with ``params`` (a point of its search space) for scenario ``sc``."""
+    """Build entry ``method`` with ``params`` (a point of its search space) for scenario ``sc``; its class is the
+    registry's (:func:`.entries.estimator_class`)."""
     dt = float(np.median(np.diff(sc.t)))
     if method == "generator":
         return _generator(params, sc, "paper")
@@ -180,18 +179,18 @@ def make_estimator(method: str, params: dict, sc: Scenario) -> Estimator:
         assert sc.limits is not None  # Scenario.__post_init__ fills it in
         order = params.get("order", PREDICTOR_ORDER)
         q = design(sc.limits, dt, order=order).snap_intensity * params.get("snap_scale", 1.0)  # its intensity, scaled
-        return TrackingGenerator(sc.limits, dt=dt, noise_std=noise, snap_intensity=q,
-                                 bandwidth_ratio=params.get("bandwidth_ratio", 1.0), order=order)
+        return estimator_class("tracker")(sc.limits, dt=dt, noise_std=noise, snap_intensity=q,
+                                          bandwidth_ratio=params.get("bandwidth_ratio", 1.0), order=order)
     if method == "sqrt_shaper":
         v_lo, v_hi, acc, jerk = _axis_limits(sc)
-        return SqrtShaper(v_max=v_hi, v_min=v_lo, a_max=acc, j_max=jerk,
-                          ff_time_constant=params["ff_time_constant"] if params.get("feedforward") else None)
+        ff = params["ff_time_constant"] if params.get("feedforward") else None
+        return estimator_class("sqrt_shaper")(v_max=v_hi, v_min=v_lo, a_max=acc, j_max=jerk, ff_time_constant=ff)
     if method in ("ruckig", "ruckig_ff"):
         extra = {"target": "estimated", "ff_time_constant": params["ff_time_constant"]} if method == "ruckig_ff" else {}
         v_lo, v_hi, acc, jerk = _axis_limits(sc)
-        return BASELINES["ruckig"](v_max=v_hi, v_min=v_lo, a_max=acc,
-                                   j_max=tuple(params["jerk_fraction"] * j for j in jerk), **extra)
-    return BASELINES[method](**params)
+        return estimator_class(method)(v_max=v_hi, v_min=v_lo, a_max=acc,
+                                       j_max=tuple(params["jerk_fraction"] * j for j in jerk), **extra)
+    return estimator_class(method)(**params)
 
 
 def roughness_weight(dt: float, cutoff_hz: float = 1.0) -> float:
