@@ -19,6 +19,7 @@ Examples
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import dataclass
 from typing import TYPE_CHECKING
 
@@ -79,6 +80,6 @@ def entry(name: str) -> Entry:
         raise InputError(f"unknown method {name!r}: choose from {', '.join(METHODS)}") from None
 
 
-def estimator_class(name: str) -> type[Estimator]:
-    """The registry's estimator class of entry ``name``."""
+def estimator_class(name: str) -> Callable[..., Estimator]:
+    """The registry's estimator class of entry ``name`` (each class takes its own keyword parameters)."""
     return _registry.get(entry(name).method)
