@@ -25,9 +25,9 @@ _EXPORTS = {
     "references": None,
     "Bounds": "bounds",
     "Limits": "limits",
-    "track": "tracker",
-    "Tracker": "tracker",
-    "TrackingGenerator": "tracker",
+    "track": "methods.tracker.tracker",
+    "Tracker": "methods.tracker.tracker",
+    "TrackingGenerator": "methods.tracker.tracker",
     "Gains": "gains",
     "PAPER_GAINS_39": "gains",
     "PAPER_GAINS_43": "gains",
@@ -105,5 +105,5 @@ if TYPE_CHECKING:  # what static analysers and IDEs see
     from .limits import Limits
     from .series import Estimate, Series
     from .synthesis import check_gains, k2_bar, synthesize
-    from .tracker import Tracker, TrackingGenerator, track
+    from .methods.tracker.tracker import Tracker, TrackingGenerator, track
     from .wrappers import NanHold, Prefiltered

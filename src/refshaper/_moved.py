@@ -40,6 +40,8 @@ MOVED = {
     "dataframes": "output.dataframes",
     # experiments/: the stress study of the guarantees
     "reliability": "experiments.reliability",
+    # methods/: the tracker's room
+    "tracker": "methods.tracker",
 }
 
 _ROOT = __name__.rpartition(".")[0]

@@ -48,7 +48,7 @@ from ..filters import FilterConstant
 from ..limits import exceedances, rate
 from ..series import Series
 from ..synthesis import Guarantee, k2_bar, k2_min, synthesize
-from ..tracker import PREDICTOR_ORDER, NoiseStd, design
+from ..methods.tracker import PREDICTOR_ORDER, NoiseStd, design
 from . import METHODS, error_metrics
 from .entries import estimator_class
 from .scenarios import Scenario
