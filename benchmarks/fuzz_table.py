@@ -20,7 +20,7 @@ sys.path.insert(0, str(ROOT / "tests"))
 
 import fuzz_corpus  # noqa: E402  (the corpus lives beside the tests that use it)
 
-from refshaper._markdown import replace_block  # noqa: E402
+from refshaper.output.markdown import replace_block  # noqa: E402
 
 
 def main(argv=None) -> int:

@@ -1,7 +1,7 @@
 """Every figure the docs state comes from a script, and every path the sources and docs cite exists.
 
 1. Every marked block ``<!-- NAME:begin --> ... <!-- NAME:end -->`` of ``docs/*.md`` and ``README.md`` (the blocks a
-   script rewrites, :func:`refshaper._markdown.replace_block`) names the command that wrote it, and that command's
+   script rewrites, :func:`refshaper.output.markdown.replace_block`) names the command that wrote it, and that command's
    source exists and writes a block of that name: a ``benchmarks/*.py`` script, or ``refshaper compare --docs``.
 2. Every path of this repository cited in ``src/``, ``docs/``, ``tests/``, ``benchmarks/``, ``c/``, ``examples/`` and
    the README (``tests/test_x.py``, ``docs/x.md``, ``src/refshaper/...``, ...) exists.

@@ -8,7 +8,7 @@ zero runs may break a guaranteed bound beyond rounding at any sub-step, and no s
 
 from __future__ import annotations
 
-from refshaper.reliability import INITIAL_STATES, INPUT_KINDS, LIMIT_MODES, stress
+from refshaper.experiments.reliability import INITIAL_STATES, INPUT_KINDS, LIMIT_MODES, stress
 
 
 def test_six_thousand_random_runs_break_no_guaranteed_bound_at_any_step():

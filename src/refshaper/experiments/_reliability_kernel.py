@@ -1,8 +1,8 @@
-"""Kernels of the stress test of the guarantees (:mod:`refshaper.reliability`): many random runs, inputs drawn in the
-kernel, only the worst ratio of each guaranteed quantity to its limit kept per run.
+"""Kernels of the stress test of the guarantees (:mod:`refshaper.experiments.reliability`): many random runs,
+inputs drawn in the kernel, only the worst ratio of each guaranteed quantity to its limit kept per run.
 
 The runs go through the checking path of the production kernels (the same source, with the observer of
-:mod:`.step_observer`): every integration sub-step is checked, with the velocity's extremum inside a constant-jerk
+:mod:`refshaper._kernels.step_observer`): every integration sub-step is checked, with the velocity's extremum inside a constant-jerk
 step, not only the state at the samples (which is also kept, to show what a sample-level check misses).
 
 Inputs (``draw_input``), one kind per run, from numba's per-thread generator seeded with the run's seed (so a run
@@ -20,8 +20,8 @@ import math
 import numpy as np
 from numba import njit, prange
 
-from . import sigmoid_generator as gen
-from . import step_observer as so
+from .._kernels import sigmoid_generator as gen
+from .._kernels import step_observer as so
 from ..methods.tracker import _tracker_kernel as trk
 from ..methods.tracker import _tracker_layout as trl
 from ..methods.tracker._safety_filter_kernel import v_stop
