@@ -28,6 +28,9 @@ NOT_FILES = {
     "src/refshaper/_kernels/alpha_beta_filter.py": "the worked example of adding a method (docs/architecture.md): "
                                                    "files tests/test_architecture_example.py writes into a copy",
     "src/refshaper/baselines/alpha_beta.py": "the same worked example",
+    # c/rs_ctypes.py (on main since the C generator) names the C core's benchmark, which lands with the C tracker
+    # (branch i23): this entry goes once it is on main
+    "benchmarks/c_core_bench.py": "lands with the C tracker (issue 23)",
 }
 CITED = re.compile(r"(?<![\w./-])((?:tests|benchmarks|docs|examples|c|src/refshaper|\.ci)/[\w./-]*\w"
                    r"\.(?:py|md|c|h|toml|json|csv|txt|sh))(?![\w])")
