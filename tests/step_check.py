@@ -14,7 +14,8 @@ from __future__ import annotations
 import numpy as np
 
 from refshaper._kernels import step_observer as so
-from refshaper.estimator import intervals_of
+from refshaper._kernels import sigmoid_generator as G
+from refshaper.estimator import forward_fill, intervals_of
 from refshaper.limits import LIMIT_RTOL
 from refshaper.methods.tracker import _tracker_kernel as K
 from refshaper.methods.tracker import _tracker_layout as L
@@ -49,3 +50,21 @@ def assert_within(obs, limits, rtol: float = LIMIT_RTOL) -> None:
     assert np.all(obs[:, so.O_AABS] <= acc * (1 + rtol)), ("acceleration", obs[:, so.O_AABS], acc)
     assert np.all(obs[:, so.O_JABS] <= jerk * (1 + rtol)), ("jerk", obs[:, so.O_JABS], jerk)
     assert np.all(obs[:, so.O_HRATIO] <= 1.0), ("a step longer than h_max", obs[:, so.O_HRATIO] - 1.0)
+
+
+def generator_run(gains, step, t, x):
+    """The paper's generator (Euler, linear hold: ``SigmoidGenerator(gains, step=step, nan_policy="hold")``) over
+    ``(t, x)`` through its kernel's checking path, non-finite samples held as that policy holds them. Returns
+    ``(out, obs)`` as :func:`tracker_run`."""
+    from refshaper.generator import _SigmoidCore  # the batch core of SigmoidGenerator (its kernel face)
+
+    est = _SigmoidCore(gains, step=step)
+    t = np.asarray(t, dtype=np.float64)
+    x, _ = forward_fill(np.asarray(x, dtype=np.float64).reshape(len(t), -1))
+    state = est.initial_state(x[0])
+    out = np.empty((3, x.shape[0], x.shape[1]))
+    obs = so.fresh(x.shape[1])
+    obs[:, so.O_VMAX] = obs[:, so.O_VMIN] = state[G.X2]
+    obs[:, so.O_AABS] = 0.0
+    G.run_observed(state, intervals_of(t), x, est.params(), out, obs)
+    return out, obs

@@ -13,7 +13,9 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
+import step_check
 from refshaper import Bounds, BoundsError, Gains, SigmoidGenerator, check_gains, generate, synthesize
+from refshaper._kernels import step_observer as so
 from refshaper.limits import LIMIT_RTOL
 from refshaper.synthesis import any_input_step
 
@@ -63,9 +65,16 @@ def test_any_input_gains_keep_29_and_31_on_adversarial_inputs(b, kind, seed, dt)
     rng = np.random.default_rng(seed)
     t, x = adversarial(kind, rng, 400, b.v_max, dt)
     step = min(1e-3, any_input_step(g))
-    res = SigmoidGenerator(g, step=step, nan_policy="hold").run(t, x)
+    est = SigmoidGenerator(g, step=step, nan_policy="hold")
+    res = est.run(t, x)
     assert np.abs(res.dx).max() <= b.v_max * (1 + LIMIT_RTOL)
     assert np.abs(res.ddx).max() <= b.accel_max * (1 + LIMIT_RTOL)
+    # and at every Euler sub-step, through the kernel's checking path (bitwise the same run)
+    out, obs = step_check.generator_run(g, step, t, x)
+    assert np.array_equal(out, np.stack([res.x, res.dx, res.ddx]))
+    assert np.all(obs[:, so.O_NSTEP] > 0)
+    assert np.all(np.maximum(obs[:, so.O_VMAX], -obs[:, so.O_VMIN]) <= b.v_max * (1 + LIMIT_RTOL))
+    assert np.all(obs[:, so.O_AABS] <= b.accel_max * (1 + LIMIT_RTOL))
 
 
 def test_printed_synthesis_breaks_29_on_steps_and_any_input_does_not():

@@ -75,17 +75,15 @@ def test_reference_derivatives_error_on_a_known_signal():
 
 def test_generator_candidates_stay_in_the_guaranteed_set():
     sc = scenarios.paper(noisy=False)
+    # every candidate the tuner draws builds (none is skipped: a candidate that cannot be built fails here) and lies
+    # in the set its guarantee needs
     for method, guarantee in (("generator", "paper"), ("generator_any", "any_input")):
-        ok = 0
-        for params in tuning.candidates(method, sc, 12, seed=1)[1:]:
-            try:
-                est = tuning.make_estimator(method, params, sc)
-            except Exception:
-                continue
-            ok += 1
+        drawn = tuning.candidates(method, sc, 12, seed=1)[1:]
+        assert len(drawn) == 11, method
+        for params in drawn:
+            est = tuning.make_estimator(method, params, sc)
             checks = check_gains(est.gains, sc.bounds, jerk=guarantee == "paper", guarantee=guarantee)
-            assert all(i.holds for i in checks), (method, params)
-        assert ok >= 6, method
+            assert all(i.holds for i in checks), (method, params, [i.label for i in checks if not i.holds])
 
 
 def test_tuning_is_seeded_and_respects_budget():

@@ -163,7 +163,7 @@ def test_streaming_equals_batch(method):
     gen = Generator(PAPER_GAINS_39, x1_0=chi[0], dt=0.01, method=method)
     rows = [gen.update(s) for s in chi]
     for i, name in enumerate(("x1", "x2", "dx2")):
-        np.testing.assert_allclose(np.vstack([r[i] for r in rows]), getattr(res, name), rtol=0, atol=1e-12)
+        np.testing.assert_array_equal(np.vstack([r[i] for r in rows]), getattr(res, name))  # bit for bit
     assert gen.state[0].tolist() == res.x1[-1].tolist()
 
 
@@ -179,11 +179,10 @@ def test_irregular_sample_times_agree_everywhere(method):
     srows = [stream.update(ck, t=tk) for tk, ck in zip(t, chi)]
     gen = Generator(PAPER_GAINS_43, x1_0=chi[0], method=method)  # no dt: every update passes t
     grows = [gen.update(ck, t=tk) for tk, ck in zip(t, chi)]
-    for k in (0, 1, n // 2, n - 1):
+    for k in range(n):  # every sample, all three outputs, bit for bit
         for i, name in enumerate(("x", "dx", "ddx")):
-            np.testing.assert_allclose(srows[k][i], batch.row(k)[i], rtol=0, atol=1e-12)
-            np.testing.assert_allclose(grows[k][i], getattr(batch, name)[k], rtol=0, atol=1e-12)
-    np.testing.assert_allclose(np.vstack([r.x for r in srows]), batch.x, rtol=0, atol=1e-12)
+            np.testing.assert_array_equal(srows[k][i], batch.row(k)[i])
+            np.testing.assert_array_equal(grows[k][i], getattr(batch, name)[k])
     assert batch.method == "generator"
     np.testing.assert_array_equal(batch.t, t)  # the irregular times themselves, not a regular grid
     # and the naive twin, with the same irregular intervals
@@ -360,7 +359,8 @@ def test_nan_policy_hold_holds_the_last_value_and_flags_it():
         st_ = e.stream()
         rows = [st_.update(b, t=tk) for tk, b in zip(t, bad)]
         batch = e.run(t, bad)
-        np.testing.assert_allclose(np.vstack([r.ddx for r in rows]), batch.ddx, rtol=0, atol=1e-12)
+        for name in ("x", "dx", "ddx"):
+            np.testing.assert_array_equal(np.vstack([getattr(r, name) for r in rows]), getattr(batch, name))
     # with the default policy both faces refuse, naming the sample
     with pytest.raises(InputError, match="sample 10, axis 0"):
         SigmoidGenerator(PAPER_GAINS_39).run(t, bad)

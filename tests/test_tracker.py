@@ -239,21 +239,22 @@ def test_stream_equals_batch_bitwise_regular_and_irregular():
     rng = np.random.default_rng(3)
     t = np.arange(0.0, 20.0, DT)
     x = np.c_[2.0 * t, 3.0 * np.sin(0.5 * t), 10.0 * (t > 5)] + 0.02 * rng.normal(size=(t.size, 3))
+    # every sample, every axis, all three outputs, bit for bit
     batch = track(SMALL, x, DT)
     stream = Tracker(SMALL, dt=DT)
     rows = np.array([np.concatenate(stream.update(s)) for s in x])
-    assert np.array_equal(rows[:, :3], batch.x) and np.array_equal(rows[:, 6:], batch.ddx)
+    assert np.array_equal(rows, np.hstack([batch.x, batch.dx, batch.ddx]))
     tj = np.cumsum(DT * rng.uniform(0.5, 1.5, t.size))
     est = TrackingGenerator(SMALL, dt=DT)
     b2 = est.run(tj, x)
     s2 = est.stream()
     rows = np.array([np.concatenate(s2.update(s, t=tk)) for tk, s in zip(tj, x)])
-    assert np.array_equal(rows[:, 3:6], b2.dx)
+    assert np.array_equal(rows, np.hstack([b2.x, b2.dx, b2.ddx]))
     out = np.empty((3, 3))
     s3 = Tracker(SMALL, dt=DT)
     for k, s in enumerate(x):
         s3.update_into(s, out)
-    assert np.array_equal(out[0], batch.x[-1])
+        assert np.array_equal(out, np.stack([batch.x[k], batch.dx[k], batch.ddx[k]])), k
 
 
 @pytest.mark.parametrize("kind", ["clean", "noise", "outliers", "irregular"])
