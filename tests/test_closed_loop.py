@@ -8,7 +8,7 @@ import pytest
 import naive
 from refshaper import (PAPER_GAINS_39, PAPER_GAINS_43, FilterConstant, FlightModeError, InputError,
                        StabilityError, generate, lowpass, simulate)
-from refshaper.controller import PAPER_C1, PAPER_C2
+from refshaper.vehicles.controller import PAPER_C1, PAPER_C2
 from refshaper.references import paper_polyline
 
 ON_FIRST_SEGMENT = [0.0, 100.0, 0.0, 2 * math.sqrt(2), math.pi / 4, -math.pi / 2]  # flying (38) at t = 0

@@ -13,7 +13,7 @@ from refshaper.constants import GRAVITY
 from refshaper.constraints import implied_overload
 from refshaper.generator import linearised_eigenvalues
 from refshaper.integrators import max_stable_step
-from refshaper.plant import b_matrix
+from refshaper.vehicles.plant import b_matrix
 from refshaper.references import paper_polyline
 
 

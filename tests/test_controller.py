@@ -10,8 +10,8 @@ from scipy.linalg import expm
 
 import naive
 from refshaper import PAPER_GAINS_39, InputError, simulate
-from refshaper.controller import PAPER_C1, PAPER_C2, gains_from_eigenvalues, tracking_control
-from refshaper.plant import canonical_acceleration, flight_state
+from refshaper.vehicles.controller import PAPER_C1, PAPER_C2, gains_from_eigenvalues, tracking_control
+from refshaper.vehicles.plant import canonical_acceleration, flight_state
 from refshaper.references import paper_polyline
 
 vec3 = st.lists(st.floats(-20.0, 20.0), min_size=3, max_size=3).map(np.array)

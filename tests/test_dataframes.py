@@ -10,7 +10,7 @@ import pytest
 pd = pytest.importorskip("pandas", reason="pandas is not installed (pip install 'refshaper[data]')")
 
 import refshaper as rs  # noqa: E402
-from refshaper.closed_loop import simulate  # noqa: E402
+from refshaper.vehicles.closed_loop import simulate  # noqa: E402
 from refshaper.compare.comparison import FLIGHT_COLUMNS, METRIC_COLUMNS, MethodResult, to_dataframe  # noqa: E402
 from refshaper.compare.comparison_report import CSV_COLUMNS  # noqa: E402
 from refshaper.experiments.sweep import SweepResult  # noqa: E402

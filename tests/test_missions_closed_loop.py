@@ -15,7 +15,7 @@ from refshaper.errors import FlightModeError
 from refshaper.missions import smooth_mission
 from refshaper.missions.csv_waypoints import read_csv_waypoints
 from refshaper.missions.qgc_plan import read_plan
-from refshaper.multicopter import MulticopterResult
+from refshaper.vehicles.multicopter import MulticopterResult
 from refshaper.vehicle import PRESETS
 
 BOX = Path(__file__).parent / "data" / "missions" / "px4_MC_mission_box.plan"

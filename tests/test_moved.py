@@ -41,3 +41,14 @@ def test_no_file_is_left_at_an_old_path():
 def test_a_name_that_never_existed_is_still_an_import_error():
     with pytest.raises(ModuleNotFoundError):
         __import__("refshaper.no_such_module")
+
+
+@pytest.mark.parametrize("module,old,new", [("refshaper.vehicles.multicopter", "simulate", "fly"),
+                                            ("refshaper.output.html", "HtmlReport", "HtmlPage")])
+def test_a_renamed_name_warns_and_is_the_new_one(module, old, new):
+    import importlib
+
+    m = importlib.import_module(module)
+    with pytest.warns(DeprecationWarning, match=new):
+        got = getattr(m, old)
+    assert got is getattr(m, new)

@@ -1,4 +1,4 @@
-"""The point-mass multicopter (refshaper.multicopter): closed forms of its linear loop, its tilt and thrust limits,
+"""The point-mass multicopter (refshaper.vehicles.multicopter): closed forms of its linear loop, its tilt and thrust limits,
 drag, and bad input."""
 
 from __future__ import annotations
@@ -10,7 +10,7 @@ import pytest
 
 from refshaper import Limits, track
 from refshaper.errors import InputError, StabilityError
-from refshaper.multicopter import PX4_GAINS, MulticopterModel, simulate
+from refshaper.vehicles.multicopter import PX4_GAINS, MulticopterModel, fly as simulate
 
 
 def _ref(x, dt=0.01):

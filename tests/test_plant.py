@@ -10,7 +10,7 @@ from hypothesis import strategies as st
 import naive
 from refshaper import FlightModeError, InputError
 from refshaper.constants import GRAVITY
-from refshaper.plant import (A_GRAVITY, b_matrix, canonical_acceleration, canonical_velocity, flight_state,
+from refshaper.vehicles.plant import (A_GRAVITY, b_matrix, canonical_acceleration, canonical_velocity, flight_state,
                              overloads_from_u, u_from_overloads, uav_derivatives)
 
 speed = st.floats(0.05, 60.0)

@@ -46,10 +46,10 @@ def bench_mc(n_seeds: int, quick: bool):
     shares = {}
     for (file, _, name), v in st.stats.items():
         for label, want in (("constraint checks (check_run)", "check_run"),
-                            ("closed-loop kernel (_kernels.loop.run)", "run"),
+                            ("closed-loop kernel (vehicles._closed_loop_kernel.run)", "run"),
                             ("noise (held_gaussian_noise)", "held_gaussian_noise"),
                             ("Table 2 indicators", "table2_indicators"), ("simulate, whole", "simulate")):
-            if name == want and (want != "run" or Path(file).parts[-2:] == ("_kernels", "loop.py")):
+            if name == want and (want != "run" or Path(file).parts[-2:] == ("vehicles", "_closed_loop_kernel.py")):
                 shares[label] = v[3] / total
     res["shares"] = shares
     res["steps"] = int(round(spec.duration / spec.dt))

@@ -7,9 +7,9 @@ import numpy as np
 
 import naive
 import refshaper
-from refshaper import closed_loop as cl
+from refshaper.vehicles import closed_loop as cl
 from refshaper import generator as gen
-from refshaper._kernels import loop as loop_kernel
+from refshaper.vehicles import _closed_loop_kernel as loop_kernel
 from refshaper._kernels import sigmoid_generator as gen_kernel
 from refshaper.experiments import load_experiment, reference_signal
 
@@ -167,7 +167,7 @@ def report_single(s, compiler) -> list[str]:
          "`-ffast-math`), which changes the numbers.", "",
          "### Closed loop (exp2: canonical plant, pre-filter, Euler 1e-4; 18 states, 27 recorded outputs)", "",
          "| implementation | CPU ns/step | wall ns/step |", "|---|---:|---:|",
-         row("refshaper kernel `_kernels.loop.run`", lp["kernel"]),
+         row("refshaper kernel `vehicles._closed_loop_kernel.run`", lp["kernel"]),
          row("refshaper public call `refshaper.simulate`", lp["simulate"]),
          row("C loop `loop_run`, same equations", lp["c"]),
          row("NumPy per step (`tests/naive.py`, timed on the first 1 s)", lp["numpy"]), "",

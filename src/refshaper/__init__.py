@@ -45,9 +45,9 @@ _EXPORTS = {
     "lowpass": "filters",
     "Prefiltered": "wrappers",
     "NanHold": "wrappers",
-    "simulate": "closed_loop",
-    "simulate_reference": "closed_loop",
-    "ClosedLoopResult": "closed_loop",
+    "simulate": "vehicles.closed_loop",
+    "simulate_reference": "vehicles.closed_loop",
+    "ClosedLoopResult": "vehicles.closed_loop",
     "check_run": "constraints",
     "ConstraintReport": "constraints",
     "Estimator": "estimator",
@@ -95,7 +95,7 @@ def __dir__() -> list[str]:
 if TYPE_CHECKING:  # what static analysers and IDEs see
     from . import references
     from .bounds import Bounds
-    from .closed_loop import ClosedLoopResult, simulate, simulate_reference
+    from .vehicles.closed_loop import ClosedLoopResult, simulate, simulate_reference
     from .constraints import ConstraintReport, check_run
     from .errors import BoundsError, FlightModeError, InputError, RefshaperError, StabilityError
     from .estimator import Estimator, Stream

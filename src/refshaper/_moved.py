@@ -40,6 +40,11 @@ MOVED = {
     "dataframes": "output.dataframes",
     # experiments/: the stress study of the guarantees
     "reliability": "experiments.reliability",
+    # vehicles/: the models a reference is flown by
+    "plant": "vehicles.plant",
+    "controller": "vehicles.controller",
+    "closed_loop": "vehicles.closed_loop",
+    "multicopter": "vehicles.multicopter",
     # methods/: the tracker's room
     "tracker": "methods.tracker",
 }

@@ -27,7 +27,7 @@ from numpy.typing import ArrayLike, NDArray
 from ._kernels import first_order_filter as _flt_kernel
 from ._kernels import sigmoid_generator as _gen_kernel
 from ._validation import positive_finite
-from .closed_loop import simulate
+from .vehicles.closed_loop import simulate
 from .errors import InputError
 from .filters import FilterConstant, FirstOrderLowPass
 from .gains import Gains

@@ -16,7 +16,7 @@ from .constants import GRAVITY
 from .errors import InputError
 from .gains import Gains
 from .limits import LIMIT_RTOL, peak
-from .plant import A_GRAVITY
+from .vehicles.plant import A_GRAVITY
 from .synthesis import any_input_step, check_gains
 
 __all__ = ["Check", "ConstraintReport", "check_run", "implied_overload"]
@@ -135,7 +135,7 @@ def guarantee_basis(result, gains: Gains, bounds: Bounds | None) -> tuple[str, s
 
 
 def check_run(result, *, bounds: Bounds | None = None, gains: Gains | None = None) -> ConstraintReport:
-    """Check a generator's :class:`~refshaper.series.Series` or a :class:`~refshaper.closed_loop.ClosedLoopResult`.
+    """Check a generator's :class:`~refshaper.series.Series` or a :class:`~refshaper.vehicles.closed_loop.ClosedLoopResult`.
 
     Every check says whether this run's gains *guarantee* it for this run's input (``Check.guaranteed_by``: for
     any input, or for an input within the premise (17) of the paper's analysis) or whether it is only checked.

@@ -46,7 +46,7 @@ from .limits import Limits
 __all__ = ["Vehicle", "DEFAULT_VEHICLE", "PRESETS", "KINDS", "load_vehicle", "vehicle_preset", "VERTICAL_AXIS"]
 
 #: What a vehicle is, for the closed loop: a multicopter (point mass with a thrust vector,
-#: :mod:`refshaper.multicopter`) or an aeroplane (the paper's point-mass aircraft (1)).
+#: :mod:`refshaper.vehicles.multicopter`) or an aeroplane (the paper's point-mass aircraft (1)).
 KINDS = ("multicopter", "fixed_wing")
 #: The vertical (up) axis of the missions' frame (L, H, Z) = (North, Up, East).
 VERTICAL_AXIS = 1
@@ -78,7 +78,7 @@ class Vehicle:
     ----------
     name : str
     kind : {"multicopter", "fixed_wing"}
-        Which model ``--closed-loop`` flies: :mod:`refshaper.multicopter` or the paper's aircraft (1).
+        Which model ``--closed-loop`` flies: :mod:`refshaper.vehicles.multicopter` or the paper's aircraft (1).
     v_max, accel_max, jerk_max : float
         Largest horizontal speed (m/s), acceleration (m/s^2) and jerk (m/s^3) per axis (the jerk on every axis).
     v_up_max, v_down_max, accel_vertical_max : float

@@ -19,14 +19,14 @@ from collections.abc import Callable, Iterable
 
 import numpy as np
 
-from ..closed_loop import simulate_reference
+from ..vehicles.closed_loop import simulate_reference
 from ..output.dataframes import frame
 from ..errors import RefshaperError
 from ..estimator import Estimator
 from ..experiments.tasks import TaskError, run_tasks
 from ..limits import exceedances, rate
-from ..multicopter import MulticopterModel
-from ..multicopter import simulate as simulate_multicopter
+from ..vehicles.multicopter import MulticopterModel
+from ..vehicles.multicopter import fly as simulate_multicopter
 from ..series import Series
 from . import METHODS, error_metrics
 from .scenarios import NOISY_SCENARIOS, Scenario, build
@@ -145,7 +145,7 @@ def score(series: Series, sc: Scenario) -> dict[str, float]:
 
 
 def fly_multicopter(series: Series, sc: Scenario) -> dict[str, float]:
-    """The method's reference flown by the point-mass multicopter (:mod:`refshaper.multicopter`, PX4's gains and
+    """The method's reference flown by the point-mass multicopter (:mod:`refshaper.vehicles.multicopter`, PX4's gains and
     limits) from :data:`FLIGHT_FROM` on, for the missions. ``u`` is the specific thrust in g (the multicopter's
     overload), its peak against the model's largest thrust; there is no rate limit (NaN)."""
     nan = {c: math.nan for c in FLIGHT_COLUMNS}

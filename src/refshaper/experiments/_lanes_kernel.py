@@ -1,9 +1,9 @@
 """Kernel of the Monte Carlo lanes: many closed-loop runs advanced together, one run per lane.
 
-The closed loop is :mod:`refshaper._kernels.loop`'s for one class of experiments: Euler with one step per sample (so the input hold
+The closed loop is :mod:`refshaper.vehicles._closed_loop_kernel`'s for one class of experiments: Euler with one step per sample (so the input hold
 does not matter), the canonical plant (6), the law (37), the generator (30)/(45) fed by the pre-filter (44) or by
 the noisy reference itself, no post-filter, Gaussian noise drawn in the kernel from :mod:`refshaper._kernels.philox` by
-``(seed, step, axis)``. The operations are :func:`refshaper._kernels.loop.derivs`'s and :func:`refshaper._kernels.loop.update`'s, in the same order.
+``(seed, step, axis)``. The operations are :func:`refshaper.vehicles._closed_loop_kernel.derivs`'s and :func:`refshaper.vehicles._closed_loop_kernel.update`'s, in the same order.
 
 **Layout.** A block is ``L = 32`` runs. Everything a block needs sits in one flat float64 buffer of
 ``BUF_ROWS * L`` values, row ``r`` of lane ``l`` at ``S[r * L + l]`` (the lane contiguous): 15 rows of state, 4 rows
@@ -27,7 +27,7 @@ state never becomes finite again).
 (``cos theta = h / V``, ``sin theta = v2 / V``, ``cos Psi = v1 / h``, ``sin Psi = -v3 / h``, ``h`` the horizontal
 speed: no trig at all), numba fastmath without ``nnan``/``ninf``. :func:`exact_variant` compiles the same source
 with libm ``tanh``, ``asin``/``atan2``/``cos``/``sin`` and strict IEEE arithmetic (not cached): its time series are
-bitwise those of :func:`refshaper._kernels.loop.run` on the same noise, which makes it the test oracle. ``docs/lanes.md`` gives the
+bitwise those of :func:`refshaper.vehicles._closed_loop_kernel.run` on the same noise, which makes it the test oracle. ``docs/lanes.md`` gives the
 measured differences.
 
 Why it is written the way it is (each measured; without any of them the lane loop stays scalar, ~3x slower):
@@ -208,7 +208,7 @@ def record_and_step(S, l, par, cin, sd, step, rc, win, zr):
     a1 = -m2 * tanh_f(ch2 * (x2_1 + m1 * s1)) - cacc * (1.0 - s1 * s1) * x2_1
     s1 = tanh_f(ch1 * (x1_2 - (t_2 if pre else r_2)))
     a2 = -m2 * tanh_f(ch2 * (x2_2 + m1 * s1)) - cacc * (1.0 - s1 * s1) * x2_2
-    # law (37) on the plant (6) (tracking_law.control, uav_model.b_matrix)
+    # law (37) on the plant (6) (_controller_kernel.control, _plant_kernel.b_matrix)
     y1_0, y1_1, y1_2 = S[Y1 * L + l], S[(Y1 + 1) * L + l], S[(Y1 + 2) * L + l]
     y2_0, y2_1, y2_2 = S[Y2 * L + l], S[(Y2 + 1) * L + l], S[(Y2 + 2) * L + l]
     ct, st, cp, sp, hh2 = angles_of(y2_0, y2_1, y2_2)

@@ -10,7 +10,7 @@ import numpy as np
 
 from .._memory import fits, format_bytes
 from ..bounds import Bounds
-from ..closed_loop import ClosedLoopResult, simulate
+from ..vehicles.closed_loop import ClosedLoopResult, simulate
 from ..constraints import check_run
 from ..errors import InputError, RefshaperError
 from ..references import paper_polyline
@@ -77,7 +77,7 @@ def reference_signal(spec: ExperimentSpec) -> tuple[np.ndarray, np.ndarray]:
 
 
 def loop_options(spec: ExperimentSpec, chi: np.ndarray) -> dict:
-    """The keyword arguments of :func:`refshaper.closed_loop.simulate` for ``spec`` (after the received reference,
+    """The keyword arguments of :func:`refshaper.vehicles.closed_loop.simulate` for ``spec`` (after the received reference,
     ``dt`` and the gains) on the useful reference ``chi``: what :func:`run_experiment` runs, and what the Monte Carlo
     lanes take their initial state and their checks from."""
     pre, post = spec.prefilter, spec.postfilter

@@ -5,7 +5,7 @@ block, so that the second derivative fed to the control law is the output of an 
 right side of (30); it leaves the hypothesis untested. :mod:`refshaper.methods.tracker` is that generator (with an online
 predictor of the target). This study runs it in the conditions of Experiments 1b-4: the polyline (38) with the
 noise of the spec (variance 0.1, a new draw every 1e-4 s), sampled every 1e-4 s, flown by the paper's law (37) on
-the canonical plant (6) with the printed C1, C2 (:func:`refshaper.closed_loop.simulate_reference`), and reports the
+the canonical plant (6) with the printed C1, C2 (:func:`refshaper.vehicles.closed_loop.simulate_reference`), and reports the
 indicators of Table 2 plus the std of dx2 (the reference's second derivative, the signal the filters (44)/(46) were
 added to smooth) on the constant-velocity stretch (7; 10) s.
 
@@ -29,7 +29,7 @@ from typing import Any
 
 import numpy as np
 
-from ..closed_loop import simulate_reference
+from ..vehicles.closed_loop import simulate_reference
 from ..errors import InputError
 from ..limits import Limits, check_limits
 from ..methods.tracker import track

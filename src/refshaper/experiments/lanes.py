@@ -11,7 +11,7 @@ What ``refshaper sweep`` runs when the experiment is in the supported class (:fu
 
 Everything the kernel needs is taken from refshaper's own functions, on the same sample times: the reference
 (:func:`.execute.reference_signal`), the noise's standard deviation per sample (:func:`.noise.noise_plan`), the
-initial state and every check of the loop's options (record 0 of a 2-sample :func:`refshaper.closed_loop.simulate`
+initial state and every check of the loop's options (record 0 of a 2-sample :func:`refshaper.vehicles.closed_loop.simulate`
 with :func:`.execute.loop_options`, which also raises what the per-run path raises: an unstable step, a plant start
 outside the flight mode), the Table 2 windows (:data:`.table2.WINDOWS`) and the limits of
 :func:`refshaper.constraints.check_run` (:data:`.execute.REPRODUCTION_BOUNDS`).
@@ -32,7 +32,7 @@ import numpy as np
 from . import _lanes_kernel as K
 from .._kernels.philox import key_of
 from ..bounds import Bounds
-from ..closed_loop import simulate
+from ..vehicles.closed_loop import simulate
 from ..constants import GRAVITY
 from ..integrators import default_step, substeps
 from ..limits import LIMIT_RTOL

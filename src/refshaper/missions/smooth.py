@@ -23,14 +23,14 @@ import numpy as np
 from .._validation import positive_finite, time_vector
 from ..output.atomic import output_directory
 from ..bounds import Bounds
-from ..closed_loop import ClosedLoopResult, simulate, simulate_reference
+from ..vehicles.closed_loop import ClosedLoopResult, simulate, simulate_reference
 from ..output.dataframes import axis_columns, frame
 from ..errors import FlightModeError, InputError
 from ..gains import Gains
 from ..generator import Generator, Method, generate
 from ..limits import Limits, rate
-from ..multicopter import MulticopterModel, MulticopterResult
-from ..multicopter import simulate as simulate_multicopter
+from ..vehicles.multicopter import MulticopterModel, MulticopterResult
+from ..vehicles.multicopter import fly as simulate_multicopter
 from ..synthesis import synthesize
 from ..methods.tracker import track
 from ..vehicle import DEFAULT_VEHICLE, Vehicle

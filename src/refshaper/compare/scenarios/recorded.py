@@ -84,7 +84,7 @@ def missions(*, data: Path | None = None, dt: float = SAMPLE_PERIOD) -> tuple[li
                  f"(default {veh.default_speed:g} m/s), X2 = {tp.ref_speed_max:.3g} m/s; vehicle {veh.name!r} limits",
                  "clean polyline input; true acceleration 0 between corners",
                  "tight limits: the corners need an infinite acceleration, every method must round them",
-                 "closed loop: the point-mass multicopter of refshaper.multicopter (PX4's gains and limits)")
+                 "closed loop: the point-mass multicopter of refshaper.vehicles.multicopter (PX4's gains and limits)")
         name = "mission_" + path.stem.replace("-", "_")
         out.append(_split_record(name, f"mission {path.name}", t, x.copy(), x, dx, np.zeros_like(x), bounds, notes,
                                  corners=corners, stretch=_constant_velocity_stretch(t, dx), kind="clean",

@@ -8,7 +8,7 @@ from __future__ import annotations
 
 from numba import njit
 
-from .uav_model import b_matrix
+from ._plant_kernel import b_matrix
 
 
 @njit(cache=True, inline="always", _nrt=False)

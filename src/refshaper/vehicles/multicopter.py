@@ -10,17 +10,18 @@ East). Per unit mass, with the specific thrust ``f`` (m/s^2):
 The controller is PX4's cascade in acceleration form: the velocity set point ``dr + kp (r - p)`` and the
 acceleration ``ddr + kv (v_sp - v)``, the reference's velocity and acceleration fed forward, the drag compensated;
 the thrust asked, ``a_cmd + g e_H + drag v``, is limited as PX4 limits it (vertical thrust first, then the tilt
-``tilt_max`` and the largest thrust). Kernel: :mod:`refshaper._kernels.multicopter_model`.
+``tilt_max`` and the largest thrust). Kernel: :mod:`refshaper.vehicles._multicopter_kernel`. :func:`fly` flies a
+reference (``simulate`` in 0.2, the name the paper's closed loop :func:`refshaper.simulate` keeps).
 
 Examples
 --------
 >>> import numpy as np
 >>> from refshaper import Limits, track
->>> from refshaper.multicopter import MulticopterModel, simulate
+>>> from refshaper.vehicles.multicopter import MulticopterModel, fly
 >>> t = np.arange(0.0, 12.0, 0.01)
 >>> target = np.column_stack([np.minimum(t, 5.0), np.minimum(t, 5.0), 0 * t])   # 5 m north, 5 m up
 >>> ref = track(Limits(5.0, 3.0, 4.0), target, dt=0.01)
->>> res = simulate(ref, 0.01, MulticopterModel())
+>>> res = fly(ref, 0.01, MulticopterModel())
 >>> bool(res.deviation.max() < 0.2), bool(res.tilt_deg.max() < 45.0)
 (True, True)
 """
@@ -33,13 +34,13 @@ from typing import Any
 
 import numpy as np
 
-from ._kernels import multicopter_model as _kernel
-from ._validation import positive_finite, signal_2d, vector
-from .constants import GRAVITY
-from .errors import FlightModeError, InputError
-from .integrators import check_stable, method_code, substeps
+from . import _multicopter_kernel as _kernel
+from .._validation import positive_finite, signal_2d, vector
+from ..constants import GRAVITY
+from ..errors import FlightModeError, InputError
+from ..integrators import check_stable, method_code, substeps
 
-__all__ = ["MulticopterModel", "MulticopterResult", "simulate", "PX4_GAINS"]
+__all__ = ["MulticopterModel", "MulticopterResult", "fly", "PX4_GAINS"]
 
 #: PX4's multicopter position and velocity gains (MPC_XY_P 0.95, MPC_Z_P 1.0; MPC_XY_VEL_P_ACC 1.8,
 #: MPC_Z_VEL_P_ACC 4.0: the defaults of the PX4 SITL log in ``docs/missions.md``), per axis (North, Up, East).
@@ -108,7 +109,7 @@ class MulticopterModel:
                    drag=vehicle.drag, response_time=vehicle.response_time)
 
     def params(self) -> np.ndarray:
-        """The kernel's parameter vector (:mod:`refshaper._kernels.multicopter_model`)."""
+        """The kernel's parameter vector (:mod:`refshaper.vehicles._multicopter_kernel`)."""
         K = _kernel
         p = np.zeros(K.N_PARAMS)
         g = self.gravity
@@ -169,8 +170,8 @@ class MulticopterResult:
                 "rms_deviation_m": float(np.sqrt(np.mean(self.deviation**2)))}
 
 
-def simulate(reference, dt: float, model: MulticopterModel | None = None, *, position0=None, velocity0=None,
-             method: str = "rk4", step: float | None = None) -> MulticopterResult:
+def fly(reference, dt: float, model: MulticopterModel | None = None, *, position0=None, velocity0=None,
+        method: str = "rk4", step: float | None = None) -> MulticopterResult:
     """Fly a reference with the point-mass multicopter under its tracking controller.
 
     Parameters
@@ -224,3 +225,13 @@ def simulate(reference, dt: float, model: MulticopterModel | None = None, *, pos
                              tilt_deg=np.degrees(out[K.R_EFFORT, :, 0]), thrust_g=out[K.R_EFFORT, :, 1] / model.gravity,
                              limited=out[K.R_EFFORT, :, 2] > 0.5, model=model,
                              info={"method": method, "step": h, "dt": dt})
+
+
+def __getattr__(name: str):
+    if name == "simulate":  # the name of 0.2: one simulate, the paper's closed loop (refshaper.simulate)
+        import warnings
+
+        warnings.warn("refshaper.multicopter.simulate is deprecated since 0.3.0: use "
+                      "refshaper.vehicles.multicopter.fly", DeprecationWarning, stacklevel=2)
+        return fly
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")

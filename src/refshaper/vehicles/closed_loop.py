@@ -20,22 +20,22 @@ from typing import Any
 
 import numpy as np
 
-from ._kernels import loop as _kernel
-from ._validation import positive_finite, signal_2d, vector
-from .constants import GRAVITY
+from . import _closed_loop_kernel as _kernel
+from .._validation import positive_finite, signal_2d, vector
+from ..constants import GRAVITY
 from .controller import PAPER_C1, PAPER_C2
-from .output.dataframes import axis_columns, frame
-from .errors import FlightModeError, InputError
-from .filters import FilterConstant
-from .gains import Gains
-from .generator import DEFAULT_X2_0, kernel_code, linearised_eigenvalues
-from .integrators import check_stable, default_step, method_code, substeps
+from ..output.dataframes import axis_columns, frame
+from ..errors import FlightModeError, InputError
+from ..filters import FilterConstant
+from ..gains import Gains
+from ..generator import DEFAULT_X2_0, kernel_code, linearised_eigenvalues
+from ..integrators import check_stable, default_step, method_code, substeps
 from .plant import canonical_velocity, flight_state
 
 __all__ = ["simulate", "simulate_reference", "ClosedLoopResult", "PLANTS"]
 
 PLANTS = {"full": _kernel.FULL, "canonical": _kernel.CANONICAL}
-#: Where each recorded quantity sits in the kernel's record (:mod:`refshaper._kernels.loop`).
+#: Where each recorded quantity sits in the kernel's record (:mod:`refshaper.vehicles._closed_loop_kernel`).
 _COLS = {"x1": _kernel.R_X1, "x2": _kernel.R_X2, "dx2": _kernel.R_DX2, "tau1": _kernel.R_TAU1,
          "tau2": _kernel.R_TAU2, "y1": _kernel.R_Y1, "y2": _kernel.R_Y2, "u": _kernel.R_U, "flight": _kernel.R_FLIGHT}
 

@@ -19,9 +19,9 @@ from __future__ import annotations
 import math  # noqa: F401  (the examples below use it)
 
 import numpy as np
-from ._kernels.tracking_law import control as _control
-from ._validation import vector
-from .constants import GRAVITY
+from ._controller_kernel import control as _control
+from .._validation import vector
+from ..constants import GRAVITY
 
 __all__ = ["tracking_control", "PAPER_C1", "PAPER_C2", "gains_from_eigenvalues"]
 

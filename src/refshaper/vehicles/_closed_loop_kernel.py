@@ -22,10 +22,10 @@ import math
 import numpy as np
 from numba import njit
 
-from .sigmoid_generator import accel
-from .stepping import hold_points
-from .tracking_law import control
-from .uav_model import flight_state, rhs
+from .._kernels.sigmoid_generator import accel
+from .._kernels.stepping import hold_points
+from ._controller_kernel import control
+from ._plant_kernel import flight_state, rhs
 
 X1, X2, TAU1, TAU2, Y1, PLANT = 0, 3, 6, 9, 12, 15
 N_STATE = 18

@@ -20,12 +20,12 @@ from __future__ import annotations
 import math
 
 import numpy as np
-from ._kernels.uav_model import b_matrix as _b
-from ._kernels.uav_model import flight_state as _flight_state
-from ._kernels.uav_model import rhs as _rhs
-from ._validation import vector
-from .constants import GRAVITY
-from .errors import FlightModeError
+from ._plant_kernel import b_matrix as _b
+from ._plant_kernel import flight_state as _flight_state
+from ._plant_kernel import rhs as _rhs
+from .._validation import vector
+from ..constants import GRAVITY
+from ..errors import FlightModeError
 
 __all__ = [
     "b_matrix",
