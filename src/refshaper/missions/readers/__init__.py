@@ -1,0 +1,1 @@
+"""Readers of the missions' input formats, one module per format."""
