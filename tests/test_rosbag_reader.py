@@ -15,7 +15,8 @@ from rosbag_samples import FORMATS, TYPES, bag_path, circle, make_message, write
 from refshaper._optional import MissingDependencyError  # noqa: E402
 from refshaper.errors import InputError  # noqa: E402
 from refshaper.missions.readers.rosbag import enu_to_local, local_to_enu, read_rosbag, yaw_of  # noqa: E402
-from refshaper.missions.rosbag_out import MAX_PATH_POSES, TOPICS, write_reference_bag  # noqa: E402
+from refshaper.missions import rosbag_out  # noqa: E402
+from refshaper.missions.rosbag_out import TOPICS, write_reference_bag  # noqa: E402
 
 POSE = "geometry_msgs/msg/PoseStamped"
 
@@ -191,12 +192,13 @@ def test_without_rosbags_one_line(tmp_path, monkeypatch):
         read_rosbag(p)
 
 
-def test_writer_round_trip(tmp_path):
-    n = 3 * MAX_PATH_POSES // 2
+def test_writer_round_trip(tmp_path, monkeypatch):
+    monkeypatch.setattr(rosbag_out, "MAX_PATH_POSES", 100)  # 301 samples: every ceil(301 / 100) = 4th, 76 poses
+    n = 301
     t = np.arange(n) * 0.01
     pos = np.column_stack([np.sin(t), np.cos(t), 0.1 * t])
     vel, acc = np.gradient(pos, axis=0), -pos
-    yaw = np.where(t < 50, 0.2, np.nan)
+    yaw = np.where(t < 2, 0.2, np.nan)
     stamp0 = 1_700_000_000_123_456_789
     out = write_reference_bag(tmp_path / "ref", t=t, position=pos, velocity=vel, acceleration=acc, planned=2 * pos,
                               yaw=yaw, stamp0_ns=stamp0, frame_id="odom",
@@ -206,7 +208,7 @@ def test_writer_round_trip(tmp_path):
     assert s.stamp0_ns == stamp0 and s.frame_id == "odom"
     np.testing.assert_array_equal(s.enu(), pos)
     np.testing.assert_allclose(s.t, t, atol=1e-9)
-    assert s.yaw is None or np.allclose(s.yaw[t < 50], 0.2)
+    assert s.yaw is not None and np.allclose(s.yaw[t < 2], 0.2) and np.all(s.yaw[t >= 2] == 0.0)
     from rosbags.highlevel import AnyReader
 
     with AnyReader([out]) as r:
@@ -220,7 +222,7 @@ def test_writer_round_trip(tmp_path):
     np.testing.assert_array_equal(ac, acc)
     assert [s for s, _ in got["/refshaper/reference/twist"]] == list(stamp0 + np.rint(t * 1e9).astype(np.int64))
     (_, plan), = got["/refshaper/plan/path"]
-    assert len(plan.poses) <= MAX_PATH_POSES + 1 and plan.poses[-1].pose.position.z == 2 * pos[-1, 2]
+    assert len(plan.poses) == 76 and plan.poses[-1].pose.position.z == 2 * pos[-1, 2]
     (_, diag), = got["/refshaper/limits"]
     assert diag.status[0].level == 2 and diag.status[0].values[0].key == "jerk"
     q = got["/refshaper/reference/pose"][-1][1].pose.orientation
