@@ -7,13 +7,14 @@ import importlib.util
 import sys
 import time
 
+from .._optional import import_optional
 from ..atomic_output import check_output, output_directory
 from ..compare import METHODS
 from ..compare.comparison import compare_tasks
 from ..compare.comparison_html import write_comparison_html
 from ..compare.comparison_plots import write_pareto_plot, write_scenario_plot
 from ..compare.comparison_report import update_docs, write_csv, write_markdown
-from ..compare.scenarios import NOISY_SCENARIOS, SCENARIO_NAMES, build
+from ..compare.scenarios import NOISY_SCENARIOS, SCENARIO_NAMES, BagInput, build
 from ..errors import InputError
 from ..vehicle import load_vehicle
 from . import add_output_options, output_options
@@ -36,7 +37,15 @@ def register(subparsers) -> None:
     p.add_argument("--scenario", default=None, metavar="NAME",
                    help=f"one of {', '.join(SCENARIO_NAMES)}, mission_<file>, input, or all "
                         "(default: all, or input when --input is given)")
-    p.add_argument("--input", metavar="FILE.csv", help="a CSV with columns t,x,y,z and optional vx,vy,vz")
+    p.add_argument("--input", metavar="FILE.csv|BAG",
+                   help="a CSV with columns t,x,y,z and optional vx,vy,vz, or a ROS bag (ROS 2 bag directory, .mcap, "
+                        ".db3, ROS 1 .bag) with --topic")
+    p.add_argument("--topic", metavar="NAME", help="--input BAG: the topic of the record (default: the bag's one topic "
+                   "with positions)")
+    p.add_argument("--frame", metavar="CHILD", help="--input BAG with a /tf topic: the child frame read")
+    p.add_argument("--rosbag-out", nargs="?", const="tracker", default=None, metavar="METHOD",
+                   help="also write METHOD's estimate of the --input record (default tracker) as a ROS 2 bag (MCAP) "
+                        "in DIR/reference_bag, stamped like the input (needs rosbags: pip install \"refshaper[ros]\")")
     p.add_argument("--vehicle", metavar="FILE.toml",
                    help="limits for the --input record (the vehicle file of 'refshaper smooth'; default: derived "
                         "from the record)")
@@ -73,6 +82,23 @@ def run(args: argparse.Namespace) -> int:
         bad = [m for m in methods if m not in METHODS]
         if bad:
             raise InputError(f"unknown method(s) {', '.join(bad)}: choose from {', '.join(METHODS)}")
+    if args.rosbag_out is not None:
+        if args.input is None:
+            raise InputError("--rosbag-out writes a method's estimate of the --input record: give --input too")
+        if args.rosbag_out not in methods:
+            raise InputError(f"--rosbag-out {args.rosbag_out}: not among the methods run ({', '.join(methods)})")
+        import_optional("rosbags.rosbag2", extra="ros", package="rosbags")
+    input_path = args.input
+    if args.input is not None:
+        from ..missions.readers.rosbag import is_rosbag
+
+        if is_rosbag(args.input):
+            input_path = BagInput(args.input, args.topic, args.frame)
+        elif args.topic is not None or args.frame is not None:
+            raise InputError(f"{args.input}: --topic and --frame choose what to read from a ROS bag; this input is "
+                             "not one")
+    elif args.topic is not None or args.frame is not None:
+        raise InputError("--topic and --frame choose the record of an --input bag: give --input too")
     if args.scenario is None:
         args.scenario = "input" if args.input is not None else "all"
     name = args.scenario
@@ -84,7 +110,7 @@ def run(args: argparse.Namespace) -> int:
         if args.input is None:
             raise InputError("--vehicle sets the limits of the --input record: give --input FILE.csv too")
         vehicle = load_vehicle(args.vehicle, require=("v_max", "accel_max", "jerk_max"))
-    scenarios, skipped = build(name, seed=0, data=args.data_dir, input_path=args.input, vehicle=vehicle)
+    scenarios, skipped = build(name, seed=0, data=args.data_dir, input_path=input_path, vehicle=vehicle)
     if any(m.startswith("ruckig") for m in methods) and importlib.util.find_spec("ruckig") is None:
         methods = tuple(m for m in methods if not m.startswith("ruckig"))
         note = "ruckig, ruckig_ff: not installed, not run (pip install 'refshaper[compare]')"
@@ -98,12 +124,15 @@ def run(args: argparse.Namespace) -> int:
         n_tasks = sum(args.seeds if n in NOISY_SCENARIOS else 1 for n in names)
         say(f"{len(names)} scenario(s), {n_tasks} (scenario, seed) tasks, {len(methods)} methods, budget {args.budget}")
     results = compare_tasks(names, seeds=args.seeds, methods=methods, budget=args.budget, data=args.data_dir,
-                            input_path=args.input, vehicle=vehicle, workers=args.workers, progress=not args.quiet)
+                            input_path=input_path, vehicle=vehicle, workers=args.workers, progress=not args.quiet)
     elapsed = time.perf_counter() - started
     argv = ["refshaper", "compare", "--scenario", args.scenario, "--seeds", str(args.seeds), "--budget",
             str(args.budget)]
     if args.input:
         argv += ["--input", args.input]
+    for flag, value in (("--topic", args.topic), ("--frame", args.frame)):
+        if value is not None:
+            argv += [flag, value]
     header = [f"Command: `{' '.join(argv)}`; {elapsed:.0f} s wall time.",
               "Tuning: random search, the same budget and objective for every method, on each scenario's training "
               "twin, candidates that break a limit discarded (see docs/baselines.md)."]
@@ -114,9 +143,35 @@ def run(args: argparse.Namespace) -> int:
             for sc in scenarios:
                 write_scenario_plot(tmp / f"plot_{sc.name}.png", sc, results)
                 write_pareto_plot(tmp / f"pareto_{sc.name}.png", sc.name, results)
+        if args.rosbag_out is not None:
+            _write_bag(tmp, results, scenarios, input_path, args.rosbag_out)
         outputs.finish(tmp, lambda p: write_comparison_html(p, results, scenarios, header=header, skipped=skipped))
     if args.docs:
         update_docs(args.docs, "\n".join(header) + "\n\n" + summary)
     if say:
         say(f"wrote {args.out} ({len(results)} rows, {elapsed:.0f} s)")
     return 0
+
+
+def _write_bag(folder, results, scenarios, input_path, method: str) -> None:
+    """``--rosbag-out METHOD``: that method's estimate of the ``input`` record (seed 0) as a reference bag."""
+    from ..missions.readers.rosbag import read_rosbag
+    from ..missions.rosbag_out import BAG_DIRECTORY, write_record_bag
+
+    found = [r for r in results if r.scenario == "input" and r.method == method and r.seed == 0 and r.series is not None]
+    if not found or found[0].series.x is None:
+        raise InputError(f"--rosbag-out {method}: the method has no estimate of the input record"
+                         f"{': ' + found[0].note if found and found[0].note else ''}")
+    r = found[0]
+    sc = next(s for s in scenarios if s.name == "input")
+    bag = (read_rosbag(input_path.path, topic=input_path.topic, frame=input_path.frame)
+           if isinstance(input_path, BagInput) else None)
+    m = r.metrics
+    ok = all(m.get(k, 0) == 0 for k in ("v_violations", "a_violations", "j_violations"))
+    values = {k: f"{m[k]:g}" for k in ("v_violations", "a_violations", "j_violations", "v_worst_excess",
+                                        "a_worst_excess", "j_worst_excess", "rmse_x", "rmse_dx") if k in m}
+    values["method"] = method
+    limits = {"ok": ok, "message": "within the limits" if ok else "LIMITS EXCEEDED", "values": values}
+    s = r.series
+    write_record_bag(folder / BAG_DIRECTORY, t=s.t, x=s.x, dx=s.dx, ddx=s.ddx, record=sc.signal, bag=bag,
+                     limits=limits)

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import argparse
 
+from .._optional import import_optional
 from ..errors import InputError, RefshaperError
 from ..missions.mission_html import write_mission_html
 from ..missions.model import Mission
@@ -11,11 +12,14 @@ from ..missions.smooth import (
     DEFAULT_DT,
     SHAPERS,
     load_input,
+    smooth_bag,
     smooth_log,
     smooth_mission,
     smooth_trajectory,
     write_outputs,
 )
+from ..missions.readers.rosbag import BagStream
+from ..missions.rosbag_out import BAG_DIRECTORY, write_smooth_bag
 from ..missions.trajectory_csv import Trajectory
 from ..vehicle import DEFAULT_VEHICLE, PRESETS, load_vehicle
 from . import add_output_options, output_options
@@ -23,8 +27,9 @@ from . import add_output_options, output_options
 __all__ = ["register", "run"]
 
 _HELP = f"""Smooth a mission (QGroundControl .plan, QGC WPL 110 .waypoints/.txt, CSV waypoints), a timed trajectory
-(CSV with t and x,y,z or lat,lon,alt) or a PX4 ULog (.ulg: the trajectory_setpoint stream) into a reference whose
-velocity, acceleration and jerk stay within the vehicle's limits.
+(CSV with t and x,y,z or lat,lon,alt), a PX4 ULog (.ulg: the trajectory_setpoint stream) or a topic of a ROS bag
+(a ROS 2 bag directory, .mcap, .db3 or ROS 1 .bag; --topic, --frame for /tf) into a reference whose velocity,
+acceleration and jerk stay within the vehicle's limits.
 
 The mission is first planned within the limits (legs at their speeds, corners cut inside the acceptance radius at
 PX4's corner speed, loiter circles, vertical legs at the climb/descent limits), then shaped: by default with the
@@ -38,7 +43,7 @@ Writes into DIR (all or nothing): reference.csv (t, chi_*, x_*, dx_*, ddx_*, ddd
 H = Up, Z = East, SI units), limits.json and limits.md (worst speed / acceleration / jerk against the limits,
 closest pass at each waypoint against its acceptance radius, loiters, time to complete against the polyline's),
 waypoints.csv, path3d.png, timeseries.png and report.html (interactive, self-contained); with --closed-loop also
-closed_loop.csv."""
+closed_loop.csv; with --rosbag-out the reference as a ROS 2 bag (MCAP), reference_bag/ (docs/data.md)."""
 
 
 def register(sub) -> None:
@@ -46,7 +51,15 @@ def register(sub) -> None:
     p = sub.add_parser("smooth", help="smooth a mission, trajectory or PX4 log into a flyable reference",
                        description=_HELP, formatter_class=argparse.RawDescriptionHelpFormatter)
     p.add_argument("mission", metavar="MISSION",
-                   help="input file: .plan, .waypoints/.txt (QGC WPL 110), .csv (waypoints or t,x,y,z) or .ulg")
+                   help="input: .plan, .waypoints/.txt (QGC WPL 110), .csv (waypoints or t,x,y,z), .ulg, or a ROS bag "
+                        "(ROS 2 bag directory, .mcap, .db3, ROS 1 .bag)")
+    p.add_argument("--topic", metavar="NAME", help="the bag's topic to smooth (PoseStamped, PoseWithCovarianceStamped, "
+                   "Odometry, TransformStamped, TFMessage, PointStamped; default: the bag's one such topic)")
+    p.add_argument("--frame", metavar="CHILD", help="with a /tf topic: the child frame whose transforms are read")
+    p.add_argument("--rosbag-out", action="store_true",
+                   help="also write the reference as a ROS 2 bag (MCAP) in DIR/reference_bag: pose, twist, accel, the "
+                        "planned and smoothed paths, the limits check; stamped like the input (needs rosbags: pip "
+                        "install \"refshaper[ros]\")")
     p.add_argument("--out", required=True, metavar="DIR", help="output directory (must not exist or be empty)")
     p.add_argument("--force", action="store_true", help="replace a non-empty output directory")
     p.add_argument("--shaper", choices=SHAPERS, default="tracker",
@@ -72,6 +85,8 @@ def register(sub) -> None:
 def run(args: argparse.Namespace) -> int:
     """Run ``smooth`` for parsed arguments; returns the exit code."""
     outputs = output_options(args, "smooth")
+    if args.rosbag_out:  # refused at once, before any work, when rosbags is missing
+        import_optional("rosbags.rosbag2", extra="ros", package="rosbags")
     vehicle = load_vehicle(args.vehicle) if args.vehicle else DEFAULT_VEHICLE
     if args.shaper == "tracker" and (args.overload is not None or args.overload_rate is not None
                                      or args.overload_norm is not None):
@@ -79,7 +94,7 @@ def run(args: argparse.Namespace) -> int:
                          "--shaper paper (the tracker takes the vehicle's accel_max and jerk_max)")
     if args.overload_norm is not None:
         vehicle = vehicle.replace(overload_norm=args.overload_norm)
-    data = load_input(args.mission, rtl_altitude=vehicle.rtl_altitude)
+    data = load_input(args.mission, rtl_altitude=vehicle.rtl_altitude, topic=args.topic, frame=args.frame)
     dt = DEFAULT_DT if args.dt is None else args.dt
     if not isinstance(data, Mission):
         if args.speed is not None:
@@ -92,14 +107,20 @@ def run(args: argparse.Namespace) -> int:
             result = smooth_mission(data, speed=args.speed, closed_loop=args.closed_loop, **common)
         elif isinstance(data, Trajectory):
             result = smooth_trajectory(data, **common)
+        elif isinstance(data, BagStream):
+            result = smooth_bag(data, **common)
         else:
             result = smooth_log(data, **common)
     except RefshaperError as exc:  # the limits and the timing come from the vehicle: name its file
         if args.vehicle is None:
             raise
         raise type(exc)(f"{args.vehicle}: with this vehicle's limits: {exc}") from None
-    out = write_outputs(result, args.out, force=args.force, plots=not args.no_plots,
-                        finish=lambda tmp: outputs.finish(tmp, lambda p: write_mission_html(p, result)))
+    def finish(tmp):
+        if args.rosbag_out:
+            write_smooth_bag(result, tmp / BAG_DIRECTORY)
+        outputs.finish(tmp, lambda p: write_mission_html(p, result))
+
+    out = write_outputs(result, args.out, force=args.force, plots=not args.no_plots, finish=finish)
     r = result.report
     ttc = "not settled" if r.time_to_complete_s is None else f"{r.time_to_complete_s:.2f} s"
     # per quantity, the axis nearest its own limit (the vertical axis has its own): value / that axis' limit

@@ -62,6 +62,8 @@ __all__ = [
     "tum",
     "missions",
     "from_csv",
+    "from_bag",
+    "BagInput",
     "reference_derivatives",
     "random_polyline",
 ]
@@ -528,6 +530,16 @@ MIN_RECORD_INTERVAL = 1e-9
 MIN_RECORD_SPEED = 1e-6
 
 
+@dataclass(frozen=True)
+class BagInput:
+    """A ``--input`` record that is a topic of a ROS bag (``--topic``, ``--frame``): what the comparison's workers
+    read again, each in its own process."""
+
+    path: str
+    topic: str | None = None
+    frame: str | None = None
+
+
 def _record_text(p: Path) -> str:
     """The text of a record file, refusing what is not a UTF-8 text file of a sensible size, in one line."""
     try:
@@ -608,16 +620,44 @@ def from_csv(path: str | os.PathLike, *, seed: int = 0, vehicle=None) -> Scenari
                 else f"less than {MIN_RECORD_INTERVAL:g} s after the previous")
         raise InputError(f"{p}: line {rows[k + 1][0]}: time t = {float(t[k])!r} is {what} ({float(t[k - 1])!r} "
                          "before it): sort, de-duplicate or resample the samples")
+    return _record(p, p.name, a[:, 0], a[:, 1:4], a[:, 4:7] if has_v else None, seed=seed, vehicle=vehicle)
+
+
+def from_bag(source: BagInput, *, seed: int = 0, vehicle=None) -> Scenario:
+    """A topic of a ROS bag as a user's record (:func:`refshaper.missions.readers.rosbag.read_rosbag`): the positions
+    in the frame's ENU axes as ``x, y, z`` (z up), the header stamps as ``t``, an Odometry's velocity (rotated into
+    the frame) as the true velocity; the checks of :func:`from_csv` (at least 20 messages, at most
+    :data:`MAX_RECORD_SAMPLES`, a record that moves)."""
+    from ..missions.readers.rosbag import read_rosbag
+
+    stream = read_rosbag(source.path, topic=source.topic, frame=source.frame)
+    p = Path(source.path)
+    if len(stream) > MAX_RECORD_SAMPLES:
+        raise InputError(f"{stream.source}: {len(stream)} messages, more than {MAX_RECORD_SAMPLES}, the most the "
+                         "comparison takes (it tunes every method on the record): cut or decimate the bag")
+    if len(stream) < 20:
+        raise InputError(f"{stream.source}: needs at least 20 messages, got {len(stream)}")
+    vel = stream.enu_velocity()
+    if vel is not None and not np.abs(vel).max() <= MAX_RECORD_MAGNITUDE:
+        raise InputError(f"{stream.source}: a velocity beyond +-{MAX_RECORD_MAGNITUDE:g} m/s: the record must be in m/s")
+    name = f"{p.name} [{stream.topic}]"
+    return _record(p, name, stream.t, stream.enu(), vel, seed=seed, vehicle=vehicle, notes=stream.notes)
+
+
+def _record(p: Path, name: str, t, pos, vel, *, seed: int, vehicle, notes=()) -> Scenario:
+    """The ``input`` scenario of a record: times (s, strictly increasing), positions (m) and optionally the true
+    velocity (m/s), columns ``x, y, z`` with ``z`` up."""
     t = t - t[0]
-    pos = a[:, 1:4]
+    has_v = vel is not None
     x, dx, ddx, res_std = reference_derivatives(t, pos)
-    notes = [f"{p.name}: {t.size} samples, {t[-1]:.2f} s", f"truth x: cubic smoothing spline (GCV), residual std {res_std:.3g}"]
+    notes = [f"{name}: {t.size} samples, {t[-1]:.2f} s", *notes,
+             f"truth x: cubic smoothing spline (GCV), residual std {res_std:.3g}"]
     if has_v:
-        dx = a[:, 4:7]
+        dx = vel
         from scipy.interpolate import make_smoothing_spline
 
         ddx = np.column_stack([make_smoothing_spline(t, dx[:, j]).derivative(1)(t) for j in range(3)])
-        notes.append("truth dx: the file's vx,vy,vz; truth ddx: derivative of a smoothing spline of them")
+        notes.append("truth dx: the record's velocity (vx,vy,vz); truth ddx: derivative of a smoothing spline of it")
     else:
         ex, edx, eddx = _reference_error(t, res_std, float(np.sqrt(np.mean(dx**2))), seed)
         notes.append(f"truth dx, ddx: spline derivatives; their error on a synthetic twin: dx {edx:.3g}, ddx {eddx:.3g} RMSE")
@@ -645,7 +685,7 @@ def from_csv(path: str | os.PathLike, *, seed: int = 0, vehicle=None) -> Scenari
                  + f"; the sigmoid generators' V_bar = {bounds.v_max:.3g} m/s, 3gU = {bounds.accel_max:.3g} m/s^2, "
                  f"U_bar = {bounds.overload_rate_max:.3g} g/s; X2 = {x2:.3g} m/s from the record")
     notes.append(bnote)
-    return _split_record("input", f"user file {p.name}", t, pos, x, dx, ddx, bounds, notes, limits=limits)
+    return _split_record("input", f"user file {name}", t, pos, x, dx, ddx, bounds, notes, limits=limits)
 
 
 def input_limits(vehicle) -> Limits:
@@ -671,6 +711,8 @@ def build(name: str, *, seed: int = 0, data: Path | None = None, input_path=None
     if name == "input":
         if input_path is None:
             raise InputError("--scenario input needs --input FILE.csv")
+        if isinstance(input_path, BagInput):
+            return [from_bag(input_path, seed=seed, vehicle=vehicle)], []
         return [from_csv(input_path, seed=seed, vehicle=vehicle)], []
     if name in ("paper_clean", "paper_noisy", "paper_tight_clean", "paper_tight_noisy"):
         return [paper(noisy=name.endswith("noisy"), seed=seed, tight="tight" in name)], []

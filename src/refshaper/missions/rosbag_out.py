@@ -28,7 +28,7 @@ import numpy as np
 from .._optional import import_optional
 from ..errors import InputError
 
-__all__ = ["write_reference_bag", "TOPICS", "LATCHED", "MAX_PATH_POSES", "BAG_DIRECTORY"]
+__all__ = ["write_reference_bag", "write_smooth_bag", "write_record_bag", "held_yaw", "TOPICS", "LATCHED", "MAX_PATH_POSES", "BAG_DIRECTORY"]
 
 #: Topic name -> message type of the bag written.
 TOPICS = {
@@ -165,3 +165,58 @@ def _diagnostics(T, header, limits: dict):
     status = Status(level=level, name="refshaper: limits", message=str(limits.get("message", "")),
                     hardware_id="refshaper", values=values)
     return T["diagnostic_msgs/msg/DiagnosticArray"](header=header, status=[status])
+
+
+def held_yaw(t_in: np.ndarray, yaw: np.ndarray | None, t_out: np.ndarray) -> np.ndarray | None:
+    """The input's yaw at the times ``t_out``, the last sample received (zero-order hold, as the positions)."""
+    if yaw is None:
+        return None
+    k = np.clip(np.searchsorted(t_in, t_out, side="right") - 1, 0, len(t_in) - 1)
+    return np.asarray(yaw)[k]
+
+
+def write_smooth_bag(result, path: str | os.PathLike) -> Path:
+    """Write a :class:`refshaper.missions.smooth.SmoothResult` as a reference bag (:func:`write_reference_bag`).
+
+    From a bag (``smooth_bag``), stamped like the input (its first stamp plus the reference's time), in its frame,
+    with its yaw held; from a mission or a log, stamped from 0 in the frame ``map`` (ENU about the home position).
+    """
+    from .readers.rosbag import local_to_enu
+
+    bag = result.info.get("rosbag")
+    t0 = float(result.info.get("t0", 0.0))
+    frame = "ENU" if bag is None else bag["frame"]
+    yaw = None if bag is None else held_yaw(bag["t"], bag["yaw"], t0 + result.t)
+    rep = result.report
+    values = {c["name"]: f"{c['worst']:.6g} / {c['limit']:.6g}" for c in rep.checks}
+    values.update({"vehicle": str(result.vehicle.name), "shaper": result.shaper, "source": result.source})
+    limits = {"ok": bool(rep.all_within),
+              "message": "within the limits" if rep.all_within else "LIMITS EXCEEDED", "values": values}
+    return write_reference_bag(path, t=t0 + result.t, position=local_to_enu(result.x1, frame),
+                               velocity=local_to_enu(result.x2, frame), acceleration=local_to_enu(result.dx2, frame),
+                               planned=local_to_enu(result.chi, frame), yaw=yaw,
+                               stamp0_ns=0 if bag is None else int(bag["stamp0_ns"]),
+                               frame_id="map" if bag is None else (bag["frame_id"] or "map"), limits=limits)
+
+
+def write_record_bag(path: str | os.PathLike, *, t, x, dx, ddx, record, bag=None, limits: dict | None = None) -> Path:
+    """Write an estimate of a ``compare --input`` record (columns ``x, y, z``, z up) as a reference bag.
+
+    ``record`` is the input the method saw (``/refshaper/plan/path``); ``bag`` the
+    :class:`~refshaper.missions.readers.rosbag.BagStream` of a bag input (its first stamp, frame and yaw), or None
+    for a CSV record (stamped from 0, frame ``map``).
+    """
+    from .readers.rosbag import enu_to_local, local_to_enu
+
+    t = np.asarray(t, dtype=np.float64)
+    frame = "ENU" if bag is None else bag.frame
+
+    def out(a):
+        return local_to_enu(enu_to_local(a), frame)
+
+    dd = np.zeros_like(np.asarray(x, dtype=np.float64)) if ddx is None else ddx
+    d = np.zeros_like(np.asarray(x, dtype=np.float64)) if dx is None else dx
+    return write_reference_bag(path, t=t, position=out(x), velocity=out(d), acceleration=out(dd), planned=out(record),
+                               yaw=None if bag is None else held_yaw(bag.t, bag.yaw, t),
+                               stamp0_ns=0 if bag is None else bag.stamp0_ns,
+                               frame_id="map" if bag is None else (bag.frame_id or "map"), limits=limits)

@@ -40,12 +40,14 @@ from .limits_report import LimitsReport, distance_to_path, limits_report
 from .mission_plots import plot_path3d, plot_timeseries
 from .model import AXES, Mission
 from .qgc_plan import read_plan
+from .readers.rosbag import BagStream, is_rosbag, read_rosbag
 from .timing import TimedPath, time_parametrise
 from .trajectory_csv import Trajectory, is_timed_header, parse_trajectory_csv
 from .ulog import LogStreams, read_ulog
 from .wpl import read_wpl
 
-__all__ = ["SmoothResult", "smooth_mission", "smooth_stream", "smooth_log", "smooth_trajectory", "write_outputs",
+__all__ = ["SmoothResult", "smooth_mission", "smooth_stream", "smooth_log", "smooth_trajectory", "smooth_bag",
+           "write_outputs",
            "load_input", "REFERENCE_COLUMNS", "DEFAULT_DT", "SHAPERS"]
 
 #: Sample period of chi and of the written reference, s (100 Hz).
@@ -486,6 +488,25 @@ def smooth_trajectory(traj: Trajectory, *, vehicle=None, shaper: str = "tracker"
                          overload_rate=overload_rate, dt=dt, notes=traj.notes)
 
 
+def smooth_bag(stream: BagStream, *, vehicle=None, shaper: str = "tracker", overload: float | None = None,
+               overload_rate: float | None = None, dt: float = DEFAULT_DT) -> SmoothResult:
+    """Smooth a topic read from a ROS bag (:func:`refshaper.missions.readers.rosbag.read_rosbag`) as a stream.
+
+    As :func:`smooth_trajectory`; an Odometry's velocity is compared with the generated one
+    (``velocity_vs_logged``), and ``info["rosbag"]`` keeps what a bag of the reference needs: the first stamp (ns),
+    the frame, the input's times and yaw.
+    """
+    if not isinstance(stream, BagStream):
+        raise InputError(f"smooth_bag needs a BagStream, got {type(stream).__name__}")
+    truth = None if stream.velocity is None else (stream.t, stream.velocity)
+    r = smooth_stream(stream.t, stream.position, source=stream.source, vehicle=vehicle, shaper=shaper,
+                      overload=overload, overload_rate=overload_rate, dt=dt, truth_velocity=truth, notes=stream.notes)
+    r.info["rosbag"] = {"stamp0_ns": stream.stamp0_ns, "frame_id": stream.frame_id, "frame": stream.frame,
+                        "t": stream.t, "yaw": stream.yaw, "topic": stream.topic, "type": stream.msgtype,
+                        "time_source": stream.time_source}
+    return r
+
+
 #: Most samples a smoothing run builds (about 1.2 GB of float64 arrays for the reference and its outputs).
 _MAX_SAMPLES = 10_000_000
 
@@ -502,15 +523,23 @@ def _check_samples(n: float, dt: float) -> None:
 _ULOG_MAGIC = b"ULog\x01\x12\x35"
 
 
-def load_input(path: str | os.PathLike, *, default_speed: float | None = None, rtl_altitude: float = 0.0):
+def load_input(path: str | os.PathLike, *, default_speed: float | None = None, rtl_altitude: float = 0.0,
+               topic: str | None = None, frame: str | None = None):
     """Read an input file, choosing the reader by content, then by extension.
 
     Returns a :class:`Mission` (``.plan``, ``QGC WPL``, ``.csv`` waypoints), a
-    :class:`refshaper.missions.trajectory_csv.Trajectory` (a ``.csv`` with a ``t`` column) or a
-    :class:`refshaper.missions.ulog.LogStreams` (``.ulg``). ``default_speed`` is the leg speed of formats that store
-    none; ``rtl_altitude`` the return altitude of NAV_RETURN_TO_LAUNCH.
+    :class:`refshaper.missions.trajectory_csv.Trajectory` (a ``.csv`` with a ``t`` column), a
+    :class:`refshaper.missions.ulog.LogStreams` (``.ulg``) or a
+    :class:`refshaper.missions.readers.rosbag.BagStream` (a ROS bag: ``topic``, and ``frame`` for ``/tf``).
+    ``default_speed`` is the leg speed of formats that store none; ``rtl_altitude`` the return altitude of
+    NAV_RETURN_TO_LAUNCH.
     """
     p = Path(path)
+    if is_rosbag(p):
+        return read_rosbag(p, topic=topic, frame=frame)
+    if topic is not None or frame is not None:
+        raise InputError(f"{p}: --topic and --frame choose what to read from a ROS bag (a ROS 2 bag directory, .mcap, "
+                         ".db3 or .bag file); this input is not one")
     if p.is_dir():
         raise InputError(f"{p}: is a directory, not an input file")
     try:
@@ -531,8 +560,8 @@ def load_input(path: str | os.PathLike, *, default_speed: float | None = None, r
         if is_timed_header(text):
             return parse_trajectory_csv(text, source=str(p))
         return parse_csv_waypoints(text, source=str(p), default_speed=default_speed)
-    raise InputError(f"{p}: unknown input format (expected a .plan, QGC WPL 110, .csv waypoints or trajectory, or .ulg "
-                     "file)")
+    raise InputError(f"{p}: unknown input format (expected a .plan, QGC WPL 110, .csv waypoints or trajectory, .ulg "
+                     "file, or a ROS bag)")
 
 
 def _write_reference(path: Path, r: SmoothResult) -> None:
