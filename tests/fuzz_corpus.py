@@ -389,6 +389,89 @@ def record_cases() -> list[Case]:
     return cases
 
 
+#: The fields of a bag's PoseStamped messages a value is substituted in (the stamp: the offsets from the first).
+BAG_FIELDS = ("stamp", "x", "y", "z", "qz")
+
+
+def bag_columns(n: int = 60) -> np.ndarray:
+    """``(n, 5)``: the offset of each stamp from the first (s), an ENU position (m), the orientation's z (yaw)."""
+    t = 0.05 * np.arange(n)
+    return np.column_stack([t, np.sin(t), np.cos(t), 1.0 + 0.1 * t, np.zeros(n)])
+
+
+def bag_bytes(cols: np.ndarray, fmt: str = "mcap") -> bytes | None:
+    """A single-file bag (``.mcap`` or ROS 1 ``.bag``) of PoseStamped on ``/pose``; None when the stamps cannot be
+    written (beyond int64 nanoseconds)."""
+    import tempfile
+
+    from rosbag_samples import _store
+
+    base = 1_700_000_000_000_000_000
+    with np.errstate(over="ignore", invalid="ignore"):
+        offsets = cols[:, 0] * 1e9
+    if not np.isfinite(offsets).all() or np.abs(offsets).max() > 1e18:
+        return None
+    store = _store("ros1" if fmt == "bag" else "mcap")
+    T = store.types
+    with tempfile.TemporaryDirectory() as tmp:
+        path = Path(tmp) / ("b.bag" if fmt == "bag" else "b")
+        if fmt == "bag":
+            from rosbags.rosbag1 import Writer as W1
+
+            writer, ser = W1(path), store.serialize_ros1
+        else:
+            from rosbags.rosbag2 import StoragePlugin, Writer
+
+            writer, ser = Writer(path, version=9, storage_plugin=StoragePlugin.MCAP), store.serialize_cdr
+        with writer:
+            c = writer.add_connection("/pose", "geometry_msgs/msg/PoseStamped", typestore=store)
+            for k, (dt, x, y, z, qz) in enumerate(cols):
+                ns = base + int(np.rint(dt * 1e9))
+                hk = {"stamp": T["builtin_interfaces/msg/Time"](sec=ns // 10**9, nanosec=ns % 10**9), "frame_id": "map"}
+                if fmt == "bag":
+                    hk["seq"] = k
+                pose = T["geometry_msgs/msg/Pose"](position=T["geometry_msgs/msg/Point"](x=x, y=y, z=z),
+                                                   orientation=T["geometry_msgs/msg/Quaternion"](x=0.0, y=0.0, z=qz,
+                                                                                                 w=1.0))
+                msg = T["geometry_msgs/msg/PoseStamped"](header=T["std_msgs/msg/Header"](**hk), pose=pose)
+                writer.write(c, base + k * 50_000_000, ser(msg, "geometry_msgs/msg/PoseStamped"))
+        f = path if fmt == "bag" else path / "b.mcap"
+        return f.read_bytes()
+
+
+def rosbag_cases() -> list[Case]:
+    cols = bag_columns()
+    valid = bag_bytes(cols)
+    assert valid is not None
+
+    def make(field, v, mode):
+        c = cols.copy()
+        j = BAG_FIELDS.index(field)
+        if mode == "magnitude":
+            c[:, j] = c[:, j] * v
+        else:
+            c[7, j] = v
+        return bag_bytes(c)
+
+    cases = _common("rosbag", ".mcap", valid)
+    ros1 = bag_bytes(cols, "bag")
+    assert ros1 is not None
+    cases += [Case("rosbag", "binary garbage", "random bytes named .bag", "input.bag", _garbage(), True),
+              Case("rosbag", "truncated file", "a ROS 1 bag cut at 50%", "input.bag", ros1[: len(ros1) // 2], True),
+              Case("rosbag", "wrong encoding", "a UTF-16 text named .mcap", "input.mcap",
+                   "MCAP is binary\n".encode("utf-16"), True),
+              Case("rosbag", "wrong encoding", "a ROS 1 bag named .mcap", "input.mcap", ros1, True)]
+    # a non-finite orientation drops the yaw (not used for smoothing); every position and stamp is refused
+    cases += _magnitudes("rosbag", "input.mcap", BAG_FIELDS, make, unread=("qz",))
+    dup = cols.copy()
+    dup[10, 0] = dup[9, 0]
+    cases.append(Case("rosbag", "duplicate times", "stamp repeated", "input.mcap", bag_bytes(dup), True))
+    dec = cols.copy()
+    dec[10, 0] = dec[8, 0]
+    cases.append(Case("rosbag", "decreasing times", "stamp decreasing", "input.mcap", bag_bytes(dec), True))
+    return cases
+
+
 def experiment_cases() -> list[Case]:
     valid = toml_bytes(experiment_table())
 
@@ -454,9 +537,14 @@ COMMANDS = {
                            lambda f, o, s: ["smooth", str(f), "--out", str(o), *_SMOOTH], _SMOOTH_OUT),
     "smooth .ulg": Command("smooth .ulg", "ulog", lambda f, o, s: ["smooth", str(f), "--out", str(o), *_SMOOTH],
                            _SMOOTH_OUT),
+    "smooth bag": Command("smooth bag", "rosbag", lambda f, o, s: ["smooth", str(f), "--out", str(o), *_SMOOTH],
+                          _SMOOTH_OUT),
     "compare --input": Command("compare --input", "record",
                                lambda f, o, s: ["compare", "--input", str(f), "--out", str(o), *_COMPARE],
                                ("results.csv", "results.md")),
+    "compare --input bag": Command("compare --input bag", "rosbag",
+                                   lambda f, o, s: ["compare", "--input", str(f), "--out", str(o), *_COMPARE],
+                                   ("results.csv", "results.md")),
     "run FILE.toml": Command("run FILE.toml", "experiment",
                              lambda f, o, s: ["run", str(f), "--out", str(o), "--no-figures"],
                              ("metrics.json", "timeseries.csv")),
@@ -474,7 +562,7 @@ COMMANDS = {
 
 KINDS: dict[str, Callable[[], list[Case]]] = {
     "plan": plan_cases, "wpl": wpl_cases, "waypoints_csv": csv_waypoint_cases, "ulog": ulog_cases,
-    "record": record_cases, "experiment": experiment_cases, "vehicle": vehicle_cases,
+    "record": record_cases, "experiment": experiment_cases, "vehicle": vehicle_cases, "rosbag": rosbag_cases,
 }
 
 _CACHE: dict[str, list[Case]] = {}

@@ -43,6 +43,8 @@ def test_every_case_of_the_corpus_ends_in_a_result_or_one_line(command, support,
                 "huge 1e300", "tiny 1e-300", "subnormal 5e-324", "non-finite", "a million rows"}
     if cmd.kind != "vehicle":
         expected |= {"duplicate times", "decreasing times"}
+    if cmd.kind == "rosbag":  # a bag of 1e6 messages takes 9 s and 91 MB to write: the cap is tested with a lower one
+        expected -= {"a million rows"}
     assert expected <= set(verdicts), f"classes missing from the corpus: {expected - set(verdicts)}"
     for cls in ("binary garbage", "empty file", "directory", "missing file"):
         if not (cls == "empty file" and cmd.kind == "vehicle"):  # the base preset, nothing overridden
@@ -94,6 +96,12 @@ def _numbers_in(kind: str, draw) -> bytes:
         for _ in range(draw(st.integers(1, 3))):
             fc._set(plan, dict(fc.PLAN_FIELDS)[draw(st.sampled_from([f for f, _ in fc.PLAN_FIELDS]))], draw(EXTREME))
         return fc.plan_bytes(plan)
+    if kind == "rosbag":
+        rows = fc.bag_columns()
+        for _ in range(draw(st.integers(1, 3))):
+            rows[draw(st.integers(0, rows.shape[0] - 1)), draw(st.integers(0, rows.shape[1] - 1))] = draw(EXTREME)
+        data = fc.bag_bytes(rows)
+        return fc.bag_bytes(fc.bag_columns()) if data is None else data
     if kind in ("wpl", "waypoints_csv", "record", "ulog"):
         rows = {"wpl": lambda: np.array(fc.wpl_rows(), dtype=float), "waypoints_csv": lambda: np.array(
             fc.csv_waypoint_rows()), "record": fc.record_rows, "ulog": fc.ulog_columns}[kind]()
@@ -117,7 +125,8 @@ def _template(kind: str) -> bytes:
             "ulog": lambda: fc.ulog_bytes(fc.ulog_columns()),
             "record": lambda: fc.table_bytes(fc.RECORD_COLUMNS, fc.record_rows()),
             "experiment": lambda: fc.toml_bytes(fc.experiment_table()),
-            "vehicle": lambda: fc.toml_bytes(fc.vehicle_table())}[kind]()
+            "vehicle": lambda: fc.toml_bytes(fc.vehicle_table()),
+            "rosbag": lambda: fc.bag_bytes(fc.bag_columns())}[kind]()
 
 
 @st.composite

@@ -233,3 +233,12 @@ def test_writer_refuses_bad_arrays(tmp_path):
     with pytest.raises(InputError, match="shape"):
         write_reference_bag(tmp_path / "r", t=[0, 1], position=np.zeros((3, 3)), velocity=np.zeros((2, 3)),
                             acceleration=np.zeros((2, 3)))
+
+
+def test_message_cap(tmp_path, monkeypatch):
+    from refshaper.missions.readers import rosbag
+
+    p = write_bag(tmp_path / "b", "mcap", POSE, *circle(n=10)[:2])
+    monkeypatch.setattr(rosbag, "MAX_BAG_MESSAGES", 9)
+    with pytest.raises(InputError, match="10 messages, more than 9"):
+        read_rosbag(p)

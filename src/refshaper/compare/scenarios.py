@@ -545,7 +545,8 @@ def _record_text(p: Path) -> str:
     try:
         size = p.stat().st_size
         if p.is_dir():
-            raise InputError(f"{p}: is a directory: give a CSV file with the header t,x,y,z[,vx,vy,vz]")
+            raise InputError(f"{p}: is a directory, not a ROS 2 bag (no metadata.yaml): give a CSV file with the "
+                             "header t,x,y,z[,vx,vy,vz] or a ROS bag")
         if size > MAX_RECORD_BYTES:
             raise InputError(f"{p}: {size} bytes is larger than a record can be ({MAX_RECORD_BYTES} bytes, "
                              f"{MAX_RECORD_SAMPLES} samples): cut or decimate it")

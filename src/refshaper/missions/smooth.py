@@ -541,7 +541,7 @@ def load_input(path: str | os.PathLike, *, default_speed: float | None = None, r
         raise InputError(f"{p}: --topic and --frame choose what to read from a ROS bag (a ROS 2 bag directory, .mcap, "
                          ".db3 or .bag file); this input is not one")
     if p.is_dir():
-        raise InputError(f"{p}: is a directory, not an input file")
+        raise InputError(f"{p}: is a directory, not an input file nor a ROS 2 bag (no metadata.yaml)")
     try:
         with open(p, "rb") as fh:
             head = fh.read(64)

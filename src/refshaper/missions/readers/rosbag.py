@@ -306,7 +306,10 @@ def read_rosbag(path: str | os.PathLike, *, topic: str | None = None, frame: str
     try:
         topics = bag.topics()
         name = _choose(p, topics, topic, frame)
-        msgtype = topics[name][0]
+        msgtype, count = topics[name]
+        if count > MAX_BAG_MESSAGES:  # refused before reading (the count of the bag's index or metadata)
+            raise InputError(f"{p}: topic {name} has {count} messages, more than {MAX_BAG_MESSAGES}, the most read: cut "
+                             "the bag (ros2 bag convert / rosbag filter)")
         if msgtype in TF_TYPES:
             rows, chosen = _tf_rows(p, bag, name, frame)
         else:
@@ -449,7 +452,8 @@ def _stream(p: Path, topic: str, msgtype: str, frame: str | None, rows: list[tup
     bad = np.flatnonzero(~np.isfinite(pos).all(axis=1))
     if bad.size:
         k = int(index[bad[0]])
-        raise InputError(f"{label}: message {k}: the position {tuple(pos[bad[0]])} is not finite: remove the message "
+        x, y, z = (float(v) for v in pos[bad[0]])
+        raise InputError(f"{label}: message {k}: the position ({x:g}, {y:g}, {z:g}) is not finite: remove the message "
                          "or fill the sample")
     if np.abs(pos).max() > MAX_COORDINATE_M:
         k = int(index[int(np.argmax(np.abs(pos).max(axis=1)))])
