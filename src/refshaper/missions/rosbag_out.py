@@ -28,7 +28,7 @@ import numpy as np
 from .._optional import import_optional
 from ..errors import InputError
 
-__all__ = ["write_reference_bag", "write_smooth_bag", "write_record_bag", "held_yaw", "TOPICS", "LATCHED", "MAX_PATH_POSES", "BAG_DIRECTORY"]
+__all__ = ["write_reference_bag", "write_smooth_bag", "write_record_bag", "held_yaw", "NO_CLOCK_STAMP0_NS", "TOPICS", "LATCHED", "MAX_PATH_POSES", "BAG_DIRECTORY"]
 
 #: Topic name -> message type of the bag written.
 TOPICS = {
@@ -44,6 +44,9 @@ LATCHED = ("/refshaper/reference/path", "/refshaper/plan/path", "/refshaper/limi
 #: Most poses in one nav_msgs/Path message (a path is drawn, not replayed: 60000 poses of a 10-minute reference at
 #: 100 Hz would be a 5 MB message).
 MAX_PATH_POSES = 10_000
+#: Bag time (ns) of ``t = 0`` for an input without a clock (a mission): 1 s, as a zero stamp means "no time" in ROS
+#: (tf2 reads it as "the latest", bag readers as unset).
+NO_CLOCK_STAMP0_NS = 1_000_000_000
 #: Name of the bag directory ``smooth --rosbag-out`` writes beside ``reference.csv``.
 BAG_DIRECTORY = "reference_bag"
 
@@ -69,7 +72,7 @@ def _array(name: str, a, n: int) -> np.ndarray:
 
 
 def write_reference_bag(path: str | os.PathLike, *, t, position, velocity, acceleration, planned=None, yaw=None,
-                        stamp0_ns: int = 0, frame_id: str = "map", limits: dict | None = None) -> Path:
+                        stamp0_ns: int = NO_CLOCK_STAMP0_NS, frame_id: str = "map", limits: dict | None = None) -> Path:
     """Write a reference as a ROS 2 bag directory ``path`` (MCAP storage; the module docstring lists the topics).
 
     Parameters
@@ -85,7 +88,7 @@ def write_reference_bag(path: str | os.PathLike, *, t, position, velocity, accel
     yaw : array_like (n,), optional
         rad; NaN (or None) writes the identity orientation.
     stamp0_ns : int
-        The time of ``t = 0`` on the bag's clock, ns (the input's first stamp; 0 for a mission).
+        The time of ``t = 0`` on the bag's clock, ns (the input's first stamp), > 0 (a zero stamp is "no time").
     frame_id : str
     limits : dict, optional
         ``{"ok": bool, "message": str, "values": {key: text}}`` for ``/refshaper/limits``.
@@ -104,6 +107,8 @@ def write_reference_bag(path: str | os.PathLike, *, t, position, velocity, accel
     plan = None if planned is None else _array("planned", planned, n)
     yaws = np.full(n, np.nan) if yaw is None else np.asarray(yaw, dtype=np.float64).reshape(n)
     stamps = int(stamp0_ns) + np.rint(t * 1e9).astype(np.int64)
+    if stamps[0] <= 0:
+        raise InputError(f"write_reference_bag: the first stamp must be > 0 ns (0 is 'no time' in ROS), got {stamps[0]}")
     if np.any(np.diff(stamps) <= 0):
         raise InputError("write_reference_bag: the stamps must increase (t is finer than a nanosecond)")
     store, r2, itf = _stores()
@@ -179,7 +184,8 @@ def write_smooth_bag(result, path: str | os.PathLike) -> Path:
     """Write a :class:`refshaper.missions.smooth.SmoothResult` as a reference bag (:func:`write_reference_bag`).
 
     From a bag (``smooth_bag``), stamped like the input (its first stamp plus the reference's time), in its frame,
-    with its yaw held; from a mission or a log, stamped from 0 in the frame ``map`` (ENU about the home position).
+    with its yaw held; from a PX4 log, on the log's clock (``info["stamp0_ns"]``: its start, microseconds since boot);
+    from a mission, from :data:`NO_CLOCK_STAMP0_NS`; both in the frame ``map`` (ENU about the home position).
     """
     from .readers.rosbag import local_to_enu
 
@@ -195,7 +201,8 @@ def write_smooth_bag(result, path: str | os.PathLike) -> Path:
     return write_reference_bag(path, t=t0 + result.t, position=local_to_enu(result.x1, frame),
                                velocity=local_to_enu(result.x2, frame), acceleration=local_to_enu(result.dx2, frame),
                                planned=local_to_enu(result.chi, frame), yaw=yaw,
-                               stamp0_ns=0 if bag is None else int(bag["stamp0_ns"]),
+                               stamp0_ns=int(result.info.get("stamp0_ns") or NO_CLOCK_STAMP0_NS) if bag is None
+                               else int(bag["stamp0_ns"]),
                                frame_id="map" if bag is None else (bag["frame_id"] or "map"), limits=limits)
 
 
@@ -204,7 +211,7 @@ def write_record_bag(path: str | os.PathLike, *, t, x, dx, ddx, record, bag=None
 
     ``record`` is the input the method saw (``/refshaper/plan/path``); ``bag`` the
     :class:`~refshaper.missions.readers.rosbag.BagStream` of a bag input (its first stamp, frame and yaw), or None
-    for a CSV record (stamped from 0, frame ``map``).
+    for a CSV record (stamped from :data:`NO_CLOCK_STAMP0_NS`, frame ``map``).
     """
     from .readers.rosbag import enu_to_local, local_to_enu
 
@@ -218,5 +225,5 @@ def write_record_bag(path: str | os.PathLike, *, t, x, dx, ddx, record, bag=None
     d = np.zeros_like(np.asarray(x, dtype=np.float64)) if dx is None else dx
     return write_reference_bag(path, t=t, position=out(x), velocity=out(d), acceleration=out(dd), planned=out(record),
                                yaw=None if bag is None else held_yaw(bag.t, bag.yaw, t),
-                               stamp0_ns=0 if bag is None else bag.stamp0_ns,
+                               stamp0_ns=NO_CLOCK_STAMP0_NS if bag is None else bag.stamp0_ns,
                                frame_id="map" if bag is None else (bag.frame_id or "map"), limits=limits)

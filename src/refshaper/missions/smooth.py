@@ -458,9 +458,11 @@ def smooth_log(logs: LogStreams, *, vehicle=None, shaper: str = "tracker", overl
     truth = None
     if logs.local_position is not None:
         truth = (logs.local_position.t, logs.local_position.velocity)
-    return smooth_stream(stream.t, stream.position, source=f"{logs.source} [{stream.topic}]", vehicle=vehicle,
-                         shaper=shaper, overload=overload, overload_rate=overload_rate, dt=dt, truth_velocity=truth,
-                         notes=tuple(notes))
+    r = smooth_stream(stream.t, stream.position, source=f"{logs.source} [{stream.topic}]", vehicle=vehicle,
+                      shaper=shaper, overload=overload, overload_rate=overload_rate, dt=dt, truth_velocity=truth,
+                      notes=tuple(notes))
+    r.info["stamp0_ns"] = int(logs.extra.get("start_timestamp", 0)) * 1000  # the log's clock: us since boot
+    return r
 
 
 def smooth_trajectory(traj: Trajectory, *, vehicle=None, shaper: str = "tracker", overload: float | None = None,
