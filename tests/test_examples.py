@@ -20,6 +20,7 @@ CASES = {
     "smooth_mission.py": ((), "wrote"),
     "compare_own_log.py": ((), "wrote"),
     "python_control_plant.py": (("control",), "largest plant error"),
+    "ros2_node.py": (("rosbags",), "wrote"),
 }
 
 
