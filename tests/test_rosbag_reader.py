@@ -242,3 +242,32 @@ def test_message_cap(tmp_path, monkeypatch):
     monkeypatch.setattr(rosbag, "MAX_BAG_MESSAGES", 9)
     with pytest.raises(InputError, match="10 messages, more than 9"):
         read_rosbag(p)
+
+
+def test_the_mcap_opens_with_foxglove_s_own_reader(tmp_path):
+    """The written ``.mcap`` decoded by the MCAP project's Python reader and ROS 2 decoder (what Foxglove reads), not
+    by rosbags: every topic, schema and message, and the same values."""
+    pytest.importorskip("mcap_ros2", reason="the independent check needs mcap-ros2-support")
+    from mcap.reader import make_reader
+    from mcap_ros2.decoder import DecoderFactory
+
+    t = np.arange(50) * 0.02
+    pos = np.column_stack([t, 2 * t, np.ones(50)])
+    out = write_reference_bag(tmp_path / "ref", t=t, position=pos, velocity=pos, acceleration=-pos, planned=pos,
+                              yaw=np.full(50, 0.3), stamp0_ns=5 * 10**9,
+                              limits={"ok": True, "message": "within the limits", "values": {}})
+    with open(out / "ref.mcap", "rb") as fh:
+        reader = make_reader(fh, decoder_factories=[DecoderFactory()])
+        summary = reader.get_summary()
+        assert {c.topic: summary.schemas[c.schema_id].name for c in summary.channels.values()} == TOPICS
+        assert {c.message_encoding for c in summary.channels.values()} == {"cdr"}
+        got: dict[str, list] = {}
+        for _, channel, message, msg in reader.iter_decoded_messages():
+            got.setdefault(channel.topic, []).append((message.log_time, msg))
+    poses = got["/refshaper/reference/pose"]
+    assert [s for s, _ in poses] == [5 * 10**9 + int(round(k * 2e7)) for k in range(50)]
+    np.testing.assert_array_equal([[m.pose.position.x, m.pose.position.y, m.pose.position.z] for _, m in poses], pos)
+    assert all(abs(2 * math.atan2(m.pose.orientation.z, m.pose.orientation.w) - 0.3) < 1e-12 for _, m in poses)
+    accel = [[m.accel.linear.x, m.accel.linear.y, m.accel.linear.z] for _, m in got["/refshaper/reference/accel"]]
+    np.testing.assert_array_equal(accel, -pos)
+    assert len(got["/refshaper/plan/path"][0][1].poses) == 50 and got["/refshaper/limits"][0][1].status[0].level == 0
