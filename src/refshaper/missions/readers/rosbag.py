@@ -310,6 +310,7 @@ def read_rosbag(path: str | os.PathLike, *, topic: str | None = None, frame: str
         if count > MAX_BAG_MESSAGES:  # refused before reading (the count of the bag's index or metadata)
             raise InputError(f"{p}: topic {name} has {count} messages, more than {MAX_BAG_MESSAGES}, the most read: cut "
                              "the bag (ros2 bag convert / rosbag filter)")
+        chosen: str | None
         if msgtype in TF_TYPES:
             rows, chosen = _tf_rows(p, bag, name, frame)
         else:
@@ -501,10 +502,3 @@ def _stream(p: Path, topic: str, msgtype: str, frame: str | None, rows: list[tup
                      frame=convention, stamp0_ns=int(stamps[0]), t=t_ns / 1e9, position=local, velocity=velocity,
                      yaw=yaw, time_source=time_source, notes=tuple(notes))
 
-
-def describe(stream: BagStream) -> dict[str, Any]:
-    """What was read, for a report: topic, type, frames, times, counts."""
-    return {"topic": stream.topic, "type": stream.msgtype, "frame_id": stream.frame_id,
-            "child_frame_id": stream.child_frame_id, "frame": stream.frame, "time_source": stream.time_source,
-            "stamp0_ns": stream.stamp0_ns, "messages": len(stream), "duration_s": float(stream.t[-1]),
-            "velocity": stream.velocity is not None, "yaw": stream.yaw is not None}
