@@ -16,6 +16,8 @@ from ..compare.comparison_plots import write_pareto_plot, write_scenario_plot
 from ..compare.comparison_report import update_docs, write_csv, write_markdown
 from ..compare.scenarios import NOISY_SCENARIOS, SCENARIO_NAMES, BagInput, build
 from ..errors import InputError
+from ..missions.readers.rosbag import is_rosbag, read_rosbag
+from ..missions.rosbag_out import BAG_DIRECTORY, write_record_bag
 from ..vehicle import load_vehicle
 from . import add_output_options, output_options
 
@@ -90,8 +92,6 @@ def run(args: argparse.Namespace) -> int:
         import_optional("rosbags.rosbag2", extra="ros", package="rosbags")
     input_path = args.input
     if args.input is not None:
-        from ..missions.readers.rosbag import is_rosbag
-
         if is_rosbag(args.input):
             input_path = BagInput(args.input, args.topic, args.frame)
         elif args.topic is not None or args.frame is not None:
@@ -155,9 +155,6 @@ def run(args: argparse.Namespace) -> int:
 
 def _write_bag(folder, results, scenarios, input_path, method: str) -> None:
     """``--rosbag-out METHOD``: that method's estimate of the ``input`` record (seed 0) as a reference bag."""
-    from ..missions.readers.rosbag import read_rosbag
-    from ..missions.rosbag_out import BAG_DIRECTORY, write_record_bag
-
     found = [r for r in results if r.scenario == "input" and r.method == method and r.seed == 0 and r.series is not None]
     if not found or found[0].series.x is None:
         raise InputError(f"--rosbag-out {method}: the method has no estimate of the input record"

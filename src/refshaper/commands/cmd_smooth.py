@@ -115,6 +115,7 @@ def run(args: argparse.Namespace) -> int:
         if args.vehicle is None:
             raise
         raise type(exc)(f"{args.vehicle}: with this vehicle's limits: {exc}") from None
+
     def finish(tmp):
         if args.rosbag_out:
             write_smooth_bag(result, tmp / BAG_DIRECTORY)

@@ -37,6 +37,7 @@ from ..bounds import Bounds
 from ..constants import GRAVITY
 from ..errors import BoundsError, InputError, RefshaperError
 from ..limits import Limits
+from ..missions.readers.rosbag import read_rosbag
 from ..missions.smooth import load_input
 from ..missions.timing import time_parametrise
 from ..references import PAPER_CORNERS, paper_polyline, paper_polyline_velocity
@@ -629,8 +630,6 @@ def from_bag(source: BagInput, *, seed: int = 0, vehicle=None) -> Scenario:
     in the frame's ENU axes as ``x, y, z`` (z up), the header stamps as ``t``, an Odometry's velocity (rotated into
     the frame) as the true velocity; the checks of :func:`from_csv` (at least 20 messages, at most
     :data:`MAX_RECORD_SAMPLES`, a record that moves)."""
-    from ..missions.readers.rosbag import read_rosbag
-
     stream = read_rosbag(source.path, topic=source.topic, frame=source.frame)
     p = Path(source.path)
     if len(stream) > MAX_RECORD_SAMPLES:

@@ -27,6 +27,7 @@ import numpy as np
 
 from .._optional import import_optional
 from ..errors import InputError
+from .readers.rosbag import enu_to_local, local_to_enu
 
 __all__ = ["write_reference_bag", "write_smooth_bag", "write_record_bag", "held_yaw", "NO_CLOCK_STAMP0_NS", "TOPICS", "LATCHED", "MAX_PATH_POSES", "BAG_DIRECTORY"]
 
@@ -187,8 +188,6 @@ def write_smooth_bag(result, path: str | os.PathLike) -> Path:
     with its yaw held; from a PX4 log, on the log's clock (``info["stamp0_ns"]``: its start, microseconds since boot);
     from a mission, from :data:`NO_CLOCK_STAMP0_NS`; both in the frame ``map`` (ENU about the home position).
     """
-    from .readers.rosbag import local_to_enu
-
     bag = result.info.get("rosbag")
     t0 = float(result.info.get("t0", 0.0))
     frame = "ENU" if bag is None else bag["frame"]
@@ -213,8 +212,6 @@ def write_record_bag(path: str | os.PathLike, *, t, x, dx, ddx, record, bag=None
     :class:`~refshaper.missions.readers.rosbag.BagStream` of a bag input (its first stamp, frame and yaw), or None
     for a CSV record (stamped from :data:`NO_CLOCK_STAMP0_NS`, frame ``map``).
     """
-    from .readers.rosbag import enu_to_local, local_to_enu
-
     t = np.asarray(t, dtype=np.float64)
     frame = "ENU" if bag is None else bag.frame
 
