@@ -220,3 +220,18 @@ def test_the_node_itself_where_rclpy_is_installed():
         assert callable(ex.spin_node)
     finally:
         rclpy.shutdown()
+
+
+def test_a_px4_log_as_a_bag_on_the_logs_clock(tmp_path, capsys):
+    import fuzz_corpus as fc
+
+    log = tmp_path / "flight.ulg"
+    log.write_bytes(fc.ulog_bytes(fc.ulog_columns()))  # setpoints from 1 s to 3.99 s after boot, NED
+    out = tmp_path / "out"
+    code, io = _run(["smooth", log, "--out", out, "--rosbag-out", *FAST], capsys)
+    assert code == 0, io.err
+    data, col = _reference(out)
+    ref = read_rosbag(out / "reference_bag", topic="/refshaper/reference/pose")
+    assert ref.stamp0_ns == 1_000_000_000  # the first setpoint's time on the log's clock (us since boot)
+    np.testing.assert_allclose(ref.t, data[:, col["t"]], atol=1e-6)
+    np.testing.assert_allclose(ref.enu(), data[:, [col["x_Z"], col["x_L"], col["x_H"]]], rtol=1e-8, atol=1e-8)

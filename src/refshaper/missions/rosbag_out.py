@@ -200,9 +200,18 @@ def write_smooth_bag(result, path: str | os.PathLike) -> Path:
     return write_reference_bag(path, t=t0 + result.t, position=local_to_enu(result.x1, frame),
                                velocity=local_to_enu(result.x2, frame), acceleration=local_to_enu(result.dx2, frame),
                                planned=local_to_enu(result.chi, frame), yaw=yaw,
-                               stamp0_ns=int(result.info.get("stamp0_ns") or NO_CLOCK_STAMP0_NS) if bag is None
-                               else int(bag["stamp0_ns"]),
-                               frame_id="map" if bag is None else (bag["frame_id"] or "map"), limits=limits)
+                               stamp0_ns=_stamp0(result, bag, t0), frame_id="map" if bag is None else (bag["frame_id"] or "map"), limits=limits)
+
+
+def _stamp0(result, bag, t0: float) -> int:
+    """The bag time of the result's ``t = 0``: the input's clock (a bag's first stamp, a log's start), or
+    :data:`NO_CLOCK_STAMP0_NS` for a mission, and for a log whose clock would put the first sample at 0."""
+    if bag is not None:
+        return int(bag["stamp0_ns"])
+    clock = result.info.get("stamp0_ns")
+    if clock is None or clock + round(t0 * 1e9) <= 0:
+        return NO_CLOCK_STAMP0_NS
+    return int(clock)
 
 
 def write_record_bag(path: str | os.PathLike, *, t, x, dx, ddx, record, bag=None, limits: dict | None = None) -> Path:
