@@ -109,7 +109,11 @@ class BagStream:
 
 
 def enu_to_local(a: np.ndarray, frame: str = "ENU") -> np.ndarray:
-    """(n, 3) coordinates of an ENU (or NED) frame in the missions' (L, H, Z) = (North, Up, East)."""
+    """(n, 3) coordinates of an ENU (or NED) frame in the missions' (L, H, Z) = (North, Up, East).
+
+    >>> enu_to_local([[1.0, 2.0, 3.0]]).tolist(), enu_to_local([[1.0, 2.0, 3.0]], "NED").tolist()
+    ([[2.0, 3.0, 1.0]], [[1.0, -3.0, 2.0]])
+    """
     a = np.asarray(a, dtype=np.float64)
     if frame == "NED":
         return np.column_stack([a[:, 0], -a[:, 2], a[:, 1]])
@@ -126,7 +130,11 @@ def local_to_enu(a: np.ndarray, frame: str = "ENU") -> np.ndarray:
 
 def yaw_of(q: np.ndarray) -> np.ndarray:
     """Yaw (rad) of unit quaternions ``(x, y, z, w)`` (n, 4): the rotation about the frame's z axis, Z-Y-X
-    convention, ``atan2(2 (w z + x y), 1 - 2 (y^2 + z^2))``."""
+    convention, ``atan2(2 (w z + x y), 1 - 2 (y^2 + z^2))``.
+
+    >>> float(yaw_of(np.array([[0.0, 0.0, np.sin(0.25), np.cos(0.25)]]))[0])  # a rotation of 0.5 rad about z
+    0.5
+    """
     x, y, z, w = q.T
     return np.arctan2(2.0 * (w * z + x * y), 1.0 - 2.0 * (y * y + z * z))
 
