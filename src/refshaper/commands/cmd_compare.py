@@ -8,7 +8,7 @@ import sys
 import time
 
 from .._optional import import_optional
-from ..atomic_output import check_output, output_directory
+from ..output.atomic import check_output, output_directory
 from ..compare import METHODS
 from ..compare.comparison import compare_tasks
 from ..compare.comparison_html import write_comparison_html

@@ -1,5 +1,5 @@
-"""Kernels of the stress test of the guarantees (:mod:`refshaper.reliability`): many random runs, inputs drawn in the
-kernel, only the worst ratio of each guaranteed quantity to its limit kept per run.
+"""Kernels of the stress test of the guarantees (:mod:`refshaper.experiments.reliability`): many random runs,
+inputs drawn in the kernel, only the worst ratio of each guaranteed quantity to its limit kept per run.
 
 Inputs (``draw_input``), one kind per run, from numba's per-thread generator seeded with the run's seed (so a run
 does not depend on how runs are split across threads): random steps of up to 1000 times the speed limit times a
@@ -14,7 +14,7 @@ import math
 import numpy as np
 from numba import njit, prange
 
-from . import sigmoid_generator as gen
+from .._kernels import sigmoid_generator as gen
 from ..methods.tracker import _tracker_kernel as trk
 from ..methods.tracker import _tracker_layout as trl
 
