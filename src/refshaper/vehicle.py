@@ -23,7 +23,11 @@ A vehicle file names a preset to start from (``base``, default ``px4-multicopter
     accel_vertical_max = 2.0   # m/s^2
     default_speed = 4.0        # m/s, leg speed when neither the mission nor --speed gives one
 
-Every key is optional. The paper's overload bounds ``overload_max`` (U, g) and ``overload_rate_max`` (U_bar, g/s)
+Every key is optional. A key the file does not set is its base preset's, except the keys defined relative to the
+limits (:data:`DERIVED`), which follow the file's own limits: when a file sets ``v_max`` and not ``ref_speed_max``,
+the preset's ``ref_speed_max`` is scaled by the file's ``v_max`` over the preset's (and so are ``default_speed`` with
+``v_max``, ``corner_accel`` and ``overload_max`` with ``accel_max``, ``overload_rate_max`` with ``jerk_max``); the
+limits themselves are never derived from one another (:meth:`Vehicle.derive`). The paper's overload bounds ``overload_max`` (U, g) and ``overload_rate_max`` (U_bar, g/s)
 are used by ``--shaper paper`` when given; otherwise they are derived from the limits (:meth:`Vehicle.bounds`).
 """
 
@@ -32,6 +36,7 @@ from __future__ import annotations
 import dataclasses
 import math
 import os
+import re
 import tomllib
 from dataclasses import dataclass
 from pathlib import Path
@@ -43,7 +48,8 @@ from .constants import GRAVITY
 from .errors import InputError
 from .limits import Limits
 
-__all__ = ["Vehicle", "DEFAULT_VEHICLE", "PRESETS", "KINDS", "load_vehicle", "vehicle_preset", "VERTICAL_AXIS"]
+__all__ = ["Vehicle", "DEFAULT_VEHICLE", "PRESETS", "KINDS", "DERIVED", "load_vehicle", "vehicle_preset",
+           "VERTICAL_AXIS"]
 
 #: What a vehicle is, for the closed loop: a multicopter (point mass with a thrust vector,
 #: :mod:`refshaper.multicopter`) or an aeroplane (the paper's point-mass aircraft (1)).
@@ -61,6 +67,13 @@ def _nonnegative(name: str, value) -> float:
         raise InputError(f"{name} must be a finite number >= 0, got {v!r}")
     return v
 
+
+#: The keys defined relative to a limit, and that limit: a key not given follows its limit in proportion
+#: (:meth:`Vehicle.derive`). ``corner_accel`` is PX4's ``MPC_XY_TRAJ_P * MPC_ACC_HOR``, a share of the acceleration
+#: limit; ``ref_speed_max`` (the legs' speed cap) and ``default_speed`` (the cruise) are shares of the speed limit;
+#: the paper's ``U`` and ``U_bar`` bound the acceleration (15) and the jerk (18).
+DERIVED = {"ref_speed_max": "v_max", "default_speed": "v_max", "corner_accel": "accel_max",
+           "overload_max": "accel_max", "overload_rate_max": "jerk_max"}
 
 #: Plausible ranges of a vehicle's limits (a value outside is a typo or the wrong unit).
 _PLAUSIBLE = {**{f: (1e-3, 1e3, "m/s") for f in ("v_max", "v_up_max", "v_down_max", "ref_speed_max", "default_speed")},
@@ -198,6 +211,46 @@ class Vehicle:
         return Bounds(v_max=self.v_max, overload_max=u, overload_rate_max=ubar,
                       ref_speed_max=self.ref_speed_max if ref_speed_max is None else ref_speed_max)
 
+    def derive(self, *, name: str | None = None, **given) -> Vehicle:
+        """A vehicle with the keys ``given`` set and the keys defined relative to them (:data:`DERIVED`) following.
+
+        A key of :data:`DERIVED` that is not given, whose limit is, is this vehicle's value scaled by the new limit
+        over this vehicle's (a preset's ``ref_speed_max`` 10 of ``v_max`` 12 becomes 2.5 for a ``v_max`` of 3). A
+        refusal names the key given that causes it, and says where the other key's value came from.
+
+        Examples
+        --------
+        >>> v = DEFAULT_VEHICLE.derive(name="small quad", v_max=3.0, accel_max=2.0, jerk_max=3.0)
+        >>> v.ref_speed_max, v.default_speed, v.corner_accel
+        (2.5, 1.25, 1.0)
+        >>> DEFAULT_VEHICLE.derive(ref_speed_max=15.0)
+        Traceback (most recent call last):
+        ...
+        refshaper.errors.InputError: vehicle 'px4-multicopter': ref_speed_max = 15 must be below v_max = 12 (v_max comes from the base vehicle 'px4-multicopter': change ref_speed_max or set v_max)
+        """
+        unknown = sorted(set(given) - _KEYS)
+        if unknown:
+            raise InputError(f"unknown vehicle key(s) {', '.join(unknown)} (known: {', '.join(sorted(_KEYS))})")
+        fields = dict(given)
+        for key, limit in DERIVED.items():
+            old_limit, old_value = getattr(self, limit), getattr(self, key)
+            if key not in given and limit in given and old_value is not None:
+                new_limit = positive_finite(f"vehicle {name or self.name!r}: {limit}", given[limit])
+                fields[key] = old_value * new_limit / old_limit
+        try:
+            return dataclasses.replace(self, name=self.name if name is None else name, **fields)
+        except InputError as exc:
+            msg = str(exc)
+            inherited = [k for k in _KEYS - set(given) - {"name"} - set(DERIVED)
+                         if re.search(rf"\b{k} = ", msg)]
+            if not inherited or not given:
+                raise
+            keys = ", ".join(sorted(inherited))
+            set_keys = [k for k in given if re.search(rf"\b{k} = ", msg)]
+            fix = f"change {', '.join(set_keys)} or set {keys}" if set_keys else f"set {keys}"
+            raise InputError(f"{msg} ({keys} {'comes' if len(inherited) == 1 else 'come'} from the base vehicle "
+                             f"{self.name!r}: {fix})") from None
+
     def replace(self, **changes) -> Vehicle:
         """A copy with some fields changed (validated again); ``None`` values are ignored."""
         return dataclasses.replace(self, **{k: v for k, v in changes.items() if v is not None})
@@ -305,6 +358,6 @@ def load_vehicle(path: str | os.PathLike, *, require: tuple[str, ...] = ()) -> V
         start = vehicle_preset(base)
         fields: dict[str, Any] = {k: (v if k in _TEXT_KEYS else float(v))
                                   for k, v in data.items() if k not in ("name", "base")}
-        return dataclasses.replace(start, name=data.get("name", p.stem), **fields)
+        return start.derive(name=data.get("name", p.stem), **fields)
     except InputError as exc:
         raise InputError(f"{p}: {exc}") from None
