@@ -87,6 +87,10 @@ def test_unset_keys_follow_the_files_limits(tmp_path):
     ('ref_speed_max = 15.0\n', "ref_speed_max = 15 must be below v_max = 12 (v_max comes from the base vehicle "
                                "'px4-multicopter': change ref_speed_max or set v_max)"),
     ('v_max = 3.0\nref_speed_max = 5.0\n', "ref_speed_max = 5 must be below v_max = 3"),
+    ('v_max = 0.002\n', "default_speed = 0.000833333 m/s is not plausible (between 0.001 and 1000 m/s) "
+                         "(default_speed is derived from v_max = 0.002 in proportion to the base vehicle "
+                         "'px4-multicopter': set default_speed)"),
+    ('v_max = 5e-324\n', "v_max = 4.94066e-324 m/s is not plausible"),
     ('thrust_min = 2.5\n', "thrust_min = 2.5 g and thrust_max = 2 g must bracket the weight"),
 ])
 def test_a_refusal_names_the_key_the_file_sets(text, says, tmp_path, capsys):

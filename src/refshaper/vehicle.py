@@ -235,12 +235,21 @@ class Vehicle:
         for key, limit in DERIVED.items():
             old_limit, old_value = getattr(self, limit), getattr(self, key)
             if key not in given and limit in given and old_value is not None:
-                new_limit = positive_finite(f"vehicle {name or self.name!r}: {limit}", given[limit])
+                who = f"vehicle {name or self.name!r}: {limit}"
+                new_limit = positive_finite(who, given[limit])
+                lo, hi, unit = _PLAUSIBLE[limit]
+                if not lo <= new_limit <= hi:  # refused here, before a derived key is refused for it
+                    raise InputError(f"{who} = {new_limit:g} {unit} is not plausible (between {lo:g} and {hi:g} {unit})")
                 fields[key] = old_value * new_limit / old_limit
         try:
             return dataclasses.replace(self, name=self.name if name is None else name, **fields)
         except InputError as exc:
             msg = str(exc)
+            scaled = [k for k in DERIVED if k not in given and DERIVED[k] in given and re.search(rf"\b{k} = ", msg)]
+            if scaled:
+                k = scaled[0]
+                raise InputError(f"{msg} ({k} is derived from {DERIVED[k]} = {given[DERIVED[k]]:g} in proportion to "
+                                 f"the base vehicle {self.name!r}: set {k})") from None
             inherited = [k for k in _KEYS - set(given) - {"name"} - set(DERIVED)
                          if re.search(rf"\b{k} = ", msg)]
             if not inherited or not given:
