@@ -58,9 +58,9 @@ def test_page_is_self_contained_and_states_the_decimation(tmp_path):
     assert 'class="ok">ok<' in text and 'class="bad">EXCEEDED<' in text
 
 
-def test_missing_plotly_names_the_extra(monkeypatch):
+def test_missing_plotly_says_it_is_a_dependency(monkeypatch):
     monkeypatch.setitem(sys.modules, "plotly.io", None)
-    with pytest.raises(ImportError, match=r'pip install "refshaper\[report\]"'):
+    with pytest.raises(ImportError, match=r'a dependency of refshaper, is not installed .*pip install "plotly>=6.0"'):
         HtmlReport("x").to_html()
 
 
@@ -81,7 +81,7 @@ def test_without_plotly_the_rest_is_written_with_one_warning(tmp_path, csv_missi
     assert main(["smooth", str(csv_mission), "--out", str(out), "--no-plots"]) == 0
     assert not (out / "report.html").exists() and (out / "reference.csv").exists()
     err = capsys.readouterr().err
-    assert err.count("report.html not written") == 1 and 'pip install "refshaper[report]"' in err
+    assert err.count("report.html not written") == 1 and html_report.MISSING in err
 
 
 @pytest.mark.parametrize("command", [
@@ -97,8 +97,7 @@ def test_html_asked_for_without_plotly_is_refused_before_any_work(tmp_path, csv_
     argv = [a.replace("{mission}", str(csv_mission)) for a in command]
     assert main([*argv, "--out", str(out), "--html"]) == 2
     err = capsys.readouterr().err.strip().splitlines()
-    assert len(err) == 1 and err[0].endswith('--html needs the optional package plotly: pip install '
-                                             '"refshaper[report]"')
+    assert len(err) == 1 and err[0].endswith(f"--html: {html_report.MISSING}")
     assert not out.exists() and list(tmp_path.glob(".o*")) == []
 
 

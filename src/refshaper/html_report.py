@@ -10,7 +10,7 @@ Large series are decimated for the page by one stated rule, :data:`DECIMATION_RU
 caption of each decimated figure says ``k`` and ``n``. Tables are always computed by the caller on every sample.
 
 The writers of the commands (``refshaper reproduce``, ``compare``, ``smooth``, ``sweep``) build their pages
-with this module. plotly is imported when a page is written: ``pip install "refshaper[report]"``.
+with this module. plotly, a dependency, is imported when a page is written (not when refshaper is imported).
 
 Examples
 --------
@@ -26,6 +26,7 @@ Examples
 from __future__ import annotations
 
 import html
+import importlib
 import importlib.util
 import math
 import os
@@ -36,13 +37,18 @@ from typing import Any
 
 import numpy as np
 
-from ._optional import import_optional
+from ._optional import MissingDependencyError
 
 __all__ = ["HtmlReport", "Panel", "Trace", "Trace3D", "Decimation", "decimation", "available", "MAX_POINTS",
-           "DECIMATION_RULE", "PLOTLY_CONFIG", "EXTRA"]
+           "DECIMATION_RULE", "PLOTLY_CONFIG", "EXTRA", "MISSING"]
 
-#: The extra that installs what a report needs.
+#: The extra that once installed plotly; since 0.3 plotly is a dependency and the extra is empty (kept for old
+#: install commands).
 EXTRA = "report"
+#: What a page needs and is missing from an environment where plotly was not installed with refshaper (a
+#: ``--no-deps`` install): the one line that says so.
+MISSING = ('plotly, a dependency of refshaper, is not installed in this environment: pip install "plotly>=6.0" '
+           '(or reinstall refshaper)')
 #: Most samples one curve of a page shows.
 MAX_POINTS = 4000
 #: The rule, as the page states it.
@@ -83,6 +89,13 @@ _OK = {"ok", "holds", "yes", "pass", "all hold"}
 _BAD = {"exceeded", "violated", "fails", "no", "fail"}
 _COLOURS = ("#1f77b4", "#ff7f0e", "#2ca02c", "#d62728", "#9467bd", "#8c564b", "#e377c2", "#7f7f7f", "#bcbd22",
             "#17becf", "#393b79", "#e7969c", "#637939", "#7b4173")
+
+
+def _plotly(module: str):
+    try:
+        return importlib.import_module(module)
+    except ImportError:
+        raise MissingDependencyError(MISSING) from None
 
 
 def available() -> bool:
@@ -239,8 +252,8 @@ class HtmlReport:
     # --- output ---------------------------------------------------------------------------------------
     def to_html(self) -> str:
         """The whole page as one string (imports plotly)."""
-        pio = import_optional("plotly.io", extra=EXTRA, package="plotly")
-        offline = import_optional("plotly.offline", extra=EXTRA, package="plotly")
+        pio = _plotly("plotly.io")
+        offline = _plotly("plotly.offline")
         body, n = [], 0
         for part in self._parts:
             if isinstance(part, _FigureSpec):
@@ -324,7 +337,7 @@ def _thin(panel: Panel, idx: np.ndarray) -> Panel:
 
 
 def _build(spec: _FigureSpec):
-    go = import_optional("plotly.graph_objects", extra=EXTRA, package="plotly")
+    go = _plotly("plotly.graph_objects")
     if spec.kind == "plot":
         return _build_plot(go, **spec.data)
     return _build_path3d(go, **spec.data)
@@ -337,7 +350,7 @@ def _colour_of(name: str, colours: dict) -> str:
 
 
 def _build_plot(go, *, x, panels, xlabel, title, height) -> Any:
-    subplots = import_optional("plotly.subplots", extra=EXTRA, package="plotly")
+    subplots = _plotly("plotly.subplots")
     n = len(panels)
     fig = subplots.make_subplots(rows=n, cols=1, shared_xaxes=True, vertical_spacing=min(0.08, 0.3 / max(n, 1)))
     colours: dict = {}

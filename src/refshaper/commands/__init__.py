@@ -1,9 +1,10 @@
 """Sub-commands of the ``refshaper`` CLI, one module ``cmd_<name>`` each, registered by
 :func:`refshaper.cli.build_parser`; and the output options they share (``--format``, ``--html`` / ``--no-html``).
 
-``report.html`` (:mod:`refshaper.html_report`) is written by default when plotly is installed; when it is not, the
-command says so once on stderr and writes everything else. ``--html`` asks for it explicitly: then a missing plotly
-is refused at once (one line, exit 2, nothing written). ``--format parquet`` writes the tables as Parquet files
+``report.html`` (:mod:`refshaper.html_report`) is written by default (plotly is a dependency); in an environment
+where plotly is missing all the same (a ``--no-deps`` install), the command says so once on stderr and writes
+everything else. ``--html`` asks for it explicitly: then a missing plotly is refused at once (one line, exit 2,
+nothing written). ``--format parquet`` writes the tables as Parquet files
 (:mod:`refshaper.table_files`); missing pandas or pyarrow is refused at once too.
 """
 
@@ -39,9 +40,9 @@ def add_output_options(parser: argparse.ArgumentParser, *, html: bool = True) ->
     if html:
         g = parser.add_mutually_exclusive_group()
         g.add_argument("--html", dest="html", action="store_const", const="require", default="auto",
-                       help="require report.html, the interactive self-contained report: refused at once when plotly "
-                            "is missing (by default it is written when plotly is installed, else skipped with a "
-                            "warning)")
+                       help="require report.html, the interactive self-contained report (written by default): "
+                            "refused at once when plotly is missing from the environment, where by default the "
+                            "page is skipped with a warning")
         g.add_argument("--no-html", dest="html", action="store_const", const="off", help="do not write report.html")
 
 
@@ -64,8 +65,7 @@ class Outputs:
         if write_html is not None and self.html_wanted:
             write_html(Path(folder) / "report.html")
         elif write_html is not None and self.html == "auto":
-            print(f"refshaper {self.command}: warning: report.html not written: it needs plotly "
-                  f"(pip install \"refshaper[{html_report.EXTRA}]\")", file=sys.stderr)
+            print(f"refshaper {self.command}: warning: report.html not written: {html_report.MISSING}", file=sys.stderr)
         convert_tables(folder, self.format)
 
 
@@ -75,6 +75,5 @@ def output_options(args: argparse.Namespace, command: str) -> Outputs:
     check_format(fmt)
     html = getattr(args, "html", "off")
     if html == "require" and not html_report.available():
-        raise MissingDependencyError(f"--html needs the optional package plotly: pip install "
-                                     f"\"refshaper[{html_report.EXTRA}]\"")
+        raise MissingDependencyError(f"--html: {html_report.MISSING}")
     return Outputs(command, fmt, html)
