@@ -386,3 +386,25 @@ def test_order_is_threaded_through_every_face_and_validated():
             design(SMALL, DT, order=bad)
     with pytest.raises(InputError, match="order must be 3 or 4"):
         Tracker(SMALL, dt=DT, order=5)
+
+
+def test_declared_axis_count_refuses_a_wrong_first_sample():
+    from refshaper import Limits, Tracker
+    from refshaper.errors import InputError
+
+    lim = Limits(5.0, 3.0, 4.0)
+    trk = Tracker(lim, dt=0.01, n_axes=3)
+    assert trk.n_axes == 3
+    with pytest.raises(InputError, match=r"^sample has 2 values, expected 3 \(one per axis\)$"):
+        trk.update([0.0, 1.0])  # the first sample: refused at once, not at the second
+    out = np.empty((3, 2))
+    with pytest.raises(InputError, match="out"):
+        trk.update_into(np.zeros(2), out)
+    x, _, _ = trk.update([0.0, 1.0, 2.0])  # the refusals changed nothing
+    assert x.tolist() == [0.0, 1.0, 2.0]
+    with pytest.raises(InputError, match="initial state has 2 axes, but n_axes = 3"):
+        Tracker(lim, dt=0.01, x0=[0.0, 0.0], n_axes=3)
+    for bad in (0, 2.0, True, "3"):
+        with pytest.raises(InputError, match="n_axes must be a whole number of axes >= 1"):
+            Tracker(lim, dt=0.01, n_axes=bad)
+    assert Tracker(lim, dt=0.01).n_axes is None  # undeclared: the first sample's length sets it

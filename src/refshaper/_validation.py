@@ -167,6 +167,14 @@ def time_vector(name: str, t, n_samples: int) -> np.ndarray:
     return a
 
 
+def axis_count(name: str, value) -> int:
+    """A number of axes: a whole number >= 1 (not a bool, not a float)."""
+    if isinstance(value, bool) or not isinstance(value, (int, np.integer)) or value < 1:
+        raise InputError(f"{name} must be a whole number of axes >= 1 (or None: the first sample's length), "
+                         f"got {value!r}")
+    return int(value)
+
+
 def sample_vector(name: str, values, n_axes: int | None = None) -> np.ndarray:
     """One sample as a float64 vector (non-finite values allowed: the caller's NaN policy decides).
 

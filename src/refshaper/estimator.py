@@ -33,7 +33,7 @@ from numpy.typing import ArrayLike, NDArray
 
 from . import integrators
 from ._kernels import contract
-from ._validation import positive_finite, sample_vector, signal_2d, time_vector
+from ._validation import axis_count, positive_finite, sample_vector, signal_2d, time_vector
 from .errors import InputError
 from .series import Estimate, Series
 
@@ -281,8 +281,12 @@ class KernelStream(Stream):
     """
 
     def __init__(self, owner: KernelEstimator, *, dt: float | None = None, nan_policy: NanPolicy = "raise",
-                 state: NDArray[np.float64] | None = None) -> None:
+                 state: NDArray[np.float64] | None = None, n_axes: int | None = None) -> None:
         self._owner = owner
+        self._declared = None if n_axes is None else axis_count("n_axes", n_axes)
+        if state is not None and self._declared is not None and state.shape[1] != self._declared:
+            raise InputError(f"the initial state has {state.shape[1]} axes, but n_axes = {self._declared}: give x0 "
+                             f"with {self._declared} values, or n_axes = {state.shape[1]}")
         self._kernel = owner.kernel
         contract.lock_stream(self._kernel.stream)  # typed: the fast paths below call it without checks
         self._dt = None if dt is None else positive_finite("dt", dt)
@@ -319,9 +323,10 @@ class KernelStream(Stream):
 
     @property
     def n_axes(self) -> int | None:
+        """The number of axes: declared (``n_axes``), or set by the initial state or the first sample (else None)."""
         if self._state is not None:
             return int(self._state.shape[1])
-        return None if self._preset is None else int(self._preset.shape[1])
+        return self._declared if self._preset is None else int(self._preset.shape[1])
 
     def _check(self, interval: float, *, what: str | None = None) -> None:
         """Refuse an interval the method cannot integrate (``what``: the assignment of ``dt`` it comes from)."""

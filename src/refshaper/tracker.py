@@ -370,6 +370,9 @@ class Tracker(KernelStream):
         default 0.01 s then).
     x0 : array_like, optional
         Initial position (default: the first sample); its length, or the first sample's, sets the axes.
+    n_axes : int, optional
+        The number of axes the stream takes: a first sample (or ``x0``) of another length is refused at once.
+        ``None`` (the default): the first sample's length sets it.
     v0, a0, noise_std, step, nan_policy, snap_intensity, bandwidth_ratio, order :
         As for :func:`track`.
     feedforward : {"estimate", "given"}
@@ -385,13 +388,17 @@ class Tracker(KernelStream):
     >>> x, dx, ddx = trk.update([0.0, 1.0])
     >>> x.tolist(), dx.tolist()
     ([0.0, 1.0], [0.0, 0.0])
+    >>> Tracker(Limits(5.0, 3.0, 4.0), dt=0.01, n_axes=3).update([0.0, 1.0])
+    Traceback (most recent call last):
+    ...
+    refshaper.errors.InputError: sample has 2 values, expected 3 (one per axis)
     """
 
     def __init__(self, limits: Limits, *, dt: float | None = None, x0: ArrayLike | None = None,
                  v0: ArrayLike | None = None, a0: ArrayLike | None = None, noise_std: NoiseStd = "auto",
                  step: float | None = None, nan_policy: NanPolicy = "raise",
                  feedforward: Literal["estimate", "given"] = "estimate", snap_intensity: float | None = None,
-                 bandwidth_ratio: float = 1.0, order: int = PREDICTOR_ORDER) -> None:
+                 bandwidth_ratio: float = 1.0, order: int = PREDICTOR_ORDER, n_axes: int | None = None) -> None:
         est = TrackingGenerator(limits, dt=0.01 if dt is None else dt, noise_std=noise_std, step=step, v0=v0, a0=a0,
                                 snap_intensity=snap_intensity, bandwidth_ratio=bandwidth_ratio, order=order)
         if feedforward not in ("estimate", "given"):
@@ -401,7 +408,7 @@ class Tracker(KernelStream):
         if x0 is not None:
             x = sample_vector("x0", x0)
             preset = est.initial_state(vector("x0", x, x.size))
-        super().__init__(est, dt=dt, nan_policy=nan_policy, state=preset)
+        super().__init__(est, dt=dt, nan_policy=nan_policy, state=preset, n_axes=n_axes)
         if feedforward == "given":
             self._p = self._p.copy()
             self._p[_kernel.FF] = 0.0
