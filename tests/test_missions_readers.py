@@ -287,12 +287,12 @@ BAD_CSV = [
     ("x,y,z\n", "no waypoint rows"),
     ("x,y,z\n1,2,3\n", "single place"),
     ("x,y,z\n1,2,3\n1,2,3\n", "single place"),
-    ("x,y,z\n1,2,3\n1,nan,3\n", "row 3: y is not finite"),
-    ("x,y,z\n1,2,3\n1,2\n", "row 3: expected 3 values"),
-    ("x,y,z\n1,2,3\n1,two,3\n", "row 3: y 'two' is not a number"),
-    ("x,y,z,speed\n1,2,3,\n4,5,6,-1\n", "row 3: speed"),
-    ("x,y,z\n0,0,0\n1e9,0,0\n", "row 3: waypoint .* absurdly far"),
-    ("lat,lon,alt\n47,8,0\n95,8,0\n", "row 3: latitude 95"),
+    ("x,y,z\n1,2,3\n1,nan,3\n", "line 3: column y is not finite"),
+    ("x,y,z\n1,2,3\n1,2\n", "line 3: expected 3 values"),
+    ("x,y,z\n1,2,3\n1,two,3\n", "line 3: column y = 'two' is not a number"),
+    ("x,y,z,speed\n1,2,3,\n4,5,6,-1\n", "line 3: speed"),
+    ("x,y,z\n0,0,0\n1e9,0,0\n", "line 3: waypoint .* absurdly far"),
+    ("lat,lon,alt\n47,8,0\n95,8,0\n", "line 3: latitude 95"),
 ]
 
 

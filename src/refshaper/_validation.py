@@ -167,6 +167,18 @@ def time_vector(name: str, t, n_samples: int) -> np.ndarray:
     return a
 
 
+def bad_cell(source, line: int, column: str, text: str) -> InputError:
+    """The one refusal of a table cell that is not a finite number, worded the same by every reader (a mission's CSV,
+    a trajectory, a record of ``compare --input``): the file, its line (the header is line 1), the column."""
+    shown = text.strip()[:20]
+    try:
+        float(shown)
+    except ValueError:
+        return InputError(f"{source}: line {line}: column {column} = {shown!r} is not a number")
+    return InputError(f"{source}: line {line}: column {column} is not finite ({shown}): remove the sample or fill "
+                      "it in")
+
+
 def axis_count(name: str, value) -> int:
     """A number of axes: a whole number >= 1 (not a bool, not a float)."""
     if isinstance(value, bool) or not isinstance(value, (int, np.integer)) or value < 1:

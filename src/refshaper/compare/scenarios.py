@@ -33,6 +33,7 @@ from typing import Any
 
 import numpy as np
 
+from .._validation import bad_cell
 from ..bounds import Bounds
 from ..constants import GRAVITY
 from ..errors import BoundsError, InputError, RefshaperError
@@ -528,6 +529,20 @@ MIN_RECORD_INTERVAL = 1e-9
 MIN_RECORD_SPEED = 1e-6
 
 
+#: What ``compare --input`` takes, as a refusal says it.
+RECORD_FORMAT = "compare --input takes a CSV record with the header t,x,y,z[,vx,vy,vz]"
+
+
+def _not_a_record(p: Path, data: bytes) -> None:
+    """Refuse a mission or a PX4 log given as a record, pointing to the command that reads it."""
+    head, suffix = data[:64].lstrip(), p.suffix.lower()
+    if head.startswith(b"ULog") or suffix == ".ulg":
+        raise InputError(f"{p}: a PX4 log, not a record: use refshaper smooth {p.name} --out DIR (its setpoints "
+                         f"within the limits) or refshaper replay {p.name} --out DIR; {RECORD_FORMAT}")
+    if head.startswith((b"{", b"QGC WPL")) or suffix in (".plan", ".waypoints", ".mission"):
+        raise InputError(f"{p}: a mission, not a record: use refshaper smooth {p.name} --out DIR; {RECORD_FORMAT}")
+
+
 def _record_text(p: Path) -> str:
     """The text of a record file, refusing what is not a UTF-8 text file of a sensible size, in one line."""
     try:
@@ -540,6 +555,7 @@ def _record_text(p: Path) -> str:
         data = p.read_bytes()
     except OSError as exc:
         raise InputError(f"{p}: cannot read the input file: {exc.strerror or exc}") from None
+    _not_a_record(p, data)
     try:
         text = data.decode("utf-8-sig")
     except UnicodeDecodeError as exc:
@@ -577,7 +593,10 @@ def from_csv(path: str | os.PathLike, *, seed: int = 0, vehicle=None) -> Scenari
     head = [h.strip().lower() for h in rows[0][1]]
     for col in ("t", "x", "y", "z"):
         if col not in head:
-            raise InputError(f"{p}: column {col!r} is missing: the header must name t,x,y,z (and optionally vx,vy,vz)")
+            waypoints = col == "t" and all(c in head for c in ("x", "y", "z"))
+            raise InputError(f"{p}: column {col!r} is missing: the header must name t,x,y,z (and optionally vx,vy,vz)"
+                             + ("; a CSV of waypoints (x,y,z without times) is a mission: use refshaper smooth "
+                                f"{p.name} --out DIR" if waypoints else ""))
     has_v = all(c in head for c in ("vx", "vy", "vz"))
     if not has_v and any(c in head for c in ("vx", "vy", "vz")):
         raise InputError(f"{p}: give all of vx,vy,vz or none of them")
@@ -585,14 +604,18 @@ def from_csv(path: str | os.PathLike, *, seed: int = 0, vehicle=None) -> Scenari
     idx = [head.index(c) for c in cols]
     data = []
     for n, row in rows[1:]:
-        try:
-            vals = [float(row[i]) for i in idx]
-        except (IndexError, ValueError):
+        if len(row) <= max(idx):
             raise InputError(f"{p}: line {n}: expected numbers in columns {','.join(cols)}, "
-                             f"got {','.join(row)[:80]!r}") from None
-        for c, v in zip(cols, vals):
+                             f"got {','.join(row)[:80]!r}")
+        vals = []
+        for c, i in zip(cols, idx):
+            try:
+                vals.append(float(row[i]))
+            except ValueError:
+                raise bad_cell(p, n, c, row[i]) from None
+        for c, v, i in zip(cols, vals, idx):
             if not math.isfinite(v):
-                raise InputError(f"{p}: line {n}: column {c} is not finite ({v}): remove or fill the sample")
+                raise bad_cell(p, n, c, row[i])
             if abs(v) > MAX_RECORD_MAGNITUDE:
                 raise InputError(f"{p}: line {n}: column {c} = {v:g} is beyond +-{MAX_RECORD_MAGNITUDE:g}: the record "
                                  "must be in s, m and m/s")

@@ -18,6 +18,7 @@ import io
 import math
 import os
 
+from .._validation import bad_cell
 from ..errors import InputError
 from ._io import read_text
 from .geodetic import check_latlon, to_local
@@ -72,34 +73,34 @@ def parse_csv_waypoints(text: str, *, source: str = "<csv>", default_speed: floa
     origin: tuple[float, float] | None = None
     for k, r in enumerate(data, start=2):
         if len(r) != len(header):
-            raise InputError(f"{source}: row {k}: expected {len(header)} values, got {len(r)}")
+            raise InputError(f"{source}: line {k}: expected {len(header)} values, got {len(r)}")
         vals = []
         for j in cols:
             try:
                 v = float(r[j])
             except ValueError:
-                raise InputError(f"{source}: row {k}: {header[j]} {r[j].strip()[:20]!r} is not a number") from None
+                raise bad_cell(source, k, header[j], r[j]) from None
             if not math.isfinite(v):
-                raise InputError(f"{source}: row {k}: {header[j]} is not finite ({r[j].strip()[:20]})")
+                raise bad_cell(source, k, header[j], r[j])
             vals.append(v)
         speed = None
         if speed_col is not None and r[speed_col].strip():
             try:
                 speed = float(r[speed_col])
             except ValueError:
-                raise InputError(f"{source}: row {k}: speed {r[speed_col].strip()[:20]!r} is not a number") from None
+                raise InputError(f"{source}: line {k}: speed {r[speed_col].strip()[:20]!r} is not a number") from None
             if not (math.isfinite(speed) and 0 < speed <= 1000):
-                raise InputError(f"{source}: row {k}: speed {speed!r} m/s must be > 0 and finite")
+                raise InputError(f"{source}: line {k}: speed {speed!r} m/s must be > 0 and finite")
         if layout == "local":
             x, y, z = vals
             pos = (y, z, x)
         else:
-            la, lo = check_latlon(vals[0], vals[1], where=f"{source}: row {k}")
+            la, lo = check_latlon(vals[0], vals[1], where=f"{source}: line {k}")
             if origin is None:
                 origin = (la, lo)
             q = to_local(la, lo, vals[2], (origin[0], origin[1], 0.0))
             pos = (float(q[0]), vals[2], float(q[2]))
-        wps.append(Waypoint(pos, kind="csv", item=f"row {k}", speed=speed if wps else None))
+        wps.append(Waypoint(pos, kind="csv", item=f"line {k}", speed=speed if wps else None))
     home = None if origin is None else (origin[0], origin[1], 0.0)
     notes = [] if origin is None else ["origin at the first row, altitudes relative to it"]
     return Mission(tuple(wps), source=source, format="csv", home=home, default_speed=default_speed, notes=tuple(notes))

@@ -23,6 +23,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from .._validation import bad_cell
 from ..errors import InputError
 from ._io import read_text
 from .geodetic import check_latlon, to_local
@@ -109,35 +110,35 @@ def parse_trajectory_csv(text: str, *, source: str = "<csv>") -> Trajectory:
     for k, r in enumerate(data):
         line = k + 2
         if len(r) != len(header):
-            raise InputError(f"{source}: row {line}: expected {len(header)} values, got {len(r)}")
+            raise InputError(f"{source}: line {line}: expected {len(header)} values, got {len(r)}")
         vals = []
         for j in [tcol] + cols:
             try:
                 v = float(r[j])
             except ValueError:
-                raise InputError(f"{source}: row {line}: {header[j]} {r[j].strip()[:20]!r} is not a number") from None
+                raise bad_cell(source, line, header[j], r[j]) from None
             if not math.isfinite(v):
-                raise InputError(f"{source}: row {line}: {header[j]} is not finite ({r[j].strip()[:20]})")
+                raise bad_cell(source, line, header[j], r[j])
             vals.append(v)
         tk = vals[0]
         if abs(tk) > MAX_TIME_S:
-            raise InputError(f"{source}: row {line}: t = {tk:g} s is not plausible (|t| at most {MAX_TIME_S:g} s)")
+            raise InputError(f"{source}: line {line}: t = {tk:g} s is not plausible (|t| at most {MAX_TIME_S:g} s)")
         if k and not tk > t[k - 1]:
             what = "repeats" if tk == t[k - 1] else "goes back from"
-            raise InputError(f"{source}: row {line}: t = {tk!r} s {what} the previous row's {t[k - 1]!r} s: times must "
+            raise InputError(f"{source}: line {line}: t = {tk!r} s {what} the previous row's {t[k - 1]!r} s: times must "
                              "increase strictly (sort or de-duplicate the rows)")
         t[k] = tk
         if layout == "local":
             x, y, z = vals[1:]
             p = (y, z, x)
         else:
-            la, lo = check_latlon(vals[1], vals[2], where=f"{source}: row {line}")
+            la, lo = check_latlon(vals[1], vals[2], where=f"{source}: line {line}")
             if origin is None:
                 origin = (la, lo)
             q = to_local(la, lo, vals[3], (origin[0], origin[1], 0.0))
             p = (float(q[0]), vals[3], float(q[2]))
         if math.hypot(p[0], p[2]) > MAX_RANGE_M or abs(p[1]) > MAX_HEIGHT_M:
-            raise InputError(f"{source}: row {line}: position {p[0]:.3g} m N, {p[2]:.3g} m E, {p[1]:.3g} m up is "
+            raise InputError(f"{source}: line {line}: position {p[0]:.3g} m N, {p[2]:.3g} m E, {p[1]:.3g} m up is "
                              f"absurdly far (limit {MAX_RANGE_M / 1000:.0f} km, {MAX_HEIGHT_M / 1000:.0f} km up)")
         pos[k] = p
     notes = []
