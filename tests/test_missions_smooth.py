@@ -123,7 +123,8 @@ def test_vehicle_file(tmp_path):
     r = smooth_mission(read_plan(BOX), vehicle=v)
     assert np.abs(r.path.leg_velocity).max() <= 3.0 * (1 + 1e-12) and r.path.slowed and r.report.all_within
     for text, msg in [("v_max = [", "malformed TOML"), ("speed = 3", "unknown vehicle key"),
-                      ('v_max = "fast"', "must be a finite number"), ("v_max = 5", "must be below v_max"),
+                      ('v_max = "fast"', "must be a finite number"), ("ref_speed_max = 13",
+                       r"ref_speed_max = 13 must be below v_max = 12 \(v_max comes from the base"),
                       ('base = "x-wing"', "unknown vehicle 'x-wing'"), ("kind = 3", "must be a string")]:
         f.write_text(text)
         with pytest.raises(InputError, match=msg):

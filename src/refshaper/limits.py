@@ -28,7 +28,8 @@ from ._kernels.peaks import linf_peak
 from .constants import GRAVITY
 from .errors import BoundsError, InputError
 
-__all__ = ["Limits", "LimitCheck", "LIMIT_RTOL", "check_limits", "peak", "exceedances", "rate"]
+__all__ = ["Limits", "LimitCheck", "LIMIT_RTOL", "check_limits", "check_limits_per_axis", "peak", "exceedances",
+           "rate"]
 
 #: Relative tolerance of every limit check (rounding).
 LIMIT_RTOL = 1e-9
@@ -258,3 +259,28 @@ def check_limits(t: ArrayLike, dx: ArrayLike, ddx: ArrayLike, limits: Limits, *,
         vel = _check("velocity", dx, t, v_hi, v_lo, m)
         accel = _check("acceleration", ddx, t, acc, -acc, m)
     return vel, accel, _check("jerk", rate(ddx, t), t, jerk, -jerk, m)
+
+
+def check_limits_per_axis(t: ArrayLike, dx: ArrayLike, ddx: ArrayLike, limits: Limits, *,
+                          mask: ArrayLike | None = None) -> tuple[tuple[LimitCheck, LimitCheck, LimitCheck], ...]:
+    """:func:`check_limits`, axis by axis: for each axis its velocity, acceleration and jerk checks against that
+    axis' own limits (the climb and descent speeds and the vertical acceleration on the vertical axis).
+
+    The worst of them per quantity is what :func:`check_limits` reports (with the default per-axis rule; with
+    ``horizontal_norm="euclid"`` the horizontal axes are shown here against the per-axis limit, not the norm's).
+
+    >>> lim = Limits(2.0, 1.0, 5.0, v_up_max=1.0, v_down_max=0.5, vertical_axis=1)
+    >>> t = [0.0, 1.0, 2.0]
+    >>> per = check_limits_per_axis(t, [[1.0, -0.5, 0.0]] * 3, [[0.0, 0.0, 0.0]] * 3, lim)
+    >>> [round(axis[0].ratio, 3) for axis in per]  # velocity: 1 of 2 m/s, the 0.5 m/s descent limit, 0
+    [0.5, 1.0, 0.0]
+    """
+    t = np.asarray(t, dtype=np.float64)
+    dx = np.asarray(dx, dtype=np.float64)
+    ddx = np.asarray(ddx, dtype=np.float64)
+    m = None if mask is None else np.asarray(mask, bool)
+    v_lo, v_hi, acc, jerk = limits.per_axis(dx.shape[1])
+    j_all = rate(ddx, t)
+    return tuple((_check("velocity", dx[:, [j]], t, v_hi[j], v_lo[j], m),
+                  _check("acceleration", ddx[:, [j]], t, acc[j], -acc[j], m),
+                  _check("jerk", j_all[:, [j]], t, jerk[j], -jerk[j], m)) for j in range(dx.shape[1]))

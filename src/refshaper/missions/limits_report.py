@@ -21,10 +21,13 @@ import numpy as np
 
 from ..bounds import Bounds
 from ..gains import Gains
-from ..limits import Limits, check_limits, peak
+from ..limits import Limits, check_limits, check_limits_per_axis, peak
 
-__all__ = ["LimitsReport", "WaypointDeviation", "OrbitDeviation", "limits_report", "distance_to_path",
+__all__ = ["AXIS_NAMES", "LimitsReport", "WaypointDeviation", "OrbitDeviation", "limits_report", "distance_to_path",
            "distance_to_circle", "settle_time", "SETTLE_POSITION_M", "SETTLE_SPEED_MS"]
+
+#: The missions' axes, as the reports name them (frame (L, H, Z) = (North, Up, East)).
+AXIS_NAMES = ("L (North)", "H (Up)", "Z (East)")
 
 #: The reference has "arrived" when it stays within this distance (m, every axis) of the last place ...
 SETTLE_POSITION_M = 0.05
@@ -101,6 +104,14 @@ class LimitsReport:
     held_samples: int = 0
     notes: tuple[str, ...] = field(default_factory=tuple)
     extra: dict[str, Any] = field(default_factory=dict)
+    #: Per axis (L, H, Z): ``{"axis": name, "velocity": check, "acceleration": check, "jerk": check}``, each check
+    #: a :meth:`refshaper.limits.LimitCheck.as_dict` against that axis' own limit.
+    per_axis: tuple[dict[str, Any], ...] = ()
+
+    def per_axis_rows(self) -> list[list[str]]:
+        """The per-axis breakdown as table rows: axis, then worst / limit (ratio) of velocity, acceleration, jerk."""
+        cell = lambda c: f"{c['worst']:.3f} / {c['limit']:.4g} ({c['ratio']:.3f})" + ("" if c["holds"] else " EXCEEDED")
+        return [[a["axis"], *(cell(a[q]) for q in ("velocity", "acceleration", "jerk"))] for a in self.per_axis]
 
     @property
     def all_within(self) -> bool:
@@ -125,7 +136,8 @@ class LimitsReport:
             "",
             f"Vehicle: {self.vehicle}; shaper: {self.shaper}. Limits: v_max {lim['v_max']:g} m/s (up "
             f"{lim['v_up_max']:g}, down {lim['v_down_max']:g}), accel_max {lim['accel_max']:g} m/s^2 (vertical "
-            f"{lim['accel_vertical_max']:g}), jerk_max {lim['jerk_max']:g} m/s^3. X2 = {self.ref_speed_max:.3g} m/s.",
+            f"{lim['accel_vertical_max']:g}), jerk_max {lim['jerk_max']:g} m/s^3. Largest planned speed component {self.ref_speed_max:.3g} m/s "
+            "(the paper's X2).",
         ]
         if self.bounds is not None:
             b, g = self.bounds, self.gains
@@ -138,11 +150,16 @@ class LimitsReport:
         for c in self.checks:
             lines.append(f"| {c['name']} | {c['worst']:.3f} | {c['limit']:.4g} | {c['ratio']:.4f} | "
                          f"{ok(c['holds'])} |")
+        if self.per_axis:
+            lines += ["", "Per axis, worst / limit (ratio); the vertical limits on H (a descent is checked against "
+                      "v_down_max):", "", "| axis | velocity (m/s) | acceleration (m/s^2) | jerk (m/s^3) |",
+                      "|---|---|---|---|"]
+            lines += [f"| {' | '.join(row)} |" for row in self.per_axis_rows()]
         lines += [
             "",
             f"Largest components: speed {self.worst_speed_inf:.3f} m/s (Euclidean {self.worst_speed_euclid:.3f}), "
             f"acceleration {self.worst_accel_inf:.3f} m/s^2, jerk {self.worst_jerk_inf:.3f} m/s^3. Largest tracking "
-            f"error |x - chi| {self.max_tracking_error_m:.3f} m. Largest corner deviation "
+            f"error |position - plan| {self.max_tracking_error_m:.3f} m. Largest corner deviation "
             f"{self.max_corner_deviation_m:.3f} m.",
             f"Reference duration {self.reference_duration_s:.2f} s"
             + ("" if self.polyline_duration_s is None else f" (the constant-speed polyline: "
@@ -151,7 +168,7 @@ class LimitsReport:
             f"for good): {ttc}.",
         ]
         if self.waypoints:
-            lines += ["", "| # | item | kind | L (N) m | H (up) m | Z (E) m | chi arrives (s) | closest pass (m) | "
+            lines += ["", "| # | item | kind | L (N) m | H (up) m | Z (E) m | plan arrives (s) | closest pass (m) | "
                       "allowance (m) |", "|---|---|---|---|---|---|---|---|---|"]
             for w in self.waypoints:
                 L, H, Z = w.position
@@ -294,6 +311,9 @@ def limits_report(
     jerk_inf, _ = peak(dx2, t, of_rate=True)
     checks = check_limits(t, x2, dx2, limits)
     verdict = {c.name: c.holds for c in checks}
+    names = AXIS_NAMES if x2.shape[1] == 3 else tuple(f"axis {j}" for j in range(x2.shape[1]))
+    per_axis = tuple({"axis": names[j], **{c.name: c.as_dict() for c in axis}}
+                     for j, axis in enumerate(check_limits_per_axis(t, x2, dx2, limits)))
     devs: list[WaypointDeviation] = []
     if waypoints:
         pts = np.array([w[2] for w in waypoints])
@@ -346,6 +366,7 @@ def limits_report(
         worst_jerk_inf=jerk_inf,
         jerk_max=lim["jerk_max"],
         checks=tuple(c.as_dict() for c in checks),
+        per_axis=per_axis,
         speed_ok=verdict["velocity"],
         accel_ok=verdict["acceleration"],
         jerk_ok=verdict["jerk"],

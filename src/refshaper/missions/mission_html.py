@@ -9,10 +9,11 @@ from pathlib import Path
 import numpy as np
 
 from ..html_report import HtmlReport, Panel, Trace, Trace3D
+from .limits_report import AXIS_NAMES
 
 __all__ = ["mission_page", "write_mission_html"]
 
-_NAMES = ("L (North)", "H (Up)", "Z (East)")
+_NAMES = AXIS_NAMES
 
 
 def mission_page(result) -> HtmlReport:
@@ -32,6 +33,10 @@ def mission_page(result) -> HtmlReport:
                 for c in r.checks],
                caption="The smoothed reference against the vehicle's limits, per axis (the vertical ones on H; the "
                        "jerk is numpy.gradient of the acceleration)")
+    if r.per_axis:
+        page.table(["axis", "velocity (m/s)", "acceleration (m/s²)", "jerk (m/s³)"], r.per_axis_rows(),
+                   caption="Per axis: worst / limit (ratio) against that axis' own limit (on H the climb and descent "
+                           "speeds and the vertical acceleration)")
     ttc = "not settled" if r.time_to_complete_s is None else f"{r.time_to_complete_s:.2f} s"
     rows = [["limits", f"v_max {lim['v_max']:g} m/s (up {lim['v_up_max']:g}, down {lim['v_down_max']:g}), accel_max "
                        f"{lim['accel_max']:g} m/s² (vertical {lim['accel_vertical_max']:g}), jerk_max "
@@ -45,7 +50,7 @@ def mission_page(result) -> HtmlReport:
     rows += [
         ["largest components", f"speed {r.worst_speed_inf:.3f} m/s (Euclidean {r.worst_speed_euclid:.3f}), "
                                f"acceleration {r.worst_accel_inf:.3f} m/s², jerk {r.worst_jerk_inf:.3f} m/s³"],
-        ["largest tracking error |x1 - chi|", f"{r.max_tracking_error_m:.3f} m"],
+        ["largest tracking error |position - plan|", f"{r.max_tracking_error_m:.3f} m"],
         ["largest corner deviation", f"{r.max_corner_deviation_m:.3f} m"],
         ["planned reference duration", f"{r.reference_duration_s:.2f} s"],
         ["constant-speed polyline duration", "-" if r.polyline_duration_s is None else f"{r.polyline_duration_s:.2f} s"],
@@ -55,32 +60,33 @@ def mission_page(result) -> HtmlReport:
     page.table(["figure", "value"], rows, caption="Summary")
     if r.waypoints:
         page.section("Waypoints")
-        page.table(["#", "item", "kind", "L (N) m", "H (up) m", "Z (E) m", "chi arrives (s)", "closest pass (m)",
+        page.table(["#", "item", "kind", "L (N) m", "H (up) m", "Z (E) m", "plan arrives (s)", "closest pass (m)",
                     "allowance (m)"],
                    [[w.index, w.item or "-", w.kind, f"{w.position[0]:.2f}", f"{w.position[1]:.2f}",
                      f"{w.position[2]:.2f}", f"{w.arrival_s:.2f}", f"{w.deviation_m:.3f}",
                      "-" if w.allowance_m is None else f"{w.allowance_m:g}" + ("" if w.within else " EXCEEDED")]
                     for w in r.waypoints],
-                   caption="How close the smoothed path x1 passes each waypoint (a loiter: its circle), against its "
+                   caption="How close the smoothed path passes each waypoint (a loiter: its circle), against its "
                            "acceptance radius")
     if r.notes:
         page.bullets(list(r.notes))
     page.section("Time series")
     t = result.t
-    err = [Trace(_NAMES[j], result.x1[:, j] - result.chi[:, j], group=_NAMES[j]) for j in range(3)]
-    speed = [Trace(_NAMES[j], result.x2[:, j], group=_NAMES[j]) for j in range(3)]
-    accel = [Trace(_NAMES[j], result.dx2[:, j], group=_NAMES[j]) for j in range(3)]
-    page.plot(t, [Panel("x1 - chi (m)", err),
-                  Panel("x2 (m/s)", speed, lines=[("v_max", lim["v_max"]), ("-v_max", -lim["v_max"]),
-                                                  ("climb", lim["v_up_max"]), ("descent", -lim["v_down_max"])]),
-                  Panel("dx2/dt (m/s²)", accel, lines=[("accel_max", lim["accel_max"]),
-                                                       ("-accel_max", -lim["accel_max"])])],
-              caption="Tracking error of the smoothed reference against the planned reference chi, its speed and its "
-                      "acceleration per axis, with the limits (dotted). Click an axis in the legend to hide it.")
+    series = lambda values: [Trace(_NAMES[j], values[:, j], group=_NAMES[j]) for j in range(3)]  # noqa: E731
+    page.plot(t, [Panel("position - plan (m)", series(result.x1 - result.chi)),
+                  Panel("velocity (m/s)", series(result.x2),
+                        lines=[("v_max", lim["v_max"]), ("-v_max", -lim["v_max"]),
+                               ("climb", lim["v_up_max"]), ("descent", -lim["v_down_max"])]),
+                  Panel("acceleration (m/s²)", series(result.dx2),
+                        lines=[("accel_max", lim["accel_max"]), ("-accel_max", -lim["accel_max"])]),
+                  Panel("jerk (m/s³)", series(result.jerk),
+                        lines=[("jerk_max", lim["jerk_max"]), ("-jerk_max", -lim["jerk_max"])])],
+              caption="The smoothed reference per axis: its position less the plan's, its velocity, acceleration "
+                      "and jerk, with the limits (dotted). Click an axis in the legend to hide it.")
     page.section("3-D path")
     order = [2, 0, 1]  # East, North, Up
-    traces = [Trace3D("reference chi (the plan)", result.chi[:, order], color="#333333", dash="dash"),
-              Trace3D("smoothed x1", result.x1[:, order], color="#1f77b4")]
+    traces = [Trace3D("the plan (within the limits)", result.chi[:, order], color="#333333", dash="dash"),
+              Trace3D("smoothed path", result.x1[:, order], color="#1f77b4")]
     if result.closed_loop is not None:
         traces.append(Trace3D("flown (closed loop)", np.asarray(result.closed_loop.y1)[:, order], color="#2ca02c"))
     if result.mission is not None:

@@ -23,8 +23,8 @@ def plot_path3d(result, *, fig: Any = None) -> Any:
     fig = new_figure(fig, figsize=(7, 6))
     ax = fig.add_subplot(projection="3d")
     c, x = result.chi, result.x1
-    ax.plot(c[:, 2], c[:, 0], c[:, 1], "k--", lw=1, label="reference chi")
-    ax.plot(x[:, 2], x[:, 0], x[:, 1], "C0", lw=1.5, label=f"smoothed ({result.shaper})")
+    ax.plot(c[:, 2], c[:, 0], c[:, 1], "k--", lw=1, label="the plan (within the limits)")
+    ax.plot(x[:, 2], x[:, 0], x[:, 1], "C0", lw=1.5, label=f"smoothed path ({result.shaper})")
     cl = result.closed_loop
     if cl is not None:
         y = cl.y1
@@ -46,31 +46,31 @@ def plot_path3d(result, *, fig: Any = None) -> Any:
 
 
 def plot_timeseries(result, *, fig: Any = None) -> Any:
-    """Position error, speed and acceleration per axis against time, with the vehicle's limits (horizontal dotted,
-    vertical dash-dotted)."""
-    fig = new_figure(fig, figsize=(9, 8))
-    axs = fig.subplots(3, 1, sharex=True)
+    """Position less the plan, velocity, acceleration and jerk per axis against time, with the vehicle's limits
+    (horizontal dotted, vertical dash-dotted)."""
+    fig = new_figure(fig, figsize=(9, 10))
+    axs = fig.subplots(4, 1, sharex=True)
     t = result.t
     names = ("L (N)", "H (up)", "Z (E)")
     for j in range(3):
-        axs[0].plot(t, result.x1[:, j] - result.chi[:, j], lw=1, label=names[j])
-        axs[1].plot(t, result.x2[:, j], lw=1, label=names[j])
-        axs[2].plot(t, result.dx2[:, j], lw=1, label=names[j])
+        for ax, values in zip(axs, (result.x1 - result.chi, result.x2, result.dx2, result.jerk)):
+            ax.plot(t, values[:, j], lw=1, label=names[j])
     lim = result.report.limits
-    for ax, hi, lo, lab in ((axs[1], lim["v_max"], -lim["v_max"], "v_max"),
-                            (axs[2], lim["accel_max"], -lim["accel_max"], "accel_max")):
+    for ax, hi, lab in ((axs[1], lim["v_max"], "v_max"), (axs[2], lim["accel_max"], "accel_max"),
+                        (axs[3], lim["jerk_max"], "jerk_max")):
         ax.axhline(hi, color="r", ls=":", lw=1)
-        ax.axhline(lo, color="r", ls=":", lw=1, label=lab)
+        ax.axhline(-hi, color="r", ls=":", lw=1, label=lab)
     axs[1].axhline(lim["v_up_max"], color="m", ls="-.", lw=0.8)
     axs[1].axhline(-lim["v_down_max"], color="m", ls="-.", lw=0.8, label="climb / descent")
     axs[2].axhline(lim["accel_vertical_max"], color="m", ls="-.", lw=0.8)
     axs[2].axhline(-lim["accel_vertical_max"], color="m", ls="-.", lw=0.8, label="vertical")
     if result.held.any():
         axs[0].plot(t[result.held], np.zeros(int(result.held.sum())), "rx", ms=3, label="held (NaN input)")
-    axs[0].set_ylabel("x1 - chi (m)")
-    axs[1].set_ylabel("x2 (m/s)")
-    axs[2].set_ylabel("dx2/dt (m/s^2)")
-    axs[2].set_xlabel("t (s)")
+    axs[0].set_ylabel("position - plan (m)")
+    axs[1].set_ylabel("velocity (m/s)")
+    axs[2].set_ylabel("acceleration (m/s^2)")
+    axs[3].set_ylabel("jerk (m/s^3)")
+    axs[3].set_xlabel("t (s)")
     for ax in axs:
         ax.legend(fontsize=7, loc="upper right", ncol=5)
         ax.grid(alpha=0.3)
