@@ -67,7 +67,7 @@ MISSIONS = ROOT.parent / "shared" / "data" / "missions"
 DEFAULT_BASE = ROOT.parent / "base-0.1"
 SECTIONS = ("single", "batch", "stream", "mc", "start", "base")
 CFLAGS = ["-O3", "-march=native", "-ffp-contract=off", "-shared", "-fPIC"]
-#: The targets of the speed issue ("Speed at the machine's limit") and, for the closed loop and the batch, of the
+#: The targets of issue 13 ("Speed at the machine's limit") and, for the closed loop and the batch, of the
 #: kernel issue before it. Ratios are "at most" unless listed in AT_LEAST.
 TARGETS = {
     "generate_vs_c": 1.2,  # refshaper.generate on exp2's polyline / the C loop stepping the three axes together
@@ -941,7 +941,7 @@ def report(res, args, wall, load, capacity, compiler, blocks, prev) -> str:
          f"{' (--quick: fewer repetitions, smaller sizes; not for the record)' if args.quick else ''}. "
          "Every ratio compares two figures measured in this same run; timings are the best of several repetitions "
          "(process CPU time and wall time), compared implementations timed alternately. Verdicts: 'met' or "
-         "'**missed**' against the targets of the speed issue.", "",
+         "'**missed**' against the speed targets of issue 13 (\"Speed at the machine's limit\").", "",
          "## Machine", ""] + [f"- {l}" for l in machine()]
     if compiler:
         L.append(f"- C compiler: `{compiler}`")

@@ -131,7 +131,7 @@ def tables(results, vehicle):
 
 
 def targets(results):
-    """The issue's targets, evaluated row by row: (description, met, value)."""
+    """The tracking generator's targets (issue 10) and its speed target (issue 13), evaluated row by row: (description, met, value)."""
     rows = []
     for signal in TRACKING_SIGNALS:
         res = results[signal]
@@ -238,7 +238,7 @@ def main(argv=None) -> int:
               f"{stream['update'] / stream['ruckig']:.2f} x Ruckig's `update` ({stream['ruckig'] * 1e6:.2f} us, new target each call) | "
               f"<= 1 us and faster than Ruckig: {'met' if stream['update'] <= 1e-6 and stream['update'] < stream['ruckig'] else '**missed**'} |",
               f"| streaming `Tracker.update_into`, 3 axes | {stream['update_into'] * 1e6:.2f} us | "
-              f"{stream['update_into'] / stream['ruckig']:.2f} x Ruckig's | <= 0.5 us (speed issue): "
+              f"{stream['update_into'] / stream['ruckig']:.2f} x Ruckig's | <= 0.5 us (issue 13's target): "
               f"{'met' if stream['update_into'] <= 0.5e-6 else '**missed**'} |", "",
               f"Whole run: {time.perf_counter() - started:.0f} s."]
     replace_block(args.out, "tracker_bench", "\n".join(lines), append=False)

@@ -49,7 +49,7 @@ def test_every_case_of_the_corpus_ends_in_a_result_or_one_line(command, support,
             assert verdicts[cls] == {"refused"}
 
 
-# the issue's three tracebacks, and one case per command, through the real console command
+# issue 11's three tracebacks, and one case per command, through the real console command
 SUBPROCESS_CASES = [
     ("compare --input", "binary garbage", None),  # was UnicodeDecodeError
     ("compare --input", "huge 1e300", "x"),  # was ValueError from scipy's spline

@@ -42,7 +42,7 @@ def test_zero_steady_error_on_clean_targets_within_the_limits(name, make):
     res = track(SMALL, x, DT)
     tail = t > 0.7 * t[-1]
     amplitude = np.abs(x - x[0]).max()
-    assert np.abs(res.x[tail, 0] - x[tail]).max() < 1e-3 * amplitude  # the issue's target: below 1e-3 of it
+    assert np.abs(res.x[tail, 0] - x[tail]).max() < 1e-3 * amplitude  # issue 10's target: below 1e-3 of it
     within_limits(res, SMALL)
 
 

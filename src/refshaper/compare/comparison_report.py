@@ -154,7 +154,7 @@ def verdict(summaries: Sequence[Summary], scenarios: Sequence[Scenario]) -> list
 
 
 def targets(summaries: Sequence[Summary], scenarios: Sequence[Scenario]) -> list[tuple[str, bool, str]]:
-    """The comparison issue's targets, evaluated on the measured summaries: (target, met, evidence)."""
+    """The comparison's targets (issue 12: the Pareto front, dx within 1.1 x, no violation, the closed loop), evaluated on the measured summaries: (target, met, evidence)."""
     noisy = [sc.name for sc in scenarios if sc.kind == "noisy"]
     out = []
     for name in noisy:

@@ -373,7 +373,7 @@ def pynumdiff(signal: str, *, noisy: bool, seed: int = 0) -> Scenario:
 def mojallizadeh(*, seed: int = 0) -> Scenario:
     """``sin(t)`` sampled every 50 ms with noise at a signal-to-noise ratio of 30 dB (``10 log10(P_signal / P_noise)``,
     ``P_signal = 1/2``, so the noise std is ``sqrt(0.5e-3) = 0.0224``), 20 s: the test signal of Mojallizadeh,
-    Brogliato and Acary's comparison of discrete-time differentiators as the issue states it (the paper's own text
+    Brogliato and Acary's comparison of discrete-time differentiators as issue 4 states it, h = 50 ms and SNR 30 dB (the paper's own text
     was not available to us: the SNR definition is ours)."""
     h = 0.05
     t = np.arange(0.0, 20.0 + 0.5 * h, h)

@@ -185,7 +185,7 @@ def write_report(out_dir: Path, specs: dict[str, ExperimentSpec], summary, table
              "(the Euler error of integrating (1) in its own coordinates); exp1b: "
              + (f"{full_b.get('failed', 0)} of {full_b.get('n', 0) + full_b.get('failed', 0)} runs leave the flight mode"
                 if full_b else "not run") + " |")
-    L.append("| metrics | Table 2 as the issue specifies: |e11|, |u1| absolute, zeta11 signed, corrected std, open windows | "
+    L.append("| metrics | Table 2 as the paper describes it: |e11|, |u1| absolute, zeta11 signed, corrected std, open windows | "
              "see the discussion on |u1| vs u1 below |\n")
     L.append("## Table 2\n")
     L.append(table2_md + "\n")
