@@ -15,6 +15,7 @@ from ..compare.comparison_plots import write_pareto_plot, write_scenario_plot
 from ..compare.comparison_report import update_docs, write_csv, write_markdown
 from ..compare.scenarios import NOISY_SCENARIOS, SCENARIO_NAMES, build
 from ..errors import InputError
+from ..experiments.progress import Phases
 from ..vehicle import load_vehicle
 from . import add_output_options, output_options
 
@@ -53,7 +54,9 @@ def register(subparsers) -> None:
     p.add_argument("--data-dir", metavar="DIR", help="shared data folder (default $REFSHAPER_DATA_DIR or ../shared/data)")
     p.add_argument("--methods", metavar="M,M", help="comma-separated subset of the methods (default all)")
     p.add_argument("--no-plots", action="store_true", help="skip the figures")
-    p.add_argument("--quiet", action="store_true", help="no progress on stderr")
+    p.add_argument("--no-progress", "--quiet", dest="quiet", action="store_true",
+                   help="no progress on stderr (by default a bar counts the candidates tried and the methods "
+                        "evaluated, with an ETA)")
     add_output_options(p)
     p.set_defaults(func=run)
 
@@ -84,7 +87,9 @@ def run(args: argparse.Namespace) -> int:
         if args.input is None:
             raise InputError("--vehicle sets the limits of the --input record: give --input FILE.csv too")
         vehicle = load_vehicle(args.vehicle, require=("v_max", "accel_max", "jerk_max"))
-    scenarios, skipped = build(name, seed=0, data=args.data_dir, input_path=args.input, vehicle=vehicle)
+    phases = Phases()
+    with phases("scenarios"):
+        scenarios, skipped = build(name, seed=0, data=args.data_dir, input_path=args.input, vehicle=vehicle)
     if any(m.startswith("ruckig") for m in methods) and importlib.util.find_spec("ruckig") is None:
         methods = tuple(m for m in methods if not m.startswith("ruckig"))
         note = "ruckig, ruckig_ff: not installed, not run (pip install 'refshaper[compare]')"
@@ -97,8 +102,13 @@ def run(args: argparse.Namespace) -> int:
     if say:
         n_tasks = sum(args.seeds if n in NOISY_SCENARIOS else 1 for n in names)
         say(f"{len(names)} scenario(s), {n_tasks} (scenario, seed) tasks, {len(methods)} methods, budget {args.budget}")
+    work = time.perf_counter()
     results = compare_tasks(names, seeds=args.seeds, methods=methods, budget=args.budget, data=args.data_dir,
                             input_path=args.input, vehicle=vehicle, workers=args.workers, progress=not args.quiet)
+    work = time.perf_counter() - work
+    for phase in ("tuning", "evaluation", "flight"):
+        if any(phase in r.seconds for r in results):
+            phases.add(phase, sum(r.seconds.get(phase, 0.0) for r in results))
     elapsed = time.perf_counter() - started
     argv = ["refshaper", "compare", "--scenario", args.scenario, "--seeds", str(args.seeds), "--budget",
             str(args.budget)]
@@ -108,15 +118,21 @@ def run(args: argparse.Namespace) -> int:
               "Tuning: random search, the same budget and objective for every method, on each scenario's training "
               "twin, candidates that break a limit discarded (see docs/baselines.md)."]
     with output_directory(args.out, force=args.force) as tmp:
-        write_csv(tmp / "results.csv", results)
-        summary = write_markdown(tmp / "results.md", results, scenarios, skipped=skipped, header=header)
+        with phases("tables"):
+            write_csv(tmp / "results.csv", results)
+            summary = write_markdown(tmp / "results.md", results, scenarios, skipped=skipped, header=header)
         if not args.no_plots:
-            for sc in scenarios:
-                write_scenario_plot(tmp / f"plot_{sc.name}.png", sc, results)
-                write_pareto_plot(tmp / f"pareto_{sc.name}.png", sc.name, results)
-        outputs.finish(tmp, lambda p: write_comparison_html(p, results, scenarios, header=header, skipped=skipped))
+            with phases("plots"):
+                for sc in scenarios:
+                    write_scenario_plot(tmp / f"plot_{sc.name}.png", sc, results)
+                    write_pareto_plot(tmp / f"pareto_{sc.name}.png", sc.name, results)
+        with phases("report"):
+            outputs.finish(tmp, lambda p: write_comparison_html(p, results, scenarios, header=header,
+                                                                skipped=skipped))
     if args.docs:
         update_docs(args.docs, "\n".join(header) + "\n\n" + summary)
     if say:
-        say(f"wrote {args.out} ({len(results)} rows, {elapsed:.0f} s)")
+        total = time.perf_counter() - started
+        say(f"wrote {args.out} ({len(results)} rows) in {phases.summary(total=total)}; the tasks took {work:.0f} s "
+            "of wall time, tuning, evaluation and flight are summed over the workers")
     return 0

@@ -23,6 +23,7 @@ from ..closed_loop import simulate_reference
 from ..dataframes import frame
 from ..errors import RefshaperError
 from ..estimator import Estimator
+from ..experiments import progress
 from ..experiments.tasks import TaskError, run_tasks
 from ..limits import exceedances, rate
 from ..multicopter import MulticopterModel
@@ -33,7 +34,7 @@ from .scenarios import NOISY_SCENARIOS, Scenario, build
 from .tuning import Tuned, objective, tune
 
 __all__ = ["MethodResult", "METRIC_COLUMNS", "FLIGHT_COLUMNS", "score", "fly", "fly_multicopter", "stream_timed", "compare",
-           "compare_tasks", "FLIGHT_FROM", "to_dataframe"]
+           "compare_tasks", "FLIGHT_FROM", "to_dataframe", "units_per_method"]
 
 #: Metric columns of ``results.csv``, in order.
 METRIC_COLUMNS = (
@@ -60,6 +61,9 @@ class MethodResult:
     series: Series | None = None
     note: str = ""
     seed: int = 0
+    #: Wall time of this method's phases, s: ``tuning`` (the candidates on the training twin), ``evaluation`` (the
+    #: streaming run and the metrics), ``flight`` (the closed loop, when flown).
+    seconds: dict[str, float] = field(default_factory=dict)
 
     def to_dataframe(self):
         """The method's estimates on the scenario as a :class:`pandas.DataFrame`: ``scenario``, ``seed``, ``method``,
@@ -195,27 +199,47 @@ def fly(series: Series, sc: Scenario) -> dict[str, float]:
             "flight_completed": float(loop.info["completed"])}
 
 
+def units_per_method(budget: int) -> int:
+    """Units of progress of one method on one scenario: its ``budget`` candidates, and the evaluation."""
+    return budget + 1
+
+
 def _one(sc: Scenario, method: str, budget: int, seed: int, closed_loop: bool, keep_series: bool) -> MethodResult:
+    with progress.share(units_per_method(budget)) as step:
+        return _one_reported(sc, method, budget, seed, closed_loop, keep_series, step)
+
+
+def _one_reported(sc: Scenario, method: str, budget: int, seed: int, closed_loop: bool, keep_series: bool,
+                  step: Callable[[], None]) -> MethodResult:
+    seconds: dict[str, float] = {}
+    start = time.perf_counter()
     try:
-        tuned: Tuned = tune(method, sc, budget=budget, seed=seed)
+        tuned: Tuned = tune(method, sc, budget=budget, seed=seed, on_candidate=step)
+        seconds["tuning"] = time.perf_counter() - start
+        start = time.perf_counter()
         series, per_sample = stream_timed(tuned.estimator, sc.t, sc.signal)
     except (RefshaperError, ImportError) as exc:
         nan = {c: math.nan for c in METRIC_COLUMNS + FLIGHT_COLUMNS}
-        return MethodResult(sc.name, method, nan, note=f"not run: {exc}", seed=sc.seed)
+        return MethodResult(sc.name, method, nan, note=f"not run: {exc}", seed=sc.seed, seconds=seconds)
     series = replace(series, method=method)  # the comparison's name (generator_any, ruckig_ff, ...)
     row = score(series, sc)
     row["us_per_sample"] = per_sample * 1e6
     row["train_objective"] = tuned.objective
     row["limits_ok_train"] = float(tuned.limits_ok)
+    seconds["evaluation"] = time.perf_counter() - start
+    step()
+    start = time.perf_counter()
     flight = fly_multicopter if sc.name.startswith("mission_") else fly
     row.update(flight(series, sc) if closed_loop else {c: math.nan for c in FLIGHT_COLUMNS})
+    if closed_loop:
+        seconds["flight"] = time.perf_counter() - start
     notes = []
     if tuned.failures:
         notes.append(f"{tuned.failures} of {tuned.evaluations} candidates could not be built")
     if not tuned.limits_ok:
         notes.append(f"every candidate broke a limit on the training twin ({tuned.discarded} of {tuned.evaluations})")
     return MethodResult(sc.name, method, {c: row[c] for c in METRIC_COLUMNS + FLIGHT_COLUMNS}, dict(tuned.params),
-                        series if keep_series else None, "; ".join(notes), seed=sc.seed)
+                        series if keep_series else None, "; ".join(notes), seed=sc.seed, seconds=seconds)
 
 
 def compare(
@@ -256,13 +280,19 @@ def compare_tasks(names: Iterable[str], *, seeds: int = 5, methods: Iterable[str
                   data=None, input_path=None, vehicle=None, workers: int | None = None, scheduler=None,
                   progress: bool = False) -> list[MethodResult]:
     """Every (scenario, seed) on the task engine: noisy scenarios over ``seeds`` seeds (noise redrawn for the
-    evaluation and the training twin alike), the others once. Results in (scenario, seed, method) order."""
+    evaluation and the training twin alike), the others once. Results in (scenario, seed, method) order.
+
+    ``progress`` shows a bar on stderr that counts candidates and evaluations (:func:`units_per_method` per method
+    and task), with an ETA."""
+    show_progress = progress
     methods = tuple(methods)
     tasks = []
     for name in names:
         n_seeds = seeds if name in NOISY_SCENARIOS else 1
         tasks += [(name, s, methods, budget, data, input_path, vehicle) for s in range(n_seeds)]
-    run = run_tasks(_task, tasks, workers=workers, scheduler=scheduler, progress=progress, desc="compare")
+    units = [len(methods) * units_per_method(budget)] * len(tasks)
+    run = run_tasks(_task, tasks, workers=workers, scheduler=scheduler, progress=show_progress, desc="compare",
+                    units=units, unit="candidate")
     out: list[MethodResult] = []
     for task, res in zip(tasks, run.results):
         if isinstance(res, TaskError):

@@ -33,6 +33,7 @@ from typing import Any
 
 import numpy as np
 
+from .._kernels import smoothing_spline
 from .._validation import bad_cell
 from ..bounds import Bounds
 from ..constants import GRAVITY
@@ -388,17 +389,18 @@ def mojallizadeh(*, seed: int = 0) -> Scenario:
 def reference_derivatives(t: np.ndarray, y: np.ndarray):
     """Non-causal reference x, dx, ddx of noisy samples: a cubic smoothing spline per axis.
 
-    ``scipy.interpolate.make_smoothing_spline`` with its smoothing parameter chosen by generalised
-    cross-validation (GCV); derivatives are those of the spline. Returns ``(x, dx, ddx, residual_std)``.
+    The natural cubic smoothing spline with its smoothing parameter chosen by generalised cross-validation (GCV),
+    in Reinsch's form, O(n) per trial parameter (:mod:`refshaper._kernels.smoothing_spline`); derivatives are those
+    of the spline. At the same parameter it is ``scipy.interpolate.make_smoothing_spline``'s spline (to 1e-8 on a
+    test record, ``tests/test_smoothing_spline.py``), which spends O(n) Python steps per trial parameter (8 s of CPU
+    for one axis of 18000 samples). Returns ``(x, dx, ddx, residual_std)``.
     """
-    from scipy.interpolate import make_smoothing_spline
-
     xs, dxs, ddxs = [], [], []
     for j in range(y.shape[1]):
-        spl = make_smoothing_spline(t, y[:, j])
-        xs.append(spl(t))
-        dxs.append(spl.derivative(1)(t))
-        ddxs.append(spl.derivative(2)(t))
+        xj, dxj, ddxj, _ = smoothing_spline.smooth(t, y[:, j])
+        xs.append(xj)
+        dxs.append(dxj)
+        ddxs.append(ddxj)
     x, dx, ddx = (np.column_stack(a) for a in (xs, dxs, ddxs))
     return x, dx, ddx, float(np.std(y - x))
 
@@ -568,15 +570,38 @@ def _record_text(p: Path) -> str:
     return text
 
 
+#: Records already built in this process (and in the workers it forks), by file identity, seed and vehicle: the
+#: command builds the scenario for its report and the comparison's task builds it again (a 90 s record at 200 Hz
+#: costs 6 smoothing splines of 18000 samples).
+_BUILT: dict[tuple, Scenario] = {}
+
+
 def from_csv(path: str | os.PathLike, *, seed: int = 0, vehicle=None) -> Scenario:
     """A user's record: columns ``t,x,y,z`` and optional ``vx,vy,vz`` (taken as the true velocity).
 
     Refused with an :class:`InputError` naming the file and line: a file that is not UTF-8 CSV text, more than
     :data:`MAX_RECORD_SAMPLES` samples, a missing column, a non-numeric or non-finite value, a value beyond
     :data:`MAX_RECORD_MAGNITUDE` (not SI units), times not increasing by at least :data:`MIN_RECORD_INTERVAL`,
-    fewer than 20 samples, a record that does not move.
+    fewer than 20 samples, a record that does not move. A record built before in this process (the same file,
+    unchanged: path, size and modification time; the same seed and vehicle) is not built again.
     """
     p = Path(path)
+    try:
+        st = p.stat()
+        key: tuple | None = (str(p.resolve()), st.st_size, st.st_mtime_ns, seed, vehicle)
+        hash(key)
+    except (OSError, TypeError):
+        key = None
+    if key is not None and key in _BUILT:
+        return _BUILT[key]
+    sc = _from_csv(p, seed=seed, vehicle=vehicle)
+    if key is not None:
+        _BUILT.clear()  # one record at a time: a command compares one
+        _BUILT[key] = sc
+    return sc
+
+
+def _from_csv(p: Path, *, seed: int, vehicle) -> Scenario:
     text = _record_text(p)
     lines = [(n, line) for n, line in enumerate(text.splitlines(), start=1)
              if line.strip() and not line.lstrip().startswith("#")]
@@ -637,9 +662,7 @@ def from_csv(path: str | os.PathLike, *, seed: int = 0, vehicle=None) -> Scenari
     notes = [f"{p.name}: {t.size} samples, {t[-1]:.2f} s", f"truth x: cubic smoothing spline (GCV), residual std {res_std:.3g}"]
     if has_v:
         dx = a[:, 4:7]
-        from scipy.interpolate import make_smoothing_spline
-
-        ddx = np.column_stack([make_smoothing_spline(t, dx[:, j]).derivative(1)(t) for j in range(3)])
+        ddx = np.column_stack([smoothing_spline.smooth(t, dx[:, j])[1] for j in range(3)])
         notes.append("truth dx: the file's vx,vy,vz; truth ddx: derivative of a smoothing spline of them")
     else:
         ex, edx, eddx = _reference_error(t, res_std, float(np.sqrt(np.mean(dx**2))), seed)

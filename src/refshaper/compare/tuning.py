@@ -262,11 +262,13 @@ def candidates(method: str, sc: Scenario, budget: int, seed: int) -> list[dict]:
     return out
 
 
-def tune(method: str, sc: Scenario, *, budget: int = 30, seed: int = 0) -> Tuned:
+def tune(method: str, sc: Scenario, *, budget: int = 30, seed: int = 0,
+         on_candidate: Callable[[], None] | None = None) -> Tuned:
     """Choose ``method``'s parameters for ``sc`` by the procedure of the module docstring.
 
     ``budget = 1`` keeps the defaults (evaluated on the training twin all the same, for the limits verdict). The
-    training twin is ``sc.training`` (``sc`` itself if none).
+    training twin is ``sc.training`` (``sc`` itself if none). ``on_candidate()`` is called after each candidate
+    (the progress of :mod:`refshaper.experiments.progress`).
     """
     train = sc.training if sc.training is not None else sc
     best_ok = None
@@ -274,6 +276,8 @@ def tune(method: str, sc: Scenario, *, budget: int = 30, seed: int = 0) -> Tuned
     failures = discarded = 0
     cands = candidates(method, train, budget, seed)
     for params in cands:
+        if on_candidate is not None:
+            on_candidate()
         try:
             est = make_estimator(method, params, train)
             series = est.run(train.t, train.signal)

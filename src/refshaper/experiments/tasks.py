@@ -34,8 +34,7 @@ import contextlib
 import math
 import os
 import signal
-import sys
-from concurrent.futures import ProcessPoolExecutor, as_completed
+from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
 from dataclasses import dataclass, field
 from functools import partial
 from multiprocessing import get_context
@@ -45,6 +44,8 @@ from collections.abc import Callable, Iterable, Mapping, Sequence
 import numpy as np
 
 from ..errors import InputError, RefshaperError
+from . import progress
+from .progress import bar as progress_bar
 
 __all__ = ["TaskError", "TaskRun", "run_tasks", "call_guarded", "SEED_STATISTICS", "seed_statistics",
            "SeedAggregate", "aggregate_seeds", "CONNECT_TIMEOUT"]
@@ -93,30 +94,30 @@ def call_guarded(fn: Callable[[Any], Any], task: Any) -> Any:
         return TaskError(type(exc).__name__, str(exc))
 
 
-def _bar(total: int, desc: str, progress: bool):
-    if not progress:
-        return None
-    from tqdm import tqdm
-
-    return tqdm(total=total, desc=desc, unit="run", file=sys.stderr, leave=False)
-
-
-def _local(call: Callable[[Any], Any], tasks: list, workers: int, bar) -> list:
+def _local(call: Callable[[Any], Any], tasks: list, workers: int, bar, units: list[int] | None) -> list:
+    """``units`` None: the bar counts tasks; else the tasks report their units (:func:`progress.advance`)."""
     if workers == 1 or len(tasks) <= 1:
         out = []
         for t in tasks:
             out.append(call(t))
-            if bar is not None:
+            if bar is not None and units is None:
                 bar.update()
         return out
     results: dict[int, Any] = {}
-    pool = ProcessPoolExecutor(max_workers=workers, mp_context=get_context("fork"), initializer=_worker_signals)
+    ctx = get_context("fork")
+    counter = progress.shared_counter(ctx) if bar is not None and units is not None else None
+    pool = ProcessPoolExecutor(max_workers=workers, mp_context=ctx, initializer=_worker_init, initargs=(counter,))
     try:
         futs = {pool.submit(call, t): i for i, t in enumerate(tasks)}
-        for f in as_completed(futs):
-            results[futs[f]] = f.result()
-            if bar is not None:
-                bar.update()
+        pending = set(futs)
+        while pending:
+            done, pending = wait(pending, timeout=0.5 if counter is not None else None, return_when=FIRST_COMPLETED)
+            for f in done:
+                results[futs[f]] = f.result()
+                if bar is not None and counter is None:
+                    bar.update()
+            if counter is not None:
+                bar.update(counter.value - bar.n)
     except BaseException:  # an interruption or a bug: stop the workers now, do not wait for their tasks
         _stop(pool)
         raise
@@ -124,11 +125,13 @@ def _local(call: Callable[[Any], Any], tasks: list, workers: int, bar) -> list:
     return [results[i] for i in range(len(tasks))]
 
 
-def _worker_signals() -> None:
+def _worker_init(counter=None) -> None:
     """In each worker: Ctrl-C (SIGINT to the whole process group) is for the parent, which stops the workers;
-    SIGTERM ends a worker at once (the parent's handler, inherited through fork, would raise in it)."""
+    SIGTERM ends a worker at once (the parent's handler, inherited through fork, would raise in it). With a
+    ``counter``, the worker's progress goes there."""
     signal.signal(signal.SIGINT, signal.SIG_IGN)
     signal.signal(signal.SIGTERM, signal.SIG_DFL)
+    progress._install(counter)
 
 
 def _stop(pool: ProcessPoolExecutor) -> None:
@@ -144,7 +147,7 @@ def _stop(pool: ProcessPoolExecutor) -> None:
             p.join(timeout=5)
 
 
-def _distributed(call: Callable[[Any], Any], tasks: list, scheduler, bar) -> tuple[list, int]:
+def _distributed(call: Callable[[Any], Any], tasks: list, scheduler, bar, units: list[int] | None) -> tuple[list, int]:
     try:
         from dask.distributed import Client
         from dask.distributed import as_completed as dask_completed
@@ -161,8 +164,8 @@ def _distributed(call: Callable[[Any], Any], tasks: list, scheduler, bar) -> tup
         results: dict[int, Any] = {}
         for f in dask_completed(futs):
             results[index[f.key]] = f.result()
-            if bar is not None:
-                bar.update()
+            if bar is not None:  # the workers' own progress does not cross machines: a task's units at its end
+                bar.update(1 if units is None else units[index[f.key]])
         n_workers = len(client.scheduler_info().get("workers", {}))
     finally:
         if own:
@@ -171,7 +174,8 @@ def _distributed(call: Callable[[Any], Any], tasks: list, scheduler, bar) -> tup
 
 
 def run_tasks(fn: Callable[[Any], Any], tasks: Iterable[Any], *, workers: int | None = None, scheduler=None,
-              progress: bool = False, desc: str = "runs") -> TaskRun:
+              progress: bool = False, desc: str = "runs", units: Sequence[int] | None = None,
+              unit: str = "run") -> TaskRun:
     """Run ``fn(task)`` for every task, locally or on a Dask cluster (module docstring); results in task order.
 
     Parameters
@@ -185,20 +189,24 @@ def run_tasks(fn: Callable[[Any], Any], tasks: Iterable[Any], *, workers: int | 
     scheduler : str or dask.distributed.Client, optional
         Run on this Dask cluster instead.
     progress : bool
-        Show a progress bar on stderr, labelled ``desc``.
+        Show a progress bar on stderr, labelled ``desc``, with its ETA.
+    units : sequence of int, optional
+        The units of work of each task (``unit`` names them), which ``fn`` reports as it goes with
+        :func:`refshaper.experiments.progress.advance`: the bar then counts units and moves inside a task. Default:
+        the bar counts tasks.
     """
     tasks = list(tasks)
     call = partial(call_guarded, fn)
-    bar = _bar(len(tasks), desc, progress)
-    try:
+    per_task = None if units is None else [int(u) for u in units]
+    if per_task is not None and len(per_task) != len(tasks):
+        raise InputError(f"units: {len(per_task)} values for {len(tasks)} tasks")
+    total = len(tasks) if per_task is None else sum(per_task)
+    with progress_bar(total, desc, unit if per_task is not None else "task", progress) as bar:
         if scheduler is not None:
-            results, n_workers = _distributed(call, tasks, scheduler, bar)
+            results, n_workers = _distributed(call, tasks, scheduler, bar, per_task)
             return TaskRun(results, "dask", n_workers)
         n_workers = max(1, int(workers or os.cpu_count() or 1))
-        return TaskRun(_local(call, tasks, n_workers, bar), "local", n_workers)
-    finally:
-        if bar is not None:
-            bar.close()
+        return TaskRun(_local(call, tasks, n_workers, bar, per_task), "local", n_workers)
 
 
 # ----------------------------------------------------------------------------------------------------
