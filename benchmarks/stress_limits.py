@@ -20,6 +20,8 @@ from pathlib import Path
 
 from refshaper import __version__
 from refshaper._markdown import replace_block
+from refshaper.experiments.progress import advance
+from refshaper.experiments.progress import bar as progress_bar
 from refshaper.limits import LIMIT_RTOL
 from refshaper.reliability import INPUT_KINDS, stress
 
@@ -32,6 +34,8 @@ def main(argv=None) -> int:
     ap.add_argument("--samples", type=int, default=400)
     ap.add_argument("--chunk", type=int, default=100_000)
     ap.add_argument("--out", default=str(ROOT / "docs" / "reliability.md"))
+    ap.add_argument("--no-progress", action="store_true",
+                    help="no progress bar on stderr (by default: runs done per generator, with an ETA)")
     args = ap.parse_args(argv)
     load_start = os.getloadavg()[0]
     started = time.perf_counter()
@@ -42,9 +46,13 @@ def main(argv=None) -> int:
     notes = ()
     done = 0
     chunk = 0
+    n_methods = 2  # stress()'s default methods: the tracker and the paper's generator
+    bar = progress_bar(n_methods * args.runs, "stress", "run", not args.no_progress)
+    shown = bar.__enter__()
     while done < args.runs:
         n = min(args.chunk, args.runs - done)
-        res = stress(n, seed=chunk, n_samples=args.samples)
+        res = stress(n, seed=chunk, n_samples=args.samples,
+                     on_method_done=lambda method, k: advance(k))
         notes = res.notes
         for method, per in res.table.items():
             seconds[method] = seconds.get(method, 0.0) + res.seconds[method]
@@ -55,8 +63,13 @@ def main(argv=None) -> int:
                     totals[key] = (old_v + v, max(old_w, w))
         done += n
         chunk += 1
-        print(f"{done} runs, {time.perf_counter() - started:.0f} s", file=sys.stderr, flush=True)
+        if shown is None and not args.no_progress:
+            print(f"{done} runs, {time.perf_counter() - started:.0f} s", file=sys.stderr, flush=True)
+    bar.__exit__(None, None, None)
     wall = time.perf_counter() - started
+    print(f"stress: {wall:.0f} s: compilation {compile_s:.0f} s, "
+          + ", ".join(f"{m} {s:.0f} s" for m, s in seconds.items()) + f", the rest (the random draws and gain syntheses, the tables) "
+          f"{wall - compile_s - sum(seconds.values()):.0f} s", file=sys.stderr)
     lines = [f"Measured by `python benchmarks/stress_limits.py --runs {args.runs} --samples {args.samples}` on "
              f"{datetime.datetime.now(datetime.timezone.utc):%Y-%m-%d %H:%M} UTC, refshaper {__version__}, "
              f"{os.cpu_count()} cores: {args.runs:,} runs per generator of {args.samples} samples (one axis) in "

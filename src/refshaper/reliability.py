@@ -18,6 +18,7 @@ from __future__ import annotations
 import math
 import time
 import warnings
+from collections.abc import Callable
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -96,8 +97,9 @@ def _gain_pool(rng, size: int):
 
 
 def stress(n_runs: int, *, seed: int = 0, n_samples: int = 400, methods=("tracker", "generator"),
-           gain_pool: int = 1000) -> StressResult:
-    """``n_runs`` random runs of ``n_samples`` samples per method (module docstring); all cores (numba threads)."""
+           gain_pool: int = 1000, on_method_done: Callable[[str, int], object] | None = None) -> StressResult:
+    """``n_runs`` random runs of ``n_samples`` samples per method (module docstring); all cores (numba threads).
+    ``on_method_done(method, n_runs)``, when given, is called as each method's runs end (a progress bar's)."""
     rng = np.random.default_rng([seed, 29])
     kinds = rng.integers(0, _loops.N_KINDS, n_runs)
     seeds = rng.integers(0, 2**31 - 1, n_runs)
@@ -111,6 +113,8 @@ def stress(n_runs: int, *, seed: int = 0, n_samples: int = 400, methods=("tracke
         t0 = time.perf_counter()
         _loops.stress_tracker(seeds, kinds, limits, dts, steps, qs, orders, p_base, n_samples, worst)
         seconds["tracker"] = time.perf_counter() - t0
+        if on_method_done is not None:
+            on_method_done("tracker", n_runs)
         table["tracker"] = _tabulate(kinds, worst, ("velocity", "acceleration", "jerk"))
         notes.append("the tracker: predictor order 3 or 4 with probability 1/2 each per run, each with design()'s "
                      "intensity for its limits")
@@ -121,6 +125,8 @@ def stress(n_runs: int, *, seed: int = 0, n_samples: int = 400, methods=("tracke
         t0 = time.perf_counter()
         _loops.stress_generator(seeds, kinds, idx, gains, v_max, a_max, dts_gen, n_samples, worst)
         seconds["generator"] = time.perf_counter() - t0
+        if on_method_done is not None:
+            on_method_done("generator", n_runs)
         table["generator"] = _tabulate(kinds, worst, ("speed (29)", "acceleration (31)"))
         notes.append(f"the paper's generator: {gains.shape[0]} random bound sets synthesised with guarantee='any_input' "
                      "(those where (33) has no solution are skipped: nothing is promised for them), Euler at the "

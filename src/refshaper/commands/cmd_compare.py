@@ -54,9 +54,10 @@ def register(subparsers) -> None:
     p.add_argument("--data-dir", metavar="DIR", help="shared data folder (default $REFSHAPER_DATA_DIR or ../shared/data)")
     p.add_argument("--methods", metavar="M,M", help="comma-separated subset of the methods (default all)")
     p.add_argument("--no-plots", action="store_true", help="skip the figures")
-    p.add_argument("--no-progress", "--quiet", dest="quiet", action="store_true",
-                   help="no progress on stderr (by default a bar counts the candidates tried and the methods "
-                        "evaluated, with an ETA)")
+    p.add_argument("--no-progress", action="store_true",
+                   help="no progress bar on stderr (by default a bar counts the candidates tried and the methods "
+                        "evaluated, with an ETA); the first and the summary lines stay")
+    p.add_argument("--quiet", action="store_true", help="nothing on stderr but warnings and errors")
     add_output_options(p)
     p.set_defaults(func=run)
 
@@ -104,7 +105,8 @@ def run(args: argparse.Namespace) -> int:
         say(f"{len(names)} scenario(s), {n_tasks} (scenario, seed) tasks, {len(methods)} methods, budget {args.budget}")
     work = time.perf_counter()
     results = compare_tasks(names, seeds=args.seeds, methods=methods, budget=args.budget, data=args.data_dir,
-                            input_path=args.input, vehicle=vehicle, workers=args.workers, progress=not args.quiet)
+                            input_path=args.input, vehicle=vehicle, workers=args.workers,
+                            progress=not (args.quiet or args.no_progress))
     work = time.perf_counter() - work
     for phase in ("tuning", "evaluation", "flight"):
         if any(phase in r.seconds for r in results):

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import argparse
 import sys
+import time
 
 from ..atomic_output import output_directory
 from ..errors import InputError
@@ -25,6 +26,9 @@ def register(sub) -> None:
     p.add_argument("--no-studies", action="store_true", help="only the experiments themselves")
     p.add_argument("--no-figures", action="store_true", help="skip the figures")
     p.add_argument("--force", action="store_true", help="replace a non-empty output directory")
+    p.add_argument("--no-progress", action="store_true",
+                   help="no progress bars on stderr (by default shown when stderr is a terminal: the runs, then the "
+                        "figures, each with an ETA)")
     add_output_options(p)
     p.set_defaults(func=_main)
 
@@ -36,9 +40,13 @@ def _main(args: argparse.Namespace) -> int:
             raise InputError(f"--{name.replace('_', '-')} must be >= {2 if name == 'seeds' else 1}")
     outputs = output_options(args, "reproduce")
     with output_directory(args.out, force=args.force) as tmp:
+        started = time.perf_counter()
         s = reproduce(tmp, seeds=args.seeds, study_seeds=args.study_seeds, workers=args.workers,
-                      progress=sys.stderr.isatty(), studies=not args.no_studies, figures=not args.no_figures,
-                      series=outputs.html_wanted)
-        outputs.finish(tmp, lambda p: write_reproduction_html(p, s))
-    print(f"{s.n_runs} runs in {s.seconds:.1f} s; wrote {args.out}/REPORT.md and table2.md", file=sys.stderr)
+                      progress=sys.stderr.isatty() and not args.no_progress, studies=not args.no_studies,
+                      figures=not args.no_figures, series=outputs.html_wanted)
+        with s.phases("report.html"):
+            outputs.finish(tmp, lambda p: write_reproduction_html(p, s))
+    total = time.perf_counter() - started
+    print(f"{s.n_runs} runs, {s.phases.summary(total=total)}; wrote {args.out}/REPORT.md and table2.md",
+          file=sys.stderr)
     return 0

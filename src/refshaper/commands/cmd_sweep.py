@@ -15,6 +15,7 @@ import time
 
 from ..atomic_output import output_directory
 from ..errors import InputError
+from ..experiments.progress import Phases
 from ..experiments import load_experiment
 from ..experiments.figures import DPI
 from ..experiments.sweep import PARAMETERS, parse_grid, run_sweep
@@ -70,22 +71,28 @@ def _main(args: argparse.Namespace) -> int:
     engine = "per-run" if args.exact else "auto"
     with output_directory(args.out, force=args.force) as tmp:  # refused before any run; nothing left on failure
         t0 = time.perf_counter()
-        res = run_sweep(spec, seeds=seeds, grid=grid, scheduler=args.scheduler, workers=args.workers,
-                        progress=not args.no_progress, engine=engine)
+        phases = Phases()
+        with phases("runs"):
+            res = run_sweep(spec, seeds=seeds, grid=grid, scheduler=args.scheduler, workers=args.workers,
+                            progress=not args.no_progress, engine=engine)
         wall = time.perf_counter() - t0
-        res.write_csv(tmp / "runs.csv", tmp / "summary.csv")
+        with phases("tables"):
+            res.write_csv(tmp / "runs.csv", tmp / "summary.csv")
         if not args.no_plot:
             import matplotlib.pyplot as plt  # to close the figure once written
 
-            fig = res.plot()
-            fig.savefig(tmp / "sweep.png", dpi=DPI)
-            plt.close(fig)
+            with phases("plot"):
+                fig = res.plot()
+                fig.savefig(tmp / "sweep.png", dpi=DPI)
+                plt.close(fig)
         info = {**res.info, "experiment": spec.name, "source": spec.source, "grid": grid, "wall_time_s": wall,
                 "seed_list": [r["seed"] for r in res.runs[: res.info["seeds"]]]}
         (tmp / "sweep.json").write_text(json.dumps(info, indent=2) + "\n")
-        outputs.finish(tmp, lambda p: write_sweep_html(p, res, title=spec.title, wall_time_s=wall))
+        with phases("report"):
+            outputs.finish(tmp, lambda p: write_sweep_html(p, res, title=spec.title, wall_time_s=wall))
     i = res.info
     print(f"{spec.name}: {i['points'] * i['seeds']} runs ({i['points']} point(s) x {i['seeds']} seed(s)) on the "
           f"{i['engine']} engine ({i['engine_note']}; noise generator {i['noise_generator']}), {i['workers']} "
-          f"{i['runner']} worker(s), in {wall:.1f} s, {i['failed']} failed; wrote {args.out}", file=sys.stderr)
+          f"{i['runner']} worker(s), in {wall:.1f} s, {i['failed']} failed; wrote {args.out} "
+          f"({phases.summary(total=time.perf_counter() - t0)})", file=sys.stderr)
     return 0

@@ -12,6 +12,7 @@ from __future__ import annotations
 
 
 import math
+import os
 import time
 from dataclasses import dataclass, field, replace
 from typing import Any
@@ -286,11 +287,14 @@ def compare_tasks(names: Iterable[str], *, seeds: int = 5, methods: Iterable[str
     and task), with an ETA."""
     show_progress = progress
     methods = tuple(methods)
-    tasks = []
-    for name in names:
-        n_seeds = seeds if name in NOISY_SCENARIOS else 1
-        tasks += [(name, s, methods, budget, data, input_path, vehicle) for s in range(n_seeds)]
-    units = [len(methods) * units_per_method(budget)] * len(tasks)
+    pairs = [(name, s) for name in names for s in range(seeds if name in NOISY_SCENARIOS else 1)]
+    n_workers = max(1, int(workers or os.cpu_count() or 1))
+    # fewer (scenario, seed) pairs than workers (one --input record): one task per method, so that every core works;
+    # the scenario is built once in this process and the forked workers inherit it (scenarios.from_csv)
+    split = scheduler is None and len(pairs) < n_workers
+    groups = [(m,) for m in methods] if split else [methods]
+    tasks = [(name, s, group, budget, data, input_path, vehicle) for name, s in pairs for group in groups]
+    units = [len(task[2]) * units_per_method(budget) for task in tasks]
     run = run_tasks(_task, tasks, workers=workers, scheduler=scheduler, progress=show_progress, desc="compare",
                     units=units, unit="candidate")
     out: list[MethodResult] = []

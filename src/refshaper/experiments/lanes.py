@@ -38,6 +38,7 @@ from ..integrators import default_step, substeps
 from ..limits import LIMIT_RTOL
 from .execute import REPRODUCTION_BOUNDS, loop_options, reference_signal
 from .noise import noise_plan
+from .progress import advance
 from .spec import ExperimentSpec
 from .table2 import WINDOWS
 
@@ -141,6 +142,11 @@ class LanesSetup:
                    tuple(float(v) for v in limits))
 
 
+#: Blocks per kernel call of a thread, between two progress reports (:func:`refshaper.experiments.progress.advance`,
+#: one per run): 4 blocks of 32 lanes. A run's numbers do not depend on how the blocks are cut.
+PROGRESS_BLOCKS = 4
+
+
 def run_lanes(setup: LanesSetup, seeds, *, threads: int | None = None, exact: bool = False) -> dict[str, np.ndarray]:
     """The accumulators (``mc_lanes.ACC_NAMES``) of every seed: arrays of ``len(seeds)``, in the seeds' order.
 
@@ -159,12 +165,19 @@ def run_lanes(setup: LanesSetup, seeds, *, threads: int | None = None, exact: bo
     kern = K.exact_variant() if exact else K.run_blocks
     args = (setup.chi, setup.sdk, setup.par, setup.ilim, setup.x0, k0, k1, out)
     n_threads = max(1, min(int(threads or default_threads()), n_blocks))
+
+    def share(b0: int, b1: int) -> None:  # blocks [b0, b1) in chunks, each chunk's real runs reported when done
+        for c0 in range(b0, b1, PROGRESS_BLOCKS):
+            c1 = min(c0 + PROGRESS_BLOCKS, b1)
+            kern(c0, c1, *args)
+            advance(min(c1 * K.L, n_real) - min(c0 * K.L, n_real))
+
     if n_threads == 1:
-        kern(0, n_blocks, *args)
+        share(0, n_blocks)
     else:
         cuts = [n_blocks * i // n_threads for i in range(n_threads + 1)]
         with ThreadPoolExecutor(n_threads) as pool:
-            for f in [pool.submit(kern, cuts[i], cuts[i + 1], *args) for i in range(n_threads)]:
+            for f in [pool.submit(share, cuts[i], cuts[i + 1]) for i in range(n_threads)]:
                 f.result()
     return {name: out[i, :n_real].copy() for i, name in enumerate(K.ACC_NAMES)}
 

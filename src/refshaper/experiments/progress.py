@@ -96,6 +96,7 @@ def bar(total: int, desc: str, unit: str, enabled: bool):
         yield b
     finally:
         _on_advance = previous
+        b.refresh()  # the last count, which the rate limit of the display may have skipped
         b.close()
 
 

@@ -24,6 +24,8 @@ from .reproduction_report import table2_tables, write_report
 from .run_files import write_run
 from .spec import ExperimentSpec, FilterSpec, builtin_names, load_experiment
 from .table2 import TABLE2_EXPERIMENTS, TABLE2_ROWS
+from .progress import Phases, advance
+from .progress import bar as progress_bar
 from .tasks import TaskError, aggregate_seeds, run_tasks
 
 __all__ = ["Job", "reproduce", "run_jobs", "NOISE_PERIODS", "TABLE2_EXPERIMENTS"]
@@ -145,6 +147,8 @@ class ReproduceSummary:
     specs: dict[str, ExperimentSpec] = field(default_factory=dict)
     #: The seed-0 run of each experiment decimated for report.html (with ``series=True``).
     series: dict[str, RunSeries] = field(default_factory=dict)
+    #: Wall time of each phase, s (:class:`refshaper.experiments.progress.Phases`): runs, tables, figures, report.
+    phases: Phases = field(default_factory=Phases)
 
 
 def reproduce(out_dir: Path, *, seeds: int | None = None, study_seeds: int = 5, workers: int | None = None,
@@ -157,11 +161,14 @@ def reproduce(out_dir: Path, *, seeds: int | None = None, study_seeds: int = 5, 
     ``series``, the seed-0 runs are also kept, decimated, in the summary (for ``report.html``).
     """
     t_start = time.perf_counter()
+    phases = Phases()
     specs = {n: load_experiment(n) for n in builtin_names()}
     jobs = [Job("main", s, seed) for s in specs.values() for seed in _seeds(s, seeds)]
     if studies:
         jobs += _study_jobs(specs, study_seeds)
-    results = run_jobs(jobs, workers=workers, progress=progress)
+    with phases("runs"):
+        results = run_jobs(jobs, workers=workers, progress=progress)
+    tables = time.perf_counter()
 
     main: dict[str, list[dict]] = {}
     study_rows: dict[str, dict[str, list[dict]]] = {}
@@ -190,31 +197,40 @@ def reproduce(out_dir: Path, *, seeds: int | None = None, study_seeds: int = 5, 
     (out_dir / "table2.csv").write_text("\n".join(",".join(r) for r in csv_rows) + "\n", encoding="utf-8")
     files += ["table2.md", "table2.csv"]
 
+    phases.add("tables", time.perf_counter() - tables)
     figure_paths: dict[str, list[str]] = {}
     kept: dict[str, RunSeries] = {}
     if figures or series:
         seed0: dict = {}
-        for name, spec in specs.items():
-            res = run_experiment(spec, seed=None)
-            if series:
-                kept[name] = run_series(res)
-            if not figures:
-                continue
-            d = out_dir / name
-            d.mkdir()
-            figure_paths[name] = [str(p.relative_to(out_dir)) for p in write_run(res, d, every=100) if p.suffix == ".png"]
-            if name in ("exp1b", "exp5"):
-                seed0[name] = res
-            del res
-        if figures and {"exp1b", "exp5"} <= set(seed0):
-            figure_paths["noise"] = [str(noise_figure(seed0["exp1b"], seed0["exp5"], out_dir).relative_to(out_dir))]
+        with phases("figures"), progress_bar(len(specs), "figures", "experiment", progress):
+            _figures(specs, out_dir, figures, series, kept, seed0, figure_paths)
     seconds = time.perf_counter() - t_start
     summary = ReproduceSummary(main=agg, studies=study_agg, seconds=seconds, n_runs=len(jobs), files=files, specs=specs,
-                               series=kept)
+                               series=kept, phases=phases)
     (out_dir / "summary.json").write_text(json.dumps({"main": agg, "studies": study_agg, "seconds": seconds,
                                                        "n_runs": len(jobs)}, indent=2) + "\n", encoding="utf-8")
-    write_report(out_dir, specs, summary, md, figure_paths)
+    with phases("report"):
+        write_report(out_dir, specs, summary, md, figure_paths)
     return summary
+
+
+def _figures(specs, out_dir: Path, figures: bool, series: bool, kept: dict, seed0: dict, figure_paths: dict) -> None:
+    """The seed-0 run of each experiment: its figures (with ``figures``) and its decimated series (``series``)."""
+    for name, spec in specs.items():
+        res = run_experiment(spec, seed=None)
+        if series:
+            kept[name] = run_series(res)
+        if figures:
+            d = out_dir / name
+            d.mkdir()
+            figure_paths[name] = [str(p.relative_to(out_dir)) for p in write_run(res, d, every=100)
+                                  if p.suffix == ".png"]
+            if name in ("exp1b", "exp5"):
+                seed0[name] = res
+        del res
+        advance()
+    if figures and {"exp1b", "exp5"} <= set(seed0):
+        figure_paths["noise"] = [str(noise_figure(seed0["exp1b"], seed0["exp5"], out_dir).relative_to(out_dir))]
 
 
 def _study_order(name: str) -> tuple:

@@ -47,6 +47,8 @@ from .execute import check_fits, run_experiment
 from .figures import plot_sweep
 from .spec import ExperimentSpec, FilterSpec
 from .tasks import TaskError, aggregate_seeds, call_guarded, run_tasks
+from .progress import advance
+from .progress import bar as progress_bar
 
 __all__ = ["PARAMETERS", "INDICATORS", "SweepResult", "parse_grid", "grid_points", "apply_parameters", "run_task",
            "run_sweep", "summarise", "ENGINES", "LANES_PER_TASK", "PER_RUN_NS_PER_STEP", "check_size"]
@@ -348,7 +350,9 @@ def run_sweep(spec: ExperimentSpec, *, seeds: Iterable[int | None] | None = None
         seeds = seeds[:1]  # no noise: every seed gives the same run
     params = tuple(grid or ())
     if use_lanes:
-        return _run_lanes_sweep(spec, specs, points, seeds, params, scheduler=scheduler, workers=workers)
+        with progress_bar(len(points) * len(seeds), f"sweep {spec.name}", "run", progress and scheduler is None):
+            return _run_lanes_sweep(spec, specs, points, seeds, params, scheduler=scheduler, workers=workers,
+                                    progress=progress)
     tasks = [(spec, p, s) for p in points for s in seeds]
     done = run_tasks(_measure, tasks, workers=workers, scheduler=scheduler, progress=progress,
                      desc=f"sweep {spec.name}")
@@ -369,7 +373,7 @@ def _refuse_if_every_run_failed(spec: ExperimentSpec, runs: list[dict]) -> None:
         raise InputError(f"{where}: every run of the sweep failed ({len(runs)} of {len(runs)}), the first with {first}")
 
 
-def _run_lanes_sweep(spec, specs, points, seeds, params, *, scheduler, workers) -> SweepResult:
+def _run_lanes_sweep(spec, specs, points, seeds, params, *, scheduler, workers, progress: bool = False) -> SweepResult:
     """The lanes engine: per grid point one set-up, then all its seeds in one threaded call (locally) or in
     tasks of :data:`LANES_PER_TASK` seeds (Dask). A point whose set-up fails (an unstable step, ...) gives an error
     row per seed, as the per-run path does."""
@@ -381,6 +385,7 @@ def _run_lanes_sweep(spec, specs, points, seeds, params, *, scheduler, workers) 
         setup = call_guarded(_lanes.LanesSetup.from_spec, sp)
         if isinstance(setup, TaskError):
             where.append((p, None, setup))
+            advance(len(seeds))  # its runs are done: they failed
             continue
         if scheduler is None:
             where.append((p, _lane_rows(setup, p, seeds, threads=threads), None))
@@ -390,7 +395,8 @@ def _run_lanes_sweep(spec, specs, points, seeds, params, *, scheduler, workers) 
             tasks += [(setup, p, c) for c in chunks]
     runner, n_workers = "local", threads
     if scheduler is not None:
-        done = run_tasks(_lanes_task, tasks, scheduler=scheduler, desc=f"sweep {spec.name}")
+        done = run_tasks(_lanes_task, tasks, scheduler=scheduler, desc=f"sweep {spec.name}", progress=progress,
+                         units=[len(c) for _, _, c in tasks], unit="run")
         runner, n_workers = done.runner, done.workers
         bad = [r for r in done.results if isinstance(r, TaskError)]
         if bad:  # a lanes task raises nothing a row could hold: a bug
