@@ -6,7 +6,7 @@ import argparse
 import sys
 import time
 
-from ..atomic_output import output_directory
+from ..output.atomic import output_directory
 from ..errors import InputError
 from ..experiments.reproduce import reproduce
 from ..experiments.reproduction_html import write_reproduction_html
