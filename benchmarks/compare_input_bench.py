@@ -40,12 +40,13 @@ def record(path: Path) -> Path:
 
 
 def run_once(src: Path, rec: Path, out: Path) -> dict:
-    """One ``compare --input`` run with ``src`` on the path: wall, CPU (this process's children) and the summary."""
+    """One ``compare --input`` run with ``src`` on the path: wall, CPU (this process's children) and the summary
+    (the progress bar goes to the captured stderr: an older tree has no ``--no-progress``)."""
     env = {**os.environ, "PYTHONPATH": str(src)}
     before = resource.getrusage(resource.RUSAGE_CHILDREN)
     start = time.perf_counter()
     done = subprocess.run([sys.executable, "-m", "refshaper", "compare", "--input", str(rec), "--out", str(out),
-                           "--force", "--no-progress"], env=env, capture_output=True, text=True, check=True)
+                           "--force"], env=env, capture_output=True, text=True, check=True)
     wall = time.perf_counter() - start
     after = resource.getrusage(resource.RUSAGE_CHILDREN)
     cpu = (after.ru_utime - before.ru_utime) + (after.ru_stime - before.ru_stime)

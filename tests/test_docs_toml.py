@@ -19,10 +19,13 @@ PAGES = sorted([ROOT / "README.md", *(ROOT / "docs").glob("*.md")])
 MISSION = ROOT / "tests" / "data" / "missions" / "px4_MC_mission_box.plan"
 
 
+TEXTS = {p.name: p.read_text(encoding="utf-8") for p in PAGES}
+
+
 def _examples() -> list[tuple[str, str]]:
     found = []
     for page in PAGES:
-        for k, block in enumerate(re.findall(r"```toml\n(.*?)```", page.read_text(encoding="utf-8"), flags=re.S)):
+        for k, block in enumerate(re.findall(r"```toml\n(.*?)```", TEXTS[page.name], flags=re.S)):
             found.append((f"{page.name}[{k}]", block))
     doc = refshaper.vehicle.__doc__ or ""
     literal = re.search(r"overrides keys::\n\n((?:    .*\n)+)", doc)
@@ -44,7 +47,12 @@ def test_every_toml_example_loads(name, text, tmp_path):
     assert set(data) <= {f for f in refshaper.vehicle._KEYS} | {"base"}, f"{name} is not a vehicle file"
     path = tmp_path / "vehicle.toml"
     path.write_text(text, encoding="utf-8")
-    v = load_vehicle(path)
+    try:
+        v = load_vehicle(path)
+    except refshaper.errors.InputError as exc:  # an example of a refusal: the page shows the very message
+        said = str(exc).split(": ", 1)[1]
+        assert said in TEXTS.get(name.split("[")[0], ""), f"{name} is refused ({said}) and its page does not say so"
+        return
     for key, value in data.items():
         if key != "base":
             assert getattr(v, key) == value  # what the file sets is what the vehicle has
