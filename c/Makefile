@@ -8,8 +8,9 @@
 # -ffp-contract=off is part of the contract: a * b + c rounded twice, as numba computes it (docs/c.md).
 CC ?= cc
 O ?= .
-SRC = generator.c generator_stream.c stream_rules.c
-HDR = refshaper.h rs_layout.h rs_internal.h stepping.h
+SRC = generator.c generator_stream.c stream_rules.c tracker_safety.c tracker_law.c tracker_predictor.c tracker.c \
+      tracker_stream.c
+HDR = refshaper.h rs_layout.h rs_internal.h stepping.h elementary.h tracker_kernel.h tracker_safety.h
 WARN = -std=c99 -Wall -Wextra -Werror -pedantic -Wshadow -Wvla -Wstrict-prototypes -Wmissing-prototypes \
        -Wconversion -Wno-sign-conversion
 NUM = -ffp-contract=off -fno-fast-math

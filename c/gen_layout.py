@@ -75,9 +75,9 @@ def render() -> str:
               f"#define RS_TRK_BRAKING_FRACTION_2 {_f(tf.BRAKING_FRACTIONS[1])}",
               f"#define RS_TRK_SNAP_SCALE {_f(tf.SNAP_SCALE)}", f"#define RS_TRK_JERK_SCALE {_f(tf.JERK_SCALE)}",
               f"#define RS_TRK_PREDICTOR_ORDER {int(tf.PREDICTOR_ORDER)}",
-              f"#define RS_TRK_GATE_SIGMAS {_f(tf.GATE_SIGMAS)}", f"#define RS_TRK_ACCEPT_AFTER {_f(tf.ACCEPT_AFTER)}",
+              f"#define RS_TRK_GATE_SIGMAS {_f(tf.GATE_SIGMAS)}", f"#define RS_TRK_ACCEPT_AFTER {int(tf.ACCEPT_AFTER)}",
               f"#define RS_TRK_NOISE_CLIP {_f(tf.NOISE_CLIP)}", f"#define RS_TRK_NOISE_TIME {_f(tf.NOISE_TIME)}",
-              f"#define RS_TRK_WARMUP_SAMPLES {_f(tf.WARMUP_SAMPLES)}", f"#define RS_TRK_BETA {_f(tf._BETA)}",
+              f"#define RS_TRK_WARMUP_SAMPLES {int(tf.WARMUP_SAMPLES)}", f"#define RS_TRK_BETA {_f(tf._BETA)}",
               f"#define RS_TRK_SIGMA_FLOOR {_f(tf.SIGMA_FLOOR)}", ""]
     lines += ["#endif /* RS_LAYOUT_H */", ""]
     return "\n".join(lines)

@@ -11,19 +11,22 @@
  * Units are SI (m, m/s, m/s^2, m/s^3, s). An "axis" is one independent coordinate (North, East, Up, yaw, ...);
  * arrays passed in or out hold one double per axis, n_axes of them, 1 <= n_axes <= RS_MAX_AXES.
  *
- * Streaming use, once per sample at the nominal period dt:
+ * Streaming use, once per sample at the nominal period dt (a complete loop: c/examples/fixed_rate_loop.c):
  *
- *     rs_generator g;
- *     double x1_0[3] = {0, 0, 0}, x1[3], x2[3], dx2[3];
- *     if (rs_generator_init(&g, 3, 4, 4, 22, 10, 0.01, 1e-4, x1_0) != RS_OK) ...;   (the paper's gains (39))
- *     every 10 ms:  rc = rs_generator_update(&g, chi, x1, x2, dx2);
+ *     rs_tracker tr;                                     (3.6 kB with RS_MAX_AXES = 4; no other memory is used)
+ *     double v[3] = {8, 8, 3}, a[3] = {3, 3, 2}, j[3] = {4, 4, 4}, x[3], dx[3], ddx[3];
+ *     if (rs_tracker_init(&tr, 3, v, a, j, 0.01, NULL) != RS_OK) ...;
+ *     every 10 ms:  rc = rs_tracker_update(&tr, setpoint, x, dx, ddx);   (x, dx, ddx: the shaped reference)
  *
- * Sample times that jitter: rs_generator_update_at(&g, t, chi, ...) integrates the interval since the previous
- * sample's t (a stream is either timed from its first update on, or untimed).
+ * Sample times that jitter: rs_tracker_update_at(&tr, t, setpoint, ...) integrates the interval since the
+ * previous sample's t (a stream is either timed from its first update on, or untimed). The generator's functions
+ * (rs_generator_*) follow the same pattern.
  *
- * The worst-case work of one update is bounded (docs/c.md, "Worst case"): ceil(interval / step) integration steps
- * of 1 (Euler) or 4 (RK4) evaluations of (30) per axis; an interval needing more than RS_MAX_SUBSTEPS steps is
- * refused (RS_ESTEP).
+ * Worst case per update (docs/c.md, "Worst case"): the tracker makes n = ceil(interval / h) integration steps
+ * (h <= accel_max / (12 jerk_max), n at most RS_MAX_SUBSTEPS), each with at most 44 evaluations of its safety test
+ * per axis (the nominal jerk, the clipped one, the analytic clip, 40 bisection steps), plus one prediction per axis
+ * (at most 19 replayed Kalman steps during its 20-sample start-up); the generator makes ceil(interval / step) steps
+ * of 1 (Euler) or 4 (RK4) evaluations of (30) per axis. A longer interval is refused (RS_ESTEP) before any work.
  */
 #ifndef REFSHAPER_H
 #define REFSHAPER_H
@@ -126,6 +129,65 @@ int rs_generator_update(rs_generator *g, const double *chi, double *x1, double *
 int rs_generator_update_at(rs_generator *g, double t, const double *chi, double *x1, double *x2, double *dx2);
 /** Copy state row `row` (RS_GEN_X1 .. RS_GEN_N_STATE - 1) into out[0 .. n_axes - 1]. Errors: RS_EINVAL, RS_EINIT. */
 int rs_generator_state_row(const rs_generator *g, int row, double *out);
+
+/* ------------------------------------------------------------------------------------------ tracker */
+/** Options of the tracking generator, the keyword arguments of rs.Tracker. */
+typedef struct rs_tracker_options {
+    double noise_std;          /**< the samples' noise std (m, >= 0), or < 0: estimated online (default -1) */
+    int order;                 /**< the predictor's order, 4 (default) or 3 */
+    int nan_policy;            /**< RS_NAN_RAISE (default) or RS_NAN_HOLD */
+    double step;               /**< largest integration step (s), 0: the design rule min(dt, A / (12 J)) */
+    double snap_intensity;     /**< the predictor's q, 0: the design rule (3e-3 J^3 / A, order 3: 1.875e-4 J A) */
+    double bandwidth_ratio;    /**< the tracker's bandwidth at most this times the predictor's (default 1) */
+    int vertical_axis;         /**< index of the up axis, -1: none (default) */
+    double v_up_max;           /**< climb speed limit on the vertical axis, 0: v_max of that axis */
+    double v_down_max;         /**< descent speed limit on the vertical axis, 0: v_max of that axis */
+    double accel_vertical_max; /**< acceleration limit of the vertical axis, 0: accel_max of that axis */
+    const double *v0;          /**< initial velocity per axis, NULL: rest */
+    const double *a0;          /**< initial acceleration per axis, NULL: rest */
+} rs_tracker_options;
+
+/** Defaults of rs.Tracker: noise estimated online, order 4, NaN refused, the design rules, no vertical limits. */
+#define RS_TRACKER_OPTIONS_DEFAULT {-1.0, 4, RS_NAN_RAISE, 0.0, 0.0, 1.0, -1, 0.0, 0.0, 0.0, 0, 0}
+
+typedef struct rs_tracker {
+    unsigned magic;
+    int n_axes;
+    int nan_policy;
+    int timed;
+    long n_seen;
+    long held_count;
+    int last_held;
+    int has_x0;
+    double dt;
+    double t_last;
+    double checked; /* longest interval checked against the sub-step budget */
+    double p[RS_TRK_N_PARAMS];
+    double st[RS_TRK_N_STATE * RS_MAX_AXES]; /* row r, axis j at st[r * RS_MAX_AXES + j] (the kernel's rows) */
+} rs_tracker;
+
+/** Set the defaults of rs_tracker_options into *opt (the same as RS_TRACKER_OPTIONS_DEFAULT). */
+int rs_tracker_options_default(rs_tracker_options *opt);
+
+/** The tracker of rs.Tracker(rs.Limits(v_max, accel_max, jerk_max), dt=dt, x0=x0): per-axis limits (finite, > 0),
+ *  nominal period dt > 0, x0 the initial position per axis (NULL: the first sample). Errors: RS_EINVAL, RS_EAXES,
+ *  RS_ELIMITS, RS_ESTEP (an explicit step too long for the bandwidth), RS_ESTATE (v0, a0 not admissible). */
+int rs_tracker_init(rs_tracker *tr, int n_axes, const double *v_max, const double *accel_max, const double *jerk_max,
+                    double dt, const double *x0);
+/** rs_tracker_init with options (opt NULL: the defaults). */
+int rs_tracker_init_opt(rs_tracker *tr, int n_axes, const double *v_max, const double *accel_max,
+                        const double *jerk_max, double dt, const double *x0, const rs_tracker_options *opt);
+/** Take the next setpoint (n_axes values), dt after the previous one; write the shaped position, velocity and
+ *  acceleration (each may be NULL). Within the limits at every integration step, for any input (docs/tracker.md,
+ *  section 2). Errors: RS_EINVAL, RS_EINIT, RS_ENAN, RS_ETIME (the stream was started timed). */
+int rs_tracker_update(rs_tracker *tr, const double *sample, double *x, double *dx, double *ddx);
+/** rs_tracker_update at sample time t (s); errors as rs_generator_update_at. */
+int rs_tracker_update_at(rs_tracker *tr, double t, const double *sample, double *x, double *dx, double *ddx);
+/** Copy state row `row` (RS_TRK_P .. RS_TRK_N_STATE - 1; RS_TRK_JERK is the jerk just applied, RS_TRK_NFILT ..
+ *  RS_TRK_NRESET the counters) into out[0 .. n_axes - 1]. Errors: RS_EINVAL, RS_EINIT. */
+int rs_tracker_state_row(const rs_tracker *tr, int row, double *out);
+/** Copy the kernel's parameter vector (RS_TRK_N_PARAMS values, slots RS_TRK_HMAX ...) into out. */
+int rs_tracker_params(const rs_tracker *tr, double *out);
 
 #ifdef __cplusplus
 }

@@ -1,0 +1,28 @@
+/*
+ * tracker_kernel.h -- what the tracker's C files share: the state accessor and the functions one stage calls in
+ * another (each file mirrors one part of the Python kernel of the tracking generator, docs/c.md).
+ */
+#ifndef RS_TRACKER_KERNEL_H
+#define RS_TRACKER_KERNEL_H
+
+#include "rs_internal.h"
+
+/** Row `row` (an RS_TRK_* name without the prefix), axis j, of the tracker state st. */
+#define ST(row, j) RS_AT(st, RS_TRK_##row, j)
+/** Parameter slot `slot` (an RS_TRK_PAR_* name without the prefix). */
+#define PAR(slot) (p[RS_TRK_PAR_##slot])
+
+/* tracker_safety.c: the guarantee */
+double rs_trk_safe_jerk(double v, double a, double j_nom, double vlo, double vhi, double amax, double jmax, double h,
+                        double hmax);
+
+/* tracker_law.c: the nested law and the exact advance */
+void rs_trk_cache(double *st, int n_axes, double dt, const double *p);
+void rs_trk_integrate(double *st, int n_axes, double dt, const double *p);
+
+/* tracker_predictor.c: the target's estimate and the noise */
+int rs_trk_noise(double *st, int j, double y, double dt, const double *p);
+void rs_trk_correct(double *st, int j, double y, double dt, const double *p);
+void rs_trk_estimate(double *st, int j, double y, double dt, const double *p);
+
+#endif /* RS_TRACKER_KERNEL_H */

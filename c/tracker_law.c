@@ -1,0 +1,123 @@
+/*
+ * tracker_law.c -- mirrors the nested law of the tracker's kernel (_capped, _capped_jerk, _fill_cache, _cache,
+ * integrate): v_cmd, a_cmd, the nominal jerk, the safety filter's verdict and the exact advance for a constant jerk
+ * over each integration step (docs/tracker.md, section 3). The axes go stage by stage, as in the kernel.
+ */
+#include "elementary.h"
+#include "tracker_safety.h"
+
+/** m sigma(k e) capped by sqrt(2 b |e|) (_capped). */
+static inline double capped(double m, double k, double e, double b)
+{
+    double c = m * rs_tanh_exp(0.5 * k * e);
+    double cap = sqrt(2.0 * b * fabs(e));
+    return rs_min(rs_max(c, -cap), cap);
+}
+
+/** m sigma(k e) capped by sqrt(u^2 + 2 b |e|) - u (_capped_jerk). */
+static inline double capped_jerk(double m, double k, double e, double b, double u)
+{
+    double c = m * rs_tanh_exp(0.5 * k * e);
+    double cap = sqrt(u * u + 2.0 * b * fabs(e)) - u;
+    return rs_min(rs_max(c, -cap), cap);
+}
+
+static void fill_cache(double *st, int n_axes, double dt, const double *p)
+{
+    double hmax = PAR(HMAX), h, dtt;
+    long n = (long)ceil(dt / hmax * (1.0 - 1e-12));
+    int j;
+    if (n < 1) {
+        n = 1;
+    }
+    h = dt / (double)n;
+    dtt = dt / PAR(TEWMA);
+    for (j = 0; j < n_axes; ++j) {
+        double vlo = ST(VLO, j), vhi = ST(VHI, j), amax = ST(AMAX, j), jmax = ST(JMAX, j);
+        ST(C_DT, j) = dt;
+        ST(C_N, j) = (double)n;
+        ST(C_H, j) = h;
+        ST(C_DTT, j) = dtt;
+        ST(C_W0, j) = rs_min(PAR(COMEGA) * jmax / amax, PAR(HK) / (3.0 * h));
+        ST(C_MM, j) = 4.0 * RS_TRK_EPS * (fabs(vhi) + fabs(vlo)) * (amax / (jmax * h) + 2.0);
+        ST(M1, j) = rs_max(vhi, -vlo);
+        ST(KW, j) = NAN;
+    }
+}
+
+/** Make the cache rows valid for the interval dt (_cache). */
+void rs_trk_cache(double *st, int n_axes, double dt, const double *p)
+{
+    if (n_axes > 0 && ST(C_DT, 0) != dt) {
+        fill_cache(st, n_axes, dt, p);
+    }
+}
+
+/** Advance every axis over the interval dt closed by the current estimate (integrate). */
+void rs_trk_integrate(double *st, int n_axes, double dt, const double *p)
+{
+    double hmax, h, ce, pb1, pb2;
+    long n, i;
+    int j;
+    if (n_axes == 0) {
+        return;
+    }
+    rs_trk_cache(st, n_axes, dt, p);
+    hmax = PAR(HMAX);
+    n = (long)ST(C_N, 0);
+    h = ST(C_H, 0);
+    ce = PAR(CE);
+    pb1 = PAR(B1);
+    pb2 = PAR(B2);
+    for (j = 0; j < n_axes; ++j) { /* w = min(COMEGA J / A, HK / (3 h), CE omega_e) */
+        double w = rs_min(ST(C_W0, j), ce * ST(WE, j));
+        if (w != ST(KW, j)) {
+            double m1 = ST(M1, j);
+            ST(K1, j) = 2.0 * (w / 3.0) / m1;
+            ST(K2, j) = 2.0 * w / ST(AMAX, j);
+            ST(K3, j) = 6.0 * w / ST(JMAX, j);
+            ST(KW, j) = w;
+        }
+    }
+    for (i = 0; i < n; ++i) {
+        double tau = -dt + (double)i * h;
+        for (j = 0; j < n_axes; ++j) { /* v_cmd = v_hat - c1(e1) */
+            double vlo = ST(VLO, j), vhi = ST(VHI, j);
+            double x0 = ST(XR, j), x1 = ST(XV, j), x2 = ST(XA, j), x3 = ST(XJ, j);
+            double r = x0 + tau * (x1 + tau * (0.5 * x2 + tau * x3 / 6.0));
+            double vh = rs_min(rs_max(x1 + tau * (x2 + 0.5 * tau * x3), vlo), vhi);
+            double amax = ST(AMAX, j), jmax = ST(JMAX, j);
+            double b1 = pb1 * rs_max(amax - rs_min(fabs(x2 + tau * x3), amax), RS_TRK_AUTH_FLOOR * amax);
+            double c1 = capped_jerk(ST(M1, j), ST(K1, j), ST(P, j) - r, b1, 0.5 * b1 * b1 / jmax);
+            ST(VCMD, j) = rs_min(rs_max(vh - c1, vlo), vhi);
+        }
+        for (j = 0; j < n_axes; ++j) { /* a_cmd = a_hat - c2(v - v_cmd) */
+            double amax = ST(AMAX, j);
+            double ah = rs_min(rs_max(ST(XA, j) + tau * ST(XJ, j), -amax), amax);
+            double jmax = ST(JMAX, j);
+            double taken = PAR(ORDER) != 3.0 ? rs_min(fabs(ST(XJ, j)), jmax) : RS_TRK_ORDER3_JERK_SHARE * jmax;
+            double b2 = pb2 * rs_max(jmax - taken, RS_TRK_AUTH_FLOOR * jmax);
+            double c2 = capped(amax, ST(K2, j), ST(V, j) - ST(VCMD, j), b2);
+            ST(ACMD, j) = rs_min(rs_max(ah - c2, -amax), amax);
+        }
+        for (j = 0; j < n_axes; ++j) { /* j = j_hat - J sigma(k3 (a - a_cmd)), the safety filter, the exact advance */
+            double vlo = ST(VLO, j), vhi = ST(VHI, j), amax = ST(AMAX, j), jmax = ST(JMAX, j);
+            double pos = ST(P, j), vel = ST(V, j), acc = ST(A, j);
+            double jh = rs_min(rs_max(ST(XJ, j), -jmax), jmax);
+            double jn = rs_min(rs_max(jh - jmax * rs_tanh_exp(0.5 * ST(K3, j) * (acc - ST(ACMD, j))), -jmax), jmax);
+            double jerk;
+            if (isfinite(jn) && rs_nominal_ok(vel, acc, jn, vlo, vhi, amax, jmax, h, hmax, ST(C_MM, j))) {
+                jerk = jn;
+            } else {
+                jerk = rs_trk_safe_jerk(vel, acc, jn, vlo, vhi, amax, jmax, h, hmax);
+            }
+            if (jerk != jn) {
+                ST(NFILT, j) += 1.0;
+            }
+            ST(P, j) = pos + h * (vel + h * (0.5 * acc + h * jerk / 6.0));
+            ST(V, j) = vel + h * (acc + 0.5 * h * jerk);
+            ST(A, j) = acc + h * jerk;
+            ST(JERK, j) = jerk;
+        }
+    }
+}
