@@ -63,6 +63,7 @@ class Core:
 
     def __init__(self, path: Path) -> None:
         self.lib = ctypes.CDLL(str(path))
+        self.dir = Path(path).parent
         self.c = constants()
         lib, d, i, p = self.lib, ctypes.c_double, ctypes.c_int, _DBL
         vp = ctypes.c_void_p
@@ -142,3 +143,55 @@ class CGenerator:
 
     def raw(self) -> bytes:
         return self.buf.raw
+
+
+class CTracker:
+    """An rs_tracker in a ctypes buffer."""
+
+    def __init__(self, core: Core, n_axes: int, v_max, accel_max, jerk_max, dt: float, x0=None, *,
+                 noise_std: float = -1.0, order: int = 4, nan_policy: int = 0, step: float = 0.0,
+                 snap_intensity: float = 0.0, bandwidth_ratio: float = 1.0, vertical_axis: int = -1,
+                 v_up_max: float = 0.0, v_down_max: float = 0.0, accel_vertical_max: float = 0.0, v0=None,
+                 a0=None) -> None:
+        self.core, self.n = core, n_axes
+        self.buf = ctypes.create_string_buffer(int(core.tracker_size))
+        arr = lambda v: None if v is None else np.ascontiguousarray(np.broadcast_to(v, (n_axes,)), dtype=np.float64)
+        self._keep = [arr(v_max), arr(accel_max), arr(jerk_max), arr(x0), arr(v0), arr(a0)]
+        vm, am, jm, x, v, a = self._keep
+        self.opt = TrackerOptions(noise_std, order, nan_policy, step, snap_intensity, bandwidth_ratio, vertical_axis,
+                                  v_up_max, v_down_max, accel_vertical_max, None if v is None else v.ctypes.data,
+                                  None if a is None else a.ctypes.data)
+        self.rc = core.lib.rs_tracker_init_opt(self.buf, n_axes, ptr(vm), ptr(am), ptr(jm), float(dt), ptr(x),
+                                               ctypes.byref(self.opt))
+        self.out = np.empty((3, n_axes))
+
+    def update(self, sample, t: float | None = None) -> int:
+        s = np.ascontiguousarray(sample, dtype=np.float64)
+        o = self.out
+        if t is None:
+            return self.core.lib.rs_tracker_update(self.buf, ptr(s), ptr(o[0]), ptr(o[1]), ptr(o[2]))
+        return self.core.lib.rs_tracker_update_at(self.buf, float(t), ptr(s), ptr(o[0]), ptr(o[1]), ptr(o[2]))
+
+    def run(self, signal, t=None) -> tuple[np.ndarray, np.ndarray, list[int]]:
+        """Every row in turn: outputs (3, n, n_axes), the jerk applied (n, n_axes), the codes."""
+        signal = np.ascontiguousarray(signal, dtype=np.float64)
+        out = np.full((3, signal.shape[0], self.n), np.nan)
+        jerk = np.full((signal.shape[0], self.n), np.nan)
+        codes = []
+        row = int(self.core.c["RS_TRK_JERK"])
+        for k in range(signal.shape[0]):
+            codes.append(self.update(signal[k], None if t is None else t[k]))
+            out[:, k] = self.out
+            jerk[k] = self.state_row(row)
+        return out, jerk, codes
+
+    def state_row(self, row: int) -> np.ndarray:
+        o = np.empty(self.n)
+        rc = self.core.lib.rs_tracker_state_row(self.buf, row, ptr(o))
+        assert rc == 0, rc
+        return o
+
+    def params(self) -> np.ndarray:
+        o = np.empty(int(self.core.c["RS_TRK_N_PARAMS"]))
+        assert self.core.lib.rs_tracker_params(self.buf, ptr(o)) == 0
+        return o

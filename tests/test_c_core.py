@@ -75,17 +75,17 @@ def test_the_layout_header_is_generated_from_the_kernels():
 @pytest.mark.parametrize("cc", ["gcc", "clang"])
 def test_builds_clean_as_c99_with_warnings_as_errors(cc, tmp_path):
     need(cc)
-    rs_ctypes.build(tmp_path, cc=cc)  # -std=c99 -Wall -Wextra -Werror -pedantic ... (c/Makefile), raises on a warning
+    rs_ctypes.build(tmp_path, cc=cc, target=str(tmp_path / "librefshaper.a"))  # -std=c99 -Wall -Wextra -Werror -pedantic ... (c/Makefile), raises on a warning
     assert (tmp_path / "librefshaper.a").is_file()
 
 
 LIBM = {"ceil", "exp", "sqrt", "tanh", "pow", "copysign", "fabs", "log"}
 
 
-def test_links_nothing_but_libm_and_keeps_no_global_state(core, tmp_path):
+def test_links_nothing_but_libm_and_keeps_no_global_state(core):
     """``nm``: the only undefined symbols are libm's, and no object has a writable data or bss symbol."""
     need("nm")
-    lib = rs_ctypes.build(tmp_path).with_name("librefshaper.a")
+    lib = core.dir / "librefshaper.a"
     undefined, writable = set(), set()
     for line in subprocess.run(["nm", str(lib)], check=True, capture_output=True, text=True).stdout.splitlines():
         parts = line.split()
@@ -246,6 +246,168 @@ def test_generator_stream_timed_and_nan_hold_bitwise(core, seed):
     state = py._state
     for row in range(int(core.c["RS_GEN_N_STATE"])):
         assert_bitwise(g.state_row(row), state[row], f"state row {row}")
+
+
+# ------------------------------------------------------------------------------------------- the tracker
+def _limits_case(rng, n_axes: int):
+    """Random per-axis limits (the stress test's ranges), a vertical axis with its own limits one time in three."""
+    v = np.exp(rng.uniform(np.log(0.3), np.log(30.0), n_axes))
+    a = np.exp(rng.uniform(np.log(0.1), np.log(30.0), n_axes))
+    j = np.exp(rng.uniform(np.log(0.1), np.log(300.0), n_axes))
+    vertical = {}
+    if rng.random() < 1 / 3:
+        vertical = {"vertical_axis": int(rng.integers(0, n_axes)), "v_up_max": float(v.min() * rng.uniform(0.2, 1)),
+                    "v_down_max": float(v.min() * rng.uniform(0.1, 1))}
+        if rng.random() < 0.5:
+            vertical["accel_vertical_max"] = float(a.min() * rng.uniform(0.3, 1))
+    return rs.Limits(tuple(v), tuple(a), tuple(j), **vertical), v, a, j, vertical
+
+
+def _tracker_case(seed: int):
+    rng = np.random.default_rng([seed, 2323])
+    n_axes = int(rng.integers(1, 5))
+    limits, v, a, j, vertical = _limits_case(rng, n_axes)
+    dt = float(rng.uniform(1e-3, 3e-2))
+    opts = {"order": 3 if rng.random() < 0.5 else 4}
+    if rng.random() < 0.25:
+        opts["noise_std"] = float(rng.uniform(0.0, 0.5))
+    if rng.random() < 0.2:
+        opts["bandwidth_ratio"] = float(rng.uniform(0.3, 3.0))
+    if rng.random() < 0.2:
+        opts["snap_intensity"] = float(np.exp(rng.uniform(-5, 5)))
+    if rng.random() < 0.2:
+        opts["step"] = float(rng.uniform(0.3, 1.2) * min(dt, float(np.min(a / j)) / 12.0))
+    x0 = None if rng.random() < 0.6 else rng.normal(0.0, 5.0, n_axes)
+    v0 = a0 = None
+    if rng.random() < 0.3:
+        v0 = rng.uniform(-0.5, 0.5, n_axes) * v
+        a0 = rng.uniform(-0.5, 0.5, n_axes) * a
+    kind = KINDS[seed % len(KINDS)]
+    chi = _signal(rng, kind, 300, n_axes, dt, float(v.min()))
+    return limits, v, a, j, vertical, dt, opts, x0, v0, a0, chi
+
+
+def _c_tracker(core, limits_case, dt, opts, x0=None, v0=None, a0=None, nan_policy=0):
+    v, a, j, vertical = limits_case
+    c_opts = {"noise_std": opts.get("noise_std", -1.0), "order": opts.get("order", 4),
+              "step": opts.get("step", 0.0), "snap_intensity": opts.get("snap_intensity", 0.0),
+              "bandwidth_ratio": opts.get("bandwidth_ratio", 1.0), "vertical_axis": vertical.get("vertical_axis", -1),
+              "v_up_max": vertical.get("v_up_max", 0.0), "v_down_max": vertical.get("v_down_max", 0.0),
+              "accel_vertical_max": vertical.get("accel_vertical_max", 0.0)}
+    return rs_ctypes.CTracker(core, len(v), v, a, j, dt, x0, nan_policy=nan_policy, v0=v0, a0=a0, **c_opts)
+
+
+@pytest.mark.parametrize("seed", range(12))
+def test_tracker_parameters_are_the_design_rules_bitwise(core, seed):
+    limits, v, a, j, vertical, dt, opts, *_ = _tracker_case(seed)
+    try:
+        py = rs.TrackingGenerator(limits, dt=dt, **opts).params()
+    except rs.BoundsError:
+        py = None
+    c = _c_tracker(core, (v, a, j, vertical), dt, opts)
+    if py is None:
+        assert c.rc == core.c["RS_ESTEP"]
+        return
+    assert c.rc == 0
+    assert_bitwise(c.params(), py, f"seed {seed} params")
+
+
+@pytest.mark.parametrize("seed", range(36))
+def test_tracker_equals_track_bitwise(core, seed):
+    limits, v, a, j, vertical, dt, opts, x0, v0, a0, chi = _tracker_case(seed)
+    hold = seed % 3 == 0
+    if hold:
+        chi = _with_nan_bursts(np.random.default_rng([seed, 5]), chi)
+    try:
+        py = rs.track(limits, chi, dt, x0=x0, v0=v0, a0=a0, nan_policy="hold" if hold else "raise", **opts)
+    except rs.BoundsError as exc:
+        py = exc
+    c = _c_tracker(core, (v, a, j, vertical), dt, opts, x0, v0, a0, nan_policy=int(hold))
+    if isinstance(py, Exception):  # an initial state outside the invariant set, or a step too long
+        assert c.rc in (core.c["RS_ESTATE"], core.c["RS_ESTEP"]), (c.rc, py)
+        return
+    assert c.rc == 0
+    out, jerk, codes = c.run(chi)
+    assert set(codes) == {0}
+    for i, name in enumerate(("x", "dx", "ddx")):
+        assert_bitwise(out[i], getattr(py, name), f"seed {seed} {name}")
+    assert_bitwise(jerk, py.dddx, f"seed {seed} jerk")
+
+
+@pytest.mark.parametrize("seed", range(10))
+def test_tracker_stream_timed_and_nan_hold_bitwise(core, seed):
+    """rs.Tracker at jittered sample times with NaN and inf bursts held: update for update, refusals included, and the
+    whole kernel state (every row: estimate, noise, covariance, counters, caches) at the end."""
+    limits, v, a, j, vertical, dt, opts, x0, v0, a0, chi = _tracker_case(500 + seed)
+    rng = np.random.default_rng([seed, 77])
+    t = np.cumsum(np.r_[rng.uniform(0, 5), dt * rng.uniform(0.2, 3.0, chi.shape[0] - 1)])
+    if seed % 2:
+        t[1:] = t[0] + dt * np.arange(1, chi.shape[0])  # regular times: the noise estimate's third differences run
+    chi = _with_nan_bursts(rng, chi)
+    try:
+        py = rs.Tracker(limits, dt=dt, x0=x0, v0=v0, a0=a0, nan_policy="hold", **opts)
+    except rs.BoundsError:
+        return
+    c = _c_tracker(core, (v, a, j, vertical), dt, opts, x0, v0, a0, nan_policy=1)
+    assert c.rc == 0
+    for k in range(chi.shape[0]):
+        try:
+            e = py.update(chi[k], t=t[k])
+        except RefshaperError:
+            e = None
+        rc = c.update(chi[k], t[k])
+        assert (rc == 0) == (e is not None), (k, rc)
+        if e is not None:
+            assert_bitwise(c.out, np.array([e.x, e.dx, e.ddx]), f"seed {seed} sample {k}")
+    state = py.state
+    for row in range(int(core.c["RS_TRK_N_STATE"])):
+        assert_bitwise(c.state_row(row), state[row], f"seed {seed} state row {row}")
+
+
+MISSIONS = ("px4_MC_mission_box.plan", "refshaper_corridor_v2.plan")
+
+
+@pytest.mark.parametrize("name", MISSIONS)
+def test_missions_through_both_bitwise(core, name):
+    """A mission's sampled reference (refshaper.missions: the plan timed within PX4's default multicopter's limits)
+    through the tracker (its vertical limits included) and through the paper's generator: C equals Python."""
+    from refshaper.missions import load_input, smooth_mission
+
+    r = smooth_mission(load_input(Path(__file__).parent / "data" / "missions" / name))
+    chi, dt = r.chi, float(r.t[1] - r.t[0])
+    n = chi.shape[1]
+    v_lo, v_hi, acc, jerk = r.limits.per_axis(n)
+    k = r.limits.vertical_axis
+    vertical = {} if k is None else {"vertical_axis": k, "v_up_max": float(v_hi[k]), "v_down_max": float(-v_lo[k])}
+    py = rs.track(r.limits, chi, dt)
+    c = _c_tracker(core, (v_hi, acc, jerk, vertical), dt, {})
+    assert c.rc == 0
+    out, jerk_c, codes = c.run(chi)
+    assert set(codes) == {0}
+    for i, nm in enumerate(("x", "dx", "ddx")):
+        assert_bitwise(out[i], getattr(py, nm), f"{name} tracker {nm}")
+    gains = rs.PAPER_GAINS_39
+    pg = rs.generate(gains, chi, dt, x1_0=chi[0])
+    g = _c_generator(core, gains, "euler", "linear", dt, 0.0, chi[0])
+    out, codes = g.run(chi)
+    assert set(codes) == {0}
+    for i, nm in enumerate(("x1", "x2", "dx2")):
+        assert_bitwise(out[i], getattr(pg, nm), f"{name} generator {nm}")
+
+
+def test_the_fixed_rate_loop_example_is_the_python_tracker(tmp_path):
+    """c/examples/fixed_rate_loop.c: setpoints on stdin (a dropout as "nan"), the shaped reference on stdout, equal to
+    rs.Tracker with the hold policy (printed with 17 digits: the same doubles)."""
+    rs_ctypes.build(tmp_path, target=str(tmp_path / "fixed_rate_loop"))
+    rng = np.random.default_rng(7)
+    sp = np.cumsum(rng.normal(0.0, 0.3, (400, 3)), axis=0)
+    sp[100:120, 1] = np.nan
+    text = "\n".join(" ".join("nan" if np.isnan(v) else repr(float(v)) for v in row) for row in sp) + "\n"
+    run = subprocess.run([str(tmp_path / "fixed_rate_loop")], input=text, capture_output=True, text=True, check=True)
+    got = np.array([[float(v) for v in line.split()] for line in run.stdout.splitlines()])
+    trk = rs.Tracker(rs.Limits((8.0, 8.0, 3.0), (3.0, 3.0, 2.0), (4.0, 4.0, 4.0)), dt=0.01, nan_policy="hold")
+    want = np.array([np.concatenate(trk.update(row)) for row in sp])
+    assert_bitwise(got, want, "fixed_rate_loop")
 
 
 # ------------------------------------------------------------------------------------------- C tests, sanitized

@@ -165,6 +165,113 @@ static void fuzz_generator(int calls)
     }
 }
 
+static int within(double x, double lo, double hi)
+{
+    double tol = 1e-9 * (fabs(lo) > fabs(hi) ? fabs(lo) : fabs(hi));
+    return x >= lo - tol && x <= hi + tol;
+}
+
+static void fuzz_tracker(int calls)
+{
+    rs_tracker tr, before;
+    rs_tracker_options o = RS_TRACKER_OPTIONS_DEFAULT;
+    double v[RS_MAX_AXES + 2], a[RS_MAX_AXES + 2], jm[RS_MAX_AXES + 2], x0[RS_MAX_AXES + 2], v0[RS_MAX_AXES + 2];
+    double a0[RS_MAX_AXES + 2], y[RS_MAX_AXES + 2], out[3][RS_MAX_AXES + 2], t = 0.0;
+    double vlo[RS_MAX_AXES], vhi[RS_MAX_AXES], am[RS_MAX_AXES], jj[RS_MAX_AXES], jerk[RS_MAX_AXES];
+    int c, j, n = 1, live = 0;
+    memset(&tr, 0, sizeof tr);
+    for (c = 0; c < calls; ++c) {
+        double u = uniform();
+        int rc;
+        fill(&out[0][0], 3 * (RS_MAX_AXES + 2), CANARY);
+        before = tr;
+        if (!live || u < 0.03) {
+            int na = (int)(uniform() * (RS_MAX_AXES + 2)) - (uniform() < 0.05 ? 1 : 0);
+            double dt = hostile(loguniform(1e-3, 3e-2));
+            const double *x0p, *vp, *ap, *jp;
+            for (j = 0; j < RS_MAX_AXES + 2; ++j) {
+                v[j] = hostile(loguniform(0.3, 30.0));
+                a[j] = hostile(loguniform(0.1, 30.0));
+                jm[j] = hostile(loguniform(0.1, 300.0));
+                x0[j] = hostile(100.0 * (uniform() - 0.5));
+                v0[j] = hostile(0.5 * v[j] * (uniform() - 0.5));
+                a0[j] = hostile(0.5 * a[j] * (uniform() - 0.5));
+            }
+            o.noise_std = uniform() < 0.7 ? -1.0 : hostile(uniform());
+            o.order = uniform() < 0.5 ? 3 : (uniform() < 0.02 ? 2 : 4);
+            o.nan_policy = uniform() < 0.5 ? RS_NAN_HOLD : RS_NAN_RAISE;
+            o.step = uniform() < 0.8 ? 0.0 : hostile(loguniform(1e-4, 1e-1));
+            o.snap_intensity = uniform() < 0.8 ? 0.0 : hostile(loguniform(1e-3, 1e3));
+            o.bandwidth_ratio = uniform() < 0.8 ? 1.0 : hostile(loguniform(0.1, 10.0));
+            o.vertical_axis = uniform() < 0.7 ? -1 : (int)(uniform() * 5.0) - 1;
+            o.v_up_max = o.vertical_axis >= 0 && uniform() < 0.5 ? hostile(loguniform(0.3, 10.0)) : 0.0;
+            o.v_down_max = o.vertical_axis >= 0 && uniform() < 0.5 ? hostile(loguniform(0.3, 10.0)) : 0.0;
+            o.accel_vertical_max = o.vertical_axis >= 0 && uniform() < 0.3 ? hostile(loguniform(0.1, 10.0)) : 0.0;
+            o.v0 = uniform() < 0.3 ? v0 : NULL;
+            o.a0 = uniform() < 0.3 ? a0 : NULL;
+            x0p = uniform() < 0.5 ? x0 : NULL;
+            vp = uniform() < 0.01 ? NULL : v;
+            ap = a;
+            jp = jm;
+            rc = rs_tracker_init_opt(&tr, na, vp, ap, jp, dt, x0p, &o);
+            if (rc == RS_OK) {
+                live = 1;
+                n = na;
+                t = 100.0 * uniform();
+                rs_tracker_state_row(&tr, RS_TRK_VLO, vlo);
+                rs_tracker_state_row(&tr, RS_TRK_VHI, vhi);
+                rs_tracker_state_row(&tr, RS_TRK_AMAX, am);
+                rs_tracker_state_row(&tr, RS_TRK_JMAX, jj);
+            }
+        } else {
+            int timed = tr.timed == 1 || (tr.timed == -1 && uniform() < 0.5);
+            double scale = loguniform(1e-3, 1e4);
+            const double *yp;
+            for (j = 0; j < RS_MAX_AXES + 2; ++j) {
+                y[j] = uniform() < 0.05 ? 1e3 * scale : hostile(scale * (uniform() - 0.5));
+            }
+            if (uniform() < 0.01) {
+                timed = !timed;
+            }
+            yp = uniform() < 0.01 ? NULL : y;
+            if (timed) {
+                double d = uniform() < 0.02 ? -1.0 : (uniform() < 0.005 ? 3.0 : tr.dt * (0.2 + 2.8 * uniform()));
+                if (uniform() < 0.003) {
+                    d = 1e7; /* beyond the sub-step budget at any step the design allows here */
+                }
+                rc = rs_tracker_update_at(&tr, t + d, yp, out[0], out[1], out[2]);
+                if (rc == RS_OK) {
+                    t += d;
+                }
+            } else {
+                rc = rs_tracker_update(&tr, yp, out[0], out[1], out[2]);
+            }
+            check_outputs("tracker update", rc, out, n);
+            if (rc == RS_OK) {
+                rs_tracker_state_row(&tr, RS_TRK_JERK, jerk);
+                for (j = 0; j < n; ++j) {
+                    if (!within(out[1][j], vlo[j], vhi[j]) || !within(out[2][j], -am[j], am[j])
+                        || !within(jerk[j], -jj[j], jj[j])) {
+                        FAIL("tracker: limits broken on axis %d: v %g in [%g, %g], a %g <= %g, j %g <= %g\n", j,
+                             out[1][j], vlo[j], vhi[j], out[2][j], am[j], jerk[j], jj[j]);
+                    }
+                }
+            }
+        }
+        if (!known_code(rc)) {
+            FAIL("tracker: unknown code %d\n", rc);
+        }
+        if (rc != RS_OK) {
+            ++refused;
+            if (memcmp(&before, &tr, sizeof tr) != 0) {
+                FAIL("tracker: refused call %d (code %d) changed the object\n", c, rc);
+            }
+        } else {
+            ++accepted;
+        }
+    }
+}
+
 int main(int argc, char **argv)
 {
     FILE *f;
@@ -194,6 +301,8 @@ int main(int argc, char **argv)
         rng_state = seed;
         if (strcmp(kind, "generator") == 0) {
             fuzz_generator(calls);
+        } else if (strcmp(kind, "tracker") == 0) {
+            fuzz_tracker(calls);
         } else {
             fprintf(stderr, "unknown object %s\n", kind);
             return 2;

@@ -149,11 +149,135 @@ static void test_generator_closed_forms(void)
     CHECK(fabs(x2[0] - 2.0) < 5e-4);
 }
 
+static void test_tracker_errors(void)
+{
+    rs_tracker tr, fresh;
+    rs_tracker_options o;
+    double v[RS_MAX_AXES + 1] = {8, 8, 3, 8, 8}, a[RS_MAX_AXES + 1] = {3, 3, 2, 3, 3};
+    double j[RS_MAX_AXES + 1] = {4, 4, 4, 4, 4}, y[RS_MAX_AXES] = {0, 0, 0, 0}, x[RS_MAX_AXES], row[RS_MAX_AXES];
+    double bad[RS_MAX_AXES] = {8, 0.0, 3, 8}, v0[RS_MAX_AXES] = {7.9, 0, 0, 0}, a0[RS_MAX_AXES] = {2.9, 0, 0, 0};
+    double p[RS_TRK_N_PARAMS];
+    memset(&tr, 0x5A, sizeof tr);
+    REFUSED(tr, rs_tracker_init(NULL, 3, v, a, j, 0.01, NULL), RS_EINVAL);
+    REFUSED(tr, rs_tracker_init(&tr, 3, NULL, a, j, 0.01, NULL), RS_EINVAL);
+    REFUSED(tr, rs_tracker_init(&tr, 3, v, NULL, j, 0.01, NULL), RS_EINVAL);
+    REFUSED(tr, rs_tracker_init(&tr, 3, v, a, NULL, 0.01, NULL), RS_EINVAL);
+    CHECK(rs_tracker_options_default(NULL) == RS_EINVAL);
+    CHECK(rs_tracker_options_default(&o) == RS_OK && o.order == 4 && o.noise_std < 0.0 && o.vertical_axis == -1);
+    o.order = 5;
+    REFUSED(tr, rs_tracker_init_opt(&tr, 3, v, a, j, 0.01, NULL, &o), RS_EINVAL);
+    rs_tracker_options_default(&o);
+    o.nan_policy = 9;
+    REFUSED(tr, rs_tracker_init_opt(&tr, 3, v, a, j, 0.01, NULL, &o), RS_EINVAL);
+    rs_tracker_options_default(&o);
+    o.noise_std = NAN;
+    REFUSED(tr, rs_tracker_init_opt(&tr, 3, v, a, j, 0.01, NULL, &o), RS_EINVAL);
+    rs_tracker_options_default(&o);
+    o.bandwidth_ratio = 0.0;
+    REFUSED(tr, rs_tracker_init_opt(&tr, 3, v, a, j, 0.01, NULL, &o), RS_EINVAL);
+    rs_tracker_options_default(&o);
+    o.step = -1.0;
+    REFUSED(tr, rs_tracker_init_opt(&tr, 3, v, a, j, 0.01, NULL, &o), RS_EINVAL);
+    rs_tracker_options_default(&o);
+    o.snap_intensity = INFINITY;
+    REFUSED(tr, rs_tracker_init_opt(&tr, 3, v, a, j, 0.01, NULL, &o), RS_EINVAL);
+    REFUSED(tr, rs_tracker_init(&tr, 0, v, a, j, 0.01, NULL), RS_EAXES);
+    REFUSED(tr, rs_tracker_init(&tr, RS_MAX_AXES + 1, v, a, j, 0.01, NULL), RS_EAXES); /* too many axes */
+    rs_tracker_options_default(&o);
+    o.vertical_axis = 3;
+    REFUSED(tr, rs_tracker_init_opt(&tr, 3, v, a, j, 0.01, NULL, &o), RS_EAXES);
+    REFUSED(tr, rs_tracker_init(&tr, 3, bad, a, j, 0.01, NULL), RS_ELIMITS); /* bad limits */
+    REFUSED(tr, rs_tracker_init(&tr, 3, v, bad, j, 0.01, NULL), RS_ELIMITS);
+    bad[1] = NAN;
+    REFUSED(tr, rs_tracker_init(&tr, 3, v, a, bad, 0.01, NULL), RS_ELIMITS);
+    bad[1] = INFINITY;
+    REFUSED(tr, rs_tracker_init(&tr, 3, bad, a, j, 0.01, NULL), RS_ELIMITS);
+    REFUSED(tr, rs_tracker_init(&tr, 3, v, a, j, 0.0, NULL), RS_ELIMITS);
+    REFUSED(tr, rs_tracker_init(&tr, 3, v, a, j, NAN, NULL), RS_ELIMITS);
+    REFUSED(tr, rs_tracker_init(&tr, 3, v, a, j, 0.01, bad), RS_ELIMITS); /* x0 not finite */
+    rs_tracker_options_default(&o);
+    o.v_up_max = 2.0; /* vertical limits without a vertical axis */
+    REFUSED(tr, rs_tracker_init_opt(&tr, 3, v, a, j, 0.01, NULL, &o), RS_ELIMITS);
+    o.vertical_axis = 2;
+    o.v_down_max = -1.0;
+    REFUSED(tr, rs_tracker_init_opt(&tr, 3, v, a, j, 0.01, NULL, &o), RS_ELIMITS);
+    rs_tracker_options_default(&o);
+    o.step = 0.1; /* longer than A / (12 J) = 2 / 48 s */
+    REFUSED(tr, rs_tracker_init_opt(&tr, 3, v, a, j, 0.01, NULL, &o), RS_ESTEP);
+    REFUSED(tr, rs_tracker_init(&tr, 3, v, a, j, 1e6, NULL), RS_ESTEP); /* 2.4e7 steps per interval */
+    rs_tracker_options_default(&o);
+    o.v0 = v0;
+    o.a0 = a0; /* v = 7.9, a = 2.9 overshoots 8 by 2.9^2 / 8 */
+    REFUSED(tr, rs_tracker_init_opt(&tr, 3, v, a, j, 0.01, NULL, &o), RS_ESTATE);
+    a0[0] = 3.5; /* beyond accel_max */
+    v0[0] = 0.0;
+    REFUSED(tr, rs_tracker_init_opt(&tr, 3, v, a, j, 0.01, NULL, &o), RS_ESTATE);
+    REFUSED(tr, rs_tracker_update(&tr, y, x, NULL, NULL), RS_EINIT);
+    REFUSED(tr, rs_tracker_state_row(&tr, 0, row), RS_EINIT);
+    REFUSED(tr, rs_tracker_params(&tr, p), RS_EINIT);
+
+    CHECK(rs_tracker_init(&tr, 3, v, a, j, 0.01, NULL) == RS_OK);
+    fresh = tr;
+    REFUSED(tr, rs_tracker_update(NULL, y, x, NULL, NULL), RS_EINVAL);
+    REFUSED(tr, rs_tracker_update(&tr, NULL, x, NULL, NULL), RS_EINVAL);
+    REFUSED(tr, rs_tracker_state_row(&tr, RS_TRK_N_STATE, row), RS_EINVAL);
+    REFUSED(tr, rs_tracker_params(&tr, NULL), RS_EINVAL);
+    y[2] = NAN;
+    REFUSED(tr, rs_tracker_update(&tr, y, x, NULL, NULL), RS_ENAN);
+    y[2] = 0.0;
+    CHECK(rs_tracker_update(&tr, y, x, NULL, NULL) == RS_OK);
+    y[0] = -INFINITY; /* NaN samples under the raise policy */
+    REFUSED(tr, rs_tracker_update(&tr, y, x, NULL, NULL), RS_ENAN);
+    y[0] = 0.0;
+    REFUSED(tr, rs_tracker_update_at(&tr, 1.0, y, x, NULL, NULL), RS_ETIME);
+    tr = fresh;
+    CHECK(rs_tracker_update_at(&tr, 0.0, y, x, NULL, NULL) == RS_OK);
+    REFUSED(tr, rs_tracker_update(&tr, y, x, NULL, NULL), RS_ETIME);
+    REFUSED(tr, rs_tracker_update_at(&tr, -0.01, y, x, NULL, NULL), RS_ETIME);
+    REFUSED(tr, rs_tracker_update_at(&tr, NAN, y, x, NULL, NULL), RS_ETIME);
+    REFUSED(tr, rs_tracker_update_at(&tr, 1e6, y, x, NULL, NULL), RS_ESTEP); /* a too-long step */
+    CHECK(rs_tracker_update_at(&tr, 10.0, y, x, NULL, NULL) == RS_OK);     /* a gap of 10 s is integrated */
+    /* the hold policy: a NaN axis keeps its last valid value */
+    rs_tracker_options_default(&o);
+    o.nan_policy = RS_NAN_HOLD;
+    CHECK(rs_tracker_init_opt(&tr, 3, v, a, j, 0.01, NULL, &o) == RS_OK);
+    y[1] = NAN;
+    REFUSED(tr, rs_tracker_update(&tr, y, x, NULL, NULL), RS_ENAN); /* not the first sample */
+    y[1] = 1.0;
+    CHECK(rs_tracker_update(&tr, y, x, NULL, NULL) == RS_OK);
+    y[1] = NAN;
+    CHECK(rs_tracker_update(&tr, y, x, NULL, NULL) == RS_OK && tr.last_held == 1 && tr.held_count == 1);
+    CHECK(rs_tracker_state_row(&tr, RS_TRK_HELD, row) == RS_OK && row[1] == 1.0);
+}
+
+static void test_tracker_closed_forms(void)
+{
+    rs_tracker tr, other;
+    double v[2] = {5, 5}, a[2] = {3, 3}, j[2] = {4, 4}, y[2], x[2], dx[2], ddx[2], jr[2], ox[2];
+    int k;
+    /* tracker.py's example: a 2 m/s ramp is followed with no lag once settled, the jerk within its limit; a second
+     * object fed another signal in between changes nothing (no shared state) */
+    CHECK(rs_tracker_init(&tr, 2, v, a, j, 0.01, NULL) == RS_OK);
+    CHECK(rs_tracker_init(&other, 2, v, a, j, 0.01, NULL) == RS_OK);
+    for (k = 0; k < 3000; ++k) {
+        y[0] = 2.0 * (0.01 * k);
+        y[1] = -1.0;
+        CHECK(rs_tracker_update(&tr, y, x, dx, ddx) == RS_OK);
+        CHECK(rs_tracker_state_row(&tr, RS_TRK_JERK, jr) == RS_OK);
+        CHECK(fabs(jr[0]) <= 4.0 && fabs(ddx[0]) <= 3.0 && fabs(dx[0]) <= 5.0);
+        y[0] = 100.0 * sin(0.1 * k);
+        CHECK(rs_tracker_update(&other, y, ox, NULL, NULL) == RS_OK);
+    }
+    CHECK(fabs(x[0] - 2.0 * (0.01 * 2999)) < 1e-6 && fabs(dx[0] - 2.0) < 1e-6 && x[1] == -1.0);
+}
+
 int main(void)
 {
     test_strerror();
     test_generator_errors();
     test_generator_closed_forms();
+    test_tracker_errors();
+    test_tracker_closed_forms();
     if (failures) {
         fprintf(stderr, "%d failures\n", failures);
         return 1;
