@@ -36,7 +36,7 @@ $(O)/librefshaper.a: $(OBJ)
 	ar rcs $@ $(OBJ)
 
 $(O)/librefshaper.so: $(PIC)
-	$(CC) -shared -o $@ $(PIC) -lm
+	$(CC) $(CFLAGS) -shared -o $@ $(PIC) -lm
 
 $(O)/unit_tests: tests/unit_tests.c $(O)/librefshaper.a
 	$(CC) $(ALL_CFLAGS) -I. $< $(O)/librefshaper.a -lm -o $@
