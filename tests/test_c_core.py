@@ -395,6 +395,21 @@ def test_missions_through_both_bitwise(core, name):
         assert_bitwise(out[i], getattr(pg, nm), f"{name} generator {nm}")
 
 
+@pytest.fixture(scope="module")
+def clang_core(tmp_path_factory) -> rs_ctypes.Core:
+    need("clang")
+    return rs_ctypes.Core(rs_ctypes.build(tmp_path_factory.mktemp("c_core_clang"), cc="clang"))
+
+
+@pytest.mark.parametrize("seed", [0, 3, 7])
+def test_a_clang_build_gives_the_same_bits(clang_core, seed):
+    """The suite's library is built by the first compiler found (gcc here); clang's (-O2 -ffp-contract=off, its own
+    inlining and scheduling) computes the same numbers: a few tracker and generator cases through it."""
+    other = clang_core
+    test_tracker_equals_track_bitwise(other, seed)
+    test_tracker_stream_timed_and_nan_hold_bitwise(other, seed)
+    test_generator_equals_generate_bitwise(other, seed)
+
 def test_the_fixed_rate_loop_example_is_the_python_tracker(tmp_path):
     """c/examples/fixed_rate_loop.c: setpoints on stdin (a dropout as "nan"), the shaped reference on stdout, equal to
     rs.Tracker with the hold policy (printed with 17 digits: the same doubles)."""
