@@ -30,7 +30,7 @@
 #define RS_GEN_DEFAULT_STEP_EULER 0.0001
 #define RS_GEN_DEFAULT_STEP_RK4 0.001
 
-/* the tracking generator: state rows and parameter slots (its kernel module) */
+/* the tracking generator: state rows and parameter slots (its layout), the start-up buffer's length */
 #define RS_TRK_P 0
 #define RS_TRK_V 1
 #define RS_TRK_A 2
@@ -59,7 +59,6 @@
 #define RS_TRK_NSEEN 25
 #define RS_TRK_V0 26
 #define RS_TRK_PK 27
-#define RS_TRK_NBUF 24
 #define RS_TRK_BUF 43
 #define RS_TRK_BUFI 67
 #define RS_TRK_NFILT 91
@@ -81,6 +80,7 @@
 #define RS_TRK_C_MM 107
 #define RS_TRK_KW 108
 #define RS_TRK_N_STATE 109
+#define RS_TRK_NBUF 24
 #define RS_TRK_N_PARAMS 17
 #define RS_TRK_PAR_HMAX 0
 #define RS_TRK_PAR_NOISE 1
