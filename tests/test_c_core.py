@@ -11,6 +11,9 @@ unchanged; the C unit tests and the fuzz corpus run clean under AddressSanitizer
 
 from __future__ import annotations
 
+import ctypes
+import ctypes.util
+import math
 import os
 import re
 import shutil
@@ -137,6 +140,25 @@ def test_no_recursion_and_a_bounded_stack(tmp_path):
     public = [f for f in frame if f.startswith("rs_") and not f.startswith(("rs_gen_", "rs_trk_"))]
     worst = {f: deepest(f, ()) for f in public}
     assert max(worst.values()) < 4096, worst  # bytes of stack at -O0, the library's own frames (libm's aside)
+
+
+def test_numba_calls_the_same_libm_as_c():
+    """The premise of the bitwise equality: numba's math.exp, math.tanh, x ** y and math.sqrt give libm's results
+    (it calls the same library), checked on 20 000 values each against libm called from ctypes."""
+    from numba import njit
+
+    libm = ctypes.CDLL(ctypes.util.find_library("m"))
+    rng = np.random.default_rng(3)
+    x = np.concatenate([rng.normal(0, 3, 10000), np.exp(rng.uniform(-30, 30, 10000))])
+    fns = {"exp": (njit(lambda v: np.array([math.exp(-a) for a in v])), lambda a: libm.exp(-a)),
+           "tanh": (njit(lambda v: np.array([math.tanh(a) for a in v])), libm.tanh),
+           "pow": (njit(lambda v: np.array([abs(a) ** (1.0 / 6.0) for a in v])), lambda a: libm.pow(abs(a), 1.0 / 6.0)),
+           "sqrt": (njit(lambda v: np.array([math.sqrt(abs(a)) for a in v])), lambda a: libm.sqrt(abs(a)))}
+    for name in ("exp", "tanh", "pow", "sqrt"):
+        getattr(libm, name).restype = ctypes.c_double
+        getattr(libm, name).argtypes = [ctypes.c_double] * (2 if name == "pow" else 1)
+    for name, (jitted, c) in fns.items():
+        assert_bitwise(jitted(x), np.array([c(float(a)) for a in x]), f"numba {name} vs libm")
 
 
 # ------------------------------------------------------------------------------------------- the generator
