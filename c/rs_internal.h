@@ -61,7 +61,7 @@ int rs_sample_check(const double *sample, int n_axes, long n_seen, int nan_polic
 /* the sigmoid generator's kernel (generator.c, mirrors refshaper/_kernels/sigmoid_generator.py) */
 void rs_gen_step(double *st, int n_axes, const double *y, double dt, const double *p);
 
-/* the tracking generator's kernel (tracker_*.c, mirrors refshaper/_kernels/tracker_chain.py) */
+/* the tracking generator's kernel (tracker_*.c, mirror refshaper/methods/tracker/_*_kernel.py) */
 void rs_trk_init(double *st, int n_axes, const double *y, const double *p);
 void rs_trk_step(double *st, int n_axes, const double *y, double dt, const double *p);
 double rs_trk_v_stop(double v, double a, double jmax, double hmax);

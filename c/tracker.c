@@ -1,5 +1,5 @@
 /*
- * tracker.c -- mirrors the faces of the tracker's kernel (step, init): one sample, predicted and tracked.
+ * tracker.c -- mirrors refshaper/methods/tracker/_tracker_kernel.py (step, init): one sample, predicted and tracked.
  */
 #include "tracker_kernel.h"
 

@@ -1,5 +1,5 @@
 /*
- * tracker_law.c -- mirrors the nested law of the tracker's kernel (_capped, _capped_jerk, _fill_cache, _cache,
+ * tracker_law.c -- mirrors refshaper/methods/tracker/_law_kernel.py (_capped, _capped_jerk, _fill_cache, _cache,
  * integrate): v_cmd, a_cmd, the nominal jerk, the safety filter's verdict and the exact advance for a constant jerk
  * over each integration step (docs/tracker.md, section 3). The axes go stage by stage, as in the kernel.
  */

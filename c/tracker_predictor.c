@@ -1,5 +1,5 @@
 /*
- * tracker_predictor.c -- mirrors the prediction of the tracker's kernel (_root8, fading_gains, fading_gains3,
+ * tracker_predictor.c -- mirrors refshaper/methods/tracker/_predictor_kernel.py (_root8, fading_gains, fading_gains3,
  * innovation_ratio, innovation_ratio3, _predict, _kf_prior, _kf_predict, _kf_predict3, _kf_correct, _replay, _noise,
  * _correct, estimate): the observer of the target on the chain of integrators, its Kalman start-up, the noise
  * estimate from third differences and the innovation gate (docs/tracker.md, section 4).

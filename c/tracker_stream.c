@@ -1,5 +1,5 @@
 /*
- * tracker_stream.c -- the streaming face of the tracking generator: mirrors refshaper.tracker (design, the limits
+ * tracker_stream.c -- the streaming face of the tracking generator: mirrors methods/tracker (design, the limits
  * per axis of refshaper.Limits.per_axis, admissible, initial_state, check_interval) and the streaming rules of
  * KernelStream, on the kernel of tracker.c. Every check comes before any write.
  */
