@@ -3,7 +3,8 @@
  *
  * One axis is dx1/dt = x2, dx2/dt = accel(x1, x2, chi); state rows RS_GEN_X1, RS_GEN_X2, RS_GEN_DX2 (accel at the
  * last sample, which doubles as the first stage of the next step), RS_GEN_HELD (the last sample); parameters
- * RS_GEN_PAR_M1 .. RS_GEN_PAR_K2 (the gains), RS_GEN_PAR_STEP (the largest step), RS_GEN_PAR_CODE (scheme + hold, stepping.h).
+ * RS_GEN_PAR_M1 .. RS_GEN_PAR_K2 (the gains), RS_GEN_PAR_STEP (the largest step), RS_GEN_PAR_CODE (scheme + hold,
+ * stepping.h).
  */
 #include "rs_internal.h"
 #include "stepping.h"
@@ -68,6 +69,6 @@ void rs_gen_step(double *st, int n_axes, const double *y, double dt, const doubl
     int code = (int)p[RS_GEN_PAR_CODE];
     double h;
     long n_sub = rs_substeps(dt, p[RS_GEN_PAR_STEP], &h);
-    advance(st, n_axes, y, n_sub, h, p[RS_GEN_PAR_M1], p[RS_GEN_PAR_K1], p[RS_GEN_PAR_M2], p[RS_GEN_PAR_K2], (code & 1) != 0,
-            (code & 2) != 0);
+    advance(st, n_axes, y, n_sub, h, p[RS_GEN_PAR_M1], p[RS_GEN_PAR_K1], p[RS_GEN_PAR_M2], p[RS_GEN_PAR_K2],
+            (code & 1) != 0, (code & 2) != 0);
 }

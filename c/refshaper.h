@@ -77,8 +77,9 @@ const char *rs_strerror(int code);
 #define RS_ZOH 1    /**< zero-order hold (the previous sample over the interval, Simulink's) */
 
 /* ------------------------------------------------------------------------------------------ generator */
-/** The paper's sigmoid generator (30)/(40), per axis dx1/dt = x2, dx2/dt = -m2 s(k2 e2) - m1 k1 (1 - s^2(k1 e1)) x2 / 2,
- *  e1 = x1 - chi, e2 = x2 + m1 s(k1 e1), s(x) = tanh(x / 2); outputs x1, x2 and dx2 at each sample. */
+/** The paper's sigmoid generator (30)/(40), per axis dx1/dt = x2,
+ *  dx2/dt = -m2 s(k2 e2) - m1 k1 (1 - s^2(k1 e1)) x2 / 2, e1 = x1 - chi, e2 = x2 + m1 s(k1 e1), s(x) = tanh(x / 2);
+ *  outputs x1, x2 and dx2 at each sample. */
 typedef struct rs_generator_options {
     int method;        /**< RS_EULER (default) or RS_RK4 */
     int hold;          /**< RS_LINEAR (default) or RS_ZOH */

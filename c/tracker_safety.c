@@ -1,7 +1,7 @@
 /*
  * tracker_safety.c -- mirrors refshaper/methods/tracker/_safety_filter_kernel.py (safe_jerk, _clip_or_bisect,
- * _bisect; the small functions are in tracker_safety.h): the jerk closest to the nominal one whose step stays in the invariant set S
- * (docs/tracker.md, section 2).
+ * _bisect; the small functions are in tracker_safety.h): the jerk closest to the nominal one whose step stays in the
+ * invariant set S (docs/tracker.md, section 2).
  */
 #include "tracker_safety.h"
 
