@@ -34,7 +34,7 @@ from pathlib import Path
 import numpy as np
 
 import refshaper as rs
-from refshaper._markdown import replace_block
+from refshaper.output.markdown import replace_block
 
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT / "c"))
