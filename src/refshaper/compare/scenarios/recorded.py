@@ -8,19 +8,21 @@ from __future__ import annotations
 import csv
 import math
 import os
+from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
 
 from ...errors import BoundsError, InputError, RefshaperError
 from ...limits import Limits
+from ...missions.readers.rosbag import read_rosbag
 from ...missions.smooth import load_input
 from ...missions.timing import time_parametrise
 from ...vehicle import DEFAULT_VEHICLE
 from .scenario import SAMPLE_PERIOD, Scenario, _constant_velocity_stretch, _split_record, data_dir
 from .truth import _reference_error, derive_bounds, reference_derivatives
 
-__all__ = ["tum", "missions", "from_csv", "input_limits", "MAX_RECORD_BYTES", "MAX_RECORD_SAMPLES",
+__all__ = ["tum", "missions", "from_csv", "from_bag", "BagInput", "input_limits", "MAX_RECORD_BYTES", "MAX_RECORD_SAMPLES",
            "MAX_RECORD_MAGNITUDE", "MIN_RECORD_INTERVAL", "MIN_RECORD_SPEED"]
 
 _TUM_FILE = Path("trajectories") / "tum_freiburg1_xyz_groundtruth.txt"
@@ -84,7 +86,7 @@ def missions(*, data: Path | None = None, dt: float = SAMPLE_PERIOD) -> tuple[li
                  f"(default {veh.default_speed:g} m/s), X2 = {tp.ref_speed_max:.3g} m/s; vehicle {veh.name!r} limits",
                  "clean polyline input; true acceleration 0 between corners",
                  "tight limits: the corners need an infinite acceleration, every method must round them",
-                 "closed loop: the point-mass multicopter of refshaper.multicopter (PX4's gains and limits)")
+                 "closed loop: the point-mass multicopter of refshaper.vehicles.multicopter (PX4's gains and limits)")
         name = "mission_" + path.stem.replace("-", "_")
         out.append(_split_record(name, f"mission {path.name}", t, x.copy(), x, dx, np.zeros_like(x), bounds, notes,
                                  corners=corners, stretch=_constant_velocity_stretch(t, dx), kind="clean",
@@ -113,7 +115,8 @@ def _record_text(p: Path) -> str:
     try:
         size = p.stat().st_size
         if p.is_dir():
-            raise InputError(f"{p}: is a directory: give a CSV file with the header t,x,y,z[,vx,vy,vz]")
+            raise InputError(f"{p}: is a directory, not a ROS 2 bag (no metadata.yaml): give a CSV file with the "
+                             "header t,x,y,z[,vx,vy,vz] or a ROS bag")
         if size > MAX_RECORD_BYTES:
             raise InputError(f"{p}: {size} bytes is larger than a record can be ({MAX_RECORD_BYTES} bytes, "
                              f"{MAX_RECORD_SAMPLES} samples): cut or decimate it")
@@ -188,16 +191,52 @@ def from_csv(path: str | os.PathLike, *, seed: int = 0, vehicle=None) -> Scenari
                 else f"less than {MIN_RECORD_INTERVAL:g} s after the previous")
         raise InputError(f"{p}: line {rows[k + 1][0]}: time t = {float(t[k])!r} is {what} ({float(t[k - 1])!r} "
                          "before it): sort, de-duplicate or resample the samples")
+    return _record(p, p.name, a[:, 0], a[:, 1:4], a[:, 4:7] if has_v else None, seed=seed, vehicle=vehicle)
+
+
+@dataclass(frozen=True)
+class BagInput:
+    """A ``--input`` record that is a topic of a ROS bag (``--topic``, ``--frame``): what the comparison's workers
+    read again, each in its own process."""
+
+    path: str
+    topic: str | None = None
+    frame: str | None = None
+
+
+def from_bag(source: BagInput, *, seed: int = 0, vehicle=None) -> Scenario:
+    """A topic of a ROS bag as a user's record (:func:`refshaper.missions.readers.rosbag.read_rosbag`): the positions
+    in the frame's ENU axes as ``x, y, z`` (z up), the header stamps as ``t``, an Odometry's velocity (rotated into
+    the frame) as the true velocity; the checks of :func:`from_csv` (at least 20 messages, at most
+    :data:`MAX_RECORD_SAMPLES`, a record that moves)."""
+    stream = read_rosbag(source.path, topic=source.topic, frame=source.frame)
+    p = Path(source.path)
+    if len(stream) > MAX_RECORD_SAMPLES:
+        raise InputError(f"{stream.source}: {len(stream)} messages, more than {MAX_RECORD_SAMPLES}, the most the "
+                         "comparison takes (it tunes every method on the record): cut or decimate the bag")
+    if len(stream) < 20:
+        raise InputError(f"{stream.source}: needs at least 20 messages, got {len(stream)}")
+    vel = stream.enu_velocity()
+    if vel is not None and not np.abs(vel).max() <= MAX_RECORD_MAGNITUDE:
+        raise InputError(f"{stream.source}: a velocity beyond +-{MAX_RECORD_MAGNITUDE:g} m/s: the record must be in m/s")
+    name = f"{p.name} [{stream.topic}]"
+    return _record(p, name, stream.t, stream.enu(), vel, seed=seed, vehicle=vehicle, notes=stream.notes)
+
+
+def _record(p: Path, name: str, t, pos, vel, *, seed: int, vehicle, notes=()) -> Scenario:
+    """The ``input`` scenario of a record: times (s, strictly increasing), positions (m) and optionally the true
+    velocity (m/s), columns ``x, y, z`` with ``z`` up."""
     t = t - t[0]
-    pos = a[:, 1:4]
+    has_v = vel is not None
     x, dx, ddx, res_std = reference_derivatives(t, pos)
-    notes = [f"{p.name}: {t.size} samples, {t[-1]:.2f} s", f"truth x: cubic smoothing spline (GCV), residual std {res_std:.3g}"]
+    notes = [f"{name}: {t.size} samples, {t[-1]:.2f} s", *notes,
+             f"truth x: cubic smoothing spline (GCV), residual std {res_std:.3g}"]
     if has_v:
-        dx = a[:, 4:7]
+        dx = vel
         from scipy.interpolate import make_smoothing_spline
 
         ddx = np.column_stack([make_smoothing_spline(t, dx[:, j]).derivative(1)(t) for j in range(3)])
-        notes.append("truth dx: the file's vx,vy,vz; truth ddx: derivative of a smoothing spline of them")
+        notes.append("truth dx: the record's velocity (vx,vy,vz); truth ddx: derivative of a smoothing spline of it")
     else:
         ex, edx, eddx = _reference_error(t, res_std, float(np.sqrt(np.mean(dx**2))), seed)
         notes.append(f"truth dx, ddx: spline derivatives; their error on a synthetic twin: dx {edx:.3g}, ddx {eddx:.3g} RMSE")
@@ -225,7 +264,7 @@ def from_csv(path: str | os.PathLike, *, seed: int = 0, vehicle=None) -> Scenari
                  + f"; the sigmoid generators' V_bar = {bounds.v_max:.3g} m/s, 3gU = {bounds.accel_max:.3g} m/s^2, "
                  f"U_bar = {bounds.overload_rate_max:.3g} g/s; X2 = {x2:.3g} m/s from the record")
     notes.append(bnote)
-    return _split_record("input", f"user file {p.name}", t, pos, x, dx, ddx, bounds, notes, limits=limits)
+    return _split_record("input", f"user file {name}", t, pos, x, dx, ddx, bounds, notes, limits=limits)
 
 
 def input_limits(vehicle) -> Limits:
