@@ -13,7 +13,7 @@ name            what
 ``sine_noisy``  the same plus the paper's noise
 ``tum``         TUM RGB-D freiburg1_xyz motion-capture positions (100 Hz), truth by a smoothing spline
 ``mission_*``   each readable mission of ``missions/``, flown at the plan's cruise speed (100 Hz)
-``input``       a user's CSV (``t,x,y,z`` and optional ``vx,vy,vz``), via ``--input``
+``input``       a user's CSV (``t,x,y,z`` and optional ``vx,vy,vz``) or a topic of a ROS bag, via ``--input``
 =============== =================================================================================
 
 By kind, one module each: :mod:`.scenario` (the case, the shared limits and noise), :mod:`.synthetic`,
@@ -29,7 +29,7 @@ from pathlib import Path
 from ...errors import InputError
 from .literature import mojallizadeh, pynumdiff
 from .recorded import (MAX_RECORD_BYTES, MAX_RECORD_MAGNITUDE, MAX_RECORD_SAMPLES, MIN_RECORD_INTERVAL, MIN_RECORD_SPEED,
-                       from_csv, input_limits, missions, tum)
+                       BagInput, from_bag, from_csv, input_limits, missions, tum)
 from .scenario import COMPARISON_BOUNDS, NOISE_VARIANCE, SAMPLE_PERIOD, Scenario, bounds_of, data_dir
 from .synthetic import TIGHT_LIMITS, paper, random_polyline, sine
 from .truth import derive_bounds, reference_derivatives
@@ -53,6 +53,8 @@ __all__ = [
     "tum",
     "missions",
     "from_csv",
+    "from_bag",
+    "BagInput",
     "reference_derivatives",
     "random_polyline",
     "derive_bounds",
@@ -86,6 +88,8 @@ def build(name: str, *, seed: int = 0, data: Path | None = None, input_path=None
     if name == "input":
         if input_path is None:
             raise InputError("--scenario input needs --input FILE.csv")
+        if isinstance(input_path, BagInput):
+            return [from_bag(input_path, seed=seed, vehicle=vehicle)], []
         return [from_csv(input_path, seed=seed, vehicle=vehicle)], []
     if name in ("paper_clean", "paper_noisy", "paper_tight_clean", "paper_tight_noisy"):
         return [paper(noisy=name.endswith("noisy"), seed=seed, tight="tight" in name)], []
