@@ -13,6 +13,8 @@ from pathlib import Path
 
 import numpy as np
 
+from ..._kernels import smoothing_spline
+from ..._validation import bad_cell
 from ...errors import BoundsError, InputError, RefshaperError
 from ...limits import Limits
 from ...missions.readers.rosbag import read_rosbag
@@ -110,6 +112,20 @@ MIN_RECORD_INTERVAL = 1e-9
 MIN_RECORD_SPEED = 1e-6
 
 
+#: What ``compare --input`` takes, as a refusal says it.
+RECORD_FORMAT = "compare --input takes a CSV record with the header t,x,y,z[,vx,vy,vz]"
+
+
+def _not_a_record(p: Path, data: bytes) -> None:
+    """Refuse a mission or a PX4 log given as a record, pointing to the command that reads it."""
+    head, suffix = data[:64].lstrip(), p.suffix.lower()
+    if head.startswith(b"ULog") or suffix == ".ulg":
+        raise InputError(f"{p}: a PX4 log, not a record: use refshaper smooth {p.name} --out DIR (its setpoints "
+                         f"within the limits) or refshaper replay {p.name} --out DIR; {RECORD_FORMAT}")
+    if head.startswith((b"{", b"QGC WPL")) or suffix in (".plan", ".waypoints", ".mission"):
+        raise InputError(f"{p}: a mission, not a record: use refshaper smooth {p.name} --out DIR; {RECORD_FORMAT}")
+
+
 def _record_text(p: Path) -> str:
     """The text of a record file, refusing what is not a UTF-8 text file of a sensible size, in one line."""
     try:
@@ -123,6 +139,7 @@ def _record_text(p: Path) -> str:
         data = p.read_bytes()
     except OSError as exc:
         raise InputError(f"{p}: cannot read the input file: {exc.strerror or exc}") from None
+    _not_a_record(p, data)
     try:
         text = data.decode("utf-8-sig")
     except UnicodeDecodeError as exc:
@@ -135,15 +152,38 @@ def _record_text(p: Path) -> str:
     return text
 
 
+#: Records already built in this process (and in the workers it forks), by file identity, seed and vehicle: the
+#: command builds the scenario for its report and the comparison's task builds it again (a 90 s record at 200 Hz
+#: costs 6 smoothing splines of 18000 samples).
+_BUILT: dict[tuple, Scenario] = {}
+
+
 def from_csv(path: str | os.PathLike, *, seed: int = 0, vehicle=None) -> Scenario:
     """A user's record: columns ``t,x,y,z`` and optional ``vx,vy,vz`` (taken as the true velocity).
 
     Refused with an :class:`InputError` naming the file and line: a file that is not UTF-8 CSV text, more than
     :data:`MAX_RECORD_SAMPLES` samples, a missing column, a non-numeric or non-finite value, a value beyond
     :data:`MAX_RECORD_MAGNITUDE` (not SI units), times not increasing by at least :data:`MIN_RECORD_INTERVAL`,
-    fewer than 20 samples, a record that does not move.
+    fewer than 20 samples, a record that does not move. A record built before in this process (the same file,
+    unchanged: path, size and modification time; the same seed and vehicle) is not built again.
     """
     p = Path(path)
+    try:
+        st = p.stat()
+        key: tuple | None = (str(p.resolve()), st.st_size, st.st_mtime_ns, seed, vehicle)
+        hash(key)
+    except (OSError, TypeError):
+        key = None
+    if key is not None and key in _BUILT:
+        return _BUILT[key]
+    sc = _from_csv(p, seed=seed, vehicle=vehicle)
+    if key is not None:
+        _BUILT.clear()  # one record at a time: a command compares one
+        _BUILT[key] = sc
+    return sc
+
+
+def _from_csv(p: Path, *, seed: int, vehicle) -> Scenario:
     text = _record_text(p)
     lines = [(n, line) for n, line in enumerate(text.splitlines(), start=1)
              if line.strip() and not line.lstrip().startswith("#")]
@@ -160,7 +200,10 @@ def from_csv(path: str | os.PathLike, *, seed: int = 0, vehicle=None) -> Scenari
     head = [h.strip().lower() for h in rows[0][1]]
     for col in ("t", "x", "y", "z"):
         if col not in head:
-            raise InputError(f"{p}: column {col!r} is missing: the header must name t,x,y,z (and optionally vx,vy,vz)")
+            waypoints = col == "t" and all(c in head for c in ("x", "y", "z"))
+            raise InputError(f"{p}: column {col!r} is missing: the header must name t,x,y,z (and optionally vx,vy,vz)"
+                             + ("; a CSV of waypoints (x,y,z without times) is a mission: use refshaper smooth "
+                                f"{p.name} --out DIR" if waypoints else ""))
     has_v = all(c in head for c in ("vx", "vy", "vz"))
     if not has_v and any(c in head for c in ("vx", "vy", "vz")):
         raise InputError(f"{p}: give all of vx,vy,vz or none of them")
@@ -168,14 +211,18 @@ def from_csv(path: str | os.PathLike, *, seed: int = 0, vehicle=None) -> Scenari
     idx = [head.index(c) for c in cols]
     data = []
     for n, row in rows[1:]:
-        try:
-            vals = [float(row[i]) for i in idx]
-        except (IndexError, ValueError):
+        if len(row) <= max(idx):
             raise InputError(f"{p}: line {n}: expected numbers in columns {','.join(cols)}, "
-                             f"got {','.join(row)[:80]!r}") from None
-        for c, v in zip(cols, vals):
+                             f"got {','.join(row)[:80]!r}")
+        vals = []
+        for c, i in zip(cols, idx):
+            try:
+                vals.append(float(row[i]))
+            except ValueError:
+                raise bad_cell(p, n, c, row[i]) from None
+        for c, v, i in zip(cols, vals, idx):
             if not math.isfinite(v):
-                raise InputError(f"{p}: line {n}: column {c} is not finite ({v}): remove or fill the sample")
+                raise bad_cell(p, n, c, row[i])
             if abs(v) > MAX_RECORD_MAGNITUDE:
                 raise InputError(f"{p}: line {n}: column {c} = {v:g} is beyond +-{MAX_RECORD_MAGNITUDE:g}: the record "
                                  "must be in s, m and m/s")
@@ -233,9 +280,7 @@ def _record(p: Path, name: str, t, pos, vel, *, seed: int, vehicle, notes=()) ->
              f"truth x: cubic smoothing spline (GCV), residual std {res_std:.3g}"]
     if has_v:
         dx = vel
-        from scipy.interpolate import make_smoothing_spline
-
-        ddx = np.column_stack([make_smoothing_spline(t, dx[:, j]).derivative(1)(t) for j in range(3)])
+        ddx = np.column_stack([smoothing_spline.smooth(t, dx[:, j])[1] for j in range(3)])
         notes.append("truth dx: the record's velocity (vx,vy,vz); truth ddx: derivative of a smoothing spline of it")
     else:
         ex, edx, eddx = _reference_error(t, res_std, float(np.sqrt(np.mean(dx**2))), seed)
