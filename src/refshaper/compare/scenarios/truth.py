@@ -8,6 +8,7 @@ import math
 
 import numpy as np
 
+from ..._kernels import smoothing_spline
 from ...bounds import Bounds
 from ...constants import GRAVITY
 from ...errors import BoundsError, InputError
@@ -20,17 +21,18 @@ __all__ = ["reference_derivatives", "derive_bounds"]
 def reference_derivatives(t: np.ndarray, y: np.ndarray):
     """Non-causal reference x, dx, ddx of noisy samples: a cubic smoothing spline per axis.
 
-    ``scipy.interpolate.make_smoothing_spline`` with its smoothing parameter chosen by generalised
-    cross-validation (GCV); derivatives are those of the spline. Returns ``(x, dx, ddx, residual_std)``.
+    The natural cubic smoothing spline with its smoothing parameter chosen by generalised cross-validation (GCV),
+    in Reinsch's form, O(n) per trial parameter (:mod:`refshaper._kernels.smoothing_spline`); derivatives are those
+    of the spline. At the same parameter it is ``scipy.interpolate.make_smoothing_spline``'s spline (to 1e-8 on a
+    test record, ``tests/test_smoothing_spline.py``), which spends O(n) Python steps per trial parameter (8 s of CPU
+    for one axis of 18000 samples). Returns ``(x, dx, ddx, residual_std)``.
     """
-    from scipy.interpolate import make_smoothing_spline
-
     xs, dxs, ddxs = [], [], []
     for j in range(y.shape[1]):
-        spl = make_smoothing_spline(t, y[:, j])
-        xs.append(spl(t))
-        dxs.append(spl.derivative(1)(t))
-        ddxs.append(spl.derivative(2)(t))
+        xj, dxj, ddxj, _ = smoothing_spline.smooth(t, y[:, j])
+        xs.append(xj)
+        dxs.append(dxj)
+        ddxs.append(ddxj)
     x, dx, ddx = (np.column_stack(a) for a in (xs, dxs, ddxs))
     return x, dx, ddx, float(np.std(y - x))
 
