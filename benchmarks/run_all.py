@@ -52,13 +52,13 @@ import numba  # noqa: E402
 import refshaper  # noqa: E402
 import refshaper.methods  # noqa: E402
 from refshaper import closed_loop as cl  # noqa: E402
-from refshaper import generator as gen  # noqa: E402
+from refshaper.methods.generator import generator as gen  # noqa: E402
 from refshaper._kernels import loop as loop_kernel  # noqa: E402
-from refshaper._kernels import sigmoid_generator as gen_kernel  # noqa: E402
+from refshaper.methods.generator import _generator_kernel as gen_kernel  # noqa: E402
 from refshaper._kernels.contract import STREAM_SIGNATURE  # noqa: E402
-from refshaper.batch import generate_many  # noqa: E402
+from refshaper.methods.generator.generator_batch import generate_many  # noqa: E402
 from refshaper.experiments import load_experiment, reference_signal, run_experiment  # noqa: E402
-from refshaper.integrators import substeps  # noqa: E402
+from refshaper.contract.integrators import substeps  # noqa: E402
 
 #: The source tree measured: the one this process imported refshaper from; subprocesses get the same.
 SRC = Path(refshaper.__file__).resolve().parents[1]
@@ -193,7 +193,7 @@ def c_gen_state(first: np.ndarray) -> np.ndarray:
 
 def c_plan(n: int, dt: float, step: float) -> tuple[np.ndarray, np.ndarray]:
     """Sub-steps and their length before each of ``n`` samples every ``dt`` (none before the first), for the C
-    loop: the plan the kernel makes itself (``refshaper.integrators.substeps``)."""
+    loop: the plan the kernel makes itself (``refshaper.contract.integrators.substeps``)."""
     m, h = substeps(dt, step)
     n_sub = np.full(n, m, dtype=np.int64)
     hk = np.full(n, h)
@@ -745,7 +745,7 @@ def report_single(s, compiler) -> list[str]:
          "explicit Euler with one step of 1e-4 s per sample. ns per step (all three axes), best of "
          f"{s['rep']} calls each, the implementations called in turn; process CPU time and wall time.", "",
          "| implementation | CPU ns/step | wall ns/step |", "|---|---:|---:|",
-         row("refshaper kernel `_kernels.sigmoid_generator.run` (state and output arrays made beforehand)", g["kernel"]),
+         row("refshaper kernel `methods.generator._generator_kernel.run` (state and output arrays made beforehand)", g["kernel"]),
          row("refshaper public call `refshaper.generate(gains, chi, dt)` (checks, allocation, the `Series`)",
              g["generate"]),
          row("C: `gen_run_sample_major`, the three axes stepped together in one loop", g["c_sample_major"]),
@@ -789,7 +789,7 @@ def report_single(s, compiler) -> list[str]:
 
 
 def report_batch(batch, capacity) -> list[str]:
-    L = ["## Batch: many independent channels (`refshaper.batch.generate_many`)", "",
+    L = ["## Batch: many independent channels (`refshaper.methods.generator.generator_batch.generate_many`)", "",
          "ns per channel-step (wall); 100 Euler steps of 1e-4 s per sample, the sample held over them (zero-order "
          "hold); the C loop is the same sample-major loop on one core.", "",
          "| channels | samples | C loop, 1 core | numba, 1 thread | numba, 2 threads | numba 1 thread / C | speed-up 1 -> 2 | cores the 2-thread run got (CPU/wall) |",

@@ -8,7 +8,7 @@ dt = 0.01 s, under the limits of a small vehicle (v 5 m/s, a 3 m/s^2, jerk 4 m/s
 
 Opponents:
 * Ruckig community edition online: each new sample is the target position with target velocity and acceleration
-  0, the same per-axis limits, Synchronization.No (as refshaper.baselines.ruckig_online);
+  0, the same per-axis limits, Synchronization.No (as refshaper.methods.baselines.ruckig_online);
 * the paper's generator (30) with gains synthesize(Bounds(v_max, A/(3 g), sqrt(3) J / g, X2 = 0.7 v_max),
   guarantee="any_input"), when (33) has a solution for these limits.
 
@@ -33,7 +33,7 @@ import numpy as np
 
 import refshaper as rs
 from refshaper._markdown import replace_block
-from refshaper.baselines.ruckig_online import RuckigOnline
+from refshaper.methods.baselines.ruckig_online import RuckigOnline
 from refshaper.constants import GRAVITY
 from refshaper.limits import rate
 from refshaper.references import TRACKING_SIGNALS, tracking_signal

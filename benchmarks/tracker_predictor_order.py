@@ -38,8 +38,8 @@ from refshaper.methods.tracker import _tracker_layout as L
 from refshaper.compare import scenarios, tuning
 from refshaper.compare.comparison import score
 from refshaper.compare.error_metrics import rmse
-from refshaper.estimator import intervals_of
-from refshaper.series import Series
+from refshaper.contract import intervals_of
+from refshaper.contract.series import Series
 
 ROOT = Path(__file__).resolve().parents[1]
 ORDERS = (3, 4)

@@ -15,7 +15,7 @@ from hypothesis import strategies as st
 
 from refshaper import Bounds, BoundsError, Gains, SigmoidGenerator, check_gains, generate, synthesize
 from refshaper.limits import LIMIT_RTOL
-from refshaper.synthesis import any_input_step
+from refshaper.methods.generator.synthesis import any_input_step
 
 KINDS = ("steps", "noise", "outliers", "fast_ramp", "nan_bursts", "jittered")
 

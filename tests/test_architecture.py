@@ -1,9 +1,13 @@
-"""The package's layout, enforced: no import circle at any level, the layers, unique file names, a light import.
+"""The package's layout, enforced: no import circle at any level, the rooms and the imports allowed between them,
+unique file names, a light import.
 
-The layers (``docs/architecture.md``): the private kernels (``refshaper._kernels``), the core (the top-level modules
-of ``refshaper`` and ``refshaper.baselines``), the applications (``experiments``, ``compare``, ``missions``) and the
-command line (``commands``, ``cli``). A layer imports only from the layers before it. Every import counts, at module
-level or inside a function, relative or absolute: a function-level import hides a circle, it does not remove it.
+The rooms (``docs/architecture.md``), lowest first: the kernels (``refshaper._kernels`` and every ``_<name>_kernel.py``
+/ ``_<name>_layout.py`` beside the module it serves), the foundation (the modules at the package root, ``output/``),
+the estimator contract (``contract/``), the methods (``methods/``), the vehicles, ``interop``, the applications
+(``experiments``, ``compare``, ``missions``) and the command line (``commands``, ``cli``). A room imports only from
+itself and the rooms below it; a method's room never reaches into another room's kernels. Every import counts, at
+module level or inside a function, relative or absolute: a function-level import hides a circle, it does not
+remove it.
 """
 
 from __future__ import annotations
@@ -136,17 +140,27 @@ def is_kernel(name: str) -> bool:
         last.startswith("_") and (last.endswith("_kernel") or last.endswith("_layout")))
 
 
+#: The vehicle models and the closed loop (22b moves them into vehicles/; until then they are root modules).
+VEHICLES = ("vehicles", "vehicle", "plant", "controller", "closed_loop", "multicopter")
+
+
 def _layer(name: str) -> str:
+    """The room of module ``name`` (the rows of ``ALLOWED``)."""
     parts = name.split(".")
     if len(parts) == 1:
-        return "core"  # refshaper/__init__.py
+        return "namespace"  # refshaper/__init__.py, the lazy public namespace
     if is_kernel(name):
         return "kernels"
-    if parts[1] in APPLICATIONS:
+    top = parts[1]
+    if top in ("contract", "methods", "interop"):
+        return top
+    if top in VEHICLES:
+        return "vehicles"
+    if top in APPLICATIONS or top == "reliability":
         return "application"
-    if parts[1] in COMMAND_LINE:
+    if top in COMMAND_LINE:
         return "command line"
-    return "core"  # the top-level modules and refshaper.baselines
+    return "foundation"  # the other modules at the root (errors, limits, ...) and output/
 
 
 def _where(e: Edge) -> str:
@@ -160,7 +174,7 @@ def test_the_walk_sees_every_kind_of_import():
     assert ("refshaper.experiments.sweep", "refshaper.errors", False) in edges  # from ..errors import ...
     assert ("refshaper.compare.tuning", "refshaper.compare", False) in edges  # from . import METHODS (a name)
     assert ("refshaper.compare.tuning", "refshaper.compare.error_metrics", False) in edges  # (a module)
-    assert ("refshaper.generator", "refshaper.gains", True) in edges  # inside SigmoidGenerator.example
+    assert ("refshaper.methods.generator.generator", "refshaper.methods.generator.gains", True) in edges  # in a function
 
 
 def test_find_cycle_reports_the_circle():
@@ -174,18 +188,37 @@ def test_no_import_circle_at_any_level():
 
 
 # --- (b) layers -------------------------------------------------------------------------------------------
-ALLOWED = {
-    "kernels": {"kernels"},
-    "core": {"kernels", "core"},
-    "application": {"kernels", "core", "application"},
-    "command line": {"kernels", "core", "application", "command line"},
-}
+_ORDER = ("kernels", "foundation", "contract", "methods", "vehicles", "interop", "application", "command line")
+ALLOWED = {room: set(_ORDER[: i + 1]) for i, room in enumerate(_ORDER)}
+ALLOWED["namespace"] = set(_ORDER) - {"application", "command line"}  # refshaper/__init__.py names the core
+ALLOWED["application"].add("namespace")  # ... which the applications and the command line may read
+ALLOWED["command line"].add("namespace")
 
 
 @pytest.mark.parametrize("layer", list(ALLOWED))
 def test_each_layer_imports_only_from_the_layers_below(layer):
     bad = [_where(e) for e in EDGES if _layer(e.source) == layer and _layer(e.target) not in ALLOWED[layer]]
     assert not bad, f"the {layer} layer imports from a layer above it:\n" + "\n".join(bad)
+
+
+def _method_room(name: str) -> str | None:
+    parts = name.split(".")
+    return parts[2] if len(parts) > 3 and parts[1] == "methods" else None
+
+
+def test_a_method_room_reaches_into_no_other_rooms_kernel():
+    bad = [_where(e) for e in EDGES if is_kernel(e.target) and _method_room(e.target)
+           and _method_room(e.source) != _method_room(e.target) and _layer(e.source) in ("methods", "kernels")
+           and _method_room(e.source) is not None]
+    assert not bad, "imports of another method room's kernel:\n" + "\n".join(bad)
+
+
+def test_every_kernel_beside_a_module_pairs_with_it():
+    # _<name>_kernel.py serves <name>.py in the same folder (the tracker's _tracker_layout.py is its layout)
+    lonely = [str(p.relative_to(PACKAGE_DIR)) for p in FILES if p.parent != PACKAGE_DIR / "_kernels"
+              and p.stem.startswith("_") and p.stem.endswith("_kernel")
+              and not (p.parent / (p.stem[1:-len("_kernel")] + ".py")).exists()]
+    assert not lonely, f"kernels with no module of the paired name beside them: {lonely}"
 
 
 def test_applications_import_refshaper_modules_at_module_level():

@@ -20,19 +20,19 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-import refshaper.baselines
+import refshaper.methods.baselines
 import refshaper._kernels
 import test_architecture as arch
 from refshaper import methods
 from refshaper._optional import MissingDependencyError
 from refshaper.errors import InputError
-from refshaper.estimator import Estimator, KernelEstimator
-from refshaper.wrappers import NanHold
+from refshaper.contract import Estimator, KernelEstimator
+from refshaper.contract.wrappers import NanHold
 
 DOC = Path(__file__).resolve().parents[1] / "docs" / "architecture.md"
-KERNEL_FILE = "src/refshaper/_kernels/alpha_beta_filter.py"
-ESTIMATOR_FILE = "src/refshaper/baselines/alpha_beta.py"
-REGISTRY_FILE = "src/refshaper/methods.py"
+KERNEL_FILE = "src/refshaper/methods/baselines/_alpha_beta_kernel.py"
+ESTIMATOR_FILE = "src/refshaper/methods/baselines/alpha_beta.py"
+REGISTRY_FILE = "src/refshaper/methods/__init__.py"
 FIELDS = ("x", "dx", "ddx")
 
 
@@ -318,9 +318,9 @@ def test_the_worked_example_refuses_bad_options(example, opts):
 
 
 def test_the_doc_layer_table_is_the_enforced_rule():
-    rows = re.findall(r"^\| (kernels|core|application|command line) \| (.*?) \| (.*?) \|$",
-                      DOC.read_text(encoding="utf-8"), re.M)
-    assert {layer: set(allowed.split(", ")) for layer, _, allowed in rows} == arch.ALLOWED
-    members = {layer: set(re.findall(r"`([^`]+)`", what)) for layer, what, _ in rows}
+    rooms = "|".join(arch.ALLOWED)
+    rows = re.findall(rf"^\| ({rooms}) \| (.*?) \| (.*?) \|$", DOC.read_text(encoding="utf-8"), re.M)
+    assert {room: set(allowed.split(", ")) for room, _, allowed in rows} == arch.ALLOWED
+    members = {room: set(re.findall(r"`([^`]+)`", what)) for room, what, _ in rows}
     assert members["application"] == set(arch.APPLICATIONS)
     assert members["command line"] == set(arch.COMMAND_LINE)

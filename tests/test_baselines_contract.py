@@ -5,9 +5,9 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from refshaper.baselines import BASELINES
+from refshaper.methods.baselines import BASELINES
 from refshaper.errors import InputError
-from refshaper.estimator import Estimator
+from refshaper.contract import Estimator
 
 OPTIONS = {
     "hgo": dict(bandwidth=8.0),

@@ -10,7 +10,7 @@ import pytest
 import scipy.linalg
 from scipy.integrate import solve_ivp
 
-from refshaper.baselines import (
+from refshaper.methods.baselines import (
     ConstantAccelerationKalman,
     HanTrackingDifferentiator,
     HighGainObserver,
@@ -19,7 +19,7 @@ from refshaper.baselines import (
     fhan,
 )
 from refshaper._kernels.small_linalg import expm_small
-from refshaper.baselines.levant import _solve_implicit
+from refshaper.methods.baselines.levant import _solve_implicit
 
 
 # --------------------------------------------------------------------------------------------- linalg
@@ -274,7 +274,7 @@ def test_lowpass_fd_noise_amplification_closed_form():
 # --------------------------------------------------------------------------------------------- ruckig
 def test_ruckig_respects_limits_and_reaches_target():
     pytest.importorskip("ruckig")
-    from refshaper.baselines import RuckigOnline
+    from refshaper.methods.baselines import RuckigOnline
 
     dt = 0.01
     t = np.arange(0.0, 8.0, dt)
@@ -296,7 +296,7 @@ def _ruckig_signal(n=700, seed=3):
 @pytest.mark.parametrize("target", ["rest", "estimated"])
 def test_ruckig_per_axis_limits_of_equal_values_are_the_scalar_limits_bitwise(target):
     pytest.importorskip("ruckig")
-    from refshaper.baselines import RuckigOnline
+    from refshaper.methods.baselines import RuckigOnline
 
     t, s = _ruckig_signal()
     a = RuckigOnline(v_max=2.0, a_max=3.0, j_max=12.0, target=target).run(t, s)
@@ -309,7 +309,7 @@ def test_ruckig_per_axis_limits_of_equal_values_are_the_scalar_limits_bitwise(ta
 @pytest.mark.parametrize("target", ["rest", "estimated"])
 def test_ruckig_per_axis_asymmetric_limits_hold_per_axis(target):
     pytest.importorskip("ruckig")
-    from refshaper.baselines import RuckigOnline
+    from refshaper.methods.baselines import RuckigOnline
     from refshaper.limits import exceedances
 
     t, s = _ruckig_signal()
@@ -338,7 +338,7 @@ def test_ruckig_per_axis_asymmetric_limits_hold_per_axis(target):
 ])
 def test_ruckig_bad_per_axis_limits_are_refused(opts, match):
     pytest.importorskip("ruckig")
-    from refshaper.baselines import RuckigOnline
+    from refshaper.methods.baselines import RuckigOnline
     from refshaper.errors import InputError
 
     with pytest.raises(InputError, match=match):
@@ -347,7 +347,7 @@ def test_ruckig_bad_per_axis_limits_are_refused(opts, match):
 
 def test_ruckig_signal_the_per_axis_limits_do_not_fit_is_refused():
     pytest.importorskip("ruckig")
-    from refshaper.baselines import RuckigOnline
+    from refshaper.methods.baselines import RuckigOnline
     from refshaper.errors import InputError
 
     est = RuckigOnline(v_max=1.0, v_min=(-1.0, -0.5), a_max=1.0, j_max=1.0)
@@ -361,7 +361,7 @@ def test_ruckig_signal_the_per_axis_limits_do_not_fit_is_refused():
 
 
 def test_ruckig_missing_is_one_line_error(monkeypatch):
-    from refshaper.baselines import MissingDependencyError, RuckigOnline
+    from refshaper.methods.baselines import MissingDependencyError, RuckigOnline
 
     monkeypatch.setitem(sys.modules, "ruckig", None)  # makes "import ruckig" raise ImportError
     with pytest.raises(MissingDependencyError) as exc:

@@ -5,7 +5,10 @@ import numpy as np
 import pytest
 
 from refshaper import (PAPER_GAINS_43, FilterConstant, Generator, InputError, generate, lowpass, simulate)
-from refshaper.batch import channel_blocks, generate_many, lowpass_many, simulate_many
+from refshaper.closed_loop import simulate_many
+from refshaper.contract.channels import channel_blocks
+from refshaper.methods.generator.generator_batch import generate_many
+from refshaper.methods.lowpass.filters_batch import lowpass_many
 from refshaper.references import paper_polyline
 
 RNG = np.random.default_rng(7)

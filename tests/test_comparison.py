@@ -12,8 +12,8 @@ from refshaper.cli import main
 from refshaper.compare import METHODS, scenarios, tuning
 from refshaper.compare.comparison import FLIGHT_COLUMNS, METRIC_COLUMNS, compare, score, stream_timed
 from refshaper.limits import exceedances, rate
-from refshaper.series import Series
-from refshaper.synthesis import check_gains
+from refshaper.contract.series import Series
+from refshaper.methods.generator.synthesis import check_gains
 
 
 def _short(sc, n=600):

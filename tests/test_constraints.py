@@ -10,9 +10,9 @@ from hypothesis import strategies as st
 from refshaper import (PAPER_GAINS_39, Bounds, BoundsError, InputError, check_run, generate, simulate,
                        synthesize)
 from refshaper.constants import GRAVITY
-from refshaper.constraints import implied_overload
-from refshaper.generator import linearised_eigenvalues
-from refshaper.integrators import max_stable_step
+from refshaper.methods.generator.constraints import implied_overload
+from refshaper.methods.generator.generator import linearised_eigenvalues
+from refshaper.contract.integrators import max_stable_step
 from refshaper.plant import b_matrix
 from refshaper.references import paper_polyline
 

@@ -28,7 +28,7 @@ MODULES = _modules()
 
 
 def test_walk_finds_the_core():
-    for core in ("refshaper.generator", "refshaper.synthesis", "refshaper.plant", "refshaper.constraints"):
+    for core in ("refshaper.methods.generator.generator", "refshaper.methods.generator.synthesis", "refshaper.plant", "refshaper.methods.generator.constraints"):
         assert core in MODULES
 
 

@@ -15,7 +15,7 @@ from refshaper.cli import main
 from refshaper.errors import InputError
 from refshaper.experiments import builtin_names, load_experiment, parse_experiment, run_experiment, table2_indicators
 from refshaper.experiments.noise import held_gaussian_noise, variance_at
-from refshaper.steady_state import ramp_tracking_error
+from refshaper.methods.generator.steady_state import ramp_tracking_error
 
 SHORT = """
 name = "short"

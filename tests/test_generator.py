@@ -11,8 +11,8 @@ from scipy.optimize import fsolve
 import naive
 from refshaper import (PAPER_GAINS_39, PAPER_GAINS_43, FilterConstant, Gains, Generator, InputError,
                        SigmoidGenerator, StabilityError, generate)
-from refshaper.generator import linearised_eigenvalues
-from refshaper.integrators import max_stable_step
+from refshaper.methods.generator.generator import linearised_eigenvalues
+from refshaper.contract.integrators import max_stable_step
 from refshaper.references import paper_polyline
 
 SOFT = Gains(3.5, 2.0, 10.0, 5.0)  # meets (27) for X2 = 2: 10 > 7.5, 3.5 > 3.05

@@ -10,7 +10,7 @@ from pathlib import Path
 import pytest
 
 from refshaper.cli import main
-from refshaper.constraints import check_run
+from refshaper.methods.generator.constraints import check_run
 from refshaper.errors import InputError
 from refshaper.missions import smooth_mission
 from refshaper.missions.qgc_plan import read_plan

@@ -9,7 +9,7 @@ from hypothesis import strategies as st
 
 from naive import sigma as naive_sigma
 from refshaper import sigmoid, sigmoid_derivative
-from refshaper.sigmoid import LINEAR_ZONE
+from refshaper.methods.generator.sigmoid import LINEAR_ZONE
 
 finite = st.floats(-50, 50, allow_nan=False)
 positive = st.floats(0.1, 30)

@@ -15,8 +15,8 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from refshaper.baselines import SqrtShaper
-from refshaper.baselines.sqrt_shaper import sqrt_controller
+from refshaper.methods.baselines import SqrtShaper
+from refshaper.methods.baselines.sqrt_shaper import sqrt_controller
 
 
 # --- closed forms -------------------------------------------------------------------------------------------
@@ -233,7 +233,7 @@ def test_vertical_limits_hold_on_a_descent_and_a_climb(ff):
 # --- Ruckig with an estimated target velocity ------------------------------------------------------------------
 def test_ruckig_estimated_target_follows_a_ramp_that_rest_lags():
     pytest.importorskip("ruckig")
-    from refshaper.baselines import RuckigOnline
+    from refshaper.methods.baselines import RuckigOnline
 
     t, s = _ramp(1.0, n=1500)
     lim = dict(v_max=3.0, a_max=4.0, j_max=20.0)
@@ -250,7 +250,7 @@ def test_ruckig_estimated_target_follows_a_ramp_that_rest_lags():
 
 def test_ruckig_estimated_target_survives_steps_and_counts_fallbacks():
     pytest.importorskip("ruckig")
-    from refshaper.baselines import RuckigOnline
+    from refshaper.methods.baselines import RuckigOnline
 
     rng = np.random.default_rng(2)
     n = 600
@@ -268,7 +268,7 @@ def test_ruckig_estimated_target_survives_steps_and_counts_fallbacks():
 
 def test_ruckig_bad_target_is_refused():
     pytest.importorskip("ruckig")
-    from refshaper.baselines import RuckigOnline
+    from refshaper.methods.baselines import RuckigOnline
     from refshaper.errors import InputError
 
     with pytest.raises(InputError, match="target must be 'rest' or 'estimated'"):
@@ -278,7 +278,7 @@ def test_ruckig_bad_target_is_refused():
 @pytest.mark.parametrize("target", ["rest", "estimated"])
 def test_ruckig_vertical_limits_hold_on_a_descent_and_a_climb(target):
     pytest.importorskip("ruckig")
-    from refshaper.baselines import RuckigOnline
+    from refshaper.methods.baselines import RuckigOnline
     from refshaper.limits import exceedances
 
     lim, t, s = vertical_case()

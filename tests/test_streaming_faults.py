@@ -18,7 +18,7 @@ from hypothesis import strategies as st
 
 from refshaper import Bounds, synthesize
 from refshaper.errors import InputError
-from refshaper.generator import Generator, generate
+from refshaper.methods.generator.generator import Generator, generate
 
 BOUNDS = Bounds(v_max=5.0, overload_max=2.0, overload_rate_max=200.0, ref_speed_max=2.0)
 GAINS = synthesize(BOUNDS)

@@ -1,4 +1,4 @@
-"""The streaming rules of :class:`refshaper.estimator.KernelStream`, over every streaming object (issue 11, item 5).
+"""The streaming rules of :class:`refshaper.contract.KernelStream`, over every streaming object (issue 11, item 5).
 
 Every method of the registry (``methods.create(name).stream(...)``, Ruckig included), the wrappers (``NanHold``, a
 pre-filtered generator) and the public streaming classes (``Generator``, ``Tracker``, ``LowPass``) meet wrong shapes,
@@ -20,8 +20,8 @@ from hypothesis import strategies as st
 import refshaper as rs
 from refshaper import methods
 from refshaper.errors import InputError
-from refshaper.estimator import KernelStream
-from refshaper.wrappers import NanHold
+from refshaper.contract import KernelStream
+from refshaper.contract.wrappers import NanHold
 
 DT = 0.01
 

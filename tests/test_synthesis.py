@@ -9,7 +9,7 @@ from hypothesis import strategies as st
 
 from refshaper import PAPER_GAINS_39, Bounds, BoundsError, Gains, check_gains, k2_bar, synthesize
 from refshaper.constants import GRAVITY
-from refshaper.synthesis import any_input_step, k2_min
+from refshaper.methods.generator.synthesis import any_input_step, k2_min
 
 
 @st.composite
@@ -97,7 +97,7 @@ def test_k2_bar_sits_on_the_jerk_limit():
     b = Bounds(5.0, 2.0, 2000.0, 2.0)
     kb = k2_bar(b, guarantee="paper")
     assert kb > k2_min(b, "paper")
-    from refshaper.synthesis import _dependent_gains
+    from refshaper.methods.generator.synthesis import _dependent_gains
 
     at = _dependent_gains(b, kb, 0.05, 0.9, 0.5).jerk_bound(b.ref_speed_max)
     above = _dependent_gains(b, kb * 1.001, 0.05, 0.9, 0.5).jerk_bound(b.ref_speed_max)

@@ -11,9 +11,11 @@ SciPy, so a command line or a test collection that never touches a kernel starts
 from __future__ import annotations
 
 import importlib
+import sys
+import types
 from typing import TYPE_CHECKING
 
-__version__ = "0.2.0"
+__version__ = "0.3.0"
 
 # the 0.2 paths of moved modules import the new ones, with a DeprecationWarning (one release)
 from ._moved import install as _install_moved  # noqa: E402
@@ -23,35 +25,38 @@ _install_moved()
 #: Public name -> the module that defines it (relative to the package).
 _EXPORTS = {
     "references": None,
-    "Bounds": "bounds",
+    "Bounds": "methods.generator.bounds",
     "Limits": "limits",
     "track": "methods.tracker.tracker",
     "Tracker": "methods.tracker.tracker",
+    "TrackerStream": "methods.tracker.tracker",
     "TrackingGenerator": "methods.tracker.tracker",
-    "Gains": "gains",
-    "PAPER_GAINS_39": "gains",
-    "PAPER_GAINS_43": "gains",
-    "synthesize": "synthesis",
-    "k2_bar": "synthesis",
-    "check_gains": "synthesis",
-    "generate": "generator",
-    "Generator": "generator",
-    "SigmoidGenerator": "generator",
-    "Series": "series",
-    "Estimate": "series",
-    "FilterConstant": "filters",
-    "FirstOrderLowPass": "filters",
-    "LowPass": "filters",
-    "lowpass": "filters",
-    "Prefiltered": "wrappers",
-    "NanHold": "wrappers",
+    "Gains": "methods.generator.gains",
+    "PAPER_GAINS_39": "methods.generator.gains",
+    "PAPER_GAINS_43": "methods.generator.gains",
+    "synthesize": "methods.generator.synthesis",
+    "k2_bar": "methods.generator.synthesis",
+    "check_gains": "methods.generator.synthesis",
+    "generate": "methods.generator.generator",
+    "Generator": "methods.generator.generator",
+    "GeneratorStream": "methods.generator.generator",
+    "SigmoidGenerator": "methods.generator.generator",
+    "Series": "contract.series",
+    "Estimate": "contract.series",
+    "FilterConstant": "methods.lowpass.filters",
+    "FirstOrderLowPass": "methods.lowpass.filters",
+    "LowPass": "methods.lowpass.filters",
+    "LowPassStream": "methods.lowpass.filters",
+    "lowpass": "methods.lowpass.filters",
+    "Prefiltered": "methods.lowpass.prefiltered",
+    "NanHold": "contract.wrappers",
     "simulate": "closed_loop",
     "simulate_reference": "closed_loop",
     "ClosedLoopResult": "closed_loop",
-    "check_run": "constraints",
-    "ConstraintReport": "constraints",
-    "Estimator": "estimator",
-    "Stream": "estimator",
+    "check_run": "methods.generator.constraints",
+    "ConstraintReport": "methods.generator.constraints",
+    "Estimator": "contract.estimator",
+    "Stream": "contract.estimator",
     "RefshaperError": "errors",
     "InputError": "errors",
     "BoundsError": "errors",
@@ -62,9 +67,20 @@ _EXPORTS = {
 #: Names of 0.1 that still work for this release, with a warning naming their replacement.
 _DEPRECATED = {"GeneratorResult": "Series", "EstimateSeries": "Series"}
 
-# ``sigmoid`` names both a submodule and its function: bind the function now (the module needs NumPy only), so that
-# importing the submodule elsewhere cannot shadow it
-from .sigmoid import sigmoid, sigmoid_derivative  # noqa: E402
+# ``sigmoid`` names the function and, until 0.4, the 0.2 path of its module (refshaper.sigmoid, now
+# refshaper.methods.generator.sigmoid): bind the function now (the module needs NumPy only), and keep the import of
+# the old path from replacing it by the module in this namespace (the import system sets a module on its parent)
+from .methods.generator.sigmoid import sigmoid, sigmoid_derivative  # noqa: E402
+
+
+class _Namespace(types.ModuleType):
+    def __setattr__(self, name: str, value) -> None:
+        if name == "sigmoid" and isinstance(value, types.ModuleType):
+            return
+        super().__setattr__(name, value)
+
+
+sys.modules[__name__].__class__ = _Namespace
 
 __all__ = ["__version__", *_EXPORTS, "sigmoid", "sigmoid_derivative"]
 
@@ -94,16 +110,17 @@ def __dir__() -> list[str]:
 
 if TYPE_CHECKING:  # what static analysers and IDEs see
     from . import references
-    from .bounds import Bounds
+    from .methods.generator.bounds import Bounds
     from .closed_loop import ClosedLoopResult, simulate, simulate_reference
-    from .constraints import ConstraintReport, check_run
+    from .methods.generator.constraints import ConstraintReport, check_run
     from .errors import BoundsError, FlightModeError, InputError, RefshaperError, StabilityError
-    from .estimator import Estimator, Stream
-    from .filters import FilterConstant, FirstOrderLowPass, LowPass, lowpass
-    from .gains import PAPER_GAINS_39, PAPER_GAINS_43, Gains
-    from .generator import Generator, SigmoidGenerator, generate
+    from .contract import Estimator, Stream
+    from .methods.lowpass.filters import FilterConstant, FirstOrderLowPass, LowPass, LowPassStream, lowpass
+    from .methods.generator.gains import PAPER_GAINS_39, PAPER_GAINS_43, Gains
+    from .methods.generator.generator import Generator, GeneratorStream, SigmoidGenerator, generate
     from .limits import Limits
-    from .series import Estimate, Series
-    from .synthesis import check_gains, k2_bar, synthesize
-    from .methods.tracker.tracker import Tracker, TrackingGenerator, track
-    from .wrappers import NanHold, Prefiltered
+    from .contract.series import Estimate, Series
+    from .methods.generator.synthesis import check_gains, k2_bar, synthesize
+    from .methods.tracker.tracker import Tracker, TrackerStream, TrackingGenerator, track
+    from .contract.wrappers import NanHold
+    from .methods.lowpass.prefiltered import Prefiltered

@@ -15,10 +15,13 @@ propagated as NaN.
 from __future__ import annotations
 
 import math
+from concurrent.futures import ThreadPoolExecutor
 from dataclasses import dataclass, field
 from typing import Any
 
+import numba
 import numpy as np
+from numpy.typing import ArrayLike
 
 from ._kernels import loop as _kernel
 from ._validation import positive_finite, signal_2d, vector
@@ -26,13 +29,14 @@ from .constants import GRAVITY
 from .controller import PAPER_C1, PAPER_C2
 from .dataframes import axis_columns, frame
 from .errors import FlightModeError, InputError
-from .filters import FilterConstant
-from .gains import Gains
-from .generator import DEFAULT_X2_0, kernel_code, linearised_eigenvalues
-from .integrators import check_stable, default_step, method_code, substeps
+from .methods.lowpass.filters import FilterConstant
+from .methods.generator.gains import Gains
+from .methods.generator.generator import DEFAULT_X2_0, kernel_code, linearised_eigenvalues
+from .contract.channels import signals_3d
+from .contract.integrators import check_stable, default_step, method_code, substeps
 from .plant import canonical_velocity, flight_state
 
-__all__ = ["simulate", "simulate_reference", "ClosedLoopResult", "PLANTS"]
+__all__ = ["simulate", "simulate_reference", "simulate_many", "ClosedLoopResult", "PLANTS"]
 
 PLANTS = {"full": _kernel.FULL, "canonical": _kernel.CANONICAL}
 #: Where each recorded quantity sits in the kernel's record (:mod:`refshaper._kernels.loop`).
@@ -153,7 +157,7 @@ def simulate(
         raise InputError(f"on_exit must be 'raise' or 'truncate', got {on_exit!r}")
     for name, f in (("prefilter", prefilter), ("postfilter", postfilter)):
         if f is not None and not isinstance(f, FilterConstant):
-            raise InputError(f"{name} must be a refshaper.filters.FilterConstant or None")
+            raise InputError(f"{name} must be a refshaper.methods.lowpass.filters.FilterConstant or None")
     dt = positive_finite("dt", dt)
     chi = signal_2d("chi", chi, n_axes=3)
     n = chi.shape[0]
@@ -291,3 +295,31 @@ def simulate_reference(
     return ClosedLoopResult(t=dt * np.arange(m), chi=chi_a[:m], chi_true=truth, x1=col("x1"), x2=col("x2"),
                             dx2=col("dx2"), tau1=col("tau1"), tau2=col("tau2"), y1=col("y1"), y2=col("y2"), u=col("u"),
                             flight=col("flight"), info=info)
+
+
+def simulate_many(chi: ArrayLike, dt: float, gains: Gains, *, chi_true: ArrayLike | None = None,
+                  workers: int | None = None, **options) -> list:
+    """:func:`refshaper.simulate` for several references at once (n_runs, n_samples, 3), in parallel.
+
+    Each run is one :func:`refshaper.simulate` call; the calls run in ``workers`` threads (default: the number of
+    numba threads), which overlap because the closed-loop kernel releases the GIL. Every keyword option of
+    :func:`refshaper.simulate` applies to all runs. ``chi_true`` is one useful signal (n_samples, 3) shared by all
+    runs, or one per run. Returns the list of :class:`refshaper.ClosedLoopResult`, equal bitwise to
+    ``[simulate(chi[i], dt, gains, ...) for i]``. Memory: each run keeps its full time series; pass a few runs per
+    call.
+    """
+    a = signals_3d("chi", chi, n_axes=3)
+    truth = None
+    if chi_true is not None:
+        truth = np.asarray(chi_true, dtype=np.float64)
+        if truth.ndim == 2 and truth.shape == a.shape[1:]:
+            truth = np.broadcast_to(truth, a.shape)
+        if truth.shape != a.shape:
+            raise InputError(f"chi_true must have shape (n_samples, 3) or {a.shape}, got {truth.shape}")
+    n_workers = numba.get_num_threads() if workers is None else max(1, int(workers))
+
+    def one(i: int):
+        return simulate(a[i], dt, gains, chi_true=None if truth is None else truth[i], **options)
+
+    with ThreadPoolExecutor(max_workers=min(n_workers, a.shape[0])) as pool:
+        return list(pool.map(one, range(a.shape[0])))

@@ -27,8 +27,8 @@ from numpy.typing import ArrayLike, NDArray
 from ._optional import import_optional
 from ._validation import positive_finite, vector
 from .errors import InputError
-from .filters import FirstOrderLowPass
-from .generator import DEFAULT_X2_0, SigmoidGenerator
+from .methods.lowpass.filters import FirstOrderLowPass
+from .methods.generator.generator import DEFAULT_X2_0, SigmoidGenerator
 from .methods.tracker import TrackingGenerator
 
 __all__ = ["as_iosystem", "initial_state"]

@@ -37,7 +37,7 @@ from ._kernels import multicopter_model as _kernel
 from ._validation import positive_finite, signal_2d, vector
 from .constants import GRAVITY
 from .errors import FlightModeError, InputError
-from .integrators import check_stable, method_code, substeps
+from .contract.integrators import check_stable, method_code, substeps
 
 __all__ = ["MulticopterModel", "MulticopterResult", "simulate", "PX4_GAINS"]
 

@@ -24,7 +24,7 @@ from ._kernels.uav_model import b_matrix as _b
 from ._kernels.uav_model import flight_state as _flight_state
 from ._kernels.uav_model import rhs as _rhs
 from ._validation import vector
-from .constants import GRAVITY
+from .constants import A_GRAVITY, GRAVITY
 from .errors import FlightModeError
 
 __all__ = [
@@ -37,9 +37,6 @@ __all__ = [
     "canonical_acceleration",
     "A_GRAVITY",
 ]
-
-#: The vector ``a`` of (6): gravity acts on the altitude axis H.
-A_GRAVITY = np.array([0.0, -1.0, 0.0])
 
 
 # --- public, array-friendly wrappers -----------------------------------------------------------------

@@ -23,11 +23,11 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from ._kernels import stress_loops as _loops
-from .bounds import Bounds
+from .methods.generator.bounds import Bounds
 from .errors import BoundsError
-from .generator import kernel_code
+from .methods.generator.generator import kernel_code
 from .limits import LIMIT_RTOL, Limits
-from .synthesis import any_input_step, synthesize
+from .methods.generator.synthesis import any_input_step, synthesize
 from .methods.tracker import JERK_SCALE, SNAP_SCALE, design
 
 __all__ = ["StressResult", "stress", "INPUT_KINDS"]

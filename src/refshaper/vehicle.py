@@ -38,7 +38,7 @@ from pathlib import Path
 from typing import Any
 
 from ._validation import positive_finite
-from .bounds import Bounds
+from .methods.generator.bounds import Bounds
 from .constants import GRAVITY
 from .errors import InputError
 from .limits import Limits

@@ -1,14 +1,17 @@
-"""The private kernel layer: pure numba-compiled step functions, one module per block.
+"""What every kernel shares: the packed stream buffer and the contract's helpers (:mod:`.contract`), layouts
+declared once (:mod:`.layout`), sub-steps and the input hold (:mod:`.stepping`), small maths (:mod:`.elementary`,
+:mod:`.small_linalg`, :mod:`.vector_math`), counter-based noise (:mod:`.philox`), peaks (:mod:`.peaks`).
 
-Every batch function, streaming object, closed loop and benchmark of refshaper calls these kernels; none of
-them repeats the maths. Public modules validate input, call a kernel and wrap its output; they never reach
-into another public module's internals, only into this package.
+A method's own kernel lives beside the module it serves, with a paired name (``methods/baselines/hgo.py`` and
+``_hgo_kernel.py``); public modules validate input, call their kernel and wrap its output, and never reach into
+another room's kernel. The kernels of the vehicles and the applications that still live here (the UAV model, the
+tracking law, the closed loop, the lanes, the stress loops) move beside their modules with them.
 
 The contract of an *estimator kernel* (a method of the registry, :mod:`refshaper.methods`)
 ---------------------------------------------------------------------------------------------
 A module per method exposes, over a float64 state array ``state`` of shape ``(N_STATE, n_axes)`` (one
-column per axis or per independent channel; rows named by constants of the module) and a float64 parameter
-vector ``p`` (layout named by constants too):
+column per axis or per independent channel; rows named by constants declared once, :mod:`.layout`) and a
+float64 parameter vector ``p`` (its slots declared the same way):
 
 ``init(state, y, p)``
     Start the state at the first sample ``y`` (n_axes,). Rows the module documents as *presets* (an initial

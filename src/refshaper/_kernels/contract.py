@@ -19,7 +19,7 @@ BUF_DT, BUF_NP, BUF_P = 0, 1, 2
 #: The one signature of every kernel's ``stream(buf, sample, out)``: float64 C-contiguous buffer and sample, a
 #: float64 C-contiguous (3, n_axes) output. Locked to it (:func:`lock_stream`), a stream refuses anything else with
 #: a ``TypeError`` instead of compiling a new version, so that the streaming faces can call it without checking
-#: types in Python first (:meth:`refshaper.estimator.KernelStream.update_into`).
+#: types in Python first (:meth:`refshaper.contract.KernelStream.update_into`).
 STREAM_SIGNATURE = "boolean(float64[::1], float64[::1], float64[:, ::1])"
 
 

@@ -22,7 +22,7 @@ import math
 import numpy as np
 from numba import njit
 
-from .sigmoid_generator import accel
+from ..methods.generator._generator_kernel import accel
 from .stepping import hold_points
 from .tracking_law import control
 from .uav_model import flight_state, rhs
@@ -170,7 +170,7 @@ def update(s, held, sample, cfg, c1, c2, n_sub: int, h: float, method: int, plan
     return True
 
 
-@njit(cache=True, nogil=True)  # nogil: refshaper.batch.simulate_many runs several simulations in threads
+@njit(cache=True, nogil=True)  # nogil: refshaper.closed_loop.simulate_many runs several simulations in threads
 def run(s, chi, cfg, c1, c2, n_sub: int, h: float, method: int, plant: int, out) -> int:
     """Batch loop; returns the number of samples recorded (less than ``len(chi)`` if flight was left).
 

@@ -24,7 +24,7 @@ def substeps(dt: float, step_max: float):
     """``(n, dt / n)`` with ``n`` the fewest equal steps no longer than ``step_max``; ``(0, 0.0)`` for ``dt <= 0``.
 
     The factor ``1 - 1e-12`` keeps an interval that is a whole number of steps up to rounding at that
-    number (0.01 / 1e-4 gives 100 steps, not 101). :func:`refshaper.integrators.substeps` is the same
+    number (0.01 / 1e-4 gives 100 steps, not 101). :func:`refshaper.contract.integrators.substeps` is the same
     arithmetic in Python.
     """
     if not dt > 0.0:

@@ -14,7 +14,7 @@ import math
 import numpy as np
 from numba import njit, prange
 
-from . import sigmoid_generator as gen
+from ..methods.generator import _generator_kernel as gen
 from ..methods.tracker import _tracker_kernel as trk
 from ..methods.tracker import _tracker_layout as trl
 

@@ -22,12 +22,12 @@ import numpy as np
 from ..closed_loop import simulate_reference
 from ..dataframes import frame
 from ..errors import RefshaperError
-from ..estimator import Estimator
+from ..contract import Estimator
 from ..experiments.tasks import TaskError, run_tasks
 from ..limits import exceedances, rate
 from ..multicopter import MulticopterModel
 from ..multicopter import simulate as simulate_multicopter
-from ..series import Series
+from ..contract.series import Series
 from . import METHODS, error_metrics
 from .scenarios import NOISY_SCENARIOS, Scenario, build
 from .tuning import Tuned, objective, tune

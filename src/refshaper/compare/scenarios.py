@@ -33,14 +33,14 @@ from typing import Any
 
 import numpy as np
 
-from ..bounds import Bounds
+from ..methods.generator.bounds import Bounds
 from ..constants import GRAVITY
 from ..errors import BoundsError, InputError, RefshaperError
 from ..limits import Limits
 from ..missions.smooth import load_input
 from ..missions.timing import time_parametrise
 from ..references import PAPER_CORNERS, paper_polyline, paper_polyline_velocity
-from ..synthesis import synthesize
+from ..methods.generator.synthesis import synthesize
 from ..vehicle import DEFAULT_VEHICLE
 
 __all__ = [

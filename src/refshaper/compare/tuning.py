@@ -42,15 +42,15 @@ from collections.abc import Callable
 
 import numpy as np
 
-from ..baselines import BASELINES
-from ..baselines.sqrt_shaper import SqrtShaper
+from ..methods.baselines import BASELINES
+from ..methods.baselines.sqrt_shaper import SqrtShaper
 from ..errors import RefshaperError
-from ..estimator import Estimator
-from ..filters import FilterConstant
-from ..generator import SigmoidGenerator
+from ..contract import Estimator
+from ..methods.lowpass.filters import FilterConstant
+from ..methods.generator.generator import SigmoidGenerator
 from ..limits import exceedances, rate
-from ..series import Series
-from ..synthesis import Guarantee, k2_bar, k2_min, synthesize
+from ..contract.series import Series
+from ..methods.generator.synthesis import Guarantee, k2_bar, k2_min, synthesize
 from ..methods.tracker import PREDICTOR_ORDER, NoiseStd, TrackingGenerator, design
 from . import METHODS, error_metrics
 from .scenarios import Scenario

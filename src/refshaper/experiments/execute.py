@@ -9,9 +9,9 @@ from typing import Any
 import numpy as np
 
 from .._memory import fits, format_bytes
-from ..bounds import Bounds
+from ..methods.generator.bounds import Bounds
 from ..closed_loop import ClosedLoopResult, simulate
-from ..constraints import check_run
+from ..methods.generator.constraints import check_run
 from ..errors import InputError, RefshaperError
 from ..references import paper_polyline
 from .noise import held_gaussian_noise, noise_source

@@ -14,7 +14,7 @@ Everything the kernel needs is taken from refshaper's own functions, on the same
 initial state and every check of the loop's options (record 0 of a 2-sample :func:`refshaper.closed_loop.simulate`
 with :func:`.execute.loop_options`, which also raises what the per-run path raises: an unstable step, a plant start
 outside the flight mode), the Table 2 windows (:data:`.table2.WINDOWS`) and the limits of
-:func:`refshaper.constraints.check_run` (:data:`.execute.REPRODUCTION_BOUNDS`).
+:func:`refshaper.methods.generator.constraints.check_run` (:data:`.execute.REPRODUCTION_BOUNDS`).
 
 Threads: the lanes are padded to whole blocks of :data:`refshaper._kernels.mc_lanes.L`; the blocks are split into
 ``threads`` contiguous shares (default: the CPUs this process may use, at most one per block), each run by a Python
@@ -31,10 +31,10 @@ import numpy as np
 
 from .._kernels import mc_lanes as K
 from .._kernels.philox import key_of
-from ..bounds import Bounds
+from ..methods.generator.bounds import Bounds
 from ..closed_loop import simulate
 from ..constants import GRAVITY
-from ..integrators import default_step, substeps
+from ..contract.integrators import default_step, substeps
 from ..limits import LIMIT_RTOL
 from .execute import REPRODUCTION_BOUNDS, loop_options, reference_signal
 from .noise import noise_plan

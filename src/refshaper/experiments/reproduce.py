@@ -14,7 +14,7 @@ import time
 from dataclasses import dataclass, field
 from pathlib import Path
 
-from ..filters import FilterConstant
+from ..methods.lowpass.filters import FilterConstant
 from .execute import run_experiment
 from .hypothesis3 import SETTINGS as H3_SETTINGS
 from .hypothesis3 import run_tracker_experiment

@@ -6,7 +6,7 @@ from __future__ import annotations
 import math
 from pathlib import Path
 
-from ..steady_state import ramp_tracking_error
+from ..methods.generator.steady_state import ramp_tracking_error
 from .spec import ExperimentSpec
 from .table2 import TABLE2_EXPERIMENTS, TABLE2_ROWS
 
@@ -195,7 +195,7 @@ def write_report(out_dir: Path, specs: dict[str, ExperimentSpec], summary, table
         f"{_v(e2, 'e11.mean'):.3g} m in 2 (paper 0.58 and 0.81). The noise-free steady state of (24) on the 2 m/s ramp "
         f"is {abs(ramp_tracking_error(specs['exp1b'].gains, 2.0)[0]):.3g} m for gains (43) and "
         f"{abs(ramp_tracking_error(specs['deterministic'].gains, 2.0)[0]):.3g} m for gains (39) "
-        "(refshaper.steady_state.ramp_tracking_error); our deterministic "
+        "(refshaper.methods.generator.steady_state.ramp_tracking_error); our deterministic "
         f"run reaches {_v(det, 'e11.max'):.3g} m, while the paper's text reports |e11| <= 0.256 m for (39). The paper's "
         "values are below the steady state that (24) implies, for both gain sets; we found no reading of sigma or of "
         "(30) that gives both. Our std of |e11| is small because x11 is smooth; the paper's std (0.30-0.31) and max "

@@ -16,9 +16,9 @@ from typing import Any, cast
 
 from .._validation import positive_finite
 from ..errors import InputError, RefshaperError
-from ..filters import FilterConstant
-from ..gains import Gains
-from ..integrators import METHODS, substeps
+from ..methods.lowpass.filters import FilterConstant
+from ..methods.generator.gains import Gains
+from ..contract.integrators import METHODS, substeps
 from .noise import NOISE_GENERATORS
 
 __all__ = ["ExperimentSpec", "NoiseSpec", "FilterSpec", "load_experiment", "builtin_names", "parse_experiment"]

@@ -40,8 +40,8 @@ import numpy as np
 
 from ..dataframes import pandas
 from ..errors import InputError
-from ..filters import FilterConstant
-from ..gains import Gains
+from ..methods.lowpass.filters import FilterConstant
+from ..methods.generator.gains import Gains
 from . import lanes as _lanes
 from .execute import check_fits, run_experiment
 from .figures import plot_sweep

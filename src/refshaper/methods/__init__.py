@@ -1,8 +1,17 @@
-"""The registry of methods: every estimator and generator of the contract, by name.
+"""The methods, one room per family, and the one registry of them: every estimator and generator of the contract.
 
-The streaming objects, the batch faces, the closed loop, the comparison and the tests look methods up here; none
-of them lists the methods again. Adding a method is one kernel module in :mod:`refshaper._kernels`, one small
-estimator class (its parameters, validated) and one line below (``docs/architecture.md`` walks through it).
+==============  ===================================================================================================
+``generator/``  the paper's sigmoid generator (30)/(40): gains, synthesis, sigmoid, steady states, bounds,
+                constraints, the estimator and its kernel, the batch face
+``tracker/``    the tracking generator: design, law, predictor, safety filter, faces (``docs/tracker.md``)
+``lowpass/``    the low-pass filters (44)/(46), the pre-filter wrapper, the batch face
+``baselines/``  the methods the generator is compared against, one file each (``docs/baselines.md``)
+==============  ===================================================================================================
+
+The streaming objects, the batch faces, the closed loop, the comparison, the docs' tables and the tests look
+methods up in :data:`REGISTRY`; none of them lists the methods again (``baselines.BASELINES`` is the registry's
+view of the family ``baselines``). Adding a method is one kernel file beside one small estimator class in its room
+and one line below (``docs/architecture.md`` walks through it); its family is the room its module lives in.
 
 Entries are ``"module:Class"`` strings, imported on first use, so that ``import refshaper`` stays light and no
 optional dependency (Ruckig) is needed to list the methods.
@@ -13,6 +22,8 @@ Examples
 True
 >>> get("hgo").__name__
 'HighGainObserver'
+>>> names(family="lowpass"), family("sqrt_shaper")
+(['lowpass'], 'baselines')
 """
 
 from __future__ import annotations
@@ -23,28 +34,44 @@ from typing import TYPE_CHECKING, Any
 from ..errors import InputError
 
 if TYPE_CHECKING:
-    from ..estimator import Estimator
+    from ..contract import Estimator
 
-__all__ = ["REGISTRY", "names", "get", "create"]
+__all__ = ["REGISTRY", "FAMILIES", "names", "family", "get", "create"]
 
-#: Method name -> ``"module:Class"`` of its estimator (a :class:`refshaper.estimator.Estimator`).
+#: The rooms of :mod:`refshaper.methods`, each a family of methods.
+FAMILIES = ("generator", "tracker", "lowpass", "baselines")
+
+#: Method name -> ``"module:Class"`` of its estimator (a :class:`refshaper.contract.Estimator`).
 REGISTRY: dict[str, str] = {
-    "generator": "refshaper.generator:SigmoidGenerator",
+    "generator": "refshaper.methods.generator.generator:SigmoidGenerator",
     "tracker": "refshaper.methods.tracker.tracker:TrackingGenerator",
-    "lowpass": "refshaper.filters:FirstOrderLowPass",
-    "hgo": "refshaper.baselines.hgo:HighGainObserver",
-    "levant": "refshaper.baselines.levant:LevantDifferentiator",
-    "han_td": "refshaper.baselines.han_td:HanTrackingDifferentiator",
-    "kalman": "refshaper.baselines.kalman:ConstantAccelerationKalman",
-    "lowpass_fd": "refshaper.baselines.lowpass_fd:LowPassFiniteDifference",
-    "ruckig": "refshaper.baselines.ruckig_online:RuckigOnline",
-    "sqrt_shaper": "refshaper.baselines.sqrt_shaper:SqrtShaper",
+    "lowpass": "refshaper.methods.lowpass.filters:FirstOrderLowPass",
+    "hgo": "refshaper.methods.baselines.hgo:HighGainObserver",
+    "levant": "refshaper.methods.baselines.levant:LevantDifferentiator",
+    "han_td": "refshaper.methods.baselines.han_td:HanTrackingDifferentiator",
+    "kalman": "refshaper.methods.baselines.kalman:ConstantAccelerationKalman",
+    "lowpass_fd": "refshaper.methods.baselines.lowpass_fd:LowPassFiniteDifference",
+    "ruckig": "refshaper.methods.baselines.ruckig_online:RuckigOnline",
+    "sqrt_shaper": "refshaper.methods.baselines.sqrt_shaper:SqrtShaper",
 }
 
 
-def names() -> list[str]:
-    """The registered method names, in registry order."""
-    return list(REGISTRY)
+def _room(name: str) -> str:
+    return REGISTRY[name].split(":")[0].split(".")[2]  # refshaper.methods.<room>.<module>:<Class>
+
+
+def family(name: str) -> str:
+    """The family of method ``name``: the room of :mod:`refshaper.methods` its class lives in."""
+    if name not in REGISTRY:
+        get(name)  # the one-line error
+    return _room(name)
+
+
+def names(family: str | None = None) -> list[str]:
+    """The registered method names, in registry order (of one family of :data:`FAMILIES` only, when given)."""
+    if family is not None and family not in FAMILIES:
+        raise InputError(f"unknown family {family!r}: choose one of {', '.join(FAMILIES)}")
+    return [n for n in REGISTRY if family is None or _room(n) == family]
 
 
 def get(name: str) -> type[Estimator]:

@@ -19,8 +19,8 @@ from typing import Any
 
 import numpy as np
 
-from ..bounds import Bounds
-from ..gains import Gains
+from ..methods.generator.bounds import Bounds
+from ..methods.generator.gains import Gains
 from ..limits import Limits, check_limits, peak
 
 __all__ = ["LimitsReport", "WaypointDeviation", "OrbitDeviation", "limits_report", "distance_to_path",

@@ -22,16 +22,16 @@ import numpy as np
 
 from .._validation import positive_finite, time_vector
 from ..atomic_output import output_directory
-from ..bounds import Bounds
+from ..methods.generator.bounds import Bounds
 from ..closed_loop import ClosedLoopResult, simulate, simulate_reference
 from ..dataframes import axis_columns, frame
 from ..errors import FlightModeError, InputError
-from ..gains import Gains
-from ..generator import Generator, Method, generate
+from ..methods.generator.gains import Gains
+from ..methods.generator.generator import Generator, Method, generate
 from ..limits import Limits, rate
 from ..multicopter import MulticopterModel, MulticopterResult
 from ..multicopter import simulate as simulate_multicopter
-from ..synthesis import synthesize
+from ..methods.generator.synthesis import synthesize
 from ..methods.tracker import track
 from ..vehicle import DEFAULT_VEHICLE, Vehicle
 from ._io import read_bytes, read_text

@@ -1,7 +1,7 @@
 """The tracking generator, one concept a file.
 
 ==========================  ===========================================================================================
-``tracker.py``              the faces: :func:`track` (batch), :class:`Tracker` (streaming), :class:`TrackingGenerator`
+``tracker.py``              the faces: :func:`track` (batch), :class:`TrackerStream` (streaming), :class:`TrackingGenerator`
                             (the estimator contract, ``name = "tracker"``); kernel ``_tracker_kernel.py``
                             (``init``, ``step``, ``run``, ``stream``, the loops with the jerk or a given feedforward)
 ``design.py``               :func:`design`, :class:`TrackerDesign`: every parameter from the limits
@@ -23,9 +23,9 @@ from .law import BANDWIDTH_PER_JERK_TIME, BRAKING_FRACTIONS, STEP_BANDWIDTH
 from .predictor import (ACCEPT_AFTER, GATE_SIGMAS, JERK_SCALE, NOISE_CLIP, NOISE_TIME, PREDICTOR_ORDER, SIGMA_FLOOR,
                         SNAP_SCALE, WARMUP_SAMPLES, NoiseStd, check_order)
 from .safety_filter import admissible
-from .tracker import Tracker, TrackingGenerator, track
+from .tracker import Tracker, TrackerStream, TrackingGenerator, track
 
-__all__ = ["Tracker", "TrackingGenerator", "TrackerDesign", "design", "track", "admissible", "NoiseStd",
+__all__ = ["TrackerStream", "Tracker", "TrackingGenerator", "TrackerDesign", "design", "track", "admissible", "NoiseStd",
            "check_order", "BANDWIDTH_PER_JERK_TIME", "STEP_BANDWIDTH", "BRAKING_FRACTIONS", "SNAP_SCALE", "JERK_SCALE",
            "PREDICTOR_ORDER", "GATE_SIGMAS", "ACCEPT_AFTER", "NOISE_CLIP", "NOISE_TIME", "WARMUP_SAMPLES",
            "SIGMA_FLOOR"]

@@ -38,11 +38,11 @@ from numpy.typing import ArrayLike, NDArray
 
 from ..._validation import finite, positive_finite, sample_vector, signal_2d, vector
 from ...errors import BoundsError, InputError
-from ...estimator import (Estimate, KernelEstimator, KernelStream, NanPolicy, as_samples, check_nan_policy, check_out,
+from ...contract import (Estimate, KernelEstimator, KernelStream, NanPolicy, as_samples, check_nan_policy, check_out,
                           forward_fill, intervals_of)
-from ...integrators import substeps
+from ...contract.integrators import substeps
 from ...limits import Limits
-from ...series import Series
+from ...contract.series import Series
 from . import _tracker_kernel as _kernel
 from ._tracker_layout import (FF, JERK, N_STATE, NFILT, NREJ, NRESET, VHI, VLO, XA, XJ, XR, XV, A, AMAX, JMAX, P,
                               V)
@@ -50,7 +50,7 @@ from .design import design
 from .predictor import PREDICTOR_ORDER, NoiseStd
 from .safety_filter import admissible, stop_velocity
 
-__all__ = ["Tracker", "TrackingGenerator", "track"]
+__all__ = ["TrackerStream", "Tracker", "TrackingGenerator", "track"]
 
 class TrackingGenerator(KernelEstimator):
     """The tracking generator under the estimator contract (``name = "tracker"``).
@@ -209,7 +209,7 @@ def track(limits: Limits, signal: ArrayLike, dt: float, *, x0: ArrayLike | None 
     return est._run(t, s, intervals, x0, vel, acc)
 
 
-class Tracker(KernelStream):
+class TrackerStream(KernelStream):
     """Streaming tracking generator: one :meth:`update` per sample, the kernel of :func:`track` (bitwise the same).
 
     Parameters
@@ -226,7 +226,7 @@ class Tracker(KernelStream):
         ``"given"``: every update passes the target's ``velocity`` (and optionally ``acceleration``).
 
     ``update(sample, *, t=None)`` returns ``(x, dx, ddx)`` at the sample; :attr:`jerk` is the jerk just applied.
-    Bad input, gaps and changes of ``dt``: the streaming rules of :class:`refshaper.estimator.KernelStream`.
+    Bad input, gaps and changes of ``dt``: the streaming rules of :class:`refshaper.contract.KernelStream`.
 
     Examples
     --------
@@ -296,3 +296,7 @@ class Tracker(KernelStream):
         out = np.empty((3, n))
         self._slow(sample, t, out, prepare=prepare)
         return out
+
+
+#: The 0.2 name of :class:`TrackerStream` (a streaming face: the name now says so).
+Tracker = TrackerStream
