@@ -22,10 +22,11 @@ def sources() -> dict:
     """The Python modules the layouts come from: the ONE place to change when a module moves."""
     from types import SimpleNamespace
 
-    import refshaper.generator as generator_face
-    import refshaper.integrators as integrators
+    import refshaper.contract.integrators as integrators
+    import refshaper.methods.generator.generator as generator_face
     from refshaper import _validation
-    from refshaper._kernels import sigmoid_generator, stepping
+    from refshaper._kernels import stepping
+    from refshaper.methods.generator import _generator_kernel as sigmoid_generator
     from refshaper.methods.tracker import _law_kernel, _safety_filter_kernel, _tracker_layout, law, predictor
 
     # the tracker's rows and slots are declared once in _tracker_layout.STATE / PARAMS (plain data: as_dict())
