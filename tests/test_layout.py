@@ -91,6 +91,37 @@ def test_a_second_process_loads_the_tracker_kernels_from_the_cache():
     assert all(hits >= 1 and misses == 0 for hits, misses in second.values()), second
 
 
+def test_a_second_process_loads_every_kernel_face_from_the_cache():
+    # the faces of _kernels/faces.py are compiled as code of each kernel module: numba caches them beside it
+    code = (
+        "import json, warnings, numpy as np\n"
+        "from refshaper import methods\n"
+        "t = np.arange(0.0, 0.2, 0.01); s = np.stack([np.sin(t), t], axis=1)\n"
+        "out = {}\n"
+        "for name in methods.names():\n"
+        "    try:\n"
+        "        est = methods.create(name)\n"
+        "    except ImportError:\n"
+        "        continue\n"
+        "    kernel = getattr(est, 'kernel', None)\n"
+        "    if kernel is None or not hasattr(kernel, 'run'):\n"
+        "        continue\n"
+        "    state = est.initial_state(s[0]); o = np.empty((3,) + s.shape)\n"
+        "    kernel.run(state, np.full(len(t), 0.01), s, est.params(), o)\n"
+        "    st = est.stream(dt=0.01); st.update(s[0]); st.update(s[1])\n"
+        "    for face in ('run', 'stream'):\n"
+        "        d = getattr(kernel, face)\n"
+        "        out[f'{name}.{face}'] = [sum(d.stats.cache_hits.values()), sum(d.stats.cache_misses.values())]\n"
+        "print(json.dumps(out))\n"
+    )
+    run = lambda: json.loads(subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
+                                            check=True).stdout)
+    run()  # compiles (and writes the cache) unless an earlier run did
+    second = run()
+    assert {"hgo.run", "hgo.stream", "lowpass.run", "tracker.stream"} <= set(second)
+    assert all(hits >= 1 and misses == 0 for hits, misses in second.values()), second
+
+
 # --- old import paths -----------------------------------------------------------------------------------------------
 OLD_TRACKER_NAMES = ("Tracker", "TrackingGenerator", "TrackerDesign", "design", "track", "admissible", "NoiseStd",
                      "check_order", "SNAP_SCALE", "JERK_SCALE", "PREDICTOR_ORDER", "BANDWIDTH_PER_JERK_TIME",

@@ -17,12 +17,7 @@ MAX_INTERVAL = 1e9
 
 def positive_finite(name: str, value, *, error=InputError) -> float:
     """Return ``value`` as a float, or raise ``error`` if it is not a finite number > 0."""
-    try:
-        v = float(value)
-    except (TypeError, ValueError):
-        raise error(f"{name} must be a number, got {value!r}") from None
-    if not math.isfinite(v):
-        raise error(f"{name} must be finite, got {v!r}")
+    v = finite(name, value, error=error)
     if v <= 0.0:
         raise error(f"{name} must be > 0, got {v!r}")
     return v

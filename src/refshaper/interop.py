@@ -111,7 +111,7 @@ def _discrete(core, n: int, dt: float):
         rows = [i for i in range(3) if core.outputs[i]]
         return state[rows].reshape(-1)
 
-    labels = getattr(kernel, "STATE_NAMES", None) or [f"s{i}" for i in range(kernel.N_STATE)]
+    labels = kernel.STATE.names  # the rows' labels, declared once with the layout
     states = [f"{row}[{j}]" for row in labels for j in range(n)] + ["started"]
     outputs = [f"{q}[{j}]" for i, q in enumerate(("x", "dx", "ddx")) if core.outputs[i] for j in range(n)]
     return upd, out, states, outputs

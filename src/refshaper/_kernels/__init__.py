@@ -31,10 +31,10 @@ After ``init`` or ``step``, rows 0, 1, 2 hold the estimates of the signal and it
 the new sample, and the row named ``HELD`` holds that sample (the NaN policy "hold" of a streaming face
 reads it: the last valid value of each axis).
 
-Why ``run`` and ``stream`` are written in every module (four lines each) rather than once: numba's on-disk
-cache does not serve a function that takes another compiled function as an argument, nor a closure made by
-a factory, so one shared loop over a passed-in ``step`` would be compiled again in every process. The two
-loops are deliberately tiny and call the shared helpers of :mod:`.contract`.
+``run`` and ``stream`` are written once, in :mod:`.faces`, and compiled as code of each kernel module
+(``run = batch_face(globals())``): numba's on-disk cache then serves them like any function of the module, which
+neither a closure made by a factory nor a loop over a passed-in ``step`` would (``docs/architecture.md``, "One face,
+compiled per kernel").
 
 Blocks that are not estimators (the UAV model, the tracking law, the closed loop, the limit checks, the
 counter-based noise) follow the same habits: pure functions over arrays and scalars, named layouts, no

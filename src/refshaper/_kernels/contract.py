@@ -61,6 +61,18 @@ def all_finite(y) -> bool:
 
 
 @njit(cache=True, inline="always", _nrt=False)
+def start_at_rest(state, y) -> None:
+    """The ``init`` of a method that starts at the first sample ``y``, at rest: row 0 takes the sample, the rows
+    between are zero (its derivative estimates and working rows), the last row (its ``HELD``) holds the sample."""
+    last = state.shape[0] - 1
+    for j in range(state.shape[1]):
+        state[0, j] = y[j]
+        for i in range(1, last):
+            state[i, j] = 0.0
+        state[last, j] = y[j]
+
+
+@njit(cache=True, inline="always", _nrt=False)
 def record(out, k: int, state) -> None:
     """Copy rows X, DX, DDX (0, 1, 2) of ``state`` into sample ``k`` of a batch output ``out`` (3, n, n_axes)."""
     for i in range(3):

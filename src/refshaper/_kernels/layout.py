@@ -5,11 +5,15 @@ are read by index. Those indices used to be numbered by hand in the kernel and t
 each row (or block of rows) and each parameter slot is declared once, on one line that binds the module constant
 numba reads and records its offset, size, label and meaning::
 
-    rows = Declaration("state")
-    P = rows.add("P", doc="position output")           # 0
-    PK = rows.add("PK", size=16, doc="covariance")     # 1 .. 16
-    N_STATE = rows.size                                 # 17
-    STATE = rows.done(globals())                        # the Layout, checked against the module's constants
+    _s = Declaration("state")
+    P = _s.add("P", doc="position output")              # 0
+    PK = _s.add("PK", size=16, doc="covariance")        # 1 .. 16
+    N_STATE = _s.size                                   # 17
+    STATE = _s.done(globals())                          # the Layout, checked against the module's constants
+
+or, for a short layout, in one statement (the names bound and declared side by side, checked by ``done``)::
+
+    X, DX, HELD = _s.rows(X="position estimate", DX="velocity estimate", HELD="the last sample")
 
 Offsets are never typed: each declaration takes the next free one. The kernel reads the plain ``int`` constants
 (numba freezes module constants into the compiled code, so the on-disk cache keeps working); the Python side reads
@@ -136,6 +140,16 @@ class Declaration:
         offset = self.size
         self._fields.append(Field(name, name.lower() if label is None else label, offset, size, doc))
         return offset
+
+    def rows(self, **fields: str | tuple[int, str] | tuple[int, str, str]) -> tuple[int, ...]:
+        """Declare several fields at once, in order: ``NAME="doc"`` (one index), ``NAME=(size, "doc")`` or
+        ``NAME=(size, "doc", "label")``; their offsets, to bind to the same names
+        (``X, DX = rows(X="position", DX="velocity")``)."""
+        out = []
+        for name, spec in fields.items():
+            size, doc, label = (1, spec, None) if isinstance(spec, str) else (*spec, None)[:3]
+            out.append(self.add(name, size=size, doc=doc, label=label))
+        return tuple(out)
 
     def done(self, namespace: dict[str, Any] | None = None) -> Layout:
         """The :class:`Layout`; with the module's ``globals()``, refuse a constant that does not hold its offset."""

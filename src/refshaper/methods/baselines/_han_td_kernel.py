@@ -11,23 +11,19 @@ import math
 
 from numba import njit
 
-from ..._kernels.contract import all_finite, emit, fits, record, unpack
+from ..._kernels.contract import start_at_rest
+from ..._kernels.faces import batch_face, stream_face
 from ..._kernels.layout import Declaration
 
 _s = Declaration("han_td state")
-X1 = _s.add("X1", doc="position estimate")
-X2 = _s.add("X2", doc="velocity estimate")
-FH = _s.add("FH", doc="the last fhan (acceleration)")
-HELD = _s.add("HELD", doc="the last sample")
-N_STATE = _s.size
-STATE = _s.done(globals())
+X1, X2, FH, HELD = _s.rows(X1="position estimate", X2="velocity estimate", FH="the last fhan (acceleration)",
+                           HELD="the last sample")
+N_STATE, STATE = _s.size, _s.done(globals())
 
 _p = Declaration("han_td parameters")
-R = _p.add("R", doc="speed factor r")
-H0_RATIO = _p.add("H0_RATIO", doc="filter factor h0 over the interval")
-H0_ABS = _p.add("H0_ABS", doc="filter factor h0, s (> 0: fixed)")
-N_PARAMS = _p.size
-PARAMS = _p.done(globals())
+R, H0_RATIO, H0_ABS = _p.rows(R="speed factor r", H0_RATIO="filter factor h0 over the interval",
+                              H0_ABS="filter factor h0, s (> 0: fixed)")
+N_PARAMS, PARAMS = _p.size, _p.done(globals())
 
 
 @njit(cache=True, inline="always")
@@ -51,11 +47,7 @@ def fhan(x1: float, x2: float, r: float, h0: float) -> float:
 
 @njit(cache=True)
 def init(state, y, p) -> None:
-    for j in range(state.shape[1]):
-        state[X1, j] = y[j]
-        state[X2, j] = 0.0
-        state[FH, j] = 0.0
-        state[HELD, j] = y[j]
+    start_at_rest(state, y)  # X1 = y, X2 = FH = 0, HELD = y
 
 
 @njit(cache=True)
@@ -71,17 +63,7 @@ def step(state, y, dt: float, p) -> None:
         state[HELD, j] = y[j]
 
 
-@njit(cache=True)
-def run(state, intervals, signal, p, out) -> None:
-    for k in range(signal.shape[0]):
-        init(state, signal[0], p) if k == 0 else step(state, signal[k], intervals[k], p)
-        record(out, k, state)
+run = batch_face(globals())
+stream = stream_face(globals())
 
 
-@njit(cache=True)
-def stream(buf, y, out) -> bool:
-    if not (fits(buf, y, out, N_STATE) and all_finite(y)):
-        return False
-    dt, p, state = unpack(buf, y.shape[0], N_STATE)
-    step(state, y, dt, p), emit(out, state)
-    return True

@@ -9,33 +9,24 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
-from ..._kernels.contract import all_finite, emit, fits, record, unpack
+from ..._kernels.contract import start_at_rest
+from ..._kernels.faces import batch_face, stream_face
 from ..._kernels.layout import Declaration
 from ..._kernels.small_linalg import expm_small
 
 _s = Declaration("hgo state")
-Z1 = _s.add("Z1", doc="position estimate")
-Z2 = _s.add("Z2", doc="velocity estimate")
-Z3 = _s.add("Z3", doc="acceleration estimate")
-HELD = _s.add("HELD", doc="the last sample")
-N_STATE = _s.size
-STATE = _s.done(globals())
+Z1, Z2, Z3, HELD = _s.rows(Z1="position estimate", Z2="velocity estimate", Z3="acceleration estimate",
+                           HELD="the last sample")
+N_STATE, STATE = _s.size, _s.done(globals())
 
 _p = Declaration("hgo parameters")
-L1 = _p.add("L1", doc="gain l1")
-L2 = _p.add("L2", doc="gain l2")
-L3 = _p.add("L3", doc="gain l3")
-N_PARAMS = _p.size
-PARAMS = _p.done(globals())
+L1, L2, L3 = _p.rows(L1="gain l1", L2="gain l2", L3="gain l3")
+N_PARAMS, PARAMS = _p.size, _p.done(globals())
 
 
 @njit(cache=True)
 def init(state, y, p) -> None:
-    for j in range(state.shape[1]):
-        state[Z1, j] = y[j]
-        state[Z2, j] = 0.0
-        state[Z3, j] = 0.0
-        state[HELD, j] = y[j]
+    start_at_rest(state, y)  # Z1 = y, Z2 = Z3 = 0, HELD = y
 
 
 @njit(cache=True)
@@ -73,17 +64,7 @@ def step(state, y, dt: float, p) -> None:
         state[HELD, j] = y[j]
 
 
-@njit(cache=True)
-def run(state, intervals, signal, p, out) -> None:
-    for k in range(signal.shape[0]):
-        init(state, signal[0], p) if k == 0 else step(state, signal[k], intervals[k], p)
-        record(out, k, state)
+run = batch_face(globals())
+stream = stream_face(globals())
 
 
-@njit(cache=True)
-def stream(buf, y, out) -> bool:
-    if not (fits(buf, y, out, N_STATE) and all_finite(y)):
-        return False
-    dt, p, state = unpack(buf, y.shape[0], N_STATE)
-    step(state, y, dt, p), emit(out, state)
-    return True

@@ -10,39 +10,28 @@ from __future__ import annotations
 
 from numba import njit
 
-from ..._kernels.contract import all_finite, emit, fits, record, unpack
+from ..._kernels.contract import start_at_rest
+from ..._kernels.faces import batch_face, stream_face
 from ..._kernels.layout import Declaration
 
 _s = Declaration("kalman state")
-P = _s.add("P", doc="position estimate")
-V = _s.add("V", doc="velocity estimate")
-A = _s.add("A", doc="acceleration estimate")
-COV = _s.add("COV", size=9, doc="covariance, 3 x 3 row-major")
-HELD = _s.add("HELD", doc="the last sample")
-N_STATE = _s.size
-STATE = _s.done(globals())
+P, V, A, COV, HELD = _s.rows(P="position estimate", V="velocity estimate", A="acceleration estimate",
+                             COV=(9, "covariance, 3 x 3 row-major"), HELD="the last sample")
+N_STATE, STATE = _s.size, _s.done(globals())
 
 _p = Declaration("kalman parameters")
-Q = _p.add("Q", doc="jerk power spectral density")
-R = _p.add("R", doc="measurement variance")
-VAR_V0 = _p.add("VAR_V0", doc="initial velocity variance")
-VAR_A0 = _p.add("VAR_A0", doc="initial acceleration variance")
-N_PARAMS = _p.size
-PARAMS = _p.done(globals())
+Q, R, VAR_V0, VAR_A0 = _p.rows(Q="jerk power spectral density", R="measurement variance",
+                               VAR_V0="initial velocity variance", VAR_A0="initial acceleration variance")
+N_PARAMS, PARAMS = _p.size, _p.done(globals())
 
 
 @njit(cache=True)
 def init(state, y, p) -> None:
+    start_at_rest(state, y)  # P = y, V = A = 0, the covariance 0, HELD = y; then its diagonal
     for j in range(state.shape[1]):
-        state[P, j] = y[j]
-        state[V, j] = 0.0
-        state[A, j] = 0.0
-        for i in range(9):
-            state[COV + i, j] = 0.0
         state[COV, j] = p[R]
         state[COV + 4, j] = p[VAR_V0]
         state[COV + 8, j] = p[VAR_A0]
-        state[HELD, j] = y[j]
 
 
 @njit(cache=True)
@@ -98,17 +87,7 @@ def step(state, y, dt: float, p) -> None:
         state[HELD, j] = y[j]
 
 
-@njit(cache=True)
-def run(state, intervals, signal, p, out) -> None:
-    for k in range(signal.shape[0]):
-        init(state, signal[0], p) if k == 0 else step(state, signal[k], intervals[k], p)
-        record(out, k, state)
+run = batch_face(globals())
+stream = stream_face(globals())
 
 
-@njit(cache=True)
-def stream(buf, y, out) -> bool:
-    if not (fits(buf, y, out, N_STATE) and all_finite(y)):
-        return False
-    dt, p, state = unpack(buf, y.shape[0], N_STATE)
-    step(state, y, dt, p), emit(out, state)
-    return True

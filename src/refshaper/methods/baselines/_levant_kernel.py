@@ -9,35 +9,27 @@ from __future__ import annotations
 
 from numba import njit
 
-from ..._kernels.contract import all_finite, emit, fits, record, unpack
+from ..._kernels.contract import start_at_rest
+from ..._kernels.faces import batch_face, stream_face
 from ..._kernels.layout import Declaration
 
 _s = Declaration("levant state")
-Z0 = _s.add("Z0", doc="position estimate")
-Z1 = _s.add("Z1", doc="velocity estimate")
-Z2 = _s.add("Z2", doc="acceleration estimate")
-HELD = _s.add("HELD", doc="the last sample")
-N_STATE = _s.size
-STATE = _s.done(globals())
+Z0, Z1, Z2, HELD = _s.rows(Z0="position estimate", Z1="velocity estimate", Z2="acceleration estimate",
+                           HELD="the last sample")
+N_STATE, STATE = _s.size, _s.done(globals())
 
 _p = Declaration("levant parameters")
-K2 = _p.add("K2", doc="gain on the position error (lambda2 L^(1/3))")
-K1 = _p.add("K1", doc="gain of the velocity layer (lambda1 L^(1/2))")
-K0 = _p.add("K0", doc="gain of the acceleration layer (lambda0 L)")
-MODE = _p.add("MODE", doc="EXPLICIT or IMPLICIT")
-N_PARAMS = _p.size
-PARAMS = _p.done(globals())
+K2, K1, K0, MODE = _p.rows(K2="gain on the position error (lambda2 L^(1/3))",
+                           K1="gain of the velocity layer (lambda1 L^(1/2))",
+                           K0="gain of the acceleration layer (lambda0 L)", MODE="EXPLICIT or IMPLICIT")
+N_PARAMS, PARAMS = _p.size, _p.done(globals())
 EXPLICIT, IMPLICIT = 0, 1
 _NEWTON_MAX = 60
 
 
 @njit(cache=True)
 def init(state, y, p) -> None:
-    for j in range(state.shape[1]):
-        state[Z0, j] = y[j]
-        state[Z1, j] = 0.0
-        state[Z2, j] = 0.0
-        state[HELD, j] = y[j]
+    start_at_rest(state, y)  # Z0 = y, Z1 = Z2 = 0, HELD = y
 
 
 @njit(cache=True)
@@ -94,17 +86,7 @@ def step(state, y, dt: float, p) -> None:
         state[HELD, j] = y[j]
 
 
-@njit(cache=True)
-def run(state, intervals, signal, p, out) -> None:
-    for k in range(signal.shape[0]):
-        init(state, signal[0], p) if k == 0 else step(state, signal[k], intervals[k], p)
-        record(out, k, state)
+run = batch_face(globals())
+stream = stream_face(globals())
 
 
-@njit(cache=True)
-def stream(buf, y, out) -> bool:
-    if not (fits(buf, y, out, N_STATE) and all_finite(y)):
-        return False
-    dt, p, state = unpack(buf, y.shape[0], N_STATE)
-    step(state, y, dt, p), emit(out, state)
-    return True

@@ -11,30 +11,23 @@ import math
 
 from numba import njit
 
-from ..._kernels.contract import all_finite, emit, fits, record, unpack
+from ..._kernels.contract import start_at_rest
+from ..._kernels.faces import batch_face, stream_face
 from ..._kernels.layout import Declaration
 
 _s = Declaration("lowpass_fd state")
-Y = _s.add("Y", doc="filtered signal")
-DY = _s.add("DY", doc="its first difference")
-DDY = _s.add("DDY", doc="its second difference")
-HELD = _s.add("HELD", doc="the last sample")
-N_STATE = _s.size
-STATE = _s.done(globals())
+Y, DY, DDY, HELD = _s.rows(Y="filtered signal", DY="its first difference", DDY="its second difference",
+                           HELD="the last sample")
+N_STATE, STATE = _s.size, _s.done(globals())
 
 _p = Declaration("lowpass_fd parameters")
-TAU = _p.add("TAU", doc="the filter's time constant, s")
-N_PARAMS = _p.size
-PARAMS = _p.done(globals())
+(TAU,) = _p.rows(TAU="the filter's time constant, s")
+N_PARAMS, PARAMS = _p.size, _p.done(globals())
 
 
 @njit(cache=True)
 def init(state, y, p) -> None:
-    for j in range(state.shape[1]):
-        state[Y, j] = y[j]
-        state[DY, j] = 0.0
-        state[DDY, j] = 0.0
-        state[HELD, j] = y[j]
+    start_at_rest(state, y)  # Y = y, DY = DDY = 0, HELD = y
 
 
 @njit(cache=True)
@@ -50,17 +43,7 @@ def step(state, y, dt: float, p) -> None:
         state[HELD, j] = y[j]
 
 
-@njit(cache=True)
-def run(state, intervals, signal, p, out) -> None:
-    for k in range(signal.shape[0]):
-        init(state, signal[0], p) if k == 0 else step(state, signal[k], intervals[k], p)
-        record(out, k, state)
+run = batch_face(globals())
+stream = stream_face(globals())
 
 
-@njit(cache=True)
-def stream(buf, y, out) -> bool:
-    if not (fits(buf, y, out, N_STATE) and all_finite(y)):
-        return False
-    dt, p, state = unpack(buf, y.shape[0], N_STATE)
-    step(state, y, dt, p), emit(out, state)
-    return True

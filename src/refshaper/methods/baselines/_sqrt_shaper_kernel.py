@@ -15,25 +15,19 @@ import math
 
 from numba import njit
 
-from ..._kernels.contract import all_finite, emit, fits, record, unpack
+from ..._kernels.contract import start_at_rest
+from ..._kernels.faces import batch_face, stream_face
 from ..._kernels.layout import Declaration
 
 _s = Declaration("sqrt_shaper state")
-P = _s.add("P", doc="position")
-V = _s.add("V", doc="velocity")
-A = _s.add("A", doc="acceleration")
-FF = _s.add("FF", doc="the target's velocity estimate (feedforward)")
-HELD = _s.add("HELD", doc="the last sample")
-N_STATE = _s.size
-STATE = _s.done(globals())
+P, V, A, FF, HELD = _s.rows(P="position", V="velocity", A="acceleration",
+                            FF="the target's velocity estimate (feedforward)", HELD="the last sample")
+N_STATE, STATE = _s.size, _s.done(globals())
 
 _p = Declaration("sqrt_shaper parameters")
-VMAX = _p.add("VMAX", doc="velocity limit")
-AMAX = _p.add("AMAX", doc="acceleration limit")
-JMAX = _p.add("JMAX", doc="jerk limit")
-FF_TAU = _p.add("FF_TAU", doc="time constant of the feedforward estimate, s")
-N_PARAMS = _p.size
-PARAMS = _p.done(globals())
+VMAX, AMAX, JMAX, FF_TAU = _p.rows(VMAX="velocity limit", AMAX="acceleration limit", JMAX="jerk limit",
+                                   FF_TAU="time constant of the feedforward estimate, s")
+N_PARAMS, PARAMS = _p.size, _p.done(globals())
 
 
 @njit(cache=True, inline="always")
@@ -61,12 +55,7 @@ def sqrt_controller(error: float, p: float, d_max: float, dt: float) -> float:
 
 @njit(cache=True)
 def init(state, y, p) -> None:
-    for j in range(state.shape[1]):
-        state[P, j] = y[j]
-        state[V, j] = 0.0
-        state[A, j] = 0.0
-        state[FF, j] = 0.0
-        state[HELD, j] = y[j]
+    start_at_rest(state, y)  # P = y, V = A = FF = 0, HELD = y
 
 
 @njit(cache=True, inline="always")
@@ -104,17 +93,7 @@ def step(state, y, dt: float, p) -> None:
         state[HELD, j] = y[j]
 
 
-@njit(cache=True)
-def run(state, intervals, signal, p, out) -> None:
-    for k in range(signal.shape[0]):
-        init(state, signal[0], p) if k == 0 else step(state, signal[k], intervals[k], p)
-        record(out, k, state)
+run = batch_face(globals())
+stream = stream_face(globals())
 
 
-@njit(cache=True)
-def stream(buf, y, out) -> bool:
-    if not (fits(buf, y, out, N_STATE) and all_finite(y)):
-        return False
-    dt, p, state = unpack(buf, y.shape[0], N_STATE)
-    step(state, y, dt, p), emit(out, state)
-    return True

@@ -19,29 +19,21 @@ import math
 
 from numba import njit
 
-from ..._kernels.contract import all_finite, emit, fits, record, unpack
+from ..._kernels.contract import record
+from ..._kernels.faces import stream_face
 from ..._kernels.layout import Declaration
 from ..._kernels.stepping import hold_points, substeps
 
 _s = Declaration("generator state")
-X1 = _s.add("X1", doc="the smoothed reference x1 (preset: x1(0))")
-X2 = _s.add("X2", doc="its speed x2 (preset: x2(0))")
-DX2 = _s.add("DX2", doc="its acceleration at the last sample")
-HELD = _s.add("HELD", doc="the last sample")
-N_STATE = _s.size
-STATE = _s.done(globals())
-#: Names of the state rows (labels of :func:`refshaper.interop.as_iosystem`'s discrete states).
-STATE_NAMES = STATE.names
+X1, X2, DX2, HELD = _s.rows(X1="the smoothed reference x1 (preset: x1(0))", X2="its speed x2 (preset: x2(0))",
+                            DX2="its acceleration at the last sample", HELD="the last sample")
+N_STATE, STATE = _s.size, _s.done(globals())  # STATE.names: the discrete states of interop
 
 _p = Declaration("generator parameters")
-M1 = _p.add("M1", doc="gain m1")
-K1 = _p.add("K1", doc="gain k1")
-M2 = _p.add("M2", doc="gain m2")
-K2 = _p.add("K2", doc="gain k2")
-STEP = _p.add("STEP", doc="the largest integration step, s")
-CODE = _p.add("CODE", doc="the method code of stepping (scheme + input hold)")
-N_PARAMS = _p.size
-PARAMS = _p.done(globals())
+M1, K1, M2, K2, STEP, CODE = _p.rows(M1="gain m1", K1="gain k1", M2="gain m2", K2="gain k2",
+                                     STEP="the largest integration step, s",
+                                     CODE="the method code of stepping (scheme + input hold)")
+N_PARAMS, PARAMS = _p.size, _p.done(globals())
 
 
 @njit(cache=True, inline="always", _nrt=False)
@@ -126,10 +118,4 @@ def run(state, intervals, signal, p, out) -> None:
         record(out, k, state)
 
 
-@njit(cache=True, _nrt=False)
-def stream(buf, y, out) -> bool:
-    if not (fits(buf, y, out, N_STATE) and all_finite(y)):
-        return False
-    dt, p, state = unpack(buf, y.shape[0], N_STATE)
-    step(state, y, dt, p), emit(out, state)
-    return True
+stream = stream_face(globals(), nrt=False)

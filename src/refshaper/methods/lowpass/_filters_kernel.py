@@ -16,26 +16,19 @@ import math
 
 from numba import njit
 
-from ..._kernels.contract import all_finite, emit, fits, record, unpack
+from ..._kernels.faces import batch_face, stream_face
 from ..._kernels.layout import Declaration
 from ..._kernels.stepping import substeps
 
 _s = Declaration("filter state")
-TAU = _s.add("TAU", doc="the filter state, the output")
-UNUSED1 = _s.add("UNUSED1", doc="no derivative estimate")
-UNUSED2 = _s.add("UNUSED2", doc="no derivative estimate")
-HELD = _s.add("HELD", doc="the previous sample")
-N_STATE = _s.size
-STATE = _s.done(globals())
-#: Names of the state rows (labels of :func:`refshaper.interop.as_iosystem`'s discrete states).
-STATE_NAMES = STATE.names
+TAU, UNUSED1, UNUSED2, HELD = _s.rows(TAU="the filter state, the output", UNUSED1="no derivative estimate",
+                                      UNUSED2="no derivative estimate", HELD="the previous sample")
+N_STATE, STATE = _s.size, _s.done(globals())  # STATE.names: the discrete states of interop
 
 _p = Declaration("filter parameters")
-T = _p.add("T", doc="the time constant, s")
-STEP = _p.add("STEP", doc="the largest step (Euler, RK4), s")
-SCHEME = _p.add("SCHEME", doc="EXACT, EULER or RK4")
-N_PARAMS = _p.size
-PARAMS = _p.done(globals())
+T, STEP, SCHEME = _p.rows(T="the time constant, s", STEP="the largest step (Euler, RK4), s",
+                          SCHEME="EXACT, EULER or RK4")
+N_PARAMS, PARAMS = _p.size, _p.done(globals())
 EXACT, EULER, RK4 = 0, 1, 2
 
 
@@ -73,17 +66,7 @@ def init(state, y, p) -> None:
         state[HELD, j] = y[j]
 
 
-@njit(cache=True, _nrt=False)
-def run(state, intervals, signal, p, out) -> None:
-    for k in range(signal.shape[0]):
-        init(state, signal[0], p) if k == 0 else step(state, signal[k], intervals[k], p)
-        record(out, k, state)
+run = batch_face(globals(), nrt=False)
+stream = stream_face(globals(), nrt=False)
 
 
-@njit(cache=True, _nrt=False)
-def stream(buf, y, out) -> bool:
-    if not (fits(buf, y, out, N_STATE) and all_finite(y)):
-        return False
-    dt, p, state = unpack(buf, y.shape[0], N_STATE)
-    step(state, y, dt, p), emit(out, state)
-    return True

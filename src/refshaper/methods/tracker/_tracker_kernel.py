@@ -21,7 +21,8 @@ import math
 
 from numba import njit
 
-from ..._kernels.contract import all_finite, emit, fits, record, unpack
+from ..._kernels.contract import record
+from ..._kernels.faces import batch_face, stream_face
 from ._law_kernel import _cache, integrate
 from ._predictor_kernel import _correct, _noise, estimate
 from ._tracker_layout import (FF, GO, HELD, JERK, N_PARAMS, N_STATE, PARAMS, STATE, STATE_NAMES, V0, WE, XA, XJ, XR,
@@ -71,20 +72,8 @@ def init(state, y, p) -> None:
             st[XR, j] = yj
 
 
-@njit(cache=True, _nrt=False)
-def run(state, intervals, signal, p, out) -> None:
-    for k in range(signal.shape[0]):
-        init(state, signal[0], p) if k == 0 else step(state, signal[k], intervals[k], p)
-        record(out, k, state)
-
-
-@njit(cache=True, _nrt=False)
-def stream(buf, y, out) -> bool:
-    if not (fits(buf, y, out, N_STATE) and all_finite(y)):
-        return False
-    dt, p, state = unpack(buf, y.shape[0], N_STATE)
-    step(state, y, dt, p), emit(out, state)
-    return True
+run = batch_face(globals(), nrt=False)
+stream = stream_face(globals(), nrt=False)
 
 
 @njit(cache=True, _nrt=False)
