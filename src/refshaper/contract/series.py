@@ -22,7 +22,7 @@ from collections.abc import Mapping
 import numpy as np
 from numpy.typing import NDArray
 
-from ..dataframes import pandas
+from ..output.dataframes import pandas
 
 __all__ = ["Estimate", "Series", "SERIES_FIELDS"]
 
@@ -189,6 +189,6 @@ class Series:
 
     def plot(self, *, fig=None, axis: int | None = None, title: str | None = None):
         """Draw x, dx, ddx (and the input) against time on ``fig`` (a new figure if None); return the figure."""
-        from ..plotting import plot_series
+        from ..output.plots import plot_series
 
         return plot_series(self, fig=fig, axis=axis, title=title)
