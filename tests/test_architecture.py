@@ -276,3 +276,24 @@ def test_no_library_module_switches_the_matplotlib_backend():
                     and isinstance(node.func.value, ast.Name) and node.func.value.id in ("matplotlib", "mpl")):
                 calls.append(f"{name}:{node.lineno}")
     assert not calls, f"matplotlib.use(...) in {calls}: the command line chooses the backend (MPLBACKEND)"
+
+
+# --- (e) the rooms' size ------------------------------------------------------------------------------------------
+#: The modules of the package root beside ``__init__`` and ``__main__``: the foundation, at most 12.
+ROOT_MODULES = {"cli", "errors", "limits", "interop", "constants", "references", "_optional", "_validation", "_moved",
+                "_memory"}
+#: Still at the root until issue 22b moves them into ``vehicles/`` (delete a name when its module moves).
+MOVING_TO_VEHICLES = {"vehicle", "plant", "controller", "closed_loop", "multicopter"}
+#: Files over 500 lines that issue 22b splits (delete a name when it is split).
+BEING_SPLIT = {"missions/timing.py", "missions/smooth.py"}
+
+
+def test_the_root_holds_at_most_12_modules():
+    root = {p.stem for p in PACKAGE_DIR.glob("*.py")} - {"__init__", "__main__"}
+    assert len(ROOT_MODULES) <= 12 and root - MOVING_TO_VEHICLES == ROOT_MODULES, sorted(root - MOVING_TO_VEHICLES)
+
+
+def test_no_source_file_is_over_500_lines():
+    long = {str(p.relative_to(PACKAGE_DIR)): n for p in FILES
+            if (n := len(p.read_text(encoding="utf-8").splitlines())) > 500}
+    assert set(long) <= BEING_SPLIT, f"files over 500 lines: {long}"

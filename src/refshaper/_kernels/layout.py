@@ -141,14 +141,17 @@ class Declaration:
         self._fields.append(Field(name, name.lower() if label is None else label, offset, size, doc))
         return offset
 
-    def rows(self, **fields: str | tuple[int, str] | tuple[int, str, str]) -> tuple[int, ...]:
+    def rows(self, **fields: str | tuple[Any, ...]) -> tuple[int, ...]:
         """Declare several fields at once, in order: ``NAME="doc"`` (one index), ``NAME=(size, "doc")`` or
         ``NAME=(size, "doc", "label")``; their offsets, to bind to the same names
         (``X, DX = rows(X="position", DX="velocity")``)."""
         out = []
         for name, spec in fields.items():
-            size, doc, label = (1, spec, None) if isinstance(spec, str) else (*spec, None)[:3]
-            out.append(self.add(name, size=size, doc=doc, label=label))
+            if isinstance(spec, str):
+                out.append(self.add(name, doc=spec))
+            else:
+                out.append(self.add(name, size=int(spec[0]), doc=str(spec[1]),
+                                    label=str(spec[2]) if len(spec) > 2 else None))
         return tuple(out)
 
     def done(self, namespace: dict[str, Any] | None = None) -> Layout:
