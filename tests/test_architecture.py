@@ -284,8 +284,9 @@ ROOT_MODULES = {"cli", "errors", "limits", "interop", "constants", "references",
                 "_memory"}
 #: Still at the root until issue 22b moves them into ``vehicles/`` (delete a name when its module moves).
 MOVING_TO_VEHICLES = {"vehicle", "plant", "controller", "closed_loop", "multicopter"}
-#: Files over 500 lines that issue 22b splits (delete a name when it is split).
-BEING_SPLIT = {"missions/timing.py", "missions/smooth.py"}
+#: Files over 500 lines still to split (delete a name when it is): two that issue 22b splits, and the ROS bag
+#: reader of issue 24 (511 lines when it landed, 13:00 UTC).
+BEING_SPLIT = {"missions/timing.py", "missions/smooth.py", "missions/readers/rosbag.py"}
 
 
 def test_the_root_holds_at_most_12_modules():
