@@ -12,30 +12,67 @@ committed one differs (run ``python c/gen_layout.py`` after changing a kernel's 
 from __future__ import annotations
 
 import argparse
+import importlib
 import sys
+import warnings
 from pathlib import Path
 
 HEADER = Path(__file__).resolve().parent / "rs_layout.h"
 
 
+class _Namespace:
+    """Attribute look-up over several modules in turn (a method's constants spread over the files of its room)."""
+
+    def __init__(self, *modules) -> None:
+        self._modules = modules
+
+    def __getattr__(self, name: str):
+        for m in self._modules:
+            if hasattr(m, name):
+                return getattr(m, name)
+        raise AttributeError(f"none of {[m.__name__ for m in self._modules]} defines {name}")
+
+
+def _first(*paths: str):
+    """The first of these modules that exists (the layout before and after the redesign of issue 22)."""
+    for path in paths:
+        try:
+            return importlib.import_module(path)
+        except ModuleNotFoundError:
+            continue
+    raise ModuleNotFoundError(f"none of {paths}: fix sources() in c/gen_layout.py")
+
+
+#: The tracker's rows and slots where no layout declares them (the kernel before issue 22's step 1), in order.
+_OLD_ROWS = ("P", "V", "A", "JERK", "HELD", "VLO", "VHI", "AMAX", "JMAX", "XR", "XV", "XA", "XJ", "S2", "ND3", "Y1",
+             "Y2", "Y3", "I1", "I2", "REJ", "SNU", "FADE", "WE", "NKF", "NSEEN", "V0", "PK", "BUF", "BUFI", "NFILT",
+             "NREJ", "NRESET", "K1", "K2", "K3", "M1", "VCMD", "ACMD", "RNOISE", "GO", "C_DT", "C_N", "C_H", "C_W0",
+             "C_DTT", "C_MM", "KW")
+_OLD_SLOTS = ("HMAX", "NOISE", "Q", "GATE", "KACC", "CCLIP", "TEWMA", "NWARM", "BETA", "SIGFLOOR", "COMEGA", "HK",
+              "B1", "B2", "FF", "CE", "ORDER")
+
+
 def sources() -> dict:
     """The Python modules the layouts come from: the ONE place to change when a module moves."""
-    from types import SimpleNamespace
-
-    import refshaper.contract.integrators as integrators
-    import refshaper.methods.generator.generator as generator_face
-    from refshaper import _validation
-    from refshaper._kernels import stepping
-    from refshaper.methods.generator import _generator_kernel as sigmoid_generator
-    from refshaper.methods.tracker import _law_kernel, _safety_filter_kernel, _tracker_layout, law, predictor
-
-    # the tracker's rows and slots are declared once in _tracker_layout.STATE / PARAMS (plain data: as_dict())
-    tracker_kernel = SimpleNamespace(**vars(_tracker_layout), EPS=_safety_filter_kernel.EPS,
-                                     AUTH_FLOOR=_law_kernel.AUTH_FLOOR, ORDER3_JERK_SHARE=_law_kernel.ORDER3_JERK_SHARE)
-    tracker_face = SimpleNamespace(**{**vars(law), **vars(predictor)})
-    return {"generator_kernel": sigmoid_generator, "generator_face": generator_face, "stepping": stepping,
-            "tracker_kernel": tracker_kernel, "tracker_face": tracker_face, "integrators": integrators,
-            "validation": _validation}
+    with warnings.catch_warnings():  # an old path answered by the alias finder warns: the new one is tried first
+        warnings.simplefilter("ignore", DeprecationWarning)
+        out = {"generator_kernel": _first("refshaper.methods.generator._generator_kernel",
+                                          "refshaper._kernels.sigmoid_generator"),
+               "generator_face": _first("refshaper.methods.generator.generator", "refshaper.generator"),
+               "integrators": _first("refshaper.contract.integrators", "refshaper.integrators"),
+               "stepping": _first("refshaper._kernels.stepping"), "validation": _first("refshaper._validation")}
+        try:  # the tracker's room (issue 22, step 1): its layout declared once, the constants beside their parts
+            names = ("_tracker_layout", "_safety_filter_kernel", "_law_kernel", "law", "predictor")
+            mods = [importlib.import_module(f"refshaper.methods.tracker.{n}") for n in names]
+            layout = mods[0]
+            out["tracker"] = _Namespace(*mods)
+            out["tracker_rows"] = tuple(f.name for f in layout.STATE.fields)
+            out["tracker_slots"] = tuple(f.name for f in layout.PARAMS.fields)
+        except ModuleNotFoundError:
+            out["tracker"] = _Namespace(importlib.import_module("refshaper._kernels.tracker_chain"),
+                                        importlib.import_module("refshaper.tracker"))
+            out["tracker_rows"], out["tracker_slots"] = _OLD_ROWS, _OLD_SLOTS
+    return out
 
 
 def _f(x: float) -> str:
@@ -49,8 +86,8 @@ def _int_block(prefix: str, module, names) -> list[str]:
 
 def render() -> str:
     src = sources()
-    g, gf, stp, t, tf = (src["generator_kernel"], src["generator_face"], src["stepping"], src["tracker_kernel"],
-                         src["tracker_face"])
+    g, gf, stp, t = src["generator_kernel"], src["generator_face"], src["stepping"], src["tracker"]
+    tf = t
     integ, val = src["integrators"], src["validation"]
     lines = ["/* GENERATED by c/gen_layout.py from the Python kernels: do not edit (tests/test_c_core.py checks it). */",
              "#ifndef RS_LAYOUT_H", "#define RS_LAYOUT_H", ""]
@@ -65,14 +102,9 @@ def render() -> str:
     lines += [f"#define RS_GEN_DEFAULT_X2_0 {_f(gf.DEFAULT_X2_0)}",
               f"#define RS_GEN_DEFAULT_STEP_EULER {_f(integ.default_step('euler'))}",
               f"#define RS_GEN_DEFAULT_STEP_RK4 {_f(integ.default_step('rk4'))}", ""]
-    rows = ("P", "V", "A", "JERK", "HELD", "VLO", "VHI", "AMAX", "JMAX", "XR", "XV", "XA", "XJ", "S2", "ND3", "Y1", "Y2",
-            "Y3", "I1", "I2", "REJ", "SNU", "FADE", "WE", "NKF", "NSEEN", "V0", "PK", "NBUF", "BUF", "BUFI", "NFILT",
-            "NREJ", "NRESET", "K1", "K2", "K3", "M1", "VCMD", "ACMD", "RNOISE", "GO", "C_DT", "C_N", "C_H", "C_W0",
-            "C_DTT", "C_MM", "KW", "N_STATE")
-    slots = ("HMAX", "NOISE", "Q", "GATE", "KACC", "CCLIP", "TEWMA", "NWARM", "BETA", "SIGFLOOR", "COMEGA", "HK", "B1",
-             "B2", "FF", "CE", "ORDER")
-    lines += ["/* the tracking generator: state rows and parameter slots (its kernel module) */"]
-    lines += _int_block("RS_TRK_", t, rows + ("N_PARAMS",)) + _int_block("RS_TRK_PAR_", t, slots)
+    rows, slots = src["tracker_rows"], src["tracker_slots"]
+    lines += ["/* the tracking generator: state rows and parameter slots (its layout), the start-up buffer's length */"]
+    lines += _int_block("RS_TRK_", t, rows + ("N_STATE", "NBUF", "N_PARAMS")) + _int_block("RS_TRK_PAR_", t, slots)
     lines += [f"#define RS_TRK_EPS {_f(t.EPS)}", f"#define RS_TRK_AUTH_FLOOR {_f(t.AUTH_FLOOR)}",
               f"#define RS_TRK_ORDER3_JERK_SHARE {_f(t.ORDER3_JERK_SHARE)}", ""]
     lines += ["/* the tracking generator's design rules (its face, docs/tracker.md section 3) */"]
@@ -82,9 +114,9 @@ def render() -> str:
               f"#define RS_TRK_BRAKING_FRACTION_2 {_f(tf.BRAKING_FRACTIONS[1])}",
               f"#define RS_TRK_SNAP_SCALE {_f(tf.SNAP_SCALE)}", f"#define RS_TRK_JERK_SCALE {_f(tf.JERK_SCALE)}",
               f"#define RS_TRK_PREDICTOR_ORDER {int(tf.PREDICTOR_ORDER)}",
-              f"#define RS_TRK_GATE_SIGMAS {_f(tf.GATE_SIGMAS)}", f"#define RS_TRK_ACCEPT_AFTER {_f(tf.ACCEPT_AFTER)}",
+              f"#define RS_TRK_GATE_SIGMAS {_f(tf.GATE_SIGMAS)}", f"#define RS_TRK_ACCEPT_AFTER {int(tf.ACCEPT_AFTER)}",
               f"#define RS_TRK_NOISE_CLIP {_f(tf.NOISE_CLIP)}", f"#define RS_TRK_NOISE_TIME {_f(tf.NOISE_TIME)}",
-              f"#define RS_TRK_WARMUP_SAMPLES {_f(tf.WARMUP_SAMPLES)}", f"#define RS_TRK_BETA {_f(tf._BETA)}",
+              f"#define RS_TRK_WARMUP_SAMPLES {int(tf.WARMUP_SAMPLES)}", f"#define RS_TRK_BETA {_f(tf._BETA)}",
               f"#define RS_TRK_SIGMA_FLOOR {_f(tf.SIGMA_FLOOR)}", ""]
     lines += ["#endif /* RS_LAYOUT_H */", ""]
     return "\n".join(lines)

@@ -283,7 +283,7 @@ def test_no_library_module_switches_the_matplotlib_backend():
 ROOT_MODULES = {"cli", "errors", "limits", "interop", "constants", "references", "_optional", "_validation", "_moved",
                 "_memory"}
 #: Still at the root until issue 22b moves them into ``vehicles/`` (delete a name when its module moves).
-MOVING_TO_VEHICLES = {"vehicle", "plant", "controller", "closed_loop", "multicopter"}
+MOVING_TO_VEHICLES = {"vehicle"}
 #: Files over 500 lines still to split (delete a name when it is): two that issue 22b splits, and the ROS bag
 #: reader of issue 24 (511 lines when it landed, 13:00 UTC).
 BEING_SPLIT = {"missions/timing.py", "missions/smooth.py", "missions/readers/rosbag.py"}

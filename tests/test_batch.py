@@ -5,7 +5,7 @@ import numpy as np
 import pytest
 
 from refshaper import (PAPER_GAINS_43, FilterConstant, Generator, InputError, generate, lowpass, simulate)
-from refshaper.closed_loop import simulate_many
+from refshaper.vehicles.closed_loop import simulate_many
 from refshaper.contract.channels import channel_blocks
 from refshaper.methods.generator.generator_batch import generate_many
 from refshaper.methods.lowpass.filters_batch import lowpass_many

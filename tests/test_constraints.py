@@ -13,7 +13,7 @@ from refshaper.constants import GRAVITY
 from refshaper.methods.generator.constraints import implied_overload
 from refshaper.methods.generator.generator import linearised_eigenvalues
 from refshaper.contract.integrators import max_stable_step
-from refshaper.plant import b_matrix
+from refshaper.vehicles.plant import b_matrix
 from refshaper.references import paper_polyline
 
 

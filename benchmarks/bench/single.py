@@ -7,9 +7,9 @@ import numpy as np
 
 import naive
 import refshaper
-from refshaper import closed_loop as cl
-from refshaper.methods.generator import generator as gen
-from refshaper._kernels import loop as loop_kernel
+from refshaper.vehicles import closed_loop as cl
+from refshaper import generator as gen
+from refshaper.vehicles import _closed_loop_kernel as loop_kernel
 from refshaper.methods.generator import _generator_kernel as gen_kernel
 from refshaper.experiments import load_experiment, reference_signal
 
@@ -138,7 +138,7 @@ def report_single(s, compiler) -> list[str]:
          "explicit Euler with one step of 1e-4 s per sample. ns per step (all three axes), best of "
          f"{s['rep']} calls each, the implementations called in turn; process CPU time and wall time.", "",
          "| implementation | CPU ns/step | wall ns/step |", "|---|---:|---:|",
-         row("refshaper kernel `_kernels.sigmoid_generator.run` (state and output arrays made beforehand)", g["kernel"]),
+         row("refshaper kernel `methods.generator._generator_kernel.run` (state and output arrays made beforehand)", g["kernel"]),
          row("refshaper public call `refshaper.generate(gains, chi, dt)` (checks, allocation, the `Series`)",
              g["generate"]),
          row("C: `gen_run_sample_major`, the three axes stepped together in one loop", g["c_sample_major"]),
@@ -167,7 +167,7 @@ def report_single(s, compiler) -> list[str]:
          "`-ffast-math`), which changes the numbers.", "",
          "### Closed loop (exp2: canonical plant, pre-filter, Euler 1e-4; 18 states, 27 recorded outputs)", "",
          "| implementation | CPU ns/step | wall ns/step |", "|---|---:|---:|",
-         row("refshaper kernel `_kernels.loop.run`", lp["kernel"]),
+         row("refshaper kernel `vehicles._closed_loop_kernel.run`", lp["kernel"]),
          row("refshaper public call `refshaper.simulate`", lp["simulate"]),
          row("C loop `loop_run`, same equations", lp["c"]),
          row("NumPy per step (`tests/naive.py`, timed on the first 1 s)", lp["numpy"]), "",

@@ -50,9 +50,9 @@ _EXPORTS = {
     "lowpass": "methods.lowpass.filters",
     "Prefiltered": "methods.lowpass.prefiltered",
     "NanHold": "contract.wrappers",
-    "simulate": "closed_loop",
-    "simulate_reference": "closed_loop",
-    "ClosedLoopResult": "closed_loop",
+    "simulate": "vehicles.closed_loop",
+    "simulate_reference": "vehicles.closed_loop",
+    "ClosedLoopResult": "vehicles.closed_loop",
     "check_run": "methods.generator.constraints",
     "ConstraintReport": "methods.generator.constraints",
     "Estimator": "contract.estimator",
@@ -111,7 +111,7 @@ def __dir__() -> list[str]:
 if TYPE_CHECKING:  # what static analysers and IDEs see
     from . import references
     from .methods.generator.bounds import Bounds
-    from .closed_loop import ClosedLoopResult, simulate, simulate_reference
+    from .vehicles.closed_loop import ClosedLoopResult, simulate, simulate_reference
     from .methods.generator.constraints import ConstraintReport, check_run
     from .errors import BoundsError, FlightModeError, InputError, RefshaperError, StabilityError
     from .contract import Estimator, Stream

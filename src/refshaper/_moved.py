@@ -40,6 +40,11 @@ MOVED = {
     "dataframes": "output.dataframes",
     # experiments/: the stress study of the guarantees
     "reliability": "experiments.reliability",
+    # vehicles/: the models a reference is flown by
+    "plant": "vehicles.plant",
+    "controller": "vehicles.controller",
+    "closed_loop": "vehicles.closed_loop",
+    "multicopter": "vehicles.multicopter",
     # methods/: one room per method family
     "tracker": "methods.tracker",
     "generator": "methods.generator.generator",
@@ -67,7 +72,7 @@ MOVED = {
 #: Old module -> the new modules its names are now spread over (the old path is a module that reads them there).
 SPLIT = {
     "wrappers": ("contract.wrappers", "methods.lowpass.prefiltered"),
-    "batch": ("methods.generator.generator_batch", "methods.lowpass.filters_batch", "closed_loop", "contract.channels"),
+    "batch": ("methods.generator.generator_batch", "methods.lowpass.filters_batch", "vehicles.closed_loop", "contract.channels"),
 }
 
 _ROOT = __name__.rpartition(".")[0]

@@ -134,7 +134,7 @@ def guarantee_basis(result, gains: Gains, bounds: Bounds | None) -> tuple[str, s
 
 
 def check_run(result, *, bounds: Bounds | None = None, gains: Gains | None = None) -> ConstraintReport:
-    """Check a generator's :class:`~refshaper.contract.series.Series` or a :class:`~refshaper.closed_loop.ClosedLoopResult`.
+    """Check a generator's :class:`~refshaper.contract.series.Series` or a :class:`~refshaper.vehicles.closed_loop.ClosedLoopResult`.
 
     Every check says whether this run's gains *guarantee* it for this run's input (``Check.guaranteed_by``: for
     any input, or for an input within the premise (17) of the paper's analysis) or whether it is only checked.
