@@ -28,7 +28,8 @@ MODULES = _modules()
 
 
 def test_walk_finds_the_core():
-    for core in ("refshaper.generator", "refshaper.synthesis", "refshaper.vehicles.plant", "refshaper.constraints"):
+    for core in ("refshaper.methods.generator.generator", "refshaper.methods.generator.synthesis", "refshaper.vehicles.plant",
+                 "refshaper.methods.generator.constraints"):
         assert core in MODULES
 
 
