@@ -57,7 +57,7 @@ def report(res, args, wall, load, capacity, compiler, blocks, prev) -> str:
          f"{' (--quick: fewer repetitions, smaller sizes; not for the record)' if args.quick else ''}. "
          "Every ratio compares two figures measured in this same run; timings are the best of several repetitions "
          "(process CPU time and wall time), compared implementations timed alternately. Verdicts: 'met' or "
-         "'**missed**' against the targets of the speed issue.", "",
+         "'**missed**' against the speed targets of issue 13 (\"Speed at the machine's limit\").", "",
          "## Machine", ""] + [f"- {l}" for l in machine()]
     if compiler:
         L.append(f"- C compiler: `{compiler}`")
