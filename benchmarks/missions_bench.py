@@ -29,7 +29,7 @@ from pathlib import Path
 import refshaper as rs
 from refshaper.output.markdown import replace_block
 from refshaper.errors import RefshaperError
-from refshaper.missions import Mission, load_input, read_ulog, replay, smooth_mission
+from refshaper.missions import Mission, read_file as load_input, read_ulog, replay, smooth_mission
 from refshaper.vehicle import DEFAULT_VEHICLE
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -59,7 +59,7 @@ def mission_rows(folder: Path) -> tuple[list[str], list[str], list[str], list[st
             continue
         for shaper, rows in (("tracker", tracker), ("paper", paper)):
             r = smooth_mission(m, shaper=shaper, closed_loop=shaper == "tracker")
-            rep = r.report
+            rep = r.limits_check
             ttc = "not settled" if rep.time_to_complete_s is None else f"{rep.time_to_complete_s:.2f}"
             within = "yes" if rep.all_within else "**no**"
             corners = f"{rep.max_corner_deviation_m:.3f}" + ("" if all(w.within for w in rep.waypoints) else " (**out**)")

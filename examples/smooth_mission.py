@@ -16,7 +16,7 @@ matplotlib.use("Agg")  # files only; drop this line to see the figures in a wind
 import matplotlib.pyplot as plt  # noqa: E402
 
 from _common import SMALL, out_dir  # noqa: E402
-from refshaper.missions import Mission, Waypoint, load_input, smooth_mission  # noqa: E402
+from refshaper.missions import Mission, Waypoint, read_file as load_input, smooth_mission  # noqa: E402
 from refshaper.missions.mission_plots import plot_path3d, plot_timeseries  # noqa: E402
 
 
@@ -33,7 +33,7 @@ def demo_mission() -> Mission:
 def main():
     mission = load_input(sys.argv[1]) if len(sys.argv) > 1 else demo_mission()
     result = smooth_mission(mission)
-    r = result.report
+    r = result.limits_check
     worst = ", ".join(f"{c['name']} {c['worst']:.2f} of {c['limit']:g}" for c in r.checks)  # the worst axis of each
     print(f"{r.source}: {r.n_samples} samples; {worst} (m/s, m/s^2, m/s^3); "
           f"largest corner deviation {r.max_corner_deviation_m:.2f} m")

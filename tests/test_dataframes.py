@@ -15,7 +15,7 @@ from refshaper.compare.comparison import FLIGHT_COLUMNS, METRIC_COLUMNS, MethodR
 from refshaper.compare.comparison_report import CSV_COLUMNS  # noqa: E402
 from refshaper.experiments.sweep import SweepResult  # noqa: E402
 from refshaper.missions import Mission, Waypoint  # noqa: E402
-from refshaper.missions.smooth import REFERENCE_COLUMNS, smooth_mission  # noqa: E402
+from refshaper.missions import REFERENCE_COLUMNS, smooth_mission  # noqa: E402
 
 
 def test_series_frame_is_its_table():
@@ -44,7 +44,7 @@ def test_smoothing_frame_is_reference_csv():
     df = r.to_dataframe()
     assert list(df.columns) == REFERENCE_COLUMNS
     assert df["held"].dtype == bool
-    np.testing.assert_array_equal(df["ddx_Z"].to_numpy(), r.dx2[:, 2])
+    np.testing.assert_array_equal(df["ddx_Z"].to_numpy(), r.acceleration[:, 2])
 
 
 def test_comparison_frames():

@@ -224,7 +224,7 @@ def test_the_corpus_is_what_it_says(tmp_path):
     assert all(0.0 < v < sys.float_info.min for v in z)  # subnormal
     plan = json.loads(by[("plan", "non-finite", "nan in item.lat")].data)
     assert math.isnan(plan["mission"]["items"][2]["params"][4])
-    from refshaper.missions.ulog import read_ulog
+    from refshaper.missions.readers.ulog import read_ulog
 
     f = tmp_path / "template.ulg"
     f.write_bytes(fc.ulog_bytes(fc.ulog_columns()))

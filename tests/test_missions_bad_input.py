@@ -13,7 +13,7 @@ from conftest import SHARED_DATA
 
 from refshaper.cli import main
 from refshaper.errors import InputError
-from refshaper.missions.smooth import load_input
+from refshaper.missions import read_file as load_input
 from refshaper.vehicle import load_vehicle
 
 DATA = Path(__file__).parent / "data" / "missions"

@@ -13,8 +13,8 @@ import pytest
 from refshaper.cli import main
 from refshaper.errors import FlightModeError
 from refshaper.missions import smooth_mission
-from refshaper.missions.csv_waypoints import read_csv_waypoints
-from refshaper.missions.qgc_plan import read_plan
+from refshaper.missions.readers.csv_waypoints import read_csv_waypoints
+from refshaper.missions.readers.qgc_plan import read_plan
 from refshaper.vehicles.multicopter import MulticopterResult
 from refshaper.vehicle import PRESETS
 
@@ -37,9 +37,9 @@ def test_the_box_mission_flies_closed_loop_with_the_multicopter():
     assert eff["max_tilt_deg"] < 0.5 * eff["tilt_max_deg"] and eff["limited_share"] == 0.0
     assert eff["min_thrust_g"] > eff["thrust_min_g"] and eff["max_thrust_g"] < eff["thrust_max_g"]
     assert np.abs(loop.position[-1] - res.mission.positions[-1]).max() < 0.05  # landed on the landing point
-    cl = res.report.extra["closed_loop"]
+    cl = res.limits_check.extra["closed_loop"]
     assert cl["max_corner_deviation_m"] < 2.0  # the flown path passes each corner inside its acceptance radius
-    assert "Closed loop" in res.report.to_markdown()
+    assert "Closed loop" in res.limits_check.to_markdown()
 
 
 def test_a_vertical_start_flies_with_the_multicopter(tmp_path):
@@ -58,7 +58,7 @@ def test_horizontal_mission_flies_closed_loop_with_the_aircraft(tmp_path):
         # the plant (1) under (37) follows the reference closely (the loop is exactly linear on (6))
         assert np.max(np.abs(loop.y1 - loop.x1)) < 0.05
         assert np.all(loop.flight[:, 0] > 0)  # V > 0 throughout
-        assert res.report.extra["closed_loop"]["effort"]["max_overload_g"] > 0
+        assert res.limits_check.extra["closed_loop"]["effort"]["max_overload_g"] > 0
 
 
 def test_vertical_start_is_refused_by_the_aircraft_with_the_reason(tmp_path):

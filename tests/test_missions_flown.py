@@ -21,7 +21,7 @@ from refshaper.missions import (
     read_plan,
     smooth_mission,
 )
-from refshaper.missions.timing import time_parametrise
+from refshaper.missions.plan import time_parametrise
 from refshaper.vehicle import (
     DEFAULT_VEHICLE,
     PRESETS,
@@ -90,24 +90,24 @@ def test_acceptance_radius_hold_and_rtl(loiters):
     wp = m.waypoints[3]
     assert (wp.item, wp.acceptance) == ("2", 5.0)
     r = smooth_mission(m)
-    dev = r.report.waypoints[3]
+    dev = r.limits_check.waypoints[3]
     assert dev.allowance_m == 5.0 and dev.within and dev.deviation_m > 1.0  # the corner is cut inside its radius
     assert m.waypoints[6].hold == 5.0  # items 5 and 6 at one position: one hold of 2 + 3 s
     assert [w.kind for w in m.waypoints[-2:]] == ["rtl", "rtl"] and m.positions[-1].tolist() == [0.0, 0.0, 0.0]
-    assert r.report.all_within and {o.item for o in r.report.orbits} == {"1", "3", "4"}
-    assert max(o.max_radial_deviation_m for o in r.report.orbits) < 0.1
+    assert r.limits_check.all_within and {o.item for o in r.limits_check.orbits} == {"1", "3", "4"}
+    assert max(o.max_radial_deviation_m for o in r.limits_check.orbits) < 0.1
 
 
 def test_vertical_limits_on_a_climb_and_a_descent():
     m = Mission((Waypoint((0, 0, 0)), Waypoint((0, 60, 0)), Waypoint((0, 60, 30)), Waypoint((0, 0, 30), kind="land")))
     r = smooth_mission(m)
-    up, down = r.x2[:, 1].max(), r.x2[:, 1].min()
+    up, down = r.velocity[:, 1].max(), r.velocity[:, 1].min()
     # a 60 m climb at the climb limit (3 m/s, not the 5 m/s leg speed), the landing at the descent limit (1.5 m/s)
     assert up == pytest.approx(3.0, rel=1e-6) and down == pytest.approx(-1.5, rel=1e-6)
-    assert np.abs(r.dx2[:, 1]).max() <= 3.0 * (1 + 1e-9) and r.report.all_within
+    assert np.abs(r.acceleration[:, 1]).max() <= 3.0 * (1 + 1e-9) and r.limits_check.all_within
     # the horizontal leg planned at the leg speed (5 m/s), flown within v_max 12
     assert np.abs(r.path.velocity(r.t)[:, 2]).max() == pytest.approx(5.0, rel=1e-9)
-    assert np.abs(r.x2[:, 2]).max() < 12.0
+    assert np.abs(r.velocity[:, 2]).max() < 12.0
     # the plan: 60 m at 3 m/s and 60 m at 1.5 m/s take at least 20 s and 40 s
     assert r.path.duration > 20.0 + 6.0 + 40.0
 

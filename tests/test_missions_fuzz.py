@@ -15,8 +15,8 @@ from hypothesis import strategies as st
 
 from refshaper.errors import InputError
 from refshaper.missions import Mission
-from refshaper.missions.smooth import load_input
-from refshaper.missions.ulog import LogStreams, read_ulog
+from refshaper.missions import read_file as load_input
+from refshaper.missions.readers.ulog import LogStreams, read_ulog
 
 DATA = Path(__file__).parent / "data" / "missions"
 REAL = {p.name: p.read_bytes() for p in sorted(DATA.iterdir()) if p.suffix != ".md"}

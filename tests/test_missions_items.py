@@ -13,7 +13,7 @@ import numpy as np
 import pytest
 
 from refshaper.errors import InputError
-from refshaper.missions import Waypoint, load_input, parse_plan, read_plan
+from refshaper.missions import Waypoint, read_file as load_input, parse_plan, read_plan
 from refshaper.missions.model import Orbit
 
 DATA = Path(__file__).parent / "data" / "missions"

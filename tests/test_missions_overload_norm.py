@@ -13,7 +13,7 @@ from refshaper.cli import main
 from refshaper.constraints import check_run
 from refshaper.errors import InputError
 from refshaper.missions import smooth_mission
-from refshaper.missions.qgc_plan import read_plan
+from refshaper.missions.readers.qgc_plan import read_plan
 from refshaper.vehicle import PRESETS, Vehicle
 
 BOX = Path(__file__).parent / "data" / "missions" / "px4_MC_mission_box.plan"
@@ -34,7 +34,7 @@ def test_strict_budget_keeps_the_needed_overload_within_U():
     # ... the strict budget g (U - 1)/sqrt 3 guarantees it, at the price of a slower, wider path
     assert _overload(strict).holds
     assert strict.gains.accel_bound() <= 9.8 * (VEHICLE.overload_max - 1) / 3**0.5 * (1 + 1e-12)
-    assert strict.report.max_corner_deviation_m > paper.report.max_corner_deviation_m
+    assert strict.limits_check.max_corner_deviation_m > paper.limits_check.max_corner_deviation_m
 
 
 def test_strict_needs_more_than_one_g():

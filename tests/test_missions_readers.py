@@ -13,10 +13,10 @@ import pytest
 
 from refshaper.errors import InputError
 from refshaper.missions import Mission, Waypoint, parse_plan, read_plan
-from refshaper.missions.csv_waypoints import parse_csv_waypoints, read_csv_waypoints
-from refshaper.missions.geodetic import to_local
-from refshaper.missions.smooth import load_input
-from refshaper.missions.wpl import parse_wpl, read_wpl
+from refshaper.missions.readers.csv_waypoints import parse_csv_waypoints, read_csv_waypoints
+from refshaper.missions.readers.geodetic import to_local
+from refshaper.missions import read_file as load_input
+from refshaper.missions.readers.wpl import parse_wpl, read_wpl
 
 DATA = Path(__file__).parent / "data" / "missions"
 SHARED = SHARED_DATA / "missions"

@@ -13,9 +13,9 @@ import pytest
 from refshaper.cli import main
 from refshaper.errors import BoundsError, InputError
 from refshaper.missions import Mission, Waypoint, read_plan
-from refshaper.missions.limits_report import distance_to_path, settle_time
-from refshaper.missions.smooth import REFERENCE_COLUMNS, load_input, smooth_mission, write_outputs
-from refshaper.missions.timing import time_parametrise
+from refshaper.missions.limits_check import distance_to_path, settle_time
+from refshaper.missions import REFERENCE_COLUMNS, read_file as load_input, smooth_mission, write_outputs
+from refshaper.missions.plan import time_parametrise
 from refshaper.vehicle import DEFAULT_VEHICLE, PRESETS, Vehicle, load_vehicle
 
 DATA = Path(__file__).parent / "data" / "missions"
@@ -59,43 +59,43 @@ def box_result():
 
 def test_box_within_the_limits_by_default(box_result):
     # 0.2.0: the default is the tracking generator on PX4's default multicopter (v 12, a 3, j 4, climb 3, sink 1.5)
-    r, rep = box_result, box_result.report
+    r, rep = box_result, box_result.limits_check
     assert r.shaper == "tracker" and r.vehicle.name == "px4-multicopter" and r.gains is None
     assert rep.speed_ok and rep.accel_ok and rep.jerk_ok
     lo, hi, _, _ = r.limits.per_axis(3)
-    assert np.all(r.x2 <= hi * (1 + 1e-9)) and np.all(r.x2 >= lo * (1 + 1e-9))
-    assert np.abs(r.dx2).max() <= 3.0 * (1 + 1e-9) and np.abs(r.jerk).max() <= 4.0 * (1 + 1e-9)
-    assert r.x2[:, 1].min() == pytest.approx(-1.5, rel=1e-6)  # the landing descent at the vertical limit
-    assert 2.5 < r.x2[:, 1].max() <= 3.0 * (1 + 1e-9)         # the 5 m takeoff climb: too short to reach 3 m/s
+    assert np.all(r.velocity <= hi * (1 + 1e-9)) and np.all(r.velocity >= lo * (1 + 1e-9))
+    assert np.abs(r.acceleration).max() <= 3.0 * (1 + 1e-9) and np.abs(r.jerk).max() <= 4.0 * (1 + 1e-9)
+    assert r.velocity[:, 1].min() == pytest.approx(-1.5, rel=1e-6)  # the landing descent at the vertical limit
+    assert 2.5 < r.velocity[:, 1].max() <= 3.0 * (1 + 1e-9)         # the 5 m takeoff climb: too short to reach 3 m/s
     # the smoothed path ends on the landing point and passes every corner inside its acceptance radius (2 m)
-    assert np.abs(r.x1[-1] - r.mission.positions[-1]).max() < 0.05
+    assert np.abs(r.position[-1] - r.mission.positions[-1]).max() < 0.05
     assert all(w.within for w in rep.waypoints) and 0.2 < rep.max_corner_deviation_m < 2.0
     assert rep.time_to_complete_s > rep.polyline_duration_s
     # x2 and dx2 are the derivatives of x1: trapezoidal increments over each 0.01 s sample interval match
     dt = r.t[1] - r.t[0]
-    assert np.abs(np.diff(r.x1, axis=0) / dt - 0.5 * (r.x2[:-1] + r.x2[1:])).max() < 0.01
-    assert np.abs(np.diff(r.x2, axis=0) / dt - 0.5 * (r.dx2[:-1] + r.dx2[1:])).max() < 0.02
+    assert np.abs(np.diff(r.position, axis=0) / dt - 0.5 * (r.velocity[:-1] + r.velocity[1:])).max() < 0.01
+    assert np.abs(np.diff(r.velocity, axis=0) / dt - 0.5 * (r.acceleration[:-1] + r.acceleration[1:])).max() < 0.02
 
 
 def test_box_with_the_paper_generator_on_the_0_1_vehicle():
     # --shaper paper with refshaper 0.1's default vehicle: the generator (30) within its own a-priori bounds
     r = smooth_mission(read_plan(BOX), vehicle=PRESETS["refshaper-0.1"], shaper="paper")
-    b, g, rep = r.bounds, r.gains, r.report
+    b, g, rep = r.bounds, r.gains, r.limits_check
     assert rep.speed_ok and rep.accel_ok
-    assert np.abs(r.x2).max() <= g.speed_bound() <= b.v_max
-    assert np.abs(r.dx2).max() <= g.accel_bound() <= b.accel_max
-    assert np.abs(r.x1[-1] - r.mission.positions[-1]).max() < 0.05
+    assert np.abs(r.velocity).max() <= g.speed_bound() <= b.v_max
+    assert np.abs(r.acceleration).max() <= g.accel_bound() <= b.accel_max
+    assert np.abs(r.position[-1] - r.mission.positions[-1]).max() < 0.05
     assert rep.time_to_complete_s > rep.reference_duration_s
 
 
 def test_the_paper_generator_under_the_px4_limits_is_sluggish():
     # the paper's bounds derived from PX4's limits (U = a/3g, U_bar = sqrt 3 j/g): within them, but slow and wide
     r = smooth_mission(read_plan(BOX), shaper="paper")
-    assert r.bounds.overload_max == pytest.approx(3.0 / (3 * 9.8)) and r.report.speed_ok and r.report.accel_ok
-    assert any("derived from the limits" in n for n in r.report.notes)
+    assert r.bounds.overload_max == pytest.approx(3.0 / (3 * 9.8)) and r.limits_check.speed_ok and r.limits_check.accel_ok
+    assert any("derived from the limits" in n for n in r.limits_check.notes)
     fast = smooth_mission(read_plan(BOX))
-    assert r.report.max_corner_deviation_m > 3 * fast.report.max_corner_deviation_m
-    assert r.report.time_to_complete_s > 1.5 * fast.report.time_to_complete_s
+    assert r.limits_check.max_corner_deviation_m > 3 * fast.limits_check.max_corner_deviation_m
+    assert r.limits_check.time_to_complete_s > 1.5 * fast.limits_check.time_to_complete_s
 
 
 def test_limits_from_options_and_refusal():
@@ -104,7 +104,7 @@ def test_limits_from_options_and_refusal():
                           overload_rate=300.0)
     assert slow.bounds.ref_speed_max == pytest.approx(2.0)
     assert slow.bounds.overload_max == 1.5 and slow.bounds.overload_rate_max == 300.0
-    assert slow.report.polyline_duration_s == pytest.approx(2.5 * 16.83, abs=0.1)
+    assert slow.limits_check.polyline_duration_s == pytest.approx(2.5 * 16.83, abs=0.1)
     with pytest.raises(BoundsError, match=r"\(33\) has no solution"):
         smooth_mission(m, vehicle=PRESETS["refshaper-0.1"], shaper="paper", overload_rate=0.1)
     with pytest.raises(InputError, match="speed must be > 0"):
@@ -121,7 +121,7 @@ def test_vehicle_file(tmp_path):
     v = load_vehicle(f)
     assert (v.name, v.v_max, v.ref_speed_max, v.accel_max) == ("slow quad", 8.0, 3.0, DEFAULT_VEHICLE.accel_max)
     r = smooth_mission(read_plan(BOX), vehicle=v)
-    assert np.abs(r.path.leg_velocity).max() <= 3.0 * (1 + 1e-12) and r.path.slowed and r.report.all_within
+    assert np.abs(r.path.leg_velocity).max() <= 3.0 * (1 + 1e-12) and r.path.slowed and r.limits_check.all_within
     for text, msg in [("v_max = [", "malformed TOML"), ("speed = 3", "unknown vehicle key"),
                       ('v_max = "fast"', "must be a finite number"), ("v_max = 5", "must be below v_max"),
                       ('base = "x-wing"', "unknown vehicle 'x-wing'"), ("kind = 3", "must be a string")]:
@@ -138,10 +138,10 @@ def test_write_outputs_all_or_nothing(tmp_path, box_result):
     header = (out / "reference.csv").read_text().splitlines()[0].split(",")
     assert header == REFERENCE_COLUMNS
     rows = np.loadtxt(out / "reference.csv", delimiter=",", skiprows=1)
-    assert rows.shape == (box_result.report.n_samples, len(REFERENCE_COLUMNS))
-    assert np.allclose(rows[:, 4:7], box_result.x1, atol=1e-6)
+    assert rows.shape == (box_result.limits_check.n_samples, len(REFERENCE_COLUMNS))
+    assert np.allclose(rows[:, 4:7], box_result.position, atol=1e-6)
     rep = json.loads((out / "limits.json").read_text())
-    assert rep["worst_speed_inf"] == pytest.approx(box_result.report.worst_speed_inf)
+    assert rep["worst_speed_inf"] == pytest.approx(box_result.limits_check.worst_speed_inf)
     with pytest.raises(InputError, match="not empty"):
         write_outputs(box_result, out, plots=False)
 
@@ -201,10 +201,10 @@ def test_ulog_streams(logs):
 
 
 def test_ulog_smooth(logs, tmp_path):
-    from refshaper.missions.smooth import smooth_log
+    from refshaper.missions import smooth_log
 
     r = smooth_log(logs)
-    rep = r.report
+    rep = r.limits_check
     assert rep.speed_ok and rep.accel_ok
     assert rep.extra["velocity_vs_logged"]["rms"] < 0.5
     assert main(["smooth", str(ULOG), "--out", str(tmp_path / "u"), "--no-plots"]) == 0
@@ -213,7 +213,7 @@ def test_ulog_smooth(logs, tmp_path):
 def test_ulog_truncated_and_broken(tmp_path):
     if not ULOG.exists():
         pytest.skip("shared ULog not present")
-    from refshaper.missions.ulog import read_ulog
+    from refshaper.missions.readers.ulog import read_ulog
 
     data = ULOG.read_bytes()
     f = tmp_path / "t.ulg"

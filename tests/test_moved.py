@@ -52,3 +52,21 @@ def test_a_renamed_name_warns_and_is_the_new_one(module, old, new):
     with pytest.warns(DeprecationWarning, match=new):
         got = getattr(m, old)
     assert got is getattr(m, new)
+
+
+def test_smooth_result_s_names_of_0_2_read_the_new_ones():
+    from refshaper.missions import Mission, Waypoint, smooth_mission
+
+    r = smooth_mission(Mission((Waypoint((0, 0, 0)), Waypoint((0, 5, 0)))), dt=0.05)
+    for old, new in (("x1", "position"), ("x2", "velocity"), ("dx2", "acceleration"), ("report", "limits_check")):
+        with pytest.warns(DeprecationWarning, match=f"SmoothResult.{new}"):
+            assert getattr(r, old) is getattr(r, new)
+
+
+def test_load_input_warns_and_reads_as_read_file():
+    from refshaper.missions import load_input, read_file
+
+    path = PACKAGE_DIR.parents[1] / "tests" / "data" / "missions" / "px4_MC_mission_box.plan"
+    with pytest.warns(DeprecationWarning, match="read_input"):
+        old = load_input(path)
+    assert old == read_file(path)

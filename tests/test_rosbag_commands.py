@@ -195,7 +195,7 @@ def _example():
 
 def test_the_node_loop_driven_by_a_bag_is_the_streaming_twin_of_smooth(tmp_path):
     """read the bag -> Tracker stream at a fixed rate -> write the bag: the reference of ``smooth`` on the same bag."""
-    from refshaper.missions.smooth import smooth_bag
+    from refshaper.missions import smooth_bag
 
     ex = _example()
     st, pos, yaw = circle(n=120)
@@ -203,8 +203,8 @@ def test_the_node_loop_driven_by_a_bag_is_the_streaming_twin_of_smooth(tmp_path)
     stamps, x, dx, ddx, out = ex.run_bag(bag, rate_hz=100.0, out=tmp_path / "ref")
     r = smooth_bag(read_rosbag(bag), dt=0.01)
     assert len(stamps) == len(r.t)
-    np.testing.assert_allclose(x, r.x1[:, [2, 0, 1]], rtol=0, atol=1e-12)  # the same kernel, sample by sample
-    np.testing.assert_allclose(dx, r.x2[:, [2, 0, 1]], rtol=0, atol=1e-12)
+    np.testing.assert_allclose(x, r.position[:, [2, 0, 1]], rtol=0, atol=1e-12)  # the same kernel, sample by sample
+    np.testing.assert_allclose(dx, r.velocity[:, [2, 0, 1]], rtol=0, atol=1e-12)
     back = read_rosbag(out, topic="/refshaper/reference/pose")
     np.testing.assert_array_equal(back.enu(), x)
     assert back.stamp0_ns == st[0] and np.all(np.diff(back.t) > 0)

@@ -40,6 +40,17 @@ MOVED = {
     "dataframes": "output.dataframes",
     # experiments/: the stress study of the guarantees
     "reliability": "experiments.reliability",
+    # missions/: the pipeline one way (readers/, plan/, the pipeline's steps)
+    "missions.smooth": "missions",
+    "missions.timing": "missions.plan",
+    "missions.limits_report": "missions.limits_check",
+    "missions.csv_waypoints": "missions.readers.csv_waypoints",
+    "missions.qgc_plan": "missions.readers.qgc_plan",
+    "missions.wpl": "missions.readers.wpl",
+    "missions.mavlink": "missions.readers.mavlink",
+    "missions.ulog": "missions.readers.ulog",
+    "missions.trajectory_csv": "missions.readers.trajectory_csv",
+    "missions.geodetic": "missions.readers.geodetic",
     # vehicles/: the models a reference is flown by
     "plant": "vehicles.plant",
     "controller": "vehicles.controller",

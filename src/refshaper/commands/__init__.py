@@ -58,14 +58,20 @@ class Outputs:
         """Whether ``report.html`` will be written."""
         return self.html == "require" or (self.html == "auto" and html_page.available())
 
+    def wants_html(self) -> bool:
+        """Whether to write ``report.html``; says so once on stderr when it is skipped for want of plotly."""
+        if self.html_wanted:
+            return True
+        if self.html == "auto":
+            print(f"refshaper {self.command}: warning: report.html not written: it needs plotly "
+                  f"(pip install \"refshaper[{html_page.EXTRA}]\")", file=sys.stderr)
+        return False
+
     def finish(self, folder: Path, write_html: Callable[[Path], object] | None = None) -> None:
         """In the command's temporary output folder, after its own files: ``report.html`` (through
         ``write_html(path)``), then the tables in the chosen format."""
-        if write_html is not None and self.html_wanted:
+        if write_html is not None and self.wants_html():
             write_html(Path(folder) / "report.html")
-        elif write_html is not None and self.html == "auto":
-            print(f"refshaper {self.command}: warning: report.html not written: it needs plotly "
-                  f"(pip install \"refshaper[{html_page.EXTRA}]\")", file=sys.stderr)
         convert_tables(folder, self.format)
 
 

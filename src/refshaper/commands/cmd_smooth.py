@@ -6,21 +6,10 @@ import argparse
 
 from .._optional import import_optional
 from ..errors import InputError, RefshaperError
-from ..missions.mission_html import write_mission_html
-from ..missions.model import Mission
-from ..missions.smooth import (
-    DEFAULT_DT,
-    SHAPERS,
-    load_input,
-    smooth_bag,
-    smooth_log,
-    smooth_mission,
-    smooth_trajectory,
-    write_outputs,
-)
-from ..missions.readers.rosbag import BagStream
-from ..missions.rosbag_out import BAG_DIRECTORY, write_smooth_bag
-from ..missions.trajectory_csv import Trajectory
+from ..missions.outputs import write_outputs
+from ..missions.pipeline import DEFAULT_DT, check_options, smooth_input
+from ..missions.readers import read_input
+from ..missions.shapers import SHAPERS
 from ..vehicle import DEFAULT_VEHICLE, PRESETS, load_vehicle
 from . import add_output_options, output_options
 
@@ -94,35 +83,19 @@ def run(args: argparse.Namespace) -> int:
                          "--shaper paper (the tracker takes the vehicle's accel_max and jerk_max)")
     if args.overload_norm is not None:
         vehicle = vehicle.replace(overload_norm=args.overload_norm)
-    data = load_input(args.mission, rtl_altitude=vehicle.rtl_altitude, topic=args.topic, frame=args.frame)
-    dt = DEFAULT_DT if args.dt is None else args.dt
-    if not isinstance(data, Mission):
-        if args.speed is not None:
-            raise InputError("--speed applies to waypoint missions, not to a timed stream")
-        if args.closed_loop:
-            raise InputError("--closed-loop applies to waypoint missions, not to a timed stream")
-    common = dict(vehicle=vehicle, shaper=args.shaper, overload=args.overload, overload_rate=args.overload_rate, dt=dt)
-    try:
-        if isinstance(data, Mission):
-            result = smooth_mission(data, speed=args.speed, closed_loop=args.closed_loop, **common)
-        elif isinstance(data, Trajectory):
-            result = smooth_trajectory(data, **common)
-        elif isinstance(data, BagStream):
-            result = smooth_bag(data, **common)
-        else:
-            result = smooth_log(data, **common)
+    data = read_input(args.mission, rtl_altitude=vehicle.rtl_altitude, topic=args.topic, frame=args.frame)
+    check_options(data, speed=args.speed, closed_loop=args.closed_loop)
+    try:  # the command only wires the pipeline: read -> smooth -> write
+        result = smooth_input(data, vehicle=vehicle, shaper=args.shaper, overload=args.overload,
+                              overload_rate=args.overload_rate, dt=DEFAULT_DT if args.dt is None else args.dt,
+                              speed=args.speed, closed_loop=args.closed_loop)
     except RefshaperError as exc:  # the limits and the timing come from the vehicle: name its file
         if args.vehicle is None:
             raise
         raise type(exc)(f"{args.vehicle}: with this vehicle's limits: {exc}") from None
-
-    def finish(tmp):
-        if args.rosbag_out:
-            write_smooth_bag(result, tmp / BAG_DIRECTORY)
-        outputs.finish(tmp, lambda p: write_mission_html(p, result))
-
-    out = write_outputs(result, args.out, force=args.force, plots=not args.no_plots, finish=finish)
-    r = result.report
+    out = write_outputs(result, args.out, force=args.force, plots=not args.no_plots, html=outputs.wants_html(),
+                        rosbag=args.rosbag_out, table_format=outputs.format)
+    r = result.limits_check
     ttc = "not settled" if r.time_to_complete_s is None else f"{r.time_to_complete_s:.2f} s"
     # per quantity, the axis nearest its own limit (the vertical axis has its own): value / that axis' limit
     worst = "worst axis: " + ", ".join(f"{c['name']} {c['worst']:.3f}/{c['limit']:.3g}" for c in r.checks)

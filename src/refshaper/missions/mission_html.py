@@ -1,5 +1,5 @@
 """``report.html`` of ``refshaper smooth``: the limits table, the waypoints, the time series and the 3-D path of a
-:class:`~refshaper.missions.smooth.SmoothResult`, on one self-contained page (:mod:`refshaper.output.html`)."""
+:class:`~refshaper.missions.result.SmoothResult`, on one self-contained page (:mod:`refshaper.output.html`)."""
 
 from __future__ import annotations
 
@@ -17,7 +17,7 @@ _NAMES = ("L (North)", "H (Up)", "Z (East)")
 
 def mission_page(result) -> HtmlPage:
     """The page of one smoothing run (``result``: a ``SmoothResult``)."""
-    r = result.report
+    r = result.limits_check
     lim = r.limits
     ok = lambda f: "ok" if f else "EXCEEDED"  # noqa: E731
     name = os.path.basename(result.source)
@@ -67,9 +67,9 @@ def mission_page(result) -> HtmlPage:
         page.bullets(list(r.notes))
     page.section("Time series")
     t = result.t
-    err = [Trace(_NAMES[j], result.x1[:, j] - result.chi[:, j], group=_NAMES[j]) for j in range(3)]
-    speed = [Trace(_NAMES[j], result.x2[:, j], group=_NAMES[j]) for j in range(3)]
-    accel = [Trace(_NAMES[j], result.dx2[:, j], group=_NAMES[j]) for j in range(3)]
+    err = [Trace(_NAMES[j], result.position[:, j] - result.chi[:, j], group=_NAMES[j]) for j in range(3)]
+    speed = [Trace(_NAMES[j], result.velocity[:, j], group=_NAMES[j]) for j in range(3)]
+    accel = [Trace(_NAMES[j], result.acceleration[:, j], group=_NAMES[j]) for j in range(3)]
     page.plot(t, [Panel("x1 - chi (m)", err),
                   Panel("x2 (m/s)", speed, lines=[("v_max", lim["v_max"]), ("-v_max", -lim["v_max"]),
                                                   ("climb", lim["v_up_max"]), ("descent", -lim["v_down_max"])]),
@@ -80,7 +80,7 @@ def mission_page(result) -> HtmlPage:
     page.section("3-D path")
     order = [2, 0, 1]  # East, North, Up
     traces = [Trace3D("reference chi (the plan)", result.chi[:, order], color="#333333", dash="dash"),
-              Trace3D("smoothed x1", result.x1[:, order], color="#1f77b4")]
+              Trace3D("smoothed x1", result.position[:, order], color="#1f77b4")]
     if result.closed_loop is not None:
         traces.append(Trace3D("flown (closed loop)", np.asarray(result.closed_loop.y1)[:, order], color="#2ca02c"))
     if result.mission is not None:

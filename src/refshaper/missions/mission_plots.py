@@ -1,4 +1,4 @@
-"""Plots of a :class:`~refshaper.missions.smooth.SmoothResult` and of a :class:`~refshaper.missions.px4_replay.Replay`.
+"""Plots of a :class:`~refshaper.missions.result.SmoothResult` and of a :class:`~refshaper.missions.px4_replay.Replay`.
 
 Each function draws on the figure it is given, or on a new one (:func:`refshaper.output.plots.new_figure`), and returns
 it; :func:`refshaper.missions.smooth.write_outputs` writes them. matplotlib is imported only when a figure is made,
@@ -22,7 +22,7 @@ def plot_path3d(result, *, fig: Any = None) -> Any:
     the flown path of a closed-loop run, East / North / Up."""
     fig = new_figure(fig, figsize=(7, 6))
     ax = fig.add_subplot(projection="3d")
-    c, x = result.chi, result.x1
+    c, x = result.chi, result.position
     ax.plot(c[:, 2], c[:, 0], c[:, 1], "k--", lw=1, label="reference chi")
     ax.plot(x[:, 2], x[:, 0], x[:, 1], "C0", lw=1.5, label=f"smoothed ({result.shaper})")
     cl = result.closed_loop
@@ -53,10 +53,10 @@ def plot_timeseries(result, *, fig: Any = None) -> Any:
     t = result.t
     names = ("L (N)", "H (up)", "Z (E)")
     for j in range(3):
-        axs[0].plot(t, result.x1[:, j] - result.chi[:, j], lw=1, label=names[j])
-        axs[1].plot(t, result.x2[:, j], lw=1, label=names[j])
-        axs[2].plot(t, result.dx2[:, j], lw=1, label=names[j])
-    lim = result.report.limits
+        axs[0].plot(t, result.position[:, j] - result.chi[:, j], lw=1, label=names[j])
+        axs[1].plot(t, result.velocity[:, j], lw=1, label=names[j])
+        axs[2].plot(t, result.acceleration[:, j], lw=1, label=names[j])
+    lim = result.limits_check.limits
     for ax, hi, lo, lab in ((axs[1], lim["v_max"], -lim["v_max"], "v_max"),
                             (axs[2], lim["accel_max"], -lim["accel_max"], "accel_max")):
         ax.axhline(hi, color="r", ls=":", lw=1)

@@ -41,11 +41,11 @@ from ..errors import InputError
 from ..limits import Limits, check_limits, peak, rate
 from ..methods.tracker import track
 from ..vehicle import DEFAULT_VEHICLE, Vehicle
-from .geodetic import ned_to_local, to_local
+from .readers.geodetic import ned_to_local, to_local
 from .mission_plots import plot_replay
 from .model import MIN_LEG_M, Mission, Waypoint
-from .timing import time_parametrise
-from .ulog import LogStreams
+from .plan import time_parametrise
+from .readers.ulog import LogStreams
 
 __all__ = ["Replay", "replay", "write_replay", "COMPLETE_TOL_M", "TARGET_TYPES"]
 

@@ -182,7 +182,7 @@ def held_yaw(t_in: np.ndarray, yaw: np.ndarray | None, t_out: np.ndarray) -> np.
 
 
 def write_smooth_bag(result, path: str | os.PathLike) -> Path:
-    """Write a :class:`refshaper.missions.smooth.SmoothResult` as a reference bag (:func:`write_reference_bag`).
+    """Write a :class:`refshaper.missions.result.SmoothResult` as a reference bag (:func:`write_reference_bag`).
 
     From a bag (``smooth_bag``), stamped like the input (its first stamp plus the reference's time), in its frame,
     with its yaw held; from a PX4 log, on the log's clock (``info["stamp0_ns"]``: its start, microseconds since boot);
@@ -192,13 +192,14 @@ def write_smooth_bag(result, path: str | os.PathLike) -> Path:
     t0 = float(result.info.get("t0", 0.0))
     frame = "ENU" if bag is None else bag["frame"]
     yaw = None if bag is None else held_yaw(bag["t"], bag["yaw"], t0 + result.t)
-    rep = result.report
+    rep = result.limits_check
     values = {c["name"]: f"{c['worst']:.6g} / {c['limit']:.6g}" for c in rep.checks}
     values.update({"vehicle": str(result.vehicle.name), "shaper": result.shaper, "source": result.source})
     limits = {"ok": bool(rep.all_within),
               "message": "within the limits" if rep.all_within else "LIMITS EXCEEDED", "values": values}
-    return write_reference_bag(path, t=t0 + result.t, position=local_to_enu(result.x1, frame),
-                               velocity=local_to_enu(result.x2, frame), acceleration=local_to_enu(result.dx2, frame),
+    return write_reference_bag(path, t=t0 + result.t, position=local_to_enu(result.position, frame),
+                               velocity=local_to_enu(result.velocity, frame),
+                               acceleration=local_to_enu(result.acceleration, frame),
                                planned=local_to_enu(result.chi, frame), yaw=yaw,
                                stamp0_ns=_stamp0(result, bag, t0), frame_id="map" if bag is None else (bag["frame_id"] or "map"), limits=limits)
 

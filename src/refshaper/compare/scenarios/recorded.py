@@ -16,8 +16,8 @@ import numpy as np
 from ...errors import BoundsError, InputError, RefshaperError
 from ...limits import Limits
 from ...missions.readers.rosbag import read_rosbag
-from ...missions.smooth import load_input
-from ...missions.timing import time_parametrise
+from ...missions.plan import time_parametrise
+from ...missions.readers import read_input
 from ...vehicle import DEFAULT_VEHICLE
 from .scenario import SAMPLE_PERIOD, Scenario, _constant_velocity_stretch, _split_record, data_dir
 from .truth import _reference_error, derive_bounds, reference_derivatives
@@ -70,13 +70,13 @@ def missions(*, data: Path | None = None, dt: float = SAMPLE_PERIOD) -> tuple[li
         if not path.is_file():
             continue
         try:
-            mission = load_input(path)
+            mission = read_input(path).mission
+            if mission is None:
+                skipped.append(f"{path.name}: skipped, not a waypoint mission")
+                continue
             tp = time_parametrise(mission, default_speed=veh.default_speed, ref_speed_cap=veh.ref_speed_max)
         except RefshaperError as exc:
             skipped.append(f"{path.name}: skipped, its reader refuses it ({exc})")
-            continue
-        except AttributeError:
-            skipped.append(f"{path.name}: skipped, not a waypoint mission")
             continue
         t = np.arange(0.0, tp.duration + 10.0, dt)
         x, dx = tp.sample(t), tp.velocity(t)

@@ -35,6 +35,7 @@ import numpy as np
 from ..._optional import import_optional
 from ...errors import InputError
 from ..model import MAX_HEIGHT_M, MAX_RANGE_M
+from .ros_frames import _rotate, enu_to_local, local_to_enu, yaw_of
 
 __all__ = ["BagStream", "read_rosbag", "is_rosbag", "list_topics", "POSITION_TYPES", "TF_TYPES", "MAX_BAG_MESSAGES",
            "yaw_of", "enu_to_local", "local_to_enu"]
@@ -106,43 +107,6 @@ class BagStream:
     def enu_velocity(self) -> np.ndarray | None:
         """The velocities as (East, North, Up), or None."""
         return None if self.velocity is None else local_to_enu(self.velocity)
-
-
-def enu_to_local(a: np.ndarray, frame: str = "ENU") -> np.ndarray:
-    """(n, 3) coordinates of an ENU (or NED) frame in the missions' (L, H, Z) = (North, Up, East).
-
-    >>> enu_to_local([[1.0, 2.0, 3.0]]).tolist(), enu_to_local([[1.0, 2.0, 3.0]], "NED").tolist()
-    ([[2.0, 3.0, 1.0]], [[1.0, -3.0, 2.0]])
-    """
-    a = np.asarray(a, dtype=np.float64)
-    if frame == "NED":
-        return np.column_stack([a[:, 0], -a[:, 2], a[:, 1]])
-    return np.column_stack([a[:, 1], a[:, 2], a[:, 0]])
-
-
-def local_to_enu(a: np.ndarray, frame: str = "ENU") -> np.ndarray:
-    """(n, 3) coordinates in (L, H, Z) back in the ENU (or NED) frame: the inverse of :func:`enu_to_local`."""
-    a = np.asarray(a, dtype=np.float64)
-    if frame == "NED":
-        return np.column_stack([a[:, 0], a[:, 2], -a[:, 1]])
-    return np.column_stack([a[:, 2], a[:, 0], a[:, 1]])
-
-
-def yaw_of(q: np.ndarray) -> np.ndarray:
-    """Yaw (rad) of unit quaternions ``(x, y, z, w)`` (n, 4): the rotation about the frame's z axis, Z-Y-X
-    convention, ``atan2(2 (w z + x y), 1 - 2 (y^2 + z^2))``.
-
-    >>> float(yaw_of(np.array([[0.0, 0.0, np.sin(0.25), np.cos(0.25)]]))[0])  # a rotation of 0.5 rad about z
-    0.5
-    """
-    x, y, z, w = q.T
-    return np.arctan2(2.0 * (w * z + x * y), 1.0 - 2.0 * (y * y + z * z))
-
-
-def _rotate(q: np.ndarray, v: np.ndarray) -> np.ndarray:
-    """Rotate vectors ``v`` (n, 3) by unit quaternions ``q`` (n, 4) ``(x, y, z, w)``: ``v' = v + 2 u x (u x v + w v)``."""
-    u, w = q[:, :3], q[:, 3:4]
-    return v + 2.0 * np.cross(u, np.cross(u, v) + w * v)
 
 
 def is_rosbag(path: str | os.PathLike) -> bool:

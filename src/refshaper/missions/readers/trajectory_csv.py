@@ -23,10 +23,10 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from ..errors import InputError
+from ...errors import InputError
 from ._io import read_text
 from .geodetic import check_latlon, to_local
-from .model import MAX_HEIGHT_M, MAX_RANGE_M
+from ..model import MAX_HEIGHT_M, MAX_RANGE_M
 
 __all__ = ["Trajectory", "read_trajectory_csv", "parse_trajectory_csv", "is_timed_header", "MAX_TIME_S"]
 

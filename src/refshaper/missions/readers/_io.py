@@ -5,7 +5,7 @@ from __future__ import annotations
 import os
 from pathlib import Path
 
-from ..errors import InputError
+from ...errors import InputError
 
 #: Largest mission file accepted (bytes). A QGC plan of a 1000-waypoint survey is ~1 MB.
 MAX_MISSION_BYTES = 16 * 1024 * 1024

@@ -18,10 +18,10 @@ import io
 import math
 import os
 
-from ..errors import InputError
+from ...errors import InputError
 from ._io import read_text
 from .geodetic import check_latlon, to_local
-from .model import Mission, Waypoint
+from ..model import Mission, Waypoint
 
 __all__ = ["read_csv_waypoints", "parse_csv_waypoints"]
 

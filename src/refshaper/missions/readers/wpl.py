@@ -15,11 +15,11 @@ from __future__ import annotations
 import math
 import os
 
-from ..errors import InputError
+from ...errors import InputError
 from ._io import read_text
 from .geodetic import check_latlon
 from .mavlink import MissionItem, build_mission
-from .model import Mission
+from ..model import Mission
 
 __all__ = ["read_wpl", "parse_wpl", "WPL_HEADER"]
 

@@ -1,4 +1,4 @@
-"""The limits report of a smoothed reference: worst speed, acceleration and jerk against the vehicle's limits, how
+"""The limits check of a smoothed reference: worst speed, acceleration and jerk against the vehicle's limits, how
 close the smoothed path passes each waypoint (against its acceptance radius), the loiter circles, and the time to
 complete against the polyline's.
 
@@ -23,7 +23,7 @@ from ..bounds import Bounds
 from ..gains import Gains
 from ..limits import Limits, check_limits, peak
 
-__all__ = ["LimitsReport", "WaypointDeviation", "OrbitDeviation", "limits_report", "distance_to_path",
+__all__ = ["LimitsCheck", "WaypointDeviation", "OrbitDeviation", "check_reference", "distance_to_path",
            "distance_to_circle", "settle_time", "SETTLE_POSITION_M", "SETTLE_SPEED_MS"]
 
 #: The reference has "arrived" when it stays within this distance (m, every axis) of the last place ...
@@ -62,7 +62,7 @@ class OrbitDeviation:
 
 
 @dataclass(frozen=True)
-class LimitsReport:
+class LimitsCheck:
     """Figures of one smoothed reference against its limits. Speeds m/s, accelerations m/s^2, jerks m/s^3.
 
     ``*_inf`` are l-infinity norms (largest axis component); ``checks`` are :func:`refshaper.limits.check_limits`'s
@@ -237,7 +237,7 @@ def settle_time(t, x1, x2, target, *, pos_tol: float = SETTLE_POSITION_M, speed_
     return float(t[0] if bad.size == 0 else t[bad[-1] + 1])
 
 
-def limits_report(
+def check_reference(
     *,
     source: str,
     vehicle: str,
@@ -259,8 +259,8 @@ def limits_report(
     held_samples: int = 0,
     notes: tuple[str, ...] = (),
     extra: dict[str, Any] | None = None,
-) -> LimitsReport:
-    """Measure a shaper's output against ``limits`` (see :class:`LimitsReport`).
+) -> LimitsCheck:
+    """Measure a shaper's output against ``limits`` (see :class:`LimitsCheck`).
 
     Parameters
     ----------
@@ -327,7 +327,7 @@ def limits_report(
     x2_bound = ref_speed_max if ref_speed_max is not None else (
         bounds.ref_speed_max if bounds is not None else float(np.abs(np.gradient(chi, t, axis=0)).max()) if len(t) > 1
         else 0.0)
-    return LimitsReport(
+    return LimitsCheck(
         source=source,
         vehicle=vehicle,
         shaper=shaper,
@@ -362,3 +362,14 @@ def limits_report(
         notes=tuple(notes),
         extra=dict(extra or {}),
     )
+
+
+def __getattr__(name: str):
+    if name in ("LimitsReport", "limits_report"):  # the names of 0.2: a "report" is what a command writes
+        import warnings
+
+        new = {"LimitsReport": "LimitsCheck", "limits_report": "check_reference"}[name]
+        warnings.warn(f"refshaper.missions.limits_report.{name} is deprecated since 0.3.0: use "
+                      f"refshaper.missions.limits_check.{new}", DeprecationWarning, stacklevel=2)
+        return globals()[new]
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")

@@ -18,7 +18,7 @@ from pathlib import Path
 
 import numpy as np
 
-from ..errors import InputError
+from ...errors import InputError
 from ._io import MAX_LOG_BYTES, read_bytes
 from .geodetic import ned_to_local
 

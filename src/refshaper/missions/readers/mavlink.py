@@ -35,9 +35,9 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..errors import InputError
+from ...errors import InputError
 from .geodetic import check_latlon, to_local
-from .model import (
+from ..model import (
     MAX_HOLD_S,
     MAX_LOITER_RADIUS_M,
     MAX_TURNS,

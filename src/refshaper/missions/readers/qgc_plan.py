@@ -22,11 +22,11 @@ import math
 import os
 from typing import Any
 
-from ..errors import InputError
+from ...errors import InputError
 from ._io import read_text
 from .geodetic import check_latlon, to_local
 from .mavlink import MissionItem, build_mission
-from .model import Mission
+from ..model import Mission
 
 __all__ = ["read_plan", "parse_plan", "ROTARY_WING_TYPES", "COMPLEX_VERSIONS"]
 

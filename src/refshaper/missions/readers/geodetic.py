@@ -12,7 +12,7 @@ import math
 
 import numpy as np
 
-from ..errors import InputError
+from ...errors import InputError
 
 __all__ = ["check_latlon", "to_local", "ned_to_local"]
 
