@@ -152,7 +152,7 @@ def test_run_command_takes_the_format_too(tmp_path):
 
 @needs_plotly
 def test_a_failing_report_leaves_nothing(tmp_path, csv_mission, monkeypatch):
-    import refshaper.commands.cmd_smooth as cmd
+    import refshaper.missions.outputs as cmd  # the writers of smooth's files (the command only wires them)
 
     def broken(path, result):
         raise RuntimeError("boom")
