@@ -1,5 +1,5 @@
 """PX4 ULog files (via ``pyulog``): reference streams from ``trajectory_setpoint`` and
-``vehicle_local_position``. This module only reads logs; :func:`refshaper.missions.smooth.smooth_log` smooths them.
+``vehicle_local_position``. This module only reads logs; :func:`refshaper.missions.pipeline.smooth_log` smooths them.
 
 PX4 logs positions in its local NED frame (x North, y East, z Down); they are returned in the paper's
 ``(L, H, Z) = (North, Up, East) = (x, -z, y)``. Times are seconds from the log start. Samples with a zero
