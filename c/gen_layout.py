@@ -64,6 +64,11 @@ def sources() -> dict:
         try:  # the tracker's room (issue 22, step 1): its layout declared once, the constants beside their parts
             names = ("_tracker_layout", "_safety_filter_kernel", "_law_kernel", "law", "predictor")
             mods = [importlib.import_module(f"refshaper.methods.tracker.{n}") for n in names]
+            try:  # the predictor's bank (issue 19)
+                mods += [importlib.import_module(f"refshaper.methods.tracker.{n}") for n in ("_bank_kernel", "bank")]
+                out["bank"] = True
+            except ModuleNotFoundError:
+                out["bank"] = False
             layout = mods[0]
             out["tracker"] = _Namespace(*mods)
             out["tracker_rows"] = tuple(f.name for f in layout.STATE.fields)
@@ -72,6 +77,7 @@ def sources() -> dict:
             out["tracker"] = _Namespace(importlib.import_module("refshaper._kernels.tracker_chain"),
                                         importlib.import_module("refshaper.tracker"))
             out["tracker_rows"], out["tracker_slots"] = _OLD_ROWS, _OLD_SLOTS
+            out["bank"] = False
     return out
 
 
@@ -118,6 +124,14 @@ def render() -> str:
               f"#define RS_TRK_NOISE_CLIP {_f(tf.NOISE_CLIP)}", f"#define RS_TRK_NOISE_TIME {_f(tf.NOISE_TIME)}",
               f"#define RS_TRK_WARMUP_SAMPLES {int(tf.WARMUP_SAMPLES)}", f"#define RS_TRK_BETA {_f(tf._BETA)}",
               f"#define RS_TRK_SIGMA_FLOOR {_f(tf.SIGMA_FLOOR)}", ""]
+    if src["bank"]:
+        lines += ["/* the predictor's bank (methods/tracker/bank.py, _bank_kernel.py; docs/tracker.md section 4) */",
+                  f"#define RS_TRK_NB {int(t.NB)}", f"#define RS_TRK_NBC {int(t.NBC)}",
+                  f"#define RS_TRK_BANK_ORDER {int(t.BANK_ORDER)}",
+                  f"#define RS_TRK_DEFAULT_BANK {int(t.PREDICTOR == 'bank')}",
+                  f"#define RS_TRK_BANK_RATIO {_f(t.BANK_RATIO)}", f"#define RS_TRK_FORGET_TIME {_f(t.FORGET_TIME)}",
+                  f"#define RS_TRK_WEIGHT_FLOOR {_f(t.WEIGHT_FLOOR)}",
+                  "#define RS_TRK_DEAD_BEAT {" + ", ".join(_f(v) for v in t.DEAD_BEAT) + "}", ""]
     lines += ["#endif /* RS_LAYOUT_H */", ""]
     return "\n".join(lines)
 

@@ -25,7 +25,8 @@
  * Worst case per update (docs/c.md, "Worst case"): the tracker makes n = ceil(interval / h) integration steps
  * (h <= accel_max / (12 jerk_max), n at most RS_MAX_SUBSTEPS), each with at most 44 evaluations of its safety test
  * per axis (the nominal jerk, the clipped one, the analytic clip, 40 bisection steps), plus one prediction per axis
- * (at most 19 replayed Kalman steps during its 20-sample start-up); the generator makes ceil(interval / step) steps
+ * (at most 19 replayed Kalman steps during its 20-sample start-up; then, with the bank, its 21 members and their
+ * mixture, 22 exp); the generator makes ceil(interval / step) steps
  * of 1 (Euler) or 4 (RK4) evaluations of (30) per axis. A longer interval is refused (RS_ESTEP) before any work.
  */
 #ifndef REFSHAPER_H
@@ -132,10 +133,14 @@ int rs_generator_update_at(rs_generator *g, double t, const double *chi, double 
 int rs_generator_state_row(const rs_generator *g, int row, double *out);
 
 /* ------------------------------------------------------------------------------------------ tracker */
+#define RS_PREDICTOR_DEFAULT 0 /**< rs.Tracker's default: the bank, unless an order is given (then the fading one) */
+#define RS_PREDICTOR_BANK 1    /**< the bank of steady Kalman filters mixed by likelihood (order 3) */
+#define RS_PREDICTOR_FADING 2  /**< 0.2's fading-memory gains (order 4 by default, or 3) */
+
 /** Options of the tracking generator, the keyword arguments of rs.Tracker. */
 typedef struct rs_tracker_options {
     double noise_std;          /**< the samples' noise std (m, >= 0), or < 0: estimated online (default -1) */
-    int order;                 /**< the predictor's order, 4 (default) or 3 */
+    int order;                 /**< the predictor's order, 0: its default (the bank's 3, the fading one's 4), 3, 4 */
     int nan_policy;            /**< RS_NAN_RAISE (default) or RS_NAN_HOLD */
     double step;               /**< largest integration step (s), 0: the design rule min(dt, A / (12 J)) */
     double snap_intensity;     /**< the predictor's q, 0: the design rule (3e-3 J^3 / A, order 3: 1.875e-4 J A) */
@@ -146,10 +151,12 @@ typedef struct rs_tracker_options {
     double accel_vertical_max; /**< acceleration limit of the vertical axis, 0: accel_max of that axis */
     const double *v0;          /**< initial velocity per axis, NULL: rest */
     const double *a0;          /**< initial acceleration per axis, NULL: rest */
+    int predictor;             /**< RS_PREDICTOR_DEFAULT, RS_PREDICTOR_BANK or RS_PREDICTOR_FADING */
 } rs_tracker_options;
 
-/** Defaults of rs.Tracker: noise estimated online, order 4, NaN refused, the design rules, no vertical limits. */
-#define RS_TRACKER_OPTIONS_DEFAULT {-1.0, 4, RS_NAN_RAISE, 0.0, 0.0, 1.0, -1, 0.0, 0.0, 0.0, 0, 0}
+/** Defaults of rs.Tracker: noise estimated online, the bank predictor, NaN refused, the design rules, no vertical
+ *  limits. */
+#define RS_TRACKER_OPTIONS_DEFAULT {-1.0, 0, RS_NAN_RAISE, 0.0, 0.0, 1.0, -1, 0.0, 0.0, 0.0, 0, 0, RS_PREDICTOR_DEFAULT}
 
 typedef struct rs_tracker {
     unsigned magic;
@@ -187,8 +194,9 @@ int rs_tracker_update_at(rs_tracker *tr, double t, const double *sample, double 
 /** Copy state row `row` (RS_TRK_P .. RS_TRK_N_STATE - 1; RS_TRK_JERK is the jerk just applied, RS_TRK_NFILT ..
  *  RS_TRK_NRESET the counters) into out[0 .. n_axes - 1]. Errors: RS_EINVAL, RS_EINIT. */
 int rs_tracker_state_row(const rs_tracker *tr, int row, double *out);
-/** Copy the kernel's parameter vector (RS_TRK_N_PARAMS values, slots RS_TRK_HMAX ...) into out. */
+/** Copy the kernel's parameter vector (RS_TRK_N_PARAMS values, slots RS_TRK_PAR_HMAX ...) into out. */
 int rs_tracker_params(const rs_tracker *tr, double *out);
+
 
 #ifdef __cplusplus
 }

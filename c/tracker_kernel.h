@@ -25,4 +25,18 @@ int rs_trk_noise(double *st, int j, double y, double dt, const double *p);
 void rs_trk_correct(double *st, int j, double y, double dt, const double *p);
 void rs_trk_estimate(double *st, int j, double y, double dt, const double *p);
 
+/* tracker_bank.c: the predictor's bank, where the Python kernel has one (its layout declares RS_TRK_NB) */
+#ifdef RS_TRK_NB
+#define RS_TRK_HAS_BANK 1
+void rs_trk_bank_start(double *st, int j, const double *p);
+void rs_trk_bank_correct(double *st, int j, double y, double dt, const double *p, double R, int reject);
+void rs_trk_kalman_std(double *st, int j);
+
+/* tracker_bank_design.c: the bank's members (the design-time half, bank.py) */
+void rs_trk_bank_table(double w_max, double dt, double *table);
+#else
+#define RS_TRK_HAS_BANK 0
+#define RS_TRK_DEFAULT_BANK 0
+#endif
+
 #endif /* RS_TRACKER_KERNEL_H */

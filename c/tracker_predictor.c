@@ -208,6 +208,9 @@ int rs_trk_noise(double *st, int j, double y, double dt, const double *p)
         ST(XA, j) = 0.0;
         ST(XJ, j) = 0.0;
         kf_prior(st, j, R, order);
+#if RS_TRK_HAS_BANK
+        rs_trk_kalman_std(st, j);
+#endif
         ST(BUF, j) = y;
         return 0;
     }
@@ -220,6 +223,9 @@ int rs_trk_noise(double *st, int j, double y, double dt, const double *p)
             return 0;
         }
         replay(st, j, n, R, q, order);
+#if RS_TRK_HAS_BANK
+        rs_trk_kalman_std(st, j);
+#endif
         return 0;
     }
     return 1;
@@ -228,13 +234,21 @@ int rs_trk_noise(double *st, int j, double y, double dt, const double *p)
 /** Predict, gate, correct (after rs_trk_noise said yes; _correct). */
 void rs_trk_correct(double *st, int j, double y, double dt, const double *p)
 {
-    int auto_noise = PAR(NOISE) < 0.0, order = PAR(ORDER) == 3.0 ? 3 : 4, nw = (int)PAR(NWARM), fade;
+    int auto_noise = PAR(NOISE) < 0.0, order = PAR(ORDER) == 3.0 ? 3 : 4, nw = (int)PAR(NWARM), fade, bank;
     double q = PAR(Q), R = ST(RNOISE, j), we = ST(WE, j), rho, scale2, nu, gate;
     predict(st, j, dt);
     rho = exp(-we * dt);
     fade = ST(FADE, j) > 0.0;
+#if RS_TRK_HAS_BANK
+    bank = PAR(BANK) > 0.0;
+#else
+    bank = 0;
+#endif
     if (fade) {
         double ratio = order == 4 ? innovation_ratio(rho) : innovation_ratio3(rho);
+#if RS_TRK_HAS_BANK
+        ratio = bank ? ST(SMIX, j) : ratio;
+#endif
         scale2 = rs_max(ratio * R, ST(SNU, j));
     } else {
         if (order == 4) {
@@ -255,6 +269,13 @@ void rs_trk_correct(double *st, int j, double y, double dt, const double *p)
             ST(REJ, j) += 1.0;
             if (ST(REJ, j) <= PAR(KACC)) { /* an outlier: keep the prediction */
                 ST(NREJ, j) += 1.0;
+#if RS_TRK_HAS_BANK
+                if (bank && fade) { /* every member keeps its prediction */
+                    rs_trk_bank_correct(st, j, y, dt, p, R, 1);
+                } else if (!fade) {
+                    rs_trk_kalman_std(st, j); /* the predicted covariance's */
+                }
+#endif
                 return;
             }
             ST(NRESET, j) += 1.0; /* the second rejection in a row: a real step, re-acquire */
@@ -267,7 +288,11 @@ void rs_trk_correct(double *st, int j, double y, double dt, const double *p)
             ST(REJ, j) = 0.0;
         }
     }
-    if (fade) {
+    if (fade && bank) {
+#if RS_TRK_HAS_BANK
+        rs_trk_bank_correct(st, j, y, dt, p, R, 0);
+#endif
+    } else if (fade) {
         if (order == 4) {
             double g[4];
             fading_gains(rho, g);
@@ -284,11 +309,21 @@ void rs_trk_correct(double *st, int j, double y, double dt, const double *p)
         }
     } else {
         double k0 = kf_correct(st, j, nu, R), g0;
+#if RS_TRK_HAS_BANK
+        rs_trk_kalman_std(st, j);
+#endif
         ST(NKF, j) += 1.0;
         g0 = order == 4 ? 1.0 - rs_powi(rho, 4) : 1.0 - rs_powi(rho, 3);
         if (k0 <= g0 && ST(NKF, j) >= (double)order && (!auto_noise || ST(ND3, j) >= (double)nw)) {
             ST(FADE, j) = 1.0; /* the Kalman gain has fallen to the fading one: switch */
             ST(SNU, j) = (order == 4 ? innovation_ratio(rho) : innovation_ratio3(rho)) * R;
+#if RS_TRK_HAS_BANK
+            if (bank) { /* the bank takes over from the start-up filter's estimate */
+                rs_trk_bank_start(st, j, p);
+                ST(WMIX, j) = we;
+                ST(SNU, j) = ST(SMIX, j) * R;
+            }
+#endif
         }
     }
 }

@@ -48,6 +48,25 @@ int rs_tracker_init_opt(rs_tracker *tr, int n_axes, const double *v_max, const d
     if (opt) {
         o = *opt;
     }
+    /* the predictor and its order (predictor.check_predictor): the bank unless an order is given */
+    if (o.predictor == RS_PREDICTOR_DEFAULT) {
+        o.predictor = o.order == 0 ? (RS_TRK_DEFAULT_BANK ? RS_PREDICTOR_BANK : RS_PREDICTOR_FADING)
+                                   : RS_PREDICTOR_FADING;
+    }
+    if (o.predictor == RS_PREDICTOR_BANK) {
+#if RS_TRK_HAS_BANK
+        if (o.order != 0 && o.order != RS_TRK_BANK_ORDER) {
+            return RS_EINVAL;
+        }
+        o.order = RS_TRK_BANK_ORDER;
+#else
+        return RS_EINVAL; /* this build's Python kernel has no bank */
+#endif
+    } else if (o.predictor == RS_PREDICTOR_FADING) {
+        o.order = o.order == 0 ? RS_TRK_PREDICTOR_ORDER : o.order;
+    } else {
+        return RS_EINVAL;
+    }
     if ((o.order != 3 && o.order != 4) || (o.nan_policy != RS_NAN_RAISE && o.nan_policy != RS_NAN_HOLD)
         || !(o.step >= 0.0 && o.step < INFINITY) || !(o.snap_intensity >= 0.0 && o.snap_intensity < INFINITY)
         || !positive_finite(o.bandwidth_ratio) || isnan(o.noise_std) || o.noise_std == INFINITY) {
@@ -156,6 +175,18 @@ int rs_tracker_init_opt(rs_tracker *tr, int n_axes, const double *v_max, const d
     tr->p[RS_TRK_PAR_FF] = 1.0;
     tr->p[RS_TRK_PAR_CE] = o.bandwidth_ratio;
     tr->p[RS_TRK_PAR_ORDER] = (double)o.order;
+#if RS_TRK_HAS_BANK
+    tr->p[RS_TRK_PAR_BANK] = o.predictor == RS_PREDICTOR_BANK ? 1.0 : 0.0;
+    tr->p[RS_TRK_PAR_IFORGET] = 1.0 / RS_TRK_FORGET_TIME;
+    if (o.predictor == RS_PREDICTOR_BANK) { /* the fastest member at min(COMEGA J / A, 1 / dt) (bank.omega_max) */
+        rs_trk_bank_table(rs_min(RS_TRK_BANDWIDTH_PER_JERK_TIME * (omega / RS_TRK_BANDWIDTH_PER_JERK_TIME), 1.0 / dt),
+                          dt, tr->p + RS_TRK_PAR_BT);
+    } else {
+        for (r = 0; r < RS_TRK_NB * RS_TRK_NBC; ++r) {
+            tr->p[RS_TRK_PAR_BT + r] = 0.0;
+        }
+    }
+#endif
     st = tr->st;
     for (r = 0; r < RS_TRK_N_STATE; ++r) {
         for (j = 0; j < RS_MAX_AXES; ++j) {

@@ -13,6 +13,7 @@ from __future__ import annotations
 
 import ctypes
 import ctypes.util
+import inspect
 import math
 import os
 import re
@@ -33,6 +34,8 @@ import gen_layout  # noqa: E402
 import rs_ctypes  # noqa: E402
 
 CC = rs_ctypes.compiler()
+#: Whether the Python tracker has the predictor's bank (issue 19): the C core follows its layout (c/gen_layout.py).
+HAS_BANK = "predictor" in inspect.signature(rs.track).parameters
 IN_CI = bool(os.environ.get("CI"))
 
 
@@ -290,7 +293,11 @@ def _tracker_case(seed: int):
     n_axes = int(rng.integers(1, 5))
     limits, v, a, j, vertical = _limits_case(rng, n_axes)
     dt = float(rng.uniform(1e-3, 3e-2))
-    opts = {"order": 3 if rng.random() < 0.5 else 4}
+    r = rng.random()  # the bank (the default) half of the time, else the fading predictor of order 3 or 4
+    if HAS_BANK:
+        opts = {"predictor": "bank"} if r < 0.5 else {"predictor": "fading", "order": 3 if r < 0.75 else 4}
+    else:
+        opts = {"order": 3 if r < 0.5 else 4}
     if rng.random() < 0.25:
         opts["noise_std"] = float(rng.uniform(0.0, 0.5))
     if rng.random() < 0.2:
@@ -311,7 +318,8 @@ def _tracker_case(seed: int):
 
 def _c_tracker(core, limits_case, dt, opts, x0=None, v0=None, a0=None, nan_policy=0):
     v, a, j, vertical = limits_case
-    c_opts = {"noise_std": opts.get("noise_std", -1.0), "order": opts.get("order", 4),
+    c_opts = {"noise_std": opts.get("noise_std", -1.0), "order": opts.get("order", 0),
+              "predictor": {None: 0, "bank": 1, "fading": 2}[opts.get("predictor")],
               "step": opts.get("step", 0.0), "snap_intensity": opts.get("snap_intensity", 0.0),
               "bandwidth_ratio": opts.get("bandwidth_ratio", 1.0), "vertical_axis": vertical.get("vertical_axis", -1),
               "v_up_max": vertical.get("v_up_max", 0.0), "v_down_max": vertical.get("v_down_max", 0.0),

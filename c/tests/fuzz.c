@@ -198,7 +198,8 @@ static void fuzz_tracker(int calls)
                 a0[j] = hostile(0.5 * a[j] * (uniform() - 0.5));
             }
             o.noise_std = uniform() < 0.7 ? -1.0 : hostile(uniform());
-            o.order = uniform() < 0.5 ? 3 : (uniform() < 0.02 ? 2 : 4);
+            o.order = uniform() < 0.4 ? 0 : (uniform() < 0.5 ? 3 : (uniform() < 0.02 ? 2 : 4));
+            o.predictor = (int)(uniform() * 3.0) - (uniform() < 0.02 ? 1 : 0);
             o.nan_policy = uniform() < 0.5 ? RS_NAN_HOLD : RS_NAN_RAISE;
             o.step = uniform() < 0.8 ? 0.0 : hostile(loguniform(1e-4, 1e-1));
             o.snap_intensity = uniform() < 0.8 ? 0.0 : hostile(loguniform(1e-3, 1e3));

@@ -163,7 +163,14 @@ static void test_tracker_errors(void)
     REFUSED(tr, rs_tracker_init(&tr, 3, v, NULL, j, 0.01, NULL), RS_EINVAL);
     REFUSED(tr, rs_tracker_init(&tr, 3, v, a, NULL, 0.01, NULL), RS_EINVAL);
     CHECK(rs_tracker_options_default(NULL) == RS_EINVAL);
-    CHECK(rs_tracker_options_default(&o) == RS_OK && o.order == 4 && o.noise_std < 0.0 && o.vertical_axis == -1);
+    CHECK(rs_tracker_options_default(&o) == RS_OK && o.order == 0 && o.noise_std < 0.0 && o.vertical_axis == -1
+          && o.predictor == RS_PREDICTOR_DEFAULT);
+    o.predictor = 7;
+    REFUSED(tr, rs_tracker_init_opt(&tr, 3, v, a, j, 0.01, NULL, &o), RS_EINVAL);
+    o.predictor = RS_PREDICTOR_BANK;
+    o.order = 4; /* the bank's filters are of order 3 (and a build without the bank refuses it at all) */
+    REFUSED(tr, rs_tracker_init_opt(&tr, 3, v, a, j, 0.01, NULL, &o), RS_EINVAL);
+    o.predictor = RS_PREDICTOR_FADING;
     o.order = 5;
     REFUSED(tr, rs_tracker_init_opt(&tr, 3, v, a, j, 0.01, NULL, &o), RS_EINVAL);
     rs_tracker_options_default(&o);
