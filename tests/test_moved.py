@@ -23,7 +23,8 @@ def test_an_old_path_warns_and_is_the_new_module(old):
         "    warnings.simplefilter('always')\n"
         f"    old = importlib.import_module('refshaper.{old}')\n"
         f"new = importlib.import_module('refshaper.{MOVED[old]}')\n"
-        "dep = [str(w.message) for w in caught if w.category is DeprecationWarning]\n"
+        f"dep = [str(w.message) for w in caught if w.category is DeprecationWarning\n"
+        f"       and str(w.message).startswith('refshaper.{old} ')]\n"
         "assert old is new, (old, new)\n"
         "assert new.__spec__.name == new.__name__, new.__spec__\n"
         f"assert len(dep) == 1 and 'refshaper.{MOVED[old]}' in dep[0], dep\n"
@@ -52,3 +53,21 @@ def test_a_renamed_name_warns_and_is_the_new_one(module, old, new):
     with pytest.warns(DeprecationWarning, match=new):
         got = getattr(m, old)
     assert got is getattr(m, new)
+
+
+def test_smooth_result_s_names_of_0_2_read_the_new_ones():
+    from refshaper.missions import Mission, Waypoint, smooth_mission
+
+    r = smooth_mission(Mission((Waypoint((0, 0, 0)), Waypoint((0, 5, 0)))), dt=0.05)
+    for old, new in (("x1", "position"), ("x2", "velocity"), ("dx2", "acceleration"), ("report", "limits_check")):
+        with pytest.warns(DeprecationWarning, match=f"SmoothResult.{new}"):
+            assert getattr(r, old) is getattr(r, new)
+
+
+def test_load_input_warns_and_reads_as_read_file():
+    from refshaper.missions import load_input, read_file
+
+    path = PACKAGE_DIR.parents[1] / "tests" / "data" / "missions" / "px4_MC_mission_box.plan"
+    with pytest.warns(DeprecationWarning, match="read_input"):
+        old = load_input(path)
+    assert old == read_file(path)

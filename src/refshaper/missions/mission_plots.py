@@ -1,7 +1,7 @@
-"""Plots of a :class:`~refshaper.missions.smooth.SmoothResult` and of a :class:`~refshaper.missions.px4_replay.Replay`.
+"""Plots of a :class:`~refshaper.missions.result.SmoothResult` and of a :class:`~refshaper.missions.px4_replay.Replay`.
 
 Each function draws on the figure it is given, or on a new one (:func:`refshaper.output.plots.new_figure`), and returns
-it; :func:`refshaper.missions.smooth.write_outputs` writes them. matplotlib is imported only when a figure is made,
+it; :func:`refshaper.missions.outputs.write_outputs` writes them. matplotlib is imported only when a figure is made,
 and the backend is never switched here.
 """
 
@@ -22,7 +22,7 @@ def plot_path3d(result, *, fig: Any = None) -> Any:
     the flown path of a closed-loop run, East / North / Up."""
     fig = new_figure(fig, figsize=(7, 6))
     ax = fig.add_subplot(projection="3d")
-    c, x = result.chi, result.x1
+    c, x = result.chi, result.position
     ax.plot(c[:, 2], c[:, 0], c[:, 1], "k--", lw=1, label="the plan (within the limits)")
     ax.plot(x[:, 2], x[:, 0], x[:, 1], "C0", lw=1.5, label=f"smoothed path ({result.shaper})")
     cl = result.closed_loop
@@ -53,9 +53,9 @@ def plot_timeseries(result, *, fig: Any = None) -> Any:
     t = result.t
     names = ("L (N)", "H (up)", "Z (E)")
     for j in range(3):
-        for ax, values in zip(axs, (result.x1 - result.chi, result.x2, result.dx2, result.jerk)):
+        for ax, values in zip(axs, (result.position - result.chi, result.velocity, result.acceleration, result.jerk)):
             ax.plot(t, values[:, j], lw=1, label=names[j])
-    lim = result.report.limits
+    lim = result.limits_check.limits
     for ax, hi, lab in ((axs[1], lim["v_max"], "v_max"), (axs[2], lim["accel_max"], "accel_max"),
                         (axs[3], lim["jerk_max"], "jerk_max")):
         ax.axhline(hi, color="r", ls=":", lw=1)

@@ -11,7 +11,7 @@ From a ULog that holds ``position_setpoint_triplet``, ``trajectory_setpoint`` an
    missing, noted); legs at ``MPC_XY_CRUISE``, takeoffs climbing at ``MPC_TKO_SPEED``, landings descending at
    ``MPC_LAND_SPEED``, corners within ``NAV_ACC_RAD``;
 3. **refshaper's reference**: from the vehicle's position when the first target came, each target's leg planned
-   within those limits (:func:`refshaper.missions.timing.time_parametrise`) from where the reference is when the
+   within those limits (:func:`refshaper.missions.plan.time_parametrise`) from where the reference is when the
    target comes (a leg still under way is cut short by the next target), smoothed by the tracking generator with
    the plan's velocity and acceleration fed forward;
 4. the **comparison** over the time from the first target to the end of the log: RMS and worst distance between
@@ -41,11 +41,11 @@ from ..errors import InputError
 from ..limits import Limits, check_limits, peak, rate
 from ..methods.tracker import track
 from ..vehicle import DEFAULT_VEHICLE, Vehicle
-from .geodetic import ned_to_local, to_local
+from .readers.geodetic import ned_to_local, to_local
 from .mission_plots import plot_replay
 from .model import MIN_LEG_M, Mission, Waypoint
-from .timing import time_parametrise
-from .ulog import LogStreams
+from .plan import time_parametrise
+from .readers.ulog import LogStreams
 
 __all__ = ["Replay", "replay", "write_replay", "COMPLETE_TOL_M", "TARGET_TYPES"]
 
