@@ -1,5 +1,5 @@
 """``report.html`` of ``refshaper smooth``: the limits table, the waypoints, the time series and the 3-D path of a
-:class:`~refshaper.missions.smooth.SmoothResult`, on one self-contained page (:mod:`refshaper.output.html`)."""
+:class:`~refshaper.missions.result.SmoothResult`, on one self-contained page (:mod:`refshaper.output.html`)."""
 
 from __future__ import annotations
 
@@ -9,7 +9,7 @@ from pathlib import Path
 import numpy as np
 
 from ..output.html import HtmlPage, Panel, Trace, Trace3D
-from .limits_report import AXIS_NAMES
+from .limits_check import AXIS_NAMES
 
 __all__ = ["mission_page", "write_mission_html"]
 
@@ -18,7 +18,7 @@ _NAMES = AXIS_NAMES
 
 def mission_page(result) -> HtmlPage:
     """The page of one smoothing run (``result``: a ``SmoothResult``)."""
-    r = result.report
+    r = result.limits_check
     lim = r.limits
     ok = lambda f: "ok" if f else "EXCEEDED"  # noqa: E731
     name = os.path.basename(result.source)
@@ -73,11 +73,11 @@ def mission_page(result) -> HtmlPage:
     page.section("Time series")
     t = result.t
     series = lambda values: [Trace(_NAMES[j], values[:, j], group=_NAMES[j]) for j in range(3)]  # noqa: E731
-    page.plot(t, [Panel("position - plan (m)", series(result.x1 - result.chi)),
-                  Panel("velocity (m/s)", series(result.x2),
+    page.plot(t, [Panel("position - plan (m)", series(result.position - result.chi)),
+                  Panel("velocity (m/s)", series(result.velocity),
                         lines=[("v_max", lim["v_max"]), ("-v_max", -lim["v_max"]),
                                ("climb", lim["v_up_max"]), ("descent", -lim["v_down_max"])]),
-                  Panel("acceleration (m/s²)", series(result.dx2),
+                  Panel("acceleration (m/s²)", series(result.acceleration),
                         lines=[("accel_max", lim["accel_max"]), ("-accel_max", -lim["accel_max"])]),
                   Panel("jerk (m/s³)", series(result.jerk),
                         lines=[("jerk_max", lim["jerk_max"]), ("-jerk_max", -lim["jerk_max"])])],
@@ -86,7 +86,7 @@ def mission_page(result) -> HtmlPage:
     page.section("3-D path")
     order = [2, 0, 1]  # East, North, Up
     traces = [Trace3D("the plan (within the limits)", result.chi[:, order], color="#333333", dash="dash"),
-              Trace3D("smoothed path", result.x1[:, order], color="#1f77b4")]
+              Trace3D("smoothed path", result.position[:, order], color="#1f77b4")]
     if result.closed_loop is not None:
         traces.append(Trace3D("flown (closed loop)", np.asarray(result.closed_loop.y1)[:, order], color="#2ca02c"))
     if result.mission is not None:

@@ -18,11 +18,11 @@ import io
 import math
 import os
 
-from .._validation import bad_cell
-from ..errors import InputError
+from ..._validation import bad_cell
+from ...errors import InputError
 from ._io import read_text
 from .geodetic import check_latlon, to_local
-from .model import Mission, Waypoint
+from ..model import Mission, Waypoint
 
 __all__ = ["read_csv_waypoints", "parse_csv_waypoints"]
 
