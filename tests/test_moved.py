@@ -27,8 +27,7 @@ def test_an_old_path_warns_and_is_the_new_module(old):
         f"       and str(w.message).startswith('refshaper.{old} ')]\n"
         "assert old is new, (old, new)\n"
         "assert new.__spec__.name == new.__name__, new.__spec__\n"
-        # one warning per moved level: refshaper.baselines.hgo warns for refshaper.baselines, then for itself
-        f"assert len(dep) == {1 + old.count('.')} and 'refshaper.{MOVED[old]}' in dep[-1], dep\n"
+        f"assert len(dep) == 1 and 'refshaper.{MOVED[old]}' in dep[-1], dep\n"
     )
     subprocess.run([sys.executable, "-c", code], check=True)
 
