@@ -34,7 +34,7 @@ class StabilityError(RefshaperError):
 
 
 class FlightModeError(RefshaperError):
-    """The UAV left the flight mode (V <= 0 or |theta| >= pi/2), where model (1) is singular."""
+    """The UAV left the flight mode (``V <= 0`` or ``|theta| >= pi/2``), where model (1) is singular."""
 
 
 class OutputError(RefshaperError):

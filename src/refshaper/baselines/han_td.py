@@ -16,7 +16,7 @@ branches as in that paper::
     a = (a0 + y - a2) sy + a2,  sa = (sign(a + d) - sign(a - d)) / 2,
     fhan = -r (a / d - sign(a)) sa - r sign(a).
 
-``fhan`` is the time-optimal (bang-bang, |fhan| <= r) control of the double integrator of the
+``fhan`` is the time-optimal (bang-bang, ``|fhan| <= r``) control of the double integrator of the
 discrete system, so the tracker reaches the moving input v in minimum time with acceleration bounded
 by ``r``; ``h0 > h`` smooths the switching and filters noise.
 

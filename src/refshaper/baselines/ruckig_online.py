@@ -18,8 +18,8 @@ estimate at ``t_k``. The target's own derivatives are unknown online; two choice
   for, to ``sqrt(2 J (0.99 V - v_k))`` when ``v_k > 0`` and to ``sqrt(2 J (v_k - 0.99 V_lo))`` when ``v_k < 0``
   (``V_lo = -V`` by default), so that the target state is one Ruckig accepts; a cycle whose target state Ruckig
   still refuses aims at the target at rest (``fallbacks`` counts them).
- Axes are not synchronised
-(``Synchronization.No``), like the per-axis l-inf limits of the paper. The first sample sets the
+
+Axes are not synchronised (``Synchronization.No``), like the per-axis l-inf limits of the paper. The first sample sets the
 state ``(s_0, 0, 0)``.
 
 Ruckig is a trajectory *generator*, not an estimator: by construction its output never exceeds the

@@ -2,8 +2,8 @@
 close the smoothed path passes each waypoint (against its acceptance radius), the loiter circles, and the time to
 complete against the polyline's.
 
-The worst values come from the package's one limits checker, :mod:`refshaper.limits`: :func:`~refshaper.limits.
-check_limits` against the vehicle's :class:`~refshaper.Limits` (per axis, the vertical ones on the vertical axis;
+The worst values come from the package's one limits checker, :mod:`refshaper.limits`:
+:func:`~refshaper.limits.check_limits` against the vehicle's :class:`~refshaper.Limits` (per axis, the vertical ones on the vertical axis;
 the jerk is the rate of the acceleration, :func:`numpy.gradient` along the sample times) for the verdicts, and
 :func:`~refshaper.limits.peak` for the largest components (the l-infinity norms of the paper's bounds); a value holds
 its limit within :data:`~refshaper.limits.LIMIT_RTOL`. For the paper's generator the report also gives its bounds

@@ -5,10 +5,10 @@ Rules (``docs/missions.md`` lists each command and how it is flown):
 * The vehicle starts on the ground at home, ``(L, H, Z) = (0, 0, 0)``.
 * NAV_WAYPOINT (16): a point of the path; param1 is a hold time, param2 the acceptance radius (the corner
   allowance; 0 = the vehicle's default). NAV_SPLINE_WAYPOINT (82): a point (the spline is not modelled).
-* NAV_LOITER_UNLIM / TURNS / TIME (17/18/19): a circle of radius |param3| about the position, clockwise for a
+* NAV_LOITER_UNLIM / TURNS / TIME (17/18/19): a circle of radius ``|param3|`` about the position, clockwise for a
   positive radius, for one turn (17, which never ends: later items are skipped), param1 turns (18) or param1
   seconds (19); radius 0 is a hold at the point (19: for its time). NAV_LOITER_TO_ALT (31): fly to the position at
-  the current altitude, then climb or descend to its altitude on a circle of radius |param2| (MAVLink puts this
+  the current altitude, then climb or descend to its altitude on a circle of radius ``|param2|`` (MAVLink puts this
   radius in param2), or vertically for radius 0.
 * NAV_TAKEOFF (22) / NAV_VTOL_TAKEOFF (84): climb vertically to the takeoff altitude, then (if it has a
   position) fly to it.

@@ -22,7 +22,7 @@ AXES = ("L_north", "H_up", "Z_east")
 #: Largest horizontal distance of a waypoint from home accepted as a mission (m); beyond it the file
 #: is refused as absurd (a wrong sign, degrees given as radians, a 0N 0E point taken literally, ...).
 MAX_RANGE_M = 100_000.0
-#: Largest |height| above home accepted (m).
+#: Largest ``|height|`` above home accepted (m).
 MAX_HEIGHT_M = 20_000.0
 #: Two consecutive waypoints closer than this (m) are at the same place: the second is a hold at the first.
 MIN_LEG_M = 0.01
