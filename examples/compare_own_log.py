@@ -1,4 +1,6 @@
-"""Compare the generator and the baselines on your own CSV log.
+"""
+Compare the generator and the baselines on your own CSV log
+===========================================================
 
 The log has columns ``t,x,y,z`` (s, m) and, if you have them, the true velocity ``vx,vy,vz`` (m/s), e.g. a motion
 capture record; the limits are derived from the record unless you give a vehicle file (``refshaper compare

@@ -1,4 +1,6 @@
-"""Wrap the generator in python-control and fly a plant with it.
+"""
+Wrap the generator in python-control and fly a plant with it
+============================================================
 
 ``refshaper.interop.as_iosystem`` makes the sigmoid generator a ``control.NonlinearIOSystem`` with the inputs
 ``chi[i]`` and the outputs ``x[i]``, ``dx[i]``, ``ddx[i]``; here it is interconnected with a double-integrator plant

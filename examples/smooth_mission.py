@@ -1,4 +1,6 @@
-"""Smooth a mission into a flyable reference and plot it.
+"""
+Smooth a mission into a flyable reference and plot it
+=====================================================
 
 Give a QGroundControl ``.plan``, a ``.waypoints`` file or a CSV of waypoints (``x,y,z`` in metres, East-North-Up);
 with no argument a small survey-like mission is built here. The reference keeps within the default vehicle's limits

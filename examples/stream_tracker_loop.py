@@ -1,4 +1,6 @@
-"""Stream a noisy setpoint source through the tracking generator inside a control loop.
+"""
+Stream a noisy setpoint source through the tracking generator inside a control loop
+===================================================================================
 
 A ground station sends position setpoints at 50 Hz with 0.3 m of noise and a few dropped (NaN) samples; the
 vehicle's loop feeds each one to ``refshaper.Tracker`` as it arrives and gets back a reference position, velocity

@@ -124,11 +124,11 @@ class Browser:
         return reply.get("result", {})
 
     # --- pages ----------------------------------------------------------------------------------------
-    def open(self, path: Path, *, ready: str, timeout: float = 90.0):
-        """Load ``path`` in a new tab and wait until the JavaScript expression ``ready`` is true; return
-        ``(PageRun, session)``. Every console error, exception, failed request and request is recorded from the
-        first byte (the domains are enabled before the page is navigated)."""
-        url = Path(path).resolve().as_uri()
+    def open(self, path: Path, *, ready: str, timeout: float = 90.0, query: str = ""):
+        """Load ``path`` (with ``?query`` when given) in a new tab and wait until the JavaScript expression ``ready``
+        is true; return ``(PageRun, session)``. Every console error, exception, failed request and request is
+        recorded from the first byte (the domains are enabled before the page is navigated)."""
+        url = Path(path).resolve().as_uri() + (f"?{query}" if query else "")
         run = PageRun(url)
         target = self.call("Target.createTarget", {"url": "about:blank"})["targetId"]
         session = self.call("Target.attachToTarget", {"targetId": target, "flatten": True})["sessionId"]
