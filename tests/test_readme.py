@@ -29,6 +29,13 @@ def test_quick_start_commands_are_what_ci_runs():
     assert ci.strip().splitlines()[-1] == bash[1].strip()
 
 
+def test_the_docs_build_command_is_the_one_the_suite_runs():
+    bash = re.findall(r"```bash\n(.*?)```", README, flags=re.S)
+    assert 'pip install ".[docs]" && sphinx-build -W -b html docs docs/_build/html' in [b.strip() for b in bash]
+    site_test = (ROOT / "tests" / "test_docs_site.py").read_text(encoding="utf-8")
+    assert '"-W"' in site_test and '"-b", "html"' in site_test
+
+
 def test_package_version_is_the_changelogs():
     import tomllib
 
