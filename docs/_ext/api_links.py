@@ -20,6 +20,9 @@ from api_resolve import _MISSING, _key, documented, link_for, resolve
 
 logger = logging.getLogger(__name__)
 
+#: ``refshaper.h``, ``refshaper.toml``: a file's name, not a Python name.
+FILE_SUFFIXES = {"h", "c", "py", "toml", "md", "json", "csv", "html", "txt", "so", "a", "ulg", "plan", "png"}
+
 NAME = re.compile(r"^(?P<name>[A-Za-z_]\w*(?:\.[A-Za-z_]\w*)*)(?:\(.*\))?$", re.S)
 
 
@@ -35,7 +38,7 @@ def link_literals(app, doctree, docname) -> None:
             continue
         name = m["name"]
         target = next((c for c in (name, f"refshaper.{name}") if c in objects), None)
-        if target is None and name.startswith("refshaper."):
+        if target is None and name.startswith("refshaper.") and name.rsplit(".", 1)[-1] not in FILE_SUFFIXES:
             obj = resolve(name)
             if obj is _MISSING:
                 logger.warning(f"`{node.astext()}` names nothing in the installed refshaper", location=node,

@@ -126,6 +126,18 @@ def package_page(path: str, title: str) -> str:
     return "\n".join(lines)
 
 
+#: The C core's public header (issue 23), shown in the reference where the repository has it.
+C_HEADER = Path(__file__).resolve().parents[2] / "c" / "refshaper.h"
+
+
+def c_page(header: Path, outdir: Path) -> str:
+    rel = Path("..", "..", header.relative_to(header.parents[1]))  # from docs/api/ to the repository's c/
+    guide = " (the guide: :doc:`../c`)" if (header.parents[1] / "docs" / "c.md").exists() else ""
+    return "\n".join([*_title("C core: ``c/refshaper.h``", "="),
+                      f"The public header of the C core{guide}, as it is in the repository.", "",
+                      f".. literalinclude:: {rel.as_posix()}", "   :language: c", ""])
+
+
 def write_pages(outdir: Path) -> list[Path]:
     """Write ``index.rst`` and one page per entry of :data:`SUBPACKAGES` into ``outdir``; return what changed."""
     outdir.mkdir(parents=True, exist_ok=True)
@@ -133,6 +145,8 @@ def write_pages(outdir: Path) -> list[Path]:
     pages = {"refshaper": top_level_page()}
     for path, title in SUBPACKAGES.items():
         pages[path] = package_page(path, title)
+    if C_HEADER.exists():
+        pages["c"] = c_page(C_HEADER, outdir)
     index = [*_title("API reference", "="),
              "Generated from the numpydoc docstrings of the installed package.", "",
              ".. toctree::", "   :maxdepth: 1", "", *[f"   {p}" for p in pages], ""]
