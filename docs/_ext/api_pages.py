@@ -121,7 +121,9 @@ def package_page(path: str, title: str) -> str:
             continue
         own = [n for n in _all(module) if hasattr(module, n) and id(getattr(module, n)) not in exported
                and not inspect.ismodule(getattr(module, n))]
-        lines += [*_title(f"``{name}``", "-"), f".. automodule:: {name}", "   :no-members:", "",
+        shadowed = name.rpartition(".")[2] in names  # the package's function ``design`` hides module ``design``
+        lines += [*_title(f"``{name}``", "-"),
+                  *([] if shadowed else [f".. automodule:: {name}", "   :no-members:", ""]),
                   *_summary(name, own)]
     return "\n".join(lines)
 
@@ -152,6 +154,7 @@ def write_pages(outdir: Path) -> list[Path]:
              ".. toctree::", "   :maxdepth: 1", "", *[f"   {p}" for p in pages], ""]
     pages["index"] = "\n".join(index)
     stale = [p for p in (outdir / "generated").glob("*.rst") if p.stem not in _LISTED]
+    stale += [p for p in outdir.glob("*.rst") if p.stem not in pages]
     for p in stale:  # a name no longer listed (moved, removed): its old stub would be an orphan page
         p.unlink()
     changed = []

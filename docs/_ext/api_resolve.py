@@ -80,11 +80,9 @@ def candidates(target: str, module: str | None, klass: str | None, page: str = "
             out.append(f"{home}.{rel}")
     if module and klass:
         out.append(f"{module}.{klass}.{rel}")
-    if module:
+    while module:  # the page's module, then its packages (a sibling module: ``_law_kernel``, ``.comparison``)
         out.append(f"{module}.{rel}")
-        parent = module.rsplit(".", 1)[0]
-        if target.startswith(".") and parent != module:
-            out.append(f"{parent}.{rel}")
+        module = module.rpartition(".")[0]
     out += [rel, f"refshaper.{rel}"]
     return out
 
