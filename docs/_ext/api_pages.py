@@ -95,33 +95,42 @@ def _public_modules(package) -> list[str]:
     return sorted(out)
 
 
-def _top_level() -> dict[int, str]:
-    """Object identity -> its name in ``refshaper.__all__``."""
+def _ident(module, name: str):
+    """What makes ``module.name`` the same entry as another: the object for a function, class or module; for data,
+    the object and its name (two constants equal to 4 are the same int object, not the same entry)."""
+    obj = getattr(module, name)
+    return id(obj) if callable(obj) or inspect.ismodule(obj) else (name, id(obj))
+
+
+def _top_level() -> dict:
+    """Entry identity -> its name in ``refshaper.__all__``."""
     import refshaper
 
-    return {id(getattr(refshaper, n)): n for n in _all(refshaper)}
+    return {_ident(refshaper, n): n for n in _all(refshaper)}
 
 
 def package_page(path: str, title: str) -> str:
     package = importlib.import_module(path)
     top = _top_level()
     names = [n for n in _all(package) if hasattr(package, n)]
-    own = [n for n in names if id(getattr(package, n)) not in top]
-    also = [top[id(getattr(package, n))] for n in names if id(getattr(package, n)) in top]
+    own = [n for n in names if _ident(package, n) not in top]
+    also = [top[_ident(package, n)] for n in names if _ident(package, n) in top]
     lines = [*_title(f"``{path}``: {title}", "="), f".. automodule:: {path}", "   :no-members:", "",
              *_summary(path, own)]
     if also:  # one page per object: a top-level name is documented there
         lines += [f"Also exported here (documented at the top level): "
                   f"{', '.join(f':obj:`refshaper.{n}`' for n in also)}.", ""]
-    exported = {id(getattr(package, n)) for n in names} | set(top)
+    exported = {_ident(package, n) for n in names} | set(top)
     for name in _public_modules(package):
         try:
             module = importlib.import_module(name)
         except ImportError:  # a module needing an optional extra the build does not have
             continue
-        own = [n for n in _all(module) if hasattr(module, n) and id(getattr(module, n)) not in exported
+        own = [n for n in _all(module) if hasattr(module, n) and _ident(module, n) not in exported
                and not inspect.ismodule(getattr(module, n))]
-        shadowed = name.rpartition(".")[2] in names  # the package's function ``design`` hides module ``design``
+        exported |= {_ident(module, n) for n in own}  # each object once: where it is listed first
+        parent, _, last = name.rpartition(".")
+        shadowed = getattr(importlib.import_module(parent), last, module) is not module  # function design, module design
         lines += [*_title(f"``{name}``", "-"),
                   *([] if shadowed else [f".. automodule:: {name}", "   :no-members:", ""]),
                   *_summary(name, own)]
