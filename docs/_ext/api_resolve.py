@@ -18,7 +18,7 @@ from __future__ import annotations
 
 import importlib
 import inspect
-from functools import lru_cache
+from functools import cache
 
 from docutils import nodes
 
@@ -29,7 +29,7 @@ class Field(tuple):
     """A dataclass field without a default: (the class, the field's name)."""
 
 
-@lru_cache(maxsize=None)
+@cache
 def resolve(dotted: str):
     """The object ``dotted`` names (a module, or attributes of one), or ``_MISSING``."""
     parts = dotted.split(".")
