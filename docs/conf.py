@@ -30,6 +30,7 @@ extensions = [
     "numpydoc",
     "myst_parser",
     "sphinx_gallery.gen_gallery",
+    "numpydoc_strict",
     "api_resolve",
     "api_links",
 ]
