@@ -99,6 +99,15 @@ def test_every_public_name_has_its_page(html):
             assert (_api_page(html, f"{path}.{n}").exists() or f"refshaper.{n}.html" in text), f"{path}.{n}"
 
 
+def test_the_c_header_is_in_the_reference(html):
+    header = ROOT / "c" / "refshaper.h"
+    if not header.exists():
+        pytest.skip("no C core in this checkout")
+    page = (html / "api" / "c.html").read_text(encoding="utf-8")
+    functions = re.findall(r"^\w[\w ]*\b(rs_\w+)\s*\(", header.read_text(encoding="utf-8"), flags=re.M)
+    assert functions and all(f in page for f in functions), functions
+
+
 class _Text(HTMLParser):
     """The text of an HTML page's main article, and its tables as rows of cell texts."""
 
