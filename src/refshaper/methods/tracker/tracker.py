@@ -1,7 +1,7 @@
 """The tracking generator: the paper's hypothesis 3 with prediction.
 
 A chain of three integrators per axis (position, velocity, acceleration), driven by nested sigmoid corrective
-actions, with an online predictor of the target fed forward, and a safety filter that keeps
+actions, with an online predictor of the target fed forward, and a safety filter that keeps::
 
     |velocity| <= v_max (or within [-v_down_max, v_up_max] on a vertical axis),  |acceleration| <= accel_max,
     |jerk| <= jerk_max
