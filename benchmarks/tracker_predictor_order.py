@@ -32,7 +32,7 @@ from pathlib import Path
 import numpy as np
 
 import refshaper as rs
-from refshaper._markdown import replace_block
+from refshaper.output.markdown import replace_block
 from refshaper.methods.tracker import _tracker_kernel as K
 from refshaper.methods.tracker import _tracker_layout as L
 from refshaper.compare import scenarios, tuning

@@ -3,18 +3,18 @@ release, with a :class:`DeprecationWarning` naming the new one.
 
 :data:`MOVED` is the one table of the moves (``CHANGELOG.md`` 0.3.0 lists the same). :class:`MovedFinder`, put on
 ``sys.meta_path`` by ``refshaper/__init__.py``, answers an import of an old path with the new module itself, so
-``refshaper.tracker is refshaper.methods.tracker`` and a monkeypatch on either name patches both. No file is left
+``refshaper.html_report is refshaper.output.html`` and a monkeypatch on either name patches both. No file is left
 at an old path (the package root keeps its handful of modules). Private modules (``_kernels.*``, ``_markdown``)
 moved without an alias.
 
 Examples
 --------
 >>> import importlib, warnings
->>> import refshaper.methods.tracker
+>>> import refshaper.output.atomic
 >>> with warnings.catch_warnings():
 ...     warnings.simplefilter("ignore", DeprecationWarning)
-...     old = importlib.import_module("refshaper.tracker")
->>> old is refshaper.methods.tracker
+...     old = importlib.import_module("refshaper.atomic_output")
+>>> old is refshaper.output.atomic
 True
 """
 
@@ -32,6 +32,14 @@ __all__ = ["MOVED", "MovedFinder", "install"]
 
 #: Old module -> new module, both relative to ``refshaper``.
 MOVED = {
+    # output/: what the commands write
+    "atomic_output": "output.atomic",
+    "html_report": "output.html",
+    "plotting": "output.plots",
+    "table_files": "output.tables",
+    "dataframes": "output.dataframes",
+    # experiments/: the stress study of the guarantees
+    "reliability": "experiments.reliability",
     # methods/: the tracker's room
     "tracker": "methods.tracker",
 }
