@@ -227,8 +227,8 @@ def test_pages_open_offline_without_errors(page, html, browser):
 
 def test_the_build_fails_on_a_broken_reference_a_stale_name_and_a_bad_docstring(tmp_path):
     """The checks of docs/_ext on a project of their own: a docstring-style reference to nothing, a guide naming
-    ``refshaper.<nothing>`` and a docstring with a misspelt section each fail ``-W``; the real names resolve (one
-    linked, one plain)."""
+    ``refshaper.<nothing>``, a docstring with a misspelt section and one with a paragraph inside Parameters each fail
+    ``-W``; the real names resolve (one linked, one plain)."""
     if importlib.util.find_spec("myst_parser") is None:
         _need('the docs extra (pip install ".[docs]")', "myst-parser is not installed")
     src = tmp_path / "src"
@@ -241,9 +241,11 @@ def test_the_build_fails_on_a_broken_reference_a_stale_name_and_a_bad_docstring(
         "source_suffix = {'.rst': 'restructuredtext', '.md': 'markdown'}\n", encoding="utf-8")
     (tmp_path / "badly_documented.py").write_text(
         'def f(x):\n    """One line.\n\n    Parameters\n    ----------\n    x : float\n        A number.\n\n'
-        '    Retruns\n    -------\n    float\n    """\n    return x\n', encoding="utf-8")
+        '    Retruns\n    -------\n    float\n    """\n    return x\n\n\n'
+        'def g(x):\n    """One line.\n\n    Parameters\n    ----------\n    x : float\n        A number.\n\n'
+        '    A paragraph that belongs before the section.\n    """\n    return x\n', encoding="utf-8")
     (src / "index.rst").write_text(".. toctree::\n\n   guide\n\n.. autofunction:: refshaper.track\n\n"
-                                   ".. autofunction:: badly_documented.f\n\n"
+                                   ".. autofunction:: badly_documented.f\n\n.. autofunction:: badly_documented.g\n\n"
                                    "See :func:`refshaper.no_such_function` and :class:`refshaper.tracker.Tracker`.\n",
                                    encoding="utf-8")
     (src / "guide.md").write_text("# Guide\n\n`refshaper.track` and `refshaper.no_such_name` and `numpy.diff`.\n",
@@ -253,6 +255,7 @@ def test_the_build_fails_on_a_broken_reference_a_stale_name_and_a_bad_docstring(
     assert "refshaper.no_such_function" in proc.stderr, proc.stderr
     assert "`refshaper.no_such_name` names nothing" in proc.stderr, proc.stderr
     assert "numpydoc, docstring of badly_documented.f: Unknown section Retruns" in proc.stderr, proc.stderr
+    assert "badly_documented.g: 'A paragraph that belongs before the section.' is read as an entry" in proc.stderr
     assert "Tracker" not in proc.stderr and "numpy.diff" not in proc.stderr, proc.stderr
     guide = (tmp_path / "out" / "guide.html").read_text(encoding="utf-8")
     assert 'href="index.html#refshaper.track"' in guide

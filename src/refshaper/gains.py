@@ -21,6 +21,9 @@ _MAX_S_ONE_MINUS_S2 = 2.0 / (3.0 * math.sqrt(3.0))
 class Gains:
     """Gains of the generator (30): ``x2* = -m1 sigma(k1 e1)`` and ``-m2 sigma(k2 e2)``.
 
+    All four must be finite and > 0. Whether they satisfy the paper's inequalities for a given
+    reference speed is checked by :meth:`check` (27) and :func:`refshaper.synthesis.check_gains` (32)-(35).
+
     Parameters
     ----------
     m1, k1 : float
@@ -29,9 +32,6 @@ class Gains:
     m2, k2 : float
         Amplitude and slope of the corrective action on the residual ``e2 = x2 + m1 sigma(k1 e1)``,
         eq. (23). Together they bound the generated acceleration, eq. (31).
-
-    All four must be finite and > 0. Whether they satisfy the paper's inequalities for a given
-    reference speed is checked by :meth:`check` (27) and :func:`refshaper.synthesis.check_gains` (32)-(35).
 
     Examples
     --------

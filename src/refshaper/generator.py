@@ -199,6 +199,11 @@ def generate(
 class Generator(KernelStream):
     """Streaming generator: one :meth:`update` per incoming sample, same kernel as :func:`generate`.
 
+    ``update(sample, *, t=None)`` returns ``(x1, x2, dx2)`` at the sample; ``update_into(sample, out)`` writes them
+    into the rows of ``out`` ((3, n_axes) float64) without allocating. Bad input, gaps (an hour's is refused at the
+    default Euler step: start a new stream) and changes of ``dt``: the streaming rules of
+    :class:`refshaper.estimator.KernelStream`.
+
     Parameters
     ----------
     gains : Gains
@@ -216,11 +221,6 @@ class Generator(KernelStream):
     nan_policy : {"raise", "hold"}
         What a non-finite sample does: raise :class:`InputError`, or hold the last valid value of that axis
         (the update is then flagged in :attr:`last_held` and counted in :attr:`held_count`).
-
-    ``update(sample, *, t=None)`` returns ``(x1, x2, dx2)`` at the sample; ``update_into(sample, out)`` writes them
-    into the rows of ``out`` ((3, n_axes) float64) without allocating. Bad input, gaps (an hour's is refused at the
-    default Euler step: start a new stream) and changes of ``dt``: the streaming rules of
-    :class:`refshaper.estimator.KernelStream`.
 
     Examples
     --------

@@ -42,6 +42,9 @@ class Estimate(NamedTuple):
 class Series:
     """Estimates over a whole signal (or many signals): row ``k`` is at ``t[k]``.
 
+    The paper's notation is available for the generator (30): :attr:`x1`, :attr:`x2`, :attr:`dx2`,
+    :attr:`chi` and :attr:`e1`.
+
     Attributes
     ----------
     t : numpy.ndarray
@@ -56,9 +59,6 @@ class Series:
         The third derivative (jerk), for methods that have one (the tracking generator).
     input : numpy.ndarray or None
         The samples the method was fed (the paper's ``chi``), when kept.
-
-    The paper's notation is available for the generator (30): :attr:`x1`, :attr:`x2`, :attr:`dx2`,
-    :attr:`chi` and :attr:`e1`.
 
     Examples
     --------

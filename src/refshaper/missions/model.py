@@ -38,6 +38,8 @@ MAX_LOITER_RADIUS_M = 10_000.0
 class Orbit:
     """A loiter circle flown at a waypoint: about its position, at its altitude, after it is reached.
 
+    Exactly one of ``turns``, ``duration``, ``to_height`` is given.
+
     Parameters
     ----------
     radius : float
@@ -52,8 +54,6 @@ class Orbit:
         Height (m above home) to climb or descend to on the circle (NAV_LOITER_TO_ALT), at the vertical limit.
     item : str or None
         The file item.
-
-    Exactly one of ``turns``, ``duration``, ``to_height`` is given.
     """
 
     radius: float

@@ -212,6 +212,9 @@ def track(limits: Limits, signal: ArrayLike, dt: float, *, x0: ArrayLike | None 
 class Tracker(KernelStream):
     """Streaming tracking generator: one :meth:`update` per sample, the kernel of :func:`track` (bitwise the same).
 
+    ``update(sample, *, t=None)`` returns ``(x, dx, ddx)`` at the sample; :attr:`jerk` is the jerk just applied.
+    Bad input, gaps and changes of ``dt``: the streaming rules of :class:`refshaper.estimator.KernelStream`.
+
     Parameters
     ----------
     limits : Limits
@@ -224,9 +227,6 @@ class Tracker(KernelStream):
         As for :func:`track`.
     feedforward : {"estimate", "given"}
         ``"given"``: every update passes the target's ``velocity`` (and optionally ``acceleration``).
-
-    ``update(sample, *, t=None)`` returns ``(x, dx, ddx)`` at the sample; :attr:`jerk` is the jerk just applied.
-    Bad input, gaps and changes of ``dt``: the streaming rules of :class:`refshaper.estimator.KernelStream`.
 
     Examples
     --------
