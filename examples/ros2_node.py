@@ -1,4 +1,5 @@
-"""A minimal ROS 2 node: subscribe to a pose topic, publish refshaper's reference at a fixed rate.
+"""A minimal ROS 2 node: subscribe to a pose topic, publish refshaper's reference at a fixed rate
+==============================================================================================
 
 The node (``rclpy``) subscribes to ``geometry_msgs/PoseStamped`` on ``--topic`` (default ``/setpoint/pose``), feeds
 the last pose received to ``refshaper.Tracker`` every tick of a fixed-rate timer (``--rate``, default 100 Hz) and
@@ -136,7 +137,7 @@ def spin_node(topic, rate_hz, vehicle):  # pragma: no cover - needs a ROS 2 inst
 
 
 def main(argv=None):
-    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0] if __doc__ else None)  # the gallery runs it bare
     ap.add_argument("--bag", help="drive the loop from this bag instead of ROS")
     ap.add_argument("--topic", default=None, help="the pose topic (node default /setpoint/pose)")
     ap.add_argument("--rate", type=float, default=100.0, help="Hz")
