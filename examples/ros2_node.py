@@ -17,7 +17,6 @@ Run: ``python examples/ros2_node.py`` (a sourced ROS 2 environment), or ``python
 """
 
 import argparse
-import sys
 
 import numpy as np
 
@@ -162,4 +161,4 @@ def main(argv=None):
 
 
 if __name__ == "__main__":
-    sys.exit(main())
+    main()  # (no sys.exit: the gallery runs the script inside the documentation build)

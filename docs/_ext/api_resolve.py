@@ -9,6 +9,7 @@ relatively (``:func:`.comparison.compare```, ``:meth:`update```), or name someth
 - the same object documented under another name (``refshaper.missions.read_ulog``): the reference links there,
   so moving a module inside the package moves no link;
 - an existing object the site does not document (a private module, NumPy): plain code, no warning;
+- a name the gallery page's own example script defines (its ``ReferenceLoop``): plain code;
 - a bare member name (``:meth:`update``` in a summary table, where the class is not the context) that some
   documented class has: plain code;
 - nothing by that name: left to Sphinx, which warns, and ``-W`` fails the build.
@@ -18,7 +19,10 @@ from __future__ import annotations
 
 import importlib
 import inspect
+import re
 from functools import cache
+
+from pathlib import Path
 
 from docutils import nodes
 
@@ -113,6 +117,17 @@ def link_for(app, fromdocname: str, fullname: str, contnode):
     return ref
 
 
+def _defined_in_example(app, docname: str, name: str) -> bool:
+    """Whether a gallery page's example script defines ``name`` at its top level (a class of the example itself)."""
+    if not docname.startswith("gallery/"):
+        return False
+    examples = Path(app.config.sphinx_gallery_conf["examples_dirs"])
+    script = examples / f"{docname.split('/', 1)[1]}.py"
+    head = name.split(".")[0]
+    return script.exists() and re.search(rf"^(class|def)\s+{re.escape(head)}\b|^{re.escape(head)}\s*=",
+                                         script.read_text(encoding="utf-8"), flags=re.M) is not None
+
+
 def missing_reference(app, env, node, contnode):
     if node.get("refdomain") != "py":
         return None
@@ -126,6 +141,8 @@ def missing_reference(app, env, node, contnode):
         if alias is not None:
             return link_for(app, node["refdoc"], alias, contnode)
         return contnode  # real, not on the site: plain code
+    if _defined_in_example(app, node.get("refdoc", ""), target.lstrip(".~")):
+        return contnode
     if "." not in target.lstrip(".~") and node.get("reftype") in ("meth", "attr", "obj"):
         suffix = "." + target.lstrip(".~")
         if any(name.endswith(suffix) for name in env.get_domain("py").objects):
