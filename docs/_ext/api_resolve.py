@@ -21,7 +21,6 @@ import importlib
 import inspect
 import re
 from functools import cache
-
 from pathlib import Path
 
 from docutils import nodes
