@@ -46,6 +46,7 @@ templates_path = ["_templates"]
 nitpicky = True
 suppress_warnings = [
     "myst.header",  # the generated blocks (compare) open at level 2 inside a level-2 section
+    "misc.highlighting_failure",  # a transcript the console lexer cannot colour is shown plain (cosmetic only)
 ]
 
 # --- the API reference ------------------------------------------------------------------------------------------------
