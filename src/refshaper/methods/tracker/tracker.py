@@ -1,7 +1,7 @@
 """The tracking generator: the paper's hypothesis 3 with prediction.
 
 A chain of three integrators per axis (position, velocity, acceleration), driven by nested sigmoid corrective
-actions, with an online predictor of the target fed forward, and a safety filter that keeps
+actions, with an online predictor of the target fed forward, and a safety filter that keeps::
 
     |velocity| <= v_max (or within [-v_down_max, v_up_max] on a vertical axis),  |acceleration| <= accel_max,
     |jerk| <= jerk_max
@@ -212,6 +212,9 @@ def track(limits: Limits, signal: ArrayLike, dt: float, *, x0: ArrayLike | None 
 class Tracker(KernelStream):
     """Streaming tracking generator: one :meth:`update` per sample, the kernel of :func:`track` (bitwise the same).
 
+    ``update(sample, *, t=None)`` returns ``(x, dx, ddx)`` at the sample; :attr:`jerk` is the jerk just applied.
+    Bad input, gaps and changes of ``dt``: the streaming rules of :class:`refshaper.estimator.KernelStream`.
+
     Parameters
     ----------
     limits : Limits
@@ -227,9 +230,6 @@ class Tracker(KernelStream):
         As for :func:`track`.
     feedforward : {"estimate", "given"}
         ``"given"``: every update passes the target's ``velocity`` (and optionally ``acceleration``).
-
-    ``update(sample, *, t=None)`` returns ``(x, dx, ddx)`` at the sample; :attr:`jerk` is the jerk just applied.
-    Bad input, gaps and changes of ``dt``: the streaming rules of :class:`refshaper.estimator.KernelStream`.
 
     Examples
     --------
