@@ -1,0 +1,286 @@
+"""The tracker as an estimator, on PyNumDiff's benchmark protocol; writes the block ``estimation-protocol`` of
+docs/tracker.md.
+
+    python benchmarks/estimation_protocol.py [--seeds 5] [--lags 0 0.02 0.05 0.1 0.2] [--no-docs]
+
+Protocol (PyNumDiff's own simulated signals, ``pynumdiff.utils.simulate``): ``sine``, ``triangle``, ``pop_dyn``,
+``linear_autonomous``, ``pi_cruise_control``, ``lorenz_x``, 4 s at dt = 0.01 s, normal noise of std 0.1 drawn by
+PyNumDiff itself (``random_seed`` = 1 .. N). Limits per signal: three times the truth's own largest |v|, |a| and
+|jerk| (the acceleration and jerk are central differences of the true velocity at dt: at a corner of ``triangle``
+that is the velocity step over a sample period; an engineer sets a vehicle's limits above what the reference needs).
+
+Opponents, each given the true noise variance 0.01:
+
+* **the oracle Kalman filters**: causal Kalman filters of the constant-acceleration (white-jerk) and the
+  constant-jerk (white-snap) model, exact discretisation, a diffuse start (the first sample's position, large
+  velocity / acceleration / jerk variances), whose process-noise intensity ``q`` is tuned **on the truth**: the ``q``
+  that minimises the mean dx RMSE over the seeds of the signal (a grid of log q over 18 decades, then a golden-section
+  search in the best bracket). The ratio "tracker / oracle" therefore compares an untuned method with the best of a
+  kind that was shown the answer;
+* with a lag ``L``: the **fixed-lag Kalman smoother** of the same models (the Rauch-Tung-Striebel smoother over the
+  data up to ``t_k + L``, evaluated at ``t_k``), its ``q`` tuned on the truth at that lag.
+
+The tracker: ``refshaper.track(limits, noisy, dt)`` with its defaults (and ``lag=`` when it has one); its row k is
+compared with the truth at the row's own time (``Series.t``). Scores: dx RMSE (and x RMSE) against the truth over
+the samples from 0.5 s on (a start-up common to every method: the tracker starts at rest, the truth does not); the
+largest |v|/v_max, |a|/a_max, |jerk|/j_max of the tracker's output (a violation is a ratio above 1 + 1e-9).
+"""
+
+from __future__ import annotations
+
+import argparse
+import datetime
+import inspect
+import math
+import os
+import platform
+import sys
+import time
+import warnings
+from pathlib import Path
+
+import numpy as np
+
+import refshaper as rs
+from refshaper._markdown import replace_block
+from refshaper.limits import LIMIT_RTOL
+
+ROOT = Path(__file__).resolve().parents[1]
+DT = 0.01
+DURATION = 4.0
+NOISE_STD = 0.1
+T_SCORE = 0.5
+SIGNALS = ("sine", "triangle", "pop_dyn", "linear_autonomous", "pi_cruise_control", "lorenz_x")
+LAGS = (0.0, 0.02, 0.05, 0.1, 0.2)
+
+
+# ------------------------------------------------------------------------------------------- the signals
+def simulate(signal: str, seed: int):
+    """PyNumDiff's signal: (noisy x, true x, true dx), 1-D arrays at DT."""
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        from pynumdiff.utils import simulate as sim
+    f = getattr(sim, signal)
+    noisy, x, dx = f(duration=DURATION, noise_type="normal", noise_parameters=(0, NOISE_STD), random_seed=seed, dt=DT)
+    return np.asarray(noisy, float), np.asarray(x, float), np.asarray(dx, float)
+
+
+def limits_of(dx: np.ndarray, factor: float = 3.0) -> rs.Limits:
+    """``factor`` times the truth's largest |v|, |a|, |jerk| (a, jerk: central differences of the true velocity)."""
+    a = np.gradient(dx, DT)
+    j = np.gradient(a, DT)
+    return rs.Limits(v_max=factor * float(np.abs(dx).max()), accel_max=factor * float(np.abs(a).max()),
+                     jerk_max=factor * float(np.abs(j).max()))
+
+
+# ------------------------------------------------------------------------------------------- the oracle
+def _model(order: int, dt: float, q: float):
+    """``F`` and ``Q`` of the chain of ``order`` integrators (states position .. derivative order-1) driven by white
+    noise of intensity ``q`` on its last derivative, exact discretisation."""
+    n = order
+    F = np.zeros((n, n))
+    for i in range(n):
+        for k in range(i, n):
+            F[i, k] = dt ** (k - i) / math.factorial(k - i)
+    Q = np.zeros((n, n))
+    m = n - 1
+    for i in range(n):
+        for k in range(n):
+            p = 2 * m + 1 - i - k
+            Q[i, k] = q * dt ** p / (math.factorial(m - i) * math.factorial(m - k) * p)
+    return F, Q
+
+
+def _filter_gains(order: int, n: int, dt: float, q: float, r: float, prior: np.ndarray):
+    """The data-independent part of the Kalman filter: gains K_k, filtered P_k|k and predicted P_k|k-1."""
+    F, Q = _model(order, dt, q)
+    K = np.zeros((n, order))
+    Pf = np.zeros((n, order, order))
+    Pp = np.zeros((n, order, order))
+    P = np.diag(prior).astype(float)
+    for k in range(n):
+        if k > 0:
+            P = F @ P @ F.T + Q
+        Pp[k] = P
+        s = P[0, 0] + r
+        g = P[:, 0] / s
+        P = P - np.outer(g, g) * s
+        P = 0.5 * (P + P.T)
+        K[k] = g
+        Pf[k] = P
+    return F, K, Pf, Pp
+
+
+def kalman(y: np.ndarray, order: int, q: float, r: float, lag_samples: int = 0) -> np.ndarray:
+    """Estimates of (x, dx, ...) for samples ``y`` of shape (n, n_seeds): causal (``lag_samples = 0``) or the
+    fixed-lag smoother, row k the estimate of ``t_k`` from the data up to ``t_{k + lag}`` (rows whose window runs past
+    the record use the data there is). Returns shape (n, order, n_seeds)."""
+    n = y.shape[0]
+    prior = np.array([r] + [1e8] * (order - 1))
+    F, K, Pf, Pp = _filter_gains(order, n, DT, q, r, prior)
+    xf = np.zeros((n, order, y.shape[1]))
+    xp = np.zeros_like(xf)
+    x = np.zeros((order, y.shape[1]))
+    x[0] = y[0]
+    for k in range(n):
+        if k > 0:
+            x = F @ x
+        xp[k] = x
+        if k == 0:
+            xf[k] = x
+            continue
+        x = x + np.outer(K[k], y[k] - x[0])
+        xf[k] = x
+    if lag_samples == 0:
+        return xf
+    C = np.zeros((n, order, order))  # RTS gains C_k = P_k|k F^T P_k+1|k^-1
+    for k in range(n - 1):
+        C[k] = np.linalg.solve(Pp[k + 1].T, (Pf[k] @ F.T).T).T
+    idx = np.minimum(np.arange(n) + lag_samples, n - 1)  # each row's smoothing runs back from its window's end
+    out = xf[idx].copy()
+    rows = np.arange(n)
+    for _ in range(lag_samples):
+        go = idx > rows
+        i = idx[go]
+        out[go] = xf[i - 1] + np.einsum("kab,kbs->kas", C[i - 1], out[go] - xp[i])
+        idx[go] -= 1
+    return out
+
+
+def _dx_rmse(est_dx: np.ndarray, dx: np.ndarray, mask: np.ndarray) -> float:
+    """The mean over seeds of each seed's dx RMSE over the scored rows."""
+    e = est_dx[mask] - dx[mask]
+    return float(np.mean(np.sqrt(np.mean(e * e, axis=0))))
+
+
+def oracle(y: np.ndarray, dx: np.ndarray, order: int, lag_samples: int, mask: np.ndarray):
+    """The Kalman filter (smoother) of ``order`` whose ``log10 q`` minimises the mean dx RMSE over the seeds."""
+    r = NOISE_STD ** 2
+
+    def cost(lq: float) -> float:
+        e = kalman(y, order, 10.0 ** lq, r, lag_samples)[:, 1, :]
+        return _dx_rmse(e, dx, mask)
+
+    grid = np.arange(-6.0, 12.01, 0.5)
+    vals = [cost(g) for g in grid]
+    i = int(np.argmin(vals))
+    a, b = grid[max(i - 1, 0)], grid[min(i + 1, grid.size - 1)]
+    g = (math.sqrt(5.0) - 1.0) / 2.0
+    c, d = b - g * (b - a), a + g * (b - a)
+    fc, fd = cost(c), cost(d)
+    for _ in range(25):
+        if fc < fd:
+            b, d, fd = d, c, fc
+            c = b - g * (b - a)
+            fc = cost(c)
+        else:
+            a, c, fc = c, d, fd
+            d = a + g * (b - a)
+            fd = cost(d)
+    best = min((fc, c), (fd, d), (vals[i], grid[i]))
+    return best[0], best[1], bool(i in (0, grid.size - 1))
+
+
+# ------------------------------------------------------------------------------------------- the tracker
+def tracker_supports_lag() -> bool:
+    return "lag" in inspect.signature(rs.track).parameters
+
+
+def run_tracker(lim: rs.Limits, y: np.ndarray, lag: float):
+    """The tracker's default; (t, x, dx, max ratio of v, a, jerk to their limits)."""
+    kw = {"lag": lag} if lag > 0 else {}
+    r = rs.track(lim, y, DT, **kw)
+    ratio = max(float(np.abs(r.dx).max()) / lim.v_max, float(np.abs(r.ddx).max()) / lim.accel_max,
+                float(np.abs(r.dddx).max()) / lim.jerk_max)
+    return r.t, r.x[:, 0], r.dx[:, 0], ratio
+
+
+def evaluate(signal: str, seeds, lags):
+    sims = [simulate(signal, s) for s in seeds]
+    y = np.stack([s[0] for s in sims], axis=1)
+    x = np.stack([s[1] for s in sims], axis=1)
+    dx = np.stack([s[2] for s in sims], axis=1)
+    t = DT * np.arange(y.shape[0])
+    lim = limits_of(dx[:, 0])  # the truth is the same for every seed
+    out = {"limits": (lim.v_max, lim.accel_max, lim.jerk_max), "rms_dx": float(np.sqrt(np.mean(dx[:, 0] ** 2))),
+           "lags": {}}
+    for lag in lags:
+        L = int(round(lag / DT))
+        mask = t >= T_SCORE
+        row = {}
+        for order, name in ((3, "kf_ca"), (4, "kf_cj")):
+            val, lq, edge = oracle(y, dx, order, L, mask)
+            row[name] = {"dx": val, "log10_q": lq, "edge": edge}
+        if lag == 0 or tracker_supports_lag():
+            dxs, ratios, xs = [], [], []
+            for s in range(y.shape[1]):
+                tt, xe, de, ratio = run_tracker(lim, y[:, s], lag)
+                k = np.rint((tt - t[0]) / DT).astype(int)  # the truth at each row's own time
+                ok = (k >= 0) & (tt >= T_SCORE - 1e-9)
+                dxs.append(float(np.sqrt(np.mean((de[ok] - dx[k[ok], s]) ** 2))))
+                xs.append(float(np.sqrt(np.mean((xe[ok] - x[k[ok], s]) ** 2))))
+                ratios.append(ratio)
+            row["tracker"] = {"dx": float(np.mean(dxs)), "x": float(np.mean(xs)), "max_ratio": float(max(ratios)),
+                              "violations": int(sum(r > 1.0 + LIMIT_RTOL for r in ratios))}
+        out["lags"][lag] = row
+    return out
+
+
+def fmt(v: float) -> str:
+    if not math.isfinite(v):
+        return "-"
+    return f"{v:.3g}" if 1e-3 <= abs(v) < 1e4 else f"{v:.1e}"
+
+
+def report(results, seeds, lags, elapsed: float) -> str:
+    now = datetime.datetime.now(datetime.UTC).strftime("%Y-%m-%d %H:%M UTC")
+    load = os.getloadavg()[0] if hasattr(os, "getloadavg") else float("nan")
+    lines = [f"Measured by `python benchmarks/estimation_protocol.py --seeds {len(seeds)}` on {now} (Python "
+             f"{platform.python_version()}, refshaper {rs.__version__}, load average {load:.1f}); PyNumDiff's signals, "
+             f"dt {DT} s, N(0, {NOISE_STD}) noise (seeds {seeds[0]}..{seeds[-1]}), limits 3x the truth's; dx RMSE "
+             f"from {T_SCORE} s on, mean over seeds. Oracle: the Kalman filter (smoother at a lag) of constant "
+             "acceleration (CA) or constant jerk (CJ) whose q is tuned on the truth.", ""]
+    lines += ["| signal | lag (ms) | RMS dx of truth | oracle CA dx RMSE (log10 q) | oracle CJ dx RMSE (log10 q) | "
+              "tracker dx RMSE | tracker / best oracle | tracker max v, a, j ratio | violations |",
+              "|---|---:|---:|---:|---:|---:|---:|---:|---:|"]
+    worst = {}
+    for signal, res in results.items():
+        for lag, row in res["lags"].items():
+            ca, cj = row["kf_ca"], row["kf_cj"]
+            best = min(ca["dx"], cj["dx"])
+            tr = row.get("tracker")
+            ratio = tr["dx"] / best if tr else math.nan
+            worst[lag] = max(worst.get(lag, 0.0), ratio) if tr else math.nan
+            edge = lambda o: " (grid edge)" if o["edge"] else ""
+            lines.append(
+                f"| {signal} | {1000 * lag:g} | {fmt(res['rms_dx'])} | {fmt(ca['dx'])} ({ca['log10_q']:.2f}){edge(ca)} "
+                f"| {fmt(cj['dx'])} ({cj['log10_q']:.2f}){edge(cj)} | "
+                f"{fmt(tr['dx']) if tr else 'no lag mode'} | {fmt(ratio)} | "
+                f"{(tr['max_ratio'] if tr else math.nan):.4f} | {tr['violations'] if tr else '-'} |")
+    lines += ["", "Worst tracker / best-oracle ratio per lag (target: <= 1.1 causal and at 50 ms): "
+              + ", ".join(f"{1000 * lag:g} ms: {fmt(v)}" for lag, v in worst.items()) + ".",
+              "", "Limits used (v, a, jerk): " + "; ".join(
+                  f"{s} {fmt(r['limits'][0])}, {fmt(r['limits'][1])}, {fmt(r['limits'][2])}" for s, r in results.items())
+              + f". Whole run: {elapsed:.0f} s."]
+    return "\n".join(lines)
+
+
+def main(argv=None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--seeds", type=int, default=5)
+    ap.add_argument("--lags", type=float, nargs="*", default=list(LAGS))
+    ap.add_argument("--signals", nargs="*", default=list(SIGNALS))
+    ap.add_argument("--no-docs", action="store_true", help="print only, do not rewrite docs/tracker.md")
+    args = ap.parse_args(argv)
+    seeds = list(range(1, args.seeds + 1))
+    t0 = time.perf_counter()
+    results = {s: evaluate(s, seeds, args.lags) for s in args.signals}
+    text = report(results, seeds, args.lags, time.perf_counter() - t0)
+    print(text)
+    if not args.no_docs:
+        replace_block(ROOT / "docs" / "tracker.md", "estimation-protocol", text, append=False)
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
