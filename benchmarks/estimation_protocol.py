@@ -181,6 +181,15 @@ def oracle(y: np.ndarray, dx: np.ndarray, order: int, lag_samples: int, mask: np
     return best[0], best[1], bool(i in (0, grid.size - 1))
 
 
+def implied(est_dx: np.ndarray, lim: rs.Limits, mask: np.ndarray):
+    """What an estimate's velocity would ask of a vehicle: the largest |a|/A and the median |jerk|/J of its own
+    differences (``diff(dx) / dt``, ``diff(dx, 2) / dt^2``) over the scored rows (all seeds)."""
+    v = est_dx[mask]
+    a = np.diff(v, axis=0) / DT
+    j = np.diff(v, n=2, axis=0) / DT ** 2
+    return float(np.abs(a).max() / lim.accel_max), float(np.median(np.abs(j)) / lim.jerk_max)
+
+
 # ------------------------------------------------------------------------------------------- the tracker
 def tracker_supports_lag() -> bool:
     return "lag" in inspect.signature(rs.track).parameters
@@ -192,7 +201,8 @@ def run_tracker(lim: rs.Limits, y: np.ndarray, lag: float):
     r = rs.track(lim, y, DT, **kw)
     ratio = max(float(np.abs(r.dx).max()) / lim.v_max, float(np.abs(r.ddx).max()) / lim.accel_max,
                 float(np.abs(r.dddx).max()) / lim.jerk_max)
-    return r.t, r.x[:, 0], r.dx[:, 0], ratio
+    sd = getattr(r, "dx_std", None)
+    return r.t, r.x[:, 0], r.dx[:, 0], ratio, None if sd is None else sd[:, 0]
 
 
 def evaluate(signal: str, seeds, lags):
@@ -210,18 +220,22 @@ def evaluate(signal: str, seeds, lags):
         row = {}
         for order, name in ((3, "kf_ca"), (4, "kf_cj")):
             val, lq, edge = oracle(y, dx, order, L, mask)
-            row[name] = {"dx": val, "log10_q": lq, "edge": edge}
+            a_ratio, j_ratio = implied(kalman(y, order, 10.0 ** lq, NOISE_STD ** 2, L)[:, 1, :], lim, mask)
+            row[name] = {"dx": val, "log10_q": lq, "edge": edge, "a_ratio": a_ratio, "j_ratio": j_ratio}
         if lag == 0 or tracker_supports_lag():
-            dxs, ratios, xs = [], [], []
+            dxs, ratios, xs, cover = [], [], [], []
             for s in range(y.shape[1]):
-                tt, xe, de, ratio = run_tracker(lim, y[:, s], lag)
+                tt, xe, de, ratio, sd = run_tracker(lim, y[:, s], lag)
                 k = np.rint((tt - t[0]) / DT).astype(int)  # the truth at each row's own time
                 ok = (k >= 0) & (tt >= T_SCORE - 1e-9)
                 dxs.append(float(np.sqrt(np.mean((de[ok] - dx[k[ok], s]) ** 2))))
                 xs.append(float(np.sqrt(np.mean((xe[ok] - x[k[ok], s]) ** 2))))
                 ratios.append(ratio)
+                if sd is not None:
+                    cover.append(float(np.mean(np.abs(de[ok] - dx[k[ok], s]) <= 2.0 * sd[ok])))
             row["tracker"] = {"dx": float(np.mean(dxs)), "x": float(np.mean(xs)), "max_ratio": float(max(ratios)),
-                              "violations": int(sum(r > 1.0 + LIMIT_RTOL for r in ratios))}
+                              "violations": int(sum(r > 1.0 + LIMIT_RTOL for r in ratios)),
+                              "cover": float(np.mean(cover)) if cover else math.nan}
         out["lags"][lag] = row
     return out
 
@@ -241,22 +255,25 @@ def report(results, seeds, lags, elapsed: float) -> str:
              f"from {T_SCORE} s on, mean over seeds. Oracle: the Kalman filter (smoother at a lag) of constant "
              "acceleration (CA) or constant jerk (CJ) whose q is tuned on the truth.", ""]
     lines += ["| signal | lag (ms) | RMS dx of truth | oracle CA dx RMSE (log10 q) | oracle CJ dx RMSE (log10 q) | "
-              "tracker dx RMSE | tracker / best oracle | tracker max v, a, j ratio | violations |",
-              "|---|---:|---:|---:|---:|---:|---:|---:|---:|"]
+              "best oracle's own max \\|a\\|/A, median \\|jerk\\|/J | tracker dx RMSE | tracker / best oracle | "
+              "tracker max v, a, j ratio | violations | truth within dx +-2 sd |",
+              "|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|"]
     worst = {}
     for signal, res in results.items():
         for lag, row in res["lags"].items():
             ca, cj = row["kf_ca"], row["kf_cj"]
             best = min(ca["dx"], cj["dx"])
+            bo = ca if ca["dx"] <= cj["dx"] else cj
             tr = row.get("tracker")
             ratio = tr["dx"] / best if tr else math.nan
             worst[lag] = max(worst.get(lag, 0.0), ratio) if tr else math.nan
             edge = lambda o: " (grid edge)" if o["edge"] else ""
             lines.append(
                 f"| {signal} | {1000 * lag:g} | {fmt(res['rms_dx'])} | {fmt(ca['dx'])} ({ca['log10_q']:.2f}){edge(ca)} "
-                f"| {fmt(cj['dx'])} ({cj['log10_q']:.2f}){edge(cj)} | "
+                f"| {fmt(cj['dx'])} ({cj['log10_q']:.2f}){edge(cj)} | {bo['a_ratio']:.2f}, {bo['j_ratio']:.2f} | "
                 f"{fmt(tr['dx']) if tr else 'no lag mode'} | {fmt(ratio)} | "
-                f"{(tr['max_ratio'] if tr else math.nan):.4f} | {tr['violations'] if tr else '-'} |")
+                f"{(tr['max_ratio'] if tr else math.nan):.4f} | {tr['violations'] if tr else '-'} | "
+                f"{fmt(tr['cover']) if tr else '-'} |")
     lines += ["", "Worst tracker / best-oracle ratio per lag (target: <= 1.1 causal and at 50 ms): "
               + ", ".join(f"{1000 * lag:g} ms: {fmt(v)}" for lag, v in worst.items()) + ".",
               "", "Limits used (v, a, jerk): " + "; ".join(
