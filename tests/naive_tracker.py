@@ -2,7 +2,9 @@
 
 Per axis, per sample: the predictor of order 4 (position .. jerk, white snap) or 3 (position .. acceleration, white
 jerk; ``opts["order"]``) (noise estimate from third differences, Kalman start-up with a buffered replay,
-fading-memory gains, the innovation gate), then the tracking law over the interval in equal steps, each jerk
+fading-memory gains, the innovation gate; or, with ``opts["bank"]``, the bank of steady white-jerk Kalman filters over
+log-spaced bandwidths weighted by their innovation likelihood with forgetting, docs/tracker.md section 4), then the
+tracking law over the interval in equal steps, each jerk
 passed through the safety filter; the state advances exactly for a constant jerk. Scalars and lists only, so that an
 indexing slip in the kernel's state layout cannot be copied here.
 """
@@ -80,7 +82,37 @@ class Axis:
         self.x = [0.0] * 4  # the jerk estimate x[3] stays 0 for order 3
         self.P = [[0.0] * self.m for _ in range(self.m)]
         self.buf, self.bufi = [], []
+        self.bank = opts.get("bank")  # rows (log omega, g0, g1, g2, S/R, log S/R, px, pv, pa) per member, or None
+        self.members, self.ll, self.std = [], [], (0.0, 0.0, 0.0)
+        self.s_mix = 0.0
         self.estimate(y0, 0.0)
+
+    # --- the bank (docs/tracker.md, section 4)
+    def bank_start(self):
+        self.members = [list(self.x[:3]) for _ in self.bank]
+        self.ll = [0.0] * len(self.bank)
+        self.s_mix = sum(b[4] for b in self.bank) / len(self.bank)
+
+    def bank_update(self, y, dt, R, reject):
+        gam = math.exp(-dt / self.o["t_forget"])
+        for i, b in enumerate(self.bank):
+            x0, x1, x2 = self.members[i]
+            x0, x1 = x0 + dt * x1 + dt * dt / 2 * x2, x1 + dt * x2
+            if not reject:
+                nu = y - x0
+                x0, x1, x2 = x0 + b[1] * nu, x1 + b[2] * nu / dt, x2 + b[3] * nu / dt ** 2
+                self.ll[i] = gam * self.ll[i] - (nu * nu / (R * b[4]) + b[5]) / 2
+            self.members[i] = [x0, x1, x2]
+        top = max(self.ll)
+        w = [math.exp(v - top) for v in self.ll]
+        ws = sum(w)
+        w = [v / ws for v in w]
+        mean = [sum(w[i] * self.members[i][k] for i in range(len(w))) for k in range(3)]
+        var = [sum(w[i] * (R * self.bank[i][6 + k] + (self.members[i][k] - mean[k]) ** 2) for i in range(len(w)))
+               for k in range(3)]
+        self.x = mean + [0.0]
+        self.std = tuple(math.sqrt(v) for v in var)
+        self.s_mix = sum(w[i] * self.bank[i][4] for i in range(len(w)))
 
     # --- predictor
     def prior(self, pos_var):
@@ -127,6 +159,11 @@ class Axis:
         return [1 - rho ** 4, s * s * (11 * rho ** 2 + 14 * rho + 11) / 6, 2 * s ** 3 * (1 + rho), s ** 4]
 
     def estimate(self, y, dt):
+        self._estimate(y, dt)
+        if not (self.bank and self.fade):  # the Kalman filter's own variances (start-up, re-acquisition)
+            self.std = tuple(math.sqrt(self.P[k][k]) for k in range(3))
+
+    def _estimate(self, y, dt):
         o = self.o
         auto = self.noise < 0
         if auto:
@@ -169,7 +206,7 @@ class Axis:
         self.predict(dt)
         rho = math.exp(-self.we * dt)
         if self.fade:
-            scale2 = max(self.ratio(rho) * R, self.snu)
+            scale2 = max((self.s_mix if self.bank else self.ratio(rho)) * R, self.snu)
         else:
             self.kf_predict(dt)
             scale2 = self.P[0][0] + R
@@ -179,13 +216,17 @@ class Axis:
         if nu * nu > o["gate"] ** 2 * scale2:
             self.rej += 1
             if self.rej <= o["k_accept"]:
+                if self.bank and self.fade:
+                    self.bank_update(y, dt, R, True)
                 return
             self.rej = 0
             self.prior(nu * nu)
             self.fade, self.nkf = False, 0
         else:
             self.rej = 0
-        if self.fade:
+        if self.fade and self.bank:
+            self.bank_update(y, dt, R, False)
+        elif self.fade:
             g = self.gains(rho)
             self.x = [self.x[i] + g[i] * nu / dt ** i for i in range(self.m)] + self.x[self.m:]
         else:
@@ -194,6 +235,9 @@ class Axis:
             if k0 <= 1 - rho ** self.m and self.nkf >= self.m and (not auto or self.nd3 >= o["n_warm"]):
                 self.fade = True
                 self.snu = self.ratio(rho) * R
+                if self.bank:
+                    self.bank_start()
+                    self.snu = self.s_mix * R
 
     # --- tracking law and filter
     def capped(self, m, k, e, b):

@@ -7,7 +7,8 @@ optional leading *channel axis*, see :attr:`Series.n_signals`). It is data: conv
 
 Column names of a table (``to_csv``, ``to_dataframe``; documented once in ``docs/data.md``): ``t`` (s), then
 per axis ``a`` (``0, 1, ...`` or the names in ``info["axes"]``) ``input_a``, ``x_a``, ``dx_a``, ``ddx_a``,
-``dddx_a`` in SI units (m, m/s, m/s^2, m/s^3 for positions in m); with a channel axis a leading ``signal``
+``dddx_a`` in SI units (m, m/s, m/s^2, m/s^3 for positions in m), then, for a method that reports its uncertainty
+(the tracking generator), ``x_std_a``, ``dx_std_a``, ``ddx_std_a``; with a channel axis a leading ``signal``
 column numbers the signals (long format).
 """
 
@@ -27,7 +28,7 @@ from .dataframes import pandas
 __all__ = ["Estimate", "Series", "SERIES_FIELDS"]
 
 #: The estimate fields of a :class:`Series`, in table order after ``input``.
-SERIES_FIELDS = ("x", "dx", "ddx", "dddx")
+SERIES_FIELDS = ("x", "dx", "ddx", "dddx", "x_std", "dx_std", "ddx_std")
 
 
 class Estimate(NamedTuple):
@@ -56,6 +57,10 @@ class Series:
         The third derivative (jerk), for methods that have one (the tracking generator).
     input : numpy.ndarray or None
         The samples the method was fed (the paper's ``chi``), when kept.
+    x_std, dx_std, ddx_std : numpy.ndarray or None
+        The standard deviations of the method's own estimate of the target's position, velocity and acceleration
+        (the tracking generator's predictor, ``docs/tracker.md`` section 4), for methods that report one; a user
+        can gate on them.
 
     The paper's notation is available for the generator (30): :attr:`x1`, :attr:`x2`, :attr:`dx2`,
     :attr:`chi` and :attr:`e1`.
@@ -76,6 +81,9 @@ class Series:
     info: Mapping[str, Any] = field(default_factory=dict)
     dddx: NDArray[np.float64] | None = None
     input: NDArray[np.float64] | None = None
+    x_std: NDArray[np.float64] | None = None
+    dx_std: NDArray[np.float64] | None = None
+    ddx_std: NDArray[np.float64] | None = None
 
     # --- shape ----------------------------------------------------------------------------------------
     def _first(self) -> NDArray[np.float64]:
@@ -112,7 +120,8 @@ class Series:
             raise ValueError("this Series has no channel axis: it is one signal")
         pick = lambda a: None if a is None else a[i]  # noqa: E731
         return replace(self, x=pick(self.x), dx=pick(self.dx), ddx=pick(self.ddx), dddx=pick(self.dddx),
-                       input=pick(self.input))
+                       input=pick(self.input), x_std=pick(self.x_std), dx_std=pick(self.dx_std),
+                       ddx_std=pick(self.ddx_std))
 
     # --- the paper's notation for the generator (30) ---------------------------------------------------
     @property
