@@ -15,14 +15,19 @@ from typing import TYPE_CHECKING
 
 __version__ = "0.2.0"
 
+# the 0.2 paths of moved modules import the new ones, with a DeprecationWarning (one release)
+from ._moved import install as _install_moved  # noqa: E402
+
+_install_moved()
+
 #: Public name -> the module that defines it (relative to the package).
 _EXPORTS = {
     "references": None,
     "Bounds": "bounds",
     "Limits": "limits",
-    "track": "tracker",
-    "Tracker": "tracker",
-    "TrackingGenerator": "tracker",
+    "track": "methods.tracker.tracker",
+    "Tracker": "methods.tracker.tracker",
+    "TrackingGenerator": "methods.tracker.tracker",
     "Gains": "gains",
     "PAPER_GAINS_39": "gains",
     "PAPER_GAINS_43": "gains",
@@ -100,5 +105,5 @@ if TYPE_CHECKING:  # what static analysers and IDEs see
     from .limits import Limits
     from .series import Estimate, Series
     from .synthesis import check_gains, k2_bar, synthesize
-    from .tracker import Tracker, TrackingGenerator, track
+    from .methods.tracker.tracker import Tracker, TrackingGenerator, track
     from .wrappers import NanHold, Prefiltered
