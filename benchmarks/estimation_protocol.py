@@ -21,7 +21,9 @@ Opponents, each given the true noise variance 0.01:
   data up to ``t_k + L``, evaluated at ``t_k``), its ``q`` tuned on the truth at that lag.
 
 The tracker: ``refshaper.track(limits, noisy, dt)`` with its defaults (and ``lag=`` when it has one); its row k is
-compared with the truth at the row's own time (``Series.t``). Scores: dx RMSE (and x RMSE) against the truth over
+compared with the truth at the row's own time (``Series.t``). Where the Series carries ``dx_std`` (the predictor's
+uncertainty) the table gives the fraction of the truth within +-2 sd of the output's dx and of the predictor's own
+estimate (``info["predictor_estimate"]``), and that estimate's dx RMSE. Scores: dx RMSE (and x RMSE) against the truth over
 the samples from 0.5 s on (a start-up common to every method: the tracker starts at rest, the truth does not); the
 largest |v|/v_max, |a|/a_max, |jerk|/j_max of the tracker's output (a violation is a ratio above 1 + 1e-9).
 """
@@ -202,7 +204,9 @@ def run_tracker(lim: rs.Limits, y: np.ndarray, lag: float):
     ratio = max(float(np.abs(r.dx).max()) / lim.v_max, float(np.abs(r.ddx).max()) / lim.accel_max,
                 float(np.abs(r.dddx).max()) / lim.jerk_max)
     sd = getattr(r, "dx_std", None)
-    return r.t, r.x[:, 0], r.dx[:, 0], ratio, None if sd is None else sd[:, 0]
+    est = r.info.get("predictor_estimate")
+    return (r.t, r.x[:, 0], r.dx[:, 0], ratio, None if sd is None else sd[:, 0],
+            None if est is None else est["dx"][:, 0])
 
 
 def evaluate(signal: str, seeds, lags):
@@ -223,9 +227,9 @@ def evaluate(signal: str, seeds, lags):
             a_ratio, j_ratio = implied(kalman(y, order, 10.0 ** lq, NOISE_STD ** 2, L)[:, 1, :], lim, mask)
             row[name] = {"dx": val, "log10_q": lq, "edge": edge, "a_ratio": a_ratio, "j_ratio": j_ratio}
         if lag == 0 or tracker_supports_lag():
-            dxs, ratios, xs, cover = [], [], [], []
+            dxs, ratios, xs, cover, pdx, pcover = [], [], [], [], [], []
             for s in range(y.shape[1]):
-                tt, xe, de, ratio, sd = run_tracker(lim, y[:, s], lag)
+                tt, xe, de, ratio, sd, pe = run_tracker(lim, y[:, s], lag)
                 k = np.rint((tt - t[0]) / DT).astype(int)  # the truth at each row's own time
                 ok = (k >= 0) & (tt >= T_SCORE - 1e-9)
                 dxs.append(float(np.sqrt(np.mean((de[ok] - dx[k[ok], s]) ** 2))))
@@ -233,9 +237,14 @@ def evaluate(signal: str, seeds, lags):
                 ratios.append(ratio)
                 if sd is not None:
                     cover.append(float(np.mean(np.abs(de[ok] - dx[k[ok], s]) <= 2.0 * sd[ok])))
+                if pe is not None:
+                    pdx.append(float(np.sqrt(np.mean((pe[ok] - dx[k[ok], s]) ** 2))))
+                    pcover.append(float(np.mean(np.abs(pe[ok] - dx[k[ok], s]) <= 2.0 * sd[ok])))
             row["tracker"] = {"dx": float(np.mean(dxs)), "x": float(np.mean(xs)), "max_ratio": float(max(ratios)),
                               "violations": int(sum(r > 1.0 + LIMIT_RTOL for r in ratios)),
-                              "cover": float(np.mean(cover)) if cover else math.nan}
+                              "cover": float(np.mean(cover)) if cover else math.nan,
+                              "pred_dx": float(np.mean(pdx)) if pdx else math.nan,
+                              "pred_cover": float(np.mean(pcover)) if pcover else math.nan}
         out["lags"][lag] = row
     return out
 
@@ -256,8 +265,9 @@ def report(results, seeds, lags, elapsed: float) -> str:
              "acceleration (CA) or constant jerk (CJ) whose q is tuned on the truth.", ""]
     lines += ["| signal | lag (ms) | RMS dx of truth | oracle CA dx RMSE (log10 q) | oracle CJ dx RMSE (log10 q) | "
               "best oracle's own max \\|a\\|/A, median \\|jerk\\|/J | tracker dx RMSE | tracker / best oracle | "
-              "tracker max v, a, j ratio | violations | truth within dx +-2 sd |",
-              "|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|"]
+              "tracker max v, a, j ratio | violations | truth within output dx +-2 sd | its predictor's dx RMSE / best "
+              "oracle | truth within the predictor's dx +-2 sd |",
+              "|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|"]
     worst = {}
     for signal, res in results.items():
         for lag, row in res["lags"].items():
@@ -273,7 +283,8 @@ def report(results, seeds, lags, elapsed: float) -> str:
                 f"| {fmt(cj['dx'])} ({cj['log10_q']:.2f}){edge(cj)} | {bo['a_ratio']:.2f}, {bo['j_ratio']:.2f} | "
                 f"{fmt(tr['dx']) if tr else 'no lag mode'} | {fmt(ratio)} | "
                 f"{(tr['max_ratio'] if tr else math.nan):.4f} | {tr['violations'] if tr else '-'} | "
-                f"{fmt(tr['cover']) if tr else '-'} |")
+                f"{fmt(tr['cover']) if tr else '-'} | {fmt(tr['pred_dx'] / best) if tr else '-'} | "
+                f"{fmt(tr['pred_cover']) if tr else '-'} |")
     lines += ["", "Worst tracker / best-oracle ratio per lag (target: <= 1.1 causal and at 50 ms): "
               + ", ".join(f"{1000 * lag:g} ms: {fmt(v)}" for lag, v in worst.items()) + ".",
               "", "Limits used (v, a, jerk): " + "; ".join(

@@ -82,7 +82,7 @@ class Axis:
         self.x = [0.0] * 4  # the jerk estimate x[3] stays 0 for order 3
         self.P = [[0.0] * self.m for _ in range(self.m)]
         self.buf, self.bufi = [], []
-        self.bank = opts.get("bank")  # rows (log omega, g0, g1, g2, S/R, log S/R, px, pv, pa) per member, or None
+        self.bank = opts.get("bank")  # rows (log omega, g0, g1, g2, 1/S, log(S)/2, px, pv, pa, S) per member, or None
         self.members, self.ll, self.std = [], [], (0.0, 0.0, 0.0)
         self.s_mix = 0.0
         self.estimate(y0, 0.0)
@@ -91,7 +91,7 @@ class Axis:
     def bank_start(self):
         self.members = [list(self.x[:3]) for _ in self.bank]
         self.ll = [0.0] * len(self.bank)
-        self.s_mix = sum(b[4] for b in self.bank) / len(self.bank)
+        self.s_mix = sum(b[9] for b in self.bank) / len(self.bank)
 
     def bank_update(self, y, dt, R, reject):
         gam = math.exp(-dt / self.o["t_forget"])
@@ -101,7 +101,7 @@ class Axis:
             if not reject:
                 nu = y - x0
                 x0, x1, x2 = x0 + b[1] * nu, x1 + b[2] * nu / dt, x2 + b[3] * nu / dt ** 2
-                self.ll[i] = gam * self.ll[i] - (nu * nu / (R * b[4]) + b[5]) / 2
+                self.ll[i] = gam * self.ll[i] - nu * nu * b[4] / (2 * R) - b[5]  # -nu^2 / (2 S R) - log(S) / 2
             self.members[i] = [x0, x1, x2]
         top = max(self.ll)
         w = [math.exp(v - top) for v in self.ll]
@@ -112,7 +112,7 @@ class Axis:
                for k in range(3)]
         self.x = mean + [0.0]
         self.std = tuple(math.sqrt(v) for v in var)
-        self.s_mix = sum(w[i] * self.bank[i][4] for i in range(len(w)))
+        self.s_mix = sum(w[i] * self.bank[i][9] for i in range(len(w)))
 
     # --- predictor
     def prior(self, pos_var):
@@ -231,6 +231,7 @@ class Axis:
             self.x = [self.x[i] + g[i] * nu / dt ** i for i in range(self.m)] + self.x[self.m:]
         else:
             k0 = self.kf_correct(nu, R)
+            self.std = tuple(math.sqrt(self.P[k][k]) for k in range(3))
             self.nkf += 1
             if k0 <= 1 - rho ** self.m and self.nkf >= self.m and (not auto or self.nd3 >= o["n_warm"]):
                 self.fade = True

@@ -89,9 +89,9 @@ class Layout:
         """The first index of the field ``name``."""
         return self.field(name).offset
 
-    def pack(self, **values: float) -> np.ndarray:
-        """A float64 vector of :attr:`size` with each one-index field set from ``values`` by label; every field is
-        given exactly once (a missing or unknown label is a ``KeyError``)."""
+    def pack(self, **values) -> np.ndarray:
+        """A float64 vector of :attr:`size` with each field set from ``values`` by label (a block field from a
+        sequence of its size); every field is given exactly once (a missing or unknown label is a ``KeyError``)."""
         labels = [f.label for f in self.fields]
         unknown = sorted(set(values) - set(labels))
         missing = [k for k in labels if k not in values]
@@ -99,9 +99,13 @@ class Layout:
             raise KeyError(f"{self.kind}: unknown {unknown}, missing {missing}")
         out = np.zeros(self.size)
         for f in self.fields:
-            if f.size != 1:
-                raise KeyError(f"{self.kind}: pack sets one-index fields only, {f.name} has {f.size}")
-            out[f.offset] = values[f.label]
+            if f.size == 1:
+                out[f.offset] = values[f.label]
+                continue
+            block = np.asarray(values[f.label], dtype=np.float64).ravel()
+            if block.size != f.size:
+                raise KeyError(f"{self.kind}: {f.name} takes {f.size} values, got {block.size}")
+            out[f.offset:f.offset + f.size] = block
         return out
 
     def as_dict(self) -> dict[str, Any]:

@@ -4,7 +4,8 @@ Per axis and per sample (:func:`estimate`): a 4-state observer of the target on 
 fading-memory gains (a quadruple closed-loop eigenvalue ``rho = exp(-omega_e dt)``) after a Kalman start-up
 (``ORDER = 3``: a 3-state observer of position, velocity and acceleration, a triple eigenvalue, the jerk estimate 0);
 the bandwidth ``omega_e`` follows the noise, given or estimated online from third differences of the samples
-(:func:`_noise`); an innovation gate rejects outliers and re-acquires after two rejections in a row (a real step,
+(:func:`_noise`); with ``BANK`` (the default design) the fading gains are replaced, after the same start-up, by the
+bank of steady Kalman filters of :mod:`._bank_kernel`; an innovation gate rejects outliers and re-acquires after two rejections in a row (a real step,
 :func:`_correct`). The rules that set it are :mod:`.predictor`; the derivation is ``docs/tracker.md``, section 4.
 State rows and parameters: :mod:`._tracker_layout`.
 """
@@ -15,9 +16,10 @@ import math
 
 from numba import njit
 
-from ._tracker_layout import (AMAX, BETA, BUF, BUFI, CCLIP, FADE, GATE, I1, I2, JMAX, KACC, ND3, NKF, NOISE, NREJ,
+from ._bank_kernel import bank_correct, bank_start, kalman_std
+from ._tracker_layout import (AMAX, BANK, BETA, BUF, BUFI, CCLIP, FADE, GATE, I1, I2, JMAX, KACC, ND3, NKF, NOISE, NREJ,
                               NRESET, NSEEN, NWARM, ORDER, PK, RNOISE, S2, SIGFLOOR, SNU, V0, VHI, VLO, WE, XA, XJ, XR,
-                              XV, Y1, Y2, Y3, C_DTT, Q, REJ)
+                              XV, Y1, Y2, Y3, C_DTT, Q, REJ, SMIX, WMIX)
 
 
 @njit(cache=True, inline="always", _nrt=False)
@@ -203,6 +205,7 @@ def _noise(st, j: int, y: float, dt: float, p) -> bool:
     if n == 0:  # the first sample: the level, the velocity prior of the initial state
         st[XR, j], st[XV, j], st[XA, j], st[XJ, j] = y, st[V0, j], 0.0, 0.0
         _kf_prior(st, j, R, order)
+        kalman_std(st, j)
         st[BUF, j] = y
         return False
     nw = int(p[NWARM])
@@ -213,6 +216,7 @@ def _noise(st, j: int, y: float, dt: float, p) -> bool:
             st[XR, j] = y
             return False
         _replay(st, j, n, R, q, order)
+        kalman_std(st, j)
         return False
     return True
 
@@ -229,8 +233,9 @@ def _correct(st, j: int, y: float, dt: float, p) -> None:
     _predict(st, j, dt)
     rho = math.exp(-we * dt)
     fade = st[FADE, j] > 0.0
+    bank = p[BANK] > 0.0
     if fade:
-        ratio = innovation_ratio(rho) if order == 4 else innovation_ratio3(rho)
+        ratio = st[SMIX, j] if bank else (innovation_ratio(rho) if order == 4 else innovation_ratio3(rho))
         scale2 = max(ratio * R, st[SNU, j])
     else:
         if order == 4:
@@ -248,6 +253,10 @@ def _correct(st, j: int, y: float, dt: float, p) -> None:
             st[REJ, j] += 1.0
             if st[REJ, j] <= p[KACC]:  # an outlier: keep the prediction
                 st[NREJ, j] += 1.0
+                if bank and fade:  # every member keeps its prediction
+                    bank_correct(st, j, y, dt, p, R, True)
+                elif not fade:
+                    kalman_std(st, j)  # the predicted covariance's
                 return
             st[NRESET, j] += 1.0  # the second rejection in a row: a real step, re-acquire
             st[REJ, j] = 0.0
@@ -257,7 +266,9 @@ def _correct(st, j: int, y: float, dt: float, p) -> None:
             fade = False
         else:
             st[REJ, j] = 0.0
-    if fade:
+    if fade and bank:
+        bank_correct(st, j, y, dt, p, R, False)
+    elif fade:
         if order == 4:
             g0, g1, g2, g3 = fading_gains(rho)
             st[XR, j] += g0 * nu
@@ -271,11 +282,16 @@ def _correct(st, j: int, y: float, dt: float, p) -> None:
             st[XA, j] += g2 * nu / (dt * dt)
     else:
         k0 = _kf_correct(st, j, nu, R)
+        kalman_std(st, j)
         st[NKF, j] += 1.0
         g0 = 1.0 - rho ** 4 if order == 4 else 1.0 - rho ** 3
         if k0 <= g0 and st[NKF, j] >= order and (not auto or st[ND3, j] >= nw):
             st[FADE, j] = 1.0  # the Kalman gain has fallen to the fading one: switch
             st[SNU, j] = (innovation_ratio(rho) if order == 4 else innovation_ratio3(rho)) * R
+            if bank:  # the bank takes over from the start-up filter's estimate
+                bank_start(st, j, p)
+                st[WMIX, j] = we
+                st[SNU, j] = st[SMIX, j] * R
 
 
 @njit(cache=True, _nrt=False)

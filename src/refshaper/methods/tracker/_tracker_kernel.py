@@ -24,11 +24,15 @@ from numba import njit
 from ..._kernels.contract import all_finite, emit, fits, record, unpack
 from ._law_kernel import _cache, integrate
 from ._predictor_kernel import _correct, _noise, estimate
-from ._tracker_layout import (FF, GO, HELD, JERK, N_PARAMS, N_STATE, PARAMS, STATE, STATE_NAMES, V0, WE, XA, XJ, XR,
-                              XV, C_DT, P, V)
+from ._tracker_layout import (ASD, FF, GO, HELD, JERK, N_PARAMS, N_STATE, PARAMS, STATE, STATE_NAMES, V0, VSD, WE,
+                              WMIX, XA, XJ, XR, XSD, XV, C_DT, P, V)
 
-__all__ = ["init", "step", "run", "stream", "run_feedforward", "run_with_jerk", "N_STATE", "N_PARAMS", "HELD",
-           "STATE_NAMES", "STATE", "PARAMS"]
+__all__ = ["init", "step", "run", "stream", "run_feedforward", "run_with_jerk", "run_with_std", "N_STATE",
+           "N_PARAMS", "HELD", "STATE_NAMES", "STATE", "PARAMS", "EXTRA_ROWS"]
+
+#: The rows :func:`run_with_std` records: the predictor's estimate, its standard deviations, the bank's bandwidth.
+EXTRA_ROWS = (XR, XV, XA, XSD, VSD, ASD, WMIX)
+_EXTRA = EXTRA_ROWS
 
 
 @njit(cache=True, _nrt=False)
@@ -114,3 +118,16 @@ def run_with_jerk(state, intervals, signal, p, out, jerk) -> None:
         record(out, k, state)
         for j in range(state.shape[1]):
             jerk[k, j] = state[JERK, j]
+
+
+@njit(cache=True, _nrt=False)
+def run_with_std(state, intervals, signal, p, out, jerk, extra) -> None:
+    """:func:`run_with_jerk` that also records the predictor's estimate, its uncertainty and the bank's bandwidth:
+    ``extra[0 .. 6, k]`` = ``XR, XV, XA, XSD, VSD, ASD, WMIX`` after sample ``k``."""
+    for k in range(signal.shape[0]):
+        init(state, signal[0], p) if k == 0 else step(state, signal[k], intervals[k], p)
+        record(out, k, state)
+        for j in range(state.shape[1]):
+            jerk[k, j] = state[JERK, j]
+            for i in range(7):
+                extra[i, k, j] = state[_EXTRA[i], j]

@@ -12,6 +12,8 @@ from __future__ import annotations
 from ..._kernels.layout import Declaration
 
 NBUF = 24  #: samples the start-up buffer holds (``NWARM`` <= NBUF)
+NB = 21  #: members of the predictor's bank (:mod:`.bank`): the dead-beat limit and 20 Kalman filters
+NBC = 10  #: parameter columns of a member: log omega, g0, g1, g2, 1/S, log(S)/2, px, pv, pa, S (:mod:`.bank`)
 
 _s = Declaration("tracker state")
 # the output (rows 0-2: what record and emit copy), the last jerk, the last valid sample
@@ -70,6 +72,14 @@ C_W0 = _s.add("C_W0", doc="the bandwidth's bound min(COMEGA J / A, HK / (3 h))")
 C_DTT = _s.add("C_DTT", doc="dt / TEWMA")
 C_MM = _s.add("C_MM", doc="the largest rounding margin of step_ok")
 KW = _s.add("KW", label="k_w", doc="the bandwidth K1 .. K3 were computed for")
+# the bank (predictor "bank", docs/tracker.md section 4): its members, their likelihoods, the mixture's uncertainty
+BX = _s.add("BX", size=3 * NB, label="bank_x", doc="member i: position, velocity, acceleration at BX + 3 i + 0, 1, 2")
+BL = _s.add("BL", size=NB, label="bank_l", doc="member i: log-likelihood with forgetting")
+XSD = _s.add("XSD", label="x_std", doc="std of the target position estimate")
+VSD = _s.add("VSD", label="dx_std", doc="std of the target velocity estimate")
+ASD = _s.add("ASD", label="ddx_std", doc="std of the target acceleration estimate")
+SMIX = _s.add("SMIX", label="s_mix", doc="the mixture's innovation variance over R (the gate's scale)")
+WMIX = _s.add("WMIX", label="omega_mix", doc="the mixture's bandwidth exp(sum w_i log omega_i), rad/s")
 N_STATE = _s.size
 STATE = _s.done(globals())
 STATE_NAMES = STATE.names
@@ -92,5 +102,8 @@ B2 = _p.add("B2", doc="braking fraction of the acceleration correction")
 FF = _p.add("FF", doc="1: the predictor's feedforward, 0: the caller's (in XR .. XJ)")
 CE = _p.add("CE", doc="bandwidth ratio: omega <= CE omega_e")
 ORDER = _p.add("ORDER", doc="the predictor's order, 3 or 4")
+BANK = _p.add("BANK", doc="1: the bank of Kalman filters after the start-up, 0: the fading-memory gains")
+IFORGET = _p.add("IFORGET", label="iforget", doc="1 / the likelihoods' forgetting time, 1/s")
+BT = _p.add("BT", size=NB * NBC, label="bank_table", doc="member i's NBC columns at BT + NBC i (:mod:`.bank`)")
 N_PARAMS = _p.size
 PARAMS = _p.done(globals())

@@ -17,10 +17,11 @@ from numpy.typing import NDArray
 from ..._validation import positive_finite
 from ...errors import BoundsError, InputError
 from ...limits import Limits
-from ._tracker_layout import PARAMS
+from . import bank
+from ._tracker_layout import NB, NBC, PARAMS
 from .law import BANDWIDTH_PER_JERK_TIME, BRAKING_FRACTIONS, STEP_BANDWIDTH
-from .predictor import (_BETA, ACCEPT_AFTER, GATE_SIGMAS, JERK_SCALE, NOISE_CLIP, NOISE_TIME, PREDICTOR_ORDER,
-                        SIGMA_FLOOR, SNAP_SCALE, WARMUP_SAMPLES, NoiseStd, check_order)
+from .predictor import (_BETA, ACCEPT_AFTER, GATE_SIGMAS, JERK_SCALE, NOISE_CLIP, NOISE_TIME,
+                        SIGMA_FLOOR, SNAP_SCALE, WARMUP_SAMPLES, NoiseStd, Predictor, check_predictor)
 
 __all__ = ["TrackerDesign", "design"]
 
@@ -48,7 +49,10 @@ class TrackerDesign:
         The tracker's bandwidth is at most this times the predictor's (default 1: no faster than its predictor).
     order : int
         The predictor's order: 4 (position, velocity, acceleration, jerk; white snap) or 3 (position, velocity,
-        acceleration; white jerk, the jerk estimate 0).
+        acceleration; white jerk, the jerk estimate 0); the bank's is 3.
+    predictor : {"bank", "fading"}
+        After the Kalman start-up: the bank of steady Kalman filters that learns the target's agility (:mod:`.bank`),
+        or the fading-memory gains at ``omega_e``.
     """
 
     limits: Limits
@@ -58,15 +62,27 @@ class TrackerDesign:
     snap_intensity: float
     noise_std: NoiseStd
     bandwidth_ratio: float = 1.0
-    order: int = PREDICTOR_ORDER
+    order: int = 3
+    predictor: Predictor = "bank"
+
+    def __post_init__(self) -> None:
+        check_predictor(self.predictor, self.order)
+
+    def bank_table(self) -> NDArray[np.float64]:
+        """The bank's members (:func:`.bank.table`, shape ``(NB, NBC)``): the fastest at ``min(4 J / A, 1 / dt)``."""
+        return bank.table(bank.omega_max(self.bandwidth / BANDWIDTH_PER_JERK_TIME, self.dt, BANDWIDTH_PER_JERK_TIME),
+                          self.dt)
 
     def params(self) -> NDArray[np.float64]:
         """The kernel's parameter vector (the slots of :data:`._tracker_layout.PARAMS`)."""
-        return PARAMS.pack(
+        p = PARAMS.pack(
             hmax=self.step, noise=-1.0 if self.noise_std == "auto" else float(self.noise_std), q=self.snap_intensity,
             gate=GATE_SIGMAS, kacc=ACCEPT_AFTER, cclip=NOISE_CLIP, tewma=NOISE_TIME, nwarm=WARMUP_SAMPLES,
             beta=_BETA, sigfloor=SIGMA_FLOOR, comega=BANDWIDTH_PER_JERK_TIME, hk=STEP_BANDWIDTH,
-            b1=BRAKING_FRACTIONS[0], b2=BRAKING_FRACTIONS[1], ff=1.0, ce=self.bandwidth_ratio, order=self.order)
+            b1=BRAKING_FRACTIONS[0], b2=BRAKING_FRACTIONS[1], ff=1.0, ce=self.bandwidth_ratio, order=self.order,
+            bank=1.0 if self.predictor == "bank" else 0.0, iforget=1.0 / bank.FORGET_TIME,
+            bank_table=self.bank_table() if self.predictor == "bank" else np.zeros(NB * NBC))
+        return p
 
 
 def _tightest(limits: Limits) -> tuple[float, float]:
@@ -83,7 +99,7 @@ def _n_axes_of(limits: Limits) -> int:
 
 def design(limits: Limits, dt: float, *, noise_std: NoiseStd = "auto", step: float | None = None,
            snap_intensity: float | None = None, bandwidth_ratio: float = 1.0,
-           order: int = PREDICTOR_ORDER) -> TrackerDesign:
+           order: int | None = None, predictor: Predictor | None = None) -> TrackerDesign:
     """The tracker's parameters from the limits (``docs/tracker.md``, section 3).
 
     * bandwidth ``omega = 4 J / A`` (the tightest axis): the jerk phase ``A / J`` spans a quarter of the tracker's
@@ -92,7 +108,11 @@ def design(limits: Limits, dt: float, *, noise_std: NoiseStd = "auto", step: flo
     * the predictor's white-snap intensity ``q = 3e-3 J^3 / A`` (its bandwidth then follows the noise), unless
       ``snap_intensity`` gives it (m^2/s^7): a smaller ``q`` smooths more and lags more (``docs/tracker.md``, 4);
     * ``order`` 3: a predictor of position, velocity and acceleration driven by white jerk of intensity
-      ``q = 1.875e-4 J A`` (m^2/s^5; ``snap_intensity`` then gives this one).
+      ``q = 1.875e-4 J A`` (m^2/s^5; ``snap_intensity`` then gives this one);
+    * ``predictor="bank"`` (default; order 3): after the same start-up, 20 steady Kalman filters of the white-jerk
+      chain at bandwidths ``min(4 J / A, 1 / dt) / sqrt(2)^i`` mixed by their innovation likelihood (:mod:`.bank`);
+      ``q`` above then sets only the start-up and the noise bound of the tracker's bandwidth. ``"fading"``: 0.2's
+      fading-memory gains (order 4 by default).
 
     Raises
     ------
@@ -107,7 +127,7 @@ def design(limits: Limits, dt: float, *, noise_std: NoiseStd = "auto", step: flo
             else noise_std
         if not isinstance(noise_std, float) or not (math.isfinite(noise_std) and noise_std >= 0.0):
             raise InputError(f"noise_std must be a number >= 0 (m) or 'auto', got {noise_std!r}")
-    order = check_order(order)
+    predictor, order = check_predictor(predictor, order)
     a_over_j, j3_over_a = _tightest(limits)
     omega = BANDWIDTH_PER_JERK_TIME / a_over_j
     h_ok = STEP_BANDWIDTH / (3.0 * omega)
@@ -128,4 +148,4 @@ def design(limits: Limits, dt: float, *, noise_std: NoiseStd = "auto", step: flo
     else:  # J A = (J^3 / A) (A / J)^2
         q = JERK_SCALE * j3_over_a * a_over_j * a_over_j
     return TrackerDesign(limits, dt, h, omega, q, noise_std, positive_finite("bandwidth_ratio", bandwidth_ratio),
-                         order)
+                         order, predictor)

@@ -4,6 +4,11 @@ The predictor (kernel :mod:`._predictor_kernel`) estimates the target's position
 (order 4, white snap of intensity ``q``) or position, velocity and acceleration (order 3, white jerk; the jerk
 estimate 0), with the noise given or estimated online from third differences; an innovation gate rejects outliers.
 Its bandwidth ``omega_e = (q / (R dt))^(1 / (2 order))`` follows the noise. ``docs/tracker.md``, section 4.
+
+Two predictors share the start-up, the noise estimate and the gate: ``"bank"`` (the default since 0.3: after the
+start-up, a bank of steady white-jerk Kalman filters over log-spaced bandwidths mixed by their innovation
+likelihood, :mod:`.bank`: it learns the target's agility and reports its uncertainty) and ``"fading"`` (0.2's
+fading-memory gains at the bandwidth the limits and the noise set, order 3 or 4).
 """
 
 from __future__ import annotations
@@ -14,15 +19,20 @@ import numpy as np
 
 from ...errors import InputError
 
-__all__ = ["NoiseStd", "SNAP_SCALE", "JERK_SCALE", "PREDICTOR_ORDER", "GATE_SIGMAS", "ACCEPT_AFTER", "NOISE_CLIP",
-           "NOISE_TIME", "WARMUP_SAMPLES", "SIGMA_FLOOR", "check_order"]
+__all__ = ["NoiseStd", "Predictor", "PREDICTOR", "PREDICTORS", "check_predictor", "SNAP_SCALE", "JERK_SCALE", "PREDICTOR_ORDER", "GATE_SIGMAS", "ACCEPT_AFTER", "NOISE_CLIP",
+           "NOISE_TIME", "WARMUP_SAMPLES", "SIGMA_FLOOR", "check_order", "BANK_ORDER"]
 
 NoiseStd = float | Literal["auto"]
+Predictor = Literal["bank", "fading"]
+
+PREDICTORS = ("bank", "fading")
+PREDICTOR = "bank"              # the default predictor (docs/tracker.md, section 4)
 
 SNAP_SCALE = 3e-3               # white-snap intensity of the order-4 predictor: q = 3e-3 J^3 / A
 JERK_SCALE = SNAP_SCALE / 16.0  # white-jerk intensity of the order-3 predictor: q = JERK_SCALE J A (the same omega_e
                                 # as order 4's where that equals the tracker's bandwidth 4 J / A: q3 = q4 (A / 4J)^2)
-PREDICTOR_ORDER = 4             # the predictor's default order (states position .. jerk); 3: position .. acceleration
+PREDICTOR_ORDER = 4             # the fading predictor's default order (position .. jerk); 3: position .. acceleration
+BANK_ORDER = 3                  # the bank's members and its start-up: position .. acceleration (white jerk)
 GATE_SIGMAS = 5.0               # an innovation beyond 5 of its standard deviations is an outlier ...
 ACCEPT_AFTER = 1                # ... unless the previous sample was one too (then: a real step)
 NOISE_CLIP, NOISE_TIME, WARMUP_SAMPLES = 3.0, 1.5, 20
@@ -36,3 +46,20 @@ def check_order(order) -> int:
         raise InputError(f"order must be 3 or 4 (the predictor's states: position .. acceleration or .. jerk), "
                          f"got {order!r}")
     return int(order)
+
+
+def check_predictor(predictor, order) -> tuple[str, int]:
+    """The predictor and its order: ``"bank"`` (order 3, its members' model) or ``"fading"`` (order 3 or 4, default
+    4); ``predictor=None`` is the bank unless an ``order`` is given (then 0.2's fading predictor of that order, as
+    0.2 read ``order``); a one-line :class:`InputError` otherwise."""
+    if predictor is None:
+        predictor = PREDICTOR if order is None else "fading"
+    if predictor not in PREDICTORS:
+        raise InputError(f"predictor must be 'bank' (the default: Kalman filters that learn the target's agility) or "
+                         f"'fading' (0.2's fading-memory gains), got {predictor!r}")
+    if predictor == "bank":
+        if order is not None and check_order(order) != BANK_ORDER:
+            raise InputError(f"order {order!r} needs predictor='fading': the bank's filters are of order 3 "
+                             "(position, velocity, acceleration)")
+        return predictor, BANK_ORDER
+    return predictor, PREDICTOR_ORDER if order is None else check_order(order)

@@ -44,10 +44,10 @@ from ...integrators import substeps
 from ...limits import Limits
 from ...series import Series
 from . import _tracker_kernel as _kernel
-from ._tracker_layout import (FF, JERK, N_STATE, NFILT, NREJ, NRESET, VHI, VLO, XA, XJ, XR, XV, A, AMAX, JMAX, P,
-                              V)
+from ._tracker_layout import (ASD, FF, JERK, N_STATE, NFILT, NREJ, NRESET, VHI, VLO, VSD, WMIX, XA, XJ, XR, XSD, XV,
+                              A, AMAX, JMAX, P, V)
 from .design import design
-from .predictor import PREDICTOR_ORDER, NoiseStd
+from .predictor import NoiseStd, Predictor
 from .safety_filter import admissible, stop_velocity
 
 __all__ = ["Tracker", "TrackingGenerator", "track"]
@@ -71,8 +71,12 @@ class TrackingGenerator(KernelEstimator):
         The predictor's white-snap intensity ``q`` (m^2/s^7; default ``3e-3 J^3 / A``): lower is smoother and slower.
     bandwidth_ratio : float
         The tracker's bandwidth is at most this times its predictor's (default 1).
-    order : int
-        The predictor's order, 4 (default; up to jerk) or 3 (up to acceleration), :func:`design`.
+    order : int, optional
+        The fading predictor's order, 4 (default; up to jerk) or 3 (up to acceleration); the bank's is 3
+        (:func:`design`).
+    predictor : {"bank", "fading"}
+        ``"bank"`` (default): Kalman filters that learn the target's agility and report their uncertainty
+        (``x_std``, ``dx_std``, ``ddx_std`` on the Series); ``"fading"``: 0.2's predictor (``docs/tracker.md``, 4).
     """
 
     name = "tracker"
@@ -80,9 +84,10 @@ class TrackingGenerator(KernelEstimator):
 
     def __init__(self, limits: Limits, *, dt: float = 0.01, noise_std: NoiseStd = "auto", step: float | None = None,
                  v0: ArrayLike | None = None, a0: ArrayLike | None = None, snap_intensity: float | None = None,
-                 bandwidth_ratio: float = 1.0, order: int = PREDICTOR_ORDER) -> None:
+                 bandwidth_ratio: float = 1.0, order: int | None = None,
+                 predictor: Predictor | None = None) -> None:
         self.design = design(limits, dt, noise_std=noise_std, step=step, snap_intensity=snap_intensity,
-                             bandwidth_ratio=bandwidth_ratio, order=order)
+                             bandwidth_ratio=bandwidth_ratio, order=order, predictor=predictor)
         self.limits = limits
         self.v0 = v0
         self.a0 = a0
@@ -121,7 +126,7 @@ class TrackingGenerator(KernelEstimator):
         d = self.design
         return {"limits": self.limits.as_dict(), "dt": d.dt, "step": d.step, "bandwidth": d.bandwidth,
                 "noise_std": d.noise_std, "snap_intensity": d.snap_intensity, "bandwidth_ratio": d.bandwidth_ratio,
-                "order": d.order}
+                "order": d.order, "predictor": d.predictor}
 
     def run(self, t: ArrayLike, signal: ArrayLike, *, nan_policy: NanPolicy = "raise") -> Series:
         if check_nan_policy(nan_policy) == "hold":
@@ -134,7 +139,11 @@ class TrackingGenerator(KernelEstimator):
         state = self.initial_state(s[0], x0)
         out = np.empty((3, s.shape[0], s.shape[1]))
         jerk = np.empty_like(s)
-        if velocity is None:
+        extra = None
+        if velocity is None and self.design.predictor == "bank":
+            extra = np.empty((7, s.shape[0], s.shape[1]))
+            _kernel.run_with_std(state, intervals, s, self.params(), out, jerk, extra)
+        elif velocity is None:
             _kernel.run_with_jerk(state, intervals, s, self.params(), out, jerk)
         else:
             p = self.params()
@@ -143,14 +152,19 @@ class TrackingGenerator(KernelEstimator):
         info = {**self.describe(), "filtered_steps": state[NFILT].tolist(),
                 "rejected_samples": state[NREJ].tolist(), "reacquisitions": state[NRESET].tolist(),
                 "feedforward": "estimated" if velocity is None else "given"}
-        return Series(t=t, x=out[0], dx=out[1], ddx=out[2], method=self.name, info=info, dddx=jerk, input=s)
+        if extra is None:
+            return Series(t=t, x=out[0], dx=out[1], ddx=out[2], method=self.name, info=info, dddx=jerk, input=s)
+        info["predictor_estimate"] = {"x": extra[0], "dx": extra[1], "ddx": extra[2]}
+        info["predictor_bandwidth"] = extra[6]
+        return Series(t=t, x=out[0], dx=out[1], ddx=out[2], method=self.name, info=info, dddx=jerk, input=s,
+                      x_std=extra[3], dx_std=extra[4], ddx_std=extra[5])
 
 
 def track(limits: Limits, signal: ArrayLike, dt: float, *, x0: ArrayLike | None = None, v0: ArrayLike | None = None,
           a0: ArrayLike | None = None, noise_std: NoiseStd = "auto", step: float | None = None,
           velocity: ArrayLike | None = None, acceleration: ArrayLike | None = None, nan_policy: NanPolicy = "raise",
           t0: float = 0.0, snap_intensity: float | None = None, bandwidth_ratio: float = 1.0,
-          order: int = PREDICTOR_ORDER) -> Series:
+          order: int | None = None, predictor: Predictor | None = None) -> Series:
     """Run the tracking generator over a signal sampled every ``dt``.
 
     Parameters
@@ -178,18 +192,24 @@ def track(limits: Limits, signal: ArrayLike, dt: float, *, x0: ArrayLike | None 
         The predictor's white-snap intensity (default from the limits, :func:`design`).
     bandwidth_ratio : float
         The tracker's bandwidth is at most this times its predictor's (default 1).
-    order : int
-        The predictor's order, 4 (default) or 3 (:func:`design`).
+    order : int, optional
+        The fading predictor's order, 4 (default) or 3; the bank's is 3 (:func:`design`).
+    predictor : {"bank", "fading"}
+        The predictor after the start-up (default ``"bank"``, ``docs/tracker.md`` section 4).
 
     Returns
     -------
     Series
         ``x, dx, ddx, dddx`` of shape (n_samples, n_axes), row k at ``t0 + k dt``; ``dddx`` is the jerk applied over
-        the interval that ends at the sample (piecewise constant).
+        the interval that ends at the sample (piecewise constant). With the bank (and the predictor's feedforward):
+        ``x_std, dx_std, ddx_std``, the standard deviations of the predictor's estimate of the target, and in
+        ``info`` that estimate (``"predictor_estimate"``: ``x, dx, ddx``) and the bank's bandwidth per sample
+        (``"predictor_bandwidth"``, rad/s).
     """
     dt = positive_finite("dt", dt)
     est = TrackingGenerator(limits, dt=dt, noise_std=noise_std, step=step, v0=v0, a0=a0,
-                            snap_intensity=snap_intensity, bandwidth_ratio=bandwidth_ratio, order=order)
+                            snap_intensity=snap_intensity, bandwidth_ratio=bandwidth_ratio, order=order,
+                            predictor=predictor)
     if check_nan_policy(nan_policy) == "hold":
         raw = np.asarray(signal, dtype=np.float64)
         signal, _ = forward_fill(raw.reshape(raw.shape[0], -1) if raw.ndim else raw)
@@ -220,7 +240,7 @@ class Tracker(KernelStream):
         default 0.01 s then).
     x0 : array_like, optional
         Initial position (default: the first sample); its length, or the first sample's, sets the axes.
-    v0, a0, noise_std, step, nan_policy, snap_intensity, bandwidth_ratio, order :
+    v0, a0, noise_std, step, nan_policy, snap_intensity, bandwidth_ratio, order, predictor :
         As for :func:`track`.
     feedforward : {"estimate", "given"}
         ``"given"``: every update passes the target's ``velocity`` (and optionally ``acceleration``).
@@ -241,9 +261,11 @@ class Tracker(KernelStream):
                  v0: ArrayLike | None = None, a0: ArrayLike | None = None, noise_std: NoiseStd = "auto",
                  step: float | None = None, nan_policy: NanPolicy = "raise",
                  feedforward: Literal["estimate", "given"] = "estimate", snap_intensity: float | None = None,
-                 bandwidth_ratio: float = 1.0, order: int = PREDICTOR_ORDER) -> None:
+                 bandwidth_ratio: float = 1.0, order: int | None = None,
+                 predictor: Predictor | None = None) -> None:
         est = TrackingGenerator(limits, dt=0.01 if dt is None else dt, noise_std=noise_std, step=step, v0=v0, a0=a0,
-                                snap_intensity=snap_intensity, bandwidth_ratio=bandwidth_ratio, order=order)
+                                snap_intensity=snap_intensity, bandwidth_ratio=bandwidth_ratio, order=order,
+                                predictor=predictor)
         if feedforward not in ("estimate", "given"):
             raise InputError(f"feedforward must be 'estimate' or 'given', got {feedforward!r}")
         self.feedforward = feedforward
@@ -257,6 +279,22 @@ class Tracker(KernelStream):
             self._p[FF] = 0.0
         self.limits = limits
         self.design = est.design
+
+    @property
+    def std(self) -> NDArray[np.float64] | None:
+        """The standard deviations of the predictor's estimate of the target's position, velocity and acceleration
+        after the last update, rows ``x, dx, ddx`` of shape (3, n_axes) (None before the first sample or with
+        ``predictor="fading"`` or ``feedforward="given"``): what a user gates on."""
+        if self._state is None or self.design.predictor != "bank" or self.feedforward == "given":
+            return None
+        return self._state[[XSD, VSD, ASD]].copy()
+
+    @property
+    def predictor_bandwidth(self) -> NDArray[np.float64] | None:
+        """The bank's bandwidth ``exp(sum w_i log omega_i)`` per axis, rad/s (None as for :attr:`std`)."""
+        if self._state is None or self.design.predictor != "bank" or self.feedforward == "given":
+            return None
+        return self._state[WMIX].copy()
 
     @property
     def jerk(self) -> NDArray[np.float64] | None:

@@ -1,0 +1,98 @@
+"""Kernel of the predictor's bank: steady white-jerk Kalman filters mixed by their innovation likelihood.
+
+Per axis, after the start-up (:func:`bank_start` at the hand-over, then :func:`bank_correct` each sample): member
+``i`` predicts its position, velocity, acceleration over the interval, corrects them with its steady gains
+``g_i / dt^k``, and updates its log-likelihood with forgetting ``l_i <- gamma l_i - nu_i^2 / (2 S_i R) -
+log(S_i) / 2``; the estimate is the mixture ``sum w_i x_i``, ``w_i = exp(l_i - max l) / sum``, its variance
+``sum w_i (R P_i + (x_i - x^)^2)``. The design-time half (the members' gains, variances) is :mod:`.bank`; the
+method ``docs/tracker.md``, section 4; rows and slots :mod:`._tracker_layout`.
+
+Member ``i``'s parameters are ``p[BT + NBC i + c]``, columns ``c``: 0 ``log omega_i``, 1-3 the scaled gains
+``g0, g1, g2`` (``L_k dt^k`` at the nominal period), 4 ``1 / S_i``, 5 ``log(S_i) / 2``, 6-8 the filtered variances
+over ``R`` of position, velocity, acceleration, 9 ``S_i``.
+"""
+
+from __future__ import annotations
+
+import math
+
+from numba import njit
+
+from ._tracker_layout import ASD, BL, BT, BX, IFORGET, NB, NBC, PK, SMIX, VSD, WMIX, XA, XJ, XR, XSD, XV
+
+#: A member whose log-likelihood is this far below the best one has a weight below 4e-18 of it: it is skipped in the
+#: mixture (a sum of 20 terms cannot see it).
+WEIGHT_FLOOR = -40.0
+
+
+@njit(cache=True, _nrt=False)
+def bank_start(st, j: int, p) -> None:
+    """Every member starts from the start-up filter's estimate ``XR .. XA``, with equal likelihoods."""
+    s = 0.0
+    for i in range(NB):
+        b = BX + 3 * i
+        st[b, j], st[b + 1, j], st[b + 2, j] = st[XR, j], st[XV, j], st[XA, j]
+        st[BL + i, j] = 0.0
+        s += p[BT + NBC * i + 9]
+    st[SMIX, j] = s / NB
+
+
+@njit(cache=True, _nrt=False)
+def bank_correct(st, j: int, y: float, dt: float, p, R: float, reject: bool) -> None:
+    """Advance every member over ``dt`` and, unless the sample is rejected, correct it and its likelihood; write the
+    mixture's estimate into ``XR .. XA`` (``XJ = 0``), its std into ``XSD .. ASD``, its innovation variance over
+    ``R`` into ``SMIX`` and its bandwidth into ``WMIX``."""
+    gam = math.exp(-dt * p[IFORGET])
+    idt = 1.0 / dt
+    idt2 = idt * idt
+    hir = 0.5 / R
+    lmax = -math.inf
+    for i in range(NB):
+        b = BX + 3 * i
+        c = BT + NBC * i
+        x0, x1, x2 = st[b, j], st[b + 1, j], st[b + 2, j]
+        x0 = x0 + dt * (x1 + 0.5 * dt * x2)
+        x1 = x1 + dt * x2
+        if not reject:
+            nu = y - x0
+            x0 += p[c + 1] * nu
+            x1 += p[c + 2] * idt * nu
+            x2 += p[c + 3] * idt2 * nu
+            st[BL + i, j] = gam * st[BL + i, j] - (hir * nu * nu * p[c + 4] + p[c + 5])
+        st[b, j], st[b + 1, j], st[b + 2, j] = x0, x1, x2
+        lmax = max(lmax, st[BL + i, j])
+    r0, r1, r2 = st[BX, j], st[BX + 1, j], st[BX + 2, j]  # a shift: the sums of squares stay accurate
+    ws = m0 = m1 = m2 = q0 = q1 = q2 = sm = lw = 0.0
+    for i in range(NB):
+        z = st[BL + i, j] - lmax
+        if z < WEIGHT_FLOOR:
+            continue
+        w = math.exp(z)
+        b = BX + 3 * i
+        c = BT + NBC * i
+        d0, d1, d2 = st[b, j] - r0, st[b + 1, j] - r1, st[b + 2, j] - r2
+        ws += w
+        m0 += w * d0
+        m1 += w * d1
+        m2 += w * d2
+        q0 += w * (R * p[c + 6] + d0 * d0)
+        q1 += w * (R * p[c + 7] + d1 * d1)
+        q2 += w * (R * p[c + 8] + d2 * d2)
+        sm += w * p[c + 9]
+        lw += w * p[c]
+    iw = 1.0 / ws
+    m0, m1, m2 = m0 * iw, m1 * iw, m2 * iw
+    st[XR, j], st[XV, j], st[XA, j], st[XJ, j] = r0 + m0, r1 + m1, r2 + m2, 0.0
+    st[XSD, j] = math.sqrt(max(q0 * iw - m0 * m0, 0.0))
+    st[VSD, j] = math.sqrt(max(q1 * iw - m1 * m1, 0.0))
+    st[ASD, j] = math.sqrt(max(q2 * iw - m2 * m2, 0.0))
+    st[SMIX, j] = sm * iw
+    st[WMIX, j] = math.exp(lw * iw)
+
+
+@njit(cache=True, _nrt=False)
+def kalman_std(st, j: int) -> None:
+    """The start-up Kalman filter's own standard deviations (before the hand-over, after a re-acquisition)."""
+    st[XSD, j] = math.sqrt(max(st[PK, j], 0.0))
+    st[VSD, j] = math.sqrt(max(st[PK + 5, j], 0.0))
+    st[ASD, j] = math.sqrt(max(st[PK + 10, j], 0.0))

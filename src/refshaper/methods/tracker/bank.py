@@ -1,0 +1,104 @@
+"""The predictor's bank: steady white-jerk Kalman filters over log-spaced bandwidths (``docs/tracker.md``, section 4).
+
+The target's agility is not set from the limits but learned online: the predictor runs :data:`BANK_SIZE` Kalman
+filters of the chain position, velocity, acceleration driven by white jerk, member ``i`` at the bandwidth
+``omega_i = omega_max / BANK_RATIO^i``, and mixes them by their innovation likelihood with forgetting (multiple-model
+adaptive estimation: Magill, IEEE Trans. Automatic Control 10(4), 1965; Maybeck, *Stochastic Models, Estimation and
+Control*, vol. 2, ch. 10). This module is the design-time half (the kernel is :mod:`._bank_kernel`): each member's
+steady gains, innovation variance and error variances, from the discrete algebraic Riccati equation solved by the
+structure-preserving doubling algorithm (Chu, Fan, Lin, Linear Algebra Appl. 396, 2005). They depend on
+``omega dt`` only: member ``i``'s white-jerk intensity is ``q_i = omega_i^6 R dt`` (``q_i dt^5 / R = (omega_i
+dt)^6``), so the noise variance ``R``, estimated online, scales the variances and enters the likelihood, never the
+gains.
+"""
+
+from __future__ import annotations
+
+import math
+from functools import lru_cache
+
+import numpy as np
+from numpy.typing import NDArray
+
+from ._tracker_layout import NB, NBC
+
+__all__ = ["BANK_SIZE", "BANK_RATIO", "FORGET_TIME", "COLUMNS", "member", "omega_max", "table"]
+
+BANK_SIZE = NB                 # members (the kernel's layout holds this many): the dead-beat limit, then 20 filters
+BANK_RATIO = math.sqrt(2.0)    # neighbouring bandwidths; 20 filters span a factor 2^9.5 = 724
+FORGET_TIME = 1.5              # s, the likelihoods' memory: the noise estimate's (predictor.NOISE_TIME)
+#: The columns of a member's row in the kernel's parameters (``p[BT + NBC i + c]``).
+COLUMNS = ("log_omega", "g0", "g1", "g2", "inv_s", "half_log_s", "px", "pv", "pa", "s")
+assert len(COLUMNS) == NBC
+
+_F = np.array([[1.0, 1.0, 0.5], [0.0, 1.0, 1.0], [0.0, 0.0, 1.0]])
+_QJ = np.array([[1 / 20, 1 / 8, 1 / 6], [1 / 8, 1 / 3, 1 / 2], [1 / 6, 1 / 2, 1.0]])  # white jerk, dt = 1
+
+
+def _riccati(q: float) -> NDArray[np.float64]:
+    """The predicted covariance ``P-`` of the steady filter (``R = 1``, ``dt = 1``): the fixed point of
+    ``P = F (P - P H^T H P / (H P H^T + 1)) F^T + Q`` by the doubling iteration ``A <- A (I + G X)^-1 A``,
+    ``G <- G + A (I + G X)^-1 G A^T``, ``X <- X + A^T X (I + G X)^-1 A`` from ``A = F^T``, ``G = H^T H``, ``X = Q``
+    (quadratic convergence: 7 to 17 iterations over the bank's range)."""
+    a, g, x = _F.T.copy(), np.zeros((3, 3)), q * _QJ
+    g[0, 0] = 1.0
+    eye = np.eye(3)
+    for _ in range(100):
+        w = np.linalg.inv(eye + g @ x)
+        a, g, x_new = a @ w @ a, g + a @ w @ g @ a.T, x + a.T @ x @ w @ a
+        g, x_new = 0.5 * (g + g.T), 0.5 * (x_new + x_new.T)
+        done = np.abs(x_new - x).max() <= 1e-15 * np.abs(x_new).max()
+        x = x_new
+        if done:
+            break
+    return x
+
+
+def member(omega_dt: float) -> tuple[float, float, float, float, float, float, float]:
+    """One member's steady Kalman filter for the white-jerk chain at ``omega dt`` (``R = 1``, ``dt = 1``).
+
+    Returns ``(g0, g1, g2, S, px, pv, pa)``: the scaled gains ``L_k dt^k``, the innovation variance over ``R`` and
+    the filtered variances over ``R`` of position, velocity times ``dt``, acceleration times ``dt^2``. The model:
+    ``F = [[1, 1, 1/2], [0, 1, 1], [0, 0, 1]]``, ``Q = q [[1/20, 1/8, 1/6], [1/8, 1/3, 1/2], [1/6, 1/2, 1]]`` with
+    ``q = (omega dt)^6``, ``H = [1, 0, 0]``; ``S = P-_00 + 1``, ``L = P-_:0 / S``, ``P = P- - L L^T S``.
+    """
+    pm = _riccati(float(omega_dt) ** 6)
+    s = float(pm[0, 0] + 1.0)
+    gain = pm[:, 0] / s
+    pf = pm - np.outer(gain, gain) * s
+    return float(gain[0]), float(gain[1]), float(gain[2]), s, float(pf[0, 0]), float(pf[1, 1]), float(pf[2, 2])
+
+
+def omega_max(jerk_over_accel: float, dt: float, c_omega: float) -> float:
+    """The fastest member: ``min(c_omega J / A, 1 / dt)`` (the tightest axis' ``J / A``): a target a vehicle can follow
+    turns no faster than the limits' own time scale ``A / J``, and no filter resolves more than the sample rate."""
+    return min(c_omega * jerk_over_accel, 1.0 / dt)
+
+
+#: Member 0, the dead-beat limit (``rho = 0``, 0.2's predictor on clean data): the parabola through the last three
+#: samples, gains ``(1, 3/2, 1)``; under white noise its innovation variance is ``20 R`` (a third difference) and its
+#: estimates' variances ``R``, ``6.5 R / dt^2``, ``6 R / dt^4``. It is what a clean signal needs (a steady filter of
+#: finite bandwidth lags any jerk by ``|jerk| / omega^3``, far beyond the noise of a clean record, and its gate would
+#: reject sample after sample); on noisy samples its ``20 R`` loses the likelihood to the filters that fit.
+DEAD_BEAT = (0.0, 1.0, 1.5, 1.0, 1.0 / 20.0, 0.5 * math.log(20.0), 1.0, 6.5, 6.0, 20.0)
+
+
+@lru_cache(maxsize=64)
+def _rows(w_max_dt: float) -> tuple[tuple[float, ...], ...]:
+    rows = [DEAD_BEAT]
+    for i in range(BANK_SIZE - 1):
+        wdt = w_max_dt / BANK_RATIO ** i
+        g0, g1, g2, s, px, pv, pa = member(wdt)
+        rows.append((math.log(wdt), g0, g1, g2, 1.0 / s, 0.5 * math.log(s), px, pv, pa, s))
+    return tuple(rows)
+
+
+def table(w_max: float, dt: float) -> NDArray[np.float64]:
+    """The members' rows (:data:`COLUMNS`) at the nominal period ``dt``, shape ``(BANK_SIZE, NBC)``: member 0 the
+    dead-beat limit (its ``omega`` reported as ``1 / dt``), then the filters at ``w_max / BANK_RATIO^i``; ``log omega``
+    with omega in rad/s, the variances over ``R`` in m^2, (m/s)^2, (m/s^2)^2."""
+    t = np.array(_rows(float(w_max * dt)))
+    t[:, 0] -= math.log(dt)
+    t[:, 7] /= dt * dt
+    t[:, 8] /= dt ** 4
+    return t

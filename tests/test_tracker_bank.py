@@ -1,0 +1,133 @@
+"""The tracker's default predictor, the bank of Kalman filters (issue 19, docs/tracker.md section 4): each member is
+the steady Kalman filter of its model, the bank learns the target's agility, its uncertainty is calibrated, the
+faces agree on it, and the kernel matches the naive twin."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+import naive_tracker as naive
+from refshaper import Limits, Tracker, TrackingGenerator, track
+from refshaper.methods.tracker import bank
+
+DT = 0.01
+SMALL = Limits(5.0, 3.0, 4.0)
+
+
+def _ca_target(q: float, n: int, seed: int) -> tuple[np.ndarray, np.ndarray]:
+    """A white-jerk random target of intensity q (exact discretisation): position and velocity."""
+    rng = np.random.default_rng(seed)
+    F = np.array([[1.0, DT, DT * DT / 2], [0.0, 1.0, DT], [0.0, 0.0, 1.0]])
+    Q = q * np.array([[DT ** 5 / 20, DT ** 4 / 8, DT ** 3 / 6], [DT ** 4 / 8, DT ** 3 / 3, DT ** 2 / 2],
+                      [DT ** 3 / 6, DT ** 2 / 2, DT]])
+    L = np.linalg.cholesky(Q)
+    s = np.zeros(3)
+    out = np.empty((n, 3))
+    for k in range(n):
+        s = F @ s + L @ rng.normal(size=3)
+        out[k] = s
+    return out[:, 0], out[:, 1]
+
+
+@pytest.mark.parametrize("omega_dt", [0.5, 0.05, 0.002])
+def test_a_member_is_the_steady_kalman_filter_of_its_model(omega_dt):
+    # P- solves the filter Riccati equation P = F (P - P H^T H P / S) F^T + Q, and the gain is P- H^T / S
+    g0, g1, g2, S, px, pv, pa = bank.member(omega_dt)
+    F = np.array([[1.0, 1.0, 0.5], [0.0, 1.0, 1.0], [0.0, 0.0, 1.0]])
+    Q = omega_dt ** 6 * np.array([[1 / 20, 1 / 8, 1 / 6], [1 / 8, 1 / 3, 1 / 2], [1 / 6, 1 / 2, 1.0]])
+    L = np.array([g0, g1, g2])
+    P = np.diag([px, pv, pa])  # only the diagonal is reported; rebuild P- by iterating from it to the fixed point
+    Pm = np.eye(3)
+    for _ in range(200000):
+        Sm = Pm[0, 0] + 1.0
+        Pn = F @ (Pm - np.outer(Pm[:, 0], Pm[:, 0]) / Sm) @ F.T + Q
+        if np.abs(Pn - Pm).max() <= 1e-13 * np.abs(Pn).max():
+            Pm = Pn
+            break
+        Pm = Pn
+    assert np.allclose(Pm[0, 0] + 1.0, S, rtol=1e-7)
+    assert np.allclose(Pm[:, 0] / (Pm[0, 0] + 1.0), L, rtol=1e-6)
+    Pf = Pm - np.outer(Pm[:, 0], Pm[:, 0]) / (Pm[0, 0] + 1.0)
+    assert np.allclose(np.diag(Pf), np.diag(P), rtol=1e-6)
+    # the closed loop of each member is stable
+    assert np.abs(np.linalg.eigvals((np.eye(3) - np.outer(L, [1.0, 0.0, 0.0])) @ F)).max() < 1.0
+
+
+def test_the_bank_learns_the_targets_agility():
+    # random targets whose white-jerk intensities differ by 10^5: the bank's bandwidth follows each, within a factor
+    # 1.6 of the steady Kalman bandwidth (q / (R dt))^(1/6) of the truth, with the noise estimated online
+    lim = Limits(1e3, 1e4, 1e6)  # loose: the limits only bound the adaptation (the fastest member: 100 rad/s)
+    for q in (1e-2, 1e3):
+        x, _ = _ca_target(q, 3000, 1)
+        y = x + 0.01 * np.random.default_rng(2).normal(size=x.size)
+        res = track(lim, y, DT)
+        truth = (q / (1e-4 * DT)) ** (1.0 / 6.0)
+        got = float(np.median(res.info["predictor_bandwidth"][1000:, 0]))
+        assert truth / 1.6 < got < truth * 1.6, (q, truth, got)
+
+
+def test_the_uncertainty_is_calibrated_on_a_target_of_the_model():
+    # the truth inside +-2 sd of the predictor's velocity estimate: about 95 % on random white-jerk targets
+    lim = Limits(1e3, 1e4, 1e6)
+    cover = []
+    for seed in range(3):
+        x, v = _ca_target(1.0, 2000, seed)
+        y = x + 0.01 * np.random.default_rng(seed + 10).normal(size=x.size)
+        res = track(lim, y, DT)
+        k = slice(300, None)
+        est = res.info["predictor_estimate"]["dx"]
+        cover.append(np.mean(np.abs(est[k, 0] - v[k]) <= 2.0 * res.dx_std[k, 0]))
+        assert np.all(res.x_std[k] > 0) and np.all(res.ddx_std[k] > 0)
+    assert 0.9 < float(np.mean(cover)) < 0.99, cover
+
+
+def test_batch_and_stream_agree_on_the_estimate_and_its_uncertainty():
+    t = np.arange(0.0, 6.0, DT)
+    rng = np.random.default_rng(3)
+    x = np.c_[np.sin(t), 0.3 * t * t] + 0.02 * rng.normal(size=(t.size, 2))
+    res = track(SMALL, x, DT)
+    s = Tracker(SMALL, dt=DT)
+    for k, row in enumerate(x):
+        s.update(row)
+        sd = s.std
+        assert np.array_equal(sd[1], res.dx_std[k]) and np.array_equal(sd[0], res.x_std[k])
+
+
+@pytest.mark.parametrize("kind", ["clean", "noise", "outliers", "irregular"])
+def test_bank_kernel_matches_the_naive_twin(kind):
+    rng = np.random.default_rng(21)
+    n = 700
+    t = DT * np.arange(n)
+    x = 3.0 * np.sin(0.5 * t) + (0.5 * t > 1.5) * 2.0
+    if kind in ("noise", "outliers"):
+        x = x + 0.05 * rng.normal(size=n)
+    if kind == "outliers":
+        x[rng.integers(50, n, 8)] += 5.0
+    if kind == "irregular":
+        t = np.cumsum(DT * rng.uniform(0.5, 1.5, n))
+        x = 3.0 * np.sin(0.5 * t)
+    est = TrackingGenerator(SMALL, dt=DT)
+    res = est.run(t, x)
+    d = est.design
+    tab = d.bank_table()
+    opts = dict(gate=5.0, k_accept=1, c_clip=3.0, t_ewma=1.5, n_warm=20, beta=est.params()[_beta_slot()],
+                floor=1e-12, c_omega=4.0, hk=1.0, b1=0.5, b2=0.7, order=3, t_forget=bank.FORGET_TIME,
+                bank=[list(r) for r in tab])
+    ax = naive.Axis(x[0], x[0], 0.0, 0.0, (-5.0, 5.0, 3.0, 4.0), (d.step, d.snap_intensity, -1.0), opts)
+    rows, sds = [(x[0], 0.0, 0.0, 0.0)], [ax.std]
+    for k in range(1, n):
+        rows.append(ax.update(x[k], t[k] - t[k - 1]))
+        sds.append(ax.std)
+    rows, sds = np.array(rows), np.array(sds)
+    assert np.allclose(rows[:, 0], res.x[:, 0], rtol=0, atol=1e-8)
+    assert np.allclose(rows[:, 1], res.dx[:, 0], rtol=0, atol=1e-8)
+    assert np.allclose(rows[:, 2], res.ddx[:, 0], rtol=0, atol=1e-7)
+    assert np.allclose(sds[:, 1], res.dx_std[:, 0], rtol=1e-7, atol=1e-9)
+
+
+def _beta_slot() -> int:
+    from refshaper.methods.tracker import _tracker_layout as lay
+    return lay.PARAMS.offset("BETA")
