@@ -4,7 +4,6 @@ faces agree on it, and the kernel matches the naive twin."""
 
 from __future__ import annotations
 
-import math
 
 import numpy as np
 import pytest
