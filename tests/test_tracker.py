@@ -204,7 +204,7 @@ def test_kernel_matches_the_naive_twin(kind):
     if kind == "irregular":
         t = np.cumsum(DT * rng.uniform(0.5, 1.5, n))
         x = 3.0 * np.sin(0.5 * t)
-    est = TrackingGenerator(SMALL, dt=DT)
+    est = TrackingGenerator(SMALL, dt=DT, predictor="fading")  # 0.2's predictor (the bank: test_tracker_bank.py)
     res = est.run(t, x)
     d = est.design
     opts = dict(gate=5.0, k_accept=1, c_clip=3.0, t_ewma=1.5, n_warm=20, beta=est.params()[L.BETA], floor=1e-12,
@@ -384,8 +384,14 @@ def test_order_is_threaded_through_every_face_and_validated():
     rows = np.array([s.update([xk]).x for xk in x])
     assert np.array_equal(rows, batch.x) and s.design.order == 3 and s.design.bandwidth_ratio == 2.0
     assert not np.array_equal(batch.x, track(SMALL, x, DT, order=4, bandwidth_ratio=2.0).x)
-    for bad in (2, 5, 3.0, "3", True, None):
+    for bad in (2, 5, 3.0, "3", True):
         with pytest.raises(InputError, match="order must be 3 or 4"):
             design(SMALL, DT, order=bad)
+    assert design(SMALL, DT).predictor == "bank" and design(SMALL, DT, order=None).order == 3  # the default
+    assert design(SMALL, DT, order=4).predictor == "fading"  # an order alone is 0.2's predictor of that order
+    with pytest.raises(InputError, match="needs predictor='fading'"):
+        design(SMALL, DT, order=4, predictor="bank")
+    with pytest.raises(InputError, match="predictor must be 'bank'"):
+        Tracker(SMALL, dt=DT, predictor="kalman")
     with pytest.raises(InputError, match="order must be 3 or 4"):
         Tracker(SMALL, dt=DT, order=5)

@@ -116,7 +116,8 @@ SEARCH_SPACES: dict[str, tuple[Param, ...]] = {
                 Param("noise_std", "log", lambda sc: 1e-4 * _vmax(sc), lambda sc: 0.3 * _vmax(sc)),
                 Param("snap_scale", "log", _c(1e-9), _c(1.0)),
                 Param("bandwidth_ratio", "log", _c(0.3), _c(10.0)),
-                Param("order", "choice", options=(3, 4))),
+                Param("predictor", "choice", options=("bank", "fading")),
+                Param("order", "choice", options=(3, 4))),  # the fading predictor's (the bank's is 3)
     "sqrt_shaper": (Param("feedforward", "choice", options=(True, False)),
                     Param("ff_time_constant", "log", _c(0.01), _c(2.0))),
     "hgo": (Param("bandwidth", "log", _c(0.2), _c(50.0)),),
@@ -135,7 +136,8 @@ SEARCH_SPACES: dict[str, tuple[Param, ...]] = {
 DEFAULTS: dict[str, Callable[[Scenario], dict]] = {
     "generator": lambda sc: {"auto": True, "hold": "linear"},
     "generator_any": lambda sc: {"auto": True, "hold": "linear"},
-    "tracker": lambda sc: {"noise": "auto", "snap_scale": 1.0, "bandwidth_ratio": 1.0, "order": PREDICTOR_ORDER},
+    "tracker": lambda sc: {"noise": "auto", "snap_scale": 1.0, "bandwidth_ratio": 1.0, "predictor": "bank",
+                           "order": PREDICTOR_ORDER},
     "sqrt_shaper": lambda sc: {"feedforward": True, "ff_time_constant": 0.1},
     "hgo": lambda sc: {"bandwidth": 5.0},
     "levant": lambda sc: {"lipschitz": 1.0, "discretisation": "implicit"},
@@ -178,10 +180,11 @@ def make_estimator(method: str, params: dict, sc: Scenario) -> Estimator:
     if method == "tracker":
         noise: NoiseStd = "auto" if params.get("noise", "auto") == "auto" else params["noise_std"]
         assert sc.limits is not None  # Scenario.__post_init__ fills it in
-        order = params.get("order", PREDICTOR_ORDER)
-        q = design(sc.limits, dt, order=order).snap_intensity * params.get("snap_scale", 1.0)  # its intensity, scaled
+        predictor = params.get("predictor", "bank")
+        order = None if predictor == "bank" else params.get("order", PREDICTOR_ORDER)  # the bank's order is 3
+        q = design(sc.limits, dt, order=order, predictor=predictor).snap_intensity * params.get("snap_scale", 1.0)
         return TrackingGenerator(sc.limits, dt=dt, noise_std=noise, snap_intensity=q,
-                                 bandwidth_ratio=params.get("bandwidth_ratio", 1.0), order=order)
+                                 bandwidth_ratio=params.get("bandwidth_ratio", 1.0), order=order, predictor=predictor)
     if method == "sqrt_shaper":
         v_lo, v_hi, acc, jerk = _axis_limits(sc)
         return SqrtShaper(v_max=v_hi, v_min=v_lo, a_max=acc, j_max=jerk,
