@@ -80,8 +80,8 @@
 #define RS_TRK_C_DTT 106
 #define RS_TRK_C_MM 107
 #define RS_TRK_KW 108
-#define RS_TRK_N_STATE 198
-#define RS_TRK_N_PARAMS 229
+#define RS_TRK_N_STATE 194
+#define RS_TRK_N_PARAMS 219
 #define RS_TRK_PAR_HMAX 0
 #define RS_TRK_PAR_NOISE 1
 #define RS_TRK_PAR_Q 2

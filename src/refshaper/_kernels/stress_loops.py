@@ -69,7 +69,8 @@ def draw_input(kind: int, n: int, scale: float, dt: float, x, iv) -> None:
 def stress_tracker(seeds, kinds, limits, dts, steps, qs, orders, p_base, n: int, worst) -> None:
     """Run ``len(seeds)`` tracker runs of ``n`` samples on one axis: run ``r`` has limits ``limits[r]`` = (v_lo, v_hi,
     a_max, j_max), sample period ``dts[r]``, largest step ``steps[r]``, predictor order ``orders[r]`` (3 or 4) and its
-    intensity ``qs[r]``.
+    intensity ``qs[r]``; even runs use the bank predictor (the default design's table, ``p_base``), odd runs the
+    fading gains.
     ``worst[r]`` receives the largest ``v / v_hi`` (or ``v / v_lo``), ``|a| / a_max``, ``|j| / j_max`` at every step."""
     for r in prange(seeds.shape[0]):
         np.random.seed(seeds[r])
@@ -80,6 +81,7 @@ def stress_tracker(seeds, kinds, limits, dts, steps, qs, orders, p_base, n: int,
         p[trl.HMAX] = steps[r]
         p[trl.Q] = qs[r]
         p[trl.ORDER] = orders[r]
+        p[trl.BANK] = 1.0 if r % 2 == 0 else 0.0  # the bank (the default, its table p_base's) or the fading gains
         state = np.zeros((trl.N_STATE, 1))
         state[trl.P, 0] = x[0]
         state[trl.V, 0] = np.random.uniform(limits[r, 0], limits[r, 1])  # any initial speed within the limits

@@ -12,7 +12,7 @@ from __future__ import annotations
 from ..._kernels.layout import Declaration
 
 NBUF = 24  #: samples the start-up buffer holds (``NWARM`` <= NBUF)
-NB = 21  #: members of the predictor's bank (:mod:`.bank`): the dead-beat limit and 20 Kalman filters
+NB = 20  #: members of the predictor's bank (:mod:`.bank`): 20 steady Kalman filters
 NBC = 10  #: parameter columns of a member: log omega, g0, g1, g2, 1/S, log(S)/2, px, pv, pa, S (:mod:`.bank`)
 
 _s = Declaration("tracker state")

@@ -24,7 +24,7 @@ from ._tracker_layout import NB, NBC
 
 __all__ = ["BANK_SIZE", "BANK_RATIO", "FORGET_TIME", "COLUMNS", "member", "omega_max", "table"]
 
-BANK_SIZE = NB                 # members (the kernel's layout holds this many): the dead-beat limit, then 20 filters
+BANK_SIZE = NB                 # members (the kernel's layout holds this many)
 BANK_RATIO = math.sqrt(2.0)    # neighbouring bandwidths; 20 filters span a factor 2^9.5 = 724
 FORGET_TIME = 1.5              # s, the likelihoods' memory: the noise estimate's (predictor.NOISE_TIME)
 #: The columns of a member's row in the kernel's parameters (``p[BT + NBC i + c]``).
@@ -75,18 +75,10 @@ def omega_max(jerk_over_accel: float, dt: float, c_omega: float) -> float:
     return min(c_omega * jerk_over_accel, 1.0 / dt)
 
 
-#: Member 0, the dead-beat limit (``rho = 0``, 0.2's predictor on clean data): the parabola through the last three
-#: samples, gains ``(1, 3/2, 1)``; under white noise its innovation variance is ``20 R`` (a third difference) and its
-#: estimates' variances ``R``, ``6.5 R / dt^2``, ``6 R / dt^4``. It is what a clean signal needs (a steady filter of
-#: finite bandwidth lags any jerk by ``|jerk| / omega^3``, far beyond the noise of a clean record, and its gate would
-#: reject sample after sample); on noisy samples its ``20 R`` loses the likelihood to the filters that fit.
-DEAD_BEAT = (0.0, 1.0, 1.5, 1.0, 1.0 / 20.0, 0.5 * math.log(20.0), 1.0, 6.5, 6.0, 20.0)
-
-
 @lru_cache(maxsize=64)
 def _rows(w_max_dt: float) -> tuple[tuple[float, ...], ...]:
-    rows = [DEAD_BEAT]
-    for i in range(BANK_SIZE - 1):
+    rows = []
+    for i in range(BANK_SIZE):
         wdt = w_max_dt / BANK_RATIO ** i
         g0, g1, g2, s, px, pv, pa = member(wdt)
         rows.append((math.log(wdt), g0, g1, g2, 1.0 / s, 0.5 * math.log(s), px, pv, pa, s))
@@ -94,9 +86,9 @@ def _rows(w_max_dt: float) -> tuple[tuple[float, ...], ...]:
 
 
 def table(w_max: float, dt: float) -> NDArray[np.float64]:
-    """The members' rows (:data:`COLUMNS`) at the nominal period ``dt``, shape ``(BANK_SIZE, NBC)``: member 0 the
-    dead-beat limit (its ``omega`` reported as ``1 / dt``), then the filters at ``w_max / BANK_RATIO^i``; ``log omega``
-    with omega in rad/s, the variances over ``R`` in m^2, (m/s)^2, (m/s^2)^2."""
+    """The members' rows (:data:`COLUMNS`) at the nominal period ``dt``, shape ``(BANK_SIZE, NBC)``: the filters at
+    ``w_max / BANK_RATIO^i``; ``log omega`` with omega in rad/s, the variances over ``R`` in m^2, (m/s)^2,
+    (m/s^2)^2."""
     t = np.array(_rows(float(w_max * dt)))
     t[:, 0] -= math.log(dt)
     t[:, 7] /= dt * dt
