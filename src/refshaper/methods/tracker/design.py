@@ -127,7 +127,7 @@ def design(limits: Limits, dt: float, *, noise_std: NoiseStd = "auto", step: flo
             else noise_std
         if not isinstance(noise_std, float) or not (math.isfinite(noise_std) and noise_std >= 0.0):
             raise InputError(f"noise_std must be a number >= 0 (m) or 'auto', got {noise_std!r}")
-    predictor, order = check_predictor(predictor, order)
+    chosen, order = check_predictor(predictor, order)
     a_over_j, j3_over_a = _tightest(limits)
     omega = BANDWIDTH_PER_JERK_TIME / a_over_j
     h_ok = STEP_BANDWIDTH / (3.0 * omega)
@@ -148,4 +148,4 @@ def design(limits: Limits, dt: float, *, noise_std: NoiseStd = "auto", step: flo
     else:  # J A = (J^3 / A) (A / J)^2
         q = JERK_SCALE * j3_over_a * a_over_j * a_over_j
     return TrackerDesign(limits, dt, h, omega, q, noise_std, positive_finite("bandwidth_ratio", bandwidth_ratio),
-                         order, predictor)
+                         order, chosen)

@@ -48,7 +48,7 @@ def check_order(order) -> int:
     return int(order)
 
 
-def check_predictor(predictor, order) -> tuple[str, int]:
+def check_predictor(predictor, order) -> tuple[Predictor, int]:
     """The predictor and its order: ``"bank"`` (order 3, its members' model) or ``"fading"`` (order 3 or 4, default
     4); ``predictor=None`` is the bank unless an ``order`` is given (then 0.2's fading predictor of that order, as
     0.2 read ``order``); a one-line :class:`InputError` otherwise."""
@@ -61,5 +61,5 @@ def check_predictor(predictor, order) -> tuple[str, int]:
         if order is not None and check_order(order) != BANK_ORDER:
             raise InputError(f"order {order!r} needs predictor='fading': the bank's filters are of order 3 "
                              "(position, velocity, acceleration)")
-        return predictor, BANK_ORDER
-    return predictor, PREDICTOR_ORDER if order is None else check_order(order)
+        return "bank", BANK_ORDER
+    return "fading", PREDICTOR_ORDER if order is None else check_order(order)
