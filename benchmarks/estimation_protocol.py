@@ -44,7 +44,7 @@ from pathlib import Path
 import numpy as np
 
 import refshaper as rs
-from refshaper._markdown import replace_block
+from refshaper.output.markdown import replace_block
 from refshaper.limits import LIMIT_RTOL
 
 ROOT = Path(__file__).resolve().parents[1]
