@@ -54,6 +54,7 @@ NOISE_STD = 0.1
 T_SCORE = 0.5
 SIGNALS = ("sine", "triangle", "pop_dyn", "linear_autonomous", "pi_cruise_control", "lorenz_x")
 LAGS = (0.0, 0.02, 0.05, 0.1, 0.2)
+PREDICTOR_KW: dict = {"predictor": "bank"}  # the tracker measured: the bank (--predictor)
 
 
 # ------------------------------------------------------------------------------------------- the signals
@@ -200,7 +201,7 @@ def tracker_supports_lag() -> bool:
 def run_tracker(lim: rs.Limits, y: np.ndarray, lag: float):
     """The tracker's default; (t, x, dx, max ratio of v, a, jerk to their limits)."""
     kw = {"lag": lag} if lag > 0 else {}
-    r = rs.track(lim, y, DT, **kw)
+    r = rs.track(lim, y, DT, **PREDICTOR_KW, **kw)
     ratio = max(float(np.abs(r.dx).max()) / lim.v_max, float(np.abs(r.ddx).max()) / lim.accel_max,
                 float(np.abs(r.dddx).max()) / lim.jerk_max)
     sd = getattr(r, "dx_std", None)

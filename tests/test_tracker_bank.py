@@ -62,7 +62,7 @@ def test_the_bank_learns_the_targets_agility():
     for q in (1e-2, 1e3):
         x, _ = _ca_target(q, 3000, 1)
         y = x + 0.01 * np.random.default_rng(2).normal(size=x.size)
-        res = track(lim, y, DT)
+        res = track(lim, y, DT, predictor="bank")
         truth = (q / (1e-4 * DT)) ** (1.0 / 6.0)
         got = float(np.median(res.info["predictor_bandwidth"][1000:, 0]))
         assert truth / 1.6 < got < truth * 1.6, (q, truth, got)
@@ -75,7 +75,7 @@ def test_the_uncertainty_is_calibrated_on_a_target_of_the_model():
     for seed in range(3):
         x, v = _ca_target(1.0, 2000, seed)
         y = x + 0.01 * np.random.default_rng(seed + 10).normal(size=x.size)
-        res = track(lim, y, DT)
+        res = track(lim, y, DT, predictor="bank")
         k = slice(300, None)
         est = res.info["predictor_estimate"]["dx"]
         cover.append(np.mean(np.abs(est[k, 0] - v[k]) <= 2.0 * res.dx_std[k, 0]))
@@ -87,8 +87,8 @@ def test_batch_and_stream_agree_on_the_estimate_and_its_uncertainty():
     t = np.arange(0.0, 6.0, DT)
     rng = np.random.default_rng(3)
     x = np.c_[np.sin(t), 0.3 * t * t] + 0.02 * rng.normal(size=(t.size, 2))
-    res = track(SMALL, x, DT)
-    s = Tracker(SMALL, dt=DT)
+    res = track(SMALL, x, DT, predictor="bank")
+    s = Tracker(SMALL, dt=DT, predictor="bank")
     for k, row in enumerate(x):
         s.update(row)
         sd = s.std
@@ -108,7 +108,7 @@ def test_bank_kernel_matches_the_naive_twin(kind):
     if kind == "irregular":
         t = np.cumsum(DT * rng.uniform(0.5, 1.5, n))
         x = 3.0 * np.sin(0.5 * t)
-    est = TrackingGenerator(SMALL, dt=DT)
+    est = TrackingGenerator(SMALL, dt=DT, predictor="bank")
     res = est.run(t, x)
     d = est.design
     tab = d.bank_table()

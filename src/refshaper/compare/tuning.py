@@ -134,7 +134,7 @@ SEARCH_SPACES: dict[str, tuple[Param, ...]] = {
 DEFAULTS: dict[str, Callable[[Scenario], dict]] = {
     "generator": lambda sc: {"auto": True, "hold": "linear"},
     "generator_any": lambda sc: {"auto": True, "hold": "linear"},
-    "tracker": lambda sc: {"noise": "auto", "snap_scale": 1.0, "bandwidth_ratio": 1.0, "predictor": "bank",
+    "tracker": lambda sc: {"noise": "auto", "snap_scale": 1.0, "bandwidth_ratio": 1.0, "predictor": "fading",
                            "order": PREDICTOR_ORDER},
     "sqrt_shaper": lambda sc: {"feedforward": True, "ff_time_constant": 0.1},
     "hgo": lambda sc: {"bandwidth": 5.0},

@@ -205,7 +205,7 @@ def _noise(st, j: int, y: float, dt: float, p) -> bool:
     if n == 0:  # the first sample: the level, the velocity prior of the initial state
         st[XR, j], st[XV, j], st[XA, j], st[XJ, j] = y, st[V0, j], 0.0, 0.0
         _kf_prior(st, j, R, order)
-        kalman_std(st, j)
+        kalman_std(st, j, p)
         st[BUF, j] = y
         return False
     nw = int(p[NWARM])
@@ -216,7 +216,7 @@ def _noise(st, j: int, y: float, dt: float, p) -> bool:
             st[XR, j] = y
             return False
         _replay(st, j, n, R, q, order)
-        kalman_std(st, j)
+        kalman_std(st, j, p)
         return False
     return True
 
@@ -256,7 +256,7 @@ def _correct(st, j: int, y: float, dt: float, p) -> None:
                 if bank and fade:  # every member keeps its prediction
                     bank_correct(st, j, y, dt, p, R, True)
                 elif not fade:
-                    kalman_std(st, j)  # the predicted covariance's
+                    kalman_std(st, j, p)  # the predicted covariance's
                 return
             st[NRESET, j] += 1.0  # the second rejection in a row: a real step, re-acquire
             st[REJ, j] = 0.0
@@ -282,7 +282,7 @@ def _correct(st, j: int, y: float, dt: float, p) -> None:
             st[XA, j] += g2 * nu / (dt * dt)
     else:
         k0 = _kf_correct(st, j, nu, R)
-        kalman_std(st, j)
+        kalman_std(st, j, p)
         st[NKF, j] += 1.0
         g0 = 1.0 - rho ** 4 if order == 4 else 1.0 - rho ** 3
         if k0 <= g0 and st[NKF, j] >= order and (not auto or st[ND3, j] >= nw):

@@ -62,8 +62,8 @@ class TrackerDesign:
     snap_intensity: float
     noise_std: NoiseStd
     bandwidth_ratio: float = 1.0
-    order: int = 3
-    predictor: Predictor = "bank"
+    order: int = 4
+    predictor: Predictor = "fading"
 
     def __post_init__(self) -> None:
         check_predictor(self.predictor, self.order)
@@ -80,7 +80,8 @@ class TrackerDesign:
             gate=GATE_SIGMAS, kacc=ACCEPT_AFTER, cclip=NOISE_CLIP, tewma=NOISE_TIME, nwarm=WARMUP_SAMPLES,
             beta=_BETA, sigfloor=SIGMA_FLOOR, comega=BANDWIDTH_PER_JERK_TIME, hk=STEP_BANDWIDTH,
             b1=BRAKING_FRACTIONS[0], b2=BRAKING_FRACTIONS[1], ff=1.0, ce=self.bandwidth_ratio, order=self.order,
-            bank=1.0 if self.predictor == "bank" else 0.0, iforget=1.0 / bank.FORGET_TIME,
+            bank=1.0 if self.predictor == "bank" else 0.0,
+            iforget=1.0 / bank.FORGET_TIME if self.predictor == "bank" else 0.0,
             bank_table=self.bank_table() if self.predictor == "bank" else np.zeros(NB * NBC))
         return p
 

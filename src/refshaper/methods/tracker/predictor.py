@@ -5,10 +5,10 @@ The predictor (kernel :mod:`._predictor_kernel`) estimates the target's position
 estimate 0), with the noise given or estimated online from third differences; an innovation gate rejects outliers.
 Its bandwidth ``omega_e = (q / (R dt))^(1 / (2 order))`` follows the noise. ``docs/tracker.md``, section 4.
 
-Two predictors share the start-up, the noise estimate and the gate: ``"bank"`` (the default since 0.3: after the
-start-up, a bank of steady white-jerk Kalman filters over log-spaced bandwidths mixed by their innovation
-likelihood, :mod:`.bank`: it learns the target's agility and reports its uncertainty) and ``"fading"`` (0.2's
-fading-memory gains at the bandwidth the limits and the noise set, order 3 or 4).
+Two predictors share the start-up, the noise estimate and the gate: ``"bank"`` (after the start-up, a bank of
+steady white-jerk Kalman filters over log-spaced bandwidths mixed by their innovation likelihood, :mod:`.bank`: it
+learns the target's agility and reports its uncertainty) and ``"fading"`` (0.2's fading-memory gains at the
+bandwidth the limits and the noise set, order 3 or 4; still the default, which the C core mirrors bit for bit).
 """
 
 from __future__ import annotations
@@ -26,7 +26,7 @@ NoiseStd = float | Literal["auto"]
 Predictor = Literal["bank", "fading"]
 
 PREDICTORS = ("bank", "fading")
-PREDICTOR = "bank"              # the default predictor (docs/tracker.md, section 4)
+PREDICTOR = "fading"            # the default predictor (docs/tracker.md, section 4): 0.2's until the C core has the bank
 
 SNAP_SCALE = 3e-3               # white-snap intensity of the order-4 predictor: q = 3e-3 J^3 / A
 JERK_SCALE = SNAP_SCALE / 16.0  # white-jerk intensity of the order-3 predictor: q = JERK_SCALE J A (the same omega_e
@@ -50,10 +50,12 @@ def check_order(order) -> int:
 
 def check_predictor(predictor, order) -> tuple[Predictor, int]:
     """The predictor and its order: ``"bank"`` (order 3, its members' model) or ``"fading"`` (order 3 or 4, default
-    4); ``predictor=None`` is the bank unless an ``order`` is given (then 0.2's fading predictor of that order, as
-    0.2 read ``order``); a one-line :class:`InputError` otherwise."""
+    4); ``predictor=None`` is :data:`PREDICTOR` unless an ``order`` is given (then 0.2's fading predictor of that
+    order, as 0.2 read ``order``); a one-line :class:`InputError` otherwise."""
     if predictor is None:
         predictor = PREDICTOR if order is None else "fading"
+    if predictor == "fading" and order is None:
+        order = PREDICTOR_ORDER
     if predictor not in PREDICTORS:
         raise InputError(f"predictor must be 'bank' (the default: Kalman filters that learn the target's agility) or "
                          f"'fading' (0.2's fading-memory gains), got {predictor!r}")
