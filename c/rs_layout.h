@@ -30,7 +30,7 @@
 #define RS_GEN_DEFAULT_STEP_EULER 0.0001
 #define RS_GEN_DEFAULT_STEP_RK4 0.001
 
-/* the tracking generator: state rows and parameter slots (its kernel module) */
+/* the tracking generator: state rows and parameter slots (its layout), the start-up buffer's length */
 #define RS_TRK_P 0
 #define RS_TRK_V 1
 #define RS_TRK_A 2
@@ -59,7 +59,6 @@
 #define RS_TRK_NSEEN 25
 #define RS_TRK_V0 26
 #define RS_TRK_PK 27
-#define RS_TRK_NBUF 24
 #define RS_TRK_BUF 43
 #define RS_TRK_BUFI 67
 #define RS_TRK_NFILT 91
@@ -80,7 +79,15 @@
 #define RS_TRK_C_DTT 106
 #define RS_TRK_C_MM 107
 #define RS_TRK_KW 108
+#define RS_TRK_BX 109
+#define RS_TRK_BL 169
+#define RS_TRK_XSD 189
+#define RS_TRK_VSD 190
+#define RS_TRK_ASD 191
+#define RS_TRK_SMIX 192
+#define RS_TRK_WMIX 193
 #define RS_TRK_N_STATE 194
+#define RS_TRK_NBUF 24
 #define RS_TRK_N_PARAMS 219
 #define RS_TRK_PAR_HMAX 0
 #define RS_TRK_PAR_NOISE 1
@@ -99,6 +106,9 @@
 #define RS_TRK_PAR_FF 14
 #define RS_TRK_PAR_CE 15
 #define RS_TRK_PAR_ORDER 16
+#define RS_TRK_PAR_BANK 17
+#define RS_TRK_PAR_IFORGET 18
+#define RS_TRK_PAR_BT 19
 #define RS_TRK_EPS 2.220446049250313e-16
 #define RS_TRK_AUTH_FLOOR 0.1
 #define RS_TRK_ORDER3_JERK_SHARE 0.5
@@ -112,10 +122,10 @@
 #define RS_TRK_JERK_SCALE 0.0001875
 #define RS_TRK_PREDICTOR_ORDER 4
 #define RS_TRK_GATE_SIGMAS 5.0
-#define RS_TRK_ACCEPT_AFTER 1.0
+#define RS_TRK_ACCEPT_AFTER 1
 #define RS_TRK_NOISE_CLIP 3.0
 #define RS_TRK_NOISE_TIME 1.5
-#define RS_TRK_WARMUP_SAMPLES 20.0
+#define RS_TRK_WARMUP_SAMPLES 20
 #define RS_TRK_BETA 0.9946287364000004
 #define RS_TRK_SIGMA_FLOOR 1e-12
 
