@@ -20,7 +20,7 @@ Opponents, each given the true noise variance 0.01:
 * with a lag ``L``: the **fixed-lag Kalman smoother** of the same models (the Rauch-Tung-Striebel smoother over the
   data up to ``t_k + L``, evaluated at ``t_k``), its ``q`` tuned on the truth at that lag.
 
-The tracker: ``refshaper.track(limits, noisy, dt)`` with its defaults (and ``lag=`` when it has one); its row k is
+The tracker: ``refshaper.track(limits, noisy, dt, predictor="bank")``, nothing tuned (and ``lag=`` when it has one); its row k is
 compared with the truth at the row's own time (``Series.t``). Where the Series carries ``dx_std`` (the predictor's
 uncertainty) the table gives the fraction of the truth within +-2 sd of the output's dx and of the predictor's own
 estimate (``info["predictor_estimate"]``), and that estimate's dx RMSE. Scores: dx RMSE (and x RMSE) against the truth over
