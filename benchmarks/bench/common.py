@@ -39,7 +39,7 @@ SECTIONS = ("single", "batch", "stream", "mc", "start", "base")
 CFLAGS = ["-O3", "-march=native", "-ffp-contract=off", "-shared", "-fPIC"]
 
 
-#: The targets of the speed issue ("Speed at the machine's limit") and, for the closed loop and the batch, of the
+#: The targets of issue 13 ("Speed at the machine's limit") and, for the closed loop and the batch, of the
 #: kernel issue before it. Ratios are "at most" unless listed in AT_LEAST.
 TARGETS = {
     "generate_vs_c": 1.2,  # refshaper.generate on exp2's polyline / the C loop stepping the three axes together
