@@ -8,7 +8,7 @@ import numpy as np
 
 import numba
 import refshaper
-from refshaper.batch import generate_many
+from refshaper.methods.generator.generator_batch import generate_many
 
 from .c_loops import c_gen_state, c_plan, ptr
 from .common import alternate, judged
@@ -56,7 +56,7 @@ def bench_batch(so, quick):
 
 
 def report_batch(batch, capacity) -> list[str]:
-    L = ["## Batch: many independent channels (`refshaper.batch.generate_many`)", "",
+    L = ["## Batch: many independent channels (`refshaper.methods.generator.generator_batch.generate_many`)", "",
          "ns per channel-step (wall); 100 Euler steps of 1e-4 s per sample, the sample held over them (zero-order "
          "hold); the C loop is the same sample-major loop on one core.", "",
          "| channels | samples | C loop, 1 core | numba, 1 thread | numba, 2 threads | numba 1 thread / C | speed-up 1 -> 2 | cores the 2-thread run got (CPU/wall) |",
