@@ -14,8 +14,9 @@ from __future__ import annotations
 import numpy as np
 
 from refshaper._kernels import step_observer as so
-from refshaper._kernels import sigmoid_generator as G
-from refshaper.estimator import forward_fill, intervals_of
+from refshaper.methods.generator import _generator_kernel as G
+from refshaper.contract.estimator import intervals_of
+from refshaper.contract.nan_policy import forward_fill
 from refshaper.limits import LIMIT_RTOL
 from refshaper.methods.tracker import _tracker_kernel as K
 from refshaper.methods.tracker import _tracker_layout as L
@@ -56,7 +57,7 @@ def generator_run(gains, step, t, x):
     """The paper's generator (Euler, linear hold: ``SigmoidGenerator(gains, step=step, nan_policy="hold")``) over
     ``(t, x)`` through its kernel's checking path, non-finite samples held as that policy holds them. Returns
     ``(out, obs)`` as :func:`tracker_run`."""
-    from refshaper.generator import _SigmoidCore  # the batch core of SigmoidGenerator (its kernel face)
+    from refshaper.methods.generator.generator import _SigmoidCore  # the batch core of SigmoidGenerator (its kernel face)
 
     est = _SigmoidCore(gains, step=step)
     t = np.asarray(t, dtype=np.float64)

@@ -25,9 +25,10 @@ NOT_FILES = {
     "examples/NAME.py": "a pattern (any example script)",
     "tests/test_x.py": "a pattern (this module's docstring)",
     "docs/x.md": "a pattern (this module's docstring)",
-    "src/refshaper/_kernels/alpha_beta_filter.py": "the worked example of adding a method (docs/architecture.md): "
-                                                   "files tests/test_architecture_example.py writes into a copy",
-    "src/refshaper/baselines/alpha_beta.py": "the same worked example",
+    "src/refshaper/methods/baselines/_alpha_beta_kernel.py": "the worked example of adding a method "
+                                                             "(docs/architecture.md): files "
+                                                             "tests/test_architecture_example.py writes into a copy",
+    "src/refshaper/methods/baselines/alpha_beta.py": "the same worked example",
 }
 CITED = re.compile(r"(?<![\w./-])((?:tests|benchmarks|docs|examples|c|src/refshaper|\.ci)/[\w./-]*\w"
                    r"\.(?:py|md|c|h|toml|json|csv|txt|sh))(?![\w])")

@@ -27,8 +27,8 @@ from numpy.typing import ArrayLike, NDArray
 from ._optional import import_optional
 from ._validation import positive_finite, vector
 from .errors import InputError
-from .filters import FirstOrderLowPass
-from .generator import DEFAULT_X2_0, SigmoidGenerator
+from .methods.lowpass.filters import FirstOrderLowPass
+from .methods.generator.generator import DEFAULT_X2_0, SigmoidGenerator
 from .methods.tracker import TrackingGenerator
 
 __all__ = ["as_iosystem", "initial_state"]
@@ -111,7 +111,7 @@ def _discrete(core, n: int, dt: float):
         rows = [i for i in range(3) if core.outputs[i]]
         return state[rows].reshape(-1)
 
-    labels = getattr(kernel, "STATE_NAMES", None) or [f"s{i}" for i in range(kernel.N_STATE)]
+    labels = kernel.STATE.names  # the rows' labels, declared once with the layout
     states = [f"{row}[{j}]" for row in labels for j in range(n)] + ["started"]
     outputs = [f"{q}[{j}]" for i, q in enumerate(("x", "dx", "ddx")) if core.outputs[i] for j in range(n)]
     return upd, out, states, outputs

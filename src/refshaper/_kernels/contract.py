@@ -19,7 +19,7 @@ BUF_DT, BUF_NP, BUF_P = 0, 1, 2
 #: The one signature of every kernel's ``stream(buf, sample, out)``: float64 C-contiguous buffer and sample, a
 #: float64 C-contiguous (3, n_axes) output. Locked to it (:func:`lock_stream`), a stream refuses anything else with
 #: a ``TypeError`` instead of compiling a new version, so that the streaming faces can call it without checking
-#: types in Python first (:meth:`refshaper.estimator.KernelStream.update_into`).
+#: types in Python first (:meth:`refshaper.contract.KernelStream.update_into`).
 STREAM_SIGNATURE = "boolean(float64[::1], float64[::1], float64[:, ::1])"
 
 
@@ -58,6 +58,18 @@ def all_finite(y) -> bool:
         if not math.isfinite(y[j]):
             return False
     return True
+
+
+@njit(cache=True, inline="always", _nrt=False)
+def start_at_rest(state, y) -> None:
+    """The ``init`` of a method that starts at the first sample ``y``, at rest: row 0 takes the sample, the rows
+    between are zero (its derivative estimates and working rows), the last row (its ``HELD``) holds the sample."""
+    last = state.shape[0] - 1
+    for j in range(state.shape[1]):
+        state[0, j] = y[j]
+        for i in range(1, last):
+            state[i, j] = 0.0
+        state[last, j] = y[j]
 
 
 @njit(cache=True, inline="always", _nrt=False)

@@ -2,7 +2,7 @@
 
 A guarantee stated "at every integration step (and between steps)" (``docs/reliability.md``, section 1) is checked
 where it is stated: the kernels that carry one (the tracker's :func:`refshaper.methods.tracker._law_kernel.integrate`,
-the paper's generator's :func:`refshaper._kernels.sigmoid_generator.step`) take an optional ``obs`` array and call
+the paper's generator's :func:`refshaper.methods.generator._generator_kernel.step`) take an optional ``obs`` array and call
 the functions below after each sub-step. With ``obs`` omitted or ``None`` they compile to nothing (numba types the
 argument as ``none`` / ``omitted`` and the overload below returns an empty body), so the production specialisation is
 the same machine code as without an observer and its numbers are the same bit for bit; with an array, the *same*

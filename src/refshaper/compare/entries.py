@@ -27,7 +27,7 @@ from .. import methods as _registry
 from ..errors import InputError
 
 if TYPE_CHECKING:
-    from ..estimator import Estimator
+    from ..contract import Estimator
 
 __all__ = ["Entry", "ENTRIES", "EXCLUDED", "METHODS", "OURS", "entry", "estimator_class"]
 

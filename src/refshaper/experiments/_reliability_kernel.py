@@ -20,8 +20,8 @@ import math
 import numpy as np
 from numba import njit, prange
 
-from .._kernels import sigmoid_generator as gen
 from .._kernels import step_observer as so
+from ..methods.generator import _generator_kernel as gen
 from ..methods.tracker import _tracker_kernel as trk
 from ..methods.tracker import _tracker_layout as trl
 from ..methods.tracker._safety_filter_kernel import v_stop
@@ -115,7 +115,8 @@ def stress_tracker(seeds, kinds, limits, n_axes, dts, steps, qs, orders, inits, 
     """Run ``len(seeds)`` tracker runs of ``n`` samples through the checking path of its kernel: run ``r`` has
     ``n_axes[r]`` axes (1, or 3 with limits of their own), axis ``i`` the limits ``limits[r, i]`` = (v_lo, v_hi,
     a_max, j_max), sample period ``dts[r]``, largest step ``steps[r]``, predictor order ``orders[r]`` (3 or 4) and its
-    intensity ``qs[r]``, initial state of class ``inits[r]`` (:func:`_initial_state`), NaN bursts as NaN.
+    intensity ``qs[r]``; even runs use the bank predictor (the default design's table, ``p_base``), odd runs the
+    fading gains; initial state of class ``inits[r]`` (:func:`_initial_state`), NaN bursts as NaN.
     ``worst[r]`` receives the columns ``W_*`` over every sub-step of every axis: ``v / v_hi`` or ``v / v_lo`` (with
     the extremum inside each step), ``|a| / a_max``, ``|j| / j_max``, the sub-steps, ``h / HMAX``, and the velocity
     ratio at the samples only."""
@@ -136,6 +137,7 @@ def stress_tracker(seeds, kinds, limits, n_axes, dts, steps, qs, orders, inits, 
         p[trl.HMAX] = steps[r]
         p[trl.Q] = qs[r]
         p[trl.ORDER] = orders[r]
+        p[trl.BANK] = 1.0 if r % 2 == 0 else 0.0  # the bank (the default, its table p_base's) or the fading gains
         state = np.zeros((trl.N_STATE, na))
         for i in range(na):
             vlo, vhi, amax, jmax = limits[r, i, 0], limits[r, i, 1], limits[r, i, 2], limits[r, i, 3]

@@ -22,7 +22,7 @@ AXES = ("L_north", "H_up", "Z_east")
 #: Largest horizontal distance of a waypoint from home accepted as a mission (m); beyond it the file
 #: is refused as absurd (a wrong sign, degrees given as radians, a 0N 0E point taken literally, ...).
 MAX_RANGE_M = 100_000.0
-#: Largest |height| above home accepted (m).
+#: Largest ``|height|`` above home accepted (m).
 MAX_HEIGHT_M = 20_000.0
 #: Two consecutive waypoints closer than this (m) are at the same place: the second is a hold at the first.
 MIN_LEG_M = 0.01
@@ -38,6 +38,8 @@ MAX_LOITER_RADIUS_M = 10_000.0
 class Orbit:
     """A loiter circle flown at a waypoint: about its position, at its altitude, after it is reached.
 
+    Exactly one of ``turns``, ``duration``, ``to_height`` is given.
+
     Parameters
     ----------
     radius : float
@@ -52,8 +54,6 @@ class Orbit:
         Height (m above home) to climb or descend to on the circle (NAV_LOITER_TO_ALT), at the vertical limit.
     item : str or None
         The file item.
-
-    Exactly one of ``turns``, ``duration``, ``to_height`` is given.
     """
 
     radius: float

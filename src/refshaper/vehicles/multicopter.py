@@ -38,7 +38,7 @@ from . import _multicopter_kernel as _kernel
 from .._validation import positive_finite, signal_2d, vector
 from ..constants import GRAVITY
 from ..errors import FlightModeError, InputError
-from ..integrators import check_stable, method_code, substeps
+from ..contract.integrators import check_stable, method_code, substeps
 
 __all__ = ["MulticopterModel", "MulticopterResult", "fly", "PX4_GAINS"]
 

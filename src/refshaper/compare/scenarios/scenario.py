@@ -14,7 +14,7 @@ from pathlib import Path
 
 import numpy as np
 
-from ...bounds import Bounds
+from ...methods.generator.bounds import Bounds
 from ...constants import GRAVITY
 from ...limits import Limits
 
