@@ -20,6 +20,7 @@ from __future__ import annotations
 import importlib
 import inspect
 import re
+import sys
 from functools import cache
 from pathlib import Path
 
@@ -142,10 +143,12 @@ def missing_reference(app, env, node, contnode):
         return contnode  # real, not on the site: plain code
     if _defined_in_example(app, node.get("refdoc", ""), target.lstrip(".~")):
         return contnode
-    if "." not in target.lstrip(".~") and node.get("reftype") in ("meth", "attr", "obj"):
-        suffix = "." + target.lstrip(".~")
-        if any(name.endswith(suffix) for name in env.get_domain("py").objects):
+    if "." not in target.lstrip(".~"):
+        bare = target.lstrip(".~")
+        if any(name.endswith("." + bare) for name in env.get_domain("py").objects):
             return contnode
+        if any(n.startswith("refshaper") and hasattr(m, bare) for n, m in list(sys.modules.items())):
+            return contnode  # a summary table's row names its own module's function: real, context unknown
     return None
 
 

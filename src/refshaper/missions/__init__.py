@@ -1,5 +1,7 @@
 """Real missions in, flyable references out: the mission pipeline, one way.
 
+The stages::
+
     read_input(path)            readers/: one module per format (.plan, QGC WPL, CSV waypoints, timed CSV, ULog)
       -> MissionInput           inputs.py: the one input type (a waypoint Mission or a TimedStream)
       -> plan                   plan/: a mission time-parametrised within the limits (path, corners, S-curve), a

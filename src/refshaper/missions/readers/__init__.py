@@ -1,17 +1,16 @@
 """The mission readers, one module per format, and :func:`read_input`, which picks one by content and returns the
 pipeline's one input type (:class:`refshaper.missions.inputs.MissionInput`).
 
-=====================  ============================================================  ==========================
-module                 format                                                        returns
-=====================  ============================================================  ==========================
-:mod:`.qgc_plan`       QGroundControl ``.plan`` (JSON)                               :class:`Mission`
-:mod:`.wpl`            ``QGC WPL 110`` text (``.waypoints``, ``.txt``)                :class:`Mission`
-:mod:`.csv_waypoints`  CSV waypoints (``x,y,z`` or ``lat,lon,alt``)                  :class:`Mission`
-:mod:`.trajectory_csv` timed CSV (``t`` and ``x,y,z`` or ``lat,lon,alt``)             :class:`Trajectory`
-:mod:`.ulog`           PX4 ULog (``.ulg``)                                           :class:`LogStreams`
-:mod:`.rosbag`         a topic of a ROS bag (ROS 2 directory, ``.mcap``, ``.db3``,     :class:`BagStream`
-                       ROS 1 ``.bag``)
-=====================  ============================================================  ==========================
+======================  ========================================================================  ===================
+module                  format                                                                    returns
+======================  ========================================================================  ===================
+:mod:`.qgc_plan`        QGroundControl ``.plan`` (JSON)                                           :class:`Mission`
+:mod:`.wpl`             ``QGC WPL 110`` text (``.waypoints``, ``.txt``)                           :class:`Mission`
+:mod:`.csv_waypoints`   CSV waypoints (``x,y,z`` or ``lat,lon,alt``)                              :class:`Mission`
+:mod:`.trajectory_csv`  timed CSV (``t`` and ``x,y,z`` or ``lat,lon,alt``)                        :class:`Trajectory`
+:mod:`.ulog`            PX4 ULog (``.ulg``)                                                       :class:`LogStreams`
+:mod:`.rosbag`          a topic of a ROS bag (ROS 2 folder, ``.mcap``, ``.db3``; ROS 1 ``.bag``)  :class:`BagStream`
+======================  ========================================================================  ===================
 
 :mod:`.mavlink` holds the mission-item semantics the two QGC formats share, :mod:`.geodetic` the local frame of
 geodetic positions, :mod:`.ros_frames` that of ROS frames.
