@@ -130,8 +130,7 @@ def render() -> str:
                   f"#define RS_TRK_BANK_ORDER {int(t.BANK_ORDER)}",
                   f"#define RS_TRK_DEFAULT_BANK {int(t.PREDICTOR == 'bank')}",
                   f"#define RS_TRK_BANK_RATIO {_f(t.BANK_RATIO)}", f"#define RS_TRK_FORGET_TIME {_f(t.FORGET_TIME)}",
-                  f"#define RS_TRK_WEIGHT_FLOOR {_f(t.WEIGHT_FLOOR)}",
-                  "#define RS_TRK_DEAD_BEAT {" + ", ".join(_f(v) for v in t.DEAD_BEAT) + "}", ""]
+                  f"#define RS_TRK_WEIGHT_FLOOR {_f(t.WEIGHT_FLOOR)}", ""]
     lines += ["#endif /* RS_LAYOUT_H */", ""]
     return "\n".join(lines)
 

@@ -129,4 +129,13 @@
 #define RS_TRK_BETA 0.9946287364000004
 #define RS_TRK_SIGMA_FLOOR 1e-12
 
+/* the predictor's bank (methods/tracker/bank.py, _bank_kernel.py; docs/tracker.md section 4) */
+#define RS_TRK_NB 20
+#define RS_TRK_NBC 10
+#define RS_TRK_BANK_ORDER 3
+#define RS_TRK_DEFAULT_BANK 0
+#define RS_TRK_BANK_RATIO 1.4142135623730951
+#define RS_TRK_FORGET_TIME 1.5
+#define RS_TRK_WEIGHT_FLOOR -40.0
+
 #endif /* RS_LAYOUT_H */

@@ -119,14 +119,10 @@ static mat3 riccati(double q)
 /** The members' rows at the nominal period dt into table[RS_TRK_NB * RS_TRK_NBC] (bank.table). */
 void rs_trk_bank_table(double w_max, double dt, double *table)
 {
-    static const double dead_beat[RS_TRK_NBC] = RS_TRK_DEAD_BEAT;
     double w_max_dt = w_max * dt, ldt = log(dt), dt2 = dt * dt, dt4 = pow(dt, 4.0);
-    int i, c;
-    for (c = 0; c < RS_TRK_NBC; ++c) {
-        table[c] = dead_beat[c];
-    }
-    for (i = 1; i < RS_TRK_NB; ++i) {
-        double wdt = w_max_dt / pow(RS_TRK_BANK_RATIO, (double)(i - 1));
+    int i;
+    for (i = 0; i < RS_TRK_NB; ++i) {
+        double wdt = w_max_dt / pow(RS_TRK_BANK_RATIO, (double)i);
         mat3 pm = riccati(pow(wdt, 6.0));
         double s = pm.m[0][0] + 1.0, g0 = pm.m[0][0] / s, g1 = pm.m[1][0] / s, g2 = pm.m[2][0] / s;
         double *row = table + RS_TRK_NBC * i;

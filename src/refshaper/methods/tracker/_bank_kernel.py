@@ -18,7 +18,7 @@ import math
 
 from numba import njit
 
-from ._tracker_layout import ASD, BANK, BL, BT, BX, IFORGET, NB, NBC, PK, SMIX, VSD, WMIX, XA, XJ, XR, XSD, XV
+from ._tracker_layout import ASD, BL, BT, BX, IFORGET, NB, NBC, PK, SMIX, VSD, WMIX, XA, XJ, XR, XSD, XV
 
 #: A member whose log-likelihood is this far below the best one has a weight below 4e-18 of it: it is skipped in the
 #: mixture (a sum of 20 terms cannot see it).
@@ -92,10 +92,8 @@ def bank_correct(st, j: int, y: float, dt: float, p, R: float, reject: bool) -> 
 
 @njit(cache=True, _nrt=False)
 def kalman_std(st, j: int, p) -> None:
-    """The start-up Kalman filter's own standard deviations (before the hand-over, after a re-acquisition); with the
-    bank only (0.2's fading predictor leaves these rows at 0, as the C core does)."""
-    if p[BANK] <= 0.0:
-        return
+    """The start-up Kalman filter's own standard deviations (before the hand-over, after a re-acquisition; ``p``
+    unused, as in the C core's ``rs_trk_kalman_std``)."""
     st[XSD, j] = math.sqrt(max(st[PK, j], 0.0))
     st[VSD, j] = math.sqrt(max(st[PK + 5, j], 0.0))
     st[ASD, j] = math.sqrt(max(st[PK + 10, j], 0.0))

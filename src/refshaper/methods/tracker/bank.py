@@ -31,25 +31,52 @@ FORGET_TIME = 1.5              # s, the likelihoods' memory: the noise estimate'
 COLUMNS = ("log_omega", "g0", "g1", "g2", "inv_s", "half_log_s", "px", "pv", "pa", "s")
 assert len(COLUMNS) == NBC
 
-_F = np.array([[1.0, 1.0, 0.5], [0.0, 1.0, 1.0], [0.0, 0.0, 1.0]])
-_QJ = np.array([[1 / 20, 1 / 8, 1 / 6], [1 / 8, 1 / 3, 1 / 2], [1 / 6, 1 / 2, 1.0]])  # white jerk, dt = 1
 
 
-def _riccati(q: float) -> NDArray[np.float64]:
+def _mm(a, b):
+    return [[a[i][0] * b[0][k] + a[i][1] * b[1][k] + a[i][2] * b[2][k] for k in range(3)] for i in range(3)]
+
+
+def _inv3(m):
+    """The inverse by cofactors (the C core's ``inv3``, operation for operation)."""
+    c00, c01 = m[1][1] * m[2][2] - m[1][2] * m[2][1], m[1][2] * m[2][0] - m[1][0] * m[2][2]
+    c02, c10 = m[1][0] * m[2][1] - m[1][1] * m[2][0], m[0][2] * m[2][1] - m[0][1] * m[2][2]
+    c11, c12 = m[0][0] * m[2][2] - m[0][2] * m[2][0], m[0][1] * m[2][0] - m[0][0] * m[2][1]
+    c20, c21 = m[0][1] * m[1][2] - m[0][2] * m[1][1], m[0][2] * m[1][0] - m[0][0] * m[1][2]
+    c22 = m[0][0] * m[1][1] - m[0][1] * m[1][0]
+    det = m[0][0] * c00 + m[0][1] * c01 + m[0][2] * c02
+    return [[c00 / det, c10 / det, c20 / det], [c01 / det, c11 / det, c21 / det], [c02 / det, c12 / det, c22 / det]]
+
+
+def _riccati(q: float) -> list[list[float]]:
     """The predicted covariance ``P-`` of the steady filter (``R = 1``, ``dt = 1``): the fixed point of
     ``P = F (P - P H^T H P / (H P H^T + 1)) F^T + Q`` by the doubling iteration ``A <- A (I + G X)^-1 A``,
     ``G <- G + A (I + G X)^-1 G A^T``, ``X <- X + A^T X (I + G X)^-1 A`` from ``A = F^T``, ``G = H^T H``, ``X = Q``
-    (quadratic convergence: 7 to 17 iterations over the bank's range)."""
-    a, g, x = _F.T.copy(), np.zeros((3, 3)), q * _QJ
-    g[0, 0] = 1.0
-    eye = np.eye(3)
+    (quadratic convergence: 7 to 17 iterations over the bank's range). Plain floats, the order of operations of the
+    C core's ``riccati`` (c/tracker_bank_design.c), so that both give the same bits."""
+    qj = ((1.0 / 20.0, 1.0 / 8.0, 1.0 / 6.0), (1.0 / 8.0, 1.0 / 3.0, 1.0 / 2.0), (1.0 / 6.0, 1.0 / 2.0, 1.0))
+    a = [[1.0, 0.0, 0.0], [1.0, 1.0, 0.0], [0.5, 1.0, 1.0]]  # F^T
+    g = [[1.0, 0.0, 0.0], [0.0, 0.0, 0.0], [0.0, 0.0, 0.0]]
+    x = [[q * qj[i][k] for k in range(3)] for i in range(3)]
     for _ in range(100):
-        w = np.linalg.inv(eye + g @ x)
-        a, g, x_new = a @ w @ a, g + a @ w @ g @ a.T, x + a.T @ x @ w @ a
-        g, x_new = 0.5 * (g + g.T), 0.5 * (x_new + x_new.T)
-        done = np.abs(x_new - x).max() <= 1e-15 * np.abs(x_new).max()
-        x = x_new
-        if done:
+        gx = _mm(g, x)
+        w = _inv3([[(1.0 if i == k else 0.0) + gx[i][k] for k in range(3)] for i in range(3)])
+        aw = _mm(a, w)
+        a_new = _mm(aw, a)
+        at = [[a[k][i] for k in range(3)] for i in range(3)]
+        agat = _mm(_mm(aw, g), at)
+        xwa = _mm(_mm(_mm(at, x), w), a)
+        g_new = [[g[i][k] + agat[i][k] for k in range(3)] for i in range(3)]
+        x_new = [[x[i][k] + xwa[i][k] for k in range(3)] for i in range(3)]
+        g = [[0.5 * (g_new[i][k] + g_new[k][i]) for k in range(3)] for i in range(3)]
+        xs = [[0.5 * (x_new[i][k] + x_new[k][i]) for k in range(3)] for i in range(3)]
+        diff = big = 0.0
+        for i in range(3):
+            for k in range(3):
+                diff = max(diff, abs(xs[i][k] - x[i][k]))
+                big = max(big, abs(xs[i][k]))
+        x, a = xs, a_new
+        if diff <= 1e-15 * big:
             break
     return x
 
@@ -63,10 +90,9 @@ def member(omega_dt: float) -> tuple[float, float, float, float, float, float, f
     ``q = (omega dt)^6``, ``H = [1, 0, 0]``; ``S = P-_00 + 1``, ``L = P-_:0 / S``, ``P = P- - L L^T S``.
     """
     pm = _riccati(float(omega_dt) ** 6)
-    s = float(pm[0, 0] + 1.0)
-    gain = pm[:, 0] / s
-    pf = pm - np.outer(gain, gain) * s
-    return float(gain[0]), float(gain[1]), float(gain[2]), s, float(pf[0, 0]), float(pf[1, 1]), float(pf[2, 2])
+    s = pm[0][0] + 1.0
+    g0, g1, g2 = pm[0][0] / s, pm[1][0] / s, pm[2][0] / s
+    return g0, g1, g2, s, pm[0][0] - g0 * g0 * s, pm[1][1] - g1 * g1 * s, pm[2][2] - g2 * g2 * s
 
 
 def omega_max(jerk_over_accel: float, dt: float, c_omega: float) -> float:

@@ -81,7 +81,7 @@ class TrackerDesign:
             beta=_BETA, sigfloor=SIGMA_FLOOR, comega=BANDWIDTH_PER_JERK_TIME, hk=STEP_BANDWIDTH,
             b1=BRAKING_FRACTIONS[0], b2=BRAKING_FRACTIONS[1], ff=1.0, ce=self.bandwidth_ratio, order=self.order,
             bank=1.0 if self.predictor == "bank" else 0.0,
-            iforget=1.0 / bank.FORGET_TIME if self.predictor == "bank" else 0.0,
+            iforget=1.0 / bank.FORGET_TIME,
             bank_table=self.bank_table() if self.predictor == "bank" else np.zeros(NB * NBC))
         return p
 
