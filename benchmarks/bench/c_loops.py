@@ -10,9 +10,9 @@ from pathlib import Path
 
 import numpy as np
 
-from refshaper import generator as gen
-from refshaper._kernels import sigmoid_generator as gen_kernel
-from refshaper.integrators import substeps
+from refshaper.methods.generator import generator as gen
+from refshaper.methods.generator import _generator_kernel as gen_kernel
+from refshaper.contract.integrators import substeps
 
 from .common import CFLAGS, HERE
 
@@ -63,7 +63,7 @@ def c_gen_state(first: np.ndarray) -> np.ndarray:
 
 def c_plan(n: int, dt: float, step: float) -> tuple[np.ndarray, np.ndarray]:
     """Sub-steps and their length before each of ``n`` samples every ``dt`` (none before the first), for the C
-    loop: the plan the kernel makes itself (``refshaper.integrators.substeps``)."""
+    loop: the plan the kernel makes itself (``refshaper.contract.integrators.substeps``)."""
     m, h = substeps(dt, step)
     n_sub = np.full(n, m, dtype=np.int64)
     hk = np.full(n, h)

@@ -43,11 +43,11 @@ from collections.abc import Callable
 import numpy as np
 
 from ..errors import RefshaperError
-from ..estimator import Estimator
-from ..filters import FilterConstant
+from ..contract import Estimator
+from ..methods.lowpass.filters import FilterConstant
 from ..limits import exceedances, rate
-from ..series import Series
-from ..synthesis import Guarantee, k2_bar, k2_min, synthesize
+from ..contract.series import Series
+from ..methods.generator.synthesis import Guarantee, k2_bar, k2_min, synthesize
 from ..methods.tracker import PREDICTOR_ORDER, NoiseStd, design
 from . import METHODS, error_metrics
 from .entries import estimator_class
