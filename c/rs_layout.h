@@ -79,9 +79,16 @@
 #define RS_TRK_C_DTT 106
 #define RS_TRK_C_MM 107
 #define RS_TRK_KW 108
-#define RS_TRK_N_STATE 109
+#define RS_TRK_BX 109
+#define RS_TRK_BL 169
+#define RS_TRK_XSD 189
+#define RS_TRK_VSD 190
+#define RS_TRK_ASD 191
+#define RS_TRK_SMIX 192
+#define RS_TRK_WMIX 193
+#define RS_TRK_N_STATE 194
 #define RS_TRK_NBUF 24
-#define RS_TRK_N_PARAMS 17
+#define RS_TRK_N_PARAMS 219
 #define RS_TRK_PAR_HMAX 0
 #define RS_TRK_PAR_NOISE 1
 #define RS_TRK_PAR_Q 2
@@ -99,6 +106,9 @@
 #define RS_TRK_PAR_FF 14
 #define RS_TRK_PAR_CE 15
 #define RS_TRK_PAR_ORDER 16
+#define RS_TRK_PAR_BANK 17
+#define RS_TRK_PAR_IFORGET 18
+#define RS_TRK_PAR_BT 19
 #define RS_TRK_EPS 2.220446049250313e-16
 #define RS_TRK_AUTH_FLOOR 0.1
 #define RS_TRK_ORDER3_JERK_SHARE 0.5
@@ -118,5 +128,14 @@
 #define RS_TRK_WARMUP_SAMPLES 20
 #define RS_TRK_BETA 0.9946287364000004
 #define RS_TRK_SIGMA_FLOOR 1e-12
+
+/* the predictor's bank (methods/tracker/bank.py, _bank_kernel.py; docs/tracker.md section 4) */
+#define RS_TRK_NB 20
+#define RS_TRK_NBC 10
+#define RS_TRK_BANK_ORDER 3
+#define RS_TRK_DEFAULT_BANK 0
+#define RS_TRK_BANK_RATIO 1.4142135623730951
+#define RS_TRK_FORGET_TIME 1.5
+#define RS_TRK_WEIGHT_FLOOR -40.0
 
 #endif /* RS_LAYOUT_H */

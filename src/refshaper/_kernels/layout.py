@@ -5,11 +5,15 @@ are read by index. Those indices used to be numbered by hand in the kernel and t
 each row (or block of rows) and each parameter slot is declared once, on one line that binds the module constant
 numba reads and records its offset, size, label and meaning::
 
-    rows = Declaration("state")
-    P = rows.add("P", doc="position output")           # 0
-    PK = rows.add("PK", size=16, doc="covariance")     # 1 .. 16
-    N_STATE = rows.size                                 # 17
-    STATE = rows.done(globals())                        # the Layout, checked against the module's constants
+    _s = Declaration("state")
+    P = _s.add("P", doc="position output")              # 0
+    PK = _s.add("PK", size=16, doc="covariance")        # 1 .. 16
+    N_STATE = _s.size                                   # 17
+    STATE = _s.done(globals())                          # the Layout, checked against the module's constants
+
+or, for a short layout, in one statement (the names bound and declared side by side, checked by ``done``)::
+
+    X, DX, HELD = _s.rows(X="position estimate", DX="velocity estimate", HELD="the last sample")
 
 Offsets are never typed: each declaration takes the next free one. The kernel reads the plain ``int`` constants
 (numba freezes module constants into the compiled code, so the on-disk cache keeps working); the Python side reads
@@ -89,9 +93,9 @@ class Layout:
         """The first index of the field ``name``."""
         return self.field(name).offset
 
-    def pack(self, **values: float) -> np.ndarray:
-        """A float64 vector of :attr:`size` with each one-index field set from ``values`` by label; every field is
-        given exactly once (a missing or unknown label is a ``KeyError``)."""
+    def pack(self, **values) -> np.ndarray:
+        """A float64 vector of :attr:`size` with each field set from ``values`` by label (a block field from a
+        sequence of its size); every field is given exactly once (a missing or unknown label is a ``KeyError``)."""
         labels = [f.label for f in self.fields]
         unknown = sorted(set(values) - set(labels))
         missing = [k for k in labels if k not in values]
@@ -99,9 +103,13 @@ class Layout:
             raise KeyError(f"{self.kind}: unknown {unknown}, missing {missing}")
         out = np.zeros(self.size)
         for f in self.fields:
-            if f.size != 1:
-                raise KeyError(f"{self.kind}: pack sets one-index fields only, {f.name} has {f.size}")
-            out[f.offset] = values[f.label]
+            if f.size == 1:
+                out[f.offset] = values[f.label]
+                continue
+            block = np.asarray(values[f.label], dtype=np.float64).ravel()
+            if block.size != f.size:
+                raise KeyError(f"{self.kind}: {f.name} takes {f.size} values, got {block.size}")
+            out[f.offset:f.offset + f.size] = block
         return out
 
     def as_dict(self) -> dict[str, Any]:
@@ -136,6 +144,19 @@ class Declaration:
         offset = self.size
         self._fields.append(Field(name, name.lower() if label is None else label, offset, size, doc))
         return offset
+
+    def rows(self, **fields: str | tuple[Any, ...]) -> tuple[int, ...]:
+        """Declare several fields at once, in order: ``NAME="doc"`` (one index), ``NAME=(size, "doc")`` or
+        ``NAME=(size, "doc", "label")``; their offsets, to bind to the same names
+        (``X, DX = rows(X="position", DX="velocity")``)."""
+        out = []
+        for name, spec in fields.items():
+            if isinstance(spec, str):
+                out.append(self.add(name, doc=spec))
+            else:
+                out.append(self.add(name, size=int(spec[0]), doc=str(spec[1]),
+                                    label=str(spec[2]) if len(spec) > 2 else None))
+        return tuple(out)
 
     def done(self, namespace: dict[str, Any] | None = None) -> Layout:
         """The :class:`Layout`; with the module's ``globals()``, refuse a constant that does not hold its offset."""

@@ -23,13 +23,13 @@ import numpy as np
 from ..vehicles.closed_loop import simulate_reference
 from ..output.dataframes import frame
 from ..errors import RefshaperError
-from ..estimator import Estimator
+from ..contract import Estimator
 from ..experiments import progress
 from ..experiments.tasks import TaskError, run_tasks
 from ..limits import exceedances, rate
 from ..vehicles.multicopter import MulticopterModel
 from ..vehicles.multicopter import fly as simulate_multicopter
-from ..series import Series
+from ..contract.series import Series
 from . import METHODS, error_metrics
 from .scenarios import NOISY_SCENARIOS, Scenario, build
 from .tuning import Tuned, objective, tune

@@ -9,10 +9,10 @@ import math
 import numpy as np
 
 from ..._kernels import smoothing_spline
-from ...bounds import Bounds
+from ...methods.generator.bounds import Bounds
 from ...constants import GRAVITY
 from ...errors import BoundsError, InputError
-from ...synthesis import synthesize
+from ...methods.generator.synthesis import synthesize
 from .synthetic import _sines
 
 __all__ = ["reference_derivatives", "derive_bounds"]
