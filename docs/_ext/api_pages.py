@@ -155,6 +155,8 @@ def write_pages(outdir: Path) -> list[Path]:
     _LISTED.clear()
     pages = {"refshaper": top_level_page()}
     for path, title in SUBPACKAGES.items():
+        if importlib.import_module(path).__name__ != path:
+            continue  # an old path aliasing a moved package (_moved.py): documented where it lives now
         pages[path] = package_page(path, title)
     if C_HEADER.exists():
         pages["c"] = c_page(C_HEADER, outdir)
