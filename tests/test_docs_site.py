@@ -146,8 +146,8 @@ def _parse(path: Path) -> _Text:
 
 def _md_cells(line: str) -> list[str]:
     """A Markdown table row's cells as they read once rendered (no emphasis or code marks)."""
-    cells = line.strip().strip("|").split("|")
-    return [" ".join(re.sub(r"\*\*|`", "", c).split()) for c in cells]
+    cells = re.split(r"(?<!\\)\|", line.strip().strip("|"))  # an escaped \| is part of its cell
+    return [" ".join(re.sub(r"\*\*|`", "", c.replace("\\|", "|")).split()) for c in cells]
 
 
 def test_the_generated_blocks_are_shown_as_written(html):
