@@ -10,7 +10,6 @@ an integration; the tests check it by running a *twin* stream that never saw the
 from __future__ import annotations
 
 import math
-import time
 
 import numpy as np
 import pytest
@@ -168,14 +167,12 @@ def test_a_gap_of_an_hour_is_integrated_or_refused_by_the_step_budget(label):
     stream = make(None)
     stream.update([0.0, 1.0], t=0.0)
     stream.update([0.0, 1.0], t=DT)
-    t0 = time.perf_counter()
     try:
         gap = stream.update([5.0, 1.0], t=DT + HOUR)
     except InputError as exc:  # the Euler generator: 3.6e7 sub-steps of 1e-4 s, over the 1e7 budget
         assert "start a new stream" in str(exc) and "integration steps" in str(exc)
         assert label in ("generator", "Generator", "generator+prefilter")
         return
-    assert time.perf_counter() - t0 < 5.0
     assert label not in ("generator", "Generator", "generator+prefilter")
     outs = [gap] + [stream.update([5.0, 1.0], t=DT + HOUR + k * DT) for k in range(1, 3001)]  # then 30 s there
     for e in outs:

@@ -14,10 +14,12 @@ __all__ = ["resample", "stream_ref_speed", "check_samples", "MAX_SAMPLES"]
 MAX_SAMPLES = 10_000_000
 
 
-def check_samples(n: float, dt: float) -> None:
-    """Refuse a run of more than :data:`MAX_SAMPLES` samples of ``dt`` (before building any array)."""
+def check_samples(n: float, dt: float, source: str | None = None) -> None:
+    """Refuse a run of more than :data:`MAX_SAMPLES` samples of ``dt`` (before building any array); ``source``, the
+    input's name, begins the message when given."""
     if not n <= MAX_SAMPLES:
-        raise InputError(f"the run needs {n:.3g} samples of {dt:g} s (more than {MAX_SAMPLES:.0e}): the mission or "
+        where = f"{source}: " if source else ""
+        raise InputError(f"{where}the run needs {n:.3g} samples of {dt:g} s (more than {MAX_SAMPLES:.0e}): the mission or "
                          "stream is too long for --dt (check its speeds and times, or use a larger --dt)")
 
 
@@ -28,7 +30,7 @@ def resample(stream: TimedStream, dt: float) -> tuple[np.ndarray, np.ndarray]:
     if not (tt[-1] - tt[0]) >= dt:
         raise InputError(f"{stream.source}: the stream lasts {tt[-1] - tt[0]:.3g} s, less than one sample period "
                          f"({dt:g} s): nothing to smooth")
-    check_samples((tt[-1] - tt[0]) / dt, dt)
+    check_samples((tt[-1] - tt[0]) / dt, dt, stream.source)
     grid = np.arange(tt[0], tt[-1] + 0.5 * dt, dt)
     idx = np.searchsorted(tt, grid, side="right") - 1  # zero-order hold: last sample received
     return grid, s[idx]
