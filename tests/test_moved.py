@@ -67,7 +67,7 @@ def test_smooth_result_s_names_of_0_2_read_the_new_ones():
 def test_load_input_warns_and_reads_as_read_file():
     from refshaper.missions import load_input, read_file
 
-    path = PACKAGE_DIR.parents[1] / "tests" / "data" / "missions" / "px4_MC_mission_box.plan"
+    path = Path(__file__).resolve().parent / "data" / "missions" / "px4_MC_mission_box.plan"
     with pytest.warns(DeprecationWarning, match="read_input"):
         old = load_input(path)
     assert old == read_file(path)
