@@ -30,7 +30,7 @@ static void fill_cache(double *st, int n_axes, double dt, const double *p)
     if (n < 1) {
         n = 1;
     }
-    h = dt / (double)n;
+    h = rs_min(dt / (double)n, hmax); /* no step beyond HMAX, not even by the 1e-12 planning tolerance */
     dtt = dt / PAR(TEWMA);
     for (j = 0; j < n_axes; ++j) {
         double vlo = ST(VLO, j), vhi = ST(VHI, j), amax = ST(AMAX, j), jmax = ST(JMAX, j);
