@@ -71,8 +71,13 @@ class Limits:
         Index of the vertical (up) axis: 1 for (North, Up, East), 2 for (x, y, z up). Required by the vertical
         limits and by ``horizontal_norm="euclid"``.
     horizontal_norm : {"inf", "euclid"}
-        Apply the horizontal ``v_max`` and ``accel_max`` to each axis (default) or to the Euclidean norm of the
-        horizontal axes (scalars then).
+        Apply the horizontal ``v_max``, ``accel_max`` and ``jerk_max`` to each axis (default) or to the Euclidean
+        norm of the horizontal axes (every axis but the vertical one and the angle axes; one value for all of them
+        then), as PX4's ``MPC_XY_VEL_MAX`` does; the tracker keeps the norms (``docs/tracker.md``, 2.1).
+    wrap_axes : sequence of int
+        Axes whose values are angles in radians (a heading): samples are taken modulo ``2 pi``, the tracker turns
+        the shortest way and its output angle is in ``(-pi, pi]``; their limits (rad/s, rad/s^2, rad/s^3) are
+        per axis as usual (``docs/tracker.md``, 2.2).
 
     Examples
     --------
@@ -94,6 +99,7 @@ class Limits:
     accel_vertical_max: float | None = None
     vertical_axis: int | None = None
     horizontal_norm: HorizontalNorm = "inf"
+    wrap_axes: tuple[int, ...] = ()
 
     def __post_init__(self) -> None:
         for name in ("v_max", "accel_max", "jerk_max"):
@@ -124,6 +130,32 @@ class Limits:
                 raise BoundsError(f"Limits.vertical_axis {self.vertical_axis} is not one of the given axes")
             if self.horizontal_norm == "euclid" and any(isinstance(v, tuple) for v in (self.v_max, self.accel_max)):
                 raise BoundsError("Limits: horizontal_norm='euclid' takes a scalar v_max and accel_max")
+        self._check_wrap_axes(sizes)
+
+    def _check_wrap_axes(self, sizes: set[int]) -> None:
+        w = self.wrap_axes
+        if isinstance(w, (int, np.integer)) and not isinstance(w, bool):
+            w = (w,)
+        if not isinstance(w, (tuple, list)) or any(isinstance(k, bool) or not isinstance(k, (int, np.integer))
+                                                   or k < 0 for k in w):
+            raise BoundsError(f"Limits.wrap_axes must be axis indices >= 0 (the angle axes, e.g. (3,)), got {w!r}")
+        w = tuple(int(k) for k in w)
+        if len(set(w)) != len(w):
+            raise BoundsError(f"Limits.wrap_axes names an axis twice: {list(w)}; name each angle axis once")
+        if sizes and w and max(w) >= max(sizes):
+            raise BoundsError(f"Limits.wrap_axes names axis {max(w)} but the limits have {max(sizes)} axes")
+        if self.vertical_axis is not None and self.vertical_axis in w:
+            raise BoundsError(f"Limits: axis {self.vertical_axis} is the vertical axis and an angle axis (wrap_axes); "
+                              "it can be one of them")
+        if w and max(w) >= 53:
+            raise BoundsError(f"Limits.wrap_axes: axis {max(w)} is beyond the 53 axes an angle mask holds")
+        object.__setattr__(self, "wrap_axes", w)
+        jerk = self.jerk_max
+        if self.horizontal_norm == "euclid" and isinstance(jerk, tuple):
+            hj = {jerk[k] for k in self.horizontal_axes(len(jerk))}
+            if len(hj) > 1:
+                raise BoundsError(f"Limits: horizontal_norm='euclid' takes one jerk_max for the horizontal axes, got "
+                                  f"{sorted(hj)}: give the horizontal jerk limit once")
 
     # --- conversions -------------------------------------------------------------------------------------
     @classmethod
@@ -151,15 +183,21 @@ class Limits:
             v_hi[k] = self.v_up_max if self.v_up_max is not None else v_hi[k]
             v_lo[k] = -(self.v_down_max if self.v_down_max is not None else -v_lo[k])
             acc[k] = self.accel_vertical_max if self.accel_vertical_max is not None else acc[k]
+        if self.wrap_axes and max(self.wrap_axes) >= n_axes:
+            raise InputError(f"Limits.wrap_axes names axis {max(self.wrap_axes)} but the signal has {n_axes} axes")
         return v_lo, v_hi, acc, jerk
 
+    def wrap_mask(self) -> int:
+        """The angle axes as a bit mask (``sum 2^k``; the tracker's parameter slot ``WRAP``)."""
+        return sum(1 << k for k in self.wrap_axes)
+
     def horizontal_axes(self, n_axes: int) -> list[int]:
-        """The axes other than the vertical one."""
-        return [j for j in range(n_axes) if j != self.vertical_axis]
+        """The axes other than the vertical one and the angle axes (``wrap_axes``)."""
+        return [j for j in range(n_axes) if j != self.vertical_axis and j not in self.wrap_axes]
 
     def as_dict(self) -> dict:
         return {k: getattr(self, k) for k in ("v_max", "accel_max", "jerk_max", "v_up_max", "v_down_max",
-                                              "accel_vertical_max", "vertical_axis", "horizontal_norm")}
+                                              "accel_vertical_max", "vertical_axis", "horizontal_norm", "wrap_axes")}
 
 
 # --- the checker ---------------------------------------------------------------------------------------------

@@ -23,9 +23,12 @@ from numba import njit
 
 from ..._kernels.elementary import tanh_exp
 from ..._kernels.step_observer import observe_jerk_step
+from ._norm_filter_kernel import in_group
+from ._norm_law_kernel import norm_substep
 from ._safety_filter_kernel import EPS, _nominal_ok, safe_jerk
-from ._tracker_layout import (ACMD, AMAX, B1, B2, CE, COMEGA, HK, HMAX, JERK, JMAX, K1, K2, K3, KW, M1, NFILT, ORDER,
-                              TEWMA, VCMD, VHI, VLO, WE, XA, XJ, XR, XV, A, C_DT, C_DTT, C_H, C_MM, C_N, C_W0, P, V)
+from ._tracker_layout import (ACMD, AMAX, B1, B2, CE, COMEGA, HK, HMAX, HNORM, JERK, JMAX, K1, K2, K3, KW, M1, NFILT,
+                              ORDER, TEWMA, VCMD, VHI, VLO, WE, WRAP, XA, XJ, XR, XV, A, C_DT, C_DTT, C_H, C_MM, C_N,
+                              C_W0, P, V)
 
 #: The braking curves of the law assume at least this fraction of the acceleration (jerk) limit is left to undo a
 #: correction when the feedforward takes the rest (``docs/tracker.md``, section 3).
@@ -81,7 +84,9 @@ def integrate(st, dt: float, p, obs=None) -> None:
     ``n`` equal steps ``h <= HMAX``; on step ``i`` the estimate is extrapolated back to ``tau = -dt + i h``. Each step
     runs its three stages (``v_cmd``, ``a_cmd``, the jerk and the state's advance) for every axis in turn. ``obs``:
     omitted in production (compiled to nothing), else the observer of :mod:`refshaper._kernels.step_observer`, told
-    of every step (the checking path of the stress test and the property tests).
+    of every step (the checking path of the stress test and the property tests). With ``p[HNORM] > 0``
+    (``horizontal_norm="euclid"``) the horizontal axes skip the per-axis jerk stage and are stepped together by
+    :func:`._norm_law_kernel.norm_substep` (the vector law and the norm's safety filter).
     """
     na = st.shape[1]
     if na == 0:
@@ -91,6 +96,7 @@ def integrate(st, dt: float, p, obs=None) -> None:
     n = int(st[C_N, 0])
     h = st[C_H, 0]
     ce, pb1, pb2 = p[CE], p[B1], p[B2]
+    hn, wm = p[HNORM], int(p[WRAP])
     for j in range(na):  # w = min(COMEGA J / A, HK / (3 h), CE omega_e)
         w = min(st[C_W0, j], ce * st[WE, j])
         if w != st[KW, j]:
@@ -119,6 +125,8 @@ def integrate(st, dt: float, p, obs=None) -> None:
             c2 = _capped(amax, st[K2, j], st[V, j] - st[VCMD, j], b2)
             st[ACMD, j] = min(max(ah - c2, -amax), amax)
         for j in range(na):  # j = j_hat - J sigma(k3 (a - a_cmd)), then the safety filter and the exact advance
+            if hn > 0.0 and in_group(j, hn, wm):
+                continue
             vlo, vhi, amax, jmax = st[VLO, j], st[VHI, j], st[AMAX, j], st[JMAX, j]
             pos, vel, acc = st[P, j], st[V, j], st[A, j]
             jh = min(max(st[XJ, j], -jmax), jmax)
@@ -134,3 +142,5 @@ def integrate(st, dt: float, p, obs=None) -> None:
             st[A, j] = acc + h * jerk
             st[JERK, j] = jerk
             observe_jerk_step(obs, j, vel, acc, jerk, st[V, j], st[A, j], h, hmax)
+        if hn > 0.0:
+            norm_substep(st, p, tau, h, hmax, obs)

@@ -23,10 +23,11 @@ from numba import njit
 
 from ..._kernels.contract import record
 from ..._kernels.faces import batch_face, stream_face
+from ._angles_kernel import is_angle, nearest_turn
 from ._law_kernel import _cache, integrate
 from ._predictor_kernel import _correct, _noise, estimate
 from ._tracker_layout import (ASD, FF, GO, HELD, JERK, N_PARAMS, N_STATE, PARAMS, STATE, STATE_NAMES, V0, VSD, WE,
-                              WMIX, XA, XJ, XR, XSD, XV, C_DT, P, V)
+                              WMIX, WRAP, XA, XJ, XR, XSD, XV, C_DT, P, V)
 
 __all__ = ["init", "step", "run", "stream", "run_feedforward", "run_with_jerk", "run_with_std", "run_observed",
            "N_STATE", "N_PARAMS", "HELD", "STATE_NAMES", "STATE", "PARAMS", "EXTRA_ROWS"]
@@ -41,13 +42,18 @@ def step(state, y, dt: float, p, obs=None) -> None:
     """One sample ``y`` at ``dt`` after the previous: predict (or take the caller's feedforward), then track.
 
     The axes go stage by stage (the module docstring): every axis' noise estimate, then every correction, then
-    :func:`integrate` (``obs``: its observer, omitted in production)."""
+    :func:`integrate` (``obs``: its observer, omitted in production). Angle axes (``p[WRAP]``): the sample is
+    moved by whole turns to the branch nearest the estimate ``XR``, and after the correction the position ``P``
+    too (:mod:`._angles_kernel`)."""
     st = state
     na = state.shape[1]
     _cache(st, dt, p)
     ff = p[FF] > 0.0
+    wm = int(p[WRAP])
     for j in range(na):
         yj = y[j] if math.isfinite(y[j]) else st[HELD, j]
+        if wm != 0 and is_angle(j, wm) and math.isfinite(y[j]):
+            yj = nearest_turn(yj, st[XR, j])
         st[HELD, j] = yj
         if ff:
             st[GO, j] = 1.0 if _noise(st, j, yj, dt, p) else 0.0
@@ -55,6 +61,10 @@ def step(state, y, dt: float, p, obs=None) -> None:
         for j in range(na):
             if st[GO, j] > 0.0:
                 _correct(st, j, st[HELD, j], dt, p)
+    if wm != 0:
+        for j in range(na):
+            if is_angle(j, wm):
+                st[P, j] = nearest_turn(st[P, j], st[XR, j])
     integrate(st, dt, p, obs)
 
 

@@ -105,5 +105,10 @@ ORDER = _p.add("ORDER", doc="the predictor's order, 3 or 4")
 BANK = _p.add("BANK", doc="1: the bank of Kalman filters after the start-up, 0: the fading-memory gains")
 IFORGET = _p.add("IFORGET", label="iforget", doc="1 / the likelihoods' forgetting time, 1/s")
 BT = _p.add("BT", size=NB * NBC, label="bank_table", doc="member i's NBC columns at BT + NBC i (:mod:`.bank`)")
+# the shape of the limits (issue 20): the horizontal Euclidean norm, angle axes (docs/tracker.md, 2.1 and 2.2)
+HNORM = _p.add("HNORM", label="horizontal_norm", doc="0: per-axis limits; 1 + the vertical axis: the other axes "
+               "(angle axes aside) share Euclidean limits (:mod:`._norm_filter_kernel`)")
+WRAP = _p.add("WRAP", label="wrap_axes", doc="the angle axes, a bit mask (sum of 2^axis): samples unwrapped near "
+              "the estimate, the position moved by whole turns to the shortest way")
 N_PARAMS = _p.size
 PARAMS = _p.done(globals())

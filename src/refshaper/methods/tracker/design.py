@@ -82,8 +82,14 @@ class TrackerDesign:
             b1=BRAKING_FRACTIONS[0], b2=BRAKING_FRACTIONS[1], ff=1.0, ce=self.bandwidth_ratio, order=self.order,
             bank=1.0 if self.predictor == "bank" else 0.0,
             iforget=1.0 / bank.FORGET_TIME,
-            bank_table=self.bank_table() if self.predictor == "bank" else np.zeros(NB * NBC))
+            bank_table=self.bank_table() if self.predictor == "bank" else np.zeros(NB * NBC),
+            horizontal_norm=horizontal_norm_code(self.limits), wrap_axes=float(self.limits.wrap_mask()))
         return p
+
+
+def horizontal_norm_code(limits: Limits) -> float:
+    """The slot ``HNORM``: 0 for per-axis limits, ``1 + vertical_axis`` with ``horizontal_norm="euclid"``."""
+    return 0.0 if limits.horizontal_norm != "euclid" or limits.vertical_axis is None else 1.0 + limits.vertical_axis
 
 
 def _tightest(limits: Limits) -> tuple[float, float]:
