@@ -30,7 +30,7 @@ import refshaper as rs
 from refshaper.output.markdown import replace_block
 from refshaper.errors import RefshaperError
 from refshaper.missions import Mission, read_file as load_input, read_ulog, replay, smooth_mission
-from refshaper.vehicle import DEFAULT_VEHICLE
+from refshaper.vehicles.vehicle import DEFAULT_VEHICLE
 
 ROOT = Path(__file__).resolve().parents[1]
 

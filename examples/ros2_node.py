@@ -23,7 +23,7 @@ import numpy as np
 import refshaper as rs
 from _common import SMALL, out_dir
 from refshaper.missions.readers.rosbag import enu_to_local, local_to_enu
-from refshaper.vehicle import PRESETS
+from refshaper.vehicles.vehicle import PRESETS
 
 
 class ReferenceLoop:

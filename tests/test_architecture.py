@@ -282,8 +282,6 @@ def test_no_library_module_switches_the_matplotlib_backend():
 #: The modules of the package root beside ``__init__`` and ``__main__``: the foundation, at most 12.
 ROOT_MODULES = {"cli", "errors", "limits", "interop", "constants", "references", "_optional", "_validation", "_moved",
                 "_memory"}
-#: Still at the root until issue 22b moves them into ``vehicles/`` (delete a name when its module moves).
-MOVING_TO_VEHICLES = {"vehicle"}
 #: Files over 500 lines still to split (delete a name when it is): two that issue 22b splits, and the ROS bag
 #: reader of issue 24 (511 lines when it landed, 13:00 UTC).
 BEING_SPLIT = {"missions/timing.py", "missions/smooth.py", "missions/readers/rosbag.py"}
@@ -291,7 +289,7 @@ BEING_SPLIT = {"missions/timing.py", "missions/smooth.py", "missions/readers/ros
 
 def test_the_root_holds_at_most_12_modules():
     root = {p.stem for p in PACKAGE_DIR.glob("*.py")} - {"__init__", "__main__"}
-    assert len(ROOT_MODULES) <= 12 and root - MOVING_TO_VEHICLES == ROOT_MODULES, sorted(root - MOVING_TO_VEHICLES)
+    assert len(ROOT_MODULES) <= 12 and root == ROOT_MODULES, sorted(root)
 
 
 def test_no_source_file_is_over_500_lines():

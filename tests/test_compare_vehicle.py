@@ -6,7 +6,7 @@ import numpy as np
 
 from refshaper.cli import main
 from refshaper.compare.scenarios import build
-from refshaper.vehicle import Vehicle
+from refshaper.vehicles.vehicle import Vehicle
 
 
 def _record(tmp_path):
@@ -52,6 +52,6 @@ def test_cli_refuses_a_vehicle_file_without_the_binding_limits(tmp_path, capsys)
     err = capsys.readouterr().err.strip()
     assert err.count("\n") == 0 and "gives no accel_max, jerk_max" in err and not (tmp_path / "o").exists()
     veh.write_text('name = "half"\nbase = "px4-multicopter"\nv_max = 4.0\nref_speed_max = 3.0\n')  # a named base supplies them
-    from refshaper.vehicle import load_vehicle
+    from refshaper.vehicles.vehicle import load_vehicle
 
     assert load_vehicle(veh, require=("v_max", "accel_max", "jerk_max")).accel_max == 3.0

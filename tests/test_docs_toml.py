@@ -10,9 +10,9 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-import refshaper.vehicle
+import refshaper.vehicles.vehicle
 from refshaper.cli import main
-from refshaper.vehicle import DEFAULT_VEHICLE, load_vehicle
+from refshaper.vehicles.vehicle import DEFAULT_VEHICLE, load_vehicle
 
 ROOT = Path(__file__).resolve().parents[1]
 PAGES = sorted([ROOT / "README.md", *(ROOT / "docs").glob("*.md")])
@@ -27,10 +27,10 @@ def _examples() -> list[tuple[str, str]]:
     for page in PAGES:
         for k, block in enumerate(re.findall(r"```toml\n(.*?)```", TEXTS[page.name], flags=re.S)):
             found.append((f"{page.name}[{k}]", block))
-    doc = refshaper.vehicle.__doc__ or ""
+    doc = refshaper.vehicles.vehicle.__doc__ or ""
     literal = re.search(r"overrides keys::\n\n((?:    .*\n)+)", doc)
     assert literal, "the vehicle module's docstring shows a vehicle file"
-    found.append(("refshaper.vehicle", "\n".join(line[4:] for line in literal.group(1).splitlines())))
+    found.append(("refshaper.vehicles.vehicle", "\n".join(line[4:] for line in literal.group(1).splitlines())))
     return found
 
 
@@ -44,7 +44,7 @@ def test_the_docs_show_vehicle_files():
 @pytest.mark.parametrize("name, text", EXAMPLES, ids=[n for n, _ in EXAMPLES])
 def test_every_toml_example_loads(name, text, tmp_path):
     data = tomllib.loads(text)
-    assert set(data) <= {f for f in refshaper.vehicle._KEYS} | {"base"}, f"{name} is not a vehicle file"
+    assert set(data) <= {f for f in refshaper.vehicles.vehicle._KEYS} | {"base"}, f"{name} is not a vehicle file"
     path = tmp_path / "vehicle.toml"
     path.write_text(text, encoding="utf-8")
     try:
@@ -85,7 +85,7 @@ def test_unset_keys_follow_the_files_limits(tmp_path):
     # a preset with its own overload bounds: they follow the acceleration and jerk limits
     path.write_text('base = "paper-aircraft"\naccel_max = 29.41995\njerk_max = 4529.0\n')
     p = load_vehicle(path)
-    assert p.overload_max == pytest.approx(2.0 * 29.41995 / refshaper.vehicle.PRESETS["paper-aircraft"].accel_max)
+    assert p.overload_max == pytest.approx(2.0 * 29.41995 / refshaper.vehicles.vehicle.PRESETS["paper-aircraft"].accel_max)
     # what the file sets stays as set
     path.write_text('v_max = 3.0\nref_speed_max = 2.9\ndefault_speed = 2.0\n')
     assert (load_vehicle(path).ref_speed_max, load_vehicle(path).default_speed) == (2.9, 2.0)

@@ -14,7 +14,7 @@ from conftest import SHARED_DATA
 from refshaper.cli import main
 from refshaper.errors import InputError
 from refshaper.missions import read_file as load_input
-from refshaper.vehicle import load_vehicle
+from refshaper.vehicles.vehicle import load_vehicle
 
 DATA = Path(__file__).parent / "data" / "missions"
 BOX = (DATA / "px4_MC_mission_box.plan").read_text()

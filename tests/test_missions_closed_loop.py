@@ -16,7 +16,7 @@ from refshaper.missions import smooth_mission
 from refshaper.missions.readers.csv_waypoints import read_csv_waypoints
 from refshaper.missions.readers.qgc_plan import read_plan
 from refshaper.vehicles.multicopter import MulticopterResult
-from refshaper.vehicle import PRESETS
+from refshaper.vehicles.vehicle import PRESETS
 
 BOX = Path(__file__).parent / "data" / "missions" / "px4_MC_mission_box.plan"
 

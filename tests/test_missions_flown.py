@@ -22,7 +22,7 @@ from refshaper.missions import (
     smooth_mission,
 )
 from refshaper.missions.plan import time_parametrise
-from refshaper.vehicle import (
+from refshaper.vehicles.vehicle import (
     DEFAULT_VEHICLE,
     PRESETS,
     Vehicle,

@@ -14,7 +14,7 @@ from refshaper.methods.generator.constraints import check_run
 from refshaper.errors import InputError
 from refshaper.missions import smooth_mission
 from refshaper.missions.readers.qgc_plan import read_plan
-from refshaper.vehicle import PRESETS, Vehicle
+from refshaper.vehicles.vehicle import PRESETS, Vehicle
 
 BOX = Path(__file__).parent / "data" / "missions" / "px4_MC_mission_box.plan"
 #: The paper's generator on refshaper 0.1's default vehicle (U = 2 g), the setting these figures were taken in.

@@ -16,7 +16,7 @@ from refshaper.missions import Mission, Waypoint, read_plan
 from refshaper.missions.limits_check import distance_to_path, settle_time
 from refshaper.missions import REFERENCE_COLUMNS, read_file as load_input, smooth_mission, write_outputs
 from refshaper.missions.plan import time_parametrise
-from refshaper.vehicle import DEFAULT_VEHICLE, PRESETS, Vehicle, load_vehicle
+from refshaper.vehicles.vehicle import DEFAULT_VEHICLE, PRESETS, Vehicle, load_vehicle
 
 DATA = Path(__file__).parent / "data" / "missions"
 BOX = DATA / "px4_MC_mission_box.plan"

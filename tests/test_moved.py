@@ -3,6 +3,7 @@ DeprecationWarning naming the new path, and is the new module itself (not a copy
 
 from __future__ import annotations
 
+import ast
 import subprocess
 import sys
 from pathlib import Path
@@ -10,7 +11,7 @@ from pathlib import Path
 import pytest
 
 import refshaper
-from refshaper._moved import MOVED
+from refshaper._moved import MOVED, SPLIT
 
 PACKAGE_DIR = Path(refshaper.__file__).resolve().parent
 
@@ -37,6 +38,29 @@ def test_no_file_is_left_at_an_old_path():
     left = [old for old in MOVED
             if (PACKAGE_DIR / (old.replace(".", "/") + ".py")).exists() or (PACKAGE_DIR / old.replace(".", "/")).is_dir()]
     assert not left
+
+
+def _imported_modules(path: Path) -> list[tuple[int, str]]:
+    """Every ``refshaper.*`` module (or name) an import statement of ``path`` reaches, relative imports resolved."""
+    package = list(path.relative_to(PACKAGE_DIR.parent).with_suffix("").parts)[:-1]
+    found = []
+    for node in ast.walk(ast.parse(path.read_text(encoding="utf-8"))):
+        if isinstance(node, ast.ImportFrom):
+            base = ".".join(package[:len(package) - node.level + 1] + [node.module or ""]) if node.level else node.module
+            found += [(node.lineno, f"{base}.{alias.name}".rstrip(".")) for alias in node.names] + [(node.lineno, base)]
+        elif isinstance(node, ast.Import):
+            found += [(node.lineno, alias.name) for alias in node.names]
+    return found
+
+
+def test_the_package_itself_never_imports_an_old_path():
+    # an internal import of an old path warns on every user's first import (missions/ did, until 0.3.0's last fix)
+    old = set(MOVED) | set(SPLIT)
+    hits = [f"{path.relative_to(PACKAGE_DIR)}:{line}: {name}" for path in sorted(PACKAGE_DIR.rglob("*.py"))
+            if path.name != "_moved.py" for line, name in _imported_modules(path)
+            if (name or "").startswith("refshaper.")
+            and any(name[10:] == o or name[10:].startswith(o + ".") for o in old)]
+    assert not hits, hits
 
 
 def test_a_name_that_never_existed_is_still_an_import_error():

@@ -8,7 +8,7 @@ import numpy as np
 import naive
 import refshaper
 from refshaper.vehicles import closed_loop as cl
-from refshaper import generator as gen
+from refshaper.methods.generator import generator as gen
 from refshaper.vehicles import _closed_loop_kernel as loop_kernel
 from refshaper.methods.generator import _generator_kernel as gen_kernel
 from refshaper.experiments import load_experiment, reference_signal

@@ -56,6 +56,7 @@ MOVED = {
     "controller": "vehicles.controller",
     "closed_loop": "vehicles.closed_loop",
     "multicopter": "vehicles.multicopter",
+    "vehicle": "vehicles.vehicle",
     # methods/: one room per method family
     "tracker": "methods.tracker",
     "generator": "methods.generator.generator",

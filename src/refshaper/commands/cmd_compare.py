@@ -19,7 +19,7 @@ from ..errors import InputError
 from ..experiments.progress import Phases
 from ..missions.readers.rosbag import is_rosbag, read_rosbag
 from ..missions.rosbag_out import BAG_DIRECTORY, write_record_bag
-from ..vehicle import load_vehicle
+from ..vehicles.vehicle import load_vehicle
 from . import add_output_options, output_options
 
 __all__ = ["register", "run"]

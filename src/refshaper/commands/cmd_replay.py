@@ -8,7 +8,7 @@ from ..errors import InputError
 from ..missions.px4_replay import replay, write_replay
 from ..missions.pipeline import DEFAULT_DT
 from ..missions.readers.ulog import LogStreams, read_ulog
-from ..vehicle import DEFAULT_VEHICLE, PRESETS, load_vehicle
+from ..vehicles.vehicle import DEFAULT_VEHICLE, PRESETS, load_vehicle
 
 __all__ = ["register", "run"]
 

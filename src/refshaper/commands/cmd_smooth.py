@@ -10,7 +10,7 @@ from ..missions.outputs import write_outputs
 from ..missions.pipeline import DEFAULT_DT, check_options, smooth_input
 from ..missions.readers import read_input
 from ..missions.shapers import SHAPERS
-from ..vehicle import DEFAULT_VEHICLE, PRESETS, load_vehicle
+from ..vehicles.vehicle import DEFAULT_VEHICLE, PRESETS, load_vehicle
 from . import add_output_options, output_options
 
 __all__ = ["register", "run"]

@@ -9,7 +9,7 @@ from typing import Any
 import numpy as np
 
 from ..errors import FlightModeError
-from ..vehicle import Vehicle
+from ..vehicles.vehicle import Vehicle
 from ..vehicles.closed_loop import ClosedLoopResult, simulate, simulate_reference
 from ..vehicles.multicopter import MulticopterModel, MulticopterResult
 from ..vehicles.multicopter import fly as fly_multicopter

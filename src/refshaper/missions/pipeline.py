@@ -17,8 +17,8 @@ import numpy as np
 
 from .._validation import positive_finite
 from ..errors import InputError
-from ..generator import Method
-from ..vehicle import Vehicle
+from ..methods.generator.generator import Method
+from ..vehicles.vehicle import Vehicle
 from .flight import fly, lead
 from .inputs import MissionInput, TimedStream
 from .limits_check import check_reference
@@ -60,11 +60,11 @@ def smooth_input(
         From :func:`refshaper.missions.readers.read_input` (any file) or a constructor of
         :class:`~refshaper.missions.inputs.MissionInput`.
     vehicle : Vehicle, optional
-        Default: :data:`refshaper.vehicle.DEFAULT_VEHICLE` (PX4's default multicopter).
+        Default: :data:`refshaper.vehicles.vehicle.DEFAULT_VEHICLE` (PX4's default multicopter).
     shaper : {"tracker", "paper"}
         The tracking generator (default: every limit kept; a mission's plan feeds its velocity and acceleration
         forward), or the paper's generator (30) with gains from the vehicle's bounds
-        (:meth:`refshaper.vehicle.Vehicle.bounds`).
+        (:meth:`refshaper.vehicles.vehicle.Vehicle.bounds`).
     speed : float, optional
         Speed of every leg of a waypoint mission (m/s), overriding the mission's own speeds.
     overload, overload_rate : float, optional

@@ -40,7 +40,7 @@ from ..output.atomic import output_directory
 from ..errors import InputError
 from ..limits import Limits, check_limits, peak, rate
 from ..methods.tracker import track
-from ..vehicle import DEFAULT_VEHICLE, Vehicle
+from ..vehicles.vehicle import DEFAULT_VEHICLE, Vehicle
 from .readers.geodetic import ned_to_local, to_local
 from .mission_plots import plot_replay
 from .model import MIN_LEG_M, Mission, Waypoint
@@ -266,7 +266,7 @@ def replay(logs: LogStreams, *, vehicle: Vehicle | None = None, dt: float = 0.01
     logs : LogStreams
         From :func:`refshaper.missions.read_ulog`.
     vehicle : Vehicle, optional
-        Values for the parameters the log does not hold (default :data:`refshaper.vehicle.DEFAULT_VEHICLE`).
+        Values for the parameters the log does not hold (default :data:`refshaper.vehicles.vehicle.DEFAULT_VEHICLE`).
     dt : float
         Sample period of refshaper's reference, s.
 
@@ -284,7 +284,7 @@ def replay(logs: LogStreams, *, vehicle: Vehicle | None = None, dt: float = 0.01
     dt = positive_finite("dt", dt)
     vehicle = DEFAULT_VEHICLE if vehicle is None else vehicle
     if not isinstance(vehicle, Vehicle):
-        raise InputError(f"vehicle must be a refshaper.vehicle.Vehicle, got {type(vehicle).__name__}")
+        raise InputError(f"vehicle must be a refshaper.vehicles.vehicle.Vehicle, got {type(vehicle).__name__}")
     sp, lp = logs.setpoint, logs.local_position
     if sp is None or lp is None:
         raise InputError(f"{logs.source}: the replay needs both trajectory_setpoint and vehicle_local_position")

@@ -9,11 +9,11 @@ from typing import Any
 
 import numpy as np
 
-from ..bounds import Bounds
-from ..gains import Gains
+from ..methods.generator.bounds import Bounds
+from ..methods.generator.gains import Gains
 from ..limits import Limits
 from ..output.dataframes import axis_columns, frame
-from ..vehicle import Vehicle
+from ..vehicles.vehicle import Vehicle
 from .limits_check import LimitsCheck
 from .model import Mission
 from .plan import TimedPath

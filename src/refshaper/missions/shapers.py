@@ -3,7 +3,7 @@
 Two shapers (:data:`SHAPERS`): ``"tracker"`` (the default, :func:`refshaper.track`: velocity, acceleration and jerk
 within the vehicle's :class:`~refshaper.Limits` for any input; a mission's plan feeds its own velocity and
 acceleration forward) and ``"paper"`` (the paper's generator (30) with gains synthesised by (32)-(35) from the
-vehicle's bounds, :meth:`refshaper.vehicle.Vehicle.bounds`).
+vehicle's bounds, :meth:`refshaper.vehicles.vehicle.Vehicle.bounds`).
 
 A mission's plan is shaped as a whole, then again over a longer tail until the reference has settled on the last
 waypoint (:func:`shape_path`); a stream is shaped once, sample by sample as a real-time loop would, a non-finite
@@ -16,14 +16,14 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..bounds import Bounds
+from ..methods.generator.bounds import Bounds
 from ..errors import InputError
-from ..gains import Gains
-from ..generator import Generator, Method, generate
+from ..methods.generator.gains import Gains
+from ..methods.generator.generator import Generator, Method, generate
 from ..limits import Limits, rate
-from ..synthesis import synthesize
+from ..methods.generator.synthesis import synthesize
 from ..methods.tracker import track
-from ..vehicle import DEFAULT_VEHICLE, Vehicle
+from ..vehicles.vehicle import DEFAULT_VEHICLE, Vehicle
 from .plan import TimedPath
 from .plan.resample import check_samples
 
@@ -54,11 +54,11 @@ class Shaped:
 
 def shaper_vehicle(vehicle: Vehicle | None, shaper: str, *, overload: float | None,
                    overload_rate: float | None) -> Vehicle:
-    """The vehicle a shaper runs with: ``vehicle`` (default :data:`~refshaper.vehicle.DEFAULT_VEHICLE`) with the
+    """The vehicle a shaper runs with: ``vehicle`` (default :data:`~refshaper.vehicles.vehicle.DEFAULT_VEHICLE`) with the
     paper generator's ``U``, ``U_bar`` overridden (``shaper="paper"`` only)."""
     v = DEFAULT_VEHICLE if vehicle is None else vehicle
     if not isinstance(v, Vehicle):
-        raise InputError(f"vehicle must be a refshaper.vehicle.Vehicle, got {type(v).__name__}")
+        raise InputError(f"vehicle must be a refshaper.vehicles.vehicle.Vehicle, got {type(v).__name__}")
     if shaper not in SHAPERS:
         raise InputError(f"unknown shaper {shaper!r}: choose one of {', '.join(SHAPERS)}")
     if shaper == "tracker" and (overload is not None or overload_rate is not None):

@@ -104,7 +104,7 @@ class MulticopterModel:
 
     @classmethod
     def from_vehicle(cls, vehicle: Any) -> MulticopterModel:
-        """The model of a :class:`refshaper.vehicle.Vehicle` (its tilt, thrust, drag and response time)."""
+        """The model of a :class:`refshaper.vehicles.vehicle.Vehicle` (its tilt, thrust, drag and response time)."""
         return cls(tilt_max=vehicle.tilt_max, thrust_max=vehicle.thrust_max, thrust_min=vehicle.thrust_min,
                    drag=vehicle.drag, response_time=vehicle.response_time)
 

@@ -80,7 +80,7 @@ def build(name: str, *, seed: int = 0, data: Path | None = None, input_path=None
           vehicle=None) -> tuple[list[Scenario], list[str]]:
     """Scenarios for ``name`` (one of :data:`SCENARIO_NAMES`, ``input`` or ``all``) and notes on skipped ones.
 
-    ``vehicle`` (a :class:`refshaper.vehicle.Vehicle`) sets the limits of the ``input`` scenario; without
+    ``vehicle`` (a :class:`refshaper.vehicles.vehicle.Vehicle`) sets the limits of the ``input`` scenario; without
     it they are derived from the record (:func:`derive_bounds`).
     """
     if name == "all":

@@ -20,7 +20,7 @@ from ...limits import Limits
 from ...missions.readers.rosbag import read_rosbag
 from ...missions.plan import time_parametrise
 from ...missions.readers import read_input
-from ...vehicle import DEFAULT_VEHICLE
+from ...vehicles.vehicle import DEFAULT_VEHICLE
 from .scenario import SAMPLE_PERIOD, Scenario, _constant_velocity_stretch, _split_record, data_dir
 from .truth import _reference_error, derive_bounds, reference_derivatives
 
@@ -58,7 +58,7 @@ def missions(*, data: Path | None = None, dt: float = SAMPLE_PERIOD) -> tuple[li
 
     The truth is the plan flown leg by leg at constant speed (the polyline, at the plan's speeds, default 5 m/s), the
     input the same polyline sampled; the binding limits are those of the default vehicle, PX4's multicopter
-    (:data:`refshaper.vehicle.DEFAULT_VEHICLE`: v 12 m/s horizontal, 3 up, 1.5 down, a 3 m/s^2, jerk 4 m/s^3,
+    (:data:`refshaper.vehicles.vehicle.DEFAULT_VEHICLE`: v 12 m/s horizontal, 3 up, 1.5 down, a 3 m/s^2, jerk 4 m/s^3,
     vertical axis H of the missions' frame (North, Up, East)). Its corners need an infinite acceleration, so these
     limits bind at every corner (``tight``): every method must round them. (Before 0.2 the comparison used the
     loose limits of 0.1's default vehicle, ``PRESETS["refshaper-0.1"]``.)

@@ -42,11 +42,11 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
-from ._validation import positive_finite
-from .methods.generator.bounds import Bounds
-from .constants import GRAVITY
-from .errors import InputError
-from .limits import Limits
+from .._validation import positive_finite
+from ..methods.generator.bounds import Bounds
+from ..constants import GRAVITY
+from ..errors import InputError
+from ..limits import Limits
 
 __all__ = ["Vehicle", "DEFAULT_VEHICLE", "PRESETS", "KINDS", "DERIVED", "load_vehicle", "vehicle_preset",
            "VERTICAL_AXIS"]
