@@ -4,7 +4,8 @@
 each a scalar or one value per axis, with optional vertical limits (climb and descent speed, vertical
 acceleration) for an axis named by ``vertical_axis`` (1 for the paper's (North, Up, East), 2 for (x, y, z up)).
 By default the limits apply per axis (the infinity norm of the paper's (14), (18)); ``horizontal_norm="euclid"``
-applies the horizontal velocity and acceleration limits to the Euclidean norm of the horizontal axes instead.
+applies the horizontal velocity, acceleration and jerk limits to the Euclidean norm of the horizontal axes instead;
+``wrap_axes`` names angle axes (a heading, radians).
 
 The checker (:func:`check_limits`, and :func:`peak`, :func:`exceedances`, :func:`rate` it is built from) is the
 one :func:`refshaper.check_run`, the mission report and the comparison's metrics use. Its rules, stated once:
@@ -279,7 +280,8 @@ def check_limits(t: ArrayLike, dx: ArrayLike, ddx: ArrayLike, limits: Limits, *,
     """Velocity, acceleration and jerk of a result against ``limits`` (rules in the module docstring).
 
     ``dx`` and ``ddx`` are (n_samples, n_axes); the jerk is :func:`rate` of ``ddx``. With
-    ``horizontal_norm="euclid"`` the horizontal velocity and acceleration are checked as Euclidean norms.
+    ``horizontal_norm="euclid"`` the horizontal velocity, acceleration and jerk are checked as Euclidean norms (the
+    vertical axis and the angle axes per axis).
     """
     t = np.asarray(t, dtype=np.float64)
     dx = np.asarray(dx, dtype=np.float64)
@@ -288,14 +290,20 @@ def check_limits(t: ArrayLike, dx: ArrayLike, ddx: ArrayLike, limits: Limits, *,
     v_lo, v_hi, acc, jerk = limits.per_axis(dx.shape[1])
     if limits.horizontal_norm == "euclid":
         h = limits.horizontal_axes(dx.shape[1])
-        k = limits.vertical_axis
-        cols_v = np.column_stack([np.linalg.norm(dx[:, h], axis=1), dx[:, k]])
-        cols_a = np.column_stack([np.linalg.norm(ddx[:, h], axis=1), ddx[:, k]])
-        vel = _check("velocity", cols_v, t, np.array([v_hi[h[0]], v_hi[k]]), np.array([-v_hi[h[0]], v_lo[k]]), m)
-        accel = _check("acceleration", cols_a, t, np.array([acc[h[0]], acc[k]]), -np.array([acc[h[0]], acc[k]]), m)
-    else:
-        vel = _check("velocity", dx, t, v_hi, v_lo, m)
-        accel = _check("acceleration", ddx, t, acc, -acc, m)
+        rest = [j for j in range(dx.shape[1]) if j not in h]  # the vertical axis, the angle axes
+        j_all = rate(ddx, t)
+
+        def cols(x):
+            return np.column_stack([np.linalg.norm(x[:, h], axis=1), x[:, rest]])
+
+        def lims(x_h, x):
+            return np.concatenate([[x_h], x[rest]])
+
+        vel = _check("velocity", cols(dx), t, lims(v_hi[h[0]], v_hi), lims(-v_hi[h[0]], v_lo), m)
+        accel = _check("acceleration", cols(ddx), t, lims(acc[h[0]], acc), -lims(acc[h[0]], acc), m)
+        return vel, accel, _check("jerk", cols(j_all), t, lims(jerk[h[0]], jerk), -lims(jerk[h[0]], jerk), m)
+    vel = _check("velocity", dx, t, v_hi, v_lo, m)
+    accel = _check("acceleration", ddx, t, acc, -acc, m)
     return vel, accel, _check("jerk", rate(ddx, t), t, jerk, -jerk, m)
 
 

@@ -46,7 +46,9 @@ from ...contract.series import Series
 from . import _tracker_kernel as _kernel
 from ._tracker_layout import (ASD, FF, JERK, N_STATE, NFILT, NREJ, NRESET, VHI, VLO, VSD, WMIX, XA, XJ, XR, XSD, XV,
                               A, AMAX, JMAX, P, V)
+from .angles import unwrap_near, wrap_angle
 from .design import design
+from .norm_filter import admissible_norm, stop_velocity_norm
 from .predictor import NoiseStd, Predictor
 from .safety_filter import admissible, stop_velocity
 
@@ -106,7 +108,20 @@ class TrackingGenerator(KernelEstimator):
         state[P] = first if x0 is None else vector("x0", x0, n)
         v0 = np.zeros(n) if self.v0 is None else vector("v0", self.v0, n)
         a0 = np.zeros(n) if self.a0 is None else vector("a0", self.a0, n)
+        group = self._norm_group(n)
+        if group:
+            h = self.design.step
+            k = group[0]
+            if not admissible_norm(v0[group], a0[group], v_hi[k], acc[k], jerk[k], h):
+                b = np.linalg.norm(stop_velocity_norm(v0[group], a0[group], jerk[k], h))
+                raise BoundsError(
+                    f"initial horizontal state (|v0| = {np.linalg.norm(v0[group]):g} m/s, |a0| = "
+                    f"{np.linalg.norm(a0[group]):g} m/s^2) cannot be kept within the norm limits: braking at jerk_max "
+                    f"from it ends at a speed of {b:.4g} m/s, above v_max = {v_hi[k]:g}, or |a0| is above accel_max; "
+                    "start with a smaller |a0| or a slower v0")
         for j in range(n):
+            if j in group:
+                continue
             if not admissible(v0[j], a0[j], v_lo[j], v_hi[j], acc[j], jerk[j], self.design.step):
                 raise BoundsError(
                     f"initial state of axis {j} (v0 = {v0[j]:g} m/s, a0 = {a0[j]:g} m/s^2) cannot be kept within the "
@@ -116,6 +131,18 @@ class TrackingGenerator(KernelEstimator):
         state[A] = a0
         state[VLO], state[VHI], state[AMAX], state[JMAX] = v_lo, v_hi, acc, jerk
         return state
+
+    def _norm_group(self, n_axes: int) -> list[int]:
+        """The axes under the horizontal Euclidean norm (empty with per-axis limits)."""
+        lim = self.limits
+        return lim.horizontal_axes(n_axes) if lim.horizontal_norm == "euclid" else []
+
+    def wrap_output(self, x: NDArray[np.float64]) -> NDArray[np.float64]:
+        """``x`` (..., n_axes) with the angle axes wrapped to ``(-pi, pi]``, in place (``docs/tracker.md``, 2.2)."""
+        w = list(self.limits.wrap_axes)
+        if w:
+            x[..., w] = wrap_angle(x[..., w])
+        return x
 
     def check_interval(self, interval: float) -> None:
         if not math.isfinite(interval) or interval <= 0.0:
@@ -146,9 +173,15 @@ class TrackingGenerator(KernelEstimator):
         elif velocity is None:
             _kernel.run_with_jerk(state, intervals, s, self.params(), out, jerk)
         else:
+            path = s
+            if self.limits.wrap_axes:  # a given path of angles: made continuous (each sample within pi of the last)
+                path = s.copy()
+                w = list(self.limits.wrap_axes)
+                path[:, w] = np.unwrap(s[:, w], axis=0)
             p = self.params()
             p[FF] = 0.0
-            _kernel.run_feedforward(state, intervals, s, velocity, acceleration, p, out, jerk)
+            _kernel.run_feedforward(state, intervals, path, velocity, acceleration, p, out, jerk)
+        self.wrap_output(out[0])
         info = {**self.describe(), "filtered_steps": state[NFILT].tolist(),
                 "rejected_samples": state[NREJ].tolist(), "reacquisitions": state[NRESET].tolist(),
                 "feedforward": "estimated" if velocity is None else "given"}
@@ -316,7 +349,10 @@ class TrackerStream(KernelStream):
             return Estimate(o[0], o[1], o[2])
         if velocity is not None or acceleration is not None:
             raise InputError("this Tracker estimates the feedforward: build it with feedforward='given' to pass velocity")
-        return super().update(sample, *legacy, t=t)
+        est = super().update(sample, *legacy, t=t)
+        if self.limits.wrap_axes:
+            return Estimate(self._owner.wrap_output(est[0]), est[1], est[2])  # x (n_axes,): a fresh array
+        return est
 
     def update_into(self, sample: ArrayLike, out: NDArray[np.float64], *, t: float | None = None,  # type: ignore[override]
                     velocity: ArrayLike | None = None, acceleration: ArrayLike | None = None) -> None:
@@ -326,6 +362,8 @@ class TrackerStream(KernelStream):
             out[...] = self._update_given(sample, t, velocity, acceleration)
             return
         super().update_into(sample, out, t=t)
+        if self.limits.wrap_axes:
+            self._owner.wrap_output(out[0])
 
     def _update_given(self, sample, t, velocity, acceleration) -> NDArray[np.float64]:
         """One update with the given feedforward: the rows x, dx, ddx of its estimate, shape (3, n_axes)."""
@@ -336,11 +374,14 @@ class TrackerStream(KernelStream):
         acc = np.zeros(n) if acceleration is None else vector("acceleration", acceleration, n)
 
         def prepare(state, y):  # the estimate of this sample: the sample itself and the given derivatives
+            y = y.copy()
+            for k in self.limits.wrap_axes:  # an angle: the branch nearest the last one (the kernel's rule)
+                y[k] = unwrap_near(y[k], state[XR, k])
             state[XR], state[XV], state[XA], state[XJ] = y, vel, acc, 0.0
 
         out = np.empty((3, n))
         self._slow(sample, t, out, prepare=prepare)
-        return out
+        return self._owner.wrap_output(out)
 
 
 #: The 0.2 name of :class:`TrackerStream` (a streaming face: the name now says so).
