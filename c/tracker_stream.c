@@ -187,6 +187,11 @@ int rs_tracker_init_opt(rs_tracker *tr, int n_axes, const double *v_max, const d
         }
     }
 #endif
+#ifdef RS_TRK_PAR_HNORM
+    /* per-axis limits only: the C API has no horizontal norm and no angle axes (docs/c.md) */
+    tr->p[RS_TRK_PAR_HNORM] = 0.0;
+    tr->p[RS_TRK_PAR_WRAP] = 0.0;
+#endif
     st = tr->st;
     for (r = 0; r < RS_TRK_N_STATE; ++r) {
         for (j = 0; j < RS_MAX_AXES; ++j) {

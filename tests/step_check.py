@@ -43,7 +43,8 @@ def tracker_run(est, t, x, *, v0=None, a0=None):
 
 
 def assert_within(obs, limits, rtol: float = LIMIT_RTOL) -> None:
-    """Every sub-step the observer saw kept ``limits`` (and was no longer than the largest step)."""
+    """Every sub-step the observer saw kept ``limits`` (and was no longer than the largest step); with
+    ``horizontal_norm="euclid"`` the horizontal norms too, and with per-axis limits no norm step was taken."""
     v_lo, v_hi, acc, jerk = limits.per_axis(obs.shape[0])
     assert np.all(obs[:, so.O_NSTEP] > 0), "no integration step was observed"
     assert np.all(obs[:, so.O_VMAX] <= v_hi * (1 + rtol)), ("velocity above v_hi", obs[:, so.O_VMAX], v_hi)
@@ -51,6 +52,15 @@ def assert_within(obs, limits, rtol: float = LIMIT_RTOL) -> None:
     assert np.all(obs[:, so.O_AABS] <= acc * (1 + rtol)), ("acceleration", obs[:, so.O_AABS], acc)
     assert np.all(obs[:, so.O_JABS] <= jerk * (1 + rtol)), ("jerk", obs[:, so.O_JABS], jerk)
     assert np.all(obs[:, so.O_HRATIO] <= 1.0), ("a step longer than h_max", obs[:, so.O_HRATIO] - 1.0)
+    group = limits.horizontal_axes(obs.shape[0]) if limits.horizontal_norm == "euclid" else []
+    if group:  # the Euclidean norms over every step (the velocity's largest norm inside the step included)
+        k = group[0]
+        assert np.all(obs[group, so.O_HVMAX] > -np.inf), "no norm step was observed"
+        assert np.all(obs[group, so.O_HVMAX] <= v_hi[k] * (1 + rtol)), ("speed", obs[group, so.O_HVMAX], v_hi[k])
+        assert np.all(obs[group, so.O_HAMAX] <= acc[k] * (1 + rtol)), ("|a|", obs[group, so.O_HAMAX], acc[k])
+        assert np.all(obs[group, so.O_HJMAX] <= jerk[k] * (1 + rtol)), ("|j|", obs[group, so.O_HJMAX], jerk[k])
+    else:
+        assert np.all(obs[:, so.O_HVMAX] == -np.inf), "a norm step observed with per-axis limits"
 
 
 def generator_run(gains, step, t, x):
