@@ -87,7 +87,7 @@ def main(argv=None) -> int:
     lines = [f"Measured by `python benchmarks/stress_limits.py --runs {args.runs} --samples {args.samples}` on "
              f"{datetime.datetime.now(datetime.timezone.utc):%Y-%m-%d %H:%M} UTC, refshaper {__version__}, "
              f"{os.cpu_count()} cores: {args.runs:,} runs per generator of {args.samples} samples (one axis, three "
-             f"in the per_axis mode) in "
+             f"in the per_axis and euclid modes) in "
              f"{wall:.0f} s wall, of which compilation {compile_s:.0f} s and the kernels "
              + ", ".join(f"{m} {s:.0f} s" for m, s in seconds.items()) + ". Every integration sub-step is "
              f"checked (the velocity's extremum inside it too); a run violates a bound when its worst ratio exceeds "

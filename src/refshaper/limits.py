@@ -131,9 +131,10 @@ class Limits:
                 raise BoundsError(f"Limits.vertical_axis {self.vertical_axis} is not one of the given axes")
             if self.horizontal_norm == "euclid" and any(isinstance(v, tuple) for v in (self.v_max, self.accel_max)):
                 raise BoundsError("Limits: horizontal_norm='euclid' takes a scalar v_max and accel_max")
-        self._check_wrap_axes(sizes)
+        self._check_wrap_axes()
 
-    def _check_wrap_axes(self, sizes: set[int]) -> None:
+    def _check_wrap_axes(self) -> None:
+        sizes = {len(v) for v in (self.v_max, self.accel_max, self.jerk_max) if isinstance(v, tuple)}
         w = self.wrap_axes
         if isinstance(w, (int, np.integer)) and not isinstance(w, bool):
             w = (w,)

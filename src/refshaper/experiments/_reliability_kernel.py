@@ -24,6 +24,7 @@ from .._kernels import step_observer as so
 from ..methods.generator import _generator_kernel as gen
 from ..methods.tracker import _tracker_kernel as trk
 from ..methods.tracker import _tracker_layout as trl
+from ..methods.tracker._norm_filter_kernel import stop_term
 from ..methods.tracker._safety_filter_kernel import v_stop
 
 STEPS, NOISE, OUTLIERS, FAST_RAMP, NAN_BURSTS, JITTERED = 0, 1, 2, 3, 4, 5
@@ -110,13 +111,44 @@ def _initial_state(vlo: float, vhi: float, amax: float, jmax: float, hmax: float
     return np.random.uniform(vlo, vhi), 0.0
 
 
+@njit(cache=True)
+def _initial_norm(vmax: float, amax: float, jmax: float, hmax: float, how: int):
+    """``(vx, vy, ax, ay)`` in the horizontal norm's set ``S_2`` (``norm_filter.admissible_norm``): at rest with a
+    random velocity in the disc, anywhere in ``S_2`` (``|b|`` uniform in ``[0, V]``), or on its boundary (``|b| = V``,
+    moved inward by a relative ulp at a time until admissible)."""
+    q = np.random.uniform(0.0, 2.0 * math.pi)
+    if how == INIT_REST:
+        r = vmax * math.sqrt(np.random.random())
+        return r * math.cos(q), r * math.sin(q), 0.0, 0.0
+    na = np.random.uniform(0.0, amax)
+    qa = np.random.uniform(0.0, 2.0 * math.pi)
+    ax, ay = na * math.cos(qa), na * math.sin(qa)
+    d = stop_term(na, jmax, hmax) / na if na > 0.0 else 0.0
+    r = vmax if how == INIT_BOUNDARY else vmax * math.sqrt(np.random.random())
+    vx, vy = r * math.cos(q) - d * ax, r * math.sin(q) - d * ay
+    for _ in range(200):
+        if math.hypot(vx + d * ax, vy + d * ay) <= vmax and math.hypot(vx, vy) <= vmax:
+            return vx, vy, ax, ay
+        vx *= 1.0 - 2.2e-16
+        vy *= 1.0 - 2.2e-16
+        ax *= 1.0 - 2.2e-16
+        ay *= 1.0 - 2.2e-16
+        na = math.hypot(ax, ay)
+        d = stop_term(na, jmax, hmax) / na if na > 0.0 else 0.0
+    return r * math.cos(q) * 0.5, r * math.sin(q) * 0.5, 0.0, 0.0
+
+
 @njit(cache=True, parallel=True)
-def stress_tracker(seeds, kinds, limits, n_axes, dts, steps, qs, orders, inits, p_base, n: int, worst) -> None:
+def stress_tracker(seeds, kinds, limits, n_axes, dts, steps, qs, orders, inits, p_base, n: int, worst,
+                   hnorms) -> None:
     """Run ``len(seeds)`` tracker runs of ``n`` samples through the checking path of its kernel: run ``r`` has
     ``n_axes[r]`` axes (1, or 3 with limits of their own), axis ``i`` the limits ``limits[r, i]`` = (v_lo, v_hi,
     a_max, j_max), sample period ``dts[r]``, largest step ``steps[r]``, predictor order ``orders[r]`` (3 or 4) and its
     intensity ``qs[r]``; even runs use the bank predictor (the default design's table, ``p_base``), odd runs the
-    fading gains; initial state of class ``inits[r]`` (:func:`_initial_state`), NaN bursts as NaN.
+    fading gains; initial state of class ``inits[r]`` (:func:`_initial_state`), NaN bursts as NaN. ``hnorms[r]``
+    (the slot ``HNORM``: 0 per axis): 3 puts axes 0 and 1 (limits ``limits[r, 0]``) under one Euclidean norm, axis 2
+    vertical (initial states :func:`_initial_norm`); their columns then hold the worst of the vertical axis' ratios
+    and the norms' (``|v| / V`` over every step, the velocity's largest norm inside the step included).
     ``worst[r]`` receives the columns ``W_*`` over every sub-step of every axis: ``v / v_hi`` or ``v / v_lo`` (with
     the extremum inside each step), ``|a| / a_max``, ``|j| / j_max``, the sub-steps, ``h / HMAX``, and the velocity
     ratio at the samples only."""
@@ -138,12 +170,17 @@ def stress_tracker(seeds, kinds, limits, n_axes, dts, steps, qs, orders, inits, 
         p[trl.Q] = qs[r]
         p[trl.ORDER] = orders[r]
         p[trl.BANK] = 1.0 if r % 2 == 0 else 0.0  # the bank (the default, its table p_base's) or the fading gains
+        hn = hnorms[r]
+        p[trl.HNORM] = hn
         state = np.zeros((trl.N_STATE, na))
         for i in range(na):
             vlo, vhi, amax, jmax = limits[r, i, 0], limits[r, i, 1], limits[r, i, 2], limits[r, i, 3]
             state[trl.P, i] = x[0, i]
             state[trl.V, i], state[trl.A, i] = _initial_state(vlo, vhi, amax, jmax, steps[r], inits[r])
             state[trl.VLO, i], state[trl.VHI, i], state[trl.AMAX, i], state[trl.JMAX, i] = vlo, vhi, amax, jmax
+        if hn > 0.0:
+            vx, vy, ax, ay = _initial_norm(limits[r, 0, 1], limits[r, 0, 2], limits[r, 0, 3], steps[r], inits[r])
+            state[trl.V, 0], state[trl.V, 1], state[trl.A, 0], state[trl.A, 1] = vx, vy, ax, ay
         obs = np.empty((na, so.N_OBS))
         so.reset(obs)
         y = np.empty(na)
@@ -153,6 +190,10 @@ def stress_tracker(seeds, kinds, limits, n_axes, dts, steps, qs, orders, inits, 
         for i in range(na):  # the initial state counts
             v = state[trl.V, i]
             obs[i, so.O_VMAX], obs[i, so.O_VMIN], obs[i, so.O_AABS] = v, v, abs(state[trl.A, i])
+        if hn > 0.0:
+            for i in range(2):
+                obs[i, so.O_HVMAX] = math.hypot(state[trl.V, 0], state[trl.V, 1])
+                obs[i, so.O_HAMAX] = math.hypot(state[trl.A, 0], state[trl.A, 1])
         for k in range(1, n):
             y[:] = x[k]
             trk.step(state, y, iv[k], p, obs)
@@ -161,6 +202,8 @@ def stress_tracker(seeds, kinds, limits, n_axes, dts, steps, qs, orders, inits, 
                 ws = max(ws, v / limits[r, i, 1] if v >= 0.0 else v / limits[r, i, 0])
                 if not (math.isfinite(v) and math.isfinite(state[trl.A, i])):
                     ws = math.inf
+            if hn > 0.0:
+                ws = max(ws, math.hypot(state[trl.V, 0], state[trl.V, 1]) / limits[r, 0, 1])
         wv = wa = wj = wh = 0.0
         ns = 0.0
         for i in range(na):
@@ -172,6 +215,12 @@ def stress_tracker(seeds, kinds, limits, n_axes, dts, steps, qs, orders, inits, 
             wj = max(wj, obs[i, so.O_JABS] / limits[r, i, 3])
             wh = max(wh, obs[i, so.O_HRATIO])
             ns += obs[i, so.O_NSTEP]
+        if hn > 0.0:  # the norms of the horizontal pair (the per-axis ratios above are within them)
+            wv = max(wv, obs[0, so.O_HVMAX] / limits[r, 0, 1])
+            if not math.isfinite(obs[0, so.O_HVMAX]):
+                wv = math.inf
+            wa = max(wa, obs[0, so.O_HAMAX] / limits[r, 0, 2])
+            wj = max(wj, obs[0, so.O_HJMAX] / limits[r, 0, 3])
         worst[r, W_V], worst[r, W_A], worst[r, W_J] = wv, wa, wj
         worst[r, W_NSTEP], worst[r, W_HRATIO], worst[r, W_V_SAMPLE] = ns, wh, ws
 

@@ -9,8 +9,9 @@ times), runs each through the checking path of the compiled kernel on all cores 
 sub-step observer, :mod:`refshaper._kernels.step_observer`: every integration step is checked, and the velocity's
 extremum inside it), and keeps per run the worst ratio of each guaranteed quantity to its limit. A run violates a
 bound when the ratio exceeds ``1 + LIMIT_RTOL`` (rounding). The tracker's runs cover its limit modes (one symmetric
-axis; a vertical axis with its own climb and descent speeds; three axes with limits of their own) and initial states
-at rest, anywhere in its invariant set and on the set's boundary.
+axis; a vertical axis with its own climb and descent speeds; three axes with limits of their own; a horizontal pair
+under one Euclidean norm and a vertical axis, where the velocity, acceleration and jerk ratios are the norms') and
+initial states at rest, anywhere in its invariant set (``S``, or ``S_2`` for the pair) and on the set's boundary.
 
 The limits of the paper's generator come from a pool of random bounds synthesised once (``synthesize`` costs about
 10 ms; each pool entry meets many inputs); the tracker's are drawn per run (its design is closed-form).
@@ -39,8 +40,9 @@ __all__ = ["StressResult", "stress", "INPUT_KINDS"]
 
 INPUT_KINDS = ("steps", "noise", "outliers", "fast_ramp", "nan_bursts", "jittered")
 #: The tracker's limit modes: one axis with ``v_lo = -v_hi``; one vertical axis (climb ``v_hi`` and descent ``-v_lo``
-#: drawn apart); three axes, each with limits of its own, the last a vertical one (``Limits`` with per-axis tuples).
-LIMIT_MODES = ("symmetric", "vertical", "per_axis")
+#: drawn apart); three axes, each with limits of its own, the last a vertical one (``Limits`` with per-axis tuples);
+#: three axes, the first two under one Euclidean norm (``horizontal_norm="euclid"``), the last vertical.
+LIMIT_MODES = ("symmetric", "vertical", "per_axis", "euclid")
 INITIAL_STATES = ("rest", "inside S", "boundary of S")
 
 
@@ -86,7 +88,10 @@ def _tracker_runs(rng, n_runs: int, n: int):
     limits[:, 0] = _tracker_limits(rng, n_runs, modes)
     limits[:, 1] = _tracker_limits(rng, n_runs, np.zeros(n_runs))
     limits[:, 2] = _tracker_limits(rng, n_runs, np.ones(n_runs))
-    n_axes = np.where(modes == 2, 3, 1)
+    euclid = modes == 3
+    limits[euclid, 1] = limits[euclid, 0]  # the horizontal pair shares its limits
+    hnorms = np.where(euclid, 3.0, 0.0)  # the slot HNORM: 1 + the vertical axis
+    n_axes = np.where((modes == 2) | euclid, 3, 1)
     dts = rng.uniform(1e-3, 3e-2, n_runs)
     ratio = np.where(n_axes == 3, np.min(limits[:, :, 2] / limits[:, :, 3], axis=1), limits[:, 0, 2] / limits[:, 0, 3])
     steps = np.minimum(dts, ratio / 12.0)  # design(): 3 omega h <= 1 with omega = 4 J / A, for every axis
@@ -95,7 +100,7 @@ def _tracker_runs(rng, n_runs: int, n: int):
     qs = np.where(orders == 4.0, SNAP_SCALE * jerk ** 3 / acc, JERK_SCALE * jerk * acc)  # design()'s, axis 0
     inits = rng.integers(0, len(INITIAL_STATES), n_runs)
     p_base = design(Limits(1.0, 1.0, 1.0), 0.01).params()
-    return limits, n_axes, dts, steps, qs, orders, inits, modes, p_base
+    return limits, n_axes, dts, steps, qs, orders, inits, modes, p_base, hnorms
 
 
 def _gain_pool(rng, size: int):
@@ -135,10 +140,11 @@ def stress(n_runs: int, *, seed: int = 0, n_samples: int = 400, methods=("tracke
     by_mode: dict = {}
     step_figures: dict = {}
     if "tracker" in methods:
-        limits, n_axes, dts, steps, qs, orders, inits, modes, p_base = _tracker_runs(rng, n_runs, n_samples)
+        limits, n_axes, dts, steps, qs, orders, inits, modes, p_base, hnorms = _tracker_runs(rng, n_runs, n_samples)
         worst = np.empty((n_runs, _loops.N_WORST))
         t0 = time.perf_counter()
-        _loops.stress_tracker(seeds, kinds, limits, n_axes, dts, steps, qs, orders, inits, p_base, n_samples, worst)
+        _loops.stress_tracker(seeds, kinds, limits, n_axes, dts, steps, qs, orders, inits, p_base, n_samples, worst,
+                              hnorms)
         seconds["tracker"] = time.perf_counter() - t0
         if on_method_done is not None:
             on_method_done("tracker", n_runs)

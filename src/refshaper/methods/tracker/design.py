@@ -101,7 +101,8 @@ def _tightest(limits: Limits) -> tuple[float, float]:
 
 def _n_axes_of(limits: Limits) -> int:
     sizes = [len(v) for v in (limits.v_max, limits.accel_max, limits.jerk_max) if isinstance(v, tuple)]
-    return max(sizes + [1 if limits.vertical_axis is None else limits.vertical_axis + 1])
+    return max(sizes + [1 if limits.vertical_axis is None else limits.vertical_axis + 1]
+               + [k + 1 for k in limits.wrap_axes])
 
 
 def design(limits: Limits, dt: float, *, noise_std: NoiseStd = "auto", step: float | None = None,
