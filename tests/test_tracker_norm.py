@@ -5,6 +5,7 @@ straight leg at any heading reaches the full horizontal speed."""
 from __future__ import annotations
 
 import math
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -19,6 +20,8 @@ from refshaper.methods.tracker import _tracker_layout as L
 from refshaper.methods.tracker.norm_filter import admissible_norm
 from refshaper.methods.tracker.safety_filter import admissible
 from test_tracker import adversarial
+
+BOX = Path(__file__).parent / "data" / "missions" / "px4_MC_mission_box.plan"
 
 
 # --- the set S_2 and the filter, written from their definitions --------------------------------------------------
@@ -216,3 +219,26 @@ def test_an_initial_state_outside_S2_is_refused_in_one_line():
     with pytest.raises(BoundsError, match="one jerk_max for the horizontal axes"):
         Limits(5.0, 3.0, (4.0, 5.0, 1.0), vertical_axis=2, horizontal_norm="euclid")
     Limits(5.0, 3.0, (4.0, 4.0, 1.0), vertical_axis=2, horizontal_norm="euclid")  # a vertical jerk of its own: fine
+
+
+# --- vehicles: the key, a mission under the norm, the CLI's refusal ----------------------------------------------
+def test_a_vehicle_file_under_the_norm_flies_a_mission_within_the_norms(tmp_path, capsys):
+    from refshaper.cli import main
+    from refshaper.missions import read_plan, smooth_mission
+    from refshaper.vehicles.vehicle import load_vehicle
+
+    veh = tmp_path / "quad.toml"
+    veh.write_text('name = "norm quad"\nhorizontal_norm = "euclid"\n')
+    v = load_vehicle(veh)
+    assert v.limits().horizontal_norm == "euclid" and v.limits().horizontal_axes(3) == [0, 2]
+    res = smooth_mission(read_plan(BOX),
+                         vehicle=v)
+    h = np.hypot(res.velocity[:, 0], res.velocity[:, 2]), np.hypot(res.acceleration[:, 0], res.acceleration[:, 2])
+    assert h[0].max() <= v.v_max * (1 + 1e-9) and h[1].max() <= v.accel_max * (1 + 1e-9)
+    assert res.limits_check.all_within  # the report checks the norms (refshaper.limits.check_limits)
+    veh.write_text('name = "bad"\nhorizontal_norm = "l2"\n')
+    out = tmp_path / "o"
+    assert main(["smooth", str(BOX),
+                 "--vehicle", str(veh), "--out", str(out), "--no-plots"]) == 2
+    err = capsys.readouterr().err.strip()
+    assert err.count("\n") == 0 and "horizontal_norm must be" in err and not out.exists()

@@ -6,8 +6,10 @@ how missions are flown (leg speeds, the corner rule), the closed-loop model's li
 overload bounds for ``--shaper paper``. Presets (:data:`PRESETS`, sources in ``docs/missions.md``):
 
 * ``px4-multicopter`` (the default, :data:`DEFAULT_VEHICLE`): PX4's multicopter defaults (MPC_XY_VEL_MAX,
-  MPC_ACC_HOR, MPC_JERK_AUTO, MPC_Z_V_AUTO_UP/DN, ...); PX4 bounds the horizontal speed, acceleration and jerk as
-  vectors, so the preset's limits are Euclidean norms (``horizontal_norm = "euclid"``);
+  MPC_ACC_HOR, MPC_JERK_AUTO, MPC_Z_V_AUTO_UP/DN, ...). PX4 bounds the horizontal speed, acceleration and jerk as
+  vectors; the preset still applies them per axis (``horizontal_norm = "inf"``, as before) because the missions'
+  corner rule is sized for that authority (``docs/missions.md``, "Vehicles": the measured cost of the norm); a
+  vehicle file sets ``horizontal_norm = "euclid"`` for the Euclidean norms;
 * ``px4-fixed-wing``: PX4's fixed-wing defaults (FW_AIRSPD_MAX/TRIM, FW_T_CLMB_MAX, FW_T_SINK_MAX, FW_T_VERT_ACC);
 * ``paper-aircraft``: the paper's point-mass aircraft (1) with the reproduction's design limits;
 * ``refshaper-0.1``: the default vehicle of refshaper 0.1 (kept for the comparison's mission scenarios).
@@ -23,7 +25,7 @@ A vehicle file names a preset to start from (``base``, default ``px4-multicopter
     v_down_max = 1.0           # m/s, descent
     accel_vertical_max = 2.0   # m/s^2
     default_speed = 4.0        # m/s, leg speed when neither the mission nor --speed gives one
-    horizontal_norm = "euclid" # the horizontal limits bound the Euclidean norm ("inf": each axis)
+    horizontal_norm = "euclid" # the horizontal limits bound the Euclidean norm (default "inf": each axis)
 
 Every key is optional. A key the file does not set is its base preset's, except the keys defined relative to the
 limits (:data:`DERIVED`), which follow the file's own limits: when a file sets ``v_max`` and not ``ref_speed_max``,
@@ -127,8 +129,8 @@ class Vehicle:
         RETURN_TO_LAUNCH climbs to at least this height above home before flying home (m; 0 = return at the
         current altitude).
     horizontal_norm : {"euclid", "inf"}
-        The horizontal limits bound the Euclidean norm of the horizontal velocity, acceleration and jerk (PX4's
-        multicopter, the default) or each horizontal axis (:class:`refshaper.Limits`).
+        The horizontal limits bound the Euclidean norm of the horizontal velocity, acceleration and jerk (as PX4's
+        multicopter limits are meant) or each horizontal axis (the default; :class:`refshaper.Limits`).
 
     Examples
     --------
@@ -161,7 +163,7 @@ class Vehicle:
     drag: float = 0.0
     response_time: float = 0.15
     rtl_altitude: float = 0.0
-    horizontal_norm: str = "euclid"
+    horizontal_norm: str = "inf"
 
     def __post_init__(self) -> None:
         if not isinstance(self.name, str) or not self.name.strip():
@@ -292,22 +294,19 @@ PRESETS: dict[str, Vehicle] = {
     "px4-fixed-wing": Vehicle(name="px4-fixed-wing", kind="fixed_wing", v_max=20.0, accel_max=7.0, jerk_max=7.0,
                               v_up_max=5.0, v_down_max=5.0, accel_vertical_max=7.0, ref_speed_max=18.0,
                               default_speed=15.0, acceptance_radius=10.0,
-                              corner_accel=round(GRAVITY * math.tan(math.radians(50.0)), 3),
-                              horizontal_norm="inf"),
+                              corner_accel=round(GRAVITY * math.tan(math.radians(50.0)), 3)),
     # the paper's aircraft (1) with the reproduction's design limits V_bar 4 m/s, U 2 g, U_bar 800 g/s, X2 2 m/s
     # (refshaper.experiments.REPRODUCTION_BOUNDS); the limits are the bounds they imply (15), (18)
     "paper-aircraft": Vehicle(name="paper-aircraft", kind="fixed_wing", v_max=4.0, accel_max=3.0 * GRAVITY * 2.0,
                               jerk_max=GRAVITY * 800.0 / math.sqrt(3.0), v_up_max=4.0, v_down_max=4.0,
                               accel_vertical_max=3.0 * GRAVITY * 2.0, ref_speed_max=2.0, default_speed=2.0,
-                              acceptance_radius=0.0, corner_accel=0.0, overload_max=2.0, overload_rate_max=800.0,
-                              horizontal_norm="inf"),
+                              acceptance_radius=0.0, corner_accel=0.0, overload_max=2.0, overload_rate_max=800.0),
     # refshaper 0.1's default multicopter (V_bar 12, U 2, U_bar 200, X2 6, 5 m/s legs, the paper's budget);
     # the comparison's mission scenarios were measured with it
     "refshaper-0.1": Vehicle(name="refshaper-0.1", v_max=12.0, accel_max=3.0 * GRAVITY * 2.0,
                              jerk_max=GRAVITY * 200.0 / math.sqrt(3.0), v_up_max=12.0, v_down_max=12.0,
                              accel_vertical_max=3.0 * GRAVITY * 2.0, ref_speed_max=6.0, default_speed=5.0,
-                             acceptance_radius=0.0, corner_accel=0.0, overload_max=2.0, overload_rate_max=200.0,
-                             horizontal_norm="inf"),
+                             acceptance_radius=0.0, corner_accel=0.0, overload_max=2.0, overload_rate_max=200.0),
 }
 
 #: The default vehicle: PX4's default multicopter (``docs/missions.md``).

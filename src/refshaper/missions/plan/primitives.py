@@ -64,9 +64,13 @@ class _Prim:
 
 
 class _Caps:
-    """Per-axis speed caps and acceleration and jerk limits; a primitive's cruise speed, acceleration and jerk."""
+    """Per-axis speed caps and acceleration and jerk limits; a primitive's cruise speed, acceleration and jerk.
+
+    With ``horizontal_norm="euclid"`` the horizontal axes (0 and 2, North and East) count as one: the component of a
+    direction there is the norm of its horizontal part (``_comp``), so the plan keeps the norms, as the tracker does."""
 
     def __init__(self, limits: Limits | None, ref_speed_cap: float) -> None:
+        self.norm = limits is not None and limits.horizontal_norm == "euclid"
         if limits is None:
             self.v_lo, self.v_hi = np.full(3, -ref_speed_cap), np.full(3, ref_speed_cap)
             self.acc, self.jerk = np.full(3, math.inf), np.full(3, math.inf)
@@ -75,10 +79,19 @@ class _Caps:
             self.v_lo, self.v_hi = np.maximum(v_lo, -ref_speed_cap), np.minimum(v_hi, ref_speed_cap)
             self.acc, self.jerk = acc, jerk
 
+    def _comp(self, dirs: np.ndarray) -> np.ndarray:
+        """``|dirs|`` per axis (m, 3), the horizontal pair replaced by its norm under a Euclidean limit."""
+        c = np.abs(dirs)
+        if self.norm:
+            c[:, 0] = c[:, 2] = np.hypot(dirs[:, 0], dirs[:, 2])
+        return c
+
     def _speed_cap(self, dirs: np.ndarray) -> float:
         """Largest speed with every velocity component within its cap, for unit-speed directions ``dirs`` (m, 3)."""
         up = np.max(np.maximum(dirs, 0.0), axis=0)
         down = np.max(np.maximum(-dirs, 0.0), axis=0)
+        if self.norm:  # the horizontal speed is a norm: its cap is symmetric (v_lo = -v_hi there)
+            up[0] = up[2] = down[0] = down[2] = float(np.max(np.hypot(dirs[:, 0], dirs[:, 2])))
         cap = math.inf
         for i in range(3):
             if up[i] > 1e-12:
@@ -88,7 +101,7 @@ class _Caps:
         return cap
 
     def _rate_caps(self, dirs: np.ndarray) -> tuple[float, float]:
-        comp = np.abs(dirs).max(axis=0)
+        comp = self._comp(dirs).max(axis=0)
         acc = jerk = math.inf
         for i in range(3):
             if comp[i] > 1e-12:
@@ -111,7 +124,7 @@ class _Caps:
         tang = -np.sin(phi)[:, None] * e1 + np.cos(phi)[:, None] * e2 + k * e3
         normal = -(np.cos(phi)[:, None] * e1 + np.sin(phi)[:, None] * e2)
         cap = self._speed_cap(tang)
-        n_comp = np.abs(normal).max(axis=0)
+        n_comp = self._comp(normal).max(axis=0)
         t_comp = np.abs(tang).max(axis=0)
         for i in range(3):
             if n_comp[i] > 1e-12:
