@@ -80,9 +80,16 @@ def _one_line(stderr: str, expect: str) -> None:
     assert len(lines) == 1 and expect in lines[0], stderr
 
 
+def _sigint_as_a_terminal_sends_it() -> None:
+    """In the child: SIGINT back to its default action. A job started in the background of a non-interactive shell
+    (``cmd &``, as a CI runner may start the suite) inherits SIGINT *ignored*, and Python then installs no
+    KeyboardInterrupt handler; the command is tested as a user's Ctrl-C reaches it."""
+    signal.signal(signal.SIGINT, signal.SIG_DFL)
+
+
 def _hooked(point: str, sig: str, argv: list[str], cwd: Path) -> subprocess.CompletedProcess:
     return subprocess.run([sys.executable, "-c", HOOK, point, sig, *argv], capture_output=True, text=True, env=ENV,
-                          cwd=cwd, timeout=120)
+                          cwd=cwd, timeout=120, preexec_fn=_sigint_as_a_terminal_sends_it)
 
 
 @pytest.mark.parametrize("point,existing,sig,code", [
@@ -159,7 +166,7 @@ def test_an_interrupted_sweep_stops_its_workers_and_leaves_nothing(sig, group, c
     proc = subprocess.Popen([sys.executable, "-m", "refshaper", "sweep", str(_experiment(tmp_path)), "--seeds", "4000",
                              "--workers", "2", "--no-progress", "--no-plot", "--no-html", "--out", str(out)],
                             stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, env=ENV, cwd=tmp_path,
-                            start_new_session=True)
+                            start_new_session=True, preexec_fn=_sigint_as_a_terminal_sends_it)
     deadline = time.monotonic() + 60
     while not fc.leftovers(out) and time.monotonic() < deadline and proc.poll() is None:  # the output is open
         time.sleep(0.02)
