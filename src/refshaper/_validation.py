@@ -174,6 +174,21 @@ def bad_cell(source, line: int, column: str, text: str) -> InputError:
                       "it in")
 
 
+def cells(source, line: int, header, row, columns) -> list[float]:
+    """The finite numbers of ``row`` in the given column indices, or :func:`bad_cell`'s refusal of the first cell
+    that is not one (``header[j]`` names column ``j``); every CSV reader reads its numbers through this."""
+    values = []
+    for j in columns:
+        try:
+            v = float(row[j])
+        except ValueError:
+            raise bad_cell(source, line, header[j], row[j]) from None
+        if not math.isfinite(v):
+            raise bad_cell(source, line, header[j], row[j])
+        values.append(v)
+    return values
+
+
 def axis_count(name: str, value) -> int:
     """A number of axes: a whole number >= 1 (not a bool, not a float)."""
     if isinstance(value, bool) or not isinstance(value, (int, np.integer)) or value < 1:

@@ -6,7 +6,6 @@ when it is not what the comparison takes. Tuned on the first half, scored on the
 from __future__ import annotations
 
 import csv
-import math
 import os
 from dataclasses import dataclass
 from pathlib import Path
@@ -14,7 +13,7 @@ from pathlib import Path
 import numpy as np
 
 from ..._kernels import smoothing_spline
-from ..._validation import bad_cell
+from ..._validation import cells
 from ...errors import BoundsError, InputError, RefshaperError
 from ...limits import Limits
 from ...missions.readers.rosbag import read_rosbag
@@ -214,15 +213,8 @@ def _from_csv(p: Path, *, seed: int, vehicle) -> Scenario:
         if len(row) <= max(idx):
             raise InputError(f"{p}: line {n}: expected numbers in columns {','.join(cols)}, "
                              f"got {','.join(row)[:80]!r}")
-        vals = []
-        for c, i in zip(cols, idx):
-            try:
-                vals.append(float(row[i]))
-            except ValueError:
-                raise bad_cell(p, n, c, row[i]) from None
-        for c, v, i in zip(cols, vals, idx):
-            if not math.isfinite(v):
-                raise bad_cell(p, n, c, row[i])
+        vals = cells(p, n, head, row, idx)
+        for c, v in zip(cols, vals):
             if abs(v) > MAX_RECORD_MAGNITUDE:
                 raise InputError(f"{p}: line {n}: column {c} = {v:g} is beyond +-{MAX_RECORD_MAGNITUDE:g}: the record "
                                  "must be in s, m and m/s")

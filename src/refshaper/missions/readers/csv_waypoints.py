@@ -18,7 +18,7 @@ import io
 import math
 import os
 
-from ..._validation import bad_cell
+from ..._validation import cells
 from ...errors import InputError
 from ._io import read_text
 from .geodetic import check_latlon, to_local
@@ -74,15 +74,7 @@ def parse_csv_waypoints(text: str, *, source: str = "<csv>", default_speed: floa
     for k, r in enumerate(data, start=2):
         if len(r) != len(header):
             raise InputError(f"{source}: line {k}: expected {len(header)} values, got {len(r)}")
-        vals = []
-        for j in cols:
-            try:
-                v = float(r[j])
-            except ValueError:
-                raise bad_cell(source, k, header[j], r[j]) from None
-            if not math.isfinite(v):
-                raise bad_cell(source, k, header[j], r[j])
-            vals.append(v)
+        vals = cells(source, k, header, r, cols)
         speed = None
         if speed_col is not None and r[speed_col].strip():
             try:

@@ -23,7 +23,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from ..._validation import bad_cell
+from ..._validation import cells
 from ...errors import InputError
 from ._io import read_text
 from .geodetic import check_latlon, to_local
@@ -111,15 +111,7 @@ def parse_trajectory_csv(text: str, *, source: str = "<csv>") -> Trajectory:
         line = k + 2
         if len(r) != len(header):
             raise InputError(f"{source}: line {line}: expected {len(header)} values, got {len(r)}")
-        vals = []
-        for j in [tcol] + cols:
-            try:
-                v = float(r[j])
-            except ValueError:
-                raise bad_cell(source, line, header[j], r[j]) from None
-            if not math.isfinite(v):
-                raise bad_cell(source, line, header[j], r[j])
-            vals.append(v)
+        vals = cells(source, line, header, r, [tcol] + cols)
         tk = vals[0]
         if abs(tk) > MAX_TIME_S:
             raise InputError(f"{source}: line {line}: t = {tk:g} s is not plausible (|t| at most {MAX_TIME_S:g} s)")
