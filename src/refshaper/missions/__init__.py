@@ -2,7 +2,8 @@
 
 The stages::
 
-    read_input(path)            readers/: one module per format (.plan, QGC WPL, CSV waypoints, timed CSV, ULog)
+    read_input(path)            readers/: one module per format (.plan, QGC WPL, CSV waypoints, timed CSV, ULog,
+                                a ROS bag's topic: read_rosbag)
       -> MissionInput           inputs.py: the one input type (a waypoint Mission or a TimedStream)
       -> plan                   plan/: a mission time-parametrised within the limits (path, corners, S-curve), a
                                 stream resampled as a real-time loop sees it
@@ -31,6 +32,7 @@ from .readers import load_input, read_file, read_input
 from .readers.csv_waypoints import read_csv_waypoints
 from .readers.mavlink import MissionItem, build_mission
 from .readers.qgc_plan import parse_plan, read_plan
+from .readers.rosbag import BagStream, list_topics, read_rosbag
 from .readers.trajectory_csv import Trajectory, read_trajectory_csv
 from .readers.ulog import LogStreams, read_ulog
 from .readers.wpl import read_wpl
@@ -64,6 +66,9 @@ __all__ = [
     "smooth_stream",
     "smooth_log",
     "smooth_bag",
+    "read_rosbag",
+    "list_topics",
+    "BagStream",
     "read_ulog",
     "LogStreams",
     "write_outputs",
