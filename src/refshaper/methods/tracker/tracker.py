@@ -319,6 +319,7 @@ class TrackerStream(KernelStream):
             self._p[FF] = 0.0
         self.limits = limits
         self.design = est.design
+        self._generator = est  # its wrap_output: the angle axes' outputs in (-pi, pi]
 
     @property
     def std(self) -> NDArray[np.float64] | None:
@@ -350,8 +351,8 @@ class TrackerStream(KernelStream):
         if velocity is not None or acceleration is not None:
             raise InputError("this Tracker estimates the feedforward: build it with feedforward='given' to pass velocity")
         est = super().update(sample, *legacy, t=t)
-        if self.limits.wrap_axes:
-            return Estimate(self._owner.wrap_output(est[0]), est[1], est[2])  # x (n_axes,): a fresh array
+        if self.limits.wrap_axes and est[0] is not None:
+            return Estimate(self._generator.wrap_output(est[0]), est[1], est[2])  # x (n_axes,): a fresh array
         return est
 
     def update_into(self, sample: ArrayLike, out: NDArray[np.float64], *, t: float | None = None,  # type: ignore[override]
@@ -363,7 +364,7 @@ class TrackerStream(KernelStream):
             return
         super().update_into(sample, out, t=t)
         if self.limits.wrap_axes:
-            self._owner.wrap_output(out[0])
+            self._generator.wrap_output(out[0])
 
     def _update_given(self, sample, t, velocity, acceleration) -> NDArray[np.float64]:
         """One update with the given feedforward: the rows x, dx, ddx of its estimate, shape (3, n_axes)."""
@@ -381,7 +382,7 @@ class TrackerStream(KernelStream):
 
         out = np.empty((3, n))
         self._slow(sample, t, out, prepare=prepare)
-        return self._owner.wrap_output(out)
+        return self._generator.wrap_output(out)
 
 
 #: The 0.2 name of :class:`TrackerStream` (a streaming face: the name now says so).
