@@ -86,9 +86,18 @@
 #define RS_TRK_ASD 191
 #define RS_TRK_SMIX 192
 #define RS_TRK_WMIX 193
-#define RS_TRK_N_STATE 194
+#define RS_TRK_CXR 194
+#define RS_TRK_CXV 195
+#define RS_TRK_CXA 196
+#define RS_TRK_CXJ 197
+#define RS_TRK_LFADE 198
+#define RS_TRK_LPTR 199
+#define RS_TRK_LCNT 200
+#define RS_TRK_LPRED 201
+#define RS_TRK_LNU 202
+#define RS_TRK_N_STATE 266
 #define RS_TRK_NBUF 24
-#define RS_TRK_N_PARAMS 219
+#define RS_TRK_N_PARAMS 403
 #define RS_TRK_PAR_HMAX 0
 #define RS_TRK_PAR_NOISE 1
 #define RS_TRK_PAR_Q 2
@@ -109,6 +118,11 @@
 #define RS_TRK_PAR_BANK 17
 #define RS_TRK_PAR_IFORGET 18
 #define RS_TRK_PAR_BT 19
+#define RS_TRK_PAR_LAG 219
+#define RS_TRK_PAR_LAGN 220
+#define RS_TRK_PAR_LAGF 221
+#define RS_TRK_PAR_LDT 222
+#define RS_TRK_PAR_BTL 223
 #define RS_TRK_EPS 2.220446049250313e-16
 #define RS_TRK_AUTH_FLOOR 0.1
 #define RS_TRK_ORDER3_JERK_SHARE 0.5
@@ -137,5 +151,8 @@
 #define RS_TRK_BANK_RATIO 1.4142135623730951
 #define RS_TRK_FORGET_TIME 1.5
 #define RS_TRK_WEIGHT_FLOOR -40.0
+
+#define RS_TRK_NBL 9
+#define RS_TRK_NLAG 64
 
 #endif /* RS_LAYOUT_H */

@@ -187,10 +187,21 @@ int rs_tracker_init_opt(rs_tracker *tr, int n_axes, const double *v_max, const d
         }
     }
 #endif
+#ifdef RS_TRK_PAR_LAG /* the declared lag (Python only): its slots stay 0, the causal tracker */
+    {
+        volatile double *pl = tr->p; /* volatile: the compiler must not turn the loop into libc's memset */
+        for (r = RS_TRK_PAR_LAG; r < RS_TRK_PAR_BTL + RS_TRK_NB * RS_TRK_NBL; ++r) {
+            pl[r] = 0.0;
+        }
+    }
+#endif
     st = tr->st;
-    for (r = 0; r < RS_TRK_N_STATE; ++r) {
-        for (j = 0; j < RS_MAX_AXES; ++j) {
-            RS_AT(st, r, j) = 0.0;
+    {
+        volatile double *sv = st; /* volatile: the compiler must not turn the loop into libc's memset */
+        for (r = 0; r < RS_TRK_N_STATE; ++r) {
+            for (j = 0; j < RS_MAX_AXES; ++j) {
+                sv[r * RS_MAX_AXES + j] = 0.0;
+            }
         }
     }
     for (j = 0; j < n_axes; ++j) {

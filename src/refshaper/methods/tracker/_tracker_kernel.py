@@ -23,9 +23,10 @@ from numba import njit
 
 from ..._kernels.contract import record
 from ..._kernels.faces import batch_face, stream_face
+from ._lag_kernel import lag_estimate, lag_restore
 from ._law_kernel import _cache, integrate
 from ._predictor_kernel import _correct, _noise, estimate
-from ._tracker_layout import (ASD, FF, GO, HELD, JERK, N_PARAMS, N_STATE, PARAMS, STATE, STATE_NAMES, V0, VSD, WE,
+from ._tracker_layout import (ASD, FF, GO, HELD, LAG, JERK, N_PARAMS, N_STATE, PARAMS, STATE, STATE_NAMES, V0, VSD, WE,
                               WMIX, XA, XJ, XR, XSD, XV, C_DT, P, V)
 
 __all__ = ["init", "step", "run", "stream", "run_feedforward", "run_with_jerk", "run_with_std", "run_observed",
@@ -46,15 +47,21 @@ def step(state, y, dt: float, p, obs=None) -> None:
     na = state.shape[1]
     _cache(st, dt, p)
     ff = p[FF] > 0.0
+    lag = ff and p[LAG] > 0.0
     for j in range(na):
         yj = y[j] if math.isfinite(y[j]) else st[HELD, j]
         st[HELD, j] = yj
+        if lag:  # the declared lag: the predictor runs on its causal estimate (:mod:`._lag_kernel`)
+            lag_restore(st, j, dt)
         if ff:
             st[GO, j] = 1.0 if _noise(st, j, yj, dt, p) else 0.0
     if ff:
         for j in range(na):
             if st[GO, j] > 0.0:
                 _correct(st, j, st[HELD, j], dt, p)
+    if lag:  # ... and the law follows its estimate of t_k - lag
+        for j in range(na):
+            lag_estimate(st, j, p)
     integrate(st, dt, p, obs)
 
 
@@ -72,6 +79,9 @@ def init(state, y, p) -> None:
         st[C_DT, j] = math.nan
         if p[FF] > 0.0:
             estimate(st, j, yj, 0.0, p)
+            if p[LAG] > 0.0:
+                st[GO, j] = 0.0
+                lag_estimate(st, j, p)
         else:
             st[XR, j] = yj
 

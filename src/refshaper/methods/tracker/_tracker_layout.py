@@ -14,6 +14,8 @@ from ..._kernels.layout import Declaration
 NBUF = 24  #: samples the start-up buffer holds (``NWARM`` <= NBUF)
 NB = 20  #: members of the predictor's bank (:mod:`.bank`): 20 steady Kalman filters
 NBC = 10  #: parameter columns of a member: log omega, g0, g1, g2, 1/S, log(S)/2, px, pv, pa, S (:mod:`.bank`)
+NLAG = 64  #: innovations the declared-lag smoother holds (``lag <= NLAG`` nominal periods, :mod:`.lag`)
+NBL = 9  #: lag columns of a member: its predicted covariance p00, p01, p02, p11, p12, p22, its lagged px, pv, pa
 
 _s = Declaration("tracker state")
 # the output (rows 0-2: what record and emit copy), the last jerk, the last valid sample
@@ -80,6 +82,17 @@ VSD = _s.add("VSD", label="dx_std", doc="std of the target velocity estimate")
 ASD = _s.add("ASD", label="ddx_std", doc="std of the target acceleration estimate")
 SMIX = _s.add("SMIX", label="s_mix", doc="the mixture's innovation variance over R (the gate's scale)")
 WMIX = _s.add("WMIX", label="omega_mix", doc="the mixture's bandwidth exp(sum w_i log omega_i), rad/s")
+# the declared lag (issue 19, :mod:`.lag`; docs/tracker.md section 4): between samples XR .. XJ hold the estimate of
+# t_k - lag that the law follows, these rows the causal one
+CXR = _s.add("CXR", label="r_causal", doc="lag: the causal target position estimate")
+CXV = _s.add("CXV", label="v_causal", doc="lag: the causal target velocity estimate")
+CXA = _s.add("CXA", label="a_causal", doc="lag: the causal target acceleration estimate")
+CXJ = _s.add("CXJ", label="j_causal", doc="lag: the causal target jerk estimate")
+LFADE = _s.add("LFADE", label="lag_fade", doc="lag: FADE before this sample's correction")
+LPTR = _s.add("LPTR", label="lag_ptr", doc="lag: where the next innovation goes in LNU (mod NLAG)")
+LCNT = _s.add("LCNT", label="lag_count", doc="lag: innovations of the running bank in LNU (at most NLAG)")
+LPRED = _s.add("LPRED", label="lag_pred", doc="lag: the causal prediction of this sample (its innovation's base)")
+LNU = _s.add("LNU", size=NLAG, label="lag_nu", doc="lag: ring of the mixture's last innovations (0: not used)")
 N_STATE = _s.size
 STATE = _s.done(globals())
 STATE_NAMES = STATE.names
@@ -105,5 +118,10 @@ ORDER = _p.add("ORDER", doc="the predictor's order, 3 or 4")
 BANK = _p.add("BANK", doc="1: the bank of Kalman filters after the start-up, 0: the fading-memory gains")
 IFORGET = _p.add("IFORGET", label="iforget", doc="1 / the likelihoods' forgetting time, 1/s")
 BT = _p.add("BT", size=NB * NBC, label="bank_table", doc="member i's NBC columns at BT + NBC i (:mod:`.bank`)")
+LAG = _p.add("LAG", doc="the declared lag, s (0: causal)")
+LAGN = _p.add("LAGN", label="lag_n", doc="lag: innovations the smoother uses, ceil(lag / dt) (<= NLAG)")
+LAGF = _p.add("LAGF", label="lag_frac", doc="lag: (LAGN dt - lag) / dt, the step from t_{k - LAGN} to t_k - lag")
+LDT = _p.add("LDT", label="lag_dt", doc="lag: the nominal period of the members' gains, s")
+BTL = _p.add("BTL", size=NB * NBL, label="lag_table", doc="lag: member i's NBL columns at BTL + NBL i (:mod:`.lag`)")
 N_PARAMS = _p.size
 PARAMS = _p.done(globals())

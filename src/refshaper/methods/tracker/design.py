@@ -17,8 +17,8 @@ from numpy.typing import NDArray
 from ..._validation import positive_finite
 from ...errors import BoundsError, InputError
 from ...limits import Limits
-from . import bank
-from ._tracker_layout import NB, NBC, PARAMS
+from . import bank, lag as _lag
+from ._tracker_layout import NB, NBC, NBL, PARAMS
 from .law import BANDWIDTH_PER_JERK_TIME, BRAKING_FRACTIONS, STEP_BANDWIDTH
 from .predictor import (_BETA, ACCEPT_AFTER, GATE_SIGMAS, JERK_SCALE, NOISE_CLIP, NOISE_TIME,
                         SIGMA_FLOOR, SNAP_SCALE, WARMUP_SAMPLES, NoiseStd, Predictor, check_predictor)
@@ -64,17 +64,29 @@ class TrackerDesign:
     bandwidth_ratio: float = 1.0
     order: int = 4
     predictor: Predictor = "fading"
+    lag: float = 0.0
 
     def __post_init__(self) -> None:
         check_predictor(self.predictor, self.order)
+        _lag.check_lag(self.lag, self.dt)
+        if self.lag > 0.0 and self.predictor != "bank":
+            raise InputError(f"lag {self.lag:g} s needs predictor='bank' (the smoother is the bank's), got "
+                             f"predictor={self.predictor!r}")
+
+    def _w_max(self) -> float:
+        return bank.omega_max(self.bandwidth / BANDWIDTH_PER_JERK_TIME, self.dt, BANDWIDTH_PER_JERK_TIME)
 
     def bank_table(self) -> NDArray[np.float64]:
         """The bank's members (:func:`.bank.table`, shape ``(NB, NBC)``): the fastest at ``min(4 J / A, 1 / dt)``."""
-        return bank.table(bank.omega_max(self.bandwidth / BANDWIDTH_PER_JERK_TIME, self.dt, BANDWIDTH_PER_JERK_TIME),
-                          self.dt)
+        return bank.table(self._w_max(), self.dt)
+
+    def lag_table(self) -> NDArray[np.float64]:
+        """The bank's lag columns (:func:`.lag.table`, shape ``(NB, NBL)``; zeros without a lag)."""
+        return _lag.table(self._w_max(), self.dt, self.lag)
 
     def params(self) -> NDArray[np.float64]:
         """The kernel's parameter vector (the slots of :data:`._tracker_layout.PARAMS`)."""
+        n_lag, frac = _lag.lag_samples(self.lag, self.dt)
         p = PARAMS.pack(
             hmax=self.step, noise=-1.0 if self.noise_std == "auto" else float(self.noise_std), q=self.snap_intensity,
             gate=GATE_SIGMAS, kacc=ACCEPT_AFTER, cclip=NOISE_CLIP, tewma=NOISE_TIME, nwarm=WARMUP_SAMPLES,
@@ -82,7 +94,9 @@ class TrackerDesign:
             b1=BRAKING_FRACTIONS[0], b2=BRAKING_FRACTIONS[1], ff=1.0, ce=self.bandwidth_ratio, order=self.order,
             bank=1.0 if self.predictor == "bank" else 0.0,
             iforget=1.0 / bank.FORGET_TIME,
-            bank_table=self.bank_table() if self.predictor == "bank" else np.zeros(NB * NBC))
+            bank_table=self.bank_table() if self.predictor == "bank" else np.zeros(NB * NBC),
+            lag=self.lag, lag_n=n_lag, lag_frac=frac, lag_dt=self.dt if self.lag > 0.0 else 0.0,
+            lag_table=self.lag_table() if self.lag > 0.0 else np.zeros(NB * NBL))
         return p
 
 
@@ -100,7 +114,7 @@ def _n_axes_of(limits: Limits) -> int:
 
 def design(limits: Limits, dt: float, *, noise_std: NoiseStd = "auto", step: float | None = None,
            snap_intensity: float | None = None, bandwidth_ratio: float = 1.0,
-           order: int | None = None, predictor: Predictor | None = None) -> TrackerDesign:
+           order: int | None = None, predictor: Predictor | None = None, lag: float = 0.0) -> TrackerDesign:
     """The tracker's parameters from the limits (``docs/tracker.md``, section 3).
 
     * bandwidth ``omega = 4 J / A`` (the tightest axis): the jerk phase ``A / J`` spans a quarter of the tracker's
@@ -114,6 +128,8 @@ def design(limits: Limits, dt: float, *, noise_std: NoiseStd = "auto", step: flo
       chain at bandwidths ``min(4 J / A, 1 / dt) / sqrt(2)^i`` mixed by their innovation likelihood (:mod:`.bank`);
       ``q`` above then sets only the start-up and the noise bound of the tracker's bandwidth. ``"fading"``: 0.2's
       fading-memory gains (order 4 by default).
+    * ``lag`` (s, default 0): the law follows the bank's fixed-lag smoothed estimate of ``t_k - lag``
+      (:mod:`.lag`; needs the bank; at most ``NLAG`` periods ``dt``).
 
     Raises
     ------
@@ -128,6 +144,9 @@ def design(limits: Limits, dt: float, *, noise_std: NoiseStd = "auto", step: flo
             else noise_std
         if not isinstance(noise_std, float) or not (math.isfinite(noise_std) and noise_std >= 0.0):
             raise InputError(f"noise_std must be a number >= 0 (m) or 'auto', got {noise_std!r}")
+    lag = _lag.check_lag(lag, dt)
+    if lag > 0.0 and predictor is None and order is None:  # the smoother is the bank's
+        predictor = "bank"
     chosen, order = check_predictor(predictor, order)
     a_over_j, j3_over_a = _tightest(limits)
     omega = BANDWIDTH_PER_JERK_TIME / a_over_j
@@ -149,4 +168,4 @@ def design(limits: Limits, dt: float, *, noise_std: NoiseStd = "auto", step: flo
     else:  # J A = (J^3 / A) (A / J)^2
         q = JERK_SCALE * j3_over_a * a_over_j * a_over_j
     return TrackerDesign(limits, dt, h, omega, q, noise_std, positive_finite("bandwidth_ratio", bandwidth_ratio),
-                         order, chosen)
+                         order, chosen, lag)

@@ -77,6 +77,10 @@ class TrackingGenerator(KernelEstimator):
     predictor : {"bank", "fading"}
         ``"bank"`` (default): Kalman filters that learn the target's agility and report their uncertainty
         (``x_std``, ``dx_std``, ``ddx_std`` on the Series); ``"fading"``: 0.2's predictor (``docs/tracker.md``, 4).
+    lag : float
+        The declared lag, s (default 0): the output of sample ``k`` is the reference for ``t_k - lag``, following
+        the bank's fixed-lag smoothed estimate (``docs/tracker.md``, section 4; needs the bank, at most
+        ``NLAG = 64`` periods ``dt``); the limits hold as without it.
     """
 
     name = "tracker"
@@ -85,9 +89,9 @@ class TrackingGenerator(KernelEstimator):
     def __init__(self, limits: Limits, *, dt: float = 0.01, noise_std: NoiseStd = "auto", step: float | None = None,
                  v0: ArrayLike | None = None, a0: ArrayLike | None = None, snap_intensity: float | None = None,
                  bandwidth_ratio: float = 1.0, order: int | None = None,
-                 predictor: Predictor | None = None) -> None:
+                 predictor: Predictor | None = None, lag: float = 0.0) -> None:
         self.design = design(limits, dt, noise_std=noise_std, step=step, snap_intensity=snap_intensity,
-                             bandwidth_ratio=bandwidth_ratio, order=order, predictor=predictor)
+                             bandwidth_ratio=bandwidth_ratio, order=order, predictor=predictor, lag=lag)
         self.limits = limits
         self.v0 = v0
         self.a0 = a0
@@ -126,7 +130,7 @@ class TrackingGenerator(KernelEstimator):
         d = self.design
         return {"limits": self.limits.as_dict(), "dt": d.dt, "step": d.step, "bandwidth": d.bandwidth,
                 "noise_std": d.noise_std, "snap_intensity": d.snap_intensity, "bandwidth_ratio": d.bandwidth_ratio,
-                "order": d.order, "predictor": d.predictor}
+                "order": d.order, "predictor": d.predictor, "lag": d.lag}
 
     def run(self, t: ArrayLike, signal: ArrayLike, *, nan_policy: NanPolicy = "raise") -> Series:
         if check_nan_policy(nan_policy) == "hold":
@@ -136,7 +140,11 @@ class TrackingGenerator(KernelEstimator):
         return self._run(t, s, intervals_of(t))
 
     def _run(self, t, s, intervals, x0=None, velocity=None, acceleration=None) -> Series:
+        if velocity is not None and self.design.lag > 0.0:
+            raise InputError("lag smooths the predictor's estimate: it cannot be combined with a given velocity "
+                             "feedforward (drop lag, or the velocity)")
         state = self.initial_state(s[0], x0)
+        t = t - self.design.lag if self.design.lag > 0.0 else t  # row k is the reference for t_k - lag
         out = np.empty((3, s.shape[0], s.shape[1]))
         jerk = np.empty_like(s)
         extra = None
@@ -164,7 +172,7 @@ def track(limits: Limits, signal: ArrayLike, dt: float, *, x0: ArrayLike | None 
           a0: ArrayLike | None = None, noise_std: NoiseStd = "auto", step: float | None = None,
           velocity: ArrayLike | None = None, acceleration: ArrayLike | None = None, nan_policy: NanPolicy = "raise",
           t0: float = 0.0, snap_intensity: float | None = None, bandwidth_ratio: float = 1.0,
-          order: int | None = None, predictor: Predictor | None = None) -> Series:
+          order: int | None = None, predictor: Predictor | None = None, lag: float = 0.0) -> Series:
     """Run the tracking generator over a signal sampled every ``dt``.
 
     Parameters
@@ -196,6 +204,9 @@ def track(limits: Limits, signal: ArrayLike, dt: float, *, x0: ArrayLike | None 
         The fading predictor's order, 4 (default) or 3; the bank's is 3 (:func:`design`).
     predictor : {"bank", "fading"}
         The predictor after the start-up (default ``"bank"``, ``docs/tracker.md`` section 4).
+    lag : float
+        The declared lag, s (default 0, causal): a fixed-lag smoother, row ``k`` is the reference for
+        ``t_k - lag`` (``Series.t`` says so), the limits kept as without it (needs the bank, at most 64 periods).
 
     Returns
     -------
@@ -209,7 +220,7 @@ def track(limits: Limits, signal: ArrayLike, dt: float, *, x0: ArrayLike | None 
     dt = positive_finite("dt", dt)
     est = TrackingGenerator(limits, dt=dt, noise_std=noise_std, step=step, v0=v0, a0=a0,
                             snap_intensity=snap_intensity, bandwidth_ratio=bandwidth_ratio, order=order,
-                            predictor=predictor)
+                            predictor=predictor, lag=lag)
     if check_nan_policy(nan_policy) == "hold":
         raw = np.asarray(signal, dtype=np.float64)
         signal, _ = forward_fill(raw.reshape(raw.shape[0], -1) if raw.ndim else raw)
@@ -246,8 +257,8 @@ class TrackerStream(KernelStream):
     n_axes : int, optional
         The number of axes the stream takes: a first sample (or ``x0``) of another length is refused at once.
         ``None`` (the default): the first sample's length sets it.
-    v0, a0, noise_std, step, nan_policy, snap_intensity, bandwidth_ratio, order, predictor :
-        As for :func:`track`.
+    v0, a0, noise_std, step, nan_policy, snap_intensity, bandwidth_ratio, order, predictor, lag :
+        As for :func:`track`; with ``lag`` each update returns the reference for the sample's time minus ``lag``.
     feedforward : {"estimate", "given"}
         ``"given"``: every update passes the target's ``velocity`` (and optionally ``acceleration``).
 
@@ -269,12 +280,14 @@ class TrackerStream(KernelStream):
                  step: float | None = None, nan_policy: NanPolicy = "raise",
                  feedforward: Literal["estimate", "given"] = "estimate", snap_intensity: float | None = None,
                  bandwidth_ratio: float = 1.0, order: int | None = None,
-                 predictor: Predictor | None = None, n_axes: int | None = None) -> None:
+                 predictor: Predictor | None = None, n_axes: int | None = None, lag: float = 0.0) -> None:
         est = TrackingGenerator(limits, dt=0.01 if dt is None else dt, noise_std=noise_std, step=step, v0=v0, a0=a0,
                                 snap_intensity=snap_intensity, bandwidth_ratio=bandwidth_ratio, order=order,
-                                predictor=predictor)
+                                predictor=predictor, lag=lag)
         if feedforward not in ("estimate", "given"):
             raise InputError(f"feedforward must be 'estimate' or 'given', got {feedforward!r}")
+        if feedforward == "given" and est.design.lag > 0.0:
+            raise InputError("lag smooths the predictor's estimate: it cannot be combined with feedforward='given'")
         self.feedforward = feedforward
         preset = None
         if x0 is not None:
