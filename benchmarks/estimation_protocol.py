@@ -20,7 +20,7 @@ Opponents, each given the true noise variance 0.01:
 * with a lag ``L``: the **fixed-lag Kalman smoother** of the same models (the Rauch-Tung-Striebel smoother over the
   data up to ``t_k + L``, evaluated at ``t_k``), its ``q`` tuned on the truth at that lag.
 
-The tracker: ``refshaper.track(limits, noisy, dt, predictor="bank")``, nothing tuned (and ``lag=`` when it has one); its row k is
+The tracker: ``refshaper.track(limits, noisy, dt, predictor="bank", lag=L)``, nothing tuned; its row k is
 compared with the truth at the row's own time (``Series.t``). Where the Series carries ``dx_std`` (the predictor's
 uncertainty) the table gives the fraction of the truth within +-2 sd of the output's dx and of the predictor's own
 estimate (``info["predictor_estimate"]``), and that estimate's dx RMSE. Scores: dx RMSE (and x RMSE) against the truth over
@@ -286,6 +286,19 @@ def report(results, seeds, lags, elapsed: float) -> str:
                 f"{(tr['max_ratio'] if tr else math.nan):.4f} | {tr['violations'] if tr else '-'} | "
                 f"{fmt(tr['cover']) if tr else '-'} | {fmt(tr['pred_dx'] / best) if tr else '-'} | "
                 f"{fmt(tr['pred_cover']) if tr else '-'} |")
+    lags_run = list(next(iter(results.values()))["lags"])
+    lines += ["", "The RMSE-vs-lag curve: the output's dx RMSE (its ratio to the fixed-lag oracle of that lag; the "
+              "predictor's own lagged estimate's ratio in brackets):", "",
+              "| signal | " + " | ".join(f"{1000 * lag:g} ms" for lag in lags_run) + " |",
+              "|---|" + "---:|" * len(lags_run)]
+    for signal, res in results.items():
+        cells = []
+        for lag in lags_run:
+            row = res["lags"][lag]
+            best = min(row["kf_ca"]["dx"], row["kf_cj"]["dx"])
+            tr = row.get("tracker")
+            cells.append(f"{fmt(tr['dx'])} ({tr['dx'] / best:.2f}; [{tr['pred_dx'] / best:.2f}])" if tr else "-")
+        lines.append(f"| {signal} | " + " | ".join(cells) + " |")
     lines += ["", "Worst tracker / best-oracle ratio per lag (target: <= 1.1 causal and at 50 ms): "
               + ", ".join(f"{1000 * lag:g} ms: {fmt(v)}" for lag, v in worst.items()) + ".",
               "", "Limits used (v, a, jerk): " + "; ".join(
