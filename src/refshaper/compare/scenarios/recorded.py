@@ -6,7 +6,6 @@ when it is not what the comparison takes. Tuned on the first half, scored on the
 from __future__ import annotations
 
 import csv
-import math
 import os
 from dataclasses import dataclass
 from pathlib import Path
@@ -14,13 +13,13 @@ from pathlib import Path
 import numpy as np
 
 from ..._kernels import smoothing_spline
-from ..._validation import bad_cell
+from ..._validation import cells
 from ...errors import BoundsError, InputError, RefshaperError
 from ...limits import Limits
 from ...missions.readers.rosbag import read_rosbag
 from ...missions.plan import time_parametrise
 from ...missions.readers import read_input
-from ...vehicle import DEFAULT_VEHICLE
+from ...vehicles.vehicle import DEFAULT_VEHICLE
 from .scenario import SAMPLE_PERIOD, Scenario, _constant_velocity_stretch, _split_record, data_dir
 from .truth import _reference_error, derive_bounds, reference_derivatives
 
@@ -58,7 +57,7 @@ def missions(*, data: Path | None = None, dt: float = SAMPLE_PERIOD) -> tuple[li
 
     The truth is the plan flown leg by leg at constant speed (the polyline, at the plan's speeds, default 5 m/s), the
     input the same polyline sampled; the binding limits are those of the default vehicle, PX4's multicopter
-    (:data:`refshaper.vehicle.DEFAULT_VEHICLE`: v 12 m/s horizontal, 3 up, 1.5 down, a 3 m/s^2, jerk 4 m/s^3,
+    (:data:`refshaper.vehicles.vehicle.DEFAULT_VEHICLE`: v 12 m/s horizontal, 3 up, 1.5 down, a 3 m/s^2, jerk 4 m/s^3,
     vertical axis H of the missions' frame (North, Up, East)). Its corners need an infinite acceleration, so these
     limits bind at every corner (``tight``): every method must round them. (Before 0.2 the comparison used the
     loose limits of 0.1's default vehicle, ``PRESETS["refshaper-0.1"]``.)
@@ -214,15 +213,8 @@ def _from_csv(p: Path, *, seed: int, vehicle) -> Scenario:
         if len(row) <= max(idx):
             raise InputError(f"{p}: line {n}: expected numbers in columns {','.join(cols)}, "
                              f"got {','.join(row)[:80]!r}")
-        vals = []
-        for c, i in zip(cols, idx):
-            try:
-                vals.append(float(row[i]))
-            except ValueError:
-                raise bad_cell(p, n, c, row[i]) from None
-        for c, v, i in zip(cols, vals, idx):
-            if not math.isfinite(v):
-                raise bad_cell(p, n, c, row[i])
+        vals = cells(p, n, head, row, idx)
+        for c, v in zip(cols, vals):
             if abs(v) > MAX_RECORD_MAGNITUDE:
                 raise InputError(f"{p}: line {n}: column {c} = {v:g} is beyond +-{MAX_RECORD_MAGNITUDE:g}: the record "
                                  "must be in s, m and m/s")
