@@ -109,3 +109,20 @@ def test_wrap_angle_is_in_the_half_open_interval():
     w = wrap_angle(x)
     assert np.all(w > -math.pi) and np.all(w <= math.pi)
     assert np.allclose(np.cos(w), np.cos(x)) and np.allclose(np.sin(w), np.sin(x), atol=1e-12)
+
+
+def test_a_heading_beside_a_horizontal_norm():
+    # x, y under one norm, z vertical, the heading an angle axis with limits of its own: every limit at every step
+    lim = Limits((8.0, 8.0, 3.0, 1.0), (3.0, 3.0, 3.0, 2.0), (4.0, 4.0, 4.0, 3.0), vertical_axis=2, wrap_axes=(3,),
+                 horizontal_norm="euclid")
+    assert lim.horizontal_axes(4) == [0, 1]
+    t = np.arange(0.0, 20.0, DT)
+    x = np.column_stack([200.0 * (t > 0.5), 200.0 * (t > 0.5), 5.0 * (t > 0.5), np.where(t < 0.5, 3.0, -3.0)])
+    est = TrackingGenerator(lim, dt=DT)
+    out, obs = step_check.tracker_run(est, t, x)
+    step_check.assert_within(obs, lim)
+    r = est.run(t, x)
+    assert np.hypot(r.dx[:, 0], r.dx[:, 1]).max() >= 0.95 * 8.0
+    assert turned(r.x[:, 3]) == pytest.approx(2 * math.pi - 6.0, abs=1e-6)
+    with pytest.raises(BoundsError, match="one v_max for the horizontal axes"):
+        Limits((8.0, 7.0, 3.0, 1.0), 3.0, 4.0, vertical_axis=2, wrap_axes=(3,), horizontal_norm="euclid")

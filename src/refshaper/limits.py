@@ -73,8 +73,9 @@ class Limits:
         limits and by ``horizontal_norm="euclid"``.
     horizontal_norm : {"inf", "euclid"}
         Apply the horizontal ``v_max``, ``accel_max`` and ``jerk_max`` to each axis (default) or to the Euclidean
-        norm of the horizontal axes (every axis but the vertical one and the angle axes; one value for all of them
-        then), as PX4's ``MPC_XY_VEL_MAX`` does; the tracker keeps the norms (``docs/tracker.md``, 2.1).
+        norm of the horizontal axes (every axis but the vertical one and the angle axes; per-axis tuples then give
+        the horizontal axes one value), as PX4's ``MPC_XY_VEL_MAX`` does; the tracker keeps the norms
+        (``docs/tracker.md``, 2.1).
     wrap_axes : sequence of int
         Axes whose values are angles in radians (a heading): samples are taken modulo ``2 pi``, the tracker turns
         the shortest way and its output angle is in ``(-pi, pi]``; their limits (rad/s, rad/s^2, rad/s^3) are
@@ -129,8 +130,6 @@ class Limits:
             object.__setattr__(self, "vertical_axis", int(self.vertical_axis))
             if sizes and self.vertical_axis >= sizes.pop():
                 raise BoundsError(f"Limits.vertical_axis {self.vertical_axis} is not one of the given axes")
-            if self.horizontal_norm == "euclid" and any(isinstance(v, tuple) for v in (self.v_max, self.accel_max)):
-                raise BoundsError("Limits: horizontal_norm='euclid' takes a scalar v_max and accel_max")
         self._check_wrap_axes()
 
     def _check_wrap_axes(self) -> None:
@@ -152,12 +151,14 @@ class Limits:
         if w and max(w) >= 53:
             raise BoundsError(f"Limits.wrap_axes: axis {max(w)} is beyond the 53 axes an angle mask holds")
         object.__setattr__(self, "wrap_axes", w)
-        jerk = self.jerk_max
-        if self.horizontal_norm == "euclid" and isinstance(jerk, tuple):
-            hj = {jerk[k] for k in self.horizontal_axes(len(jerk))}
-            if len(hj) > 1:
-                raise BoundsError(f"Limits: horizontal_norm='euclid' takes one jerk_max for the horizontal axes, got "
-                                  f"{sorted(hj)}: give the horizontal jerk limit once")
+        for name in ("v_max", "accel_max", "jerk_max"):
+            value = getattr(self, name)
+            if self.horizontal_norm == "euclid" and isinstance(value, tuple):
+                hv = {value[k] for k in self.horizontal_axes(len(value))}
+                if len(hv) > 1:
+                    raise BoundsError(f"Limits: horizontal_norm='euclid' takes one {name} for the horizontal axes, got "
+                                      f"{sorted(hv)}: give the horizontal limit once (the vertical and angle axes "
+                                      "may differ)")
 
     # --- conversions -------------------------------------------------------------------------------------
     @classmethod
