@@ -49,6 +49,7 @@ from ._tracker_layout import (ASD, FF, JERK, N_STATE, NFILT, NREJ, NRESET, VHI, 
 from .design import design
 from .predictor import NoiseStd, Predictor
 from .safety_filter import admissible, stop_velocity
+from .timed import TimedFaces
 
 __all__ = ["TrackerStream", "Tracker", "TrackingGenerator", "track"]
 
@@ -229,11 +230,12 @@ def track(limits: Limits, signal: ArrayLike, dt: float, *, x0: ArrayLike | None 
     return est._run(t, s, intervals, x0, vel, acc)
 
 
-class TrackerStream(KernelStream):
+class TrackerStream(TimedFaces, KernelStream):
     """Streaming tracking generator: one :meth:`update` per sample, the kernel of :func:`track` (bitwise the same).
 
-    ``update(sample, *, t=None)`` returns ``(x, dx, ddx)`` at the sample; :attr:`jerk` is the jerk just applied.
-    Bad input, gaps and changes of ``dt``: the streaming rules of :class:`refshaper.estimator.KernelStream`.
+    ``update(sample, *, t=None, measured_at=None)`` returns ``(x, dx, ddx)`` at ``t``; :attr:`jerk` is the jerk just
+    applied. Bad input, gaps and changes of ``dt``: the streaming rules of :class:`refshaper.estimator.KernelStream`.
+    Late and low-rate samples (``measured_at``, :meth:`advance`, ``sample_period``, held samples): :mod:`.timed`.
 
     Parameters
     ----------
@@ -250,6 +252,10 @@ class TrackerStream(KernelStream):
         As for :func:`track`.
     feedforward : {"estimate", "given"}
         ``"given"``: every update passes the target's ``velocity`` (and optionally ``acceleration``).
+    sample_period : float, optional
+        The period of the source's messages, s, when it is slower than the updates (a leader heard at 4 Hz,
+        followed at 100 Hz): the predictor is designed for it, and a bitwise repeat of the last measurement is a
+        held copy, not a stopped target (the rule: :mod:`.timed`). Every update then passes ``t``.
 
     Examples
     --------
@@ -269,8 +275,11 @@ class TrackerStream(KernelStream):
                  step: float | None = None, nan_policy: NanPolicy = "raise",
                  feedforward: Literal["estimate", "given"] = "estimate", snap_intensity: float | None = None,
                  bandwidth_ratio: float = 1.0, order: int | None = None,
-                 predictor: Predictor | None = None, n_axes: int | None = None) -> None:
-        est = TrackingGenerator(limits, dt=0.01 if dt is None else dt, noise_std=noise_std, step=step, v0=v0, a0=a0,
+                 predictor: Predictor | None = None, n_axes: int | None = None,
+                 sample_period: float | None = None) -> None:
+        period = None if sample_period is None else positive_finite("sample_period", sample_period)
+        nominal = period if period is not None else 0.01 if dt is None else dt
+        est = TrackingGenerator(limits, dt=nominal, noise_std=noise_std, step=step, v0=v0, a0=a0,
                                 snap_intensity=snap_intensity, bandwidth_ratio=bandwidth_ratio, order=order,
                                 predictor=predictor)
         if feedforward not in ("estimate", "given"):
@@ -286,6 +295,7 @@ class TrackerStream(KernelStream):
             self._p[FF] = 0.0
         self.limits = limits
         self.design = est.design
+        self._timed_init(period)
 
     @property
     def std(self) -> NDArray[np.float64] | None:
@@ -309,8 +319,13 @@ class TrackerStream(KernelStream):
         return None if self._state is None else self._state[JERK].copy()
 
     def update(self, sample: ArrayLike, *legacy, t: float | None = None, velocity: ArrayLike | None = None,  # type: ignore[override]
-               acceleration: ArrayLike | None = None) -> Estimate:
-        """Take the next sample (and, with ``feedforward="given"``, the target's velocity and acceleration)."""
+               acceleration: ArrayLike | None = None, measured_at: float | None = None) -> Estimate:
+        """Take the next sample (and, with ``feedforward="given"``, the target's velocity and acceleration);
+        ``measured_at`` (<= ``t``): when it was measured (:mod:`.timed`)."""
+        if measured_at is not None or self._timed:
+            o = np.empty((3, self._axes_for(sample)))
+            self._timed_update(sample, t, measured_at, o)
+            return Estimate(o[0], o[1], o[2])
         if self.feedforward == "given":
             o = self._update_given(sample, t, velocity, acceleration)
             return Estimate(o[0], o[1], o[2])
@@ -319,8 +334,13 @@ class TrackerStream(KernelStream):
         return super().update(sample, *legacy, t=t)
 
     def update_into(self, sample: ArrayLike, out: NDArray[np.float64], *, t: float | None = None,  # type: ignore[override]
-                    velocity: ArrayLike | None = None, acceleration: ArrayLike | None = None) -> None:
+                    velocity: ArrayLike | None = None, acceleration: ArrayLike | None = None,
+                    measured_at: float | None = None) -> None:
         """As :meth:`update`, writing ``x, dx, ddx`` into the rows of ``out`` ((3, n_axes) float64, C-contiguous)."""
+        if measured_at is not None or self._timed:
+            check_out(out, (3, self._axes_for(sample)))
+            self._timed_update(sample, t, measured_at, out)
+            return
         if self.feedforward == "given":
             check_out(out, (3, self.n_axes or sample_vector("sample", sample).size))
             out[...] = self._update_given(sample, t, velocity, acceleration)
