@@ -56,6 +56,7 @@ class TimedFaces:
         self._last_meas: NDArray[np.float64] | None = None  # the last measured sample (after the NaN policy)
         #: Whether the last update was a new measurement (False: a held copy, or an advance).
         self.last_measured = False
+        self._obs: NDArray[np.float64] | None = None  # the checking path's step observer (tests), else None
 
     @property
     def measured_at(self) -> float | None:
@@ -125,7 +126,8 @@ class TimedFaces:
             assert self._state is not None and self._own is not None and self._t_meas is not None
             dt_meas = m - self._t_meas if new else 0.0
             lead = t - (m if new else self._t_meas)
-            _timed_kernel.timed_step(self._state, s, dt_meas, lead, float(interval), self._p_live(), self._own)
+            _timed_kernel.timed_step(self._state, s, dt_meas, lead, float(interval), self._p_live(), self._own,
+                                     self._obs)
             contract.emit(out, self._state)
             self._t = t
             self._n += 1
@@ -171,7 +173,7 @@ class TimedFaces:
             self._timed = True
             assert self._own is not None and self._t_meas is not None
             _timed_kernel.timed_step(self._state, self._state[0], 0.0, t - self._t_meas, interval, self._p_live(),
-                                     self._own)
+                                     self._own, self._obs)
             self._t = t
         self.last_measured = False
         contract.emit(out, self._state)
