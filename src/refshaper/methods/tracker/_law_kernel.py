@@ -23,9 +23,10 @@ from numba import njit
 
 from ..._kernels.elementary import tanh_exp
 from ..._kernels.step_observer import observe_jerk_step
+from ._recovery_kernel import recovery_jerk
 from ._safety_filter_kernel import EPS, _nominal_ok, safe_jerk
 from ._tracker_layout import (ACMD, AMAX, B1, B2, CE, COMEGA, HK, HMAX, JERK, JMAX, K1, K2, K3, KW, M1, NFILT, ORDER,
-                              TEWMA, VCMD, VHI, VLO, WE, XA, XJ, XR, XV, A, C_DT, C_DTT, C_H, C_MM, C_N, C_W0, P, V)
+                              REC, TEWMA, VCMD, VHI, VLO, WE, XA, XJ, XR, XV, A, C_DT, C_DTT, C_H, C_MM, C_N, C_W0, P, V)
 
 #: The braking curves of the law assume at least this fraction of the acceleration (jerk) limit is left to undo a
 #: correction when the feedforward takes the rest (``docs/tracker.md``, section 3).
@@ -123,7 +124,10 @@ def integrate(st, dt: float, p, obs=None) -> None:
             pos, vel, acc = st[P, j], st[V, j], st[A, j]
             jh = min(max(st[XJ, j], -jmax), jmax)
             jn = min(max(jh - jmax * tanh_exp(0.5 * st[K3, j] * (acc - st[ACMD, j])), -jmax), jmax)
-            if math.isfinite(jn) and _nominal_ok(vel, acc, jn, vlo, vhi, amax, jmax, h, hmax, st[C_MM, j]):
+            rj = recovery_jerk(st, j, vel, acc, vlo, vhi, amax, jmax, h, hmax) if st[REC, j] > 0.0 else math.nan
+            if rj == rj:  # recovering into new limits (set_limits): the landing's jerk, not the law's
+                jerk = rj
+            elif math.isfinite(jn) and _nominal_ok(vel, acc, jn, vlo, vhi, amax, jmax, h, hmax, st[C_MM, j]):
                 jerk = jn  # what safe_jerk returns then (jn is already within +-J)
             else:
                 jerk = safe_jerk(vel, acc, jn, vlo, vhi, amax, jmax, h, hmax)
@@ -133,4 +137,5 @@ def integrate(st, dt: float, p, obs=None) -> None:
             st[V, j] = vel + h * (acc + 0.5 * h * jerk)
             st[A, j] = acc + h * jerk
             st[JERK, j] = jerk
-            observe_jerk_step(obs, j, vel, acc, jerk, st[V, j], st[A, j], h, hmax)
+            if st[REC, j] == 0.0:  # the guarantee holds from the entry into S on (docs/tracker.md, section 2)
+                observe_jerk_step(obs, j, vel, acc, jerk, st[V, j], st[A, j], h, hmax)

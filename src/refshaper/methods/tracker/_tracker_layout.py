@@ -80,6 +80,8 @@ VSD = _s.add("VSD", label="dx_std", doc="std of the target velocity estimate")
 ASD = _s.add("ASD", label="ddx_std", doc="std of the target acceleration estimate")
 SMIX = _s.add("SMIX", label="s_mix", doc="the mixture's innovation variance over R (the gate's scale)")
 WMIX = _s.add("WMIX", label="omega_mix", doc="the mixture's bandwidth exp(sum w_i log omega_i), rad/s")
+# the recovery into new limits (Tracker.set_limits, docs/tracker.md section 2; issue 20 part 3)
+REC = _s.add("REC", label="recovering", doc="1 while the axis lands into the set S of new limits (set_limits)")
 N_STATE = _s.size
 STATE = _s.done(globals())
 STATE_NAMES = STATE.names

@@ -49,6 +49,7 @@ from ._tracker_layout import (ASD, FF, JERK, N_STATE, NFILT, NREJ, NRESET, VHI, 
 from .design import design
 from .predictor import NoiseStd, Predictor
 from .safety_filter import admissible, stop_velocity
+from .limits_change import LimitsChange, check_schedule, run_scheduled
 from .timed import TimedFaces
 
 __all__ = ["TrackerStream", "Tracker", "TrackingGenerator", "track"]
@@ -165,7 +166,8 @@ def track(limits: Limits, signal: ArrayLike, dt: float, *, x0: ArrayLike | None 
           a0: ArrayLike | None = None, noise_std: NoiseStd = "auto", step: float | None = None,
           velocity: ArrayLike | None = None, acceleration: ArrayLike | None = None, nan_policy: NanPolicy = "raise",
           t0: float = 0.0, snap_intensity: float | None = None, bandwidth_ratio: float = 1.0,
-          order: int | None = None, predictor: Predictor | None = None) -> Series:
+          order: int | None = None, predictor: Predictor | None = None,
+          limits_schedule: list[tuple[float, Limits]] | None = None) -> Series:
     """Run the tracking generator over a signal sampled every ``dt``.
 
     Parameters
@@ -197,6 +199,9 @@ def track(limits: Limits, signal: ArrayLike, dt: float, *, x0: ArrayLike | None 
         The fading predictor's order, 4 (default) or 3; the bank's is 3 (:func:`design`).
     predictor : {"bank", "fading"}
         The predictor after the start-up (default ``"bank"``, ``docs/tracker.md`` section 4).
+    limits_schedule : list of (float, Limits), optional
+        Limits changed in flight: from each time ``t`` on (the interval ending at the first sample at or after it),
+        those limits, as :meth:`Tracker.set_limits` between two updates (:mod:`.limits_change`).
 
     Returns
     -------
@@ -221,6 +226,10 @@ def track(limits: Limits, signal: ArrayLike, dt: float, *, x0: ArrayLike | None 
     intervals[0] = 0.0
     if acceleration is not None and velocity is None:
         raise InputError("acceleration feedforward needs the velocity feedforward too")
+    if limits_schedule is not None:
+        if velocity is not None:
+            raise InputError("limits_schedule needs the predictor's feedforward: drop velocity/acceleration")
+        return run_scheduled(est, t, s, intervals, x0, check_schedule(limits_schedule, float(t[0])), step)
     vel = acc = None
     if velocity is not None:
         vel = signal_2d("velocity", velocity, n_axes=s.shape[1])
@@ -230,12 +239,13 @@ def track(limits: Limits, signal: ArrayLike, dt: float, *, x0: ArrayLike | None 
     return est._run(t, s, intervals, x0, vel, acc)
 
 
-class TrackerStream(TimedFaces, KernelStream):
+class TrackerStream(TimedFaces, LimitsChange, KernelStream):
     """Streaming tracking generator: one :meth:`update` per sample, the kernel of :func:`track` (bitwise the same).
 
     ``update(sample, *, t=None, measured_at=None)`` returns ``(x, dx, ddx)`` at ``t``; :attr:`jerk` is the jerk just
     applied. Bad input, gaps and changes of ``dt``: the streaming rules of :class:`refshaper.estimator.KernelStream`.
-    Late and low-rate samples (``measured_at``, :meth:`advance`, ``sample_period``, held samples): :mod:`.timed`.
+    Late and low-rate samples (``measured_at``, :meth:`advance`, ``sample_period``, held samples): :mod:`.timed`;
+    limits changed in flight (:meth:`set_limits`): :mod:`.limits_change`.
 
     Parameters
     ----------
@@ -296,6 +306,7 @@ class TrackerStream(TimedFaces, KernelStream):
         self.limits = limits
         self.design = est.design
         self._timed_init(period)
+        self._step_arg = step
 
     @property
     def std(self) -> NDArray[np.float64] | None:

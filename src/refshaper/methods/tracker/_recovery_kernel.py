@@ -1,0 +1,94 @@
+"""Kernel of the tracker's recovery into new limits (``Tracker.set_limits``): the jerk that lands on the new bound.
+
+After a change of limits the state may lie outside the new invariant set ``S`` (``docs/tracker.md``, section 2),
+say at 8 m/s when the new ``v_max`` is 3. While an axis recovers (its row ``REC`` is 1) its jerk is not the law's:
+it is the landing profile of :func:`landing_jerk`, the discrete form of the time-optimal jerk-limited deceleration
+that ends *exactly* on the bound with zero acceleration (the acceleration ramps to ``-A`` at ``J``, holds, ramps back
+to 0), so the velocity moves monotonically toward the bound and never passes it (``docs/tracker.md``, section 2,
+"Limits changed in flight"). At the first step that starts inside ``S`` the row is cleared and the safety filter
+takes over, with the guarantee of section 2 from there on. Pure functions of scalars and the state's row ``REC``.
+"""
+
+from __future__ import annotations
+
+import math
+
+from numba import njit
+
+from ._safety_filter_kernel import brake, v_stop
+from ._tracker_layout import REC
+
+#: Ramps tried per step: ``k0 .. k0 + WINDOW - 1`` steps from the smallest a ramp at the jerk limit allows.
+WINDOW = 6
+#: A state this close (relative) to ``S`` counts as inside it: the landing's rounding, a few units in the last place.
+ENTRY_RTOL = 1e-12
+
+
+@njit(cache=True, inline="always", _nrt=False)
+def inside(v: float, a: float, vlo: float, vhi: float, amax: float, jmax: float, hmax: float) -> bool:
+    """Whether ``(v, a)`` is in ``S`` (up to :data:`ENTRY_RTOL` of the velocity bounds)."""
+    tol = ENTRY_RTOL * (abs(vhi) + abs(vlo))
+    if abs(a) > amax or v > vhi + tol or v < vlo - tol:
+        return False
+    vs = v_stop(v, a, jmax, hmax)
+    return vlo - tol <= vs <= vhi + tol
+
+
+@njit(cache=True, _nrt=False)
+def _ramp_into(d: float, a: float, amax: float, jmax: float, h: float) -> float:
+    """The jerk of one step after which a ramp of ``k`` whole steps at a constant jerk ``<= J`` ends at the bound
+    with zero acceleration, ``d`` above it (NaN when no ``k`` of the window allows one).
+
+    After the step ``(d1, a1)``, a ramp of ``k`` steps at ``-a1 / (k h)`` ends at ``d1 + a1 k h / 2``: zero when
+    ``2 d1 = -k a1 h``. With ``d1 = d + a h + j h^2 / 2`` and ``a1 = a + j h`` that is linear in ``j``:
+    ``j = -(2 d + (2 + k) a h) / ((1 + k) h^2)``; it must be within ``[-J, J]``, leave ``-A <= a1 <= 0`` and
+    ``-a1 <= J k h`` (the ramp's jerk within the limit). The smallest such ``k`` lands soonest."""
+    k0 = max(1, int(math.ceil(abs(a) / (jmax * h))) - 1)
+    tol = 1.0 + ENTRY_RTOL  # rounding: the last step of a ramp ends at a1 = +-ulp, a ramp at J computes J (1 +- ulp)
+    for k in range(k0, k0 + WINDOW):
+        j = -(2.0 * d + (2.0 + k) * a * h) / ((1.0 + k) * h * h)
+        a1 = a + j * h
+        if abs(j) <= jmax * tol and -amax * tol <= a1 <= ENTRY_RTOL * amax and -a1 <= jmax * k * h * tol:
+            return min(max(j, -jmax), jmax)
+    return math.nan
+
+
+@njit(cache=True, _nrt=False)
+def landing_jerk(v: float, a: float, vt: float, amax: float, jmax: float, h: float) -> float:
+    """One step of the landing on the bound ``vt`` from above (``v > vt``, or rising toward it too fast).
+
+    Greedy (the acceleration toward ``-A`` at the jerk limit, held there, or back to ``-A`` from beyond it) while a
+    landing ramp remains possible after the step; else the step into the landing ramp (:func:`_ramp_into`), which
+    each later step continues (the ramp of ``k`` steps is the step into the ramp of ``k - 1``). A state already
+    moving toward the bound faster than the jerk limit can stop at it (``v - a^2 / (2 J) < vt``) brakes: the
+    velocity then passes the bound by the least any jerk-limited motion can."""
+    d = v - vt
+    if a < 0.0 and d - 0.5 * a * a / jmax < 0.0:
+        return brake(a, jmax, h)
+    g = max(-jmax, (-amax - a) / h) if a > -amax else min(jmax, (-amax - a) / h)
+    d1 = d + a * h + 0.5 * g * h * h
+    a1 = a + g * h
+    if d1 > 0.0 and not math.isnan(_ramp_into(d1, a1, amax, jmax, h)):
+        return g
+    j = _ramp_into(d, a, amax, jmax, h)
+    if not math.isnan(j):
+        return j
+    k = max(1.0, math.ceil(abs(a) / (jmax * h)))  # no ramp now nor after the greedy step: too close, or still far?
+    if a < 0.0 and -(2.0 * d + (2.0 + k) * a * h) / ((1.0 + k) * h * h) > 0.0:
+        return brake(a, jmax, h)  # too close: a ramp at the jerk limit would end below the bound
+    return g
+
+
+@njit(cache=True, _nrt=False)
+def recovery_jerk(st, j: int, v: float, a: float, vlo: float, vhi: float, amax: float, jmax: float, h: float,
+                  hmax: float) -> float:
+    """The jerk of axis ``j`` while it recovers (``REC``), NaN once its state is inside ``S`` (``REC`` cleared: the
+    safety filter decides from this step on)."""
+    if inside(v, a, vlo, vhi, amax, jmax, hmax):
+        st[REC, j] = 0.0
+        return math.nan
+    if v > vhi or (a > 0.0 and v_stop(v, a, jmax, hmax) > vhi):
+        return landing_jerk(v, a, vhi, amax, jmax, h)
+    if v < vlo or (a < 0.0 and v_stop(v, a, jmax, hmax) < vlo):
+        return -landing_jerk(-v, -a, -vlo, amax, jmax, h)
+    return brake(a, jmax, h)  # only |a| > A: back within it at the jerk limit (v moves on monotonically)
