@@ -86,7 +86,8 @@
 #define RS_TRK_ASD 191
 #define RS_TRK_SMIX 192
 #define RS_TRK_WMIX 193
-#define RS_TRK_N_STATE 194
+#define RS_TRK_REC 194
+#define RS_TRK_N_STATE 195
 #define RS_TRK_NBUF 24
 #define RS_TRK_N_PARAMS 219
 #define RS_TRK_PAR_HMAX 0
