@@ -155,3 +155,40 @@ def test_bad_input_is_one_line():
             call()
         assert "\n" not in str(exc.value)
     assert trk.limits == Limits(8.0, 3.0, 4.0)  # a refused call changed nothing
+
+
+def test_the_landing_from_random_states_is_monotone_exact_and_near_the_closed_form():
+    """The landing alone (:func:`recovery_jerk` step by step) from random states above the bound, random limits and
+    steps: every jerk within ``J``, the velocity monotone once ``a <= 0``, no undershoot beyond rounding, the duration
+    within two steps of the continuous optimum ``T`` (``docs/tracker.md``, section 2)."""
+    from refshaper.methods.tracker import _tracker_layout as L
+    from refshaper.methods.tracker._recovery_kernel import recovery_jerk
+
+    rng = np.random.default_rng(20)
+    st_ = np.zeros((L.N_STATE, 1))
+    worst_under, worst_extra = 0.0, -np.inf
+    for _ in range(400):
+        A, J = rng.uniform(0.5, 5.0), rng.uniform(0.5, 20.0)
+        hmax = min(0.01, A / (12.0 * J))
+        h = hmax * rng.uniform(0.3, 1.0)
+        vt, vlo = rng.uniform(0.5, 5.0), -rng.uniform(0.5, 5.0)
+        v0 = v = vt + rng.uniform(0.0, 10.0) * rng.choice([1.0, 0.01])
+        a0 = a = rng.uniform(-A, A)
+        if a0 < 0 and (v0 - vt) - a0 * a0 / (2 * J) < 0:
+            continue  # heading in faster than the jerk limit can stop at the bound: no landing exists
+        st_[L.REC, 0] = 1.0
+        vs, n = [v], 0
+        while True:
+            j = recovery_jerk(st_, 0, v, a, vlo, vt, A, J, h, hmax)
+            if math.isnan(j):
+                break
+            assert abs(j) <= J
+            v, a, n = v + a * h + 0.5 * j * h * h, a + j * h, n + 1
+            vs.append(v)
+        vs = np.array(vs)
+        k = int(np.ceil(max(a0, 0.0) / (J * h))) + 1  # past the first ramp's turn (a0 > 0)
+        assert np.all(np.diff(vs[k:]) <= 1e-12 * vt), "the velocity reversed"
+        worst_under = max(worst_under, (vt - vs.min()) / (J * h * h))
+        worst_extra = max(worst_extra, n - landing_time(v0 - vt, a0, A, J) / h)
+    assert worst_under < 1e-6, worst_under
+    assert worst_extra <= 2.0, worst_extra
