@@ -17,6 +17,7 @@ EXAMPLES = Path(__file__).resolve().parents[1] / "examples"
 #: Each example, the optional packages it needs and a line its output must contain.
 CASES = {
     "stream_tracker_loop.py": ((), "dropped and held"),
+    "follow_leader.py": ((), "RMS position error after 10 s"),
     "smooth_mission.py": ((), "wrote"),
     "compare_own_log.py": ((), "wrote"),
     "python_control_plant.py": (("control",), "largest plant error"),
