@@ -95,7 +95,7 @@ def main(argv=None) -> int:
             except MissingDependencyError:
                 continue
             rows[(label, latency)] = score(t, out, jerk)
-        for label, m in METHODS[:2]:
+        for label, _ in METHODS[:2]:
             rms = rows[(label, latency)][0]
             met.append(f"{label}, samples {latency:g} s old: {rms:.3f} m (target <= {TARGETS[latency]:g} m): "
                        + ("met" if rms <= TARGETS[latency] else "**missed**"))

@@ -14,7 +14,7 @@ from hypothesis import strategies as st
 from refshaper import InputError, Limits, Tracker, TrackingGenerator, track
 from refshaper._kernels import step_observer as so
 from refshaper.limits import LIMIT_RTOL
-from refshaper.methods.tracker import _schedule_kernel
+from refshaper.methods.tracker import _tracker_kernel
 from refshaper.methods.tracker.limits_change import apply_limits, check_schedule, redesign, run_scheduled
 
 
@@ -99,7 +99,7 @@ def observed_schedule(est, t, x, sched):
     seen, k0, lim = [], 0, est.limits
     for k1, nxt in [*zip(cuts, [s_[1] for s_ in sched]), (n, None)]:
         obs = so.fresh(na)
-        _schedule_kernel.run_range(state, iv, x, p, out, jerk, extra, k0, min(k1, n), obs)
+        _tracker_kernel.run_range(state, iv, x, p, out, jerk, extra, k0, min(k1, n), obs)
         seen.append((lim, obs))
         k0 = min(k1, n)
         if nxt is not None:
@@ -162,7 +162,7 @@ def test_the_landing_from_random_states_is_monotone_exact_and_near_the_closed_fo
     steps: every jerk within ``J``, the velocity monotone once ``a <= 0``, no undershoot beyond rounding, the duration
     within two steps of the continuous optimum ``T`` (``docs/tracker.md``, section 2)."""
     from refshaper.methods.tracker import _tracker_layout as L
-    from refshaper.methods.tracker._recovery_kernel import recovery_jerk
+    from refshaper.methods.tracker._limits_change_kernel import recovery_jerk
 
     rng = np.random.default_rng(20)
     st_ = np.zeros((L.N_STATE, 1))

@@ -23,7 +23,7 @@ from numba import njit
 
 from ..._kernels.elementary import tanh_exp
 from ..._kernels.step_observer import observe_jerk_step
-from ._recovery_kernel import recovery_jerk
+from ._limits_change_kernel import recovery_jerk
 from ._safety_filter_kernel import EPS, _nominal_ok, safe_jerk
 from ._tracker_layout import (ACMD, AMAX, B1, B2, CE, COMEGA, HK, HMAX, JERK, JMAX, K1, K2, K3, KW, M1, NFILT, ORDER,
                               REC, TEWMA, VCMD, VHI, VLO, WE, XA, XJ, XR, XV, A, C_DT, C_DTT, C_H, C_MM, C_N, C_W0, P, V)

@@ -29,7 +29,7 @@ from ._tracker_layout import (ASD, FF, GO, HELD, JERK, N_PARAMS, N_STATE, PARAMS
                               WMIX, XA, XJ, XR, XSD, XV, C_DT, P, V)
 
 __all__ = ["init", "step", "run", "stream", "run_feedforward", "run_with_jerk", "run_with_std", "run_observed",
-           "N_STATE", "N_PARAMS", "HELD", "STATE_NAMES", "STATE", "PARAMS", "EXTRA_ROWS"]
+           "run_range", "N_STATE", "N_PARAMS", "HELD", "STATE_NAMES", "STATE", "PARAMS", "EXTRA_ROWS"]
 
 #: The rows :func:`run_with_std` records: the predictor's estimate, its standard deviations, the bank's bandwidth.
 EXTRA_ROWS = (XR, XV, XA, XSD, VSD, ASD, WMIX)
@@ -131,3 +131,17 @@ def run_observed(state, intervals, signal, p, out, obs) -> None:
     for k in range(signal.shape[0]):
         init(state, signal[0], p) if k == 0 else step(state, signal[k], intervals[k], p, obs)
         record(out, k, state)
+
+
+@njit(cache=True, _nrt=False)
+def run_range(state, intervals, signal, p, out, jerk, extra, k0: int, k1: int, obs=None) -> None:
+    """:func:`run_with_std` over the samples ``k0 <= k < k1`` of ``signal`` (``k = 0`` starts the state): the
+    segments of ``track(..., limits_schedule=)`` (:mod:`.limits_change`), the new limits written into the state
+    between two of them; ``obs``: the step observer of the checking path, omitted in production."""
+    for k in range(k0, k1):
+        init(state, signal[0], p) if k == 0 else step(state, signal[k], intervals[k], p, obs)
+        record(out, k, state)
+        for j in range(state.shape[1]):
+            jerk[k, j] = state[JERK, j]
+            for i in range(7):
+                extra[i, k, j] = state[_EXTRA[i], j]

@@ -2,7 +2,7 @@
 
 Between two updates the vehicle's limits may change (a slow survey leg, a geofence zone, ``DO_CHANGE_SPEED``).
 From the next update on, the new limits are the safety filter's; an axis whose state is outside their invariant set
-``S`` is first brought into it by the landing of :mod:`._recovery_kernel` (the velocity moves monotonically to the
+``S`` is first brought into it by the landing of :mod:`._limits_change_kernel` (the velocity moves monotonically to the
 new bound and ends on it with zero acceleration, as fast as the new acceleration and jerk limits allow), and from the
 step that starts inside ``S`` the guarantee of the new limits holds (``docs/tracker.md``, section 2, "Limits changed
 in flight"). The predictor keeps its design (it models the target, not the vehicle); the law's bandwidth and the
@@ -12,7 +12,7 @@ largest integration step follow the new limits. Python only (the C core has no s
 from __future__ import annotations
 
 import math
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 from numpy.typing import NDArray
@@ -79,7 +79,7 @@ def run_scheduled(est, t, s, intervals, x0, schedule, step_arg, obs=None):
     :func:`check_schedule`) from the first sample at or after each time on; ``obs``: the checking path's observer.
     Returns the :class:`~refshaper.contract.series.Series` of ``est._run``."""
     from ...contract.series import Series
-    from . import _schedule_kernel
+    from . import _tracker_kernel
 
     state = est.initial_state(s[0], x0)
     n, na = s.shape
@@ -92,12 +92,12 @@ def run_scheduled(est, t, s, intervals, x0, schedule, step_arg, obs=None):
         k1 = int(np.searchsorted(t, ts, side="left"))  # the first sample at or after ts: its interval is the new one's
         if k1 >= n:
             break
-        _schedule_kernel.run_range(state, intervals, s, p, out, jerk, extra, k0, max(k1, 1), obs)
+        _tracker_kernel.run_range(state, intervals, s, p, out, jerk, extra, k0, max(k1, 1), obs)
         k0 = max(k1, 1)
         d = redesign(d, lim, step_arg)
         apply_limits(state, p, lim, d.step)
         info_limits.append((float(ts), lim.as_dict()))
-    _schedule_kernel.run_range(state, intervals, s, p, out, jerk, extra, k0, n, obs)
+    _tracker_kernel.run_range(state, intervals, s, p, out, jerk, extra, k0, n, obs)
     info = {**est.describe(), "limits_schedule": info_limits, "feedforward": "estimated"}
     if d.predictor != "bank":
         return Series(t=t, x=out[0], dx=out[1], ddx=out[2], method=est.name, info=info, dddx=jerk, input=s)
@@ -118,6 +118,10 @@ class LimitsChange:
     _step_arg: float | None
     _checked: float
 
+    if TYPE_CHECKING:  # provided by refshaper.contract.KernelStream (the class this is mixed into)
+        @property
+        def n_axes(self) -> int | None: ...
+
     def set_limits(self, limits: Limits) -> None:
         """From the next update on, the vehicle's limits are ``limits`` (the same number of axes).
 
@@ -126,7 +130,7 @@ class LimitsChange:
         undershoot); the guarantee of the new limits holds from the step that starts inside their set
         (``docs/tracker.md``, section 2). :attr:`recovering` tells which axes are still landing."""
         d = redesign(self.design, limits, self._step_arg)
-        n = getattr(self, "n_axes")
+        n = self.n_axes
         if n is not None:
             _per_axis(limits, n)
         if self._state is None:  # before the first sample: the tracker starts under the new limits

@@ -20,6 +20,8 @@ filter integrate the output at the loop's rate, so the limits hold at every step
 
 from __future__ import annotations
 
+from typing import TYPE_CHECKING
+
 import numpy as np
 from numpy.typing import NDArray
 
@@ -47,6 +49,16 @@ class TimedFaces:
     sample_period: float | None
     last_held: bool
     held_count: int
+    feedforward: str
+    nan_policy: str
+
+    if TYPE_CHECKING:  # provided by refshaper.contract.KernelStream (the class this is mixed into)
+        @property
+        def n_axes(self) -> int | None: ...
+
+        def _check(self, interval: float, *, what: str | None = None) -> None: ...
+
+        def _slow(self, sample, t, out, prepare=None) -> None: ...
 
     def _timed_init(self, sample_period: float | None) -> None:
         self.sample_period = sample_period
@@ -70,7 +82,7 @@ class TimedFaces:
         return self._buf[contract.BUF_P:contract.BUF_P + n_p]
 
     def _timed_update(self, sample, t, measured_at, out: NDArray[np.float64]) -> None:
-        if getattr(self, "feedforward", "estimate") == "given":
+        if self.feedforward == "given":
             raise InputError("measured_at, advance and sample_period need feedforward='estimate' (the predictor's)")
         if t is None:
             raise InputError("a timed update (measured_at, sample_period or after advance) needs its time t: pass t "
@@ -79,16 +91,16 @@ class TimedFaces:
         if self._n > 0 and self._t is None:
             raise InputError("this Tracker stream was started without sample times: measured_at and advance need t "
                              "on every update, from the first")
-        s = sample_vector("sample", sample, getattr(self, "n_axes"))
+        s = sample_vector("sample", sample, self.n_axes)
         m = t if measured_at is None else finite("measured_at", measured_at)
         if m > t:
             raise InputError(f"measured_at = {m!r} is later than t = {t!r}: a sample is measured before it is used")
         ok = bool(np.all(np.isfinite(s)))
         if not ok:
-            check_finite(s, self._n, getattr(self, "nan_policy"))
+            check_finite(s, self._n, self.nan_policy)
         interval = integrators.elapsed(t, self._t, self._n, None, what="Tracker stream")
         if interval is not None:
-            getattr(self, "_check")(interval)
+            self._check(interval)
         new = True
         if self._n > 0:
             self._engage()
@@ -119,14 +131,15 @@ class TimedFaces:
         if not ok:
             self.held_count += 1
         if self._n == 0:
-            getattr(self, "_slow")(s, t, out)  # the first sample: the kernel's init, as any stream starts
+            self._slow(s, t, out)  # the first sample: the kernel's init, as any stream starts
             assert self._state is not None
             self._own = self._state[XR:XJ + 1].copy()
         else:
             assert self._state is not None and self._own is not None and self._t_meas is not None
             dt_meas = m - self._t_meas if new else 0.0
             lead = t - (m if new else self._t_meas)
-            _timed_kernel.timed_step(self._state, s, dt_meas, lead, float(interval), self._p_live(), self._own,
+            _timed_kernel.timed_step(self._state, s, dt_meas, lead, float(interval or 0.0), self._p_live(),
+                                     self._own,
                                      self._obs)
             contract.emit(out, self._state)
             self._t = t
@@ -156,7 +169,7 @@ class TimedFaces:
             raise InputError("advance needs a first sample: call update(sample, t=...) first")
         if self._t is None:
             raise InputError("advance needs a timed stream: pass t to every update, from the first")
-        if getattr(self, "feedforward", "estimate") == "given":
+        if self.feedforward == "given":
             raise InputError("advance needs feedforward='estimate': with the target's velocity given, call update")
         t = finite("advance time t", t)
         if t < self._t:
@@ -168,7 +181,7 @@ class TimedFaces:
             if interval < MIN_INTERVAL or interval > MAX_INTERVAL:
                 raise InputError(f"advance to t = {t!r} is {interval:g} s after the last update, outside the "
                                  f"[{MIN_INTERVAL:g}, {MAX_INTERVAL:g}] s a stream integrates")
-            getattr(self, "_check")(interval)
+            self._check(interval)
             self._engage()
             self._timed = True
             assert self._own is not None and self._t_meas is not None
