@@ -1,6 +1,6 @@
 """
 Follow a leader heard at 4 Hz, its messages 0.2 s old, from a 100 Hz control loop
-================================================================================
+=================================================================================
 
 A leader (another vehicle, a person with a phone, a ground station) flies a 20 m circle at 5 m/s and sends its
 position at 4 Hz; each message is stamped with the time it was measured and arrives 0.2 s later. The follower's
