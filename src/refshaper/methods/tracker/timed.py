@@ -20,7 +20,7 @@ filter integrate the output at the loop's rate, so the limits hold at every step
 
 from __future__ import annotations
 
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 from numpy.typing import NDArray
@@ -51,6 +51,7 @@ class TimedFaces:
     held_count: int
     feedforward: str
     nan_policy: str
+    design: Any
 
     if TYPE_CHECKING:  # provided by refshaper.contract.KernelStream (the class this is mixed into)
         @property
@@ -84,6 +85,9 @@ class TimedFaces:
     def _timed_update(self, sample, t, measured_at, out: NDArray[np.float64]) -> None:
         if self.feedforward == "given":
             raise InputError("measured_at, advance and sample_period need feedforward='estimate' (the predictor's)")
+        if self.design.lag > 0.0:
+            raise InputError("measured_at, advance and sample_period need lag=0: the declared lag smooths samples "
+                             "taken at their own times")
         if t is None:
             raise InputError("a timed update (measured_at, sample_period or after advance) needs its time t: pass t "
                              "to every update")
@@ -171,6 +175,8 @@ class TimedFaces:
             raise InputError("advance needs a timed stream: pass t to every update, from the first")
         if self.feedforward == "given":
             raise InputError("advance needs feedforward='estimate': with the target's velocity given, call update")
+        if self.design.lag > 0.0:
+            raise InputError("advance needs lag=0: the declared lag smooths samples taken at their own times")
         t = finite("advance time t", t)
         if t < self._t:
             raise InputError(f"advance to t = {t!r} goes back before the last update (t = {self._t!r}): times only "
