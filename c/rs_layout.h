@@ -95,7 +95,8 @@
 #define RS_TRK_LCNT 200
 #define RS_TRK_LPRED 201
 #define RS_TRK_LNU 202
-#define RS_TRK_N_STATE 266
+#define RS_TRK_REC 266
+#define RS_TRK_N_STATE 267
 #define RS_TRK_NBUF 24
 #define RS_TRK_N_PARAMS 403
 #define RS_TRK_PAR_HMAX 0

@@ -93,6 +93,8 @@ LPTR = _s.add("LPTR", label="lag_ptr", doc="lag: where the next innovation goes 
 LCNT = _s.add("LCNT", label="lag_count", doc="lag: innovations of the running bank in LNU (at most NLAG)")
 LPRED = _s.add("LPRED", label="lag_pred", doc="lag: the causal prediction of this sample (its innovation's base)")
 LNU = _s.add("LNU", size=NLAG, label="lag_nu", doc="lag: ring of the mixture's last innovations (0: not used)")
+# the recovery into new limits (Tracker.set_limits, docs/tracker.md section 2; issue 20 part 3)
+REC = _s.add("REC", label="recovering", doc="1 while the axis lands into the set S of new limits (set_limits)")
 N_STATE = _s.size
 STATE = _s.done(globals())
 STATE_NAMES = STATE.names
