@@ -14,7 +14,7 @@ from hypothesis import strategies as st
 
 import step_check
 from refshaper import Limits, Tracker, TrackingGenerator, track
-from refshaper.errors import BoundsError
+from refshaper.errors import BoundsError, InputError
 from refshaper.methods.tracker import _norm_filter_kernel as NF
 from refshaper.methods.tracker import _tracker_layout as L
 from refshaper.methods.tracker.norm_filter import admissible_norm
@@ -242,3 +242,23 @@ def test_a_vehicle_file_under_the_norm_flies_a_mission_within_the_norms(tmp_path
                  "--vehicle", str(veh), "--out", str(out), "--no-plots"]) == 2
     err = capsys.readouterr().err.strip()
     assert err.count("\n") == 0 and "horizontal_norm must be" in err and not out.exists()
+
+
+def test_limits_changed_in_flight_under_the_norm():
+    # the values may change (the horizontal state inside the new set); the shape may not; a horizontal state outside
+    # the new S_2 is refused before any change (the landing into new limits is per axis only)
+    lim = Limits(8.0, 3.0, 4.0, vertical_axis=2, horizontal_norm="euclid")
+    t = np.arange(0.0, 30.0, 0.01)
+    x = np.column_stack([300.0 * (t > 0.5), 300.0 * (t > 0.5), 0 * t])
+    trk = Tracker(lim, dt=0.01)
+    for k in range(1500):
+        trk.update(x[k])
+    with pytest.raises(InputError, match="outside the new limits' set"):
+        trk.set_limits(Limits(3.0, 3.0, 4.0, vertical_axis=2, horizontal_norm="euclid"))
+    assert trk.limits is lim
+    with pytest.raises(InputError, match="change horizontal_norm"):
+        trk.set_limits(Limits(8.0, 3.0, 4.0, vertical_axis=2))
+    trk.set_limits(Limits(10.0, 3.0, 4.0, vertical_axis=2, horizontal_norm="euclid"))
+    speed = [np.hypot(*trk.update(x[k])[1][:2]) for k in range(1500, 2500)]
+    assert max(speed) <= 10.0 * (1 + 1e-9) and max(speed) > 9.5  # the new limit, reached
+    assert not trk.recovering.any()
