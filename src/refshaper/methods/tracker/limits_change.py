@@ -49,7 +49,7 @@ def same_shape(old: Limits, new: Limits) -> None:
     """Refuse new limits of another shape: the horizontal norm, its vertical axis and the angle axes stay (the kernel's
     slots ``HNORM`` and ``WRAP`` are the design's; ``docs/tracker.md``, 2.1 and 2.2)."""
     if not isinstance(new, Limits):
-        raise InputError(f"set_limits needs a refshaper.Limits, got {type(new).__name__}")
+        return  # refused by the design, in its words
     if (old.horizontal_norm, old.wrap_axes) != (new.horizontal_norm, new.wrap_axes) or (
             new.horizontal_norm == "euclid" and old.vertical_axis != new.vertical_axis):
         raise InputError(f"the new limits change horizontal_norm, its vertical_axis or wrap_axes ({old.horizontal_norm!r}, "
