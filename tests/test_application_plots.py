@@ -97,12 +97,24 @@ def test_experiment_figures_draw_the_loop_columns(run):
     _same(_traces(cl.axes[1])["y11"], L.t, L.y1[:, 0])
     for j in range(3):
         _same(_traces(cl.axes[2])[f"u{j + 1}"], L.t, L.u[:, j])
-    _draws_on(plot_noise, run, run)
+    noise = _draws_on(plot_noise, run, run)
+    assert noise.axes[0].get_ylabel() == "eta_1 [m]"
+    _same(next(iter(_traces(noise.axes[0]).values())), L.t, (L.chi - L.chi_true)[:, 0])
 
 
-def test_sweep_plot_draws_on_a_given_figure():
+def test_sweep_plot_draws_each_indicator_median_against_the_swept_parameter():
     res = run_sweep(SHORT, seeds=[0, 1], grid={"prefilter.cutoff": [5.0, 10.0]}, workers=1)
-    _draws_on(res.plot)
+    fig = _draws_on(res.plot)
+    names = ("e11_mean", "e11_std", "e11_max", "zeta11_mean", "zeta11_std", "zeta11_max", "u1_mean", "u1_std",
+             "u1_max")
+    assert len(fig.axes) == len(names)
+    for ax, k in zip(fig.axes, names):
+        assert ax.get_title().startswith(("|" + k.split("_")[0], k.split("_")[0]))
+        assert ax.get_title().endswith(k.split("_")[1] + (", m" if not k.startswith("u1") else ""))
+        assert ax.get_xlabel() == "prefilter.cutoff"
+        (line,) = ax.get_lines()
+        assert list(line.get_xdata()) == [s["prefilter.cutoff"] for s in res.summary]
+        assert list(line.get_ydata()) == [s[f"{k}__q50"] for s in res.summary]
 
 
 def test_comparison_plot_draws_each_method_against_the_truth_and_the_limits():

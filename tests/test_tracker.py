@@ -50,9 +50,16 @@ def test_zero_steady_error_on_clean_targets_within_the_limits(name, make):
     within_limits(res, SMALL)
 
 
-@pytest.mark.parametrize("order, steady", [(4, 1e-2), (3, 5e-2)])  # order 3 lags a sinusoid by 2-3 % of it
-@pytest.mark.parametrize("fraction", [0.67, 0.8, 0.9])
-def test_a_demanding_target_started_from_rest_is_caught_not_circled(fraction, order, steady):
+_CIRCLES = pytest.mark.xfail(strict=True, reason="order 3 circles at 100 % of the jerk limit (2.2 amplitudes): "
+                             "docs/tracker.md section 3, issue 25 part 2 open")
+
+
+@pytest.mark.parametrize("predictor, steady", [(dict(order=4), 1e-2), (dict(order=3), 5e-2),
+                                               (dict(predictor="bank"), 5e-2)])  # order 3 lags by 2-4 % of it
+@pytest.mark.parametrize("fraction", [0.67, 0.8, 0.9, 0.95, 1.0])
+def test_a_demanding_target_started_from_rest_is_caught_not_circled(fraction, predictor, steady, request):
+    if fraction == 1.0 and predictor == dict(order=3):
+        request.applymarker(_CIRCLES)
     # A sinusoid whose jerk uses `fraction` of the limit, its velocity and acceleration less (PX4-like limits), from
     # rest: the catch-up saturates the law. With braking curves at the full limits the correction overshot (the
     # feedforward already used most of the authority) and the tracker settled into a limit cycle of about twice the
@@ -62,7 +69,7 @@ def test_a_demanding_target_started_from_rest_is_caught_not_circled(fraction, or
     amp = fraction * min(8.0 / w, 3.0 / w**2, 4.0 / w**3)
     t = np.arange(0.0, 40.0 / w, DT)
     x = amp * np.sin(w * t + 0.3)
-    res = track(lim, x, DT, order=order)
+    res = track(lim, x, DT, **predictor)
     tail = t > 0.75 * t[-1]
     assert np.abs(res.x[tail, 0] - x[tail]).max() < steady * amp  # a limit cycle: 1.6-2.4 amplitudes
     within_limits(res, lim)
