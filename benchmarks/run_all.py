@@ -21,6 +21,9 @@ system C compiler and checked to give the numbers refshaper gives. Commands run 
 Blocks ``<!-- NAME:begin --> ... <!-- NAME:end -->`` found in the output file (sections other tools write, such as
 the lanes section of the sweep) are kept: copied, in their order, to the end of the rewritten file.
 
+With ``--only``, the sections run replace their namesakes in the existing page and everything else of it is kept
+as it was (each rerun section says when it was rerun and under which load); without it the page is rewritten.
+
 Each section is one module of ``benchmarks/bench/`` (what it measures beside how it reports it); this file only
 runs the chosen sections and writes the page.
 """
@@ -89,6 +92,38 @@ def report(res, args, wall, load, capacity, compiler, blocks, prev) -> str:
     return text
 
 
+def _chunks(text: str) -> list[str]:
+    """``text`` cut before every ``## `` heading line (the first chunk: what precedes the first heading)."""
+    out, cur = [], []
+    for line in text.splitlines(keepends=True):
+        if line.startswith("## ") and cur:
+            out.append("".join(cur))
+            cur = []
+        cur.append(line)
+    return out + ["".join(cur)] if cur else out
+
+
+def splice(old: str, new: str, note: str) -> str:
+    """``old`` with each section of ``new`` (but its preamble and Machine) in place of the one with its heading (or
+    added at the end), ``note`` as the first line under each heading put in."""
+    fresh = {c.splitlines()[0]: c for c in _chunks(new)[1:] if not c.startswith("## Machine")}
+    done = set()
+    chunks = []
+    for c in _chunks(old):
+        head = c.splitlines()[0] if c else ""
+        if head in fresh:
+            body = fresh[head].split("\n", 1)
+            c = body[0] + "\n\n" + note + "\n" + (body[1] if len(body) > 1 else "\n")
+            c = c.rstrip("\n") + "\n\n"
+            done.add(head)
+        chunks.append(c)
+    for head, c in fresh.items():
+        if head not in done:
+            body = c.split("\n", 1)
+            chunks.append("\n" + body[0] + "\n\n" + note + "\n" + (body[1] if len(body) > 1 else ""))
+    return "".join(chunks)
+
+
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--quick", action="store_true", help="fewer repetitions and smaller sizes (a smoke run)")
@@ -151,7 +186,14 @@ def main(argv=None) -> int:
         res["base"] = bench_base(base.resolve(), args.quick)
     capacity.append(bench_capacity())
     wall = time.perf_counter() - t0
-    text = report(res, args, wall, (load0, os.getloadavg()), capacity, compiler, blocks, prev)
+    load1 = os.getloadavg()
+    text = report(res, args, wall, (load0, load1), capacity, compiler, blocks, prev)
+    if args.only is not None and old_text:
+        now = datetime.datetime.now(datetime.UTC)
+        note = (f"Rerun alone by `{command}` on {now:%Y-%m-%d %H:%M} UTC ({wall:.0f} s; load average (1 min) "
+                f"{load0[0]:.2f} at the start, {load1[0]:.2f} at the end; the machine gave "
+                + ", ".join(f"{c:.2f}" for c in capacity) + " cores of 2); the rest of this page is the run above.")
+        text = splice(old_text, report(res, args, wall, (load0, load1), capacity, compiler, [], prev), note)
     out_path.parent.mkdir(parents=True, exist_ok=True)
     out_path.write_text(text)
     print(text)

@@ -3,7 +3,8 @@
 1. Every marked block ``<!-- NAME:begin --> ... <!-- NAME:end -->`` of ``docs/*.md`` and ``README.md`` (the blocks a
    script rewrites, :func:`refshaper.output.markdown.replace_block`) names the command that wrote it, and that command's
    source exists and writes a block of that name: a ``benchmarks/*.py`` script, or ``refshaper compare --docs``.
-2. Every path of this repository cited in ``src/``, ``docs/``, ``tests/``, ``benchmarks/``, ``c/``, ``examples/`` and
+2. A page a script writes whole (``docs/benchmarks.md``) names it, and so does each section rerun alone.
+3. Every path of this repository cited in ``src/``, ``docs/``, ``tests/``, ``benchmarks/``, ``c/``, ``examples/`` and
    the README (``tests/test_x.py``, ``docs/x.md``, ``src/refshaper/...``, ...) exists.
 """
 
@@ -68,3 +69,17 @@ def test_every_cited_path_exists():
             if p not in NOT_FILES and not (ROOT / p).exists() and not (ROOT / f.relative_to(ROOT).parts[0] / p).exists():
                 missing.setdefault(p, []).append(str(f.relative_to(ROOT)))
     assert not missing, f"cited paths that do not exist (path: citing files): {missing}"
+
+
+#: Pages a script writes whole (outside marked blocks): the page and its writer.
+WHOLE_PAGES = {"docs/benchmarks.md": "benchmarks/run_all.py"}
+
+
+@pytest.mark.parametrize("page, writer", sorted(WHOLE_PAGES.items()))
+def test_a_page_written_whole_names_its_writer_and_each_rerun_section_too(page, writer):
+    text = (ROOT / page).read_text(encoding="utf-8")
+    first = text.split("\n## ", 1)[0]
+    assert f"`python {writer}" in first, f"{page}: its first paragraph does not name {writer}"
+    assert (ROOT / writer).is_file()
+    reruns = re.findall(r"^Rerun alone by `([^`]+)`", text, re.M)
+    assert all(r.startswith(f"python {writer} --only ") for r in reruns), reruns
