@@ -9,7 +9,7 @@
 CC ?= cc
 O ?= .
 SRC = generator.c generator_stream.c stream_rules.c tracker_safety.c tracker_law.c tracker_predictor.c tracker.c \
-      tracker_stream.c tracker_bank.c tracker_bank_design.c
+      tracker_stream.c tracker_bank.c tracker_bank_design.c tracker_band.c
 HDR = refshaper.h rs_layout.h rs_internal.h stepping.h elementary.h tracker_kernel.h tracker_safety.h
 WARN = -std=c99 -Wall -Wextra -Werror -pedantic -Wshadow -Wvla -Wstrict-prototypes -Wmissing-prototypes \
        -Wconversion -Wno-sign-conversion

@@ -95,9 +95,16 @@
 #define RS_TRK_LCNT 200
 #define RS_TRK_LPRED 201
 #define RS_TRK_LNU 202
-#define RS_TRK_N_STATE 266
+#define RS_TRK_ER 266
+#define RS_TRK_EV 267
+#define RS_TRK_EA 268
+#define RS_TRK_DR2 269
+#define RS_TRK_DV2 270
+#define RS_TRK_DA2 271
+#define RS_TRK_NBAND 272
+#define RS_TRK_N_STATE 273
 #define RS_TRK_NBUF 24
-#define RS_TRK_N_PARAMS 403
+#define RS_TRK_N_PARAMS 404
 #define RS_TRK_PAR_HMAX 0
 #define RS_TRK_PAR_NOISE 1
 #define RS_TRK_PAR_Q 2
@@ -123,6 +130,7 @@
 #define RS_TRK_PAR_LAGF 221
 #define RS_TRK_PAR_LDT 222
 #define RS_TRK_PAR_BTL 223
+#define RS_TRK_PAR_BAND 403
 #define RS_TRK_EPS 2.220446049250313e-16
 #define RS_TRK_AUTH_FLOOR 0.1
 #define RS_TRK_ORDER3_JERK_SHARE 0.5

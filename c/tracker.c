@@ -1,5 +1,6 @@
 /*
- * tracker.c -- mirrors refshaper/methods/tracker/_tracker_kernel.py (step, init): one sample, predicted and tracked.
+ * tracker.c -- mirrors refshaper/methods/tracker/_tracker_kernel.py (step, init): one sample, predicted and tracked
+ * (the declared lag, Python only, is not here: docs/c.md).
  */
 #include "tracker_kernel.h"
 
@@ -23,6 +24,13 @@ void rs_trk_step(double *st, int n_axes, const double *y, double dt, const doubl
             }
         }
     }
+#ifdef RS_TRK_PAR_BAND
+    if (ff && PAR(BAND) > 0.0) { /* the law's bandwidth from the estimate's noise (tracker_band.c) */
+        for (j = 0; j < n_axes; ++j) {
+            rs_trk_band(st, j, dt);
+        }
+    }
+#endif
     rs_trk_integrate(st, n_axes, dt, p);
 }
 

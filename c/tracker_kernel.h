@@ -34,6 +34,10 @@ void rs_trk_kalman_std(double *st, int j);
 
 /* tracker_bank_design.c: the bank's members (the design-time half, bank.py) */
 void rs_trk_bank_table(double w_max, double dt, double *table);
+#ifdef RS_TRK_PAR_BAND
+/* tracker_band.c: the law's bandwidth from the estimate's noise (_band_kernel.py) */
+void rs_trk_band(double *st, int j, double dt);
+#endif
 #else
 #define RS_TRK_HAS_BANK 0
 #define RS_TRK_DEFAULT_BANK 0

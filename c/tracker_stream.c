@@ -195,6 +195,9 @@ int rs_tracker_init_opt(rs_tracker *tr, int n_axes, const double *v_max, const d
         }
     }
 #endif
+#if defined(RS_TRK_PAR_BAND) && RS_TRK_HAS_BANK /* the law's bandwidth from the estimate's noise: the bank's */
+    tr->p[RS_TRK_PAR_BAND] = o.predictor == RS_PREDICTOR_BANK ? 1.0 : 0.0;
+#endif
     st = tr->st;
     {
         volatile double *sv = st; /* volatile: the compiler must not turn the loop into libc's memset */

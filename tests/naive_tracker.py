@@ -85,7 +85,9 @@ class Axis:
         self.bank = opts.get("bank")  # rows (log omega, g0, g1, g2, 1/S, log(S)/2, px, pv, pa, S) per member, or None
         self.members, self.ll, self.std = [], [], (0.0, 0.0, 0.0)
         self.s_mix = 0.0
+        self.nband, self.d2, self.fed = 0, [0.0, 0.0, 0.0], (y0, v0, 0.0)
         self.estimate(y0, 0.0)
+        self.fed = tuple(self.x[:3])
 
     # --- the bank (docs/tracker.md, section 4)
     def bank_start(self):
@@ -278,10 +280,38 @@ class Axis:
             self.a += h * j
             self.j = j
 
+    def band(self, dt):
+        """The law's bandwidth from the estimate's increments (``_band_kernel``): the root of the RMS jerk demand
+        ``3 w s_a + 3 w^2 s_v + w^3 s_r = J``, by bisection."""
+        r, v, a = self.x[:3]
+        if not self.fade:
+            self.nband = 0
+        else:
+            m = self.nband + 1
+            if m > 1:
+                d = (r - (self.fed[0] + dt * self.fed[1] + dt * dt / 2 * self.fed[2]), v - (self.fed[1] + dt * self.fed[2]),
+                     a - self.fed[2])
+                g = max(dt / self.o["t_ewma"], 1.0 / (m - 1))
+                self.d2 = [q + g * (di * di - q) for q, di in zip(self.d2, d)]
+                sr, sv, sa = (math.sqrt(q) for q in self.d2)
+                if sr > 0 or sv > 0 or sa > 0:
+                    demand = lambda w: 3 * w * sa + 3 * w * w * sv + w ** 3 * sr  # noqa: E731
+                    lo, hi = 0.0, 1.0
+                    while demand(hi) < self.J:
+                        hi *= 2.0
+                    for _ in range(200):
+                        mid = 0.5 * (lo + hi)
+                        lo, hi = (mid, hi) if demand(mid) < self.J else (lo, mid)
+                    self.we = 0.5 * (lo + hi)
+            self.nband = m
+        self.fed = (r, v, a)
+
     def update(self, y, dt):
         if not math.isfinite(y):
             y = self.held
         self.held = y
         self.estimate(y, dt)
+        if self.bank and self.o.get("band"):
+            self.band(dt)
         self.integrate(dt)
         return self.p, self.v, self.a, self.j

@@ -23,10 +23,11 @@ from numba import njit
 
 from ..._kernels.contract import record
 from ..._kernels.faces import batch_face, stream_face
+from ._band_kernel import band
 from ._lag_kernel import lag_estimate, lag_restore
 from ._law_kernel import _cache, integrate
 from ._predictor_kernel import _correct, _noise, estimate
-from ._tracker_layout import (ASD, FF, GO, HELD, LAG, JERK, N_PARAMS, N_STATE, PARAMS, STATE, STATE_NAMES, V0, VSD, WE,
+from ._tracker_layout import (ASD, BAND, FF, GO, HELD, LAG, JERK, N_PARAMS, N_STATE, PARAMS, STATE, STATE_NAMES, V0, VSD, WE,
                               WMIX, XA, XJ, XR, XSD, XV, C_DT, P, V)
 
 __all__ = ["init", "step", "run", "stream", "run_feedforward", "run_with_jerk", "run_with_std", "run_observed",
@@ -62,6 +63,9 @@ def step(state, y, dt: float, p, obs=None) -> None:
     if lag:  # ... and the law follows its estimate of t_k - lag
         for j in range(na):
             lag_estimate(st, j, p)
+    if ff and p[BAND] > 0.0:  # the law's bandwidth from the estimate's noise (:mod:`._band_kernel`)
+        for j in range(na):
+            band(st, j, dt)
     integrate(st, dt, p, obs)
 
 

@@ -93,6 +93,14 @@ LPTR = _s.add("LPTR", label="lag_ptr", doc="lag: where the next innovation goes 
 LCNT = _s.add("LCNT", label="lag_count", doc="lag: innovations of the running bank in LNU (at most NLAG)")
 LPRED = _s.add("LPRED", label="lag_pred", doc="lag: the causal prediction of this sample (its innovation's base)")
 LNU = _s.add("LNU", size=NLAG, label="lag_nu", doc="lag: ring of the mixture's last innovations (0: not used)")
+# the law's bandwidth from the estimate's own noise (issue 19 item 2, :mod:`._band_kernel`)
+ER = _s.add("ER", label="fed_r", doc="band: the estimate the law followed at the previous sample, position")
+EV = _s.add("EV", label="fed_v", doc="band: ... velocity")
+EA = _s.add("EA", label="fed_a", doc="band: ... acceleration")
+DR2 = _s.add("DR2", label="band_r2", doc="band: EWMA of the squared position increment the estimate's dynamics do not explain")
+DV2 = _s.add("DV2", label="band_v2", doc="band: ... velocity increment")
+DA2 = _s.add("DA2", label="band_a2", doc="band: ... acceleration increment")
+NBAND = _s.add("NBAND", label="band_n", doc="band: increments seen since the bank runs")
 N_STATE = _s.size
 STATE = _s.done(globals())
 STATE_NAMES = STATE.names
@@ -123,5 +131,6 @@ LAGN = _p.add("LAGN", label="lag_n", doc="lag: innovations the smoother uses, ce
 LAGF = _p.add("LAGF", label="lag_frac", doc="lag: (LAGN dt - lag) / dt, the step from t_{k - LAGN} to t_k - lag")
 LDT = _p.add("LDT", label="lag_dt", doc="lag: the nominal period of the members' gains, s")
 BTL = _p.add("BTL", size=NB * NBL, label="lag_table", doc="lag: member i's NBL columns at BTL + NBL i (:mod:`.lag`)")
+BAND = _p.add("BAND", doc="1: the law's bandwidth is capped by the estimate's noise (:mod:`._band_kernel`), 0: by omega_e")
 N_PARAMS = _p.size
 PARAMS = _p.done(globals())

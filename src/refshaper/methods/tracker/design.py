@@ -65,6 +65,7 @@ class TrackerDesign:
     order: int = 4
     predictor: Predictor = "fading"
     lag: float = 0.0
+    band: bool = True
 
     def __post_init__(self) -> None:
         check_predictor(self.predictor, self.order)
@@ -96,7 +97,8 @@ class TrackerDesign:
             iforget=1.0 / bank.FORGET_TIME,
             bank_table=self.bank_table() if self.predictor == "bank" else np.zeros(NB * NBC),
             lag=self.lag, lag_n=n_lag, lag_frac=frac, lag_dt=self.dt if self.lag > 0.0 else 0.0,
-            lag_table=self.lag_table() if self.lag > 0.0 else np.zeros(NB * NBL))
+            lag_table=self.lag_table() if self.lag > 0.0 else np.zeros(NB * NBL),
+            band=1.0 if self.band and self.predictor == "bank" else 0.0)
         return p
 
 

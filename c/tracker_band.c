@@ -1,0 +1,63 @@
+/*
+ * tracker_band.c -- mirrors refshaper/methods/tracker/_band_kernel.py (band): the law's bandwidth from the bank's
+ * estimate's own noise, the largest w whose RMS jerk demand 3 w s_a + 3 w^2 s_v + w^3 s_r from the estimate's
+ * increments is the jerk limit (docs/tracker.md, section 4).
+ */
+#include <math.h>
+
+#include "tracker_kernel.h"
+
+#ifdef RS_TRK_PAR_BAND
+
+/** Axis j after its estimate is final for this sample: the RMS increments and the bound in WE (band). */
+void rs_trk_band(double *st, int j, double dt)
+{
+    double r = ST(XR, j), v = ST(XV, j), a = ST(XA, j);
+    if (ST(FADE, j) <= 0.0) {
+        ST(NBAND, j) = 0.0;
+    } else {
+        double m = ST(NBAND, j) + 1.0;
+        if (m > 1.0) { /* the previous sample's estimate was the bank's too */
+            double dr = r - (ST(ER, j) + dt * (ST(EV, j) + 0.5 * dt * ST(EA, j)));
+            double dv = v - (ST(EV, j) + dt * ST(EA, j));
+            double da = a - ST(EA, j);
+            double g = rs_max(ST(C_DTT, j), 1.0 / (m - 1.0));
+            double sr, sv, sa, jm, w;
+            int it;
+            ST(DR2, j) = ST(DR2, j) + g * (dr * dr - ST(DR2, j));
+            ST(DV2, j) = ST(DV2, j) + g * (dv * dv - ST(DV2, j));
+            ST(DA2, j) = ST(DA2, j) + g * (da * da - ST(DA2, j));
+            sr = sqrt(ST(DR2, j));
+            sv = sqrt(ST(DV2, j));
+            sa = sqrt(ST(DA2, j));
+            jm = ST(JMAX, j);
+            w = INFINITY;
+            if (sa > 0.0) {
+                w = jm / (3.0 * sa);
+            }
+            if (sv > 0.0) {
+                w = rs_min(w, sqrt(jm / (3.0 * sv)));
+            }
+            if (sr > 0.0) {
+                w = rs_min(w, pow(jm / sr, 1.0 / 3.0));
+            }
+            if (isfinite(w)) {
+                for (it = 0; it < 60; ++it) { /* Newton from above: monotone, quadratic near the root */
+                    double f = w * (3.0 * sa + w * (3.0 * sv + w * sr)) - jm;
+                    double dw = f / (3.0 * sa + w * (6.0 * sv + 3.0 * w * sr));
+                    w -= dw;
+                    if (dw <= 1e-12 * w) {
+                        break;
+                    }
+                }
+                ST(WE, j) = w;
+            }
+        }
+        ST(NBAND, j) = m;
+    }
+    ST(ER, j) = r;
+    ST(EV, j) = v;
+    ST(EA, j) = a;
+}
+
+#endif

@@ -1,0 +1,61 @@
+"""Kernel of the law's bandwidth from the estimate's own noise (issue 19 item 2; ``docs/tracker.md`` section 3).
+
+The nested law answers a jump ``(dr, dv, da)`` of the estimate it follows (the chain's state unchanged) with a jump
+of its jerk demand ``dj = kappa3 (da + kappa2 (dv + kappa1 dr)) = 3 w (da + w dv + w^2 dr / 3)`` (linear zone,
+``kappa = (w/3, w, 3w)``, section 3). With the bank running, the increments of the estimate that its own dynamics do
+not explain, ``d = x^_k - F(dt) x^_{k-1}`` (the corrections: noise, for the most part), are averaged (their mean
+squares over the noise estimate's time ``TEWMA``, ``1/m`` while warming up), and the bandwidth is the largest
+``w`` whose RMS jerk demand from them is within the jerk limit::
+
+    3 w s_a + 3 w^2 s_v + w^3 s_r = J,     s = the RMS increments,
+
+(the left side is increasing and convex in ``w``: Newton's iteration from the smallest single-term bound, which is
+above the root, converges from above, monotonically; it stops when a step is below ``1e-12 w``). It replaces the noise bound ``omega_e`` of the predictor in ``WE`` (the law's
+``w = min(COMEGA J / A, HK / (3 h), CE WE)``) after the predictor has run (``_noise`` sets ``WE`` again before the
+next correction uses it). A clean estimate has no increments: no bound, the law of before.
+"""
+
+from __future__ import annotations
+
+import math
+
+from numba import njit
+
+from ._tracker_layout import (C_DTT, DA2, DR2, DV2, EA, ER, EV, FADE, JMAX, NBAND, WE, XA, XR, XV)
+
+
+@njit(cache=True, _nrt=False)
+def band(st, j: int, dt: float) -> None:
+    """Axis ``j`` after its estimate is final for this sample: update the RMS increments and write the bound."""
+    r, v, a = st[XR, j], st[XV, j], st[XA, j]
+    if st[FADE, j] <= 0.0:
+        st[NBAND, j] = 0.0
+    else:
+        m = st[NBAND, j] + 1.0
+        if m > 1.0:  # the previous sample's estimate was the bank's too
+            dr = r - (st[ER, j] + dt * (st[EV, j] + 0.5 * dt * st[EA, j]))
+            dv = v - (st[EV, j] + dt * st[EA, j])
+            da = a - st[EA, j]
+            g = max(st[C_DTT, j], 1.0 / (m - 1.0))
+            st[DR2, j] += g * (dr * dr - st[DR2, j])
+            st[DV2, j] += g * (dv * dv - st[DV2, j])
+            st[DA2, j] += g * (da * da - st[DA2, j])
+            sr, sv, sa = math.sqrt(st[DR2, j]), math.sqrt(st[DV2, j]), math.sqrt(st[DA2, j])
+            jm = st[JMAX, j]
+            w = math.inf
+            if sa > 0.0:
+                w = jm / (3.0 * sa)
+            if sv > 0.0:
+                w = min(w, math.sqrt(jm / (3.0 * sv)))
+            if sr > 0.0:
+                w = min(w, (jm / sr) ** (1.0 / 3.0))
+            if math.isfinite(w):
+                for _ in range(60):  # Newton from above: monotone, quadratic near the root
+                    f = w * (3.0 * sa + w * (3.0 * sv + w * sr)) - jm
+                    dw = f / (3.0 * sa + w * (6.0 * sv + 3.0 * w * sr))
+                    w -= dw
+                    if dw <= 1e-12 * w:
+                        break
+                st[WE, j] = w
+        st[NBAND, j] = m
+    st[ER, j], st[EV, j], st[EA, j] = r, v, a

@@ -1,0 +1,69 @@
+"""The law's bandwidth from the estimate's own noise (issue 19 item 2, docs/tracker.md section 3): the bound is the
+root of the RMS jerk demand of the estimate's increments, a clean estimate sets none (the law of before, bit for
+bit), and it only acts with the bank."""
+
+from __future__ import annotations
+
+import dataclasses
+
+import numpy as np
+import pytest
+
+from refshaper import Limits, TrackingGenerator, track
+from refshaper.methods.tracker import _band_kernel
+from refshaper.methods.tracker import _tracker_layout as lay
+
+DT = 0.01
+
+
+@pytest.mark.parametrize("d", [(1e-4, 2e-3, 0.3), (0.0, 0.0, 0.5), (1e-5, 0.0, 0.0), (0.0, 4e-3, 0.0)])
+def test_the_bound_is_the_root_of_the_rms_jerk_demand(d):
+    st = np.zeros((lay.N_STATE, 1))
+    st[lay.FADE, 0], st[lay.JMAX, 0], st[lay.C_DTT, 0], st[lay.WE, 0] = 1.0, 40.0, DT / 1.5, 123.0
+    st[[lay.XR, lay.XV, lay.XA], 0] = 1.0, 2.0, 3.0
+    _band_kernel.band(st, 0, DT)           # the first increment needs a previous estimate: none yet
+    assert st[lay.WE, 0] == 123.0 and st[lay.NBAND, 0] == 1.0
+    r, v, a = 1.0 + DT * (2.0 + 0.5 * DT * 3.0), 2.0 + DT * 3.0, 3.0  # the estimate's own prediction ...
+    st[[lay.XR, lay.XV, lay.XA], 0] = r + d[0], v + d[1], a + d[2]   # ... and the increments on top
+    _band_kernel.band(st, 0, DT)           # the second: weight 1, the mean squares are these increments
+    w = st[lay.WE, 0]
+    sr, sv, sa = (abs(x) for x in d)
+    roots = np.roots([sr, 3 * sv, 3 * sa, -40.0])
+    want = min(x.real for x in roots if abs(x.imag) < 1e-9 and x.real > 0)
+    assert w == pytest.approx(want, rel=1e-10)
+    assert 3 * w * sa + 3 * w * w * sv + w ** 3 * sr == pytest.approx(40.0, rel=1e-10)
+
+
+def test_a_clean_estimate_sets_no_bound_and_the_law_is_that_of_before():
+    t = np.arange(0.0, 20.0, DT)
+    lim = Limits(5.0, 3.0, 4.0)
+    for x in (2.0 * t, 0.1 * t * t):  # the bank predicts both exactly: no increment beyond rounding
+        est = TrackingGenerator(lim, dt=DT, predictor="bank")
+        off = TrackingGenerator(lim, dt=DT, predictor="bank")
+        off.design = dataclasses.replace(off.design, band=False)
+        a, b = est.run(t, x), off.run(t, x)
+        assert np.allclose(a.x, b.x, rtol=0, atol=1e-9) and np.allclose(a.dx, b.dx, rtol=0, atol=1e-9)
+
+
+def test_the_bound_follows_the_noise_and_acts_only_with_the_bank():
+    t = np.arange(0.0, 10.0, DT)
+    lim = Limits(50.0, 300.0, 3000.0)
+    rng = np.random.default_rng(4)
+    est = TrackingGenerator(lim, dt=DT, predictor="bank")
+    p = est.params()
+    assert p[lay.PARAMS.offset("BAND")] == 1.0
+    assert TrackingGenerator(lim, dt=DT, predictor="fading").params()[lay.PARAMS.offset("BAND")] == 0.0
+    ws = []
+    for sd in (0.01, 0.1):
+        y = np.sin(t) + sd * rng.normal(size=t.size)
+        from refshaper import Tracker
+        s = Tracker(lim, dt=DT, predictor="bank")
+        w = []
+        for k, yk in enumerate(y):
+            s.update([yk])
+            if k > 300:
+                w.append(s._state[lay.WE, 0])
+        ws.append(float(np.median(w)))
+    assert ws[1] < ws[0]  # ten times the noise: a slower law
+    res = track(lim, np.sin(t) + 0.1 * rng.normal(size=t.size), DT, predictor="bank")
+    assert np.abs(res.dddx).max() <= lim.jerk_max * (1 + 1e-9)
