@@ -9,8 +9,8 @@ import dataclasses
 import numpy as np
 import pytest
 
-from refshaper import Limits, TrackingGenerator, track
-from refshaper.methods.tracker import _band_kernel
+from refshaper import Limits, Tracker, TrackingGenerator, track
+from refshaper.methods.tracker import _band_kernel, band
 from refshaper.methods.tracker import _tracker_layout as lay
 
 DT = 0.01
@@ -28,9 +28,7 @@ def test_the_bound_is_the_root_of_the_rms_jerk_demand(d):
     _band_kernel.band(st, 0, DT)           # the second: weight 1, the mean squares are these increments
     w = st[lay.WE, 0]
     sr, sv, sa = (abs(x) for x in d)
-    roots = np.roots([sr, 3 * sv, 3 * sa, -40.0])
-    want = min(x.real for x in roots if abs(x.imag) < 1e-9 and x.real > 0)
-    assert w == pytest.approx(want, rel=1e-10)
+    assert w == pytest.approx(band.bound(sr, sv, sa, 40.0), rel=1e-10)
     assert 3 * w * sa + 3 * w * w * sv + w ** 3 * sr == pytest.approx(40.0, rel=1e-10)
 
 
@@ -56,7 +54,6 @@ def test_the_bound_follows_the_noise_and_acts_only_with_the_bank():
     ws = []
     for sd in (0.01, 0.1):
         y = np.sin(t) + sd * rng.normal(size=t.size)
-        from refshaper import Tracker
         s = Tracker(lim, dt=DT, predictor="bank")
         w = []
         for k, yk in enumerate(y):

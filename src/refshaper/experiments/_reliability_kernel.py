@@ -115,7 +115,8 @@ def stress_tracker(seeds, kinds, limits, n_axes, dts, steps, qs, orders, inits, 
     """Run ``len(seeds)`` tracker runs of ``n`` samples through the checking path of its kernel: run ``r`` has
     ``n_axes[r]`` axes (1, or 3 with limits of their own), axis ``i`` the limits ``limits[r, i]`` = (v_lo, v_hi,
     a_max, j_max), sample period ``dts[r]``, largest step ``steps[r]``, predictor order ``orders[r]`` (3 or 4) and its
-    intensity ``qs[r]``; even runs use the bank predictor (the default design's table, ``p_base``), odd runs the
+    intensity ``qs[r]``; even runs use the bank predictor (the bank design's table, ``p_base``, with its law
+    bandwidth from the estimate's noise) and every fourth run also its declared lag (``p_base``'s), odd runs the
     fading gains; initial state of class ``inits[r]`` (:func:`_initial_state`), NaN bursts as NaN.
     ``worst[r]`` receives the columns ``W_*`` over every sub-step of every axis: ``v / v_hi`` or ``v / v_lo`` (with
     the extremum inside each step), ``|a| / a_max``, ``|j| / j_max``, the sub-steps, ``h / HMAX``, and the velocity
@@ -137,7 +138,10 @@ def stress_tracker(seeds, kinds, limits, n_axes, dts, steps, qs, orders, inits, 
         p[trl.HMAX] = steps[r]
         p[trl.Q] = qs[r]
         p[trl.ORDER] = orders[r]
-        p[trl.BANK] = 1.0 if r % 2 == 0 else 0.0  # the bank (the default, its table p_base's) or the fading gains
+        p[trl.BANK] = 1.0 if r % 2 == 0 else 0.0  # the bank (its table p_base's) or the fading gains
+        p[trl.BAND] = p[trl.BANK]  # the law's bandwidth from the estimate's noise: the bank's
+        lag = p[trl.LAG]
+        p[trl.LAG] = lag if r % 4 == 0 else 0.0  # every other bank run with the declared lag
         state = np.zeros((trl.N_STATE, na))
         for i in range(na):
             vlo, vhi, amax, jmax = limits[r, i, 0], limits[r, i, 1], limits[r, i, 2], limits[r, i, 3]

@@ -35,6 +35,9 @@ from ..limits import LIMIT_RTOL, Limits
 from ..methods.tracker import JERK_SCALE, SNAP_SCALE, design
 from ..methods.generator.synthesis import any_input_step, synthesize
 
+#: The declared lag of every other bank run of the tracker's stress test (s; its table at 0.01 s, docs/tracker.md 4).
+STRESS_LAG = 0.05
+
 __all__ = ["StressResult", "stress", "INPUT_KINDS"]
 
 INPUT_KINDS = ("steps", "noise", "outliers", "fast_ramp", "nan_bursts", "jittered")
@@ -94,7 +97,7 @@ def _tracker_runs(rng, n_runs: int, n: int):
     acc, jerk = limits[:, 0, 2], limits[:, 0, 3]
     qs = np.where(orders == 4.0, SNAP_SCALE * jerk ** 3 / acc, JERK_SCALE * jerk * acc)  # design()'s, axis 0
     inits = rng.integers(0, len(INITIAL_STATES), n_runs)
-    p_base = design(Limits(1.0, 1.0, 1.0), 0.01).params()
+    p_base = design(Limits(1.0, 1.0, 1.0), 0.01, predictor="bank", lag=STRESS_LAG).params()  # the bank's table
     return limits, n_axes, dts, steps, qs, orders, inits, modes, p_base
 
 

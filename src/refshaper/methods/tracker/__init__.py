@@ -9,6 +9,9 @@
 ``predictor.py``            the predictor's rules and order; kernel ``_predictor_kernel.py`` (estimate, noise, gate)
 ``safety_filter.py``        :func:`admissible`, the invariant set; kernel ``_safety_filter_kernel.py`` (braking, the
                             safe jerk: the guarantee)
+``bank.py``                 the predictor's bank of steady Kalman filters; kernel ``_bank_kernel.py``
+``lag.py``                  the declared lag, the bank's fixed-lag smoother; kernel ``_lag_kernel.py``
+``band.py``                 the law's bandwidth from the bank's estimate's noise; kernel ``_band_kernel.py``
 ``_tracker_layout.py``      the state rows and parameter slots, declared once (:mod:`refshaper._kernels.layout`)
 ==========================  ===========================================================================================
 

@@ -1,4 +1,5 @@
-"""Kernel of the law's bandwidth from the estimate's own noise (issue 19 item 2; ``docs/tracker.md`` section 3).
+"""Kernel of the law's bandwidth from the estimate's own noise (issue 19 item 2; the rule :mod:`.band`,
+``docs/tracker.md`` section 4).
 
 The nested law answers a jump ``(dr, dv, da)`` of the estimate it follows (the chain's state unchanged) with a jump
 of its jerk demand ``dj = kappa3 (da + kappa2 (dv + kappa1 dr)) = 3 w (da + w dv + w^2 dr / 3)`` (linear zone,
