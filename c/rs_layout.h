@@ -96,9 +96,16 @@
 #define RS_TRK_LPRED 201
 #define RS_TRK_LNU 202
 #define RS_TRK_REC 266
-#define RS_TRK_N_STATE 267
+#define RS_TRK_ER 267
+#define RS_TRK_EV 268
+#define RS_TRK_EA 269
+#define RS_TRK_DR2 270
+#define RS_TRK_DV2 271
+#define RS_TRK_DA2 272
+#define RS_TRK_NBAND 273
+#define RS_TRK_N_STATE 274
 #define RS_TRK_NBUF 24
-#define RS_TRK_N_PARAMS 403
+#define RS_TRK_N_PARAMS 404
 #define RS_TRK_PAR_HMAX 0
 #define RS_TRK_PAR_NOISE 1
 #define RS_TRK_PAR_Q 2
@@ -124,6 +131,7 @@
 #define RS_TRK_PAR_LAGF 221
 #define RS_TRK_PAR_LDT 222
 #define RS_TRK_PAR_BTL 223
+#define RS_TRK_PAR_BAND 403
 #define RS_TRK_EPS 2.220446049250313e-16
 #define RS_TRK_AUTH_FLOOR 0.1
 #define RS_TRK_ORDER3_JERK_SHARE 0.5
