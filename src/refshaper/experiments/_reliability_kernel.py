@@ -144,7 +144,8 @@ def stress_tracker(seeds, kinds, limits, n_axes, dts, steps, qs, orders, inits, 
     """Run ``len(seeds)`` tracker runs of ``n`` samples through the checking path of its kernel: run ``r`` has
     ``n_axes[r]`` axes (1, or 3 with limits of their own), axis ``i`` the limits ``limits[r, i]`` = (v_lo, v_hi,
     a_max, j_max), sample period ``dts[r]``, largest step ``steps[r]``, predictor order ``orders[r]`` (3 or 4) and its
-    intensity ``qs[r]``; even runs use the bank predictor (the default design's table, ``p_base``), odd runs the
+    intensity ``qs[r]``; even runs use the bank predictor (the bank design's table, ``p_base``, with its law
+    bandwidth from the estimate's noise) and every fourth run also its declared lag (``p_base``'s), odd runs the
     fading gains; initial state of class ``inits[r]`` (:func:`_initial_state`), NaN bursts as NaN. ``hnorms[r]``
     (the slot ``HNORM``: 0 per axis): 3 puts axes 0 and 1 (limits ``limits[r, 0]``) under one Euclidean norm, axis 2
     vertical (initial states :func:`_initial_norm`); their columns then hold the worst of the vertical axis' ratios
@@ -169,7 +170,10 @@ def stress_tracker(seeds, kinds, limits, n_axes, dts, steps, qs, orders, inits, 
         p[trl.HMAX] = steps[r]
         p[trl.Q] = qs[r]
         p[trl.ORDER] = orders[r]
-        p[trl.BANK] = 1.0 if r % 2 == 0 else 0.0  # the bank (the default, its table p_base's) or the fading gains
+        p[trl.BANK] = 1.0 if r % 2 == 0 else 0.0  # the bank (its table p_base's) or the fading gains
+        p[trl.BAND] = p[trl.BANK]  # the law's bandwidth from the estimate's noise: the bank's
+        lag = p[trl.LAG]
+        p[trl.LAG] = lag if r % 4 == 0 else 0.0  # every other bank run with the declared lag
         hn = hnorms[r]
         p[trl.HNORM] = hn
         state = np.zeros((trl.N_STATE, na))

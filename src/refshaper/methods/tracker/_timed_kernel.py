@@ -22,9 +22,10 @@ import math
 
 from numba import njit
 
+from ._band_kernel import band
 from ._law_kernel import _cache, integrate
 from ._predictor_kernel import _correct, _noise
-from ._tracker_layout import FF, GO, HELD, XA, XJ, XR, XV
+from ._tracker_layout import BAND, FF, GO, HELD, XA, XJ, XR, XV
 
 __all__ = ["timed_step", "lead_estimate"]
 
@@ -64,6 +65,9 @@ def timed_step(state, y, dt_meas: float, lead: float, dt_out: float, p, own, obs
             for j in range(na):
                 if st[GO, j] > 0.0:
                     _correct(st, j, st[HELD, j], dt_meas, p)
+            if p[BAND] > 0.0:  # the law's bandwidth from the estimate's noise, as step() (:mod:`._band_kernel`)
+                for j in range(na):
+                    band(st, j, dt_meas)
         for j in range(na):
             own[0, j], own[1, j], own[2, j], own[3, j] = st[XR, j], st[XV, j], st[XA, j], st[XJ, j]
     lead_estimate(st, own, lead)

@@ -24,11 +24,12 @@ from numba import njit
 from ..._kernels.contract import record
 from ..._kernels.faces import batch_face, stream_face
 from ._angles_kernel import is_angle, nearest_turn
+from ._band_kernel import band
 from ._lag_kernel import lag_estimate, lag_restore
 from ._law_kernel import _cache, integrate
 from ._predictor_kernel import _correct, _noise, estimate
-from ._tracker_layout import (ASD, FF, GO, HELD, LAG, JERK, N_PARAMS, N_STATE, PARAMS, STATE, STATE_NAMES, V0, VSD, WE,
-                              WMIX, WRAP, XA, XJ, XR, XSD, XV, C_DT, P, V)
+from ._tracker_layout import (ASD, BAND, FF, GO, HELD, LAG, JERK, N_PARAMS, N_STATE, PARAMS, STATE, STATE_NAMES, V0, VSD,
+                              WE, WMIX, WRAP, XA, XJ, XR, XSD, XV, C_DT, P, V)
 
 __all__ = ["init", "step", "run", "stream", "run_feedforward", "run_with_jerk", "run_with_std", "run_observed",
            "run_range", "N_STATE", "N_PARAMS", "HELD", "STATE_NAMES", "STATE", "PARAMS", "EXTRA_ROWS"]
@@ -68,6 +69,9 @@ def step(state, y, dt: float, p, obs=None) -> None:
     if lag:  # ... and the law follows its estimate of t_k - lag
         for j in range(na):
             lag_estimate(st, j, p)
+    if ff and p[BAND] > 0.0:  # the law's bandwidth from the estimate's noise (:mod:`._band_kernel`)
+        for j in range(na):
+            band(st, j, dt)
     if wm != 0:  # an angle: the position by whole turns nearest the estimate the law follows (the short way)
         for j in range(na):
             if is_angle(j, wm):
