@@ -98,8 +98,14 @@ class TrackerDesign:
             bank_table=self.bank_table() if self.predictor == "bank" else np.zeros(NB * NBC),
             lag=self.lag, lag_n=n_lag, lag_frac=frac, lag_dt=self.dt if self.lag > 0.0 else 0.0,
             lag_table=self.lag_table() if self.lag > 0.0 else np.zeros(NB * NBL),
-            band=1.0 if self.band and self.predictor == "bank" else 0.0)
+            band=1.0 if self.band and self.predictor == "bank" else 0.0,
+            horizontal_norm=horizontal_norm_code(self.limits), wrap_axes=float(self.limits.wrap_mask()))
         return p
+
+
+def horizontal_norm_code(limits: Limits) -> float:
+    """The slot ``HNORM``: 0 for per-axis limits, ``1 + vertical_axis`` with ``horizontal_norm="euclid"``."""
+    return 0.0 if limits.horizontal_norm != "euclid" or limits.vertical_axis is None else 1.0 + limits.vertical_axis
 
 
 def _tightest(limits: Limits) -> tuple[float, float]:
@@ -111,7 +117,8 @@ def _tightest(limits: Limits) -> tuple[float, float]:
 
 def _n_axes_of(limits: Limits) -> int:
     sizes = [len(v) for v in (limits.v_max, limits.accel_max, limits.jerk_max) if isinstance(v, tuple)]
-    return max(sizes + [1 if limits.vertical_axis is None else limits.vertical_axis + 1])
+    return max(sizes + [1 if limits.vertical_axis is None else limits.vertical_axis + 1]
+               + [k + 1 for k in limits.wrap_axes])
 
 
 def design(limits: Limits, dt: float, *, noise_std: NoiseStd = "auto", step: float | None = None,

@@ -22,6 +22,7 @@ from ...errors import InputError
 from ...limits import Limits
 from ._tracker_layout import AMAX, C_DT, HMAX, JMAX, REC, VHI, VLO, A, V
 from .design import design
+from .norm_filter import admissible_norm
 from .safety_filter import admissible
 
 __all__ = ["LimitsChange", "apply_limits", "check_schedule", "run_scheduled"]
@@ -44,17 +45,37 @@ def redesign(old, limits: Limits, step: float | None):
                   bandwidth_ratio=old.bandwidth_ratio, order=old.order, predictor=old.predictor, lag=old.lag)
 
 
+def same_shape(old: Limits, new: Limits) -> None:
+    """Refuse new limits of another shape: the horizontal norm, its vertical axis and the angle axes stay (the kernel's
+    slots ``HNORM`` and ``WRAP`` are the design's; ``docs/tracker.md``, 2.1 and 2.2)."""
+    if not isinstance(new, Limits):
+        return  # refused by the design, in its words
+    if (old.horizontal_norm, old.wrap_axes) != (new.horizontal_norm, new.wrap_axes) or (
+            new.horizontal_norm == "euclid" and old.vertical_axis != new.vertical_axis):
+        raise InputError(f"the new limits change horizontal_norm, its vertical_axis or wrap_axes ({old.horizontal_norm!r}, "
+                         f"{old.vertical_axis}, {old.wrap_axes} -> {new.horizontal_norm!r}, {new.vertical_axis}, "
+                         f"{new.wrap_axes}): only the values of the limits change in flight; start a new tracker")
+
+
 def apply_limits(state: NDArray[np.float64], p: NDArray[np.float64], limits: Limits, step: float) -> None:
     """Write ``limits`` into a running tracker's ``state`` and ``p``: the limit rows, the largest step, the cache
-    invalidated, and ``REC = 1`` on every axis whose state is outside the new ``S``."""
+    invalidated, and ``REC = 1`` on every axis whose state is outside the new ``S``. Under a horizontal norm the
+    landing is per axis only: a horizontal state outside the new ``S_2`` is refused (before any write)."""
     n = state.shape[1]
     v_lo, v_hi, acc, jerk = _per_axis(limits, n)
+    group = limits.horizontal_axes(n) if limits.horizontal_norm == "euclid" else []
+    if group and not admissible_norm(state[V, group], state[A, group], v_hi[group[0]], acc[group[0]],
+                                     jerk[group[0]], step):
+        raise InputError(f"set_limits under horizontal_norm='euclid': the horizontal state (speed "
+                         f"{float(np.linalg.norm(state[V, group])):.4g} m/s, |a| {float(np.linalg.norm(state[A, group])):.4g}"
+                         f" m/s^2) is outside the new limits' set; the landing into new limits is per axis only: "
+                         f"slow down first (or change the limits where the vehicle is within them)")
     state[VLO], state[VHI], state[AMAX], state[JMAX] = v_lo, v_hi, acc, jerk
     p[HMAX] = step
     state[C_DT] = math.nan  # the cache (steps per interval, the bandwidth's bound, the margins) is refilled
     for j in range(n):
         ok = admissible(float(state[V, j]), float(state[A, j]), v_lo[j], v_hi[j], acc[j], jerk[j], step)
-        state[REC, j] = 0.0 if ok else 1.0
+        state[REC, j] = 0.0 if ok or j in group else 1.0  # the group is in the new S_2 (above)
 
 
 def check_schedule(schedule, t0: float) -> list[tuple[float, Limits]]:
@@ -89,6 +110,7 @@ def run_scheduled(est, t, s, intervals, x0, schedule, step_arg, obs=None):
     p = est.params()
     k0, d, info_limits = 0, est.design, [(float(t[0]), est.limits.as_dict())]
     for ts, lim in schedule:
+        same_shape(est.limits, lim)
         k1 = int(np.searchsorted(t, ts, side="left"))  # the first sample at or after ts: its interval is the new one's
         if k1 >= n:
             break
@@ -129,6 +151,7 @@ class LimitsChange:
         jerk limits allow, the velocity moving monotonically to the new bound and ending on it (no reversal, no
         undershoot); the guarantee of the new limits holds from the step that starts inside their set
         (``docs/tracker.md``, section 2). :attr:`recovering` tells which axes are still landing."""
+        same_shape(self.limits, limits)
         d = redesign(self.design, limits, self._step_arg)
         n = self.n_axes
         if n is not None:
