@@ -176,7 +176,9 @@ def test_an_interrupted_sweep_stops_its_workers_and_leaves_nothing(sig, group, c
     time.sleep(0.3)  # the workers are running tasks
     (os.killpg(proc.pid, getattr(signal, sig)) if group else proc.send_signal(getattr(signal, sig)))
     try:
-        _, err = proc.communicate(timeout=30)
+        # generous: a fresh install compiles its kernels on first use, and a signal waits for a compilation (a C
+        # call) to return; at load 8 on 2 cores this took over 30 s once (a hang still fails, at 120 s)
+        _, err = proc.communicate(timeout=120)
     finally:
         for pid in _processes_naming(str(out)):  # never leave them, even when the test fails
             os.kill(pid, signal.SIGKILL)

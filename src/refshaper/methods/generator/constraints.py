@@ -161,8 +161,9 @@ def check_run(result, *, bounds: Bounds | None = None, gains: Gains | None = Non
     ['overload']
     """
     t = np.asarray(result.t, float)
-    x2 = np.asarray(result.x2, float)
-    dx2 = np.asarray(result.dx2, float)
+    # a mission's SmoothResult names them velocity / acceleration (its x2 / dx2 are deprecated aliases)
+    x2 = np.asarray(result.velocity if hasattr(result, "velocity") else result.x2, float)
+    dx2 = np.asarray(result.acceleration if hasattr(result, "acceleration") else result.dx2, float)
     if gains is None:
         gains = getattr(result, "gains", None) or getattr(result, "info", {}).get("gains")
     checks: list[Check] = []
