@@ -126,3 +126,41 @@ def test_a_heading_beside_a_horizontal_norm():
     assert turned(r.x[:, 3]) == pytest.approx(2 * math.pi - 6.0, abs=1e-6)
     with pytest.raises(BoundsError, match="one v_max for the horizontal axes"):
         Limits((8.0, 7.0, 3.0, 1.0), 3.0, 4.0, vertical_axis=2, wrap_axes=(3,), horizontal_norm="euclid")
+
+
+def test_a_late_heading_heard_at_4_hz_takes_the_short_way_between_samples():
+    # the timed faces (update(t=, measured_at=), advance): a heading at 4 Hz, 0.2 s late, followed at 100 Hz,
+    # across +-pi: the short way, every output in (-pi, pi], the rate within its limit
+    trk = Tracker(LIM, dt=DT)
+    xs, rates = [], []
+    for k in range(2000):
+        t = k * DT
+        if k % 25 == 0:
+            m = max(t - 0.2, 0.0)
+            yaw = 3.0 if m < 1.0 else -3.0
+            x, dx, _ = trk.update([0.0, 0.0, 0.0, yaw], t=t, measured_at=m if k else t)
+        else:
+            x, dx, _ = trk.advance(t)
+        xs.append(x[3])
+        rates.append(dx[3])
+    xs = np.array(xs)
+    assert np.all(xs > -math.pi) and np.all(xs <= math.pi)
+    assert turned(xs) == pytest.approx(2 * math.pi - 6.0, abs=1e-3) and abs(xs[-1] + 3.0) < 1e-3
+    assert np.abs(rates).max() <= 1.0 * (1 + 1e-9)
+
+
+def test_a_late_heading_turning_steadily_through_pi_is_followed_smoothly():
+    # a steady turn at 0.5 rad/s through +-pi, heard at 4 Hz and 0.2 s late: the samples reach the predictor
+    # unwrapped, so the output turns on at the target's rate through the crossing (no 2 pi jump in the estimate)
+    trk = Tracker(LIM, dt=DT)
+    rates = []
+    for k in range(2000):
+        t = k * DT
+        if k % 25 == 0:
+            m = max(t - 0.2, 0.0)
+            trk.update([0.0, 0.0, 0.0, float(wrap_angle(2.0 + 0.5 * m))], t=t, measured_at=m if k else t)
+        else:
+            trk.advance(t)
+        rates.append(trk.advance(t)[1][3])
+    rates = np.array(rates)
+    assert np.abs(rates[800:] - 0.5).max() < 0.05, np.abs(rates[800:] - 0.5).max()  # it crosses +-pi at 2.5 s and at 15 s

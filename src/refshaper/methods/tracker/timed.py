@@ -52,6 +52,7 @@ class TimedFaces:
     feedforward: str
     nan_policy: str
     design: Any
+    _generator: Any  # the TrackingGenerator (its wrap_output)
 
     if TYPE_CHECKING:  # provided by refshaper.contract.KernelStream (the class this is mixed into)
         @property
@@ -196,4 +197,5 @@ class TimedFaces:
             self._t = t
         self.last_measured = False
         contract.emit(out, self._state)
+        self._generator.wrap_output(out[0])  # the angle axes in (-pi, pi] (docs/tracker.md, 2.2)
         return Estimate(out[0], out[1], out[2])

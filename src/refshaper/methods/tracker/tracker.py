@@ -386,6 +386,7 @@ class TrackerStream(TimedFaces, LimitsChange, KernelStream):
         if measured_at is not None or self._timed:
             o = np.empty((3, self._axes_for(sample)))
             self._timed_update(sample, t, measured_at, o)
+            self._generator.wrap_output(o[0])
             return Estimate(o[0], o[1], o[2])
         if self.feedforward == "given":
             o = self._update_given(sample, t, velocity, acceleration)
@@ -404,6 +405,7 @@ class TrackerStream(TimedFaces, LimitsChange, KernelStream):
         if measured_at is not None or self._timed:
             check_out(out, (3, self._axes_for(sample)))
             self._timed_update(sample, t, measured_at, out)
+            self._generator.wrap_output(out[0])
             return
         if self.feedforward == "given":
             check_out(out, (3, self.n_axes or sample_vector("sample", sample).size))
