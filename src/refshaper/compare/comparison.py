@@ -33,6 +33,7 @@ from ..contract.series import Series
 from . import METHODS, error_metrics
 from .scenarios import NOISY_SCENARIOS, Scenario, build
 from .tuning import Tuned, objective, tune
+from ..methods.tracker.timed import stamp_period
 
 __all__ = ["MethodResult", "METRIC_COLUMNS", "FLIGHT_COLUMNS", "score", "fly", "fly_multicopter", "stream_timed", "compare",
            "compare_tasks", "FLIGHT_FROM", "to_dataframe", "units_per_method"]
@@ -91,19 +92,26 @@ def to_dataframe(results: Iterable[MethodResult]):
     })
 
 
-def stream_timed(est: Estimator, t: np.ndarray, signal: np.ndarray, *, warmup: int = 5) -> tuple[Series, float]:
+def stream_timed(est: Estimator, t: np.ndarray, signal: np.ndarray, *, warmup: int = 5,
+                 stamps: np.ndarray | None = None) -> tuple[Series, float]:
     """Run the streaming face over the whole signal; return the estimates and the seconds per sample.
 
-    A separate warm-up stream over the first ``warmup`` samples triggers any compilation first.
+    A separate warm-up stream over the first ``warmup`` samples triggers any compilation first. ``stamps`` (when
+    each sample was measured, :attr:`Scenario.stamps`): passed as ``measured_at`` to an estimator that takes them
+    (``takes_stamps``, its :meth:`timed_stream`), the others get the samples alone.
     """
-    w = est.stream()
+    timed = stamps is not None and getattr(est, "takes_stamps", False)
+    stamp = np.asarray(t if stamps is None else stamps, dtype=np.float64)
+    make = (lambda: est.timed_stream(sample_period=stamp_period(stamp))) if timed else est.stream  # type: ignore[attr-defined]
+    kw = (lambda k: {"t": float(t[k]), "measured_at": float(stamp[k])}) if timed else (lambda k: {"t": float(t[k])})
+    w = make()
     for k in range(min(warmup, t.size)):
-        w.update(signal[k], t=float(t[k]))
-    st = est.stream()
+        w.update(signal[k], **kw(k))
+    st = make()
     rows: list[tuple[Any, ...]] = []  # (x, dx, ddx) per sample: a stream gives the same ones (or None) every sample
     t0 = time.perf_counter()
     for k in range(t.size):
-        rows.append(st.update(signal[k], t=float(t[k])))
+        rows.append(st.update(signal[k], **kw(k)))
     elapsed = time.perf_counter() - t0
     stack = lambda i: None if rows[0][i] is None else np.vstack([r[i] for r in rows])  # noqa: E731
     series = Series(t=t, x=stack(0), dx=stack(1), ddx=stack(2), method=est.name)
@@ -218,7 +226,7 @@ def _one_reported(sc: Scenario, method: str, budget: int, seed: int, closed_loop
         tuned: Tuned = tune(method, sc, budget=budget, seed=seed, on_candidate=step)
         seconds["tuning"] = time.perf_counter() - start
         start = time.perf_counter()
-        series, per_sample = stream_timed(tuned.estimator, sc.t, sc.signal)
+        series, per_sample = stream_timed(tuned.estimator, sc.t, sc.signal, stamps=sc.stamps)
     except (RefshaperError, ImportError) as exc:
         nan = {c: math.nan for c in METRIC_COLUMNS + FLIGHT_COLUMNS}
         return MethodResult(sc.name, method, nan, note=f"not run: {exc}", seed=sc.seed, seconds=seconds)

@@ -49,6 +49,7 @@ from ..limits import exceedances, rate
 from ..contract.series import Series
 from ..methods.generator.synthesis import Guarantee, k2_bar, k2_min, synthesize
 from ..methods.tracker import PREDICTOR_ORDER, NoiseStd, design
+from ..methods.tracker.timed import run_stamped
 from . import METHODS, error_metrics
 from .entries import estimator_class
 from .scenarios import Scenario
@@ -283,7 +284,9 @@ def tune(method: str, sc: Scenario, *, budget: int = 30, seed: int = 0,
             on_candidate()
         try:
             est = make_estimator(method, params, train)
-            series = est.run(train.t, train.signal)
+            series = (run_stamped(est, train.t, train.signal, train.stamps)
+                      if train.stamps is not None and getattr(est, "takes_stamps", False)
+                      else est.run(train.t, train.signal))
         except RefshaperError:
             failures += 1
             continue

@@ -13,11 +13,13 @@ name            what
 ``sine_noisy``  the same plus the paper's noise
 ``tum``         TUM RGB-D freiburg1_xyz motion-capture positions (100 Hz), truth by a smoothing spline
 ``mission_*``   each readable mission of ``missions/``, flown at the plan's cruise speed (100 Hz)
+``follow_*``    a leader on a 20 m circle heard at 4 Hz (``follow_circle``) or 0.2 s late (``follow_circle_late``),
+                followed at 100 Hz: the held last message for every method, its stamp for those that take stamps
 ``input``       a user's CSV (``t,x,y,z`` and optional ``vx,vy,vz``) or a topic of a ROS bag, via ``--input``
 =============== =================================================================================
 
 By kind, one module each: :mod:`.scenario` (the case, the shared limits and noise), :mod:`.synthetic`,
-:mod:`.literature`, :mod:`.recorded` and :mod:`.truth` (the spline truth of a record); this package is the catalogue
+:mod:`.literature`, :mod:`.recorded`, :mod:`.follow` and :mod:`.truth` (the spline truth of a record); this package is the catalogue
 (:data:`SCENARIO_NAMES`, :func:`build`).
 """
 
@@ -27,6 +29,7 @@ import warnings
 from pathlib import Path
 
 from ...errors import InputError
+from .follow import follow
 from .literature import mojallizadeh, pynumdiff
 from .recorded import (MAX_RECORD_BYTES, MAX_RECORD_MAGNITUDE, MAX_RECORD_SAMPLES, MIN_RECORD_INTERVAL, MIN_RECORD_SPEED,
                        BagInput, from_bag, from_csv, input_limits, missions, tum)
@@ -58,6 +61,7 @@ __all__ = [
     "reference_derivatives",
     "random_polyline",
     "derive_bounds",
+    "follow",
     "input_limits",
     "MAX_RECORD_BYTES",
     "MAX_RECORD_SAMPLES",
@@ -69,7 +73,8 @@ __all__ = [
 #: Scenario names accepted by :func:`build` ("missions" expands to one scenario per readable file).
 SCENARIO_NAMES = ("paper_clean", "paper_noisy", "paper_tight_clean", "paper_tight_noisy", "sine_clean", "sine_noisy",
                   "pynumdiff_sine_clean", "pynumdiff_sine_noisy", "pynumdiff_triangle_clean",
-                  "pynumdiff_triangle_noisy", "mojallizadeh_sin", "tum", "missions")
+                  "pynumdiff_triangle_noisy", "mojallizadeh_sin", "tum", "missions", "follow_circle",
+                  "follow_circle_late")
 
 #: Scenarios whose input carries synthetic noise: run over several seeds (noise redrawn).
 NOISY_SCENARIOS = ("paper_noisy", "paper_tight_noisy", "sine_noisy", "pynumdiff_sine_noisy",
@@ -98,6 +103,8 @@ def build(name: str, *, seed: int = 0, data: Path | None = None, input_path=None
         return [pynumdiff(signal, noisy=kind == "noisy", seed=seed)], []
     if name == "mojallizadeh_sin":
         return [mojallizadeh(seed=seed)], []
+    if name in ("follow_circle", "follow_circle_late"):
+        return [follow(latency=0.2 if name.endswith("late") else 0.0)], []
     if name == "sine_clean":
         return [sine(noisy=False, seed=seed)], []
     if name == "sine_noisy":

@@ -83,6 +83,10 @@ class Scenario:
     kind: str = "clean"
     #: Whether the limits are tight enough to bind (the truth itself breaks them somewhere).
     tight: bool = False
+    #: When each sample was measured (n,), for a source heard late and held between messages (the ``follow_*``
+    #: scenarios); None: every sample is measured at its own time. Methods that take timestamped samples get them
+    #: (the tracker's ``measured_at``), the others the samples alone.
+    stamps: np.ndarray | None = field(default=None, repr=False)
 
     def __post_init__(self) -> None:
         if self.limits is None:

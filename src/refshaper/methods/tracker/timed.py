@@ -31,9 +31,9 @@ from ...contract import integrators
 from ...contract.nan_policy import check_finite, fill_nonfinite
 from ...errors import InputError
 from . import _timed_kernel
-from ._tracker_layout import HELD, XJ, XR
+from ._tracker_layout import HELD, JERK, XJ, XR
 
-__all__ = ["TimedFaces", "HOLD_PERIODS"]
+__all__ = ["TimedFaces", "HOLD_PERIODS", "run_stamped", "stamp_period"]
 
 #: A bitwise repeat of the last measurement is a held copy for this many declared sample periods.
 HOLD_PERIODS = 2.0
@@ -197,3 +197,28 @@ class TimedFaces:
         self.last_measured = False
         contract.emit(out, self._state)
         return Estimate(out[0], out[1], out[2])
+
+
+def stamp_period(stamps) -> float | None:
+    """The source's message period from the samples' stamps: the median interval between distinct stamps."""
+    u = np.unique(np.asarray(stamps, dtype=np.float64))
+    return float(np.median(np.diff(u))) if u.size > 1 else None
+
+
+def run_stamped(est, t, signal, stamps):
+    """``est`` (a :class:`.tracker.TrackingGenerator`) over samples measured at ``stamps`` and used at ``t`` (held
+    between messages): its :meth:`~.tracker.TrackingGenerator.timed_stream`, one update per sample with
+    ``measured_at``. Returns the :class:`~refshaper.contract.series.Series` at ``t``."""
+    from ...contract.series import Series
+
+    t = np.asarray(t, dtype=np.float64)
+    s = np.asarray(signal, dtype=np.float64).reshape(len(t), -1)
+    trk = est.timed_stream(sample_period=stamp_period(stamps))
+    out = np.empty((s.shape[0], 3, s.shape[1]))
+    jerk = np.empty_like(s)
+    for k in range(s.shape[0]):
+        trk.update_into(s[k], out[k], t=float(t[k]), measured_at=float(stamps[k]))
+        jerk[k] = trk._state[JERK] if trk._state is not None else 0.0
+    return Series(t=t, x=out[:, 0], dx=out[:, 1], ddx=out[:, 2], method=est.name, info={**est.describe(), "stamped": True},
+                  dddx=jerk, input=s)
+

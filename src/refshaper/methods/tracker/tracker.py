@@ -13,7 +13,9 @@ the rules that set every parameter from the limits, and what is guaranteed versu
 
 Faces, one kernel: :func:`track` (batch), :class:`Tracker` (streaming; ``update(sample, *, t=None)`` returns
 ``(x, dx, ddx)`` at the sample, ``update_into`` writes them allocation-free) and :class:`TrackingGenerator` (the
-estimator contract, ``name = "tracker"``). Batch and stream agree bitwise.
+estimator contract, ``name = "tracker"``). Batch and stream agree bitwise. Limits changed in flight
+(``Tracker.set_limits``, ``track(..., limits_schedule=)``): :mod:`.limits_change`; late and low-rate samples
+(``update(..., measured_at=)``, ``Tracker.advance``, ``sample_period``): :mod:`.timed`.
 
 Examples
 --------
@@ -31,7 +33,7 @@ from __future__ import annotations
 
 import math
 from types import ModuleType
-from typing import ClassVar, Literal
+from typing import Any, ClassVar, Literal
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
@@ -87,6 +89,8 @@ class TrackingGenerator(KernelEstimator):
 
     name = "tracker"
     kernel: ClassVar[ModuleType] = _kernel
+    #: It takes timestamped samples (``measured_at``, :mod:`.timed`): the comparison feeds it their stamps.
+    takes_stamps: ClassVar[bool] = True
 
     def __init__(self, limits: Limits, *, dt: float = 0.01, noise_std: NoiseStd = "auto", step: float | None = None,
                  v0: ArrayLike | None = None, a0: ArrayLike | None = None, snap_intensity: float | None = None,
@@ -94,6 +98,8 @@ class TrackingGenerator(KernelEstimator):
                  predictor: Predictor | None = None, lag: float = 0.0) -> None:
         self.design = design(limits, dt, noise_std=noise_std, step=step, snap_intensity=snap_intensity,
                              bandwidth_ratio=bandwidth_ratio, order=order, predictor=predictor, lag=lag)
+        self._kwargs: dict[str, Any] = dict(noise_std=noise_std, step=step, v0=v0, a0=a0, snap_intensity=snap_intensity,
+                            bandwidth_ratio=bandwidth_ratio, order=order, predictor=predictor, lag=lag)
         self.limits = limits
         self.v0 = v0
         self.a0 = a0
@@ -104,6 +110,11 @@ class TrackingGenerator(KernelEstimator):
 
     def params(self) -> NDArray[np.float64]:
         return self.design.params()
+
+    def timed_stream(self, *, sample_period: float | None = None) -> TrackerStream:
+        """A :class:`Tracker` of this estimator's parameters for timestamped samples (``update(..., t=,
+        measured_at=)``, :mod:`.timed`), the source's ``sample_period`` declared when known."""
+        return TrackerStream(self.limits, dt=self.design.dt, sample_period=sample_period, **self._kwargs)
 
     def initial_state(self, first: NDArray[np.float64], x0: ArrayLike | None = None) -> NDArray[np.float64]:
         n = first.shape[0]
