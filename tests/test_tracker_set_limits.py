@@ -11,6 +11,7 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
+import step_check
 from refshaper import InputError, Limits, Tracker, TrackingGenerator, track
 from refshaper._kernels import step_observer as so
 from refshaper.limits import LIMIT_RTOL
@@ -56,6 +57,13 @@ def test_set_limits_from_8_to_3_at_full_speed_lands_on_3_monotonically():
     assert t_star <= n_rec * dt <= t_star + 2 * dt, (n_rec * dt, t_star)
     after = r[switch + n_rec:]
     assert np.all(after[:, 0] <= 3.0 * (1 + LIMIT_RTOL)) and np.all(np.abs(after[:, 1]) <= 3.0 * (1 + LIMIT_RTOL))
+    # the same through the checking path: every integration step from the entry on, the extremum inside it too
+    t = dt * np.arange(2400)
+    (_, before), (_, obs) = observed_schedule(TrackingGenerator(Limits(8.0, 3.0, 4.0), dt=dt), t, 10.0 * t[:, None],
+                                              [(float(t[switch]), Limits(3.0, 3.0, 4.0))])
+    assert obs[0, so.O_NSTEP] == len(t) - switch - n_rec  # the landing's steps are not the guarantee's
+    step_check.assert_within(obs, Limits(3.0, 3.0, 4.0))
+    step_check.assert_within(before, Limits(8.0, 3.0, 4.0))
 
 
 def test_batch_schedule_is_the_stream_bitwise_and_keeps_the_new_limits_at_every_step():
