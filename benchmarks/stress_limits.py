@@ -115,7 +115,7 @@ def block(agg: dict, samples: int, command: str, compile_s: float | None, source
            compile_s is not None else f"in {agg['n']} chunks finished between {agg['first']} and {agg['last']} UTC, "
            f"{agg['wall']:.0f} s wall in all")
     lines = [f"Measured by `{command}` (refshaper {__version__}, {sources}, {os.cpu_count()} cores): "
-             f"{runs:,} runs per generator of {samples} samples (one axis, three in the per_axis mode) {how}, of "
+             f"{runs:,} runs per generator of {samples} samples (one axis, three in the per_axis and euclid modes) {how}, of "
              f"which the kernels {kernels}. Every integration sub-step is checked (the velocity's extremum inside it "
              f"too); a run violates a bound when its worst ratio exceeds 1 + {LIMIT_RTOL:g}. Load average (1 min) "
              f"{agg['load'][0]:.2f} to {agg['load'][1]:.2f}.", ""]

@@ -153,7 +153,7 @@ def test_bad_input_is_one_line():
     trk.update([0.0, 0.0])
     for call, words in [
         (lambda: trk.set_limits(Limits((8.0, 8.0, 8.0), 3.0, 4.0)), "2 axes"),
-        (lambda: trk.set_limits("fast"), "must be a refshaper.Limits"),
+        (lambda: trk.set_limits("fast"), "refshaper.Limits"),
         (lambda: track(Limits(8.0, 3.0, 4.0), np.zeros(10), 0.01, limits_schedule=[(0.0, Limits(3, 3, 4))]),
          "after the first sample"),
         (lambda: track(Limits(8.0, 3.0, 4.0), np.zeros(10), 0.01, limits_schedule=[(0.05, 3.0)]), "not a Limits"),
@@ -200,3 +200,13 @@ def test_the_landing_from_random_states_is_monotone_exact_and_near_the_closed_fo
         worst_extra = max(worst_extra, n - landing_time(v0 - vt, a0, A, J) / h)
     assert worst_under < 1e-6, worst_under
     assert worst_extra <= 2.0, worst_extra
+
+
+def test_angle_axes_keep_their_modes_and_the_timed_faces_refuse_them():
+    yaw = Tracker(Limits(8.0, 3.0, 4.0, wrap_axes=(1,)), dt=0.01)
+    yaw.update([0.0, 0.0])
+    with pytest.raises(InputError, match="wrap_axes"):
+        yaw.set_limits(Limits(3.0, 3.0, 4.0))
+    yaw.set_limits(Limits(3.0, 3.0, 4.0, wrap_axes=(1,)))  # the same angle axes: per axis, as any axis
+    with pytest.raises(InputError, match="angle axes"):
+        yaw.update([0.0, 0.0], t=None, measured_at=0.0)
