@@ -103,7 +103,8 @@
 #define RS_TRK_DV2 271
 #define RS_TRK_DA2 272
 #define RS_TRK_NBAND 273
-#define RS_TRK_N_STATE 274
+#define RS_TRK_BW 274
+#define RS_TRK_N_STATE 275
 #define RS_TRK_NBUF 24
 #define RS_TRK_N_PARAMS 404
 #define RS_TRK_PAR_HMAX 0

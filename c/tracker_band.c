@@ -15,6 +15,7 @@ void rs_trk_band(double *st, int j, double dt)
     double r = ST(XR, j), v = ST(XV, j), a = ST(XA, j);
     if (ST(FADE, j) <= 0.0) {
         ST(NBAND, j) = 0.0;
+        ST(BW, j) = 0.0;
     } else {
         double m = ST(NBAND, j) + 1.0;
         if (m > 1.0) { /* the previous sample's estimate was the bank's too */
@@ -31,26 +32,30 @@ void rs_trk_band(double *st, int j, double dt)
             sv = sqrt(ST(DV2, j));
             sa = sqrt(ST(DA2, j));
             jm = ST(JMAX, j);
-            w = INFINITY;
-            if (sa > 0.0) {
-                w = jm / (3.0 * sa);
+            w = ST(BW, j); /* the last bound: the root moves little from one sample to the next */
+            if (!(w > 0.0)) { /* none yet: the smallest one-term bound, above the root */
+                w = INFINITY;
+                if (sa > 0.0) {
+                    w = jm / (3.0 * sa);
+                }
+                if (sv > 0.0) {
+                    w = rs_min(w, sqrt(jm / (3.0 * sv)));
+                }
+                if (sr > 0.0) {
+                    w = rs_min(w, pow(jm / sr, 1.0 / 3.0));
+                }
             }
-            if (sv > 0.0) {
-                w = rs_min(w, sqrt(jm / (3.0 * sv)));
-            }
-            if (sr > 0.0) {
-                w = rs_min(w, pow(jm / sr, 1.0 / 3.0));
-            }
-            if (isfinite(w)) {
-                for (it = 0; it < 60; ++it) { /* Newton from above: monotone, quadratic near the root */
+            if (isfinite(w) && (sa > 0.0 || sv > 0.0 || sr > 0.0)) {
+                for (it = 0; it < 60; ++it) { /* Newton: from above monotone, from below one step above */
                     double f = w * (3.0 * sa + w * (3.0 * sv + w * sr)) - jm;
                     double dw = f / (3.0 * sa + w * (6.0 * sv + 3.0 * w * sr));
                     w -= dw;
-                    if (dw <= 1e-12 * w) {
+                    if (fabs(dw) <= 1e-12 * w) {
                         break;
                     }
                 }
                 ST(WE, j) = w;
+                ST(BW, j) = w;
             }
         }
         ST(NBAND, j) = m;

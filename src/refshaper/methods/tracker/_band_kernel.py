@@ -10,8 +10,9 @@ squares over the noise estimate's time ``TEWMA``, ``1/m`` while warming up), and
 
     3 w s_a + 3 w^2 s_v + w^3 s_r = J,     s = the RMS increments,
 
-(the left side is increasing and convex in ``w``: Newton's iteration from the smallest single-term bound, which is
-above the root, converges from above, monotonically; it stops when a step is below ``1e-12 w``). It replaces the noise bound ``omega_e`` of the predictor in ``WE`` (the law's
+(the left side is increasing and convex in ``w``: Newton's iteration converges monotonically from above, and from
+below its first step lands above the root; it starts from the last bound ``BW``, else from the smallest one-term
+bound, which is above the root, and stops when a step is below ``1e-12 w``). It replaces the noise bound ``omega_e`` of the predictor in ``WE`` (the law's
 ``w = min(COMEGA J / A, HK / (3 h), CE WE)``) after the predictor has run (``_noise`` sets ``WE`` again before the
 next correction uses it). A clean estimate has no increments: no bound, the law of before.
 """
@@ -22,7 +23,7 @@ import math
 
 from numba import njit
 
-from ._tracker_layout import (C_DTT, DA2, DR2, DV2, EA, ER, EV, FADE, JMAX, NBAND, WE, XA, XR, XV)
+from ._tracker_layout import (BW, C_DTT, DA2, DR2, DV2, EA, ER, EV, FADE, JMAX, NBAND, WE, XA, XR, XV)
 
 
 @njit(cache=True, _nrt=False)
@@ -31,6 +32,7 @@ def band(st, j: int, dt: float) -> None:
     r, v, a = st[XR, j], st[XV, j], st[XA, j]
     if st[FADE, j] <= 0.0:
         st[NBAND, j] = 0.0
+        st[BW, j] = 0.0
     else:
         m = st[NBAND, j] + 1.0
         if m > 1.0:  # the previous sample's estimate was the bank's too
@@ -43,20 +45,23 @@ def band(st, j: int, dt: float) -> None:
             st[DA2, j] += g * (da * da - st[DA2, j])
             sr, sv, sa = math.sqrt(st[DR2, j]), math.sqrt(st[DV2, j]), math.sqrt(st[DA2, j])
             jm = st[JMAX, j]
-            w = math.inf
-            if sa > 0.0:
-                w = jm / (3.0 * sa)
-            if sv > 0.0:
-                w = min(w, math.sqrt(jm / (3.0 * sv)))
-            if sr > 0.0:
-                w = min(w, (jm / sr) ** (1.0 / 3.0))
-            if math.isfinite(w):
-                for _ in range(60):  # Newton from above: monotone, quadratic near the root
+            w = st[BW, j]  # the last bound: the root moves little from one sample to the next
+            if not w > 0.0:  # none yet: the smallest one-term bound, above the root
+                w = math.inf
+                if sa > 0.0:
+                    w = jm / (3.0 * sa)
+                if sv > 0.0:
+                    w = min(w, math.sqrt(jm / (3.0 * sv)))
+                if sr > 0.0:
+                    w = min(w, (jm / sr) ** (1.0 / 3.0))
+            if math.isfinite(w) and (sa > 0.0 or sv > 0.0 or sr > 0.0):
+                for _ in range(60):  # Newton: from above monotone, from below one step above; quadratic near the root
                     f = w * (3.0 * sa + w * (3.0 * sv + w * sr)) - jm
                     dw = f / (3.0 * sa + w * (6.0 * sv + 3.0 * w * sr))
                     w -= dw
-                    if dw <= 1e-12 * w:
+                    if abs(dw) <= 1e-12 * w:
                         break
                 st[WE, j] = w
+                st[BW, j] = w
         st[NBAND, j] = m
     st[ER, j], st[EV, j], st[EA, j] = r, v, a

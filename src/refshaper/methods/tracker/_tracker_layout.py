@@ -103,6 +103,7 @@ DR2 = _s.add("DR2", label="band_r2", doc="band: EWMA of the squared position inc
 DV2 = _s.add("DV2", label="band_v2", doc="band: ... velocity increment")
 DA2 = _s.add("DA2", label="band_a2", doc="band: ... acceleration increment")
 NBAND = _s.add("NBAND", label="band_n", doc="band: increments seen since the bank runs")
+BW = _s.add("BW", label="band_w", doc="band: the last bound, rad/s (Newton's start for the next; 0: none yet)")
 N_STATE = _s.size
 STATE = _s.done(globals())
 STATE_NAMES = STATE.names
