@@ -135,5 +135,10 @@ LAGF = _p.add("LAGF", label="lag_frac", doc="lag: (LAGN dt - lag) / dt, the step
 LDT = _p.add("LDT", label="lag_dt", doc="lag: the nominal period of the members' gains, s")
 BTL = _p.add("BTL", size=NB * NBL, label="lag_table", doc="lag: member i's NBL columns at BTL + NBL i (:mod:`.lag`)")
 BAND = _p.add("BAND", doc="1: the law's bandwidth is capped by the estimate's noise (:mod:`._band_kernel`), 0: by omega_e")
+# the shape of the limits (issue 20): the horizontal Euclidean norm, angle axes (docs/tracker.md, 2.1 and 2.2)
+HNORM = _p.add("HNORM", label="horizontal_norm", doc="0: per-axis limits; 1 + the vertical axis: the other axes "
+               "(angle axes aside) share Euclidean limits (:mod:`._norm_filter_kernel`)")
+WRAP = _p.add("WRAP", label="wrap_axes", doc="the angle axes, a bit mask (sum of 2^axis): samples unwrapped near "
+              "the estimate, the position moved by whole turns to the shortest way")
 N_PARAMS = _p.size
 PARAMS = _p.done(globals())
