@@ -1,0 +1,108 @@
+"""The cost of the tracker's predictors per sample; writes the block ``predictor-cost`` of docs/tracker.md.
+
+    python benchmarks/tracker_predictor_cost.py [--repeat 7] [--samples 20000] [--no-docs]
+
+The kernel alone (``_tracker_kernel.run_with_jerk``, the batch loop of ``track``) over a noisy 3-axis record at
+100 Hz under the limits (8, 3, 4), for the fading predictor (the default), the bank without and with its law
+bandwidth from the estimate's noise (``docs/tracker.md`` section 4), and the bank with the declared lag of 50 and
+200 ms; and ``Tracker.update_into`` (3 axes) for the fading predictor and the bank. Each configuration is timed in
+turn, ``--repeat`` rounds, the best of each kept (the configurations alternate, so a change of the machine's load
+falls on all of them); the load average is written beside the figures.
+"""
+
+from __future__ import annotations
+
+import argparse
+import dataclasses
+import datetime
+import os
+import platform
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+
+import refshaper as rs
+from refshaper.methods.tracker import _tracker_kernel as kernel
+from refshaper.output.markdown import replace_block
+
+ROOT = Path(__file__).resolve().parents[1]
+LIMITS = rs.Limits(8.0, 3.0, 4.0)
+DT = 0.01
+
+
+def _generator(predictor: str, lag: float = 0.0, band: bool = True) -> rs.TrackingGenerator:
+    g = rs.TrackingGenerator(LIMITS, dt=DT, predictor=predictor, lag=lag)
+    if not band:
+        g.design = dataclasses.replace(g.design, band=False)
+    return g
+
+
+CONFIGS = {"fading (default)": ("fading", 0.0, True), "bank, without the bandwidth rule": ("bank", 0.0, False),
+           "bank": ("bank", 0.0, True), "bank, lag 50 ms": ("bank", 0.05, True),
+           "bank, lag 200 ms": ("bank", 0.2, True)}
+STREAMS = {"fading (default)": "fading", "bank": "bank"}
+
+
+def measure(repeat: int, n: int):
+    t = np.arange(n) * DT
+    x = np.c_[np.sin(t), np.cos(0.5 * t), 0.1 * t] + 0.02 * np.random.default_rng(0).normal(size=(n, 3))
+    iv = np.full(n, DT)
+    iv[0] = 0.0
+    out, jerk = np.empty((3, n, 3)), np.empty((n, 3))
+    gens = {k: _generator(*v) for k, v in CONFIGS.items()}
+    m = min(n, 5000)
+    buf = np.empty((3, 3))
+    for name in STREAMS.values():  # compile the stream's kernel
+        s = rs.Tracker(LIMITS, dt=DT, predictor=name)
+        for k in range(10):
+            s.update_into(x[k], buf)
+    batch = {k: np.inf for k in CONFIGS}
+    stream = {k: np.inf for k in STREAMS}
+    for _ in range(repeat):
+        for name, g in gens.items():
+            st, p = g.initial_state(x[0]), g.params()
+            t0 = time.perf_counter()
+            kernel.run_with_jerk(st, iv, x, p, out, jerk)
+            batch[name] = min(batch[name], (time.perf_counter() - t0) / n)
+        for name, pred in STREAMS.items():
+            s = rs.Tracker(LIMITS, dt=DT, predictor=pred)
+            t0 = time.perf_counter()
+            for k in range(m):
+                s.update_into(x[k], buf)
+            stream[name] = min(stream[name], (time.perf_counter() - t0) / m)
+    return batch, stream
+
+
+def report(batch, stream, repeat: int, n: int, load0: float, load1: float) -> str:
+    now = datetime.datetime.now(datetime.UTC).strftime("%Y-%m-%d %H:%M UTC")
+    f = batch["fading (default)"]
+    lines = [f"Measured by `python benchmarks/tracker_predictor_cost.py --repeat {repeat} --samples {n}` on {now} "
+             f"(Python {platform.python_version()}, refshaper {rs.__version__}, {os.cpu_count()} cores, load average "
+             f"{load0:.1f} at the start, {load1:.1f} at the end): best of {repeat} alternated rounds.", "",
+             "| configuration | kernel, ns per 3-axis sample | over the fading predictor's |", "|---|---:|---:|"]
+    lines += [f"| {k} | {1e9 * v:.0f} | {v / f:.2f} |" for k, v in batch.items()]
+    lines += ["", "| configuration | `Tracker.update_into`, us per 3-axis update | over the fading predictor's |",
+              "|---|---:|---:|"]
+    lines += [f"| {k} | {1e6 * v:.2f} | {v / stream['fading (default)']:.2f} |" for k, v in stream.items()]
+    return "\n".join(lines)
+
+
+def main(argv=None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--repeat", type=int, default=7)
+    ap.add_argument("--samples", type=int, default=20000)
+    ap.add_argument("--no-docs", action="store_true", help="print only, do not rewrite docs/tracker.md")
+    args = ap.parse_args(argv)
+    load0 = os.getloadavg()[0]
+    batch, stream = measure(args.repeat, args.samples)
+    text = report(batch, stream, args.repeat, args.samples, load0, os.getloadavg()[0])
+    print(text)
+    if not args.no_docs:
+        replace_block(ROOT / "docs" / "tracker.md", "predictor-cost", text, append=False)
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
