@@ -10,7 +10,7 @@ import tomllib
 import numpy as np
 import pytest
 
-from refshaper import PAPER_GAINS_39, Generator, LowPass, SigmoidGenerator, generate
+from refshaper import PAPER_GAINS_39, Gains, Generator, LowPass, SigmoidGenerator, generate
 from refshaper.errors import InputError
 from refshaper.experiments import parse_experiment
 
@@ -40,6 +40,8 @@ def test_a_stream_does_not_mix_timed_and_untimed_updates(make):
     (lambda: Generator(PAPER_GAINS_39, [], dt=0.01), "no values"),
     (lambda: LowPass(2, dt=0.01, cutoff=10.0).update([[1, 2], [3]]), "numeric vector"),
     (lambda: generate(PAPER_GAINS_39, np.zeros((3, 2)), 0.01, t0=float("nan")), "t0 must be finite"),
+    # finite gains whose product overflows: numpy's LinAlgError (a traceback from `refshaper run`) before
+    (lambda: generate(Gains(1e300, 1e300, 1e300, 1e300), np.zeros((3, 2)), 0.01), "coefficients overflow"),
 ])
 def test_public_api_bad_values(call, match):
     with pytest.raises(InputError, match=match):

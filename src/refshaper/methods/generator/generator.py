@@ -18,6 +18,8 @@ returns: the state at ``t_k`` and ``dx2`` evaluated with ``chi(t_k)``.
 
 from __future__ import annotations
 
+import math
+
 from types import ModuleType
 from typing import ClassVar, Literal
 
@@ -67,6 +69,9 @@ def linearised_eigenvalues(gains: Gains) -> NDArray[np.complex128]:
     """
     a = 0.25 * gains.m2 * gains.k2 * gains.m1 * gains.k1
     b = 0.5 * (gains.m2 * gains.k2 + gains.m1 * gains.k1)
+    if not (math.isfinite(a) and math.isfinite(b)):
+        raise InputError(f"{gains}: the linearised generator's coefficients overflow (m2 k2 m1 k1 / 4 = {a:g}): no "
+                         "integration step could be stable; use gains whose products stay below about 1e300")
     return np.linalg.eigvals(np.array([[0.0, 1.0], [-a, -b]]))
 
 
