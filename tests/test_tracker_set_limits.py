@@ -11,6 +11,7 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
+import step_check
 from refshaper import InputError, Limits, Tracker, TrackingGenerator, track
 from refshaper._kernels import step_observer as so
 from refshaper.limits import LIMIT_RTOL
@@ -56,6 +57,13 @@ def test_set_limits_from_8_to_3_at_full_speed_lands_on_3_monotonically():
     assert t_star <= n_rec * dt <= t_star + 2 * dt, (n_rec * dt, t_star)
     after = r[switch + n_rec:]
     assert np.all(after[:, 0] <= 3.0 * (1 + LIMIT_RTOL)) and np.all(np.abs(after[:, 1]) <= 3.0 * (1 + LIMIT_RTOL))
+    # the same through the checking path: every integration step from the entry on, the extremum inside it too
+    t = dt * np.arange(2400)
+    (_, before), (_, obs) = observed_schedule(TrackingGenerator(Limits(8.0, 3.0, 4.0), dt=dt), t, 10.0 * t[:, None],
+                                              [(float(t[switch]), Limits(3.0, 3.0, 4.0))])
+    assert obs[0, so.O_NSTEP] == len(t) - switch - n_rec  # the landing's steps are not the guarantee's
+    step_check.assert_within(obs, Limits(3.0, 3.0, 4.0))
+    step_check.assert_within(before, Limits(8.0, 3.0, 4.0))
 
 
 def test_batch_schedule_is_the_stream_bitwise_and_keeps_the_new_limits_at_every_step():
@@ -145,7 +153,7 @@ def test_bad_input_is_one_line():
     trk.update([0.0, 0.0])
     for call, words in [
         (lambda: trk.set_limits(Limits((8.0, 8.0, 8.0), 3.0, 4.0)), "2 axes"),
-        (lambda: trk.set_limits("fast"), "must be a refshaper.Limits"),
+        (lambda: trk.set_limits("fast"), "refshaper.Limits"),
         (lambda: track(Limits(8.0, 3.0, 4.0), np.zeros(10), 0.01, limits_schedule=[(0.0, Limits(3, 3, 4))]),
          "after the first sample"),
         (lambda: track(Limits(8.0, 3.0, 4.0), np.zeros(10), 0.01, limits_schedule=[(0.05, 3.0)]), "not a Limits"),
@@ -192,3 +200,13 @@ def test_the_landing_from_random_states_is_monotone_exact_and_near_the_closed_fo
         worst_extra = max(worst_extra, n - landing_time(v0 - vt, a0, A, J) / h)
     assert worst_under < 1e-6, worst_under
     assert worst_extra <= 2.0, worst_extra
+
+
+def test_angle_axes_keep_their_modes_and_the_timed_faces_refuse_them():
+    yaw = Tracker(Limits(8.0, 3.0, 4.0, wrap_axes=(1,)), dt=0.01)
+    yaw.update([0.0, 0.0])
+    with pytest.raises(InputError, match="wrap_axes"):
+        yaw.set_limits(Limits(3.0, 3.0, 4.0))
+    yaw.set_limits(Limits(3.0, 3.0, 4.0, wrap_axes=(1,)))  # the same angle axes: per axis, as any axis
+    with pytest.raises(InputError, match="angle axes"):
+        yaw.update([0.0, 0.0], t=None, measured_at=0.0)
