@@ -34,11 +34,12 @@ def follow(trk, *, late, period=0.25, rate=0.01, duration=14.0, stamped=True):
     return float(np.sqrt(np.mean(np.square(err))))
 
 
-def test_measured_at_equal_to_t_is_the_timed_tracker_bitwise():
+@pytest.mark.parametrize("predictor", PREDICTORS)
+def test_measured_at_equal_to_t_is_the_timed_tracker_bitwise(predictor):
     rng = np.random.default_rng(3)
     t = np.cumsum(rng.uniform(0.005, 0.03, 300))
     y = np.cumsum(rng.normal(0.0, 0.05, (300, 2)), axis=0)
-    a, b = Tracker(LIMITS, dt=0.01), Tracker(LIMITS, dt=0.01)
+    a, b = Tracker(LIMITS, dt=0.01, predictor=predictor), Tracker(LIMITS, dt=0.01, predictor=predictor)
     for tk, yk in zip(t, y):
         xa = a.update(yk, t=tk)
         xb = b.update(yk, t=tk, measured_at=tk)
