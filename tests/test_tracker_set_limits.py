@@ -202,11 +202,10 @@ def test_the_landing_from_random_states_is_monotone_exact_and_near_the_closed_fo
     assert worst_extra <= 2.0, worst_extra
 
 
-def test_angle_axes_keep_their_modes_and_the_timed_faces_refuse_them():
+def test_angle_axes_keep_their_modes():
+    # (the timed faces take angle axes since h20n's second landing: tests/test_tracker_angles.py, the late heading)
     yaw = Tracker(Limits(8.0, 3.0, 4.0, wrap_axes=(1,)), dt=0.01)
     yaw.update([0.0, 0.0])
     with pytest.raises(InputError, match="wrap_axes"):
         yaw.set_limits(Limits(3.0, 3.0, 4.0))
     yaw.set_limits(Limits(3.0, 3.0, 4.0, wrap_axes=(1,)))  # the same angle axes: per axis, as any axis
-    with pytest.raises(InputError, match="angle axes"):
-        yaw.update([0.0, 0.0], t=None, measured_at=0.0)

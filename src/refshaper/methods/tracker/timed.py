@@ -89,9 +89,6 @@ class TimedFaces:
         if self.design.lag > 0.0:
             raise InputError("measured_at, advance and sample_period need lag=0: the declared lag smooths samples "
                              "taken at their own times")
-        if self.design.limits.wrap_axes:
-            raise InputError("measured_at, advance and sample_period are not built for angle axes (wrap_axes): "
-                             "feed the heading without them")
         if t is None:
             raise InputError("a timed update (measured_at, sample_period or after advance) needs its time t: pass t "
                              "to every update")
@@ -181,8 +178,6 @@ class TimedFaces:
             raise InputError("advance needs feedforward='estimate': with the target's velocity given, call update")
         if self.design.lag > 0.0:
             raise InputError("advance needs lag=0: the declared lag smooths samples taken at their own times")
-        if self.design.limits.wrap_axes:
-            raise InputError("advance is not built for angle axes (wrap_axes): feed the heading with update")
         t = finite("advance time t", t)
         if t < self._t:
             raise InputError(f"advance to t = {t!r} goes back before the last update (t = {self._t!r}): times only "
