@@ -95,6 +95,14 @@ LPRED = _s.add("LPRED", label="lag_pred", doc="lag: the causal prediction of thi
 LNU = _s.add("LNU", size=NLAG, label="lag_nu", doc="lag: ring of the mixture's last innovations (0: not used)")
 # the recovery into new limits (Tracker.set_limits, docs/tracker.md section 2; issue 20 part 3)
 REC = _s.add("REC", label="recovering", doc="1 while the axis lands into the set S of new limits (set_limits)")
+# the law's bandwidth from the estimate's own noise (issue 19 item 2, :mod:`._band_kernel`)
+ER = _s.add("ER", label="fed_r", doc="band: the estimate the law followed at the previous sample, position")
+EV = _s.add("EV", label="fed_v", doc="band: ... velocity")
+EA = _s.add("EA", label="fed_a", doc="band: ... acceleration")
+DR2 = _s.add("DR2", label="band_r2", doc="band: EWMA of the squared position increment the estimate's dynamics do not explain")
+DV2 = _s.add("DV2", label="band_v2", doc="band: ... velocity increment")
+DA2 = _s.add("DA2", label="band_a2", doc="band: ... acceleration increment")
+NBAND = _s.add("NBAND", label="band_n", doc="band: increments seen since the bank runs")
 N_STATE = _s.size
 STATE = _s.done(globals())
 STATE_NAMES = STATE.names
@@ -125,5 +133,6 @@ LAGN = _p.add("LAGN", label="lag_n", doc="lag: innovations the smoother uses, ce
 LAGF = _p.add("LAGF", label="lag_frac", doc="lag: (LAGN dt - lag) / dt, the step from t_{k - LAGN} to t_k - lag")
 LDT = _p.add("LDT", label="lag_dt", doc="lag: the nominal period of the members' gains, s")
 BTL = _p.add("BTL", size=NB * NBL, label="lag_table", doc="lag: member i's NBL columns at BTL + NBL i (:mod:`.lag`)")
+BAND = _p.add("BAND", doc="1: the law's bandwidth is capped by the estimate's noise (:mod:`._band_kernel`), 0: by omega_e")
 N_PARAMS = _p.size
 PARAMS = _p.done(globals())
