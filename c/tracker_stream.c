@@ -198,6 +198,11 @@ int rs_tracker_init_opt(rs_tracker *tr, int n_axes, const double *v_max, const d
 #if defined(RS_TRK_PAR_BAND) && RS_TRK_HAS_BANK /* the law's bandwidth from the estimate's noise: the bank's */
     tr->p[RS_TRK_PAR_BAND] = o.predictor == RS_PREDICTOR_BANK ? 1.0 : 0.0;
 #endif
+#ifdef RS_TRK_PAR_HNORM
+    /* per-axis limits only: the C API has no horizontal norm and no angle axes (docs/c.md) */
+    tr->p[RS_TRK_PAR_HNORM] = 0.0;
+    tr->p[RS_TRK_PAR_WRAP] = 0.0;
+#endif
     st = tr->st;
     {
         volatile double *sv = st; /* volatile: the compiler must not turn the loop into libc's memset */

@@ -4,7 +4,8 @@
 each a scalar or one value per axis, with optional vertical limits (climb and descent speed, vertical
 acceleration) for an axis named by ``vertical_axis`` (1 for the paper's (North, Up, East), 2 for (x, y, z up)).
 By default the limits apply per axis (the infinity norm of the paper's (14), (18)); ``horizontal_norm="euclid"``
-applies the horizontal velocity and acceleration limits to the Euclidean norm of the horizontal axes instead.
+applies the horizontal velocity, acceleration and jerk limits to the Euclidean norm of the horizontal axes instead;
+``wrap_axes`` names angle axes (a heading, radians).
 
 The checker (:func:`check_limits`, and :func:`peak`, :func:`exceedances`, :func:`rate` it is built from) is the
 one :func:`refshaper.check_run`, the mission report and the comparison's metrics use. Its rules, stated once:
@@ -71,8 +72,14 @@ class Limits:
         Index of the vertical (up) axis: 1 for (North, Up, East), 2 for (x, y, z up). Required by the vertical
         limits and by ``horizontal_norm="euclid"``.
     horizontal_norm : {"inf", "euclid"}
-        Apply the horizontal ``v_max`` and ``accel_max`` to each axis (default) or to the Euclidean norm of the
-        horizontal axes (scalars then).
+        Apply the horizontal ``v_max``, ``accel_max`` and ``jerk_max`` to each axis (default) or to the Euclidean
+        norm of the horizontal axes (every axis but the vertical one and the angle axes; per-axis tuples then give
+        the horizontal axes one value), as PX4's ``MPC_XY_VEL_MAX`` does; the tracker keeps the norms
+        (``docs/tracker.md``, 2.1).
+    wrap_axes : sequence of int
+        Axes whose values are angles in radians (a heading): samples are taken modulo ``2 pi``, the tracker turns
+        the shortest way and its output angle is in ``(-pi, pi]``; their limits (rad/s, rad/s^2, rad/s^3) are
+        per axis as usual (``docs/tracker.md``, 2.2).
 
     Examples
     --------
@@ -94,6 +101,7 @@ class Limits:
     accel_vertical_max: float | None = None
     vertical_axis: int | None = None
     horizontal_norm: HorizontalNorm = "inf"
+    wrap_axes: tuple[int, ...] = ()
 
     def __post_init__(self) -> None:
         for name in ("v_max", "accel_max", "jerk_max"):
@@ -122,8 +130,35 @@ class Limits:
             object.__setattr__(self, "vertical_axis", int(self.vertical_axis))
             if sizes and self.vertical_axis >= sizes.pop():
                 raise BoundsError(f"Limits.vertical_axis {self.vertical_axis} is not one of the given axes")
-            if self.horizontal_norm == "euclid" and any(isinstance(v, tuple) for v in (self.v_max, self.accel_max)):
-                raise BoundsError("Limits: horizontal_norm='euclid' takes a scalar v_max and accel_max")
+        self._check_wrap_axes()
+
+    def _check_wrap_axes(self) -> None:
+        sizes = {len(v) for v in (self.v_max, self.accel_max, self.jerk_max) if isinstance(v, tuple)}
+        w = self.wrap_axes
+        if isinstance(w, (int, np.integer)) and not isinstance(w, bool):
+            w = (w,)
+        if not isinstance(w, (tuple, list)) or any(isinstance(k, bool) or not isinstance(k, (int, np.integer))
+                                                   or k < 0 for k in w):
+            raise BoundsError(f"Limits.wrap_axes must be axis indices >= 0 (the angle axes, e.g. (3,)), got {w!r}")
+        w = tuple(int(k) for k in w)
+        if len(set(w)) != len(w):
+            raise BoundsError(f"Limits.wrap_axes names an axis twice: {list(w)}; name each angle axis once")
+        if sizes and w and max(w) >= max(sizes):
+            raise BoundsError(f"Limits.wrap_axes names axis {max(w)} but the limits have {max(sizes)} axes")
+        if self.vertical_axis is not None and self.vertical_axis in w:
+            raise BoundsError(f"Limits: axis {self.vertical_axis} is the vertical axis and an angle axis (wrap_axes); "
+                              "it can be one of them")
+        if w and max(w) >= 53:
+            raise BoundsError(f"Limits.wrap_axes: axis {max(w)} is beyond the 53 axes an angle mask holds")
+        object.__setattr__(self, "wrap_axes", w)
+        for name in ("v_max", "accel_max", "jerk_max"):
+            value = getattr(self, name)
+            if self.horizontal_norm == "euclid" and isinstance(value, tuple):
+                hv = {value[k] for k in self.horizontal_axes(len(value))}
+                if len(hv) > 1:
+                    raise BoundsError(f"Limits: horizontal_norm='euclid' takes one {name} for the horizontal axes, got "
+                                      f"{sorted(hv)}: give the horizontal limit once (the vertical and angle axes "
+                                      "may differ)")
 
     # --- conversions -------------------------------------------------------------------------------------
     @classmethod
@@ -151,15 +186,21 @@ class Limits:
             v_hi[k] = self.v_up_max if self.v_up_max is not None else v_hi[k]
             v_lo[k] = -(self.v_down_max if self.v_down_max is not None else -v_lo[k])
             acc[k] = self.accel_vertical_max if self.accel_vertical_max is not None else acc[k]
+        if self.wrap_axes and max(self.wrap_axes) >= n_axes:
+            raise InputError(f"Limits.wrap_axes names axis {max(self.wrap_axes)} but the signal has {n_axes} axes")
         return v_lo, v_hi, acc, jerk
 
+    def wrap_mask(self) -> int:
+        """The angle axes as a bit mask (``sum 2^k``; the tracker's parameter slot ``WRAP``)."""
+        return sum(1 << k for k in self.wrap_axes)
+
     def horizontal_axes(self, n_axes: int) -> list[int]:
-        """The axes other than the vertical one."""
-        return [j for j in range(n_axes) if j != self.vertical_axis]
+        """The axes other than the vertical one and the angle axes (``wrap_axes``)."""
+        return [j for j in range(n_axes) if j != self.vertical_axis and j not in self.wrap_axes]
 
     def as_dict(self) -> dict:
         return {k: getattr(self, k) for k in ("v_max", "accel_max", "jerk_max", "v_up_max", "v_down_max",
-                                              "accel_vertical_max", "vertical_axis", "horizontal_norm")}
+                                              "accel_vertical_max", "vertical_axis", "horizontal_norm", "wrap_axes")}
 
 
 # --- the checker ---------------------------------------------------------------------------------------------
@@ -241,7 +282,8 @@ def check_limits(t: ArrayLike, dx: ArrayLike, ddx: ArrayLike, limits: Limits, *,
     """Velocity, acceleration and jerk of a result against ``limits`` (rules in the module docstring).
 
     ``dx`` and ``ddx`` are (n_samples, n_axes); the jerk is :func:`rate` of ``ddx``. With
-    ``horizontal_norm="euclid"`` the horizontal velocity and acceleration are checked as Euclidean norms.
+    ``horizontal_norm="euclid"`` the horizontal velocity, acceleration and jerk are checked as Euclidean norms (the
+    vertical axis and the angle axes per axis).
     """
     t = np.asarray(t, dtype=np.float64)
     dx = np.asarray(dx, dtype=np.float64)
@@ -250,14 +292,20 @@ def check_limits(t: ArrayLike, dx: ArrayLike, ddx: ArrayLike, limits: Limits, *,
     v_lo, v_hi, acc, jerk = limits.per_axis(dx.shape[1])
     if limits.horizontal_norm == "euclid":
         h = limits.horizontal_axes(dx.shape[1])
-        k = limits.vertical_axis
-        cols_v = np.column_stack([np.linalg.norm(dx[:, h], axis=1), dx[:, k]])
-        cols_a = np.column_stack([np.linalg.norm(ddx[:, h], axis=1), ddx[:, k]])
-        vel = _check("velocity", cols_v, t, np.array([v_hi[h[0]], v_hi[k]]), np.array([-v_hi[h[0]], v_lo[k]]), m)
-        accel = _check("acceleration", cols_a, t, np.array([acc[h[0]], acc[k]]), -np.array([acc[h[0]], acc[k]]), m)
-    else:
-        vel = _check("velocity", dx, t, v_hi, v_lo, m)
-        accel = _check("acceleration", ddx, t, acc, -acc, m)
+        rest = [j for j in range(dx.shape[1]) if j not in h]  # the vertical axis, the angle axes
+        j_all = rate(ddx, t)
+
+        def cols(x):
+            return np.column_stack([np.linalg.norm(x[:, h], axis=1), x[:, rest]])
+
+        def lims(x_h, x):
+            return np.concatenate([[x_h], x[rest]])
+
+        vel = _check("velocity", cols(dx), t, lims(v_hi[h[0]], v_hi), lims(-v_hi[h[0]], v_lo), m)
+        accel = _check("acceleration", cols(ddx), t, lims(acc[h[0]], acc), -lims(acc[h[0]], acc), m)
+        return vel, accel, _check("jerk", cols(j_all), t, lims(jerk[h[0]], jerk), -lims(jerk[h[0]], jerk), m)
+    vel = _check("velocity", dx, t, v_hi, v_lo, m)
+    accel = _check("acceleration", ddx, t, acc, -acc, m)
     return vel, accel, _check("jerk", rate(ddx, t), t, jerk, -jerk, m)
 
 
