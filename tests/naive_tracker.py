@@ -13,6 +13,8 @@ from __future__ import annotations
 
 import math
 
+import numpy as np
+
 EPS = 2.220446049250313e-16
 ORDER3_JERK_SHARE = 0.5  # the same section: the share of J the order-3 law assumes the target takes
 AUTH_FLOOR = 0.1  # docs/tracker.md, section 3: the braking authority left by the feedforward, at least 0.1 A (0.1 J)
@@ -315,3 +317,19 @@ class Axis:
             self.band(dt)
         self.integrate(dt)
         return self.p, self.v, self.a, self.j
+
+
+def twin_input(kind: str, seed: int, dt: float, n: int = 700):
+    """The sample times and values the kernel-vs-twin tests feed both: a sinusoid with a step (``clean``), with noise,
+    with noise and outliers, or a sinusoid at irregular times."""
+    rng = np.random.default_rng(seed)
+    t = dt * np.arange(n)
+    x = 3.0 * np.sin(0.5 * t) + (0.5 * t > 1.5) * 2.0
+    if kind in ("noise", "outliers"):
+        x = x + 0.05 * rng.normal(size=n)
+    if kind == "outliers":
+        x[rng.integers(50, n, 8)] += 5.0
+    if kind == "irregular":
+        t = np.cumsum(dt * rng.uniform(0.5, 1.5, n))
+        x = 3.0 * np.sin(0.5 * t)
+    return t, x

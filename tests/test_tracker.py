@@ -266,24 +266,14 @@ def test_stream_equals_batch_bitwise_regular_and_irregular():
 
 @pytest.mark.parametrize("kind", ["clean", "noise", "outliers", "irregular"])
 def test_kernel_matches_the_naive_twin(kind):
-    rng = np.random.default_rng(11)
-    n = 700
-    t = DT * np.arange(n)
-    x = 3.0 * np.sin(0.5 * t) + (0.5 * t > 1.5) * 2.0
-    if kind in ("noise", "outliers"):
-        x = x + 0.05 * rng.normal(size=n)
-    if kind == "outliers":
-        x[rng.integers(50, n, 8)] += 5.0
-    if kind == "irregular":
-        t = np.cumsum(DT * rng.uniform(0.5, 1.5, n))
-        x = 3.0 * np.sin(0.5 * t)
+    t, x = naive.twin_input(kind, 11, DT)
     est = TrackingGenerator(SMALL, dt=DT, predictor="fading")  # 0.2's predictor (the bank: test_tracker_bank.py)
     res = est.run(t, x)
     d = est.design
     opts = dict(gate=5.0, k_accept=1, c_clip=3.0, t_ewma=1.5, n_warm=20, beta=est.params()[L.BETA], floor=1e-12,
                 c_omega=4.0, hk=1.0, b1=0.5, b2=0.7)
     ax = naive.Axis(x[0], x[0], 0.0, 0.0, (-5.0, 5.0, 3.0, 4.0), (d.step, d.snap_intensity, -1.0), opts)
-    rows = [(x[0], 0.0, 0.0, 0.0)] + [ax.update(x[k], t[k] - t[k - 1]) for k in range(1, n)]
+    rows = [(x[0], 0.0, 0.0, 0.0)] + [ax.update(x[k], t[k] - t[k - 1]) for k in range(1, len(x))]
     rows = np.array(rows)
     assert np.allclose(rows[:, 0], res.x[:, 0], rtol=0, atol=1e-8)
     assert np.allclose(rows[:, 1], res.dx[:, 0], rtol=0, atol=1e-8)
@@ -406,7 +396,7 @@ def test_order3_kernel_matches_the_naive_twin(kind):
                 c_omega=4.0, hk=1.0, b1=0.5, b2=0.7, c_e=2.0, order=3)
     ax = naive.Axis(x[0], x[0], 0.0, 0.0, (-5.0, 5.0, 3.0, 4.0),
                     (d.step, d.snap_intensity, -1.0 if noise == "auto" else noise), opts)
-    rows = np.array([(x[0], 0.0, 0.0, 0.0)] + [ax.update(x[k], t[k] - t[k - 1]) for k in range(1, n)])
+    rows = np.array([(x[0], 0.0, 0.0, 0.0)] + [ax.update(x[k], t[k] - t[k - 1]) for k in range(1, len(x))])
     assert np.allclose(rows[:, 0], res.x[:, 0], rtol=0, atol=1e-8)
     assert np.allclose(rows[:, 1], res.dx[:, 0], rtol=0, atol=1e-8)
     assert np.allclose(rows[:, 2], res.ddx[:, 0], rtol=0, atol=1e-7)

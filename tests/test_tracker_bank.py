@@ -97,17 +97,7 @@ def test_batch_and_stream_agree_on_the_estimate_and_its_uncertainty():
 
 @pytest.mark.parametrize("kind", ["clean", "noise", "outliers", "irregular"])
 def test_bank_kernel_matches_the_naive_twin(kind):
-    rng = np.random.default_rng(21)
-    n = 700
-    t = DT * np.arange(n)
-    x = 3.0 * np.sin(0.5 * t) + (0.5 * t > 1.5) * 2.0
-    if kind in ("noise", "outliers"):
-        x = x + 0.05 * rng.normal(size=n)
-    if kind == "outliers":
-        x[rng.integers(50, n, 8)] += 5.0
-    if kind == "irregular":
-        t = np.cumsum(DT * rng.uniform(0.5, 1.5, n))
-        x = 3.0 * np.sin(0.5 * t)
+    t, x = naive.twin_input(kind, 21, DT)
     est = TrackingGenerator(SMALL, dt=DT, predictor="bank")
     res = est.run(t, x)
     d = est.design
@@ -117,7 +107,7 @@ def test_bank_kernel_matches_the_naive_twin(kind):
                 bank=[list(r) for r in tab], band=True)
     ax = naive.Axis(x[0], x[0], 0.0, 0.0, (-5.0, 5.0, 3.0, 4.0), (d.step, d.snap_intensity, -1.0), opts)
     rows, sds = [(x[0], 0.0, 0.0, 0.0)], [ax.std]
-    for k in range(1, n):
+    for k in range(1, len(x)):
         rows.append(ax.update(x[k], t[k] - t[k - 1]))
         sds.append(ax.std)
     rows, sds = np.array(rows), np.array(sds)
