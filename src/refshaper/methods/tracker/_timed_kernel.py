@@ -18,15 +18,12 @@ between samples is the same code for both. Rows and slots: :mod:`._tracker_layou
 
 from __future__ import annotations
 
-import math
 
 from numba import njit
 
-from ._angles_kernel import is_angle, nearest_turn
-from ._band_kernel import band
-from ._law_kernel import _cache, integrate
-from ._predictor_kernel import _correct, _noise
-from ._tracker_layout import BAND, FF, GO, HELD, WRAP, XA, XJ, XR, XV, P
+from ._law_kernel import integrate
+from ._tracker_kernel import measure, turn_position
+from ._tracker_layout import XA, XJ, XR, XV
 
 __all__ = ["timed_step", "lead_estimate"]
 
@@ -52,32 +49,13 @@ def timed_step(state, y, dt_meas: float, lead: float, dt_out: float, p, own, obs
     correction. ``obs``: the step observer (:mod:`refshaper._kernels.step_observer`), omitted in production."""
     st = state
     na = st.shape[1]
-    wm = int(p[WRAP])
     for j in range(na):  # the predictor's own estimate, at its measurement time
         st[XR, j], st[XV, j], st[XA, j], st[XJ, j] = own[0, j], own[1, j], own[2, j], own[3, j]
-    if dt_meas > 0.0:
-        _cache(st, dt_meas, p)  # the noise estimate's EWMA weight is that of the measurement interval
-        ff = p[FF] > 0.0
-        for j in range(na):
-            yj = y[j] if math.isfinite(y[j]) else st[HELD, j]
-            if wm != 0 and is_angle(j, wm) and math.isfinite(y[j]):  # an angle: the branch nearest the estimate
-                yj = nearest_turn(yj, st[XR, j])
-            st[HELD, j] = yj
-            if ff:
-                st[GO, j] = 1.0 if _noise(st, j, yj, dt_meas, p) else 0.0
-        if ff:
-            for j in range(na):
-                if st[GO, j] > 0.0:
-                    _correct(st, j, st[HELD, j], dt_meas, p)
-            if p[BAND] > 0.0:  # the law's bandwidth from the estimate's noise, as step() (:mod:`._band_kernel`)
-                for j in range(na):
-                    band(st, j, dt_meas)
+    if dt_meas > 0.0:  # the noise estimate's EWMA weight is that of the measurement interval
+        measure(st, y, dt_meas, p, False)
         for j in range(na):
             own[0, j], own[1, j], own[2, j], own[3, j] = st[XR, j], st[XV, j], st[XA, j], st[XJ, j]
     lead_estimate(st, own, lead)
-    if wm != 0:  # an angle: the position by whole turns nearest the estimate the law follows, as step()
-        for j in range(na):
-            if is_angle(j, wm):
-                st[P, j] = nearest_turn(st[P, j], st[XR, j])
+    turn_position(st, p)
     if dt_out > 0.0:
         integrate(st, dt_out, p, obs)

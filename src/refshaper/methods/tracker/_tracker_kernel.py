@@ -40,18 +40,15 @@ _EXTRA = EXTRA_ROWS
 
 
 @njit(cache=True, _nrt=False)
-def step(state, y, dt: float, p, obs=None) -> None:
-    """One sample ``y`` at ``dt`` after the previous: predict (or take the caller's feedforward), then track.
-
-    The axes go stage by stage (the module docstring): every axis' noise estimate, then every correction, then
-    :func:`integrate` (``obs``: its observer, omitted in production). Angle axes (``p[WRAP]``): the sample is
-    moved by whole turns to the branch nearest the estimate ``XR``, and after the correction the position ``P``
-    too (:mod:`._angles_kernel`)."""
+def measure(state, y, dt: float, p, lag: bool) -> None:
+    """The predictor's part of a sample ``y`` at ``dt`` after the previous: every axis' noise estimate (an angle's
+    sample moved by whole turns to the branch nearest the causal estimate ``XR``; with ``lag`` the causal estimate
+    restored first), then every correction, then the lagged estimate the law follows (``lag``) and the law's
+    bandwidth from the estimate's noise (:mod:`._band_kernel`). Shared by :func:`step` and the timed step."""
     st = state
     na = state.shape[1]
     _cache(st, dt, p)
     ff = p[FF] > 0.0
-    lag = ff and p[LAG] > 0.0
     wm = int(p[WRAP])
     for j in range(na):
         yj = y[j] if math.isfinite(y[j]) else st[HELD, j]
@@ -72,11 +69,29 @@ def step(state, y, dt: float, p, obs=None) -> None:
     if ff and p[BAND] > 0.0:  # the law's bandwidth from the estimate's noise (:mod:`._band_kernel`)
         for j in range(na):
             band(st, j, dt)
-    if wm != 0:  # an angle: the position by whole turns nearest the estimate the law follows (the short way)
-        for j in range(na):
+
+
+@njit(cache=True, _nrt=False)
+def turn_position(state, p) -> None:
+    """Angle axes (``p[WRAP]``): the position ``P`` by whole turns to the branch nearest the estimate the law
+    follows (the short way, :mod:`._angles_kernel`)."""
+    wm = int(p[WRAP])
+    if wm != 0:
+        for j in range(state.shape[1]):
             if is_angle(j, wm):
-                st[P, j] = nearest_turn(st[P, j], st[XR, j])
-    integrate(st, dt, p, obs)
+                state[P, j] = nearest_turn(state[P, j], state[XR, j])
+
+
+@njit(cache=True, _nrt=False)
+def step(state, y, dt: float, p, obs=None) -> None:
+    """One sample ``y`` at ``dt`` after the previous: predict (or take the caller's feedforward), then track.
+
+    The axes go stage by stage (the module docstring): :func:`measure` (every axis' noise estimate, then every
+    correction), :func:`turn_position` for angle axes, then :func:`integrate` (``obs``: its observer, omitted in
+    production)."""
+    measure(state, y, dt, p, p[FF] > 0.0 and p[LAG] > 0.0)
+    turn_position(state, p)
+    integrate(state, dt, p, obs)
 
 
 @njit(cache=True, _nrt=False)
