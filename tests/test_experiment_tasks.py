@@ -1,6 +1,9 @@
 """The task engine and the seed aggregation shared by ``refshaper reproduce`` and ``refshaper sweep``."""
 
+import _thread
 import math
+import threading
+import time
 
 import numpy as np
 import pytest
@@ -25,6 +28,32 @@ def test_results_in_task_order_and_errors_become_rows(workers):
     assert done.results[:3] == [0, 1, 4] and done.results[4:] == [16, 25, 36, 49]
     assert done.results[3] == TaskError("FlightModeError", "left the flight mode")
     assert str(done.results[3]) == "FlightModeError: left the flight mode" and done.failed == 1
+
+
+def a_short_task(k: int) -> int:
+    time.sleep(0.001)
+    return k
+
+
+def _manager_threads() -> list[threading.Thread]:
+    return [t for t in threading.enumerate() if type(t).__name__ == "_ExecutorManagerThread"]
+
+
+def test_ctrl_c_while_waiting_stops_the_pool_and_leaves_no_thread_to_join():
+    """A Ctrl-C (here ``interrupt_main``) at any moment of the wait leaves no lock held: the pool's manager thread
+    ends, so the interpreter's exit (which joins it) cannot hang. Waiting with ``concurrent.futures.wait`` on 4000
+    futures, a Ctrl-C landed inside its lock loop and left the manager thread blocked (this test failed on that
+    code; the command hung after printing "interrupted")."""
+    for delay in (0.05, 0.11, 0.23, 0.37, 0.5):
+        timer = threading.Timer(delay, _thread.interrupt_main)
+        timer.start()
+        with pytest.raises(KeyboardInterrupt):
+            run_tasks(a_short_task, range(4000), workers=2)
+        timer.join()
+        deadline = time.monotonic() + 10
+        while _manager_threads() and time.monotonic() < deadline:
+            time.sleep(0.01)
+        assert not _manager_threads(), f"the pool's manager thread is still running {delay} s into the wait"
 
 
 def test_an_exception_that_is_not_a_refshaper_error_propagates():

@@ -33,8 +33,9 @@ from __future__ import annotations
 import contextlib
 import math
 import os
+import queue
 import signal
-from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
+from concurrent.futures import Future, ProcessPoolExecutor
 from dataclasses import dataclass, field
 from functools import partial
 from multiprocessing import get_context
@@ -55,6 +56,9 @@ CONNECT_TIMEOUT = "10s"
 #: Every statistic :func:`seed_statistics` knows, in table order.
 SEED_STATISTICS = ("mean", "std", "min", "max", "q05", "q50", "q95")
 _QUANTILES = {"q05": 0.05, "q50": 0.5, "q95": 0.95}
+#: Held off while the pool forks its workers: Python runs a signal's handler in the fork hooks (logging's lock
+#: release), where an exception is printed and dropped, so a Ctrl-C there was lost and the sweep went on.
+_FORK_HELD = {getattr(signal, n) for n in ("SIGINT", "SIGTERM", "SIGHUP") if hasattr(signal, n)}
 
 
 # ----------------------------------------------------------------------------------------------------
@@ -107,13 +111,30 @@ def _local(call: Callable[[Any], Any], tasks: list, workers: int, bar, units: li
     ctx = get_context("fork")
     counter = progress.shared_counter(ctx) if bar is not None and units is not None else None
     pool = ProcessPoolExecutor(max_workers=workers, mp_context=ctx, initializer=_worker_init, initargs=(counter,))
+    # Finished tasks are announced on a queue by a done-callback (run in the pool's manager thread), and this
+    # thread only waits on that queue. Not ``concurrent.futures.wait``: it takes every pending future's lock one by
+    # one, and a Ctrl-C landing inside that loop leaves some held for ever; the manager thread then blocks on one
+    # and the interpreter's exit joins it: the command hung after printing "interrupted" (3 Ctrl-C in 30).
+    finished: queue.SimpleQueue[int] = queue.SimpleQueue()
     try:
-        futs = {pool.submit(call, t): i for i, t in enumerate(tasks)}
-        pending = set(futs)
-        while pending:
-            done, pending = wait(pending, timeout=0.5 if counter is not None else None, return_when=FIRST_COMPLETED)
-            for f in done:
-                results[futs[f]] = f.result()
+        futs = []
+        for i, t in enumerate(tasks):
+            if i == 0:  # the first submit forks the workers: a signal met inside the fork hooks would be lost
+                held = signal.pthread_sigmask(signal.SIG_BLOCK, _FORK_HELD)
+                try:
+                    f = pool.submit(call, t)
+                finally:
+                    signal.pthread_sigmask(signal.SIG_SETMASK, held)
+            else:
+                f = pool.submit(call, t)
+            f.add_done_callback(partial(_announce, finished, i))
+            futs.append(f)
+        left = len(futs)
+        while left:
+            with contextlib.suppress(queue.Empty):
+                i = finished.get(timeout=0.5)
+                results[i] = futs[i].result()
+                left -= 1
                 if bar is not None and counter is None:
                     bar.update()
             if counter is not None:
@@ -125,12 +146,18 @@ def _local(call: Callable[[Any], Any], tasks: list, workers: int, bar, units: li
     return [results[i] for i in range(len(tasks))]
 
 
+def _announce(finished: queue.SimpleQueue, i: int, _future: Future) -> None:
+    """Task ``i`` is finished (a done-callback: it runs in the pool's manager thread)."""
+    finished.put(i)
+
+
 def _worker_init(counter=None) -> None:
     """In each worker: Ctrl-C (SIGINT to the whole process group) is for the parent, which stops the workers;
     SIGTERM ends a worker at once (the parent's handler, inherited through fork, would raise in it). With a
     ``counter``, the worker's progress goes there."""
     signal.signal(signal.SIGINT, signal.SIG_IGN)
     signal.signal(signal.SIGTERM, signal.SIG_DFL)
+    signal.pthread_sigmask(signal.SIG_UNBLOCK, _FORK_HELD)  # held by the parent while it forked
     progress._install(counter)
 
 
