@@ -111,8 +111,7 @@ def render() -> str:
     rows, slots = src["tracker_rows"], src["tracker_slots"]
     lines += ["/* the tracking generator: state rows and parameter slots (its layout), the start-up buffer's length */"]
     lines += _int_block("RS_TRK_", t, rows + ("N_STATE", "NBUF", "N_PARAMS")) + _int_block("RS_TRK_PAR_", t, slots)
-    lines += [f"#define RS_TRK_EPS {_f(t.EPS)}", f"#define RS_TRK_AUTH_FLOOR {_f(t.AUTH_FLOOR)}",
-              f"#define RS_TRK_ORDER3_JERK_SHARE {_f(t.ORDER3_JERK_SHARE)}", ""]
+    lines += [f"#define RS_TRK_EPS {_f(t.EPS)}", f"#define RS_TRK_AUTH_FLOOR {_f(t.AUTH_FLOOR)}", ""]
     lines += ["/* the tracking generator's design rules (its face, docs/tracker.md section 3) */"]
     lines += [f"#define RS_TRK_BANDWIDTH_PER_JERK_TIME {_f(tf.BANDWIDTH_PER_JERK_TIME)}",
               f"#define RS_TRK_STEP_BANDWIDTH {_f(tf.STEP_BANDWIDTH)}",

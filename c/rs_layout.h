@@ -104,7 +104,9 @@
 #define RS_TRK_DA2 272
 #define RS_TRK_NBAND 273
 #define RS_TRK_BW 274
-#define RS_TRK_N_STATE 275
+#define RS_TRK_AHP 275
+#define RS_TRK_JF 276
+#define RS_TRK_N_STATE 277
 #define RS_TRK_NBUF 24
 #define RS_TRK_N_PARAMS 406
 #define RS_TRK_PAR_HMAX 0
@@ -137,7 +139,6 @@
 #define RS_TRK_PAR_WRAP 405
 #define RS_TRK_EPS 2.220446049250313e-16
 #define RS_TRK_AUTH_FLOOR 0.1
-#define RS_TRK_ORDER3_JERK_SHARE 0.5
 
 /* the tracking generator's design rules (its face, docs/tracker.md section 3) */
 #define RS_TRK_BANDWIDTH_PER_JERK_TIME 4.0

@@ -1,7 +1,8 @@
 /*
  * tracker_law.c -- mirrors refshaper/methods/tracker/_law_kernel.py (_capped, _capped_jerk, _fill_cache, _cache,
  * integrate): v_cmd, a_cmd, the nominal jerk, the safety filter's verdict and the exact advance for a constant jerk
- * over each integration step (docs/tracker.md, section 3). The axes go stage by stage, as in the kernel.
+ * over each integration step (docs/tracker.md, section 3). The axes go stage by stage, as in the kernel. The law's
+ * jerk feedforward JF mirrors _jerk_ff_kernel.py (jerk_feedforward).
  */
 #include "elementary.h"
 #include "tracker_safety.h"
@@ -20,6 +21,20 @@ static inline double capped_jerk(double m, double k, double e, double b, double 
     double c = m * rs_tanh_exp(0.5 * k * e);
     double cap = sqrt(u * u + 2.0 * b * fabs(e)) - u;
     return rs_min(rs_max(c, -cap), cap);
+}
+
+/** The law's jerk feedforward JF over the interval dt (_jerk_ff_kernel.jerk_feedforward): order 4 the predictor's
+ * XJ, order 3 the slope of XA over the interval low-passed at the law's bandwidth KW. */
+static inline void jerk_feedforward(double *st, int j, double dt, const double *p)
+{
+    double g;
+    if (PAR(ORDER) != 3.0) {
+        ST(JF, j) = ST(XJ, j);
+        return;
+    }
+    g = rs_min(1.0, ST(KW, j) * dt);
+    ST(JF, j) += g * ((ST(XA, j) - ST(AHP, j)) / dt - ST(JF, j));
+    ST(AHP, j) = ST(XA, j);
 }
 
 static void fill_cache(double *st, int n_axes, double dt, const double *p)
@@ -78,12 +93,13 @@ void rs_trk_integrate(double *st, int n_axes, double dt, const double *p)
             ST(K3, j) = 6.0 * w / ST(JMAX, j);
             ST(KW, j) = w;
         }
+        jerk_feedforward(st, j, dt, p); /* JF: XJ (order 4) or the filtered slope of XA (order 3) */
     }
     for (i = 0; i < n; ++i) {
         double tau = -dt + (double)i * h;
         for (j = 0; j < n_axes; ++j) { /* v_cmd = v_hat - c1(e1) */
             double vlo = ST(VLO, j), vhi = ST(VHI, j);
-            double x0 = ST(XR, j), x1 = ST(XV, j), x2 = ST(XA, j), x3 = ST(XJ, j);
+            double x0 = ST(XR, j), x1 = ST(XV, j), x2 = ST(XA, j), x3 = ST(JF, j);
             double r = x0 + tau * (x1 + tau * (0.5 * x2 + tau * x3 / 6.0));
             double vh = rs_min(rs_max(x1 + tau * (x2 + 0.5 * tau * x3), vlo), vhi);
             double amax = ST(AMAX, j), jmax = ST(JMAX, j);
@@ -93,9 +109,9 @@ void rs_trk_integrate(double *st, int n_axes, double dt, const double *p)
         }
         for (j = 0; j < n_axes; ++j) { /* a_cmd = a_hat - c2(v - v_cmd) */
             double amax = ST(AMAX, j);
-            double ah = rs_min(rs_max(ST(XA, j) + tau * ST(XJ, j), -amax), amax);
+            double ah = rs_min(rs_max(ST(XA, j) + tau * ST(JF, j), -amax), amax);
             double jmax = ST(JMAX, j);
-            double taken = PAR(ORDER) != 3.0 ? rs_min(fabs(ST(XJ, j)), jmax) : RS_TRK_ORDER3_JERK_SHARE * jmax;
+            double taken = rs_min(fabs(ST(JF, j)), jmax); /* by the target */
             double b2 = pb2 * rs_max(jmax - taken, RS_TRK_AUTH_FLOOR * jmax);
             double c2 = capped(amax, ST(K2, j), ST(V, j) - ST(VCMD, j), b2);
             ST(ACMD, j) = rs_min(rs_max(ah - c2, -amax), amax);
@@ -103,7 +119,7 @@ void rs_trk_integrate(double *st, int n_axes, double dt, const double *p)
         for (j = 0; j < n_axes; ++j) { /* j = j_hat - J sigma(k3 (a - a_cmd)), the safety filter, the exact advance */
             double vlo = ST(VLO, j), vhi = ST(VHI, j), amax = ST(AMAX, j), jmax = ST(JMAX, j);
             double pos = ST(P, j), vel = ST(V, j), acc = ST(A, j);
-            double jh = rs_min(rs_max(ST(XJ, j), -jmax), jmax);
+            double jh = rs_min(rs_max(ST(JF, j), -jmax), jmax);
             double jn = rs_min(rs_max(jh - jmax * rs_tanh_exp(0.5 * ST(K3, j) * (acc - ST(ACMD, j))), -jmax), jmax);
             double jerk;
             if (isfinite(jn) && rs_nominal_ok(vel, acc, jn, vlo, vhi, amax, jmax, h, hmax, ST(C_MM, j))) {

@@ -16,7 +16,6 @@ import math
 import numpy as np
 
 EPS = 2.220446049250313e-16
-ORDER3_JERK_SHARE = 0.5  # the same section: the share of J the order-3 law assumes the target takes
 AUTH_FLOOR = 0.1  # docs/tracker.md, section 3: the braking authority left by the feedforward, at least 0.1 A (0.1 J)
 
 
@@ -87,6 +86,7 @@ class Axis:
         self.bank = opts.get("bank")  # rows (log omega, g0, g1, g2, 1/S, log(S)/2, px, pv, pa, S) per member, or None
         self.members, self.ll, self.std = [], [], (0.0, 0.0, 0.0)
         self.s_mix = 0.0
+        self.jf, self.a_prev = 0.0, 0.0  # order 3: the law's jerk feedforward, the acceleration estimate it followed
         self.nband, self.d2, self.fed = 0, [0.0, 0.0, 0.0], (y0, v0, 0.0)
         self.estimate(y0, 0.0)
         self.fed = tuple(self.x[:3])
@@ -264,6 +264,10 @@ class Axis:
         m1 = max(self.vhi, -self.vlo)
         k1, k2, k3 = 2 * (w / 3) / m1, 2 * w / self.A, 6 * w / self.J
         x0, x1, x2, x3 = self.x
+        if self.m == 3:  # no jerk estimate: the slope of a^ over the interval, low-passed at the law's bandwidth w
+            self.jf += min(1.0, w * dt) * ((x2 - self.a_prev) / dt - self.jf)
+            self.a_prev = x2
+            x3 = self.jf
         for i in range(n):
             tau = -dt + i * h
             r = x0 + tau * x1 + tau ** 2 / 2 * x2 + tau ** 3 / 6 * x3
@@ -271,7 +275,7 @@ class Axis:
             ah = min(max(x2 + tau * x3, -self.A), self.A)
             jh = min(max(x3, -self.J), self.J)
             b1 = o["b1"] * max(self.A - abs(ah), AUTH_FLOOR * self.A)  # the authority the feedforward leaves
-            taken = abs(jh) if self.m == 4 else ORDER3_JERK_SHARE * self.J  # order 3 estimates no jerk
+            taken = abs(jh)  # the jerk the feedforward takes
             b2 = o["b2"] * max(self.J - taken, AUTH_FLOOR * self.J)
             v_cmd = min(max(vh - self.capped_jerk(m1, k1, self.p - r, b1), self.vlo), self.vhi)
             a_cmd = min(max(ah - self.capped(self.A, k2, self.v - v_cmd, b2), -self.A), self.A)

@@ -50,20 +50,15 @@ def test_zero_steady_error_on_clean_targets_within_the_limits(name, make):
     within_limits(res, SMALL)
 
 
-_CIRCLES = pytest.mark.xfail(strict=True, reason="order 3 circles at 100 % of the jerk limit (2.2 amplitudes): "
-                             "docs/tracker.md section 3, issue 25 part 2 open")
-
-
-@pytest.mark.parametrize("predictor, steady", [(dict(order=4), 1e-2), (dict(order=3), 5e-2),
-                                               (dict(predictor="bank"), 5e-2)])  # order 3 lags by 2-4 % of it
+@pytest.mark.parametrize("predictor, steady", [(dict(order=4), 1e-2), (dict(order=3), 2e-2),
+                                               (dict(predictor="bank"), 2e-2)])  # order 3: 0.7-1.4 % (its lag)
 @pytest.mark.parametrize("fraction", [0.67, 0.8, 0.9, 0.95, 1.0])
-def test_a_demanding_target_started_from_rest_is_caught_not_circled(fraction, predictor, steady, request):
-    if fraction == 1.0 and predictor == dict(order=3):
-        request.applymarker(_CIRCLES)
+def test_a_demanding_target_started_from_rest_is_caught_not_circled(fraction, predictor, steady):
     # A sinusoid whose jerk uses `fraction` of the limit, its velocity and acceleration less (PX4-like limits), from
     # rest: the catch-up saturates the law. With braking curves at the full limits the correction overshot (the
     # feedforward already used most of the authority) and the tracker settled into a limit cycle of about twice the
-    # amplitude (tail error 1.6-2.4 x the amplitude before the authority rule of docs/tracker.md, section 3).
+    # amplitude (tail error 1.6-2.4 x the amplitude before the authority rule of docs/tracker.md, section 3); order 3
+    # without a jerk feedforward circled at 100 % of the jerk limit (2.2 amplitudes, before the feedforward JF).
     lim = Limits(v_max=8.0, accel_max=3.0, jerk_max=4.0)
     w = 4.0 / 3.0                                              # J / A: the jerk binds first
     amp = fraction * min(8.0 / w, 3.0 / w**2, 4.0 / w**3)

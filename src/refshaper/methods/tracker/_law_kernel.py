@@ -4,8 +4,9 @@ Over ``[t_{k-1}, t_k]`` in ``n`` equal steps ``h <= HMAX``, the estimate extrapo
 closes drives the nested law ``v_cmd = v_hat - c1(e1)``, ``a_cmd = a_hat - c2(v - v_cmd)``,
 ``j = j_hat - J sigma(k3 (a - a_cmd))`` (``sigma(x) = tanh(x/2)``, each correction capped by a braking curve at the
 authority the feedforward leaves, ``b1 = B1 max(A - |a_hat|, AUTH_FLOOR A)`` and
-``b2 = B2 max(J - |j_hat|, AUTH_FLOOR J)``, with ``|j_hat| = ORDER3_JERK_SHARE J`` for the order-3 predictor, which
-estimates no jerk); the safety filter (:mod:`._safety_filter_kernel`) then decides the jerk of each step. The rules
+``b2 = B2 max(J - |j_hat|, AUTH_FLOOR J)``; ``j_hat`` is the law's jerk feedforward ``JF``, the predictor's jerk
+estimate for order 4 and the filtered slope of the acceleration estimate for order 3, :mod:`._jerk_ff_kernel`); the
+safety filter (:mod:`._safety_filter_kernel`) then decides the jerk of each step. The rules
 that set the law from the limits are :mod:`.law`; the derivation is ``docs/tracker.md``, section 3.
 
 Speed: the axes are independent, so each step runs its stages for every axis in turn (the processor overlaps the
@@ -23,19 +24,18 @@ from numba import njit
 
 from ..._kernels.elementary import tanh_exp
 from ..._kernels.step_observer import observe_jerk_step
+from ._jerk_ff_kernel import jerk_feedforward
 from ._limits_change_kernel import recovery_jerk
 from ._norm_filter_kernel import in_group
 from ._norm_law_kernel import norm_substep
 from ._safety_filter_kernel import EPS, _nominal_ok, safe_jerk
 from ._tracker_layout import (ACMD, AMAX, B1, B2, CE, COMEGA, HK, HMAX, HNORM, JERK, JMAX, K1, K2, K3, KW, M1, NFILT,
-                              ORDER, REC, TEWMA, VCMD, VHI, VLO, WE, WRAP, XA, XJ, XR, XV, A, C_DT, C_DTT, C_H, C_MM,
+                              REC, TEWMA, VCMD, VHI, VLO, WE, WRAP, XA, XR, XV, A, JF, C_DT, C_DTT, C_H, C_MM,
                               C_N, C_W0, P, V)
 
 #: The braking curves of the law assume at least this fraction of the acceleration (jerk) limit is left to undo a
 #: correction when the feedforward takes the rest (``docs/tracker.md``, section 3).
 AUTH_FLOOR = 0.1
-#: The order-3 predictor has no jerk estimate: the law assumes the target takes this share of the jerk limit.
-ORDER3_JERK_SHARE = 0.5
 
 
 @njit(cache=True, inline="always", _nrt=False)
@@ -106,11 +106,12 @@ def integrate(st, dt: float, p, obs=None) -> None:
             st[K2, j] = 2.0 * w / st[AMAX, j]
             st[K3, j] = 6.0 * w / st[JMAX, j]
             st[KW, j] = w
+        jerk_feedforward(st, j, dt, p)  # JF: XJ (order 4) or the filtered slope of XA (order 3)
     for i in range(n):
         tau = -dt + i * h
         for j in range(na):  # v_cmd = v_hat - c1(e1)
             vlo, vhi = st[VLO, j], st[VHI, j]
-            x0, x1, x2, x3 = st[XR, j], st[XV, j], st[XA, j], st[XJ, j]
+            x0, x1, x2, x3 = st[XR, j], st[XV, j], st[XA, j], st[JF, j]
             r = x0 + tau * (x1 + tau * (0.5 * x2 + tau * x3 / 6.0))
             vh = min(max(x1 + tau * (x2 + 0.5 * tau * x3), vlo), vhi)
             amax, jmax = st[AMAX, j], st[JMAX, j]
@@ -119,9 +120,9 @@ def integrate(st, dt: float, p, obs=None) -> None:
             st[VCMD, j] = min(max(vh - c1, vlo), vhi)
         for j in range(na):  # a_cmd = a_hat - c2(v - v_cmd)
             amax = st[AMAX, j]
-            ah = min(max(st[XA, j] + tau * st[XJ, j], -amax), amax)
+            ah = min(max(st[XA, j] + tau * st[JF, j], -amax), amax)
             jmax = st[JMAX, j]
-            taken = min(abs(st[XJ, j]), jmax) if p[ORDER] != 3.0 else ORDER3_JERK_SHARE * jmax  # by the target
+            taken = min(abs(st[JF, j]), jmax)  # by the target
             b2 = pb2 * max(jmax - taken, AUTH_FLOOR * jmax)  # what the target's jerk leaves to brake with
             c2 = _capped(amax, st[K2, j], st[V, j] - st[VCMD, j], b2)
             st[ACMD, j] = min(max(ah - c2, -amax), amax)
@@ -130,7 +131,7 @@ def integrate(st, dt: float, p, obs=None) -> None:
                 continue
             vlo, vhi, amax, jmax = st[VLO, j], st[VHI, j], st[AMAX, j], st[JMAX, j]
             pos, vel, acc = st[P, j], st[V, j], st[A, j]
-            jh = min(max(st[XJ, j], -jmax), jmax)
+            jh = min(max(st[JF, j], -jmax), jmax)
             jn = min(max(jh - jmax * tanh_exp(0.5 * st[K3, j] * (acc - st[ACMD, j])), -jmax), jmax)
             rj = recovery_jerk(st, j, vel, acc, vlo, vhi, amax, jmax, h, hmax) if st[REC, j] > 0.0 else math.nan
             if rj == rj:  # recovering into new limits (set_limits): the landing's jerk, not the law's

@@ -24,13 +24,12 @@ from numba import njit
 from ..._kernels.elementary import tanh_exp
 from ..._kernels.step_observer import observe_jerk_step, observe_norm_step
 from ._norm_filter_kernel import braking_scale, in_group, norm_of, safe_mix
-from ._tracker_layout import (ACMD, AMAX, B1, B2, HNORM, JERK, JMAX, KW, M1, NFILT, ORDER, VCMD, VHI, WRAP, XA, XJ,
+from ._tracker_layout import (ACMD, AMAX, B1, B2, HNORM, JERK, JMAX, KW, M1, NFILT, VCMD, VHI, WRAP, XA, JF,
                               XR, XV, A, P, V)
 
-#: As :data:`._law_kernel.AUTH_FLOOR` and :data:`._law_kernel.ORDER3_JERK_SHARE` (the same rules, ``docs/tracker.md``
+#: As :data:`._law_kernel.AUTH_FLOOR` (the same rule, ``docs/tracker.md``
 #: section 3; repeated here because a kernel file imports no other's module constants it does not inline).
 AUTH_FLOOR = 0.1
-ORDER3_JERK_SHARE = 0.5
 
 
 @njit(cache=True, inline="always", _nrt=False)
@@ -68,7 +67,7 @@ def norm_substep(st, p, tau: float, h: float, hmax: float, obs=None) -> None:
     se = sv = sa = 0.0
     for j in range(na):
         if in_group(j, hn, wm):
-            x0, x1, x2, x3 = st[XR, j], st[XV, j], st[XA, j], st[XJ, j]
+            x0, x1, x2, x3 = st[XR, j], st[XV, j], st[XA, j], st[JF, j]
             e = st[P, j] - (x0 + tau * (x1 + tau * (0.5 * x2 + tau * x3 / 6.0)))
             vh = x1 + tau * (x2 + 0.5 * tau * x3)
             ah = x2 + tau * x3
@@ -94,20 +93,20 @@ def norm_substep(st, p, tau: float, h: float, hmax: float, obs=None) -> None:
         if in_group(j, hn, wm):
             st[VCMD, j] *= fc
             e = st[V, j] - st[VCMD, j]
-            ah = st[XA, j] + tau * st[XJ, j]
+            ah = st[XA, j] + tau * st[JF, j]
             st[ACMD, j] = e
             se += e * e
             sa += ah * ah
-            sj += st[XJ, j] * st[XJ, j]
+            sj += st[JF, j] * st[JF, j]
     ne, nah, njh = math.sqrt(se), math.sqrt(sa), math.sqrt(sj)
-    taken = min(njh, jmax) if p[ORDER] != 3.0 else ORDER3_JERK_SHARE * jmax
+    taken = min(njh, jmax)
     b2 = p[B2] * max(jmax - taken, AUTH_FLOOR * jmax)
     c2 = min(amax * tanh_exp(0.5 * k2 * ne), math.sqrt(2.0 * b2 * ne))
     fa = _sat(nah, amax)
     sc = 0.0
     for j in range(na):
         if in_group(j, hn, wm):
-            c = (st[XA, j] + tau * st[XJ, j]) * fa - c2 * _unit(st[ACMD, j], ne)
+            c = (st[XA, j] + tau * st[JF, j]) * fa - c2 * _unit(st[ACMD, j], ne)
             st[ACMD, j] = c
             sc += c * c
     fc = _sat(math.sqrt(sc), amax)
@@ -125,7 +124,7 @@ def norm_substep(st, p, tau: float, h: float, hmax: float, obs=None) -> None:
     finite = True
     for j in range(na):
         if in_group(j, hn, wm):
-            c = st[XJ, j] * fj - t3 * _unit(st[A, j] - st[ACMD, j], ne)
+            c = st[JF, j] * fj - t3 * _unit(st[A, j] - st[ACMD, j], ne)
             st[JERK, j] = c
             sc += c * c
             finite = finite and math.isfinite(c)

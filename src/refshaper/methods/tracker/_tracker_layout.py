@@ -104,6 +104,10 @@ DV2 = _s.add("DV2", label="band_v2", doc="band: ... velocity increment")
 DA2 = _s.add("DA2", label="band_a2", doc="band: ... acceleration increment")
 NBAND = _s.add("NBAND", label="band_n", doc="band: increments seen since the bank runs")
 BW = _s.add("BW", label="band_w", doc="band: the last bound, rad/s (Newton's start for the next; 0: none yet)")
+# the law's jerk feedforward (issue 25 part 2, docs/tracker.md section 3): order 4 the predictor's XJ, order 3 (which
+# estimates no jerk) the slope of its acceleration estimate low-passed at the law's bandwidth
+AHP = _s.add("AHP", label="a_hat_prev", doc="the acceleration estimate the law followed over the previous interval")
+JF = _s.add("JF", label="j_ff", doc="the law's jerk feedforward (order 4: XJ; order 3: the filtered slope of XA)")
 N_STATE = _s.size
 STATE = _s.done(globals())
 STATE_NAMES = STATE.names

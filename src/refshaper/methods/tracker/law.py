@@ -8,9 +8,9 @@ of it, at least ``AUTH_FLOOR`` of the limit). ``docs/tracker.md``, section 3.
 
 from __future__ import annotations
 
-from ._law_kernel import AUTH_FLOOR, ORDER3_JERK_SHARE
+from ._law_kernel import AUTH_FLOOR
 
-__all__ = ["BANDWIDTH_PER_JERK_TIME", "STEP_BANDWIDTH", "BRAKING_FRACTIONS", "AUTH_FLOOR", "ORDER3_JERK_SHARE"]
+__all__ = ["BANDWIDTH_PER_JERK_TIME", "STEP_BANDWIDTH", "BRAKING_FRACTIONS", "AUTH_FLOOR"]
 
 #: The rules that set the tracker from the limits (``docs/tracker.md``, section 3).
 BANDWIDTH_PER_JERK_TIME = 4.0   # tracker bandwidth omega = 4 J / A (at most 1 / (3 h))

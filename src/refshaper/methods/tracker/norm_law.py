@@ -4,17 +4,17 @@ The per-axis law of :mod:`.law` with each saturation and sigmoid made radial (``
 ``sigma`` applied to ``|e|`` along ``e/|e|``), so that the law commutes with rotations of the horizontal plane: a
 straight leg at any heading is flown exactly as one along an axis, at the full speed limit (kernel
 :mod:`._norm_law_kernel`; ``docs/tracker.md``, section 2.1). The rules are the per-axis ones: the same bandwidth
-(the slowest horizontal axis' when the predictor's bandwidths differ), braking fractions, authority floor and
-order-3 jerk share, checked equal below.
+(the slowest horizontal axis' when the predictor's bandwidths differ), braking fractions and authority floor
+(checked equal below) and the same jerk feedforward ``JF`` (:mod:`._jerk_ff_kernel`).
 """
 
 from __future__ import annotations
 
 from . import _norm_law_kernel as _kernel
-from .law import AUTH_FLOOR, ORDER3_JERK_SHARE
+from .law import AUTH_FLOOR
 
-__all__ = ["AUTH_FLOOR", "ORDER3_JERK_SHARE"]
+__all__ = ["AUTH_FLOOR"]
 
-if (_kernel.AUTH_FLOOR, _kernel.ORDER3_JERK_SHARE) != (AUTH_FLOOR, ORDER3_JERK_SHARE):  # pragma: no cover
-    raise ImportError("the vector law's AUTH_FLOOR / ORDER3_JERK_SHARE differ from the per-axis law's: "
+if _kernel.AUTH_FLOOR != AUTH_FLOOR:  # pragma: no cover
+    raise ImportError("the vector law's AUTH_FLOOR differs from the per-axis law's: "
                       "change both kernels (_law_kernel.py, _norm_law_kernel.py)")
