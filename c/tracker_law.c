@@ -2,7 +2,7 @@
  * tracker_law.c -- mirrors refshaper/methods/tracker/_law_kernel.py (_capped, _capped_jerk, _fill_cache, _cache,
  * integrate): v_cmd, a_cmd, the nominal jerk, the safety filter's verdict and the exact advance for a constant jerk
  * over each integration step (docs/tracker.md, section 3). The axes go stage by stage, as in the kernel. The law's
- * jerk feedforward JF mirrors _jerk_ff_kernel.py (jerk_feedforward).
+ * jerk feedforward JF: jerk_feedforward.
  */
 #include "elementary.h"
 #include "tracker_safety.h"
@@ -23,7 +23,7 @@ static inline double capped_jerk(double m, double k, double e, double b, double 
     return rs_min(rs_max(c, -cap), cap);
 }
 
-/** The law's jerk feedforward JF over the interval dt (_jerk_ff_kernel.jerk_feedforward): order 4 the predictor's
+/** The law's jerk feedforward JF over the interval dt (jerk_feedforward): order 4 the predictor's
  * XJ, order 3 the slope of XA over the interval low-passed at the law's bandwidth KW. */
 static inline void jerk_feedforward(double *st, int j, double dt, const double *p)
 {

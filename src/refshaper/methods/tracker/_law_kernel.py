@@ -5,7 +5,7 @@ closes drives the nested law ``v_cmd = v_hat - c1(e1)``, ``a_cmd = a_hat - c2(v 
 ``j = j_hat - J sigma(k3 (a - a_cmd))`` (``sigma(x) = tanh(x/2)``, each correction capped by a braking curve at the
 authority the feedforward leaves, ``b1 = B1 max(A - |a_hat|, AUTH_FLOOR A)`` and
 ``b2 = B2 max(J - |j_hat|, AUTH_FLOOR J)``; ``j_hat`` is the law's jerk feedforward ``JF``, the predictor's jerk
-estimate for order 4 and the filtered slope of the acceleration estimate for order 3, :mod:`._jerk_ff_kernel`); the
+estimate for order 4 and the filtered slope of the acceleration estimate for order 3, :func:`jerk_feedforward`); the
 safety filter (:mod:`._safety_filter_kernel`) then decides the jerk of each step. The rules
 that set the law from the limits are :mod:`.law`; the derivation is ``docs/tracker.md``, section 3.
 
@@ -24,14 +24,13 @@ from numba import njit
 
 from ..._kernels.elementary import tanh_exp
 from ..._kernels.step_observer import observe_jerk_step
-from ._jerk_ff_kernel import jerk_feedforward
 from ._limits_change_kernel import recovery_jerk
 from ._norm_filter_kernel import in_group
 from ._norm_law_kernel import norm_substep
 from ._safety_filter_kernel import EPS, _nominal_ok, safe_jerk
-from ._tracker_layout import (ACMD, AMAX, B1, B2, CE, COMEGA, HK, HMAX, HNORM, JERK, JMAX, K1, K2, K3, KW, M1, NFILT,
-                              REC, TEWMA, VCMD, VHI, VLO, WE, WRAP, XA, XR, XV, A, JF, C_DT, C_DTT, C_H, C_MM,
-                              C_N, C_W0, P, V)
+from ._tracker_layout import (ACMD, AHP, AMAX, B1, B2, CE, COMEGA, HK, HMAX, HNORM, JERK, JF, JMAX, K1, K2, K3, KW, M1,
+                              NFILT, ORDER, REC, TEWMA, VCMD, VHI, VLO, WE, WRAP, XA, XJ, XR, XV, A, C_DT, C_DTT, C_H,
+                              C_MM, C_N, C_W0, P, V)
 
 #: The braking curves of the law assume at least this fraction of the acceleration (jerk) limit is left to undo a
 #: correction when the feedforward takes the rest (``docs/tracker.md``, section 3).
@@ -53,6 +52,23 @@ def _capped_jerk(m: float, k: float, e: float, b: float, u: float) -> float:
     c = m * tanh_exp(0.5 * k * e)
     cap = math.sqrt(u * u + 2.0 * b * abs(e)) - u
     return min(max(c, -cap), cap)
+
+
+@njit(cache=True, inline="always", _nrt=False)
+def jerk_feedforward(st, j: int, dt: float, p) -> None:
+    """The law's jerk feedforward ``JF`` of axis ``j`` for the interval ``dt`` (``docs/tracker.md``, section 3).
+
+    Order 4: the predictor's jerk estimate, ``JF = XJ``. Order 3 (the fading predictor of order 3 and the bank, which
+    estimate no jerk): the slope of the acceleration estimate the law follows, over the interval, low-passed at the
+    law's own bandwidth ``w`` (``KW``): ``JF <- JF + min(1, w dt) ((XA - AHP) / dt - JF)``, ``AHP <- XA``. Without it
+    the feedback alone must make a demanding target's jerk, and ``J sigma(k3 e)`` reaches ``J`` only as ``e`` grows
+    without bound (the limit cycle at 100 % of the jerk limit)."""
+    if p[ORDER] != 3.0:
+        st[JF, j] = st[XJ, j]
+        return
+    g = min(1.0, st[KW, j] * dt)
+    st[JF, j] += g * ((st[XA, j] - st[AHP, j]) / dt - st[JF, j])
+    st[AHP, j] = st[XA, j]
 
 
 @njit(cache=True, _nrt=False)

@@ -5,7 +5,7 @@ The per-axis law of :mod:`.law` with each saturation and sigmoid made radial (``
 straight leg at any heading is flown exactly as one along an axis, at the full speed limit (kernel
 :mod:`._norm_law_kernel`; ``docs/tracker.md``, section 2.1). The rules are the per-axis ones: the same bandwidth
 (the slowest horizontal axis' when the predictor's bandwidths differ), braking fractions and authority floor
-(checked equal below) and the same jerk feedforward ``JF`` (:mod:`._jerk_ff_kernel`).
+(checked equal below) and the same jerk feedforward ``JF`` (:func:`._law_kernel.jerk_feedforward`).
 """
 
 from __future__ import annotations
