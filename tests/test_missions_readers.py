@@ -144,12 +144,12 @@ def test_amsl_and_terrain_frames():
 def test_hold_time_and_items_without_position():
     d = _plan()
     home = d["mission"]["plannedHomePosition"]
-    d["mission"]["items"] = [_pt(16, home[0] + 1e-4, home[1], 10, p1=4.5), _pt(115, 0, 0, 0, frame=2),
+    d["mission"]["items"] = [_pt(16, home[0] + 1e-4, home[1], 10, p1=4.5), _pt(203, 0, 0, 0, frame=2),
                              _pt(19, home[0] + 2e-4, home[1], 10, p1=3), _pt(17, home[0], home[1], 10),
                              _pt(16, home[0] + 3e-4, home[1], 10)]
     m = parse_plan(json.dumps(d))
     assert [w.hold for w in m.waypoints] == [0.0, 4.5, 3.0, 0.0]
-    assert [s.item for s in m.skipped] == ["1", "4"]  # yaw (no position), after LOITER_UNLIM (never reached)
+    assert [s.item for s in m.skipped] == ["1", "4"]  # a camera (no position), after LOITER_UNLIM (never reached)
 
 
 def _mutate(path, value):

@@ -103,5 +103,8 @@ def run(args: argparse.Namespace) -> int:
              f"{r.polyline_duration_s:.2f} s)" if r.waypoints
              else f"max tracking error {r.max_tracking_error_m:.3f} m, {r.held_samples} held samples")
     verdict = "within the limits" if r.all_within else "LIMITS EXCEEDED"
-    print(f"{args.mission} [{args.shaper}, {vehicle.name}]: {worst} ({verdict}); {where} -> {out}")
+    h = r.extra.get("heading")
+    heading = ("" if h is None else f"; heading: rate {h['rate_share']:.3f}, acceleration {h['accel_share']:.3f}, "
+               f"jerk {h['jerk_share']:.3f} of its limits")
+    print(f"{args.mission} [{args.shaper}, {vehicle.name}]: {worst} ({verdict}){heading}; {where} -> {out}")
     return 0

@@ -13,7 +13,7 @@ import numpy as np
 
 from ..errors import InputError
 
-__all__ = ["Waypoint", "Orbit", "SkippedItem", "Mission", "AXES", "MAX_RANGE_M", "MAX_HEIGHT_M", "MIN_LEG_M",
+__all__ = ["Waypoint", "Orbit", "SkippedItem", "Mission", "AXES", "wrap_angle", "MAX_RANGE_M", "MAX_HEIGHT_M", "MIN_LEG_M",
            "MAX_HOLD_S", "MAX_TURNS", "MAX_LOITER_RADIUS_M", "merge_holds"]
 
 #: Names of the local axes, in column order: the paper's (L, H, Z).
@@ -106,6 +106,10 @@ class Waypoint:
     orbits : tuple of Orbit
         Loiter circles flown about ``position`` once it is reached (a loiter item's own circle is entered at the
         point nearest the vehicle, without passing the centre).
+    heading : float or None
+        Heading (rad, from North towards East, as MAVLink's yaw) the vehicle turns to on the leg that arrives at
+        this waypoint and holds after it, until a later waypoint gives another; None: no heading given here.
+        Wrapped to (-pi, pi].
     """
 
     position: tuple[float, float, float]
@@ -115,6 +119,7 @@ class Waypoint:
     hold: float = 0.0
     acceptance: float | None = None
     orbits: tuple[Orbit, ...] = ()
+    heading: float | None = None
 
     def __post_init__(self) -> None:
         p = tuple(float(v) for v in self.position)
@@ -139,6 +144,11 @@ class Waypoint:
                 raise InputError(f"{_where(self.item)}acceptance radius must be > 0 and at most "
                                  f"{MAX_LOITER_RADIUS_M:g} m, got {self.acceptance!r}")
             object.__setattr__(self, "acceptance", a)
+        if self.heading is not None:
+            y = float(self.heading)
+            if not (math.isfinite(y) and abs(y) <= 1e3):
+                raise InputError(f"{_where(self.item)}heading must be a finite angle in radians, got {self.heading!r}")
+            object.__setattr__(self, "heading", wrap_angle(y))
         orbits = tuple(self.orbits)
         if not all(isinstance(o, Orbit) for o in orbits):
             raise InputError(f"{_where(self.item)}orbits must be Orbit objects")
@@ -158,6 +168,16 @@ class SkippedItem:
         return f"item {self.item}{cmd}: {self.reason}"
 
 
+def wrap_angle(a: float) -> float:
+    """``a`` (rad) wrapped to (-pi, pi].
+
+    >>> wrap_angle(3 * math.pi / 2), wrap_angle(-math.pi)
+    (-1.5707963267948966, 3.141592653589793)
+    """
+    w = math.remainder(a, 2.0 * math.pi)
+    return math.pi if w == -math.pi else w
+
+
 def _where(item: str | None) -> str:
     return "" if item is None else f"item {item}: "
 
@@ -173,7 +193,8 @@ def merge_holds(waypoints) -> tuple[tuple[Waypoint, ...], tuple[str, ...]]:
             a = out.pop()
             acc = [r for r in (a.acceptance, w.acceptance) if r is not None]
             out.append(Waypoint(a.position, kind=a.kind, item=a.item, speed=a.speed, hold=min(a.hold + w.hold, MAX_HOLD_S),
-                                acceptance=min(acc) if acc else None, orbits=a.orbits + w.orbits))
+                                acceptance=min(acc) if acc else None, orbits=a.orbits + w.orbits,
+                                heading=w.heading if w.heading is not None else a.heading))
             what = (f"a hold of {w.hold:g} s" if w.hold > 0 else "no leg") + (" and its loiter" if w.orbits else "")
             notes.append(f"{_where(w.item) or 'a point '}at the same position as "
                          f"{'item ' + a.item if a.item is not None else 'the ' + a.kind}: {what} there")
@@ -252,6 +273,11 @@ class Mission:
             if not (math.isfinite(s) and s > 0):
                 raise InputError(f"{src}: default speed must be a finite number > 0, got {self.default_speed!r}")
             object.__setattr__(self, "default_speed", s)
+
+    @property
+    def has_heading(self) -> bool:
+        """Some waypoint gives a heading (the reference then has a heading channel)."""
+        return any(w.heading is not None for w in self.waypoints)
 
     @property
     def positions(self) -> np.ndarray:

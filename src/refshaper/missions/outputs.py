@@ -54,8 +54,10 @@ def write_outputs(result: SmoothResult, out: str | os.PathLike, *, force: bool =
                 fig = draw(result)
                 fig.savefig(tmp / name, dpi=110)
                 plt.close(fig)
-        (tmp / "columns.json").write_text(json.dumps({"reference.csv": REFERENCE_COLUMNS, "axes": list(AXES),
-                                                      "units": "s, m, m/s, m/s^2, m/s^3"}, indent=2) + "\n")
+        columns: dict = {"reference.csv": result.columns, "axes": list(AXES), "units": "s, m, m/s, m/s^2, m/s^3"}
+        if result.heading is not None:
+            columns["heading_units"] = "rad, rad/s, rad/s^2, rad/s^3 (North = 0, East = pi/2)"
+        (tmp / "columns.json").write_text(json.dumps(columns, indent=2) + "\n")
         if rosbag:
             write_smooth_bag(result, tmp / BAG_DIRECTORY)
         if html:
@@ -65,12 +67,14 @@ def write_outputs(result: SmoothResult, out: str | os.PathLike, *, force: bool =
 
 
 def _write_reference(path: Path, r: SmoothResult) -> None:
-    data = np.column_stack([r.t, r.chi, r.position, r.velocity, r.acceleration, r.jerk, r.held.astype(float)])
+    data = np.column_stack([r.t, r.chi, r.position, r.velocity, r.acceleration, r.jerk, r.held.astype(float)]
+                           + ([r.heading.columns()] if r.heading is not None else []))
+    held = len(REFERENCE_COLUMNS) - 1
     with open(path, "w", newline="") as fh:
         w = csv.writer(fh)
-        w.writerow(REFERENCE_COLUMNS)
+        w.writerow(r.columns)
         for row in data:
-            w.writerow([f"{v:.6f}" if j == 0 else (str(int(v)) if j == data.shape[1] - 1 else f"{v:.9g}")
+            w.writerow([f"{v:.6f}" if j == 0 else (str(int(v)) if j == held else f"{v:.9g}")
                         for j, v in enumerate(row)])
 
 

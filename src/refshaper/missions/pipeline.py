@@ -24,6 +24,7 @@ from .inputs import MissionInput, TimedStream
 from .limits_check import check_reference
 from .model import Mission
 from .plan import time_parametrise
+from .plan.heading import heading_check, heading_plan, shape_heading
 from .plan.resample import resample, stream_ref_speed
 from .readers import bag_input, log_input, trajectory_input
 from .readers.rosbag import BagStream
@@ -142,13 +143,17 @@ def _mission(mission: Mission, veh: Vehicle, shaper: str, *, speed: float | None
     cl = None
     if closed_loop:
         cl, extra["closed_loop"] = fly(veh, shaper, shaped, dt, mission)
+    plan = heading_plan(mission, path)
+    heading = None if plan is None else shape_heading(plan, shaped.t, veh, dt)
+    if heading is not None:
+        extra["heading"] = heading_check(heading, veh)
     check = check_reference(source=mission.source, vehicle=veh.name, limits=limits, t=shaped.t, chi=shaped.chi,
                             x1=shaped.position, x2=shaped.velocity, dx2=shaped.acceleration, waypoints=wps,
                             reference_duration=path.duration, target=path.end, shaper=shaper, bounds=shaped.bounds,
                             gains=shaped.gains, ref_speed_max=path.ref_speed_max, polyline_duration=polyline.duration,
                             orbits=path.orbits, notes=tuple(notes), extra=extra)
     return _result(mission.source, veh, shaper, limits, shaped, check, mission=mission, path=path, polyline=polyline,
-                   closed_loop=cl)
+                   closed_loop=cl, heading=heading)
 
 
 def _stream(stream: TimedStream, veh: Vehicle, shaper: str, *, ref_speed: float | None, dt: float,

@@ -17,6 +17,7 @@ from ..vehicles.vehicle import Vehicle
 from .limits_check import LimitsCheck
 from .model import Mission
 from .plan import TimedPath
+from .plan.heading import HEADING_COLUMNS, ShapedHeading
 
 __all__ = ["SmoothResult", "REFERENCE_COLUMNS", "AXIS_NAMES"]
 
@@ -64,6 +65,9 @@ class SmoothResult:
     closed_loop : object or None
         :class:`refshaper.vehicles.multicopter.MulticopterResult` or
         :class:`refshaper.vehicles.closed_loop.ClosedLoopResult`.
+    heading : ShapedHeading or None
+        The heading reference of a mission that gives a heading (:mod:`refshaper.missions.plan.heading`); its
+        columns (:data:`~refshaper.missions.plan.heading.HEADING_COLUMNS`) follow :data:`REFERENCE_COLUMNS`.
     """
 
     source: str
@@ -85,6 +89,13 @@ class SmoothResult:
     polyline: TimedPath | None = None
     closed_loop: Any = None
     info: dict[str, Any] = field(default_factory=dict)
+    heading: ShapedHeading | None = None
+
+    @property
+    def columns(self) -> list[str]:
+        """The columns of ``reference.csv`` and :meth:`to_dataframe`: :data:`REFERENCE_COLUMNS`, then the heading's
+        when the mission gives one."""
+        return REFERENCE_COLUMNS + (HEADING_COLUMNS if self.heading is not None else [])
 
     # --- the names of 0.2, for one release ---------------------------------------------------------------
     @property
@@ -115,6 +126,8 @@ class SmoothResult:
                              ("ddx", self.acceleration), ("dddx", self.jerk)):
             cols.update(axis_columns(name, values, AXIS_NAMES))
         cols["held"] = self.held
+        if self.heading is not None:
+            cols.update(zip(HEADING_COLUMNS, self.heading.columns().T))
         return frame(cols)
 
 

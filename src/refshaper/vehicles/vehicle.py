@@ -84,7 +84,9 @@ _PLAUSIBLE = {**{f: (1e-3, 1e3, "m/s") for f in ("v_max", "v_up_max", "v_down_ma
               **{f: (1e-3, 1e3, "m/s^2") for f in ("accel_max", "accel_vertical_max")},
               "jerk_max": (1e-3, 1e6, "m/s^3"), "overload_max": (1e-4, 100.0, "g"), "overload_rate_max": (1e-4, 1e5, "g/s"),
               "acceptance_radius": (0.0, 1e4, "m"), "corner_accel": (0.0, 1e3, "m/s^2"), "thrust_max": (1.0, 100.0, "g"),
-              "drag": (0.0, 100.0, "1/s"), "response_time": (0.0, 10.0, "s"), "rtl_altitude": (0.0, 2e4, "m")}
+              "drag": (0.0, 100.0, "1/s"), "response_time": (0.0, 10.0, "s"), "rtl_altitude": (0.0, 2e4, "m"),
+              "yaw_rate_max": (0.1, 3600.0, "deg/s"), "yaw_accel_max": (0.1, 1e5, "deg/s^2"),
+              "yaw_jerk_max": (0.1, 1e7, "deg/s^3")}
 
 
 @dataclass(frozen=True)
@@ -131,6 +133,9 @@ class Vehicle:
     horizontal_norm : {"euclid", "inf"}
         The horizontal limits bound the Euclidean norm of the horizontal velocity, acceleration and jerk (as PX4's
         multicopter limits are meant) or each horizontal axis (the default; :class:`refshaper.Limits`).
+    yaw_rate_max, yaw_accel_max, yaw_jerk_max : float
+        Largest rate (deg/s), acceleration (deg/s^2) and jerk (deg/s^3) of the heading reference, for missions
+        that give a heading (:meth:`heading_limits`); PX4's MPC_YAWRAUTO_MAX 60 and MPC_YAWRAUTO_ACC 20 by default.
 
     Examples
     --------
@@ -164,6 +169,9 @@ class Vehicle:
     response_time: float = 0.15
     rtl_altitude: float = 0.0
     horizontal_norm: str = "inf"
+    yaw_rate_max: float = 60.0
+    yaw_accel_max: float = 20.0
+    yaw_jerk_max: float = 100.0
 
     def __post_init__(self) -> None:
         if not isinstance(self.name, str) or not self.name.strip():
@@ -177,7 +185,7 @@ class Vehicle:
         if self.overload_norm not in ("strict", "paper"):
             raise InputError(f"{who}: overload_norm must be \"strict\" or \"paper\", got {self.overload_norm!r}")
         for f in ("v_max", "accel_max", "jerk_max", "v_up_max", "v_down_max", "accel_vertical_max", "ref_speed_max",
-                  "default_speed", "tilt_max", "thrust_max"):
+                  "default_speed", "tilt_max", "thrust_max", "yaw_rate_max", "yaw_accel_max", "yaw_jerk_max"):
             object.__setattr__(self, f, positive_finite(f"{who}: {f}", getattr(self, f)))
         for f in ("acceptance_radius", "corner_accel", "thrust_min", "drag", "response_time", "rtl_altitude"):
             object.__setattr__(self, f, _nonnegative(f"{who}: {f}", getattr(self, f)))
@@ -205,6 +213,12 @@ class Vehicle:
         return Limits(self.v_max, self.accel_max, self.jerk_max, v_up_max=self.v_up_max, v_down_max=self.v_down_max,
                       accel_vertical_max=self.accel_vertical_max, vertical_axis=VERTICAL_AXIS,
                       horizontal_norm=self.horizontal_norm)  # type: ignore[arg-type]
+
+    def heading_limits(self) -> Limits:
+        """The :class:`refshaper.Limits` of the heading reference: one angle axis (``wrap_axes=(0,)``, radians) with
+        :attr:`yaw_rate_max`, :attr:`yaw_accel_max` and :attr:`yaw_jerk_max` converted to rad/s, rad/s^2, rad/s^3."""
+        return Limits(math.radians(self.yaw_rate_max), math.radians(self.yaw_accel_max),
+                      math.radians(self.yaw_jerk_max), wrap_axes=(0,))
 
     def overloads(self) -> tuple[float, float, bool]:
         """``(U, U_bar, derived)``: the paper's overload bounds, the vehicle's own or derived from its limits.
@@ -287,7 +301,9 @@ PRESETS: dict[str, Vehicle] = {
     # PX4 multicopter defaults: MPC_XY_VEL_MAX 12, MPC_ACC_HOR 3, MPC_JERK_AUTO 4, MPC_Z_V_AUTO_UP 3, _DN 1.5,
     # MPC_ACC_DOWN_MAX 3 (the smaller of it and MPC_ACC_UP_MAX 4), MPC_XY_CRUISE 5, NAV_ACC_RAD 2 (multicopter),
     # MPC_XY_TRAJ_P 0.5 x MPC_ACC_HOR 3; MPC_TILTMAX_AIR 45; MPC_THR_MAX / MPC_THR_HOVER = 2 g,
-    # MPC_THR_MIN / MPC_THR_HOVER = 0.24 g; response time: ArduCopter's ATC_INPUT_TC 0.15 s
+    # MPC_THR_MIN / MPC_THR_HOVER = 0.24 g; response time: ArduCopter's ATC_INPUT_TC 0.15 s; heading:
+    # MPC_YAWRAUTO_MAX 60 deg/s, MPC_YAWRAUTO_ACC 20 deg/s^2 (PX4 bounds no heading jerk: its heading smoothing
+    # steps the yaw acceleration; 100 deg/s^3, the acceleration limit reached in 0.2 s, is our choice)
     "px4-multicopter": Vehicle(name="px4-multicopter"),
     # PX4 fixed-wing defaults: FW_AIRSPD_MAX 20, FW_AIRSPD_TRIM 15, FW_T_CLMB_MAX 5, FW_T_SINK_MAX 5, FW_T_VERT_ACC 7
     # (taken for every axis), NAV_ACC_RAD 10; corner_accel g tan(FW_R_LIM 50 deg); jerk 7 m/s^3 is our choice

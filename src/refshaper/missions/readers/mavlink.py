@@ -22,8 +22,14 @@ Rules (``docs/missions.md`` lists each command and how it is flown):
 * Consecutive items at the same position are one place with the holds added (a zero-length leg is a hold).
 * DO_CHANGE_SPEED (178): speed types 0 (air) and 1 (ground) set the speed of the following legs;
   -2 restores the default; -1 and types 2/3 (climb/descent) change nothing (reported).
+* Heading (:attr:`refshaper.missions.model.Waypoint.heading`): in a ``.plan``, param4 of NAV_WAYPOINT,
+  NAV_SPLINE_WAYPOINT, NAV_TAKEOFF and NAV_LAND is the yaw at the point (degrees from North; NaN / ``null``, QGC's
+  default, leaves the heading to the autopilot: none). A ``QGC WPL`` file's param4 is not read (Mission Planner
+  writes 0 there and ArduPilot does not fly it). CONDITION_YAW (115), in either: param1 degrees, absolute
+  (param4 0) or relative to the last heading given (param4 1, param3 -1 counter-clockwise), for the next point;
+  its rate (param2) and turn direction are not modelled (the vehicle's heading limits, the short way).
 * DO_JUMP (177) is refused (loops are not unrolled). Every other item has no position on the path
-  (camera, gimbal, yaw, ROI, ...) and is skipped and reported.
+  (camera, gimbal, ROI, ...) and is skipped and reported.
 * Frames: 0/5 global AMSL; 3/6 relative to home; 10/11 above terrain, taken as relative to home (no
   terrain data: flat ground at the home altitude, reported); anything else is refused.
 """
@@ -46,6 +52,7 @@ from ..model import (
     Orbit,
     SkippedItem,
     Waypoint,
+    wrap_angle,
 )
 
 __all__ = ["MissionItem", "build_mission", "COMMAND_NAMES"]
@@ -65,6 +72,7 @@ _TAKEOFF = {22, 84}
 _LAND = {21, 85}
 _RTL = 20
 _DELAY = 93
+_CONDITION_YAW = 115
 _FRAMES_AMSL = {0, 5}
 _FRAMES_RELATIVE = {3, 6}
 _FRAMES_TERRAIN = {10, 11}
@@ -158,17 +166,29 @@ def build_mission(
     speed: float | None = None
     terrain_noted = False
     ended_by: str | None = None
+    heading: float | None = None  # set by CONDITION_YAW or a point's param4, for the next point added
+    last_heading: float | None = None  # the last heading given, for a relative CONDITION_YAW
 
     def cur() -> np.ndarray:
         return np.array(wps[-1].position)
 
     def add(pos, kind: str, item: str | None, *, hold: float = 0.0, implied: bool = False,
             acceptance: float | None = None, orbit: Orbit | None = None) -> None:
+        nonlocal heading
         pos = tuple(float(v) for v in pos)
         if implied and np.linalg.norm(np.subtract(pos, wps[-1].position)) < MIN_LEG_M:
             return  # a leg the mission implies (climb, descent, return) that is already flown
         wps.append(Waypoint(pos, kind=kind, item=item, speed=speed, hold=hold, acceptance=acceptance,
-                            orbits=() if orbit is None else (orbit,)))
+                            orbits=() if orbit is None else (orbit,), heading=heading))
+        heading = None
+
+    def yaw_param(value: float, where: str, what: str) -> float | None:
+        """A point's param4 as a heading (rad), None when NaN or in a WPL file."""
+        if math.isnan(value) or format != "qgc-plan":
+            return None
+        if not abs(value) <= 3600.0:
+            raise InputError(f"{where}: {what} yaw (param4) {value:g} degrees is not a valid heading")
+        return wrap_angle(math.radians(value))
 
     for it in items:
         where = f"{source}: item {it.item}"
@@ -193,6 +213,21 @@ def build_mission(
                 skipped.append(SkippedItem(it.item, cmd, "DO_CHANGE_SPEED of climb/descent speed: not modelled"))
             else:
                 speed = float(value)
+            continue
+        if cmd == _CONDITION_YAW:
+            angle, relative = p[0], p[3]
+            if not (math.isfinite(angle) and abs(angle) <= 3600.0):
+                raise InputError(f"{where}: CONDITION_YAW angle (param1) {angle:g} degrees is not a valid heading")
+            if relative == 1.0:
+                if last_heading is None:
+                    skipped.append(SkippedItem(it.item, cmd, "CONDITION_YAW relative to a heading the mission has "
+                                               "not given: no change"))
+                    continue
+                turn = math.radians(abs(angle)) * (-1.0 if p[2] == -1.0 else 1.0)
+                heading = wrap_angle(last_heading + turn)
+            else:
+                heading = wrap_angle(math.radians(angle))
+            last_heading = heading
             continue
         if cmd == 177:
             raise InputError(f"{where}: DO_JUMP (177) is not supported: unroll the loop into waypoints in the planner")
@@ -241,6 +276,10 @@ def build_mission(
             q = to_local(la, lo, home[2] + height, home)
             horiz = q[[0, 2]]
             height = float(q[1]) if frame in _FRAMES_AMSL else height
+        if cmd in _TAKEOFF | _LAND | {16, 82}:
+            own = yaw_param(p[3], where, it.name())
+            if own is not None:
+                heading = last_heading = own
         if cmd in _TAKEOFF:
             here = cur()
             add((here[0], height, here[2]), "takeoff", it.item, implied=True)
@@ -300,5 +339,7 @@ def build_mission(
                 add(pos, "loiter", it.item, hold=t)
     if len(wps) == 1:
         raise InputError(f"{source}: the mission has no item with a position (nothing to fly)")
+    if heading is not None:
+        notes.append("a heading given after the last point (CONDITION_YAW) is not flown: no point follows it")
     return Mission(tuple(wps), source=source, format=format, home=home, default_speed=default_speed,
                    skipped=tuple(skipped), notes=tuple(notes), display=display)
