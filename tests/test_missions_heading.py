@@ -151,3 +151,20 @@ def test_smooth_writes_the_heading_columns_after_the_reference_and_only_with_a_h
         assert json.loads((out / "columns.json").read_text())["reference.csv"] == cols
     last = dict(zip(rows[0], rows[-1]))  # noqa: F821 (the plan without a heading was read last)
     assert "yaw" not in last
+
+
+def test_the_timeseries_plot_draws_the_heading_panel_only_with_a_heading():
+    pytest.importorskip("matplotlib")
+    from refshaper.missions.mission_plots import plot_timeseries
+
+    m = Mission((Waypoint((0, 10, 0)), Waypoint((30, 10, 0), heading=3.0), Waypoint((30, 10, 30), heading=-3.0)))
+    r = smooth_mission(m)
+    fig = plot_timeseries(r)
+    ax = fig.axes[-1]
+    assert len(fig.axes) == 5 and ax.get_ylabel() == "heading (deg from N)"
+    asked, drawn = (line.get_ydata() for line in ax.get_lines())
+    np.testing.assert_allclose(drawn, np.degrees(np.unwrap(r.heading.yaw)))
+    assert np.ptp(drawn) < 17.0  # 3 -> -3 rad drawn as the +16.2 degree turn it is, not a 344 degree jump
+    assert abs(asked[-1] - drawn[-1]) < 1e-4
+    plain = smooth_mission(Mission((Waypoint((0, 10, 0)), Waypoint((30, 10, 0)))))
+    assert len(plot_timeseries(plain).axes) == 4

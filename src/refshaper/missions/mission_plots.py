@@ -47,9 +47,11 @@ def plot_path3d(result, *, fig: Any = None) -> Any:
 
 def plot_timeseries(result, *, fig: Any = None) -> Any:
     """Position less the plan, velocity, acceleration and jerk per axis against time, with the vehicle's limits
-    (horizontal dotted, vertical dash-dotted)."""
-    fig = new_figure(fig, figsize=(9, 10))
-    axs = fig.subplots(4, 1, sharex=True)
+    (horizontal dotted, vertical dash-dotted); a fifth panel, the heading and the asked heading (degrees), when the
+    mission gives one."""
+    heading = getattr(result, "heading", None)
+    fig = new_figure(fig, figsize=(9, 10 if heading is None else 12))
+    axs = fig.subplots(4 if heading is None else 5, 1, sharex=True)
     t = result.t
     names = ("L (N)", "H (up)", "Z (E)")
     for j in range(3):
@@ -70,7 +72,13 @@ def plot_timeseries(result, *, fig: Any = None) -> Any:
     axs[1].set_ylabel("velocity (m/s)")
     axs[2].set_ylabel("acceleration (m/s^2)")
     axs[3].set_ylabel("jerk (m/s^3)")
-    axs[3].set_xlabel("t (s)")
+    if heading is not None:
+        turned = np.unwrap(heading.yaw)  # drawn without the wrap's jumps at +-180: the asked one beside it
+        asked = turned + np.remainder(heading.target - heading.yaw + np.pi, 2 * np.pi) - np.pi
+        axs[4].plot(t, np.degrees(asked), "k:", lw=1, label="asked")
+        axs[4].plot(t, np.degrees(turned), lw=1, label="heading (unwrapped)")
+        axs[4].set_ylabel("heading (deg from N)")
+    axs[-1].set_xlabel("t (s)")
     for ax in axs:
         ax.legend(fontsize=7, loc="upper right", ncol=5)
         ax.grid(alpha=0.3)
