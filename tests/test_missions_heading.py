@@ -168,3 +168,47 @@ def test_the_timeseries_plot_draws_the_heading_panel_only_with_a_heading():
     assert abs(asked[-1] - drawn[-1]) < 1e-4
     plain = smooth_mission(Mission((Waypoint((0, 10, 0)), Waypoint((30, 10, 0)))))
     assert len(plot_timeseries(plain).axes) == 4
+
+
+def test_a_streams_heading_is_held_through_nan_and_shaped_the_short_way():
+    from refshaper.missions.inputs import MissionInput
+    from refshaper.missions.pipeline import smooth_input
+
+    t = np.arange(0.0, 12.0, 0.05)
+    pos = np.column_stack([t, np.full_like(t, 5.0), np.zeros_like(t)])
+    yaw = np.where(t < 4.0, 3.0, -3.0)  # across +-pi at 4 s
+    yaw[(t > 6.0) & (t < 7.0)] = np.nan  # a gap: the last heading held
+    r = smooth_input(MissionInput.from_samples(t, pos, yaw=yaw), dt=0.01)
+    h = r.heading
+    assert h is not None and r.columns == REFERENCE_COLUMNS + HEADING_COLUMNS
+    assert np.isfinite(h.target).all() and np.all(h.target[(r.t > 6.0) & (r.t < 7.0)] == -3.0)
+    turned = np.unwrap(h.yaw)
+    assert turned.min() >= 3.0 - 1e-9 and abs(turned[-1] - (2 * math.pi - 3.0)) < 1e-6  # +0.283 rad, not -6 rad
+    lim = DEFAULT_VEHICLE.heading_limits()
+    assert np.abs(h.rate).max() <= lim.v_max * (1 + 1e-9) and np.abs(h.accel).max() <= lim.accel_max * (1 + 1e-9)
+    assert r.limits_check.extra["heading"]["end_gap_rad"] < 1e-6
+    plain = smooth_input(MissionInput.from_samples(t, pos), dt=0.01)
+    assert plain.heading is None and plain.columns == REFERENCE_COLUMNS
+
+
+@pytest.mark.parametrize("yaw,what", [(np.zeros(3), "one value per sample"), (np.full(5, np.inf), "finite angles")])
+def test_a_streams_bad_heading_is_refused_in_one_line(yaw, what):
+    from refshaper.missions.inputs import MissionInput
+
+    with pytest.raises(InputError, match=what) as e:
+        MissionInput.from_samples(np.arange(5.0), np.zeros((5, 3)), source="s.csv", yaw=yaw)
+    assert "\n" not in str(e.value) and str(e.value).startswith("s.csv: ")
+
+
+def test_a_px4_logs_setpoint_yaw_is_the_streams_heading():
+    from conftest import SHARED_DATA
+
+    from refshaper.missions.readers import log_input
+    from refshaper.missions.readers.ulog import read_ulog
+
+    logs = read_ulog(SHARED_DATA / "ulog" / "pyulog_sample_px4_events.ulg")
+    sp = logs.setpoint
+    assert sp is not None and sp.yaw is not None and np.isfinite(sp.yaw).any()
+    stream = log_input(logs).stream
+    assert stream is not None and stream.yaw is not None
+    np.testing.assert_array_equal(stream.yaw, sp.yaw[-len(stream.t):])  # NED yaw is the heading itself

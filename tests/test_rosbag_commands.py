@@ -17,6 +17,7 @@ pytest.importorskip("rosbags")
 from rosbag_samples import FORMATS, TYPES, bag_path, circle, write_bag  # noqa: E402
 
 from refshaper.cli import main  # noqa: E402
+from refshaper.missions.readers.ros_frames import heading_of_yaw  # noqa: E402
 from refshaper.compare.scenarios import BagInput, build  # noqa: E402
 from refshaper.missions.readers.rosbag import read_rosbag  # noqa: E402
 
@@ -97,9 +98,16 @@ def test_round_trip_bag_smooth_bag(tmp_path, capsys):
     want = data[:, [col["x_Z"], col["x_L"], col["x_H"]]]
     np.testing.assert_allclose(ref.enu(), want, rtol=1e-8, atol=1e-8)
     np.testing.assert_allclose(ref.t, data[:, col["t"]], atol=1e-6)
-    # the yaw is the input's, held (the last received) at every reference sample
+    # the yaw is the heading reference's (reference.csv's yaw, from North towards East) in the frame's ENU yaw, and
+    # that reference follows the input's yaw held (the last received) at every reference sample, within its limits
+    assert col["yaw"] == len(col) - 4
+    np.testing.assert_allclose(ref.yaw, heading_of_yaw(data[:, col["yaw"]]), atol=1e-8)
     k = np.searchsorted((st - st[0]) / 1e9, data[:, col["t"]] + 1e-9, side="right") - 1
-    np.testing.assert_allclose(ref.yaw, yaw[k], atol=1e-12)
+    np.testing.assert_allclose(data[:, col["chi_yaw"]], heading_of_yaw(yaw[k]), atol=1e-8)
+    lag = np.remainder(data[:, col["yaw"]] - data[:, col["chi_yaw"]] + np.pi, 2 * np.pi) - np.pi
+    half = len(lag) // 2  # after the start from rest (the circle turns from its first sample): caught up
+    assert np.abs(lag[half:]).max() < 0.2 * np.abs(lag[:half]).max(), (np.abs(lag[:half]).max(), np.abs(lag[half:]).max())
+    assert np.abs(data[:, col["dyaw"]]).max() <= np.radians(60.0) * (1 + 1e-9)
     from rosbags.highlevel import AnyReader
 
     with AnyReader([out / "reference_bag"]) as r:

@@ -37,6 +37,9 @@ class TimedStream:
     truth_velocity : (t, v) or None
         A logged velocity to compare the generated one with (``vehicle_local_position``).
     notes : tuple of str
+    yaw : numpy.ndarray or None
+        The heading per sample (n,), rad from North towards East, NaN where unknown (held by the pipeline), when
+        the input has one (a log's setpoint yaw, a bag's orientation): the reference then has a heading channel.
     info : dict
         What a writer of the result needs from the input (a log's clock ``stamp0_ns``, a bag's ``rosbag``: its first
         stamp, frame and yaw); the result's ``info`` holds it.
@@ -49,11 +52,12 @@ class TimedStream:
     truth_velocity: tuple[np.ndarray, np.ndarray] | None = None
     notes: tuple[str, ...] = field(default_factory=tuple)
     info: dict = field(default_factory=dict)
+    yaw: np.ndarray | None = None
 
     @classmethod
     def checked(cls, t, samples, *, source: str = "<stream>",
                 truth_velocity: tuple[np.ndarray, np.ndarray] | None = None,
-                notes: tuple[str, ...] = (), info: dict | None = None) -> TimedStream:
+                notes: tuple[str, ...] = (), info: dict | None = None, yaw=None) -> TimedStream:
         """The stream of ``(t, samples)``, refused in one line when it is not one (module docstring)."""
         try:
             s = np.array(samples, dtype=np.float64)
@@ -66,7 +70,20 @@ class TimedStream:
         if finite.sum() < 2:
             raise InputError(f"{source}: fewer than two finite samples: nothing to smooth")
         first = int(np.argmax(finite))
-        return cls(source, tt[first:], s[first:], finite[first:], truth_velocity, tuple(notes), dict(info or {}))
+        heading = None
+        if yaw is not None:
+            try:
+                heading = np.array(yaw, dtype=np.float64).reshape(-1)
+            except (TypeError, ValueError):
+                raise InputError(f"{source}: yaw must be numeric") from None
+            if heading.shape != (s.shape[0],):
+                raise InputError(f"{source}: yaw needs one value per sample ({s.shape[0]}), got {heading.size}")
+            if np.isinf(heading).any() or (np.abs(heading[np.isfinite(heading)]) > 1e3).any():
+                raise InputError(f"{source}: yaw must be finite angles in radians (NaN where unknown)")
+            heading = heading[first:]
+            heading = heading if np.isfinite(heading).any() else None
+        return cls(source, tt[first:], s[first:], finite[first:], truth_velocity, tuple(notes), dict(info or {}),
+                   heading)
 
 
 @dataclass(frozen=True)
@@ -97,7 +114,8 @@ class MissionInput:
     @classmethod
     def from_samples(cls, t, samples, *, source: str = "<stream>",
                      truth_velocity: tuple[np.ndarray, np.ndarray] | None = None,
-                     notes: tuple[str, ...] = (), info: dict | None = None) -> MissionInput:
-        """Timed positions (:meth:`TimedStream.checked`)."""
-        stream = TimedStream.checked(t, samples, source=source, truth_velocity=truth_velocity, notes=notes, info=info)
+                     notes: tuple[str, ...] = (), info: dict | None = None, yaw=None) -> MissionInput:
+        """Timed positions, and optionally headings (:meth:`TimedStream.checked`)."""
+        stream = TimedStream.checked(t, samples, source=source, truth_velocity=truth_velocity, notes=notes, info=info,
+                                     yaw=yaw)
         return cls(stream.source, stream=stream)

@@ -24,8 +24,8 @@ from .inputs import MissionInput, TimedStream
 from .limits_check import check_reference
 from .model import Mission
 from .plan import time_parametrise
-from .plan.heading import heading_check, heading_plan, shape_heading
-from .plan.resample import resample, stream_ref_speed
+from .plan.heading import heading_check, heading_plan, shape_heading, shape_heading_samples
+from .plan.resample import held_at, resample, stream_ref_speed
 from .readers import bag_input, log_input, trajectory_input
 from .readers.rosbag import BagStream
 from .readers.trajectory_csv import Trajectory
@@ -167,6 +167,10 @@ def _stream(stream: TimedStream, veh: Vehicle, shaper: str, *, ref_speed: float 
                                                                                                   ref_speed)
     shaped = shape_samples(grid, chi_raw, shaper, veh, limits, dt=dt, method=method, x2=x2)
     extra: dict[str, Any] = {"method": method if shaper == "paper" else None}
+    heading = None
+    if stream.yaw is not None:
+        heading = shape_heading_samples(held_at(stream.t, stream.yaw, grid), veh, dt)
+        extra["heading"] = heading_check(heading, veh)
     if stream.truth_velocity is not None:
         vt, vv = stream.truth_velocity
         ok = np.isfinite(vv).all(axis=1)
@@ -183,7 +187,8 @@ def _stream(stream: TimedStream, veh: Vehicle, shaper: str, *, ref_speed: float 
                             reference_duration=float(tt[-1] - tt[0]), target=shaped.chi[-1], shaper=shaper,
                             bounds=shaped.bounds, gains=shaped.gains, ref_speed_max=x2,
                             held_samples=int(shaped.held.sum()), notes=stream.notes, extra=extra)
-    return _result(stream.source, veh, shaper, limits, shaped, check, info={"t0": float(grid[0]), **stream.info})
+    return _result(stream.source, veh, shaper, limits, shaped, check, info={"t0": float(grid[0]), **stream.info},
+                   heading=heading)
 
 
 def _result(source, veh, shaper, limits, shaped, check, **kw) -> SmoothResult:

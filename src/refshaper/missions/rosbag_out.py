@@ -3,8 +3,9 @@ file, ``ros2 bag play`` the directory.
 
 Topics (``docs/data.md``), every message stamped (header and bag time alike) ``stamp0_ns + t``:
 
-* ``/refshaper/reference/pose`` ``geometry_msgs/msg/PoseStamped``: the reference's position and, where the input has
-  one, its yaw (held, the last input sample's: refshaper does not shape yaw), otherwise the identity orientation;
+* ``/refshaper/reference/pose`` ``geometry_msgs/msg/PoseStamped``: the reference's position and its yaw: the heading
+  reference where the result has one (a mission that gives a heading, a log's setpoint yaw, a bag's orientation;
+  ``SmoothResult.heading``), else a bag input's yaw held, otherwise the identity orientation;
 * ``/refshaper/reference/twist`` ``geometry_msgs/msg/TwistStamped``: its velocity (``linear``; ``angular`` 0);
 * ``/refshaper/reference/accel`` ``geometry_msgs/msg/AccelStamped``: its acceleration;
 * ``/refshaper/reference/path`` and ``/refshaper/plan/path`` ``nav_msgs/msg/Path``: the smoothed and the planned path,
@@ -27,6 +28,7 @@ import numpy as np
 
 from .._optional import import_optional
 from ..errors import InputError
+from .readers.ros_frames import yaw_of_heading
 from .readers.rosbag import enu_to_local, local_to_enu
 
 __all__ = ["write_reference_bag", "write_smooth_bag", "write_record_bag", "held_yaw", "NO_CLOCK_STAMP0_NS", "TOPICS", "LATCHED", "MAX_PATH_POSES", "BAG_DIRECTORY"]
@@ -185,13 +187,17 @@ def write_smooth_bag(result, path: str | os.PathLike) -> Path:
     """Write a :class:`refshaper.missions.result.SmoothResult` as a reference bag (:func:`write_reference_bag`).
 
     From a bag (``smooth_bag``), stamped like the input (its first stamp plus the reference's time), in its frame,
-    with its yaw held; from a PX4 log, on the log's clock (``info["stamp0_ns"]``: its start, microseconds since boot);
+    with its yaw held (the heading reference's yaw when the result has one: a mission's heading, a stream's); from a PX4 log, on the log's clock (``info["stamp0_ns"]``: its start, microseconds since boot);
     from a mission, from :data:`NO_CLOCK_STAMP0_NS`; both in the frame ``map`` (ENU about the home position).
     """
     bag = result.info.get("rosbag")
     t0 = float(result.info.get("t0", 0.0))
     frame = "ENU" if bag is None else bag["frame"]
-    yaw = None if bag is None else held_yaw(bag["t"], bag["yaw"], t0 + result.t)
+    yaw: np.ndarray | None = None
+    if result.heading is not None:  # the heading reference, in the frame's yaw
+        yaw = yaw_of_heading(result.heading.yaw, frame)
+    elif bag is not None:
+        yaw = held_yaw(bag["t"], bag["yaw"], t0 + result.t)
     rep = result.limits_check
     values = {c["name"]: f"{c['worst']:.6g} / {c['limit']:.6g}" for c in rep.checks}
     values.update({"vehicle": str(result.vehicle.name), "shaper": result.shaper, "source": result.source})

@@ -1,5 +1,5 @@
 """The heading a mission asks for, in time (:class:`HeadingPlan`), and its reference within the vehicle's heading
-limits (:func:`shape_heading`).
+limits (:func:`shape_heading`; a stream's logged headings: :func:`shape_heading_samples`).
 
 A waypoint's heading (:attr:`refshaper.missions.model.Waypoint.heading`, from a plan's yaw parameter or
 CONDITION_YAW) is asked for on the leg that arrives at it: the plan's heading steps to it when ``chi`` reaches the
@@ -23,7 +23,8 @@ from ...vehicles.vehicle import Vehicle
 from ..model import Mission
 from .timed_path import TimedPath
 
-__all__ = ["HeadingPlan", "heading_plan", "shape_heading", "ShapedHeading", "heading_check", "HEADING_COLUMNS"]
+__all__ = ["HeadingPlan", "heading_plan", "shape_heading", "shape_heading_samples", "ShapedHeading", "heading_check",
+           "HEADING_COLUMNS"]
 
 #: Columns a mission with a heading adds to ``reference.csv``: the asked heading, the heading reference, its rate,
 #: acceleration and jerk (rad, rad/s, rad/s^2, rad/s^3; North = 0, East = pi/2).
@@ -82,6 +83,22 @@ def shape_heading(plan: HeadingPlan, t: np.ndarray, vehicle: Vehicle, dt: float)
     zeros = np.zeros((len(t), 1))
     res = track(vehicle.heading_limits(), target[:, None], dt, velocity=zeros, acceleration=zeros)
     assert res.x is not None and res.dx is not None and res.ddx is not None and res.dddx is not None
+    return ShapedHeading(target, res.x[:, 0], res.dx[:, 0], res.ddx[:, 0], res.dddx[:, 0])
+
+
+def shape_heading_samples(yaw_raw: np.ndarray, vehicle: Vehicle, dt: float) -> ShapedHeading:
+    """The heading reference of a stream's headings ``yaw_raw`` (rad, one per grid time, NaN where the sample held
+    has none), shaped sample by sample as a real-time loop would (a NaN holds the last valid heading; before the
+    first one, the first one)."""
+    first = int(np.argmax(np.isfinite(yaw_raw)))
+    raw = yaw_raw.copy()
+    raw[:first] = raw[first]
+    res = track(vehicle.heading_limits(), raw[:, None], dt, nan_policy="hold")
+    assert res.x is not None and res.dx is not None and res.ddx is not None and res.dddx is not None
+    target = raw.copy()
+    for k in range(1, len(target)):
+        if not np.isfinite(target[k]):
+            target[k] = target[k - 1]
     return ShapedHeading(target, res.x[:, 0], res.dx[:, 0], res.ddx[:, 0], res.dddx[:, 0])
 
 

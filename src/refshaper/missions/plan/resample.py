@@ -36,6 +36,12 @@ def resample(stream: TimedStream, dt: float) -> tuple[np.ndarray, np.ndarray]:
     return grid, s[idx]
 
 
+def held_at(t: np.ndarray, values: np.ndarray, grid: np.ndarray) -> np.ndarray:
+    """``values`` sampled at the times ``t`` as a real-time loop sees them at the times ``grid``: the last sample
+    received (zero-order hold, as :func:`resample` holds the positions)."""
+    return np.asarray(values)[np.clip(np.searchsorted(t, grid, side="right") - 1, 0, len(t) - 1)]
+
+
 def stream_ref_speed(stream: TimedStream, cap: float) -> float:
     """``X2`` of a stream: its largest per-axis speed between finite samples, at least 1 mm/s, at most ``cap``."""
     ft, fs = stream.t[stream.finite], stream.position[stream.finite]

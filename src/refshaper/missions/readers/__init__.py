@@ -29,6 +29,7 @@ from ..inputs import MissionInput
 from ..model import Mission
 from ._io import read_bytes, read_text
 from .csv_waypoints import parse_csv_waypoints
+from .ros_frames import heading_of_yaw
 from .qgc_plan import read_plan
 from .rosbag import BagStream, is_rosbag, read_rosbag
 from .trajectory_csv import Trajectory, is_timed_header, parse_trajectory_csv
@@ -135,7 +136,8 @@ def log_input(logs: LogStreams, topic: str = "trajectory_setpoint") -> MissionIn
         truth = (logs.local_position.t, logs.local_position.velocity)
     return MissionInput.from_samples(stream.t, stream.position, source=f"{logs.source} [{stream.topic}]",
                                      truth_velocity=truth, notes=tuple(notes),
-                                     info={"stamp0_ns": int(logs.extra.get("start_timestamp", 0)) * 1000})
+                                     info={"stamp0_ns": int(logs.extra.get("start_timestamp", 0)) * 1000},
+                                     yaw=stream.yaw)
 
 
 def bag_input(stream: BagStream) -> MissionInput:
@@ -148,5 +150,6 @@ def bag_input(stream: BagStream) -> MissionInput:
     info = {"rosbag": {"stamp0_ns": stream.stamp0_ns, "frame_id": stream.frame_id, "frame": stream.frame,
                        "t": stream.t, "yaw": stream.yaw, "topic": stream.topic, "type": stream.msgtype,
                        "time_source": stream.time_source}}
+    heading = None if stream.yaw is None else heading_of_yaw(stream.yaw, stream.frame)
     return MissionInput.from_samples(stream.t, stream.position, source=stream.source, truth_velocity=truth,
-                                     notes=stream.notes, info=info)
+                                     notes=stream.notes, info=info, yaw=heading)

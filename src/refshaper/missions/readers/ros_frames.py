@@ -6,7 +6,7 @@ from __future__ import annotations
 
 import numpy as np
 
-__all__ = ["enu_to_local", "local_to_enu", "yaw_of"]
+__all__ = ["enu_to_local", "local_to_enu", "yaw_of", "heading_of_yaw", "yaw_of_heading"]
 
 
 def enu_to_local(a: np.ndarray, frame: str = "ENU") -> np.ndarray:
@@ -38,6 +38,24 @@ def yaw_of(q: np.ndarray) -> np.ndarray:
     """
     x, y, z, w = q.T
     return np.arctan2(2.0 * (w * z + x * y), 1.0 - 2.0 * (y * y + z * z))
+
+
+def heading_of_yaw(yaw, frame: str = "ENU") -> np.ndarray:
+    """The heading (rad from North towards East, in (-pi, pi]) of a frame's yaw: ``pi/2 - yaw`` in ENU (yaw from
+    East towards North), the yaw itself in NED.
+
+    >>> heading_of_yaw([0.0, np.pi / 2]).tolist(), heading_of_yaw([0.5], "NED").tolist()
+    ([1.5707963267948966, 0.0], [0.5])
+    """
+    y = np.asarray(yaw, dtype=np.float64)
+    h = y if frame == "NED" else np.pi / 2 - y
+    w = np.remainder(h + np.pi, 2 * np.pi) - np.pi
+    return np.where(w == -np.pi, np.pi, w)
+
+
+def yaw_of_heading(heading, frame: str = "ENU") -> np.ndarray:
+    """A frame's yaw of a heading: the inverse of :func:`heading_of_yaw` (wrapped to (-pi, pi])."""
+    return heading_of_yaw(heading, frame)  # pi/2 - (pi/2 - y) = y: the map is its own inverse
 
 
 def _rotate(q: np.ndarray, v: np.ndarray) -> np.ndarray:

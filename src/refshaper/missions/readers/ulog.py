@@ -41,6 +41,7 @@ class TopicStream:
     position: np.ndarray
     velocity: np.ndarray
     dropped: int = 0
+    yaw: np.ndarray | None = None  # heading (rad from North towards East): trajectory_setpoint yaw, the position's heading
 
     def __len__(self) -> int:
         return int(self.t.size)
@@ -104,7 +105,10 @@ def _topic(ulog, name: str, source: str, notes: list[str]) -> TopicStream | None
     dropped = int((~keep).sum())
     if dropped:
         notes.append(f"{name}: {dropped} sample(s) with an unset (zero) timestamp dropped")
+    yk = "yaw" if name == "trajectory_setpoint" else "heading"
+    yaw = np.asarray(d[yk], dtype=np.float64) if yk in d else None
     ts, pos, vel = ts[keep], pos[keep], vel[keep]
+    yaw = None if yaw is None or not np.isfinite(yaw[keep]).any() else yaw[keep]
     if ts.size < 2:
         raise InputError(f"{source}: topic {name} has fewer than two timed samples")
     back = np.flatnonzero(np.diff(ts) <= 0)
@@ -112,7 +116,7 @@ def _topic(ulog, name: str, source: str, notes: list[str]) -> TopicStream | None
         k = int(back[0]) + 1
         raise InputError(f"{source}: topic {name}: timestamps not increasing at sample {k} ({ts[k - 1]} then {ts[k]} us)")
     t0 = ulog.start_timestamp
-    return TopicStream(name, (ts - t0) / 1e6, pos, vel, dropped)
+    return TopicStream(name, (ts - t0) / 1e6, pos, vel, dropped, yaw)
 
 
 class _ReadBudgetExceeded(RuntimeError):
