@@ -2,6 +2,7 @@
 
 import _thread
 import math
+import multiprocessing
 import threading
 import time
 
@@ -40,12 +41,22 @@ def _manager_threads() -> list[threading.Thread]:
 
 
 def test_ctrl_c_while_waiting_stops_the_pool_and_leaves_no_thread_to_join():
-    """A Ctrl-C (here ``interrupt_main``) at any moment of the wait leaves no lock held: the pool's manager thread
-    ends, so the interpreter's exit (which joins it) cannot hang. Waiting with ``concurrent.futures.wait`` on 4000
-    futures, a Ctrl-C landed inside its lock loop and left the manager thread blocked (this test failed on that
-    code; the command hung after printing "interrupted")."""
-    for delay in (0.05, 0.11, 0.23, 0.37, 0.5):
-        timer = threading.Timer(delay, _thread.interrupt_main)
+    """A Ctrl-C (here ``interrupt_main``) at any moment of a pooled run raises KeyboardInterrupt and leaves no lock of
+    the executor held: the pool's manager thread ends, so the interpreter's exit (which joins it) cannot hang. On the
+    code that let the KeyboardInterrupt fly inside ``concurrent.futures.wait`` (its per-future lock loop) or inside a
+    ``Condition.__enter__`` of ``submit``, the manager thread stayed blocked on a lock (this test failed there in
+    most runs; the command hung after printing "interrupted")."""
+
+    def interrupt_after(delay: float) -> None:
+        # from when both workers are forked, so that the interrupt meets the submits and the wait, not the fork
+        deadline = time.monotonic() + 60
+        while len(multiprocessing.active_children()) < 2 and time.monotonic() < deadline:
+            time.sleep(0.001)
+        time.sleep(delay)
+        _thread.interrupt_main()
+
+    for delay in (0.0, 0.05, 0.11, 0.23, 0.37):
+        timer = threading.Thread(target=interrupt_after, args=(delay,))
         timer.start()
         with pytest.raises(KeyboardInterrupt):
             run_tasks(a_short_task, range(4000), workers=2)

@@ -35,6 +35,7 @@ import math
 import os
 import queue
 import signal
+import threading
 from concurrent.futures import Future, ProcessPoolExecutor
 from dataclasses import dataclass, field
 from functools import partial
@@ -56,9 +57,8 @@ CONNECT_TIMEOUT = "10s"
 #: Every statistic :func:`seed_statistics` knows, in table order.
 SEED_STATISTICS = ("mean", "std", "min", "max", "q05", "q50", "q95")
 _QUANTILES = {"q05": 0.05, "q50": 0.5, "q95": 0.95}
-#: Held off while the pool forks its workers: Python runs a signal's handler in the fork hooks (logging's lock
-#: release), where an exception is printed and dropped, so a Ctrl-C there was lost and the sweep went on.
-_FORK_HELD = {getattr(signal, n) for n in ("SIGINT", "SIGTERM", "SIGHUP") if hasattr(signal, n)}
+#: The signals recorded while a local pool runs, and acted on once it is stopped (:func:`_signals_recorded`).
+_RECORDED = {getattr(signal, n) for n in ("SIGINT", "SIGTERM", "SIGHUP") if hasattr(signal, n)}
 
 
 # ----------------------------------------------------------------------------------------------------
@@ -107,43 +107,80 @@ def _local(call: Callable[[Any], Any], tasks: list, workers: int, bar, units: li
             if bar is not None and units is None:
                 bar.update()
         return out
+    with _signals_recorded() as caught:
+        results = _pooled(call, tasks, workers, bar, units, caught)
+    if caught:  # now, outside the pool's code: the signal's own handler (KeyboardInterrupt, the CLI's termination)
+        handler = signal.getsignal(caught[0])
+        if callable(handler):
+            handler(caught[0], None)
+        signal.raise_signal(caught[0])  # the default action (it ends the process)
+        raise KeyboardInterrupt  # a handler that returned: the tasks did not all run
+    assert results is not None
+    return results
+
+
+def _pooled(call: Callable[[Any], Any], tasks: list, workers: int, bar, units: list[int] | None,
+            caught: list[int]) -> list | None:
+    """The tasks on a fork pool; None when a signal was recorded in ``caught`` (the workers are stopped then).
+
+    Finished tasks are announced on a queue by a done-callback (run in the pool's manager thread); this thread waits
+    on that queue only, and a signal only records itself (:func:`_signals_recorded`): an exception raised at any
+    bytecode of the executor's code in this thread (``concurrent.futures.wait``'s lock loop, a ``Condition.__enter__``
+    of ``submit``) could leave one of its locks held for ever, the manager thread then blocks on it and the
+    interpreter's exit, which joins that thread, hangs: the command hung after printing "interrupted".
+    """
     results: dict[int, Any] = {}
     ctx = get_context("fork")
     counter = progress.shared_counter(ctx) if bar is not None and units is not None else None
     pool = ProcessPoolExecutor(max_workers=workers, mp_context=ctx, initializer=_worker_init, initargs=(counter,))
-    # Finished tasks are announced on a queue by a done-callback (run in the pool's manager thread), and this
-    # thread only waits on that queue. Not ``concurrent.futures.wait``: it takes every pending future's lock one by
-    # one, and a Ctrl-C landing inside that loop leaves some held for ever; the manager thread then blocks on one
-    # and the interpreter's exit joins it: the command hung after printing "interrupted" (3 Ctrl-C in 30).
     finished: queue.SimpleQueue[int] = queue.SimpleQueue()
     try:
         futs = []
         for i, t in enumerate(tasks):
-            if i == 0:  # the first submit forks the workers: a signal met inside the fork hooks would be lost
-                held = signal.pthread_sigmask(signal.SIG_BLOCK, _FORK_HELD)
-                try:
-                    f = pool.submit(call, t)
-                finally:
-                    signal.pthread_sigmask(signal.SIG_SETMASK, held)
-            else:
-                f = pool.submit(call, t)
+            if caught:
+                break
+            f = pool.submit(call, t)
             f.add_done_callback(partial(_announce, finished, i))
             futs.append(f)
         left = len(futs)
-        while left:
+        while left and not caught:
             with contextlib.suppress(queue.Empty):
-                i = finished.get(timeout=0.5)
+                i = finished.get(timeout=0.05)
                 results[i] = futs[i].result()
                 left -= 1
                 if bar is not None and counter is None:
                     bar.update()
             if counter is not None:
                 bar.update(counter.value - bar.n)
-    except BaseException:  # an interruption or a bug: stop the workers now, do not wait for their tasks
+    except BaseException:  # a bug: stop the workers now, do not wait for their tasks
         _stop(pool)
         raise
+    if caught:
+        _stop(pool)
+        return None
     pool.shutdown(wait=True)
     return [results[i] for i in range(len(tasks))]
+
+
+@contextlib.contextmanager
+def _signals_recorded():
+    """While the pool runs, SIGINT, SIGTERM and SIGHUP (those with a handler or the default action; an ignored one
+    stays ignored) are recorded in the list yielded instead of acting; the handlers are restored on exit. Only in
+    the main thread (elsewhere Python delivers no signal): there the list stays empty."""
+    caught: list[int] = []
+    if threading.current_thread() is not threading.main_thread():
+        yield caught
+        return
+    previous = {}
+    for s in _RECORDED:
+        handler = signal.getsignal(s)
+        if handler is not signal.SIG_IGN and handler is not None:
+            previous[s] = signal.signal(s, lambda signum, frame: caught.append(signum))
+    try:
+        yield caught
+    finally:
+        for s, handler in previous.items():
+            signal.signal(s, handler)
 
 
 def _announce(finished: queue.SimpleQueue, i: int, _future: Future) -> None:
@@ -153,11 +190,11 @@ def _announce(finished: queue.SimpleQueue, i: int, _future: Future) -> None:
 
 def _worker_init(counter=None) -> None:
     """In each worker: Ctrl-C (SIGINT to the whole process group) is for the parent, which stops the workers;
-    SIGTERM ends a worker at once (the parent's handler, inherited through fork, would raise in it). With a
-    ``counter``, the worker's progress goes there."""
+    SIGTERM and SIGHUP end a worker at once (the parent's recording handlers, inherited through fork, would not).
+    With a ``counter``, the worker's progress goes there."""
     signal.signal(signal.SIGINT, signal.SIG_IGN)
-    signal.signal(signal.SIGTERM, signal.SIG_DFL)
-    signal.pthread_sigmask(signal.SIG_UNBLOCK, _FORK_HELD)  # held by the parent while it forked
+    for s in _RECORDED - {signal.SIGINT}:
+        signal.signal(s, signal.SIG_DFL)
     progress._install(counter)
 
 
