@@ -135,14 +135,16 @@ int rs_tracker_init_opt(rs_tracker *tr, int n_axes, const double *v_max, const d
     if (rc != RS_OK) {
         return rc;
     }
-    /* the initial state (TrackingGenerator.initial_state): refused outside the invariant set */
+    /* the initial state (TrackingGenerator.initial_state, safety_filter.admissible): refused outside the invariant
+     * set less the rounding margin the filter keeps its own states by (start_margin; 0 at rest) */
     for (j = 0; j < n_axes; ++j) {
-        double v = o.v0 ? o.v0[j] : 0.0, a = o.a0 ? o.a0[j] : 0.0, vs;
+        double v = o.v0 ? o.v0[j] : 0.0, a = o.a0 ? o.a0[j] : 0.0, vs, m;
         if (!(v_lo[j] <= v && v <= v_hi[j] && fabs(a) <= acc[j])) {
             return RS_ESTATE;
         }
+        m = a == 0.0 ? 0.0 : 4.0 * RS_TRK_EPS * (fabs(v_hi[j]) + fabs(v_lo[j])) * (fabs(a) / (jerk[j] * h) + 2.0);
         vs = rs_trk_v_stop(v, a, jerk[j], h);
-        if (!(v_lo[j] <= vs && vs <= v_hi[j])) {
+        if (!(v_lo[j] + m <= vs && vs <= v_hi[j] - m)) {
             return RS_ESTATE;
         }
     }

@@ -19,6 +19,7 @@ from refshaper.methods.tracker import _tracker_kernel as K
 from refshaper.methods.tracker import _tracker_layout as L
 from refshaper.limits import LIMIT_RTOL
 from refshaper.methods.tracker import admissible, design
+from refshaper.methods.tracker.safety_filter import start_margin
 
 import naive_tracker as naive
 import step_check
@@ -151,6 +152,8 @@ def admissible_start(lim, h, start, rng, n_axes=3):
         if lo > hi:
             continue
         v = hi if start == "boundary" and a > 0 else lo if start == "boundary" else rng.uniform(lo, hi)
+        m = start_margin(a, v_lo[j], v_hi[j], jerk[j], h)  # the admission's rounding margin: inward by it
+        v = min(max(v, lo + m), hi - m) if lo + m <= hi - m else v
         while not admissible(v, a, v_lo[j], v_hi[j], acc[j], jerk[j], h):  # rounding: move inward by ulps
             v = np.nextafter(v, lo if a > 0 else hi)
         v0[j], a0[j] = v, a

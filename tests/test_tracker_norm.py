@@ -17,7 +17,7 @@ from refshaper import Limits, Tracker, TrackingGenerator, track
 from refshaper.errors import BoundsError, InputError
 from refshaper.methods.tracker import _norm_filter_kernel as NF
 from refshaper.methods.tracker import _tracker_layout as L
-from refshaper.methods.tracker.norm_filter import admissible_norm
+from refshaper.methods.tracker.norm_filter import admissible_norm, start_margin_norm
 from refshaper.methods.tracker.safety_filter import admissible
 from test_tracker import adversarial
 
@@ -124,6 +124,7 @@ def start_in_S2(lim, h, start, rng):
         d = na * na / (2 * J) + min(na * h / 2, J * h * h / 8)
         r = V if start == "boundary" else rng.uniform(0, V)
         v = r * np.array([math.cos(q := rng.uniform(0, 2 * math.pi)), math.sin(q)]) - (a / na) * d
+        v *= 1 - start_margin_norm(na, V, J, h) / V  # the admission's rounding margin: inward by it
         for _ in range(64):
             if admissible_norm(v, a, V, A, J, h):
                 break

@@ -117,3 +117,25 @@ def v_stop_norm(v0: float, v1: float, a0: float, a1: float, jmax: float, hmax: f
     na = math.sqrt(a0 * a0 + a1 * a1)
     d = stop_term(na, jmax, hmax) / na if na > 0.0 else 0.0
     return math.sqrt((v0 + d * a0) ** 2 + (v1 + d * a1) ** 2)
+
+
+@njit(cache=True, _nrt=False)
+def admitted_norm(v, a, vmax: float, amax: float, jmax: float, hmax: float) -> bool:
+    """Whether the horizontal state ``(v, a)`` (1-D arrays) is admitted as an initial state: ``|v| <= V``, ``|a| <=
+    A`` and ``|b(v, a)| <= V - m``, ``m = NORM_MARGIN eps V (|a| / (J h) + 2)`` the rounding margin the filter keeps
+    its own states by (:func:`step_ok`), 0 at rest (``docs/tracker.md``, 2.1)."""
+    sv = sa = 0.0
+    for i in range(v.shape[0]):
+        sv += v[i] * v[i]
+        sa += a[i] * a[i]
+    na = math.sqrt(sa)
+    if not (math.sqrt(sv) <= vmax and na <= amax):
+        return False
+    if na == 0.0:
+        return True
+    d = stop_term(na, jmax, hmax) / na
+    sb = 0.0
+    for i in range(v.shape[0]):
+        b = v[i] + d * a[i]
+        sb += b * b
+    return math.sqrt(sb) <= vmax - NORM_MARGIN * EPS * vmax * (na / (jmax * hmax) + 2.0)

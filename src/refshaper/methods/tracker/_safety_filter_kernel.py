@@ -26,6 +26,28 @@ def v_stop(v: float, a: float, jmax: float, hmax: float) -> float:
 
 
 @njit(cache=True, inline="always", _nrt=False)
+def start_margin(a: float, vlo: float, vhi: float, jmax: float, hmax: float) -> float:
+    """How far inside the velocity limits braking from a *given* state must end for it to be admitted as a start
+    (:func:`admitted`): the margin the filter keeps its own states by (:func:`step_ok`'s, ``4 eps (|v_hi| + |v_lo|)
+    (|a| / (J h) + 2)``, the rounding along the ``|a| / (J h)`` braking steps), at the largest step; 0 at rest, where
+    braking does not move the state (``docs/tracker.md``, section 2, "Rounding")."""
+    if a == 0.0:
+        return 0.0
+    return 4.0 * EPS * (abs(vhi) + abs(vlo)) * (abs(a) / (jmax * hmax) + 2.0)
+
+
+@njit(cache=True, _nrt=False)
+def admitted(v: float, a: float, vlo: float, vhi: float, amax: float, jmax: float, hmax: float) -> bool:
+    """Whether ``(v, a)`` is admitted as an initial state: within the limits, and braking from it ends at least
+    :func:`start_margin` inside them (``S`` less the rounding margin; a state at rest may be on a limit)."""
+    if not (vlo <= v <= vhi and abs(a) <= amax):
+        return False
+    m = start_margin(a, vlo, vhi, jmax, hmax)
+    vs = v_stop(v, a, jmax, hmax)
+    return vlo + m <= vs <= vhi - m
+
+
+@njit(cache=True, inline="always", _nrt=False)
 def brake(a: float, jmax: float, h: float) -> float:
     """The braking jerk ``-sign(a) min(J, |a| / h)``: drives ``a`` to 0 as fast as the limit allows, never past it."""
     if a > 0.0:

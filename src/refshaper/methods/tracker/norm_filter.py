@@ -16,9 +16,10 @@ from __future__ import annotations
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from ._norm_filter_kernel import NORM_MARGIN, stop_term
+from ._norm_filter_kernel import NORM_MARGIN, admitted_norm, stop_term
+from ._safety_filter_kernel import EPS
 
-__all__ = ["admissible_norm", "stop_velocity_norm", "NORM_MARGIN"]
+__all__ = ["admissible_norm", "stop_velocity_norm", "start_margin_norm", "NORM_MARGIN"]
 
 
 def stop_velocity_norm(v: ArrayLike, a: ArrayLike, j_max: float, step: float) -> NDArray[np.float64]:
@@ -31,11 +32,16 @@ def stop_velocity_norm(v: ArrayLike, a: ArrayLike, j_max: float, step: float) ->
     return v + d * a
 
 
+def start_margin_norm(a_norm: float, v_max: float, j_max: float, step: float) -> float:
+    """How far below ``V`` the braking speed ``|b|`` of a given initial state must be (:func:`admissible_norm`):
+    ``NORM_MARGIN eps V (|a| / (J h) + 2)``, 0 at rest."""
+    return NORM_MARGIN * EPS * v_max * (a_norm / (j_max * step) + 2.0) if a_norm > 0.0 else 0.0
+
+
 def admissible_norm(v: ArrayLike, a: ArrayLike, v_max: float, a_max: float, j_max: float, step: float) -> bool:
-    """Whether the horizontal state ``(v, a)`` is in ``S_2``: ``|v| <= V``, ``|a| <= A`` and braking from it keeps
-    the speed within ``V`` (``|b(v, a)| <= V``)."""
-    v = np.asarray(v, dtype=np.float64)
-    a = np.asarray(a, dtype=np.float64)
-    if not (np.linalg.norm(v) <= v_max and np.linalg.norm(a) <= a_max):
-        return False
-    return bool(np.linalg.norm(stop_velocity_norm(v, a, j_max, step)) <= v_max)
+    """Whether the horizontal state ``(v, a)`` is admitted as an initial state: ``|v| <= V``, ``|a| <= A`` and
+    braking from it keeps the speed within ``V`` less the rounding margin ``NORM_MARGIN eps V (|a| / (J h) + 2)``
+    (``|b(v, a)| <= V - m``; at rest ``m = 0``), the margin the kernel keeps its own states by."""
+    v = np.ascontiguousarray(v, dtype=np.float64).reshape(-1)
+    a = np.ascontiguousarray(a, dtype=np.float64).reshape(-1)
+    return bool(admitted_norm(v, a, float(v_max), float(a_max), float(j_max), float(step)))

@@ -50,9 +50,9 @@ from ._tracker_layout import (ASD, FF, JERK, N_STATE, NFILT, NREJ, NRESET, VHI, 
                               A, AMAX, JMAX, P, V)
 from .angles import unwrap_near, wrap_angle
 from .design import design
-from .norm_filter import admissible_norm, stop_velocity_norm
+from .norm_filter import admissible_norm, start_margin_norm, stop_velocity_norm
 from .predictor import NoiseStd, Predictor
-from .safety_filter import admissible, stop_velocity
+from .safety_filter import admissible, start_margin, stop_velocity
 from .limits_change import LimitsChange, check_schedule, run_scheduled
 from .timed import TimedFaces
 
@@ -131,19 +131,24 @@ class TrackingGenerator(KernelEstimator):
             k = group[0]
             if not admissible_norm(v0[group], a0[group], v_hi[k], acc[k], jerk[k], h):
                 b = np.linalg.norm(stop_velocity_norm(v0[group], a0[group], jerk[k], h))
+                na = float(np.linalg.norm(a0[group]))
+                m = start_margin_norm(na, v_hi[k], jerk[k], h)
                 raise BoundsError(
                     f"initial horizontal state (|v0| = {np.linalg.norm(v0[group]):g} m/s, |a0| = "
-                    f"{np.linalg.norm(a0[group]):g} m/s^2) cannot be kept within the norm limits: braking at jerk_max "
-                    f"from it ends at a speed of {b:.4g} m/s, above v_max = {v_hi[k]:g}, or |a0| is above accel_max; "
-                    "start with a smaller |a0| or a slower v0")
+                    f"{na:g} m/s^2) cannot be kept within the norm limits: braking at jerk_max "
+                    f"from it ends at a speed of {b:.17g} m/s, not at least {m:.2g} m/s (rounding) below v_max = "
+                    f"{v_hi[k]:g}, or |a0| is above accel_max; start with a smaller |a0| or a slower v0")
         for j in range(n):
             if j in group:
                 continue
             if not admissible(v0[j], a0[j], v_lo[j], v_hi[j], acc[j], jerk[j], self.design.step):
+                h = self.design.step
                 raise BoundsError(
                     f"initial state of axis {j} (v0 = {v0[j]:g} m/s, a0 = {a0[j]:g} m/s^2) cannot be kept within the "
-                    f"limits: braking at jerk_max from it ends at {stop_velocity(v0[j], a0[j], jerk[j], self.design.step):.4g} "
-                    f"m/s, outside [{v_lo[j]:g}, {v_hi[j]:g}]; start with a smaller |a0| or a v0 further from the limit")
+                    f"limits: braking at jerk_max from it ends at {stop_velocity(v0[j], a0[j], jerk[j], h):.17g} m/s, "
+                    f"not at least {start_margin(a0[j], v_lo[j], v_hi[j], jerk[j], h):.2g} m/s (rounding) inside "
+                    f"[{v_lo[j]:g}, {v_hi[j]:g}], or |a0| is above accel_max; start with a smaller |a0| or a v0 further "
+                    "from the limit")
         state[V] = v0
         state[A] = a0
         state[VLO], state[VHI], state[AMAX], state[JMAX] = v_lo, v_hi, acc, jerk
