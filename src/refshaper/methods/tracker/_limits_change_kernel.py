@@ -15,8 +15,9 @@ import math
 
 from numba import njit
 
-from ._safety_filter_kernel import brake, v_stop
-from ._tracker_layout import REC
+from ._norm_filter_kernel import in_group
+from ._safety_filter_kernel import admitted, brake, v_stop
+from ._tracker_layout import AMAX, C_DT, HMAX, HNORM, JMAX, REC, VHI, VLO, WRAP, A, V
 
 #: Ramps tried per step: ``k0 .. k0 + WINDOW - 1`` steps from the smallest a ramp at the jerk limit allows.
 WINDOW = 6
@@ -92,3 +93,18 @@ def recovery_jerk(st, j: int, v: float, a: float, vlo: float, vhi: float, amax: 
     if v < vlo or (a < 0.0 and v_stop(v, a, jmax, hmax) < vlo):
         return -landing_jerk(-v, -a, -vlo, amax, jmax, h)
     return brake(a, jmax, h)  # only |a| > A: back within it at the jerk limit (v moves on monotonically)
+
+
+@njit(cache=True, _nrt=False)
+def enter_limits(st, p, lims, step: float) -> None:
+    """Write new limits into a running tracker (``set_limits``, :func:`.limits_change.apply_limits`; the stress test
+    calls it too): ``lims`` (4, n_axes) the rows ``v_lo, v_hi, a_max, j_max``, ``step`` the new largest step, the
+    cache invalidated, and ``REC = 1`` on every axis outside the new limits' admitted set (:func:`admitted`: ``S``
+    less the rounding margin) but those of the horizontal group (the caller has checked it is in the new ``S_2``)."""
+    hn, wm = p[HNORM], int(p[WRAP])
+    p[HMAX] = step
+    for j in range(st.shape[1]):
+        st[VLO, j], st[VHI, j], st[AMAX, j], st[JMAX, j] = lims[0, j], lims[1, j], lims[2, j], lims[3, j]
+        st[C_DT, j] = math.nan  # the cache (steps per interval, the bandwidth's bound, the margins) is refilled
+        ok = in_group(j, hn, wm) or admitted(st[V, j], st[A, j], lims[0, j], lims[1, j], lims[2, j], lims[3, j], step)
+        st[REC, j] = 0.0 if ok else 1.0

@@ -20,10 +20,10 @@ from numpy.typing import NDArray
 from ..._kernels import contract
 from ...errors import InputError
 from ...limits import Limits
-from ._tracker_layout import AMAX, C_DT, HMAX, JMAX, REC, VHI, VLO, A, V
+from ._tracker_layout import HMAX, REC, A, V
 from .design import design
+from ._limits_change_kernel import enter_limits
 from .norm_filter import admissible_norm
-from .safety_filter import admissible
 
 __all__ = ["LimitsChange", "apply_limits", "check_schedule", "run_scheduled"]
 
@@ -70,12 +70,7 @@ def apply_limits(state: NDArray[np.float64], p: NDArray[np.float64], limits: Lim
                          f"{float(np.linalg.norm(state[V, group])):.4g} m/s, |a| {float(np.linalg.norm(state[A, group])):.4g}"
                          f" m/s^2) is outside the new limits' set; the landing into new limits is per axis only: "
                          f"slow down first (or change the limits where the vehicle is within them)")
-    state[VLO], state[VHI], state[AMAX], state[JMAX] = v_lo, v_hi, acc, jerk
-    p[HMAX] = step
-    state[C_DT] = math.nan  # the cache (steps per interval, the bandwidth's bound, the margins) is refilled
-    for j in range(n):
-        ok = admissible(float(state[V, j]), float(state[A, j]), v_lo[j], v_hi[j], acc[j], jerk[j], step)
-        state[REC, j] = 0.0 if ok or j in group else 1.0  # the group is in the new S_2 (above)
+    enter_limits(state, p, np.array([v_lo, v_hi, acc, jerk], dtype=np.float64), float(step))
 
 
 def check_schedule(schedule, t0: float) -> list[tuple[float, Limits]]:
