@@ -79,12 +79,14 @@ def run_chunk(c: int, n: int, samples: int) -> dict:
             "table": {f"{m}|{k}|{q}": vw for m, per in res.table.items() for k, qs in per.items()
                       for q, vw in qs.items()},
             "modes": {f"{m}|{r}|{q}": vw for m, per in res.by_mode.items() for r, qs in per.items()
-                      for q, vw in qs.items()}}
+                      for q, vw in qs.items()},
+            "counts": {f"{m}|{r}": c for m, per in res.counts.items() for r, c in per.items()}}
 
 
 def merge(chunks: list[dict]) -> dict:
     """The figures of several chunks together: violations added, worst ratios maxed, sub-steps and seconds added."""
-    out: dict = {"commits": sorted({ch.get("commit", "?") for ch in chunks}), "runs": 0, "wall": 0.0, "seconds": {}, "table": {}, "modes": {}, "steps": {}, "notes": [],
+    out: dict = {"commits": sorted({ch.get("commit", "?") for ch in chunks}), "runs": 0, "wall": 0.0, "seconds": {},
+                 "table": {}, "modes": {}, "counts": {}, "steps": {}, "notes": [],
                  "load": [float("inf"), 0.0], "first": None, "last": None, "n": len(chunks)}
     for ch in sorted(chunks, key=lambda c: c["finished"]):
         out["runs"] += ch["runs"]
@@ -99,11 +101,12 @@ def merge(chunks: list[dict]) -> dict:
             for k, (v, w) in ch[key].items():
                 old_v, old_w = out[key].get(k, (0, 0.0))
                 out[key][k] = (old_v + v, max(old_w, w))
+        for k, c in ch.get("counts", {}).items():
+            out["counts"][k] = out["counts"].get(k, 0) + c
         for m, fig in ch["steps"].items():
-            acc = out["steps"].setdefault(m, {"substeps": 0.0, "h_ratio": 0.0, "inside_worse": 0.0, "runs": 0.0})
-            for k in ("substeps", "inside_worse", "runs"):
-                acc[k] += fig[k]
-            acc["h_ratio"] = max(acc["h_ratio"], fig["h_ratio"])
+            acc = out["steps"].setdefault(m, {})
+            for k, x in fig.items():  # counts added, the largest step ratio maxed
+                acc[k] = max(acc.get(k, 0.0), x) if k == "h_ratio" else acc.get(k, 0.0) + x
     return out
 
 
@@ -115,9 +118,11 @@ def block(agg: dict, samples: int, command: str, compile_s: float | None, source
            compile_s is not None else f"in {agg['n']} chunks finished between {agg['first']} and {agg['last']} UTC, "
            f"{agg['wall']:.0f} s wall in all")
     lines = [f"Measured by `{command}` (refshaper {__version__}, {sources}, {os.cpu_count()} cores): "
-             f"{runs:,} runs per generator of {samples} samples (one axis, three in the per_axis and euclid modes) {how}, of "
+             f"{runs:,} runs per generator of {samples} samples (one axis; three in the per_axis and euclid modes, four in "
+             f"the angles mode) {how}, of "
              f"which the kernels {kernels}. Every integration sub-step is checked (the velocity's extremum inside it "
-             f"too); a run violates a bound when its worst ratio exceeds 1 + {LIMIT_RTOL:g}. Load average (1 min) "
+             f"too); a run violates a bound when its worst ratio exceeds 1 + {LIMIT_RTOL:g}; ratios to 17 digits. Load "
+             f"average (1 min) "
              f"{agg['load'][0]:.2f} to {agg['load'][1]:.2f}.", ""]
     table, modes = agg["table"], agg["modes"]
     for method in agg["seconds"]:
@@ -125,25 +130,34 @@ def block(agg: dict, samples: int, command: str, compile_s: float | None, source
         lines += [f"| {method}: input | " + " | ".join(f"{q}: violations / worst ratio" for q in quantities) + " |",
                   "|---|" + "---:|" * len(quantities)]
         for kind in INPUT_KINDS:
-            cells = [f"{table[f'{method}|{kind}|{q}'][0]} / {table[f'{method}|{kind}|{q}'][1]:.15f}"
+            cells = [f"{table[f'{method}|{kind}|{q}'][0]} / {table[f'{method}|{kind}|{q}'][1]:.17g}"
                      for q in quantities]
             lines.append(f"| {kind} | " + " | ".join(cells) + " |")
         rows = [k.split("|")[1] for k in modes if k.startswith(f"{method}|") and k.endswith(f"|{quantities[0]}")]
+        counts = agg.get("counts", {})
         if rows:
-            lines += ["", f"| {method}: limit mode / initial state | "
+            lines += ["", f"| {method}: limit mode / initial state / predictor / face / limits | runs | "
                       + " | ".join(f"{q}: violations / worst ratio" for q in quantities) + " |",
-                      "|---|" + "---:|" * len(quantities)]
+                      "|---|---:|" + "---:|" * len(quantities)]
             for r in rows:
-                cells = [f"{modes[f'{method}|{r}|{q}'][0]} / {modes[f'{method}|{r}|{q}'][1]:.15f}"
+                cells = [f"{modes[f'{method}|{r}|{q}'][0]} / {modes[f'{method}|{r}|{q}'][1]:.17g}"
                          for q in quantities]
-                lines.append(f"| {r} | " + " | ".join(cells) + " |")
+                n_r = counts.get(f"{method}|{r}")
+                lines.append(f"| {r} | {'' if n_r is None else f'{n_r:,}'} | " + " | ".join(cells) + " |")
         total_v = sum(table[f"{method}|{k}|{q}"][0] for k in INPUT_KINDS for q in quantities)
         fig = agg["steps"][method]
         lines += ["", f"{method}: **{total_v} violations** in {runs:,} runs, {fig['substeps']:,.0f} integration "
                   f"sub-steps checked ({fig['substeps'] / max(fig['runs'], 1.0):,.0f} a run); largest sub-step "
                   f"{fig['h_ratio']:.15f} of its largest step; in {fig['inside_worse']:,.0f} runs "
                   f"({100.0 * fig['inside_worse'] / max(fig['runs'], 1.0):.1f} %) the worst velocity lies between "
-                  "samples, where a check of the samples alone does not see it.", ""]
+                  "samples, where a check of the samples alone does not see it."]
+        if "changes" in fig:
+            lines.append(f"Limits changed {fig['changes']:,.0f} times (`set_limits`; {fig['refused']:,.0f} more refused: "
+                         f"the horizontal state outside the new `S_2`), {fig['landed']:,.0f} axes sent landing into the "
+                         f"new limits, {fig['still_landing']:,.0f} still landing at the run's end (their landing steps "
+                         f"not observed); the timed face: {fig['advances']:,.0f} advances between samples and "
+                         f"{fig['held']:,.0f} held samples.")
+        lines.append("")
     return lines + [f"- {n}" for n in agg["notes"]]
 
 

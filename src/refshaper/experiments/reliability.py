@@ -10,12 +10,17 @@ sub-step observer, :mod:`refshaper._kernels.step_observer`: every integration st
 extremum inside it), and keeps per run the worst ratio of each guaranteed quantity to its limit. A run violates a
 bound when the ratio exceeds ``1 + LIMIT_RTOL`` (rounding). The tracker's runs cover its limit modes (one symmetric
 axis; a vertical axis with its own climb and descent speeds; three axes with limits of their own; a horizontal pair
-under one Euclidean norm and a vertical axis, where the velocity, acceleration and jerk ratios are the norms') and
-initial states at rest, anywhere in its invariant set (``S``, or ``S_2`` for the pair) and on the set's boundary.
+under one Euclidean norm and a vertical axis, where the velocity, acceleration and jerk ratios are the norms'; four
+axes with angle axes, ``wrap_axes``), initial states at rest, anywhere in its admitted set (``S``, or ``S_2`` for the
+pair, less the admission's rounding margin) and on that set's boundary, the fading and the bank predictors (the
+band rule, the declared lag), the timed face (late samples, held samples, ``advance``) and limits changed in flight
+(``set_limits``: the kernel's ``enter_limits``, the steps checked against the new limits from the entry into their
+set on). The runs are tabulated per input kind and regrouped per limit mode, initial class, predictor, face and
+schedule (``StressResult.by_mode``, with the runs of each row in ``StressResult.counts``).
 
 The limits of the paper's generator come from a pool of random bounds synthesised once (``synthesize`` costs about
 10 ms; each pool entry meets many inputs); the tracker's are drawn per run (its design is closed-form).
-``benchmarks/stress_limits.py`` runs 10^6 runs and writes ``docs/reliability.md``; the test suite runs 10^4.
+``benchmarks/stress_limits.py`` runs 10^6 runs and writes ``docs/reliability.md``; the test suite runs 1500.
 """
 
 from __future__ import annotations
@@ -43,10 +48,18 @@ __all__ = ["StressResult", "stress", "INPUT_KINDS"]
 
 INPUT_KINDS = ("steps", "noise", "outliers", "fast_ramp", "nan_bursts", "jittered")
 #: The tracker's limit modes: one axis with ``v_lo = -v_hi``; one vertical axis (climb ``v_hi`` and descent ``-v_lo``
-#: drawn apart); three axes, each with limits of its own, the last a vertical one (``Limits`` with per-axis tuples);
-#: three axes, the first two under one Euclidean norm (``horizontal_norm="euclid"``), the last vertical.
-LIMIT_MODES = ("symmetric", "vertical", "per_axis", "euclid")
+#: drawn apart); three axes, each with limits of their own, the last a vertical one (``Limits`` with per-axis tuples);
+#: three axes, the first two under one Euclidean norm (``horizontal_norm="euclid"``), the last vertical; four axes
+#: with angle axes (``wrap_axes``): x, y, z and a heading, half the runs with x, y under the norm (z vertical), the
+#: others per axis with x an angle too.
+LIMIT_MODES = ("symmetric", "vertical", "per_axis", "euclid", "angles")
 INITIAL_STATES = ("rest", "inside S", "boundary of S")
+#: The other groupings of the same runs in the tables: the predictor, the face, whether the limits change.
+PREDICTORS = ("fading, order 3", "fading, order 4", "bank, order 3", "bank, order 4", "bank + lag")
+FACES = ("step", "timed")
+SCHEDULES = ("limits fixed", "limits changed")
+#: Per run, the probability of the timed face (lag 0 only: the timed faces refuse a lag) and of limits changes.
+P_TIMED, P_CHANGE = 0.25, 0.3
 
 
 @dataclass(frozen=True)
@@ -58,11 +71,16 @@ class StressResult:
     seconds: dict[str, float]
     table: dict[str, dict[str, dict[str, tuple[int, float]]]]  # method -> kind -> quantity -> (violations, worst)
     notes: tuple[str, ...] = field(default_factory=tuple)
-    #: method -> row ("mode: ..." / "initial: ...") -> quantity -> (violations, worst), the same runs regrouped
+    #: method -> row ("mode: ..." / "initial: ..." / "predictor: ..." / "face: ..." / "limits ...") -> quantity ->
+    #: (violations, worst), the same runs regrouped
     by_mode: dict[str, dict[str, dict[str, tuple[int, float]]]] = field(default_factory=dict)
     #: method -> figures of the step-level check: "substeps" checked, "h_ratio" the largest h / h_max,
-    #: "inside_worse" the runs whose worst velocity inside the samples exceeds the worst at the samples
+    #: "inside_worse" the runs whose worst velocity inside the samples exceeds the worst at the samples; the tracker
+    #: also the limits changes applied / refused, the axes sent landing / still landing, the timed runs, advances
+    #: and held samples
     steps: dict[str, dict[str, float]] = field(default_factory=dict)
+    #: method -> row of ``by_mode`` -> its runs
+    counts: dict[str, dict[str, int]] = field(default_factory=dict)
 
     def violations(self, method: str | None = None) -> int:
         return sum(v for m, per in self.table.items() if method in (None, m)
@@ -76,34 +94,75 @@ def _loguniform(rng, lo, hi, n):
     return np.exp(rng.uniform(math.log(lo), math.log(hi), n))
 
 
-def _tracker_limits(rng, n_runs: int, mode):
-    """(n_runs, 4) limits (v_lo, v_hi, a_max, j_max); ``mode`` 1 (vertical) draws the descent apart from the climb."""
+def _axis_limits(rng, n_runs: int, vertical):
+    """(n_runs, 4) limits (v_lo, v_hi, a_max, j_max); where ``vertical`` the descent is drawn apart from the climb."""
     v_hi = _loguniform(rng, 0.3, 30.0, n_runs)
-    v_down = np.where(mode == 1, _loguniform(rng, 0.3, 30.0, n_runs), v_hi)
+    v_down = np.where(vertical, _loguniform(rng, 0.3, 30.0, n_runs), v_hi)
     acc = _loguniform(rng, 0.1, 30.0, n_runs)
     jerk = _loguniform(rng, 0.1, 300.0, n_runs)
     return np.column_stack([-v_down, v_hi, acc, jerk])
 
 
+def _mode_limits(rng, modes, hnorms):
+    """(n_runs, MAX_AXES, 4) limits of each run's mode: axis 0 vertical in the mode ``vertical``, axis 2 always (the
+    z of three or four axes), the horizontal pair sharing axis 0's under the norm."""
+    n_runs = len(modes)
+    lim = np.empty((n_runs, _loops.MAX_AXES, 4))
+    lim[:, 0] = _axis_limits(rng, n_runs, modes == 1)
+    lim[:, 1] = _axis_limits(rng, n_runs, np.zeros(n_runs, bool))
+    lim[:, 2] = _axis_limits(rng, n_runs, np.ones(n_runs, bool))
+    lim[:, 3] = _axis_limits(rng, n_runs, np.zeros(n_runs, bool))
+    pair = hnorms > 0.0
+    lim[pair, 1] = lim[pair, 0]
+    return lim
+
+
+def _step(lim, n_axes, dts):
+    """design()'s largest step for every axis: ``3 omega h <= 1`` with ``omega = 4 J / A``, and ``h <= dt``."""
+    ratio = lim[:, :, 2] / lim[:, :, 3]
+    used = np.arange(lim.shape[1])[None, :] < n_axes[:, None]
+    return np.minimum(dts, np.min(np.where(used, ratio, np.inf), axis=1) / 12.0)
+
+
 def _tracker_runs(rng, n_runs: int, n: int):
+    """The per-run configuration of the tracker's runs: limits, ``cfg`` (columns ``_loops.C_*``), the limits changes,
+    the bank's parameter vector; and the groupings of the tables (mode, initial class, predictor, face, schedule)."""
     modes = rng.integers(0, len(LIMIT_MODES), n_runs)
-    limits = np.empty((n_runs, 3, 4))
-    limits[:, 0] = _tracker_limits(rng, n_runs, modes)
-    limits[:, 1] = _tracker_limits(rng, n_runs, np.zeros(n_runs))
-    limits[:, 2] = _tracker_limits(rng, n_runs, np.ones(n_runs))
-    euclid = modes == 3
-    limits[euclid, 1] = limits[euclid, 0]  # the horizontal pair shares its limits
-    hnorms = np.where(euclid, 3.0, 0.0)  # the slot HNORM: 1 + the vertical axis
-    n_axes = np.where((modes == 2) | euclid, 3, 1)
+    angles = modes == 4
+    pair_angles = angles & (rng.random(n_runs) < 0.5)
+    hnorms = np.where((modes == 3) | pair_angles, 3.0, 0.0)  # the slot HNORM: 1 + the vertical axis (2)
+    wraps = np.where(pair_angles, 8.0, np.where(angles, 9.0, 0.0))  # the heading (axis 3); per axis also x (axis 0)
+    n_axes = np.select([angles, (modes == 2) | (modes == 3)], [4, 3], 1)
+    limits = _mode_limits(rng, modes, hnorms)
     dts = rng.uniform(1e-3, 3e-2, n_runs)
-    ratio = np.where(n_axes == 3, np.min(limits[:, :, 2] / limits[:, :, 3], axis=1), limits[:, 0, 2] / limits[:, 0, 3])
-    steps = np.minimum(dts, ratio / 12.0)  # design(): 3 omega h <= 1 with omega = 4 J / A, for every axis
+    steps = _step(limits, n_axes, dts)
     orders = np.where(rng.random(n_runs) < 0.5, 3.0, 4.0)  # half the runs with each predictor order
     acc, jerk = limits[:, 0, 2], limits[:, 0, 3]
     qs = np.where(orders == 4.0, SNAP_SCALE * jerk ** 3 / acc, JERK_SCALE * jerk * acc)  # design()'s, axis 0
     inits = rng.integers(0, len(INITIAL_STATES), n_runs)
+    bank = rng.random(n_runs) < 0.5
+    lag = bank & (rng.random(n_runs) < 0.5)  # half the bank runs with the declared lag
+    timed = ~lag & (rng.random(n_runs) < P_TIMED)
     p_base = design(Limits(1.0, 1.0, 1.0), 0.01, predictor="bank", lag=STRESS_LAG).params()  # the bank's table
-    return limits, n_axes, dts, steps, qs, orders, inits, modes, p_base, hnorms
+    nch = np.where(rng.random(n_runs) < P_CHANGE, rng.integers(1, _loops.MAX_CHANGES + 1, n_runs), 0)
+    changes = np.zeros((n_runs, _loops.MAX_CHANGES, _loops.N_CH))
+    for c in range(_loops.MAX_CHANGES):
+        lim_c = _mode_limits(rng, modes, hnorms)
+        changes[:, c, _loops.CH_STEP] = _step(lim_c, n_axes, dts)
+        changes[:, c, _loops.CH_LIM:] = lim_c.reshape(n_runs, -1)
+    ks = np.sort(rng.integers(1, n, (n_runs, _loops.MAX_CHANGES)), axis=1)  # before these samples (distinct below)
+    for c in range(1, _loops.MAX_CHANGES):
+        ks[:, c] = np.maximum(ks[:, c], ks[:, c - 1] + 1)
+    changes[:, :, _loops.CH_K] = ks
+    cfg = np.zeros((n_runs, _loops.N_CFG))
+    cfg[:, _loops.C_NA], cfg[:, _loops.C_DT], cfg[:, _loops.C_STEP] = n_axes, dts, steps
+    cfg[:, _loops.C_Q], cfg[:, _loops.C_ORDER], cfg[:, _loops.C_INIT] = qs, orders, inits
+    cfg[:, _loops.C_HNORM], cfg[:, _loops.C_WRAP], cfg[:, _loops.C_TIMED] = hnorms, wraps, timed
+    cfg[:, _loops.C_BANK], cfg[:, _loops.C_LAG], cfg[:, _loops.C_NCH] = bank, np.where(lag, STRESS_LAG, 0.0), nch
+    predictor = np.where(lag, 4, np.where(bank, 2, 0) + (orders == 4.0))
+    groups = {"mode": (modes, LIMIT_MODES), "initial": (inits, INITIAL_STATES), "predictor": (predictor, PREDICTORS),
+              "face": (timed.astype(int), FACES), "schedule": ((nch > 0).astype(int), SCHEDULES)}
+    return limits, cfg, changes, p_base, groups
 
 
 def _gain_pool(rng, size: int):
@@ -142,24 +201,37 @@ def stress(n_runs: int, *, seed: int = 0, n_samples: int = 400, methods=("tracke
     notes = []
     by_mode: dict = {}
     step_figures: dict = {}
+    counts: dict = {}
     if "tracker" in methods:
-        limits, n_axes, dts, steps, qs, orders, inits, modes, p_base, hnorms = _tracker_runs(rng, n_runs, n_samples)
+        limits, cfg, changes, p_base, groups = _tracker_runs(rng, n_runs, n_samples)
         worst = np.empty((n_runs, _loops.N_WORST))
         t0 = time.perf_counter()
-        _loops.stress_tracker(seeds, kinds, limits, n_axes, dts, steps, qs, orders, inits, p_base, n_samples, worst,
-                              hnorms)
+        _loops.stress_tracker(seeds, kinds, limits, cfg, changes, p_base, n_samples, worst)
         seconds["tracker"] = time.perf_counter() - t0
         if on_method_done is not None:
             on_method_done("tracker", n_runs)
         names = ("velocity", "acceleration", "jerk")
         table["tracker"] = _tabulate(kinds, INPUT_KINDS, worst, names)
-        by_mode["tracker"] = {**{f"mode: {k}": v for k, v in _tabulate(modes, LIMIT_MODES, worst, names).items()},
-                              **{f"initial: {k}": v for k, v in _tabulate(inits, INITIAL_STATES, worst, names).items()}}
+        by_mode["tracker"] = {}
+        counts["tracker"] = {}
+        for g, (codes, labels) in groups.items():
+            prefix = "" if g == "schedule" else f"{g}: "
+            for k, v in _tabulate(codes, labels, worst, names).items():
+                by_mode["tracker"][prefix + k] = v
+                counts["tracker"][prefix + k] = int(np.sum(codes == labels.index(k)))
         step_figures["tracker"] = _step_figures(worst[:, _loops.W_NSTEP], worst[:, _loops.W_HRATIO],
                                                 worst[:, _loops.W_V], worst[:, _loops.W_V_SAMPLE])
-        notes.append("the tracker: predictor order 3 or 4 with probability 1/2 each per run, each with design()'s "
-                     "intensity for its limits (of axis 0), design()'s step for every axis; NaN bursts reach the "
-                     "kernel as NaN (held there, nan_policy 'hold')")
+        for key, col in (("changes", _loops.W_CHANGED), ("refused", _loops.W_REFUSED), ("landed", _loops.W_LANDED),
+                         ("still_landing", _loops.W_STILL), ("advances", _loops.W_ADV), ("held", _loops.W_HELD)):
+            step_figures["tracker"][key] = float(np.sum(worst[:, col]))
+        notes.append("the tracker: predictor order 3 or 4 with probability 1/2 each per run, the bank (with the band "
+                     "rule; half of its runs with the declared lag of 0.05 s) or the fading gains, half each, with "
+                     "design()'s intensity for its limits (of axis 0) and design()'s step for every axis; the bank's "
+                     "table and lag table are design()'s for Limits(1, 1, 1) at 10 ms in every run (not rescaled to "
+                     "the run's limits and period: the guarantee does not depend on the estimate); "
+                     f"the timed face in {P_TIMED:.0%} of the causal runs; limits changed 1-3 times in "
+                     f"{P_CHANGE:.0%} of the runs, the landing's steps not observed (the guarantee holds from the "
+                     "entry into the new S on); NaN bursts reach the kernel as NaN (held there, nan_policy 'hold')")
     if "generator" in methods:
         gains, v_max, a_max = _gain_pool(rng, gain_pool)
         idx = rng.integers(0, gains.shape[0], n_runs)
@@ -175,7 +247,7 @@ def stress(n_runs: int, *, seed: int = 0, n_samples: int = 400, methods=("tracke
                      "(those where (33) has no solution are skipped: nothing is promised for them), Euler at the "
                      "any-input step (at most 1e-3 s), linear hold, random initial speed within V_bar, NaN bursts "
                      "held as its NanHold wrapper passes them on (its kernel has no NaN policy)")
-    return StressResult(n_runs, n_samples, seconds, table, tuple(notes), by_mode, step_figures)
+    return StressResult(n_runs, n_samples, seconds, table, tuple(notes), by_mode, step_figures, counts)
 
 
 def _step_figures(n_steps, h_ratio, v_steps, v_samples) -> dict[str, float]:
