@@ -106,7 +106,8 @@
 #define RS_TRK_BW 274
 #define RS_TRK_AHP 275
 #define RS_TRK_JF 276
-#define RS_TRK_N_STATE 277
+#define RS_TRK_JS 277
+#define RS_TRK_N_STATE 278
 #define RS_TRK_NBUF 24
 #define RS_TRK_N_PARAMS 406
 #define RS_TRK_PAR_HMAX 0

@@ -24,17 +24,29 @@ static inline double capped_jerk(double m, double k, double e, double b, double 
 }
 
 /** The law's jerk feedforward JF over the interval dt (jerk_feedforward): order 4 the predictor's
- * XJ, order 3 the slope of XA over the interval low-passed at the law's bandwidth KW. */
+ * XJ, order 3 JS (the slope of XA over the interval low-passed at the law's bandwidth KW) times the room its noise
+ * has next to the feedback's (with BAND). */
 static inline void jerk_feedforward(double *st, int j, double dt, const double *p)
 {
-    double g;
+    double g, f = 1.0;
     if (PAR(ORDER) != 3.0) {
         ST(JF, j) = ST(XJ, j);
         return;
     }
     g = rs_min(1.0, ST(KW, j) * dt);
-    ST(JF, j) += g * ((ST(XA, j) - ST(AHP, j)) / dt - ST(JF, j));
+    ST(JS, j) += g * ((ST(XA, j) - ST(AHP, j)) / dt - ST(JS, j));
     ST(AHP, j) = ST(XA, j);
+#ifdef RS_TRK_PAR_BAND
+    if (PAR(BAND) > 0.0 && ST(FADE, j) > 0.0) { /* the feedforward's noise gets the room the feedback's leaves */
+        double w = ST(KW, j), sa = sqrt(ST(DA2, j)), sv = sqrt(ST(DV2, j)), sr = sqrt(ST(DR2, j));
+        double room = ST(JMAX, j) - w * (3.0 * sa + w * (3.0 * sv + w * sr));
+        double sj = sa * sqrt(g / (2.0 - g)) / dt;
+        if (sj > 0.0) {
+            f = rs_min(1.0, rs_max(room, 0.0) / sj);
+        }
+    }
+#endif
+    ST(JF, j) = f * ST(JS, j);
 }
 
 static void fill_cache(double *st, int n_axes, double dt, const double *p)

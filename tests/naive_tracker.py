@@ -264,10 +264,17 @@ class Axis:
         m1 = max(self.vhi, -self.vlo)
         k1, k2, k3 = 2 * (w / 3) / m1, 2 * w / self.A, 6 * w / self.J
         x0, x1, x2, x3 = self.x
-        if self.m == 3:  # no jerk estimate: the slope of a^ over the interval, low-passed at the law's bandwidth w
-            self.jf += min(1.0, w * dt) * ((x2 - self.a_prev) / dt - self.jf)
+        if self.m == 3:  # no jerk estimate: the slope of a^ over the interval, low-passed at the law's bandwidth w ...
+            g = min(1.0, w * dt)
+            self.jf += g * ((x2 - self.a_prev) / dt - self.jf)
             self.a_prev = x2
-            x3 = self.jf
+            f = 1.0
+            if self.bank and self.o.get("band") and self.fade:  # ... its noise within the room the feedback's leaves
+                sr, sv, sa = (math.sqrt(q) for q in self.d2)
+                room = self.J - (3 * w * sa + 3 * w * w * sv + w ** 3 * sr)
+                sj = sa * math.sqrt(g / (2 - g)) / dt
+                f = min(1.0, max(room, 0.0) / sj) if sj > 0 else 1.0
+            x3 = f * self.jf
         for i in range(n):
             tau = -dt + i * h
             r = x0 + tau * x1 + tau ** 2 / 2 * x2 + tau ** 3 / 6 * x3

@@ -28,9 +28,9 @@ from ._limits_change_kernel import recovery_jerk
 from ._norm_filter_kernel import in_group
 from ._norm_law_kernel import norm_substep
 from ._safety_filter_kernel import EPS, _nominal_ok, safe_jerk
-from ._tracker_layout import (ACMD, AHP, AMAX, B1, B2, CE, COMEGA, HK, HMAX, HNORM, JERK, JF, JMAX, K1, K2, K3, KW, M1,
-                              NFILT, ORDER, REC, TEWMA, VCMD, VHI, VLO, WE, WRAP, XA, XJ, XR, XV, A, C_DT, C_DTT, C_H,
-                              C_MM, C_N, C_W0, P, V)
+from ._tracker_layout import (ACMD, AHP, AMAX, B1, B2, BAND, CE, COMEGA, DA2, DR2, DV2, FADE, HK, HMAX, HNORM, JERK,
+                              JF, JMAX, JS, K1, K2, K3, KW, M1, NFILT, ORDER, REC, TEWMA, VCMD, VHI, VLO, WE, WRAP, XA,
+                              XJ, XR, XV, A, C_DT, C_DTT, C_H, C_MM, C_N, C_W0, P, V)
 
 #: The braking curves of the law assume at least this fraction of the acceleration (jerk) limit is left to undo a
 #: correction when the feedforward takes the rest (``docs/tracker.md``, section 3).
@@ -60,15 +60,29 @@ def jerk_feedforward(st, j: int, dt: float, p) -> None:
 
     Order 4: the predictor's jerk estimate, ``JF = XJ``. Order 3 (the fading predictor of order 3 and the bank, which
     estimate no jerk): the slope of the acceleration estimate the law follows, over the interval, low-passed at the
-    law's own bandwidth ``w`` (``KW``): ``JF <- JF + min(1, w dt) ((XA - AHP) / dt - JF)``, ``AHP <- XA``. Without it
-    the feedback alone must make a demanding target's jerk, and ``J sigma(k3 e)`` reaches ``J`` only as ``e`` grows
-    without bound (the limit cycle at 100 % of the jerk limit)."""
+    law's own bandwidth ``w`` (``KW``): ``JS <- JS + g ((XA - AHP) / dt - JS)``, ``g = min(1, w dt)``, ``AHP <- XA``.
+    Without it the feedback alone must make a demanding target's jerk, and ``J sigma(k3 e)`` reaches ``J`` only as
+    ``e`` grows without bound (the limit cycle at 100 % of the jerk limit).
+
+    ``JF = f JS``: with the law's bandwidth from the estimate's noise (``BAND``, the bank), the jerk the law answers
+    the estimate's unexplained increments with, ``D = w (3 s_a + w (3 s_v + w s_r))`` (:mod:`._band_kernel`), and
+    the RMS of ``JS`` on those increments, ``s_a sqrt(g / (2 - g)) / dt``, share the jerk limit:
+    ``f = min(1, max(J - D, 0) / (s_a sqrt(g / (2 - g)) / dt))`` (1 without ``BAND``)."""
     if p[ORDER] != 3.0:
         st[JF, j] = st[XJ, j]
         return
     g = min(1.0, st[KW, j] * dt)
-    st[JF, j] += g * ((st[XA, j] - st[AHP, j]) / dt - st[JF, j])
+    st[JS, j] += g * ((st[XA, j] - st[AHP, j]) / dt - st[JS, j])
     st[AHP, j] = st[XA, j]
+    f = 1.0
+    if p[BAND] > 0.0 and st[FADE, j] > 0.0:  # the feedforward's noise gets the room the feedback's leaves
+        w = st[KW, j]
+        sa, sv, sr = math.sqrt(st[DA2, j]), math.sqrt(st[DV2, j]), math.sqrt(st[DR2, j])
+        room = st[JMAX, j] - w * (3.0 * sa + w * (3.0 * sv + w * sr))
+        sj = sa * math.sqrt(g / (2.0 - g)) / dt
+        if sj > 0.0:
+            f = min(1.0, max(room, 0.0) / sj)
+    st[JF, j] = f * st[JS, j]
 
 
 @njit(cache=True, _nrt=False)

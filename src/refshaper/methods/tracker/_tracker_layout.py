@@ -107,7 +107,9 @@ BW = _s.add("BW", label="band_w", doc="band: the last bound, rad/s (Newton's sta
 # the law's jerk feedforward (issue 25 part 2, docs/tracker.md section 3): order 4 the predictor's XJ, order 3 (which
 # estimates no jerk) the slope of its acceleration estimate low-passed at the law's bandwidth
 AHP = _s.add("AHP", label="a_hat_prev", doc="the acceleration estimate the law followed over the previous interval")
-JF = _s.add("JF", label="j_ff", doc="the law's jerk feedforward (order 4: XJ; order 3: the filtered slope of XA)")
+JF = _s.add("JF", label="j_ff", doc="the law's jerk feedforward (order 4: XJ; order 3: JS, scaled to the room its "
+            "noise has)")
+JS = _s.add("JS", label="j_slope", doc="order 3: the slope of XA over the interval, low-passed at the law's bandwidth")
 N_STATE = _s.size
 STATE = _s.done(globals())
 STATE_NAMES = STATE.names
