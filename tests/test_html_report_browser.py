@@ -91,10 +91,14 @@ def _not_blank(png: Path) -> tuple[float, int]:
     """Share of pixels that differ from the most common (background) colour, and the number of colours."""
     from PIL import Image
 
-    a = np.asarray(Image.open(png).convert("RGB")).reshape(-1, 3)
-    colours, counts = np.unique(a, axis=0, return_counts=True)
-    background = colours[np.argmax(counts)]
-    differ = np.any(np.abs(a.astype(int) - background.astype(int)) > 24, axis=1).mean()
+    a = np.asarray(Image.open(png).convert("RGB")).reshape(-1, 3).astype(np.int32)
+    # each colour as one integer (r, g, b its base-256 digits): a 1-D unique, the same colours as np.unique(axis=0)
+    # (its lexicographic order of rows is the order of these integers) and many times faster on a page-sized image
+    packed = (a[:, 0] << 16) | (a[:, 1] << 8) | a[:, 2]
+    colours, counts = np.unique(packed, return_counts=True)
+    top = colours[np.argmax(counts)]
+    background = np.array([top >> 16, (top >> 8) & 255, top & 255], dtype=np.int32)
+    differ = np.any(np.abs(a - background) > 24, axis=1).mean()
     return float(differ), int(len(colours))
 
 
