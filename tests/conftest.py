@@ -25,3 +25,16 @@ from hypothesis import settings  # noqa: E402
 settings.register_profile("ci", derandomize=True, print_blob=True)
 settings.register_profile("dev", print_blob=True)
 settings.load_profile("ci" if os.environ.get("CI") else "dev")
+
+# The slow subprocess jobs of a few tests (the site's build, mypy, the plain install, the quick start's reproduce)
+# start when the collection ends and run on the other core while the rest of the suite runs (tests/background.py).
+import background  # noqa: E402
+
+
+def pytest_collection_finish(session):
+    if not session.config.option.collectonly:
+        background.start(session.items)
+
+
+def pytest_sessionfinish(session, exitstatus):
+    background.stop()

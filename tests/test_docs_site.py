@@ -1,12 +1,13 @@
 """The documentation site (``docs/``, Sphinx): built with warnings as errors, complete, and opened offline in Chromium.
 
 The site is built once per run, as a user builds it (``python -m sphinx -W -b html docs OUT``, in a subprocess, with
-the refshaper under test first on the path), into pytest's temporary folder. Then: every public name has its page;
-the guides' names link to the API; each marked block that a benchmark writes into a guide is on its page as written
-(every table row, cell by cell); each example of the gallery ran and shows its output and figures; the index, an API
-page and a search open in headless Chromium with no console error and no request for anything outside the built
-site. The checks the build itself makes (a broken reference or a stale name in a guide fails it) are shown failing on
-a small project of their own.
+the refshaper under test first on the path), into a temporary folder: the build starts with the session and runs on
+the other core while the other tests run (tests/background.py); the tests below wait for it. Then: every public name
+has its page; the guides' names link to the API; each marked block that a benchmark writes into a guide is on its
+page as written (every table row, cell by cell); each example of the gallery ran and shows its output and figures;
+the index, an API page and a search open in headless Chromium with no console error and no request for anything
+outside the built site. The checks the build itself makes (a broken reference or a stale name in a guide fails it)
+are shown failing on a small project of their own.
 
 Needs the ``docs`` extra (in the test extra); outside CI the test skips without Sphinx, in CI (``CI=true``) a
 missing Sphinx or Chromium is a failure (``tests/browser.py`` drives the browser).
@@ -25,6 +26,7 @@ from pathlib import Path
 
 import pytest
 
+import background
 import refshaper
 from browser import Browser, find_chromium
 
@@ -42,27 +44,38 @@ def _need(what: str, reason: str) -> None:
     pytest.skip(reason)
 
 
-def _env() -> dict:
+def _env(base: dict | None = None) -> dict:
+    base = dict(os.environ if base is None else base)
     here = str(Path(refshaper.__file__).resolve().parents[1])  # the refshaper under test first on the path
-    path = os.pathsep.join([here] + [p for p in os.environ.get("PYTHONPATH", "").split(os.pathsep) if p])
-    return {**os.environ, "PYTHONPATH": path, "MPLBACKEND": "Agg"}
+    path = os.pathsep.join([here] + [p for p in base.get("PYTHONPATH", "").split(os.pathsep) if p])
+    return {**base, "PYTHONPATH": path, "MPLBACKEND": "Agg"}
 
 
-def _sphinx(src: Path, out: Path, *extra: str) -> subprocess.CompletedProcess:
-    return subprocess.run([sys.executable, "-m", "sphinx", "-W", "--keep-going", "-q", "-b", "html", *extra,
-                           "-d", str(out / ".doctrees"), str(src), str(out)], env=_env(), capture_output=True,
+def _sphinx(src: Path, out: Path, *extra: str, env: dict | None = None) -> subprocess.CompletedProcess:
+    return background.run([sys.executable, "-m", "sphinx", "-W", "--keep-going", "-q", "-b", "html", *extra,
+                           "-d", str(out / ".doctrees"), str(src), str(out)], env=_env(env), capture_output=True,
                           text=True, timeout=1200)
 
 
+_DOCS_EXTRA = ("sphinx", "numpydoc", "myst_parser", "sphinx_gallery", "pydata_sphinx_theme")
+
+
+@background.job("docs-site", needed_by=("site",))
+def _build_site(workdir: Path, env: dict):
+    """The site's build (in the background from the start of the session: tests/background.py)."""
+    if any(importlib.util.find_spec(m) is None for m in _DOCS_EXTRA):
+        return None
+    t0 = time.perf_counter()
+    proc = _sphinx(DOCS, workdir, env=env)
+    return workdir, proc, time.perf_counter() - t0
+
+
 @pytest.fixture(scope="module")
-def site(tmp_path_factory):
-    for module in ("sphinx", "numpydoc", "myst_parser", "sphinx_gallery", "pydata_sphinx_theme"):
+def site():
+    for module in _DOCS_EXTRA:
         if importlib.util.find_spec(module) is None:
             _need('the docs extra (pip install ".[docs]")', f"{module} is not installed")
-    out = tmp_path_factory.mktemp("site")
-    t0 = time.perf_counter()
-    proc = _sphinx(DOCS, out)
-    seconds = time.perf_counter() - t0
+    out, proc, seconds = background.result("docs-site")
     print(f"\nsphinx-build -W: {seconds:.1f} s")
     return out, proc, seconds
 

@@ -5,7 +5,8 @@ copy of its sources as a user would, then ``refshaper smooth`` writes ``report.h
 What this proves: the declared dependencies (``pyproject.toml``) are enough for the default outputs, and the built
 package holds what they read. It installs from the configured package index (pip's cache makes a second run fast);
 on the 2-core development machine it took 69 s at load 4.3 (31 s of CPU; the install about half, the command
-with numba compiling cold the other half).
+with numba compiling cold the other half). The install and the command run in the background from the start of the
+session, on the other core while the other tests run (tests/background.py); the test checks what they did.
 """
 
 from __future__ import annotations
@@ -13,11 +14,12 @@ from __future__ import annotations
 import os
 import shutil
 import subprocess
-import sys
 import venv
 from pathlib import Path
 
 import pytest
+
+import background
 
 ROOT = Path(__file__).resolve().parents[1]
 MISSION = ROOT / "tests" / "data" / "missions" / "px4_MC_mission_box.plan"
@@ -32,25 +34,32 @@ def _copy_sources(dest: Path) -> Path:
     return dest
 
 
-@pytest.mark.slow
-def test_a_plain_install_writes_the_report_page(tmp_path):
-    project = _copy_sources(tmp_path / "project")
-    env_dir = tmp_path / "venv"
+@background.job("plain-install", needed_by=("test_a_plain_install_writes_the_report_page",))
+def _install_and_smooth(workdir: Path, env: dict):
+    """The install and the command (in the background from the start of the session: tests/background.py)."""
+    project = _copy_sources(workdir / "project")
+    env_dir = workdir / "venv"
     venv.create(env_dir, with_pip=True, system_site_packages=False)
     bindir = env_dir / ("Scripts" if os.name == "nt" else "bin")
     py = bindir / "python"
-    env = {k: v for k, v in os.environ.items() if k not in ("PYTHONPATH", "PYTHONHOME", "VIRTUAL_ENV")}
+    env = {k: v for k, v in env.items() if k not in ("PYTHONPATH", "PYTHONHOME", "VIRTUAL_ENV")}
     env["PATH"] = f"{bindir}{os.pathsep}{env.get('PATH', '')}"
-    subprocess.run([str(py), "-m", "pip", "install", "-q", str(project)], env=env, check=True, timeout=540,
+    background.run([str(py), "-m", "pip", "install", "-q", str(project)], env=env, check=True, timeout=540,
                    stdout=subprocess.DEVNULL)
     # the environment is the dependencies alone: no test extra, no package of the interpreter running the tests
-    seen = subprocess.run([str(py), "-c", "import importlib.util as u, refshaper; print(refshaper.__file__, "
+    seen = background.run([str(py), "-c", "import importlib.util as u, refshaper; print(refshaper.__file__, "
                            "[m for m in ('pytest', 'pandas', 'ruckig', 'control') if u.find_spec(m)])"],
-                          env=env, check=True, capture_output=True, text=True, cwd=tmp_path).stdout
+                          env=env, check=True, capture_output=True, text=True, cwd=workdir, timeout=120).stdout
+    out = workdir / "out"
+    run = background.run([str(bindir / "refshaper"), "smooth", str(MISSION), "--out", str(out)], env=env,
+                         capture_output=True, text=True, cwd=workdir, timeout=300)
+    return env_dir, seen, run, out
+
+
+@pytest.mark.slow
+def test_a_plain_install_writes_the_report_page():
+    env_dir, seen, run, out = background.result("plain-install")
     assert str(env_dir) in seen and seen.strip().endswith("[]"), seen
-    out = tmp_path / "out"
-    run = subprocess.run([str(bindir / "refshaper"), "smooth", str(MISSION), "--out", str(out)], env=env,
-                         capture_output=True, text=True, cwd=tmp_path, timeout=300)
     assert run.returncode == 0, run.stderr
     assert "warning" not in run.stderr, run.stderr
     page = (out / "report.html").read_text(encoding="utf-8")

@@ -5,6 +5,9 @@ as this interpreter's ``python -m refshaper``, stderr with stdout) and its shown
 
 Shown output: its lines must appear in that order in what the command prints (lines between may be left out; a
 ``...`` line stands for those), each line matched whole, with ``...`` inside a line standing for any text.
+
+The page's one slow command (``refshaper reproduce --out report``, the whole reproduction) starts with the session and
+runs on the other core while the other tests run (``EARLY``, tests/background.py).
 """
 
 from __future__ import annotations
@@ -13,12 +16,14 @@ import contextlib
 import io
 import os
 import re
+import shutil
 import subprocess
 import sys
 from pathlib import Path
 
 import pytest
 
+import background
 import refshaper
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -51,19 +56,40 @@ def _console(block: str) -> list[tuple[str, list[str]]]:
     return steps
 
 
-def _run(command: str, cwd: Path) -> str:
+def _run(command: str, cwd: Path, env: dict | None = None) -> str:
     if command.startswith("refshaper "):
         command = f"{sys.executable} -m {command}"
-    env = {**os.environ, "PYTHONPATH": str(Path(refshaper.__file__).resolve().parents[1])}
-    done = subprocess.run(command, shell=True, cwd=cwd, env=env, stdout=subprocess.PIPE, stderr=subprocess.STDOUT,
+    env = {**(os.environ if env is None else env), "PYTHONPATH": str(Path(refshaper.__file__).resolve().parents[1])}
+    done = background.run(command, shell=True, cwd=cwd, env=env, stdout=subprocess.PIPE, stderr=subprocess.STDOUT,
                           text=True, timeout=900)
     return done.stdout
+
+
+#: The page's slow command, run in the background from the start of the session (tests/background.py) in a folder
+#: of its own set up as the test's (the repository's ``tests`` in it): it reads nothing the page writes before it and
+#: writes only its ``--out`` folder, which the test then moves into its own folder, where the page's next commands
+#: read it. Its output is checked where the page shows it, as every other command's.
+EARLY = {"refshaper reproduce --out report": "report"}
+
+
+@background.job("quickstart-reproduce", needed_by=("test_the_quickstart_runs_as_printed",))
+def _early(workdir: Path, env: dict) -> dict[str, tuple[str, Path]]:
+    done = {}
+    for command, out in EARLY.items():
+        folder = workdir / str(len(done))
+        folder.mkdir()
+        (folder / "tests").symlink_to(ROOT / "tests")
+        done[command] = (_run(command, folder, env), folder / out)
+    return done
 
 
 def test_the_quickstart_runs_as_printed(tmp_path):
     text = PAGE.read_text(encoding="utf-8")
     (tmp_path / "tests").symlink_to(ROOT / "tests")
     blocks = BLOCK.findall(text)
+    commands = [c for k, body in blocks if k == "console" for c, _ in _console(body)]
+    assert set(EARLY) <= set(commands), f"EARLY names commands the page no longer has: {set(EARLY) - set(commands)}"
+    early = background.result("quickstart-reproduce")
     kinds = [k for k, _ in blocks]
     assert kinds.count("console") >= 5 and "python" in kinds and "toml" in kinds
     for i, (kind, body) in enumerate(blocks):
@@ -73,7 +99,13 @@ def test_the_quickstart_runs_as_printed(tmp_path):
             (tmp_path / name).write_text(body, encoding="utf-8")
         elif kind == "console":
             for command, shown in _console(body):
-                got = _run(command, tmp_path).splitlines()
+                if command in early:
+                    printed, written = early[command]
+                    if written.exists():  # (else the command failed: its output says why, below)
+                        shutil.move(written, tmp_path / EARLY[command])
+                    got = printed.splitlines()
+                else:
+                    got = _run(command, tmp_path).splitlines()
                 missing = _lines_match(shown, got)
                 assert missing is None, f"$ {command}\nexpected the line {missing!r} in:\n" + "\n".join(got)
         elif kind == "python":
