@@ -74,6 +74,15 @@ def test_the_tracker_parameters_are_packed_by_name():
     assert (p[L.NOISE], p[L.ORDER], p[L.FF], p[L.B1], p[L.B2]) == (0.1, 3.0, 1.0, 0.5, 0.7)
 
 
+def _second_process(code: str) -> dict:
+    """What ``code`` prints (JSON of numba's cache statistics) when run in a second fresh process: the first one
+    compiles (and writes the cache) unless an earlier run did."""
+    run = lambda: json.loads(subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
+                                            check=True).stdout)
+    run()
+    return run()
+
+
 def test_a_second_process_loads_the_tracker_kernels_from_the_cache():
     code = (
         "import json, numpy as np, refshaper as rs\n"
@@ -84,10 +93,7 @@ def test_a_second_process_loads_the_tracker_kernels_from_the_cache():
         "print(json.dumps({f: [sum(getattr(K, f).stats.cache_hits.values()),\n"
         "                      sum(getattr(K, f).stats.cache_misses.values())] for f in ('run_with_jerk', 'stream')}))\n"
     )
-    run = lambda: json.loads(subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
-                                            check=True).stdout)
-    run()  # compiles (and writes the cache) unless an earlier run did
-    second = run()
+    second = _second_process(code)
     assert all(hits >= 1 and misses == 0 for hits, misses in second.values()), second
 
 
@@ -114,10 +120,7 @@ def test_a_second_process_loads_every_kernel_face_from_the_cache():
         "        out[f'{name}.{face}'] = [sum(d.stats.cache_hits.values()), sum(d.stats.cache_misses.values())]\n"
         "print(json.dumps(out))\n"
     )
-    run = lambda: json.loads(subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
-                                            check=True).stdout)
-    run()  # compiles (and writes the cache) unless an earlier run did
-    second = run()
+    second = _second_process(code)
     assert {"hgo.run", "hgo.stream", "lowpass.run", "tracker.stream"} <= set(second)
     assert all(hits >= 1 and misses == 0 for hits, misses in second.values()), second
 
