@@ -4,15 +4,41 @@ checked at every integration step through the kernels' checking path (docs/relia
 Every run draws random limits (each limit mode of the tracker), a random initial state of the invariant set and a
 random adversarial input (steps, noise, outliers, too-fast ramps, NaN bursts fed to the kernel, jittered times);
 zero runs may break a guaranteed bound beyond rounding at any sub-step, and no sub-step may exceed its largest step.
+
+The runs take one process of their own, started with the session, on the other core while the other tests run
+(tests/background.py): the test checks their result.
 """
 
 from __future__ import annotations
 
-from refshaper.experiments.reliability import INITIAL_STATES, INPUT_KINDS, LIMIT_MODES, stress
+import os
+import pickle
+import sys
+from pathlib import Path
+
+import background
+import refshaper
+from refshaper.experiments.reliability import INITIAL_STATES, INPUT_KINDS, LIMIT_MODES
+
+#: The runs: what ``stress(...)`` is called with.
+RUNS = "stress(6_000, seed=1, n_samples=300, gain_pool=300)"
+
+
+@background.job("stress", needed_by=("test_six_thousand_random_runs_break_no_guaranteed_bound_at_any_step",))
+def _stress(workdir: Path, env: dict):
+    """The runs, in a process of their own (in the background from the start of the session: tests/background.py):
+    the refshaper under test, its result handed back pickled."""
+    code = ("import pickle, sys\nfrom refshaper.experiments.reliability import stress\n"
+            f"sys.stdout.buffer.write(pickle.dumps({RUNS}))\n")
+    here = str(Path(refshaper.__file__).resolve().parents[1])
+    env = {**env, "PYTHONPATH": os.pathsep.join([here, *[p for p in env.get("PYTHONPATH", "").split(os.pathsep) if p]])}
+    done = background.run([sys.executable, "-c", code], env=env, capture_output=True, timeout=1800)
+    assert done.returncode == 0, done.stderr.decode(errors="replace")
+    return pickle.loads(done.stdout)
 
 
 def test_six_thousand_random_runs_break_no_guaranteed_bound_at_any_step():
-    res = stress(6_000, seed=1, n_samples=300, gain_pool=300)
+    res = background.result("stress")
     assert set(res.table) == {"tracker", "generator"}
     for method, per in res.table.items():
         assert set(per) == set(INPUT_KINDS)
