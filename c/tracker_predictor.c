@@ -167,6 +167,25 @@ static void replay(double *st, int j, int n, double R, double q, int order)
     }
 }
 
+/** The fading predictor of order 3, not the bank (feasible_jerk): a feasible target's jerk is neither noise nor an
+ * outlier. */
+static inline int feasible_jerk(const double *p)
+{
+#if RS_TRK_HAS_BANK
+    return PAR(ORDER) == 3.0 && PAR(BANK) == 0.0;
+#else
+    return PAR(ORDER) == 3.0;
+#endif
+}
+
+/** The largest innovation the order-3 fading observer shows on a target whose jerk stays within J:
+ * J dt^3 / (1 - rho)^3, rho = exp(-omega_e dt) (feasible_innovation). */
+static inline double feasible_innovation(double jmax, double dt, double we)
+{
+    double s = 1.0 - exp(-we * dt);
+    return jmax * dt * dt * dt / (s * s * s);
+}
+
 /** The noise estimate, R, omega_e and the start-up; whether the sample goes on to rs_trk_correct (_noise). */
 int rs_trk_noise(double *st, int j, double y, double dt, const double *p)
 {
@@ -175,7 +194,14 @@ int rs_trk_noise(double *st, int j, double y, double dt, const double *p)
     if (auto_noise) {
         if (n >= 3 && fabs(dt - ST(I1, j)) <= 1e-6 * dt && fabs(dt - ST(I2, j)) <= 1e-6 * dt) {
             double d3 = y - 3.0 * ST(Y1, j) + 3.0 * ST(Y2, j) - ST(Y3, j);
-            double z = d3 * d3 / 20.0, m = ST(ND3, j) + 1.0, s2 = ST(S2, j), dtt;
+            double z, m = ST(ND3, j) + 1.0, s2 = ST(S2, j), dtt;
+            if (feasible_jerk(p)) { /* the part a jerk within J makes is the target's, not noise */
+                d3 = fabs(d3) - ST(JMAX, j) * dt * dt * dt;
+                if (d3 < 0.0) {
+                    d3 = 0.0;
+                }
+            }
+            z = d3 * d3 / 20.0;
             if (m > 4.0) {
                 z = rs_min(z, PAR(CCLIP) * PAR(CCLIP) * s2);
             }
@@ -265,7 +291,8 @@ void rs_trk_correct(double *st, int j, double y, double dt, const double *p)
             double c = PAR(CCLIP);
             ST(SNU, j) += ST(C_DTT, j) * (rs_min(nu * nu, c * c * scale2) - ST(SNU, j));
         }
-        if (nu * nu > gate * gate * scale2) {
+        double mj = feasible_jerk(p) ? feasible_innovation(ST(JMAX, j), dt, we) : 0.0;
+        if (mj == 0.0 ? nu * nu > gate * gate * scale2 : fabs(nu) > gate * sqrt(scale2) + mj) {
             ST(REJ, j) += 1.0;
             if (ST(REJ, j) <= PAR(KACC)) { /* an outlier: keep the prediction */
                 ST(NREJ, j) += 1.0;

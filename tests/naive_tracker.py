@@ -173,6 +173,8 @@ class Axis:
         if auto:
             if self.n >= 3 and abs(dt - self.dts[-1]) <= 1e-6 * dt and abs(dt - self.dts[-2]) <= 1e-6 * dt:
                 d3 = y - 3 * self.ys[-1] + 3 * self.ys[-2] - self.ys[-3]
+                if self.m == 3 and not self.bank:  # a jerk within J makes up to J dt^3 of it: not noise (section 4)
+                    d3 = max(abs(d3) - self.J * dt ** 3, 0.0)
                 z = d3 * d3 / 20
                 m = self.nd3 + 1
                 if m > 4:
@@ -217,7 +219,10 @@ class Axis:
         nu = y - self.x[0]
         if self.fade:
             self.snu += dt / o["t_ewma"] * (min(nu * nu, o["c_clip"] ** 2 * scale2) - self.snu)
-        if nu * nu > o["gate"] ** 2 * scale2:
+        # order 3 (fading): a jerk within J adds at most J dt^3 / (1 - rho)^3 to the innovation: never an outlier
+        sg = 1 - math.exp(-self.we * dt)
+        mj = (self.J * dt ** 3 / sg ** 3 if sg > 0 else math.inf) if (self.m == 3 and not self.bank) else 0.0
+        if abs(nu) > o["gate"] * math.sqrt(scale2) + mj:
             self.rej += 1
             if self.rej <= o["k_accept"]:
                 if self.bank and self.fade:

@@ -70,6 +70,29 @@ def test_a_demanding_target_started_from_rest_is_caught_not_circled(fraction, pr
     within_limits(res, lim)
 
 
+_BANK_FAST = pytest.mark.xfail(strict=True, reason="the bank circles on fast vehicles from 90 % of the jerk limit "
+                               "(0.64-0.81 amplitudes): its members' bandwidth, docs/tracker.md section 3")
+
+
+@pytest.mark.parametrize("predictor", [dict(order=3), dict(predictor="bank")])
+@pytest.mark.parametrize("fraction", [0.67, 0.9, 1.0])
+def test_a_fast_vehicles_demanding_target_is_caught_not_circled(fraction, predictor, request):
+    if fraction >= 0.9 and predictor == dict(predictor="bank"):
+        request.applymarker(_BANK_FAST)
+    # (12.7, 115, 1100) at w = J / A = 9.6 rad/s, 100 Hz: the order-3 fading predictor read the target's own jerk as
+    # noise and as steps (0.61-0.69 amplitudes at 90-100 % before docs/tracker.md section 3's bounds; now <= 5.3 %,
+    # order 4 2.9 %); a tenth of the amplitude tells a lag from a limit cycle
+    lim = Limits(v_max=12.7, accel_max=115.0, jerk_max=1100.0)
+    w = 1100.0 / 115.0
+    amp = fraction * min(12.7 / w, 115.0 / w**2, 1100.0 / w**3)
+    t = np.arange(0.0, 40.0 / w, DT)
+    x = amp * np.sin(w * t + 0.3)
+    res = track(lim, x, DT, **predictor)
+    tail = t > 0.75 * t[-1]
+    assert np.abs(res.x[tail, 0] - x[tail]).max() < 0.1 * amp
+    within_limits(res, lim)
+
+
 def test_ramp_from_rest_settles_to_machine_precision():
     t = np.arange(0.0, 30.0, DT)
     res = track(SMALL, 2.0 * t, DT)

@@ -66,6 +66,24 @@ def innovation_ratio(rho: float) -> float:
 
 
 @njit(cache=True, inline="always", _nrt=False)
+def feasible_jerk(p) -> bool:
+    """The fading predictor of order 3 (not the bank): the jerk of a feasible target is outside its model, so the part
+    of the samples' third differences and of the innovation that a jerk within ``J`` can make is neither noise nor an
+    outlier (``docs/tracker.md``, section 4)."""
+    return p[ORDER] == 3.0 and p[BANK] == 0.0
+
+
+@njit(cache=True, inline="always", _nrt=False)
+def feasible_innovation(jmax: float, dt: float, we: float) -> float:
+    """The largest innovation the order-3 fading observer (triple eigenvalue ``rho = exp(-omega_e dt)``) shows in
+    steady state on a target whose jerk stays within ``J``: ``nu = (1 - rho z^-1)^-3 d3``, ``|d3| <= J dt^3`` (the
+    third difference of the target), and the impulse response of ``(1 - rho z^-1)^-3``, ``C(k + 2, 2) rho^k >= 0``,
+    sums to ``(1 - rho)^-3``: ``|nu| <= J dt^3 / (1 - rho)^3``."""
+    s = 1.0 - math.exp(-we * dt)
+    return jmax * dt * dt * dt / (s * s * s) if s > 0.0 else math.inf  # omega_e = 0 (R overflowed): no bound
+
+
+@njit(cache=True, inline="always", _nrt=False)
 def _predict(st, j: int, dt: float) -> None:
     x0, x1, x2, x3 = st[XR, j], st[XV, j], st[XA, j], st[XJ, j]
     st[XR, j] = x0 + dt * (x1 + dt * (0.5 * x2 + dt * x3 / 6.0))
@@ -180,6 +198,10 @@ def _noise(st, j: int, y: float, dt: float, p) -> bool:
     if auto:
         if n >= 3 and abs(dt - st[I1, j]) <= 1e-6 * dt and abs(dt - st[I2, j]) <= 1e-6 * dt:
             d3 = y - 3.0 * st[Y1, j] + 3.0 * st[Y2, j] - st[Y3, j]
+            if feasible_jerk(p):  # the part of a third difference a jerk within J makes is the target's, not noise
+                d3 = abs(d3) - st[JMAX, j] * dt * dt * dt
+                if d3 < 0.0:  # (a NaN stays NaN, as in the C core)
+                    d3 = 0.0
             z = d3 * d3 / 20.0
             m = st[ND3, j] + 1.0
             s2 = st[S2, j]
@@ -249,7 +271,8 @@ def _correct(st, j: int, y: float, dt: float, p) -> None:
         if fade:  # robust EWMA of nu^2: the model mismatch on top of the noise
             c = p[CCLIP]
             st[SNU, j] += st[C_DTT, j] * (min(nu * nu, c * c * scale2) - st[SNU, j])
-        if nu * nu > gate * gate * scale2:
+        mj = feasible_innovation(st[JMAX, j], dt, we) if feasible_jerk(p) else 0.0
+        if (nu * nu > gate * gate * scale2) if mj == 0.0 else (abs(nu) > gate * math.sqrt(scale2) + mj):
             st[REJ, j] += 1.0
             if st[REJ, j] <= p[KACC]:  # an outlier: keep the prediction
                 st[NREJ, j] += 1.0
