@@ -420,6 +420,34 @@ def test_order3_kernel_matches_the_naive_twin(kind):
     assert np.allclose(rows[:, 2], res.ddx[:, 0], rtol=0, atol=1e-7)
 
 
+@pytest.mark.parametrize("rho, dt", [(0.0, 0.01), (0.44, 0.01), (0.97, 0.01), (0.8, 0.1)])
+def test_order3_feasible_innovation_is_the_steady_innovation_of_the_whole_jerk(rho, dt):
+    # docs/tracker.md section 3: on the fading observer of order 3 (gains of section 4) a constant jerk J leaves the
+    # innovation J dt^3 / (1 - rho)^3 in steady state; no jerk within J leaves more (the impulse response of
+    # (1 - rho z^-1)^-3 is >= 0), so the gate's bound is the tight one
+    J = 4.0
+    L0, L1, L2 = 1 - rho**3, 1.5 * (1 - rho)**2 * (1 + rho), (1 - rho)**3
+    x = np.zeros(3)
+    for k in range(1, int(60 / (1 - rho)) + 10):  # converged (rho^k k^2 < 1e-20), the cubic still small
+        x = np.array([x[0] + dt * x[1] + dt * dt / 2 * x[2], x[1] + dt * x[2], x[2]])  # predict
+        nu = J * (k * dt)**3 / 6 - x[0]
+        x = x + np.array([L0, L1 / dt, L2 / dt**2]) * nu
+    we = -math.log(rho) / dt if rho > 0 else math.inf
+    assert nu == pytest.approx(J * dt**3 / (1 - rho)**3, rel=1e-9)
+    assert PK.feasible_innovation(J, dt, we) == pytest.approx(nu, rel=1e-9)
+
+
+def test_order3_gate_takes_no_feasible_jerk_for_an_outlier():
+    # a sinusoid using the whole jerk limit of a fast vehicle, 0.1 mm of white noise given: every innovation is within
+    # the gate's bound (before it, 66 rejections and re-acquisitions of 419 samples)
+    lim = Limits(v_max=12.7, accel_max=115.0, jerk_max=1100.0)
+    w = 1100.0 / 115.0
+    t = np.arange(0.0, 40.0 / w, DT)
+    x = 1100.0 / w**3 * np.sin(w * t + 0.3) + 1e-4 * np.random.default_rng(0).normal(size=t.size)
+    res = track(lim, x, DT, order=3, noise_std=1e-4)
+    assert res.info["rejected_samples"] == [0.0] and res.info["reacquisitions"] == [0.0]
+
+
 def test_order3_predictor_keeps_no_jerk_and_a_lower_default_intensity():
     # the jerk row of the estimate stays 0; the default intensity is the white-jerk one, q3 = q4 (A / 4J)^2
     est = TrackingGenerator(SMALL, dt=DT, order=3)
