@@ -76,7 +76,7 @@ def measure(seeds):
             sc = make(seed)
             for order, ss, bw in itertools.product(ORDERS, SNAP_SCALES, BANDWIDTH_RATIOS):
                 est = tuning.make_estimator("tracker", {"noise": "auto", "snap_scale": ss, "bandwidth_ratio": bw,
-                                                        "order": order}, sc)
+                                                        "order": order, "predictor": "fading"}, sc)  # not the bank
                 series, vh = run_tracker(est, sc)
                 m = score(series, sc)
                 row = res.setdefault((name, order, ss, bw), {k: [] for k in METRICS})
