@@ -14,6 +14,7 @@ from refshaper.methods.tracker import _band_kernel, band
 from refshaper.methods.tracker import _tracker_layout as lay
 
 DT = 0.01
+P0 = np.zeros(lay.N_PARAMS)  # the kernel reads p only for a deferred omega_e (WE NaN): none here
 
 
 @pytest.mark.parametrize("d", [(1e-4, 2e-3, 0.3), (0.0, 0.0, 0.5), (1e-5, 0.0, 0.0), (0.0, 4e-3, 0.0)])
@@ -21,11 +22,11 @@ def test_the_bound_is_the_root_of_the_rms_jerk_demand(d):
     st = np.zeros((lay.N_STATE, 1))
     st[lay.FADE, 0], st[lay.JMAX, 0], st[lay.C_DTT, 0], st[lay.WE, 0] = 1.0, 40.0, DT / 1.5, 123.0
     st[[lay.XR, lay.XV, lay.XA], 0] = 1.0, 2.0, 3.0
-    _band_kernel.band(st, 0, DT)           # the first increment needs a previous estimate: none yet
+    _band_kernel.band(st, 0, DT, P0)         # the first increment needs a previous estimate: none yet
     assert st[lay.WE, 0] == 123.0 and st[lay.NBAND, 0] == 1.0
     r, v, a = 1.0 + DT * (2.0 + 0.5 * DT * 3.0), 2.0 + DT * 3.0, 3.0  # the estimate's own prediction ...
     st[[lay.XR, lay.XV, lay.XA], 0] = r + d[0], v + d[1], a + d[2]   # ... and the increments on top
-    _band_kernel.band(st, 0, DT)           # the second: weight 1, the mean squares are these increments
+    _band_kernel.band(st, 0, DT, P0)         # the second: weight 1, the mean squares are these increments
     w = st[lay.WE, 0]
     sr, sv, sa = (abs(x) for x in d)
     assert w == pytest.approx(band.bound(sr, sv, sa, 40.0), rel=1e-10)

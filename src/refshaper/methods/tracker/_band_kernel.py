@@ -23,12 +23,14 @@ import math
 
 from numba import njit
 
+from ._predictor_kernel import _omega_e
 from ._tracker_layout import (BW, C_DTT, DA2, DR2, DV2, EA, ER, EV, FADE, JMAX, NBAND, WE, XA, XR, XV)
 
 
 @njit(cache=True, _nrt=False)
-def band(st, j: int, dt: float) -> None:
-    """Axis ``j`` after its estimate is final for this sample: update the RMS increments and write the bound."""
+def band(st, j: int, dt: float, p) -> None:
+    """Axis ``j`` after its estimate is final for this sample: update the RMS increments and write the bound (where
+    none is written, the predictor's ``omega_e``, if :func:`._predictor_kernel._noise` deferred it)."""
     r, v, a = st[XR, j], st[XV, j], st[XA, j]
     if st[FADE, j] <= 0.0:
         st[NBAND, j] = 0.0
@@ -65,3 +67,4 @@ def band(st, j: int, dt: float) -> None:
                 st[BW, j] = w
         st[NBAND, j] = m
     st[ER, j], st[EV, j], st[EA, j] = r, v, a
+    _omega_e(st, j, dt, p)  # no bound written: the law reads omega_e

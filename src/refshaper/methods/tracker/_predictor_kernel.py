@@ -17,7 +17,7 @@ import math
 from numba import njit
 
 from ._bank_kernel import bank_correct, bank_start, kalman_std
-from ._tracker_layout import (AMAX, BANK, BETA, BUF, BUFI, CCLIP, FADE, GATE, I1, I2, JMAX, KACC, ND3, NKF, NOISE, NREJ,
+from ._tracker_layout import (AMAX, BAND, BANK, BETA, BUF, BUFI, CCLIP, FADE, GATE, I1, I2, JMAX, KACC, ND3, NKF, NOISE, NREJ,
                               NRESET, NSEEN, NWARM, ORDER, PK, RNOISE, S2, SIGFLOOR, SNU, V0, VHI, VLO, WE, XA, XJ, XR,
                               XV, Y1, Y2, Y3, C_DTT, Q, REJ, SMIX, WMIX)
 
@@ -63,6 +63,27 @@ def innovation_ratio(rho: float) -> float:
     r1 = 1.0 + rho
     r2 = r1 * r1
     return 2.0 * (((rho + 7.0) * rho + 21.0) * rho + 35.0) / (r1 * r2 * r2 * r2)
+
+
+@njit(cache=True, inline="always", _nrt=False)
+def noise_bandwidth(R: float, dt: float, q: float, order: int) -> float:
+    """``omega_e``: the steady Kalman bandwidth of the chain, ``(q / (R dt))^(1 / (2 order))`` (``inf`` without noise
+    or interval). With the bank and the band rule (``p[BAND]``) running, :func:`_noise` defers it (``WE`` NaN): the
+    band's bound replaces it after the correction, and :func:`_omega_e` or :func:`._band_kernel.band` compute it only
+    where it is read (the same value, bit for bit: only the pow of every sample is saved)."""
+    if R > 0.0 and dt > 0.0:
+        return _root8(q / (R * dt)) if order == 4 else (q / (R * dt)) ** (1.0 / 6.0)
+    return math.inf
+
+
+@njit(cache=True, inline="always", _nrt=False)
+def _omega_e(st, j: int, dt: float, p) -> float:
+    """``WE``, computed now if :func:`_noise` deferred it (:func:`noise_bandwidth`)."""
+    we = st[WE, j]
+    if we != we:
+        we = noise_bandwidth(st[RNOISE, j], dt, p[Q], 3 if p[ORDER] == 3.0 else 4)
+        st[WE, j] = we
+    return we
 
 
 @njit(cache=True, inline="always", _nrt=False)
@@ -195,11 +216,8 @@ def _noise(st, j: int, y: float, dt: float, p) -> bool:
     R = sig * sig
     st[Y3, j], st[Y2, j], st[Y1, j] = st[Y2, j], st[Y1, j], y
     st[I2, j], st[I1, j] = st[I1, j], dt
-    if R > 0.0 and dt > 0.0:  # the steady Kalman bandwidth of the chain: (q / (R dt))^(1 / (2 order))
-        we = _root8(q / (R * dt)) if order == 4 else (q / (R * dt)) ** (1.0 / 6.0)
-    else:
-        we = math.inf
-    st[WE, j] = we
+    # omega_e, unless the bank runs with the band rule: its bound replaces it (NaN: deferred, noise_bandwidth)
+    st[WE, j] = math.nan if p[BAND] > 0.0 and st[FADE, j] > 0.0 else noise_bandwidth(R, dt, q, order)
     st[RNOISE, j] = R
     st[NSEEN, j] = n + 1.0
     if n == 0:  # the first sample: the level, the velocity prior of the initial state
@@ -228,12 +246,12 @@ def _correct(st, j: int, y: float, dt: float, p) -> None:
     q = p[Q]
     order = 3 if p[ORDER] == 3.0 else 4
     R = st[RNOISE, j]
-    we = st[WE, j]
     nw = int(p[NWARM])
     _predict(st, j, dt)
-    rho = math.exp(-we * dt)
     fade = st[FADE, j] > 0.0
     bank = p[BANK] > 0.0
+    # the fading gains' eigenvalue (the bank in fade reads none: its omega_e may be deferred, noise_bandwidth)
+    rho = math.nan if fade and bank else math.exp(-_omega_e(st, j, dt, p) * dt)
     if fade:
         ratio = st[SMIX, j] if bank else (innovation_ratio(rho) if order == 4 else innovation_ratio3(rho))
         scale2 = max(ratio * R, st[SNU, j])
@@ -264,6 +282,7 @@ def _correct(st, j: int, y: float, dt: float, p) -> None:
             st[FADE, j] = 0.0
             st[NKF, j] = 0.0
             fade = False
+            rho = math.exp(-_omega_e(st, j, dt, p) * dt)  # the Kalman start-up's switch reads it
         else:
             st[REJ, j] = 0.0
     if fade and bank:
@@ -290,7 +309,7 @@ def _correct(st, j: int, y: float, dt: float, p) -> None:
             st[SNU, j] = (innovation_ratio(rho) if order == 4 else innovation_ratio3(rho)) * R
             if bank:  # the bank takes over from the start-up filter's estimate
                 bank_start(st, j, p)
-                st[WMIX, j] = we
+                st[WMIX, j] = st[WE, j]  # computed (not deferred): FADE was 0 at _noise or re-acquired
                 st[SNU, j] = st[SMIX, j] * R
 
 

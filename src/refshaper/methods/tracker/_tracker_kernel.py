@@ -68,7 +68,7 @@ def measure(state, y, dt: float, p, lag: bool) -> None:
             lag_estimate(st, j, p)
     if ff and p[BAND] > 0.0:  # the law's bandwidth from the estimate's noise (:mod:`._band_kernel`)
         for j in range(na):
-            band(st, j, dt)
+            band(st, j, dt, p)
 
 
 @njit(cache=True, _nrt=False)

@@ -58,6 +58,8 @@ from .timed import TimedFaces
 
 __all__ = ["TrackerStream", "Tracker", "TrackingGenerator", "track"]
 
+_NDARRAY = np.ndarray  # the fast path's type test (a module global: one lookup less than np.ndarray)
+
 class TrackingGenerator(KernelEstimator):
     """The tracking generator under the estimator contract (``name = "tracker"``).
 
@@ -413,6 +415,22 @@ class TrackerStream(TimedFaces, LimitsChange, KernelStream):
                     velocity: ArrayLike | None = None, acceleration: ArrayLike | None = None,
                     measured_at: float | None = None) -> None:
         """As :meth:`update`, writing ``x, dx, ddx`` into the rows of ``out`` ((3, n_axes) float64, C-contiguous)."""
+        fast = self._fast
+        if (fast is not None and t is None and measured_at is None and not self._timed
+                and sample.__class__ is _NDARRAY and out.__class__ is _NDARRAY):
+            # the nominal path of KernelStream.update_into, inlined (one kernel call; its typed signature and shape
+            # check refuse anything else, which then takes the checked path below)
+            try:
+                ok = self._kernel.stream(fast[0], sample, out)
+            except (TypeError, ValueError):
+                ok = False
+            if ok:
+                self._n += 1
+                if self.last_held:
+                    self.last_held = False
+                if self.limits.wrap_axes:
+                    self._generator.wrap_output(out[0])
+                return
         if measured_at is not None or self._timed:
             check_out(out, (3, self._axes_for(sample)))
             self._timed_update(sample, t, measured_at, out)
