@@ -7,7 +7,8 @@ The kernel alone (``_tracker_kernel.run_with_jerk``, the batch loop of ``track``
 bandwidth from the estimate's noise (``docs/tracker.md`` section 4), and the bank with the declared lag of 50 and
 200 ms; and ``Tracker.update_into`` (3 axes) for the fading predictor and the bank. Each configuration is timed in
 turn, ``--repeat`` rounds, the best of each kept (the configurations alternate, so a change of the machine's load
-falls on all of them); the load average is written beside the figures.
+falls on all of them), timed by the wall clock and by the thread's CPU time; the load average is written beside
+the figures.
 """
 
 from __future__ import annotations
@@ -58,34 +59,40 @@ def measure(repeat: int, n: int):
         s = rs.Tracker(LIMITS, dt=DT, predictor=name)
         for k in range(10):
             s.update_into(x[k], buf)
-    batch = {k: np.inf for k in CONFIGS}
-    stream = {k: np.inf for k in STREAMS}
+    batch = {k: [np.inf, np.inf] for k in CONFIGS}  # [wall, CPU]
+    stream = {k: [np.inf, np.inf] for k in STREAMS}
+    rows = [x[k].copy() for k in range(m)]
     for _ in range(repeat):
         for name, g in gens.items():
             st, p = g.initial_state(x[0]), g.params()
-            t0 = time.perf_counter()
+            t0, c0 = time.perf_counter(), time.thread_time()
             kernel.run_with_jerk(st, iv, x, p, out, jerk)
-            batch[name] = min(batch[name], (time.perf_counter() - t0) / n)
+            c1, t1 = time.thread_time(), time.perf_counter()
+            batch[name] = [min(batch[name][0], (t1 - t0) / n), min(batch[name][1], (c1 - c0) / n)]
         for name, pred in STREAMS.items():
             s = rs.Tracker(LIMITS, dt=DT, predictor=pred)
-            t0 = time.perf_counter()
-            for k in range(m):
-                s.update_into(x[k], buf)
-            stream[name] = min(stream[name], (time.perf_counter() - t0) / m)
+            update = s.update_into
+            t0, c0 = time.perf_counter(), time.thread_time()
+            for r in rows:
+                update(r, buf)
+            c1, t1 = time.thread_time(), time.perf_counter()
+            stream[name] = [min(stream[name][0], (t1 - t0) / m), min(stream[name][1], (c1 - c0) / m)]
     return batch, stream
 
 
 def report(batch, stream, repeat: int, n: int, load0: float, load1: float) -> str:
     now = datetime.datetime.now(datetime.UTC).strftime("%Y-%m-%d %H:%M UTC")
-    f = batch["fading (default)"]
+    f, fs = batch["fading (default)"], stream["fading (default)"]
     lines = [f"Measured by `python benchmarks/tracker_predictor_cost.py --repeat {repeat} --samples {n}` on {now} "
              f"(Python {platform.python_version()}, refshaper {rs.__version__}, {os.cpu_count()} cores, load average "
-             f"{load0:.1f} at the start, {load1:.1f} at the end): best of {repeat} alternated rounds.", "",
-             "| configuration | kernel, ns per 3-axis sample | over the fading predictor's |", "|---|---:|---:|"]
-    lines += [f"| {k} | {1e9 * v:.0f} | {v / f:.2f} |" for k, v in batch.items()]
-    lines += ["", "| configuration | `Tracker.update_into`, us per 3-axis update | over the fading predictor's |",
-              "|---|---:|---:|"]
-    lines += [f"| {k} | {1e6 * v:.2f} | {v / stream['fading (default)']:.2f} |" for k, v in stream.items()]
+             f"{load0:.1f} at the start, {load1:.1f} at the end): best of {repeat} alternated rounds, wall-clock time "
+             "and the thread's CPU time (what the machine's other load changes less).", "",
+             "| configuration | kernel, ns per 3-axis sample (wall) | (CPU) | over the fading predictor's (CPU) |",
+             "|---|---:|---:|---:|"]
+    lines += [f"| {k} | {1e9 * v[0]:.0f} | {1e9 * v[1]:.0f} | {v[1] / f[1]:.2f} |" for k, v in batch.items()]
+    lines += ["", "| configuration | `Tracker.update_into`, us per 3-axis update (wall) | (CPU) | over the fading "
+              "predictor's (CPU) |", "|---|---:|---:|---:|"]
+    lines += [f"| {k} | {1e6 * v[0]:.2f} | {1e6 * v[1]:.2f} | {v[1] / fs[1]:.2f} |" for k, v in stream.items()]
     return "\n".join(lines)
 
 
