@@ -18,7 +18,9 @@ import math
 
 from numba import njit
 
-from ._tracker_layout import ASD, BL, BT, BX, IFORGET, NB, NBC, PK, SMIX, VSD, WMIX, XA, XJ, XR, XSD, XV
+from ._fading3_kernel import fading_gains3, filtered_variances3, innovation_ratio3
+from ._tracker_layout import (ASD, BL, BT, BX, FML, FMR, FMX, IFORGET, NB, NBC, PK, SMIX, VSD, WMIX, XA, XJ, XR, XSD,
+                              XV)
 
 #: A member whose log-likelihood is this far below the best one has a weight below 4e-18 of it: it is skipped in the
 #: mixture (a sum of 20 terms cannot see it).
@@ -27,7 +29,8 @@ WEIGHT_FLOOR = -40.0
 
 @njit(cache=True, _nrt=False)
 def bank_start(st, j: int, p) -> None:
-    """Every member starts from the start-up filter's estimate ``XR .. XA``, with equal likelihoods."""
+    """Every member starts from the start-up filter's estimate ``XR .. XA``, with equal likelihoods (the noise member
+    too: awake, with the members' likelihood, until the next sample says whether the noise lets it in)."""
     s = 0.0
     for i in range(NB):
         b = BX + 3 * i
@@ -35,13 +38,20 @@ def bank_start(st, j: int, p) -> None:
         st[BL + i, j] = 0.0
         s += p[BT + NBC * i + 9]
     st[SMIX, j] = s / NB
+    st[FMX, j], st[FMX + 1, j], st[FMX + 2, j] = st[XR, j], st[XV, j], st[XA, j]
+    st[FML, j] = 0.0
+    st[FMR, j] = 0.0
 
 
 @njit(cache=True, _nrt=False)
-def bank_correct(st, j: int, y: float, dt: float, p, R: float, reject: bool) -> None:
+def bank_correct(st, j: int, y: float, dt: float, p, R: float, reject: bool, rho: float, lwf: float) -> None:
     """Advance every member over ``dt`` and, unless the sample is rejected, correct it and its likelihood; write the
     mixture's estimate into ``XR .. XA`` (``XJ = 0``), its std into ``XSD .. ASD``, its innovation variance over
-    ``R`` into ``SMIX`` and its bandwidth into ``WMIX``."""
+    ``R`` into ``SMIX`` and its bandwidth into ``WMIX``.
+
+    ``rho``: the noise member's eigenvalue ``exp(-omega_e dt)`` (``lwf`` its ``log omega``), or NaN: the noise is
+    above what the members resolve and the noise member stays out (dormant: not advanced, not mixed). Awake again,
+    it starts from the mixture's prediction ``XR .. XA`` with the best member's likelihood."""
     gam = math.exp(-dt * p[IFORGET])
     idt = 1.0 / dt
     idt2 = idt * idt
@@ -61,6 +71,27 @@ def bank_correct(st, j: int, y: float, dt: float, p, R: float, reject: bool) -> 
             st[BL + i, j] = gam * st[BL + i, j] - (hir * nu * nu * p[c + 4] + p[c + 5])
         st[b, j], st[b + 1, j], st[b + 2, j] = x0, x1, x2
         lmax = max(lmax, st[BL + i, j])
+    awake = rho == rho
+    sf = 0.0
+    if awake:  # the noise member: the fading order-3 observer at omega_e (docs/tracker.md, section 4)
+        if st[FMR, j] == st[FMR, j]:
+            x0, x1, x2 = st[FMX, j], st[FMX + 1, j], st[FMX + 2, j]
+            x0 = x0 + dt * (x1 + 0.5 * dt * x2)
+            x1 = x1 + dt * x2
+        else:  # waking: from the mixture's prediction, as likely as the best member
+            x0, x1, x2 = st[XR, j], st[XV, j], st[XA, j]
+            st[FML, j] = lmax
+        sf = innovation_ratio3(rho)
+        if not reject:
+            g0, g1, g2 = fading_gains3(rho)
+            nu = y - x0
+            x0 += g0 * nu
+            x1 += g1 * idt * nu
+            x2 += g2 * idt2 * nu
+            st[FML, j] = gam * st[FML, j] - (hir * nu * nu / sf + 0.5 * math.log(sf))
+        st[FMX, j], st[FMX + 1, j], st[FMX + 2, j] = x0, x1, x2
+        lmax = max(lmax, st[FML, j])
+    st[FMR, j] = rho
     r0, r1, r2 = st[BX, j], st[BX + 1, j], st[BX + 2, j]  # a shift: the sums of squares stay accurate
     ws = m0 = m1 = m2 = q0 = q1 = q2 = sm = lw = 0.0
     for i in range(NB):
@@ -80,6 +111,20 @@ def bank_correct(st, j: int, y: float, dt: float, p, R: float, reject: bool) -> 
         q2 += w * (R * p[c + 8] + d2 * d2)
         sm += w * p[c + 9]
         lw += w * p[c]
+    z = st[FML, j] - lmax
+    if awake and z >= WEIGHT_FLOOR:
+        w = math.exp(z)
+        d0, d1, d2 = st[FMX, j] - r0, st[FMX + 1, j] - r1, st[FMX + 2, j] - r2
+        px, pv, pa = filtered_variances3(rho)
+        ws += w
+        m0 += w * d0
+        m1 += w * d1
+        m2 += w * d2
+        q0 += w * (R * px + d0 * d0)
+        q1 += w * (R * pv * idt2 + d1 * d1)
+        q2 += w * (R * pa * idt2 * idt2 + d2 * d2)
+        sm += w * sf
+        lw += w * lwf
     iw = 1.0 / ws
     m0, m1, m2 = m0 * iw, m1 * iw, m2 * iw
     st[XR, j], st[XV, j], st[XA, j], st[XJ, j] = r0 + m0, r1 + m1, r2 + m2, 0.0

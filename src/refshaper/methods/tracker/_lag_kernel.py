@@ -21,7 +21,8 @@ import math
 from numba import njit
 
 from ._bank_kernel import WEIGHT_FLOOR
-from ._tracker_layout import (ASD, BANK, BL, BT, BTL, BX, CXA, CXJ, CXR, CXV, FADE, GO, HELD, LAG, LAGF, LAGN, LCNT,
+from ._fading3_kernel import filtered_variances3
+from ._tracker_layout import (ASD, BANK, BL, BT, BTL, BX, CXA, CXJ, CXR, CXV, FADE, FML, FMR, FMX, GO, HELD, LAG, LAGF, LAGN, LCNT,
                               LDT, LFADE, LNU, LPRED, LPTR, NB, NBC, NBL, NLAG, PK, REJ, RNOISE, VSD, XA, XJ, XR, XSD, XV)
 
 
@@ -76,6 +77,9 @@ def lag_estimate(st, j: int, p) -> None:
     lmax = -math.inf
     for i in range(NB):
         lmax = max(lmax, st[BL + i, j])
+    rho = st[FMR, j]  # the bank's noise member, if awake: its causal estimate carried back over the lag
+    if rho == rho:
+        lmax = max(lmax, st[FML, j])
     R = st[RNOISE, j]
     ws = m0 = m1 = m2 = q0 = q1 = q2 = 0.0
     t = -lag
@@ -117,6 +121,21 @@ def lag_estimate(st, j: int, p) -> None:
         q0 += w * (R * p[cl + 6] + d0 * d0)
         q1 += w * (R * p[cl + 7] + d1 * d1)
         q2 += w * (R * p[cl + 8] + d2 * d2)
+    z = st[FML, j] - lmax
+    if rho == rho and z >= WEIGHT_FLOOR:
+        w = math.exp(z)
+        x0, x1, x2 = st[FMX, j], st[FMX + 1, j], st[FMX + 2, j]
+        d0 = x0 + t * (x1 + 0.5 * t * x2) - r0
+        d1 = x1 + t * x2 - r1
+        d2 = x2 - r2
+        px, pv, pa = filtered_variances3(rho)
+        ws += w
+        m0 += w * d0
+        m1 += w * d1
+        m2 += w * d2
+        q0 += w * (R * px + d0 * d0)
+        q1 += w * (R * pv * idt2 + d1 * d1)
+        q2 += w * (R * pa * idt2 * idt2 + d2 * d2)
     iw = 1.0 / ws
     m0, m1, m2 = m0 * iw, m1 * iw, m2 * iw
     st[XR, j], st[XV, j], st[XA, j], st[XJ, j] = r0 + m0, r1 + m1, r2 + m2, 0.0

@@ -17,9 +17,10 @@ import math
 from numba import njit
 
 from ._bank_kernel import bank_correct, bank_start, kalman_std
+from ._fading3_kernel import fading_gains3, innovation_ratio3
 from ._tracker_layout import (AMAX, BAND, BANK, BETA, BUF, BUFI, CCLIP, FADE, GATE, I1, I2, JMAX, KACC, ND3, NKF, NOISE, NREJ,
                               NRESET, NSEEN, NWARM, ORDER, PK, RNOISE, S2, SIGFLOOR, SNU, V0, VHI, VLO, WE, XA, XJ, XR,
-                              XV, Y1, Y2, Y3, C_DTT, Q, REJ, SMIX, WMIX)
+                              XV, Y1, Y2, Y3, C_DTT, Q, REJ, SMIX, WMIX, BWMAX, D3)
 
 
 @njit(cache=True, inline="always", _nrt=False)
@@ -34,27 +35,6 @@ def fading_gains(rho: float):
     r2 = rho * rho
     return (1.0 - r2 * r2, s * s * ((11.0 * rho + 14.0) * rho + 11.0) / 6.0, 2.0 * s * s * s * (1.0 + rho),
             s * s * s * s)
-
-
-@njit(cache=True, inline="always", _nrt=False)
-def fading_gains3(rho: float):
-    """Order 3: scaled gains ``L_i dt^i`` that give ``(I - L H) F`` (``F`` the 3-state chain) the triple eigenvalue
-    ``rho`` (derived with sympy, matching the characteristic polynomial to ``(z - rho)^3``)::
-
-        L0 = 1 - rho^3,   L1 dt = 3 (1 - rho)^2 (1 + rho) / 2,   L2 dt^2 = (1 - rho)^3.
-
-    At ``rho = 0`` it is dead-beat: the parabola through the last three samples."""
-    s = 1.0 - rho
-    return 1.0 - rho * rho * rho, 1.5 * s * s * (1.0 + rho), s * s * s
-
-
-@njit(cache=True, inline="always", _nrt=False)
-def innovation_ratio3(rho: float) -> float:
-    """Order 3: steady innovation variance over ``sigma^2`` under white noise, ``2 (rho^2 + 5 rho + 10) / (1 + rho)^5``
-    (20 at ``rho = 0``: the variance of a third difference; 1 at ``rho = 1``)."""
-    r1 = 1.0 + rho
-    r2 = r1 * r1
-    return 2.0 * ((rho + 5.0) * rho + 10.0) / (r1 * r2 * r2)
 
 
 @njit(cache=True, inline="always", _nrt=False)
@@ -92,6 +72,27 @@ def feasible_jerk(p) -> bool:
     of the samples' third differences and of the innovation that a jerk within ``J`` can make is neither noise nor an
     outlier (``docs/tracker.md``, section 4)."""
     return p[ORDER] == 3.0 and p[BANK] == 0.0
+
+
+@njit(cache=True, inline="always", _nrt=False)
+def feasible_d3(p) -> bool:
+    """The predictors of order 3 (the fading one and the bank): the part ``J dt^3`` of a third difference that a jerk
+    within ``J`` makes is the target's, not noise (``docs/tracker.md``, section 4)."""
+    return p[ORDER] == 3.0
+
+
+@njit(cache=True, inline="always", _nrt=False)
+def clean_feasible(st, j: int, dt: float, R: float, gate: float) -> bool:
+    """The bank's gate: the sample is one a target within the jerk limit makes, on samples clean enough to tell.
+
+    Through the last four samples, a target whose jerk stays within ``J`` has a third difference within ``J dt^3``
+    (the third difference is the jerk averaged against a B-spline of mass ``dt^3``), and white noise adds
+    ``sqrt(20 R)``: the sample is feasible if ``|d3| <= J dt^3 + gate sqrt(20 R)``. The test decides only where the
+    noise allowance is within ``J dt^3`` (else it cannot tell an infeasible corner from noise, and the innovation test
+    stays the judge); NaN (unequal intervals, fewer than four samples): no verdict."""
+    jd = st[JMAX, j] * dt * dt * dt
+    nz = gate * math.sqrt(20.0 * R)
+    return nz <= jd and abs(st[D3, j]) <= jd + nz
 
 
 @njit(cache=True, inline="always", _nrt=False)
@@ -216,10 +217,13 @@ def _noise(st, j: int, y: float, dt: float, p) -> bool:
     q = p[Q]
     order = 3 if p[ORDER] == 3.0 else 4
     # noise: third differences of equally spaced samples, robust EWMA (clipped at CCLIP^2 times the estimate)
+    even = n >= 3 and abs(dt - st[I1, j]) <= 1e-6 * dt and abs(dt - st[I2, j]) <= 1e-6 * dt
+    if p[BANK] > 0.0:  # the bank's gate reads it (clean_feasible)
+        st[D3, j] = y - 3.0 * st[Y1, j] + 3.0 * st[Y2, j] - st[Y3, j] if even else math.nan
     if auto:
-        if n >= 3 and abs(dt - st[I1, j]) <= 1e-6 * dt and abs(dt - st[I2, j]) <= 1e-6 * dt:
+        if even:
             d3 = y - 3.0 * st[Y1, j] + 3.0 * st[Y2, j] - st[Y3, j]
-            if feasible_jerk(p):  # the part of a third difference a jerk within J makes is the target's, not noise
+            if feasible_d3(p):  # the part of a third difference a jerk within J makes is the target's, not noise
                 d3 = abs(d3) - st[JMAX, j] * dt * dt * dt
                 if d3 < 0.0:  # (a NaN stays NaN, as in the C core)
                     d3 = 0.0
@@ -272,8 +276,16 @@ def _correct(st, j: int, y: float, dt: float, p) -> None:
     _predict(st, j, dt)
     fade = st[FADE, j] > 0.0
     bank = p[BANK] > 0.0
-    # the fading gains' eigenvalue (the bank in fade reads none: its omega_e may be deferred, noise_bandwidth)
+    # the fading gains' eigenvalue (the bank in fade reads none: its omega_e may be deferred, noise_bandwidth); the
+    # bank's noise member is awake where omega_e exceeds the fastest member's bandwidth, q / (R dt) > w_max^6
     rho = math.nan if fade and bank else math.exp(-_omega_e(st, j, dt, p) * dt)
+    rho_n = lw_n = math.nan
+    if fade and bank:
+        w2 = p[BWMAX] * p[BWMAX]
+        if R * dt * (w2 * w2 * w2) < q:
+            we = _omega_e(st, j, dt, p)
+            rho_n = math.exp(-we * dt)
+            lw_n = math.log(min(we, 1.0 / dt))
     if fade:
         ratio = st[SMIX, j] if bank else (innovation_ratio(rho) if order == 4 else innovation_ratio3(rho))
         scale2 = max(ratio * R, st[SNU, j])
@@ -290,12 +302,13 @@ def _correct(st, j: int, y: float, dt: float, p) -> None:
             c = p[CCLIP]
             st[SNU, j] += st[C_DTT, j] * (min(nu * nu, c * c * scale2) - st[SNU, j])
         mj = feasible_innovation(st[JMAX, j], dt, _omega_e(st, j, dt, p)) if feasible_jerk(p) else 0.0
-        if (nu * nu > gate * gate * scale2) if mj == 0.0 else (abs(nu) > gate * math.sqrt(scale2) + mj):
+        if ((nu * nu > gate * gate * scale2) if mj == 0.0 else (abs(nu) > gate * math.sqrt(scale2) + mj)) and not (
+                bank and clean_feasible(st, j, dt, R, gate)):
             st[REJ, j] += 1.0
             if st[REJ, j] <= p[KACC]:  # an outlier: keep the prediction
                 st[NREJ, j] += 1.0
                 if bank and fade:  # every member keeps its prediction
-                    bank_correct(st, j, y, dt, p, R, True)
+                    bank_correct(st, j, y, dt, p, R, True, rho_n, lw_n)
                 elif not fade:
                     kalman_std(st, j, p)  # the predicted covariance's
                 return
@@ -309,7 +322,7 @@ def _correct(st, j: int, y: float, dt: float, p) -> None:
         else:
             st[REJ, j] = 0.0
     if fade and bank:
-        bank_correct(st, j, y, dt, p, R, False)
+        bank_correct(st, j, y, dt, p, R, False, rho_n, lw_n)
     elif fade:
         if order == 4:
             g0, g1, g2, g3 = fading_gains(rho)

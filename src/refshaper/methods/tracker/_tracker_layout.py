@@ -110,6 +110,12 @@ AHP = _s.add("AHP", label="a_hat_prev", doc="the acceleration estimate the law f
 JF = _s.add("JF", label="j_ff", doc="the law's jerk feedforward (order 4: XJ; order 3: JS, scaled to the room its "
             "noise has)")
 JS = _s.add("JS", label="j_slope", doc="order 3: the slope of XA over the interval, low-passed at the law's bandwidth")
+# the bank's gate on clean records and its noise member (issue 19, docs/tracker.md section 4)
+D3 = _s.add("D3", label="d3", doc="bank: the sample's third difference (NaN: fewer than four equally spaced samples)")
+FMX = _s.add("FMX", size=3, label="noise_member_x", doc="bank: the noise member's position, velocity, acceleration")
+FML = _s.add("FML", label="noise_member_l", doc="bank: the noise member's log-likelihood with forgetting")
+FMR = _s.add("FMR", label="noise_member_rho", doc="bank: the noise member's eigenvalue exp(-omega_e dt) this sample "
+             "(NaN: dormant, the noise above the members' reach)")
 N_STATE = _s.size
 STATE = _s.done(globals())
 STATE_NAMES = STATE.names
@@ -146,5 +152,7 @@ HNORM = _p.add("HNORM", label="horizontal_norm", doc="0: per-axis limits; 1 + th
                "(angle axes aside) share Euclidean limits (:mod:`._norm_filter_kernel`)")
 WRAP = _p.add("WRAP", label="wrap_axes", doc="the angle axes, a bit mask (sum of 2^axis): samples unwrapped near "
               "the estimate, the position moved by whole turns to the shortest way")
+BWMAX = _p.add("BWMAX", label="bank_omega_max", doc="bank: its fastest member's bandwidth, rad/s (the noise member "
+               "wakes where omega_e exceeds it)")
 N_PARAMS = _p.size
 PARAMS = _p.done(globals())

@@ -99,6 +99,7 @@ class TrackerDesign:
             lag=self.lag, lag_n=n_lag, lag_frac=frac, lag_dt=self.dt if self.lag > 0.0 else 0.0,
             lag_table=self.lag_table() if self.lag > 0.0 else np.zeros(NB * NBL),
             band=1.0 if self.band and self.predictor == "bank" else 0.0,
+            bank_omega_max=self._w_max() if self.predictor == "bank" else 0.0,
             horizontal_norm=horizontal_norm_code(self.limits), wrap_axes=float(self.limits.wrap_mask()))
         return p
 
