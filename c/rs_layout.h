@@ -107,9 +107,13 @@
 #define RS_TRK_AHP 275
 #define RS_TRK_JF 276
 #define RS_TRK_JS 277
-#define RS_TRK_N_STATE 278
+#define RS_TRK_D3 278
+#define RS_TRK_FMX 279
+#define RS_TRK_FML 282
+#define RS_TRK_FMR 283
+#define RS_TRK_N_STATE 284
 #define RS_TRK_NBUF 24
-#define RS_TRK_N_PARAMS 406
+#define RS_TRK_N_PARAMS 407
 #define RS_TRK_PAR_HMAX 0
 #define RS_TRK_PAR_NOISE 1
 #define RS_TRK_PAR_Q 2
@@ -138,6 +142,7 @@
 #define RS_TRK_PAR_BAND 403
 #define RS_TRK_PAR_HNORM 404
 #define RS_TRK_PAR_WRAP 405
+#define RS_TRK_PAR_BWMAX 406
 #define RS_TRK_EPS 2.220446049250313e-16
 #define RS_TRK_AUTH_FLOOR 0.1
 

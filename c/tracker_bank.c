@@ -21,13 +21,34 @@ void rs_trk_bank_start(double *st, int j, const double *p)
         s += p[RS_TRK_PAR_BT + RS_TRK_NBC * i + 9];
     }
     ST(SMIX, j) = s / RS_TRK_NB;
+    RS_AT(st, RS_TRK_FMX, j) = ST(XR, j); /* the noise member too, awake */
+    RS_AT(st, RS_TRK_FMX + 1, j) = ST(XV, j);
+    RS_AT(st, RS_TRK_FMX + 2, j) = ST(XA, j);
+    ST(FML, j) = 0.0;
+    ST(FMR, j) = 0.0;
+}
+
+/* the order-3 fading observer's closed forms (_fading3_kernel): gains, innovation ratio, filtered variances */
+static void fading3(double rho, double g[3], double *sf, double pv[3])
+{
+    double s = 1.0 - rho, r1 = 1.0 + rho, r2 = r1 * r1, r5 = r2 * r2 * r1, s3 = s * s * s;
+    g[0] = 1.0 - rho * rho * rho;
+    g[1] = 1.5 * s * s * (1.0 + rho);
+    g[2] = s * s * s;
+    *sf = 2.0 * ((rho + 5.0) * rho + 10.0) / (r1 * r2 * r2);
+    pv[0] = s * ((((19.0 * rho + 24.0) * rho + 16.0) * rho + 6.0) * rho + 1.0) / r5;
+    pv[1] = s3 * ((49.0 * rho + 50.0) * rho + 13.0) / (2.0 * r5);
+    pv[2] = 6.0 * s3 * s * s / r5;
 }
 
 /** Advance every member over dt and, unless the sample is rejected, correct it and its likelihood; the mixture's
  *  estimate into XR .. XA (XJ = 0), its std into XSD .. ASD, its innovation variance over R into SMIX, its
  *  bandwidth into WMIX (bank_correct). */
-void rs_trk_bank_correct(double *st, int j, double y, double dt, const double *p, double R, int reject)
+void rs_trk_bank_correct(double *st, int j, double y, double dt, const double *p, double R, int reject, double rho,
+                         double lwf)
 {
+    int awake = rho == rho;
+    double g[3], sf = 0.0, pvar[3], zf;
     double gam = exp(-dt * PAR(IFORGET)), idt = 1.0 / dt, idt2 = idt * idt, hir = 0.5 / R, lmax = -INFINITY;
     double r0, r1, r2, ws, m0, m1, m2, q0, q1, q2, sm, lw, iw;
     int i;
@@ -48,6 +69,34 @@ void rs_trk_bank_correct(double *st, int j, double y, double dt, const double *p
         RS_AT(st, b + 2, j) = x2;
         lmax = rs_max(lmax, RS_AT(st, RS_TRK_BL + i, j));
     }
+    if (awake) { /* the noise member: the fading order-3 observer at omega_e (docs/tracker.md, section 4) */
+        double x0, x1, x2;
+        if (ST(FMR, j) == ST(FMR, j)) {
+            x0 = RS_AT(st, RS_TRK_FMX, j);
+            x1 = RS_AT(st, RS_TRK_FMX + 1, j);
+            x2 = RS_AT(st, RS_TRK_FMX + 2, j);
+            x0 = x0 + dt * (x1 + 0.5 * dt * x2);
+            x1 = x1 + dt * x2;
+        } else { /* waking: from the mixture's prediction, as likely as the best member */
+            x0 = ST(XR, j);
+            x1 = ST(XV, j);
+            x2 = ST(XA, j);
+            ST(FML, j) = lmax;
+        }
+        fading3(rho, g, &sf, pvar);
+        if (!reject) {
+            double nu = y - x0;
+            x0 += g[0] * nu;
+            x1 += g[1] * idt * nu;
+            x2 += g[2] * idt2 * nu;
+            ST(FML, j) = gam * ST(FML, j) - (hir * nu * nu / sf + 0.5 * log(sf));
+        }
+        RS_AT(st, RS_TRK_FMX, j) = x0;
+        RS_AT(st, RS_TRK_FMX + 1, j) = x1;
+        RS_AT(st, RS_TRK_FMX + 2, j) = x2;
+        lmax = rs_max(lmax, ST(FML, j));
+    }
+    ST(FMR, j) = rho;
     r0 = RS_AT(st, RS_TRK_BX, j); /* a shift: the sums of squares stay accurate */
     r1 = RS_AT(st, RS_TRK_BX + 1, j);
     r2 = RS_AT(st, RS_TRK_BX + 2, j);
@@ -71,6 +120,20 @@ void rs_trk_bank_correct(double *st, int j, double y, double dt, const double *p
         q2 += w * (R * p[c + 8] + d2 * d2);
         sm += w * p[c + 9];
         lw += w * p[c];
+    }
+    zf = ST(FML, j) - lmax;
+    if (awake && zf >= RS_TRK_WEIGHT_FLOOR) {
+        double w = exp(zf), d0 = RS_AT(st, RS_TRK_FMX, j) - r0, d1 = RS_AT(st, RS_TRK_FMX + 1, j) - r1;
+        double d2 = RS_AT(st, RS_TRK_FMX + 2, j) - r2;
+        ws += w;
+        m0 += w * d0;
+        m1 += w * d1;
+        m2 += w * d2;
+        q0 += w * (R * pvar[0] + d0 * d0);
+        q1 += w * (R * pvar[1] * idt2 + d1 * d1);
+        q2 += w * (R * pvar[2] * idt2 * idt2 + d2 * d2);
+        sm += w * sf;
+        lw += w * lwf;
     }
     iw = 1.0 / ws;
     m0 = m0 * iw;

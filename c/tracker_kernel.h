@@ -29,7 +29,8 @@ void rs_trk_estimate(double *st, int j, double y, double dt, const double *p);
 #ifdef RS_TRK_NB
 #define RS_TRK_HAS_BANK 1
 void rs_trk_bank_start(double *st, int j, const double *p);
-void rs_trk_bank_correct(double *st, int j, double y, double dt, const double *p, double R, int reject);
+void rs_trk_bank_correct(double *st, int j, double y, double dt, const double *p, double R, int reject, double rho,
+                         double lwf);
 void rs_trk_kalman_std(double *st, int j);
 
 /* tracker_bank_design.c: the bank's members (the design-time half, bank.py) */

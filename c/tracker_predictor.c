@@ -178,6 +178,20 @@ static inline int feasible_jerk(const double *p)
 #endif
 }
 
+/** The predictors of order 3, the fading one and the bank (feasible_d3): the part J dt^3 of a third difference a
+ * jerk within J makes is the target's, not noise. */
+static inline int feasible_d3(const double *p) { return PAR(ORDER) == 3.0; }
+
+#if RS_TRK_HAS_BANK
+/** The bank's gate: the sample is one a target within the jerk limit makes (|d3| <= J dt^3 + gate sqrt(20 R)), on
+ * samples clean enough to tell (gate sqrt(20 R) <= J dt^3); D3 NaN: no verdict (clean_feasible). */
+static inline int clean_feasible(const double *st, int j, double dt, double R, double gate)
+{
+    double jd = ST(JMAX, j) * dt * dt * dt, nz = gate * sqrt(20.0 * R);
+    return nz <= jd && fabs(ST(D3, j)) <= jd + nz;
+}
+#endif
+
 /** The largest innovation the order-3 fading observer shows on a target whose jerk stays within J:
  * J dt^3 / (1 - rho)^3, rho = exp(-omega_e dt) (feasible_innovation). */
 static inline double feasible_innovation(double jmax, double dt, double we)
@@ -191,11 +205,17 @@ int rs_trk_noise(double *st, int j, double y, double dt, const double *p)
 {
     int n = (int)ST(NSEEN, j), auto_noise = PAR(NOISE) < 0.0, order = PAR(ORDER) == 3.0 ? 3 : 4, nw;
     double q = PAR(Q), sig, R, we, y1 = ST(Y1, j), y2 = ST(Y2, j), i1 = ST(I1, j);
+    int even = n >= 3 && fabs(dt - ST(I1, j)) <= 1e-6 * dt && fabs(dt - ST(I2, j)) <= 1e-6 * dt;
+#if RS_TRK_HAS_BANK
+    if (PAR(BANK) > 0.0) { /* the bank's gate reads it (clean_feasible) */
+        ST(D3, j) = even ? y - 3.0 * ST(Y1, j) + 3.0 * ST(Y2, j) - ST(Y3, j) : NAN;
+    }
+#endif
     if (auto_noise) {
-        if (n >= 3 && fabs(dt - ST(I1, j)) <= 1e-6 * dt && fabs(dt - ST(I2, j)) <= 1e-6 * dt) {
+        if (even) {
             double d3 = y - 3.0 * ST(Y1, j) + 3.0 * ST(Y2, j) - ST(Y3, j);
             double z, m = ST(ND3, j) + 1.0, s2 = ST(S2, j), dtt;
-            if (feasible_jerk(p)) { /* the part a jerk within J makes is the target's, not noise */
+            if (feasible_d3(p)) { /* the part a jerk within J makes is the target's, not noise */
                 d3 = fabs(d3) - ST(JMAX, j) * dt * dt * dt;
                 if (d3 < 0.0) {
                     d3 = 0.0;
@@ -261,12 +281,19 @@ int rs_trk_noise(double *st, int j, double y, double dt, const double *p)
 void rs_trk_correct(double *st, int j, double y, double dt, const double *p)
 {
     int auto_noise = PAR(NOISE) < 0.0, order = PAR(ORDER) == 3.0 ? 3 : 4, nw = (int)PAR(NWARM), fade, bank;
-    double q = PAR(Q), R = ST(RNOISE, j), we = ST(WE, j), rho, scale2, nu, gate;
+    double q = PAR(Q), R = ST(RNOISE, j), we = ST(WE, j), rho, scale2, nu, gate, rho_n = NAN, lw_n = NAN;
     predict(st, j, dt);
     rho = exp(-we * dt);
     fade = ST(FADE, j) > 0.0;
 #if RS_TRK_HAS_BANK
     bank = PAR(BANK) > 0.0;
+    if (fade && bank) { /* the noise member is awake where omega_e exceeds the fastest member: q / (R dt) > w_max^6 */
+        double w2 = PAR(BWMAX) * PAR(BWMAX);
+        if (R * dt * (w2 * w2 * w2) < q) {
+            rho_n = exp(-we * dt);
+            lw_n = log(rs_min(we, 1.0 / dt));
+        }
+    }
 #else
     bank = 0;
 #endif
@@ -292,13 +319,17 @@ void rs_trk_correct(double *st, int j, double y, double dt, const double *p)
             ST(SNU, j) += ST(C_DTT, j) * (rs_min(nu * nu, c * c * scale2) - ST(SNU, j));
         }
         double mj = feasible_jerk(p) ? feasible_innovation(ST(JMAX, j), dt, we) : 0.0;
-        if (mj == 0.0 ? nu * nu > gate * gate * scale2 : fabs(nu) > gate * sqrt(scale2) + mj) {
+        int out = mj == 0.0 ? nu * nu > gate * gate * scale2 : fabs(nu) > gate * sqrt(scale2) + mj;
+#if RS_TRK_HAS_BANK
+        out = out && !(bank && clean_feasible(st, j, dt, R, gate));
+#endif
+        if (out) {
             ST(REJ, j) += 1.0;
             if (ST(REJ, j) <= PAR(KACC)) { /* an outlier: keep the prediction */
                 ST(NREJ, j) += 1.0;
 #if RS_TRK_HAS_BANK
                 if (bank && fade) { /* every member keeps its prediction */
-                    rs_trk_bank_correct(st, j, y, dt, p, R, 1);
+                    rs_trk_bank_correct(st, j, y, dt, p, R, 1, rho_n, lw_n);
                 } else if (!fade) {
                     rs_trk_kalman_std(st, j); /* the predicted covariance's */
                 }
@@ -317,7 +348,7 @@ void rs_trk_correct(double *st, int j, double y, double dt, const double *p)
     }
     if (fade && bank) {
 #if RS_TRK_HAS_BANK
-        rs_trk_bank_correct(st, j, y, dt, p, R, 0);
+        rs_trk_bank_correct(st, j, y, dt, p, R, 0, rho_n, lw_n);
 #endif
     } else if (fade) {
         if (order == 4) {

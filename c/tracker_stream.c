@@ -180,9 +180,11 @@ int rs_tracker_init_opt(rs_tracker *tr, int n_axes, const double *v_max, const d
 #if RS_TRK_HAS_BANK
     tr->p[RS_TRK_PAR_BANK] = o.predictor == RS_PREDICTOR_BANK ? 1.0 : 0.0;
     tr->p[RS_TRK_PAR_IFORGET] = 1.0 / RS_TRK_FORGET_TIME;
+    tr->p[RS_TRK_PAR_BWMAX] = 0.0;
     if (o.predictor == RS_PREDICTOR_BANK) { /* the fastest member at min(COMEGA J / A, 1 / dt) (bank.omega_max) */
-        rs_trk_bank_table(rs_min(RS_TRK_BANDWIDTH_PER_JERK_TIME * (omega / RS_TRK_BANDWIDTH_PER_JERK_TIME), 1.0 / dt),
-                          dt, tr->p + RS_TRK_PAR_BT);
+        double w_max = rs_min(RS_TRK_BANDWIDTH_PER_JERK_TIME * (omega / RS_TRK_BANDWIDTH_PER_JERK_TIME), 1.0 / dt);
+        rs_trk_bank_table(w_max, dt, tr->p + RS_TRK_PAR_BT);
+        tr->p[RS_TRK_PAR_BWMAX] = w_max;
     } else {
         for (r = 0; r < RS_TRK_NB * RS_TRK_NBC; ++r) {
             tr->p[RS_TRK_PAR_BT + r] = 0.0;
