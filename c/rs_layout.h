@@ -111,7 +111,10 @@
 #define RS_TRK_FMX 279
 #define RS_TRK_FML 282
 #define RS_TRK_FMR 283
-#define RS_TRK_N_STATE 284
+#define RS_TRK_FMTOP 284
+#define RS_TRK_S2F 285
+#define RS_TRK_RF 286
+#define RS_TRK_N_STATE 287
 #define RS_TRK_NBUF 24
 #define RS_TRK_N_PARAMS 407
 #define RS_TRK_PAR_HMAX 0

@@ -26,6 +26,7 @@ void rs_trk_bank_start(double *st, int j, const double *p)
     RS_AT(st, RS_TRK_FMX + 2, j) = ST(XA, j);
     ST(FML, j) = 0.0;
     ST(FMR, j) = 0.0;
+    ST(FMTOP, j) = 1.0;
 }
 
 /* the order-3 fading observer's closed forms (_fading3_kernel): gains, innovation ratio, filtered variances */
@@ -94,7 +95,10 @@ void rs_trk_bank_correct(double *st, int j, double y, double dt, const double *p
         RS_AT(st, RS_TRK_FMX, j) = x0;
         RS_AT(st, RS_TRK_FMX + 1, j) = x1;
         RS_AT(st, RS_TRK_FMX + 2, j) = x2;
+        ST(FMTOP, j) = ST(FML, j) >= lmax ? 1.0 : 0.0;
         lmax = rs_max(lmax, ST(FML, j));
+    } else {
+        ST(FMTOP, j) = 0.0;
     }
     ST(FMR, j) = rho;
     r0 = RS_AT(st, RS_TRK_BX, j); /* a shift: the sums of squares stay accurate */

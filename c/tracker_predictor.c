@@ -178,17 +178,13 @@ static inline int feasible_jerk(const double *p)
 #endif
 }
 
-/** The predictors of order 3, the fading one and the bank (feasible_d3): the part J dt^3 of a third difference a
- * jerk within J makes is the target's, not noise. */
-static inline int feasible_d3(const double *p) { return PAR(ORDER) == 3.0; }
-
 #if RS_TRK_HAS_BANK
-/** The bank's gate: the sample is one a target within the jerk limit makes (|d3| <= J dt^3 + gate sqrt(20 R)), on
- * samples clean enough to tell (gate sqrt(20 R) <= J dt^3); D3 NaN: no verdict (clean_feasible). */
-static inline int clean_feasible(const double *st, int j, double dt, double R, double gate)
+/** The bank's gate: where the noise member is the most likely member, a sample whose third difference is within
+ * J dt^3 + gate sqrt(20 R_f) is no outlier; D3 NaN: no verdict (clean_feasible). */
+static inline int clean_feasible(const double *st, int j, double dt, double gate)
 {
-    double jd = ST(JMAX, j) * dt * dt * dt, nz = gate * sqrt(20.0 * R);
-    return nz <= jd && fabs(ST(D3, j)) <= jd + nz;
+    double jd = ST(JMAX, j) * dt * dt * dt;
+    return ST(FMTOP, j) > 0.0 && fabs(ST(D3, j)) <= jd + gate * sqrt(20.0 * ST(RF, j));
 }
 #endif
 
@@ -214,8 +210,8 @@ int rs_trk_noise(double *st, int j, double y, double dt, const double *p)
     if (auto_noise) {
         if (even) {
             double d3 = y - 3.0 * ST(Y1, j) + 3.0 * ST(Y2, j) - ST(Y3, j);
-            double z, m = ST(ND3, j) + 1.0, s2 = ST(S2, j), dtt;
-            if (feasible_d3(p)) { /* the part a jerk within J makes is the target's, not noise */
+            double z, m = ST(ND3, j) + 1.0, s2 = ST(S2, j), dtt, gain;
+            if (feasible_jerk(p)) { /* the part a jerk within J makes is the target's, not noise */
                 d3 = fabs(d3) - ST(JMAX, j) * dt * dt * dt;
                 if (d3 < 0.0) {
                     d3 = 0.0;
@@ -226,15 +222,42 @@ int rs_trk_noise(double *st, int j, double y, double dt, const double *p)
                 z = rs_min(z, PAR(CCLIP) * PAR(CCLIP) * s2);
             }
             dtt = ST(C_DTT, j);
-            ST(S2, j) = s2 + (m * dtt > 1.0 + 1e-9 ? dtt : rs_max(dtt, 1.0 / m)) * (z - s2);
+            gain = m * dtt > 1.0 + 1e-9 ? dtt : rs_max(dtt, 1.0 / m);
+            ST(S2, j) = s2 + gain * (z - s2);
+#if RS_TRK_HAS_BANK
+            if (PAR(BANK) > 0.0) { /* the noise member's: the part beyond what a jerk within J makes */
+                d3 = fabs(d3) - ST(JMAX, j) * dt * dt * dt;
+                if (d3 < 0.0) {
+                    d3 = 0.0;
+                }
+                z = d3 * d3 / 20.0;
+                s2 = ST(S2F, j);
+                if (m > 4.0) {
+                    z = rs_min(z, PAR(CCLIP) * PAR(CCLIP) * s2);
+                }
+                ST(S2F, j) = s2 + gain * (z - s2);
+            }
+#endif
             ST(ND3, j) = m;
         }
         sig = ST(ND3, j) > 0.0 ? sqrt(ST(S2, j) / PAR(BETA)) : 0.0;
+#if RS_TRK_HAS_BANK
+        if (PAR(BANK) > 0.0) {
+            double sf = ST(ND3, j) > 0.0 ? sqrt(ST(S2F, j) / PAR(BETA)) : 0.0;
+            sf = rs_max(sf, PAR(SIGFLOOR) * (1.0 + fabs(y)));
+            ST(RF, j) = sf * sf;
+        }
+#endif
     } else {
         sig = PAR(NOISE);
     }
     sig = rs_max(sig, PAR(SIGFLOOR) * (1.0 + fabs(y)));
     R = sig * sig;
+#if RS_TRK_HAS_BANK
+    if (!auto_noise && PAR(BANK) > 0.0) {
+        ST(RF, j) = R;
+    }
+#endif
     ST(Y3, j) = y2;
     ST(Y2, j) = y1;
     ST(Y1, j) = y;
@@ -288,10 +311,11 @@ void rs_trk_correct(double *st, int j, double y, double dt, const double *p)
 #if RS_TRK_HAS_BANK
     bank = PAR(BANK) > 0.0;
     if (fade && bank) { /* the noise member is awake where omega_e exceeds the fastest member: q / (R dt) > w_max^6 */
-        double w2 = PAR(BWMAX) * PAR(BWMAX);
-        if (R * dt * (w2 * w2 * w2) < q) {
-            rho_n = exp(-we * dt);
-            lw_n = log(rs_min(we, 1.0 / dt));
+        double w2 = PAR(BWMAX) * PAR(BWMAX), rf = ST(RF, j);
+        if (rf * dt * (w2 * w2 * w2) < q) {
+            double wf = pow(q / (rf * dt), 1.0 / 6.0); /* its bandwidth (q / (R_f dt))^(1/6) */
+            rho_n = exp(-wf * dt);
+            lw_n = log(rs_min(wf, 1.0 / dt));
         }
     }
 #else
@@ -321,7 +345,7 @@ void rs_trk_correct(double *st, int j, double y, double dt, const double *p)
         double mj = feasible_jerk(p) ? feasible_innovation(ST(JMAX, j), dt, we) : 0.0;
         int out = mj == 0.0 ? nu * nu > gate * gate * scale2 : fabs(nu) > gate * sqrt(scale2) + mj;
 #if RS_TRK_HAS_BANK
-        out = out && !(bank && clean_feasible(st, j, dt, R, gate));
+        out = out && !(bank && fade && clean_feasible(st, j, dt, gate));
 #endif
         if (out) {
             ST(REJ, j) += 1.0;

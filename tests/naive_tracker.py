@@ -77,6 +77,7 @@ class Axis:
         self.v0 = v0
         self.held = y0
         self.s2, self.nd3, self.ys, self.dts = 0.0, 0, [], []
+        self.s2f, self.rf, self.nm_top = 0.0, 0.0, False
         self.n = 0
         self.rej, self.snu, self.fade, self.nkf = 0, 0.0, False, 0
         self.we = math.inf
@@ -96,8 +97,10 @@ class Axis:
         self.members = [list(self.x[:3]) for _ in self.bank]
         self.ll = [0.0] * len(self.bank)
         self.s_mix = sum(b[9] for b in self.bank) / len(self.bank)
+        self.nm, self.nm_l, self.nm_awake = list(self.x[:3]), 0.0, True  # the noise member starts with them
+        self.nm_top = True
 
-    def bank_update(self, y, dt, R, reject):
+    def bank_update(self, y, dt, R, reject, we):
         gam = math.exp(-dt / self.o["t_forget"])
         for i, b in enumerate(self.bank):
             x0, x1, x2 = self.members[i]
@@ -107,16 +110,60 @@ class Axis:
                 x0, x1, x2 = x0 + b[1] * nu, x1 + b[2] * nu / dt, x2 + b[3] * nu / dt ** 2
                 self.ll[i] = gam * self.ll[i] - nu * nu * b[4] / (2 * R) - b[5]  # -nu^2 / (2 S R) - log(S) / 2
             self.members[i] = [x0, x1, x2]
-        top = max(self.ll)
-        w = [math.exp(v - top) for v in self.ll]
+        xs = [list(m) for m in self.members]
+        ll = list(self.ll)
+        ss = [b[9] for b in self.bank]
+        pv = [[R * b[6], R * b[7], R * b[8]] for b in self.bank]
+        lo = [b[0] for b in self.bank]
+        # the noise member (docs/tracker.md section 4): the order-3 fading observer at omega_e, in the mixture only
+        # where omega_e exceeds the fastest member's bandwidth
+        if we > self.o["w_max"]:
+            rho = math.exp(-we * dt)
+            if self.nm_awake:
+                x0, x1, x2 = self.nm
+                x0, x1 = x0 + dt * x1 + dt * dt / 2 * x2, x1 + dt * x2
+            else:  # waking: from the mixture's prediction, as likely as the best member
+                x0, x1, x2 = self.x[:3]
+                self.nm_l = max(self.ll)
+            sf = self.ratio3(rho)
+            if not reject:
+                g = self.gains3(rho)
+                nu = y - x0
+                x0, x1, x2 = x0 + g[0] * nu, x1 + g[1] * nu / dt, x2 + g[2] * nu / dt ** 2
+                self.nm_l = gam * self.nm_l - nu * nu / (2 * sf * R) - math.log(sf) / 2
+            self.nm, self.nm_awake = [x0, x1, x2], True
+            self.nm_top = self.nm_l >= max(self.ll)
+            s = 1 - rho
+            px = s * (19 * rho ** 4 + 24 * rho ** 3 + 16 * rho ** 2 + 6 * rho + 1) / (1 + rho) ** 5
+            pvv = s ** 3 * (49 * rho ** 2 + 50 * rho + 13) / (2 * (1 + rho) ** 5) / dt ** 2
+            pa = 6 * s ** 5 / (1 + rho) ** 5 / dt ** 4
+            xs.append(self.nm)
+            ll.append(self.nm_l)
+            ss.append(sf)
+            pv.append([R * px, R * pvv, R * pa])
+            lo.append(math.log(min(we, 1 / dt)))
+        else:
+            self.nm_awake = self.nm_top = False
+        top = max(ll)
+        w = [math.exp(v - top) for v in ll]
         ws = sum(w)
         w = [v / ws for v in w]
-        mean = [sum(w[i] * self.members[i][k] for i in range(len(w))) for k in range(3)]
-        var = [sum(w[i] * (R * self.bank[i][6 + k] + (self.members[i][k] - mean[k]) ** 2) for i in range(len(w)))
-               for k in range(3)]
+        mean = [sum(w[i] * xs[i][k] for i in range(len(w))) for k in range(3)]
+        var = [sum(w[i] * (pv[i][k] + (xs[i][k] - mean[k]) ** 2) for i in range(len(w))) for k in range(3)]
         self.x = mean + [0.0]
         self.std = tuple(math.sqrt(v) for v in var)
-        self.s_mix = sum(w[i] * self.bank[i][9] for i in range(len(w)))
+        self.s_mix = sum(w[i] * ss[i] for i in range(len(w)))
+
+    def we_f(self, dt):  # the noise member's bandwidth (q / (R_f dt))^(1/6)
+        return (self.q / (self.rf * dt)) ** (1.0 / 6.0)
+
+    @staticmethod
+    def gains3(rho):  # the order-3 fading gains L_i dt^i (a triple eigenvalue rho)
+        return [1 - rho ** 3, 1.5 * (1 - rho) ** 2 * (1 + rho), (1 - rho) ** 3]
+
+    @staticmethod
+    def ratio3(rho):  # its steady innovation variance / sigma^2
+        return 2 * (rho * rho + 5 * rho + 10) / (1 + rho) ** 5
 
     # --- predictor
     def prior(self, pos_var):
@@ -170,9 +217,16 @@ class Axis:
     def _estimate(self, y, dt):
         o = self.o
         auto = self.noise < 0
+        even = self.n >= 3 and abs(dt - self.dts[-1]) <= 1e-6 * dt and abs(dt - self.dts[-2]) <= 1e-6 * dt
+        d3_gate = y - 3 * self.ys[-1] + 3 * self.ys[-2] - self.ys[-3] if even else math.nan
         if auto:
-            if self.n >= 3 and abs(dt - self.dts[-1]) <= 1e-6 * dt and abs(dt - self.dts[-2]) <= 1e-6 * dt:
+            if even:
                 d3 = y - 3 * self.ys[-1] + 3 * self.ys[-2] - self.ys[-3]
+                if self.bank:  # the noise member's estimate: the part beyond what a jerk within J makes
+                    zf = max(abs(d3) - self.J * dt ** 3, 0.0) ** 2 / 20
+                    if self.nd3 + 1 > 4:
+                        zf = min(zf, o["c_clip"] ** 2 * self.s2f)
+                    self.s2f += max(dt / o["t_ewma"], 1.0 / (self.nd3 + 1)) * (zf - self.s2f)
                 if self.m == 3 and not self.bank:  # a jerk within J makes up to J dt^3 of it: not noise (section 4)
                     d3 = max(abs(d3) - self.J * dt ** 3, 0.0)
                 z = d3 * d3 / 20
@@ -186,6 +240,8 @@ class Axis:
             sigma = self.noise
         sigma = max(sigma, o["floor"] * (1 + abs(y)))
         R = sigma * sigma
+        sf = (math.sqrt(self.s2f / o["beta"]) if self.nd3 > 0 else 0.0) if auto else self.noise
+        self.rf = max(sf, o["floor"] * (1 + abs(y))) ** 2
         self.ys = (self.ys + [y])[-3:]
         self.dts = (self.dts + [dt])[-2:] if self.n > 0 else [0.0, 0.0]
         self.we = (self.q / (R * dt)) ** (1.0 / (2 * self.m)) if R > 0 and dt > 0 else math.inf
@@ -222,11 +278,14 @@ class Axis:
         # order 3 (fading): a jerk within J adds at most J dt^3 / (1 - rho)^3 to the innovation: never an outlier
         sg = 1 - math.exp(-self.we * dt)
         mj = (self.J * dt ** 3 / sg ** 3 if sg > 0 else math.inf) if (self.m == 3 and not self.bank) else 0.0
-        if abs(nu) > o["gate"] * math.sqrt(scale2) + mj:
+        # the bank: where the noise member is the most likely, a sample a jerk within J makes is no outlier
+        feasible = (self.bank and self.fade and self.nm_top
+                    and abs(d3_gate) <= self.J * dt ** 3 + o["gate"] * math.sqrt(20 * self.rf))
+        if abs(nu) > o["gate"] * math.sqrt(scale2) + mj and not feasible:
             self.rej += 1
             if self.rej <= o["k_accept"]:
                 if self.bank and self.fade:
-                    self.bank_update(y, dt, R, True)
+                    self.bank_update(y, dt, R, True, self.we_f(dt))
                 return
             self.rej = 0
             self.prior(nu * nu)
@@ -234,7 +293,7 @@ class Axis:
         else:
             self.rej = 0
         if self.fade and self.bank:
-            self.bank_update(y, dt, R, False)
+            self.bank_update(y, dt, R, False, self.we_f(dt))
         elif self.fade:
             g = self.gains(rho)
             self.x = [self.x[i] + g[i] * nu / dt ** i for i in range(self.m)] + self.x[self.m:]

@@ -71,14 +71,15 @@ def test_a_demanding_target_started_from_rest_is_caught_not_circled(fraction, pr
     within_limits(res, lim)
 
 
-_BANK_FAST = pytest.mark.xfail(strict=True, reason="the bank circles on fast vehicles from 90 % of the jerk limit "
-                               "(0.64-0.81 amplitudes): its members' bandwidth, docs/tracker.md section 3")
+_BANK_FAST = pytest.mark.xfail(strict=True, reason="the bank circles on (12.7, 115, 1100) at 100 % of the jerk limit "
+                               "(0.37 amplitudes): the law's bandwidth rule reads the target's own jerk as the "
+                               "estimate's noise and leaves the jerk feedforward no room, docs/tracker.md section 4")
 
 
 @pytest.mark.parametrize("predictor", [dict(order=3), dict(predictor="bank")])
 @pytest.mark.parametrize("fraction", [0.67, 0.9, 1.0])
 def test_a_fast_vehicles_demanding_target_is_caught_not_circled(fraction, predictor, request):
-    if fraction >= 0.9 and predictor == dict(predictor="bank"):
+    if fraction >= 1.0 and predictor == dict(predictor="bank"):
         request.applymarker(_BANK_FAST)
     # (12.7, 115, 1100) at w = J / A = 9.6 rad/s, 100 Hz: the order-3 fading predictor read the target's own jerk as
     # noise and as steps (0.61-0.69 amplitudes at 90-100 % before docs/tracker.md section 3's bounds; now <= 5.3 %,

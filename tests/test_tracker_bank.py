@@ -104,7 +104,7 @@ def test_bank_kernel_matches_the_naive_twin(kind):
     tab = d.bank_table()
     opts = dict(gate=5.0, k_accept=1, c_clip=3.0, t_ewma=1.5, n_warm=20, beta=est.params()[_beta_slot()],
                 floor=1e-12, c_omega=4.0, hk=1.0, b1=0.5, b2=0.7, order=3, t_forget=bank.FORGET_TIME,
-                bank=[list(r) for r in tab], band=True)
+                bank=[list(r) for r in tab], band=True, w_max=d.bank_omega_max)
     ax = naive.Axis(x[0], x[0], 0.0, 0.0, (-5.0, 5.0, 3.0, 4.0), (d.step, d.snap_intensity, -1.0), opts)
     rows, sds = [(x[0], 0.0, 0.0, 0.0)], [ax.std]
     for k in range(1, len(x)):

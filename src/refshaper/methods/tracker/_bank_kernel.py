@@ -19,7 +19,7 @@ import math
 from numba import njit
 
 from ._fading3_kernel import fading_gains3, filtered_variances3, innovation_ratio3
-from ._tracker_layout import (ASD, BL, BT, BX, FML, FMR, FMX, IFORGET, NB, NBC, PK, SMIX, VSD, WMIX, XA, XJ, XR, XSD,
+from ._tracker_layout import (ASD, BL, BT, BX, FML, FMR, FMTOP, FMX, IFORGET, NB, NBC, PK, SMIX, VSD, WMIX, XA, XJ, XR, XSD,
                               XV)
 
 #: A member whose log-likelihood is this far below the best one has a weight below 4e-18 of it: it is skipped in the
@@ -41,6 +41,7 @@ def bank_start(st, j: int, p) -> None:
     st[FMX, j], st[FMX + 1, j], st[FMX + 2, j] = st[XR, j], st[XV, j], st[XA, j]
     st[FML, j] = 0.0
     st[FMR, j] = 0.0
+    st[FMTOP, j] = 1.0
 
 
 @njit(cache=True, _nrt=False)
@@ -90,7 +91,10 @@ def bank_correct(st, j: int, y: float, dt: float, p, R: float, reject: bool, rho
             x2 += g2 * idt2 * nu
             st[FML, j] = gam * st[FML, j] - (hir * nu * nu / sf + 0.5 * math.log(sf))
         st[FMX, j], st[FMX + 1, j], st[FMX + 2, j] = x0, x1, x2
+        st[FMTOP, j] = 1.0 if st[FML, j] >= lmax else 0.0
         lmax = max(lmax, st[FML, j])
+    else:
+        st[FMTOP, j] = 0.0
     st[FMR, j] = rho
     r0, r1, r2 = st[BX, j], st[BX + 1, j], st[BX + 2, j]  # a shift: the sums of squares stay accurate
     ws = m0 = m1 = m2 = q0 = q1 = q2 = sm = lw = 0.0

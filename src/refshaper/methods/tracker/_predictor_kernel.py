@@ -20,7 +20,7 @@ from ._bank_kernel import bank_correct, bank_start, kalman_std
 from ._fading3_kernel import fading_gains3, innovation_ratio3
 from ._tracker_layout import (AMAX, BAND, BANK, BETA, BUF, BUFI, CCLIP, FADE, GATE, I1, I2, JMAX, KACC, ND3, NKF, NOISE, NREJ,
                               NRESET, NSEEN, NWARM, ORDER, PK, RNOISE, S2, SIGFLOOR, SNU, V0, VHI, VLO, WE, XA, XJ, XR,
-                              XV, Y1, Y2, Y3, C_DTT, Q, REJ, SMIX, WMIX, BWMAX, D3)
+                              XV, Y1, Y2, Y3, C_DTT, Q, REJ, SMIX, WMIX, BWMAX, D3, FMTOP, RF, S2F)
 
 
 @njit(cache=True, inline="always", _nrt=False)
@@ -75,24 +75,17 @@ def feasible_jerk(p) -> bool:
 
 
 @njit(cache=True, inline="always", _nrt=False)
-def feasible_d3(p) -> bool:
-    """The predictors of order 3 (the fading one and the bank): the part ``J dt^3`` of a third difference that a jerk
-    within ``J`` makes is the target's, not noise (``docs/tracker.md``, section 4)."""
-    return p[ORDER] == 3.0
-
-
-@njit(cache=True, inline="always", _nrt=False)
-def clean_feasible(st, j: int, dt: float, R: float, gate: float) -> bool:
-    """The bank's gate: the sample is one a target within the jerk limit makes, on samples clean enough to tell.
+def clean_feasible(st, j: int, dt: float, gate: float) -> bool:
+    """The bank's gate: where the noise member is the most likely member (the record is clean at its scale), a sample
+    that a target within the jerk limit makes is no outlier.
 
     Through the last four samples, a target whose jerk stays within ``J`` has a third difference within ``J dt^3``
-    (the third difference is the jerk averaged against a B-spline of mass ``dt^3``), and white noise adds
-    ``sqrt(20 R)``: the sample is feasible if ``|d3| <= J dt^3 + gate sqrt(20 R)``. The test decides only where the
-    noise allowance is within ``J dt^3`` (else it cannot tell an infeasible corner from noise, and the innovation test
-    stays the judge); NaN (unequal intervals, fewer than four samples): no verdict."""
+    (the third difference is the jerk averaged against a B-spline of mass ``dt^3``), and white noise of variance
+    ``R_f`` (the noise member's, ``RF``) adds ``sqrt(20 R_f)``: the sample is feasible if
+    ``|d3| <= J dt^3 + gate sqrt(20 R_f)``. Elsewhere the innovation test alone judges; ``D3`` NaN (unequal
+    intervals, fewer than four samples): no verdict."""
     jd = st[JMAX, j] * dt * dt * dt
-    nz = gate * math.sqrt(20.0 * R)
-    return nz <= jd and abs(st[D3, j]) <= jd + nz
+    return st[FMTOP, j] > 0.0 and abs(st[D3, j]) <= jd + gate * math.sqrt(20.0 * st[RF, j])
 
 
 @njit(cache=True, inline="always", _nrt=False)
@@ -223,7 +216,7 @@ def _noise(st, j: int, y: float, dt: float, p) -> bool:
     if auto:
         if even:
             d3 = y - 3.0 * st[Y1, j] + 3.0 * st[Y2, j] - st[Y3, j]
-            if feasible_d3(p):  # the part of a third difference a jerk within J makes is the target's, not noise
+            if feasible_jerk(p):  # the part of a third difference a jerk within J makes is the target's, not noise
                 d3 = abs(d3) - st[JMAX, j] * dt * dt * dt
                 if d3 < 0.0:  # (a NaN stays NaN, as in the C core)
                     d3 = 0.0
@@ -233,13 +226,29 @@ def _noise(st, j: int, y: float, dt: float, p) -> bool:
             if m > 4.0:
                 z = min(z, p[CCLIP] * p[CCLIP] * s2)
             dtt = st[C_DTT, j]  # max(dt / TEWMA, 1 / m): 1 / m < dt / TEWMA for sure once m dt / TEWMA > 1 + 1e-9
-            st[S2, j] = s2 + (dtt if m * dtt > 1.0 + 1e-9 else max(dtt, 1.0 / m)) * (z - s2)
+            gain = dtt if m * dtt > 1.0 + 1e-9 else max(dtt, 1.0 / m)
+            st[S2, j] = s2 + gain * (z - s2)
+            if p[BANK] > 0.0:  # the noise member's: the part beyond what a jerk within J makes (feasible_jerk)
+                d3 = abs(d3) - st[JMAX, j] * dt * dt * dt
+                if d3 < 0.0:
+                    d3 = 0.0
+                z = d3 * d3 / 20.0
+                s2 = st[S2F, j]
+                if m > 4.0:
+                    z = min(z, p[CCLIP] * p[CCLIP] * s2)
+                st[S2F, j] = s2 + gain * (z - s2)
             st[ND3, j] = m
         sig = math.sqrt(st[S2, j] / p[BETA]) if st[ND3, j] > 0.0 else 0.0
+        if p[BANK] > 0.0:
+            sf = math.sqrt(st[S2F, j] / p[BETA]) if st[ND3, j] > 0.0 else 0.0
+            sf = max(sf, p[SIGFLOOR] * (1.0 + abs(y)))
+            st[RF, j] = sf * sf
     else:
         sig = p[NOISE]
     sig = max(sig, p[SIGFLOOR] * (1.0 + abs(y)))
     R = sig * sig
+    if not auto and p[BANK] > 0.0:
+        st[RF, j] = R
     st[Y3, j], st[Y2, j], st[Y1, j] = st[Y2, j], st[Y1, j], y
     st[I2, j], st[I1, j] = st[I1, j], dt
     # omega_e, unless the bank runs with the band rule: its bound replaces it (NaN: deferred, noise_bandwidth)
@@ -282,8 +291,9 @@ def _correct(st, j: int, y: float, dt: float, p) -> None:
     rho_n = lw_n = math.nan
     if fade and bank:
         w2 = p[BWMAX] * p[BWMAX]
-        if R * dt * (w2 * w2 * w2) < q:
-            we = _omega_e(st, j, dt, p)
+        rf = st[RF, j]
+        if rf * dt * (w2 * w2 * w2) < q:
+            we = noise_bandwidth(rf, dt, q, 3)
             rho_n = math.exp(-we * dt)
             lw_n = math.log(min(we, 1.0 / dt))
     if fade:
@@ -303,7 +313,7 @@ def _correct(st, j: int, y: float, dt: float, p) -> None:
             st[SNU, j] += st[C_DTT, j] * (min(nu * nu, c * c * scale2) - st[SNU, j])
         mj = feasible_innovation(st[JMAX, j], dt, _omega_e(st, j, dt, p)) if feasible_jerk(p) else 0.0
         if ((nu * nu > gate * gate * scale2) if mj == 0.0 else (abs(nu) > gate * math.sqrt(scale2) + mj)) and not (
-                bank and clean_feasible(st, j, dt, R, gate)):
+                bank and fade and clean_feasible(st, j, dt, gate)):
             st[REJ, j] += 1.0
             if st[REJ, j] <= p[KACC]:  # an outlier: keep the prediction
                 st[NREJ, j] += 1.0

@@ -116,6 +116,10 @@ FMX = _s.add("FMX", size=3, label="noise_member_x", doc="bank: the noise member'
 FML = _s.add("FML", label="noise_member_l", doc="bank: the noise member's log-likelihood with forgetting")
 FMR = _s.add("FMR", label="noise_member_rho", doc="bank: the noise member's eigenvalue exp(-omega_e dt) this sample "
              "(NaN: dormant, the noise above the members' reach)")
+FMTOP = _s.add("FMTOP", label="noise_member_top", doc="bank: 1 while the noise member is the most likely member")
+S2F = _s.add("S2F", doc="bank: robust EWMA of the squared third differences beyond J dt^3 / 20 (the noise member's)")
+RF = _s.add("RF", label="r_feasible", doc="bank: the noise member's noise variance (the part of the samples a "
+            "feasible jerk does not explain)")
 N_STATE = _s.size
 STATE = _s.done(globals())
 STATE_NAMES = STATE.names

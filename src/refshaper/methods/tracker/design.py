@@ -77,6 +77,11 @@ class TrackerDesign:
     def _w_max(self) -> float:
         return bank.omega_max(self.bandwidth / BANDWIDTH_PER_JERK_TIME, self.dt, BANDWIDTH_PER_JERK_TIME)
 
+    @property
+    def bank_omega_max(self) -> float:
+        """The bank's fastest member's bandwidth, rad/s: ``min(4 J / A, 1 / dt)`` (the tightest axis)."""
+        return self._w_max()
+
     def bank_table(self) -> NDArray[np.float64]:
         """The bank's members (:func:`.bank.table`, shape ``(NB, NBC)``): the fastest at ``min(4 J / A, 1 / dt)``."""
         return bank.table(self._w_max(), self.dt)
@@ -99,7 +104,7 @@ class TrackerDesign:
             lag=self.lag, lag_n=n_lag, lag_frac=frac, lag_dt=self.dt if self.lag > 0.0 else 0.0,
             lag_table=self.lag_table() if self.lag > 0.0 else np.zeros(NB * NBL),
             band=1.0 if self.band and self.predictor == "bank" else 0.0,
-            bank_omega_max=self._w_max() if self.predictor == "bank" else 0.0,
+            bank_omega_max=self.bank_omega_max if self.predictor == "bank" else 0.0,
             horizontal_norm=horizontal_norm_code(self.limits), wrap_axes=float(self.limits.wrap_mask()))
         return p
 
