@@ -60,6 +60,7 @@ def test_the_lagged_estimate_of_a_member_is_its_rts_fixed_lag_smoother(member, n
     st = np.zeros((lay.N_STATE, 1))
     st[lay.BL:lay.BL + lay.NB, 0] = -1e3
     st[lay.BL + member, 0] = 0.0
+    st[lay.FMR, 0] = np.nan  # the bank's noise member dormant
     b = lay.BX + 3 * member
     st[b:b + 3, 0] = xf[-1]
     st[lay.FADE, 0] = st[lay.LFADE, 0] = st[lay.GO, 0] = 1.0
