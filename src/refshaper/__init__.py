@@ -17,6 +17,11 @@ from typing import TYPE_CHECKING
 
 __version__ = "0.3.0"
 
+# numba's caches of a kernel go stale when a file it inlines changes and its own does not: purge those first
+from ._kernels.cache_guard import guard as _guard_caches  # noqa: E402
+
+_guard_caches()
+
 # the 0.2 paths of moved modules import the new ones, with a DeprecationWarning (one release)
 from ._moved import install as _install_moved  # noqa: E402
 
