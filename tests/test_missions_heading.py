@@ -5,13 +5,11 @@ import csv
 import json
 import math
 import re
-import subprocess
-import sys
-from pathlib import Path
 
 import numpy as np
 import pytest
 
+from refshaper import cli
 from refshaper.errors import InputError
 from refshaper.missions import smooth_mission
 from refshaper.missions.model import Mission, Waypoint
@@ -21,7 +19,6 @@ from refshaper.missions.readers.wpl import parse_wpl
 from refshaper.missions.result import REFERENCE_COLUMNS
 from refshaper.vehicles.vehicle import DEFAULT_VEHICLE, Vehicle
 
-SRC = str(Path(__file__).resolve().parents[1] / "src")
 HOME = [47.3977, 8.5456, 488.0]
 
 
@@ -134,17 +131,17 @@ def test_the_vehicles_heading_limits_come_from_its_file_and_absurd_ones_are_refu
         Vehicle(yaw_rate_max=1e6)
 
 
-def test_smooth_writes_the_heading_columns_after_the_reference_and_only_with_a_heading(tmp_path):
+def test_smooth_writes_the_heading_columns_after_the_reference_and_only_with_a_heading(tmp_path, capsys):
     with_yaw = tmp_path / "yaw.plan"
     with_yaw.write_text(_plan(_wp(20, 0, 90), _wp(20, 20, 180), _wp(0, 20, -170)))
     without = tmp_path / "plain.plan"
     without.write_text(_plan(_wp(20, 0), _wp(20, 20), _wp(0, 20)))
     for plan, cols in ((with_yaw, REFERENCE_COLUMNS + HEADING_COLUMNS), (without, REFERENCE_COLUMNS)):
         out = tmp_path / f"out-{plan.stem}"
-        done = subprocess.run([sys.executable, "-m", "refshaper", "smooth", str(plan), "--out", str(out), "--no-plots"],
-                              capture_output=True, text=True, env={"PYTHONPATH": SRC, "PATH": "/usr/bin:/bin"})
-        assert done.returncode == 0, done.stderr
-        assert ("heading: rate" in done.stdout) == (plan is with_yaw)
+        code = cli.main(["smooth", str(plan), "--out", str(out), "--no-plots"])   # in process: the kernels warm
+        printed = capsys.readouterr()
+        assert code == 0, printed.err
+        assert ("heading: rate" in printed.out) == (plan is with_yaw)
         with open(out / "reference.csv") as fh:
             rows = list(csv.reader(fh))
         assert rows[0] == cols and all(len(r) == len(cols) for r in rows)
