@@ -3,6 +3,7 @@
 import _thread
 import math
 import multiprocessing
+import signal
 import threading
 import time
 
@@ -40,7 +41,17 @@ def _manager_threads() -> list[threading.Thread]:
     return [t for t in threading.enumerate() if type(t).__name__ == "_ExecutorManagerThread"]
 
 
-def test_ctrl_c_while_waiting_stops_the_pool_and_leaves_no_thread_to_join():
+@pytest.fixture
+def ctrl_c_acts():
+    """Ctrl-C raising KeyboardInterrupt, as in a terminal. A suite started in the background of a non-interactive
+    shell (``pytest &``) inherits SIGINT *ignored*: Python then installs no handler, ``interrupt_main`` does nothing
+    and the test below failed with "DID NOT RAISE" (seen once, in such a run)."""
+    previous = signal.signal(signal.SIGINT, signal.default_int_handler)
+    yield
+    signal.signal(signal.SIGINT, previous)
+
+
+def test_ctrl_c_while_waiting_stops_the_pool_and_leaves_no_thread_to_join(ctrl_c_acts):
     """A Ctrl-C (here ``interrupt_main``) at any moment of a pooled run raises KeyboardInterrupt and leaves no lock of
     the executor held: the pool's manager thread ends, so the interpreter's exit (which joins it) cannot hang. On the
     code that let the KeyboardInterrupt fly inside ``concurrent.futures.wait`` (its per-future lock loop) or inside a
