@@ -29,7 +29,7 @@ void rs_trk_bank_start(double *st, int j, const double *p)
     ST(FMTOP, j) = 1.0;
 }
 
-/* the order-3 fading observer's closed forms (_fading3_kernel): gains, innovation ratio, filtered variances */
+/* the order-3 fading observer's closed forms (_bank_kernel: fading_gains3, innovation_ratio3, filtered_variances3) */
 static void fading3(double rho, double g[3], double *sf, double pv[3])
 {
     double s = 1.0 - rho, r1 = 1.0 + rho, r2 = r1 * r1, r5 = r2 * r2 * r1, s3 = s * s * s;

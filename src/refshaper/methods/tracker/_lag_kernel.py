@@ -20,8 +20,7 @@ import math
 
 from numba import njit
 
-from ._bank_kernel import WEIGHT_FLOOR
-from ._fading3_kernel import filtered_variances3
+from ._bank_kernel import WEIGHT_FLOOR, filtered_variances3
 from ._tracker_layout import (ASD, BANK, BL, BT, BTL, BX, CXA, CXJ, CXR, CXV, FADE, FML, FMR, FMX, GO, HELD, LAG, LAGF, LAGN, LCNT,
                               LDT, LFADE, LNU, LPRED, LPTR, NB, NBC, NBL, NLAG, PK, REJ, RNOISE, VSD, XA, XJ, XR, XSD, XV)
 

@@ -16,8 +16,7 @@ import math
 
 from numba import njit
 
-from ._bank_kernel import bank_correct, bank_start, kalman_std
-from ._fading3_kernel import fading_gains3, innovation_ratio3
+from ._bank_kernel import bank_correct, bank_start, fading_gains3, innovation_ratio3, kalman_std
 from ._tracker_layout import (AMAX, BAND, BANK, BETA, BUF, BUFI, CCLIP, FADE, GATE, I1, I2, JMAX, KACC, ND3, NKF, NOISE, NREJ,
                               NRESET, NSEEN, NWARM, ORDER, PK, RNOISE, S2, SIGFLOOR, SNU, V0, VHI, VLO, WE, XA, XJ, XR,
                               XV, Y1, Y2, Y3, C_DTT, Q, REJ, SMIX, WMIX, BWMAX, D3, FMTOP, RF, S2F)
