@@ -77,9 +77,9 @@ def test_the_uncertainty_is_calibrated_on_a_target_of_the_model():
         y = x + 0.01 * np.random.default_rng(seed + 10).normal(size=x.size)
         res = track(lim, y, DT, predictor="bank")
         k = slice(300, None)
-        est = res.info["predictor_estimate"]["dx"]
-        cover.append(np.mean(np.abs(est[k, 0] - v[k]) <= 2.0 * res.dx_std[k, 0]))
-        assert np.all(res.x_std[k] > 0) and np.all(res.ddx_std[k] > 0)
+        est, sd = res.info["predictor_estimate"]["dx"], res.info["predictor_std"]
+        cover.append(np.mean(np.abs(est[k, 0] - v[k]) <= 2.0 * sd["dx"][k, 0]))
+        assert np.all(sd["x"][k] > 0) and np.all(sd["ddx"][k] > 0)
     assert 0.9 < float(np.mean(cover)) < 0.99, cover
 
 
@@ -91,8 +91,9 @@ def test_batch_and_stream_agree_on_the_estimate_and_its_uncertainty():
     s = Tracker(SMALL, dt=DT, predictor="bank")
     for k, row in enumerate(x):
         s.update(row)
-        sd = s.std
+        sd, own = s.std, s.predictor_std
         assert np.array_equal(sd[1], res.dx_std[k]) and np.array_equal(sd[0], res.x_std[k])
+        assert np.array_equal(sd[2], res.ddx_std[k]) and np.array_equal(own[1], res.info["predictor_std"]["dx"][k])
 
 
 @pytest.mark.parametrize("kind", ["clean", "noise", "outliers", "irregular"])
@@ -114,7 +115,7 @@ def test_bank_kernel_matches_the_naive_twin(kind):
     assert np.allclose(rows[:, 0], res.x[:, 0], rtol=0, atol=1e-8)
     assert np.allclose(rows[:, 1], res.dx[:, 0], rtol=0, atol=1e-8)
     assert np.allclose(rows[:, 2], res.ddx[:, 0], rtol=0, atol=1e-7)
-    assert np.allclose(sds[:, 1], res.dx_std[:, 0], rtol=1e-7, atol=1e-9)
+    assert np.allclose(sds[:, 1], res.info["predictor_std"]["dx"][:, 0], rtol=1e-7, atol=1e-9)
 
 
 def _beta_slot() -> int:

@@ -107,7 +107,7 @@ def test_the_lagged_estimate_is_better_and_its_uncertainty_calibrated():
             e = res.info["predictor_estimate"]["dx"][ok, 0] - v[ok]
             rms[lag].append(float(np.sqrt(np.mean(e * e))))
             if lag:
-                cover.append(float(np.mean(np.abs(e) <= 2.0 * res.dx_std[ok, 0])))
+                cover.append(float(np.mean(np.abs(e) <= 2.0 * res.info["predictor_std"]["dx"][ok, 0])))
     assert np.mean(rms[0.05]) < 0.8 * np.mean(rms[0.0]), rms
     assert 0.9 < float(np.mean(cover)) < 0.99, cover
 

@@ -61,9 +61,11 @@ class Series:
     input : numpy.ndarray or None
         The samples the method was fed (the paper's ``chi``), when kept.
     x_std, dx_std, ddx_std : numpy.ndarray or None
-        The standard deviations of the method's own estimate of the target's position, velocity and acceleration
-        (the tracking generator's predictor, ``docs/tracker.md`` section 4), for methods that report one; a user
-        can gate on them.
+        The standard deviations of the error of ``x``, ``dx``, ``ddx`` themselves (the values beside them), for
+        methods that report one; a user can gate on them. The tracking generator with its bank predictor: the
+        output's RMS error under the predictor's posterior, ``sqrt((x - e)^2 + s^2)`` with the predictor's estimate
+        ``e`` and its own std ``s`` (those in ``info["predictor_estimate"]``, ``info["predictor_std"]``;
+        ``docs/tracker.md`` section 4).
 
     Examples
     --------

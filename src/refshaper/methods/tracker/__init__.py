@@ -12,6 +12,7 @@
 ``bank.py``                 the predictor's bank of steady Kalman filters; kernel ``_bank_kernel.py``
 ``lag.py``                  the declared lag, the bank's fixed-lag smoother; kernel ``_lag_kernel.py``
 ``band.py``                 the law's bandwidth from the bank's estimate's noise; kernel ``_band_kernel.py``
+``uncertainty.py``          the output's standard deviation (what ``Series.x_std .. ddx_std``, ``Tracker.std`` publish)
 ``_tracker_layout.py``      the state rows and parameter slots, declared once (:mod:`refshaper._kernels.layout`)
 ==========================  ===========================================================================================
 

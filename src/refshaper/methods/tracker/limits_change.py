@@ -96,6 +96,7 @@ def run_scheduled(est, t, s, intervals, x0, schedule, step_arg, obs=None):
     Returns the :class:`~refshaper.contract.series.Series` of ``est._run``."""
     from ...contract.series import Series
     from . import _tracker_kernel
+    from .uncertainty import std_fields
 
     state = est.initial_state(s[0], x0)
     n, na = s.shape
@@ -119,7 +120,7 @@ def run_scheduled(est, t, s, intervals, x0, schedule, step_arg, obs=None):
     if d.predictor != "bank":
         return Series(t=t, x=out[0], dx=out[1], ddx=out[2], method=est.name, info=info, dddx=jerk, input=s)
     return Series(t=t, x=out[0], dx=out[1], ddx=out[2], method=est.name, info=info, dddx=jerk, input=s,
-                  x_std=extra[3], dx_std=extra[4], ddx_std=extra[5])
+                  **std_fields(out, extra, est.limits.wrap_axes, info))
 
 
 class LimitsChange:

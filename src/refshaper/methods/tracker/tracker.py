@@ -55,6 +55,7 @@ from .predictor import NoiseStd, Predictor
 from .safety_filter import admissible, start_margin, stop_velocity
 from .limits_change import LimitsChange, check_schedule, run_scheduled
 from .timed import TimedFaces
+from .uncertainty import output_std, std_fields
 
 __all__ = ["TrackerStream", "Tracker", "TrackingGenerator", "track"]
 
@@ -83,8 +84,9 @@ class TrackingGenerator(KernelEstimator):
         The fading predictor's order, 4 (default; up to jerk) or 3 (up to acceleration); the bank's is 3
         (:func:`design`).
     predictor : {"bank", "fading"}
-        ``"bank"`` (default): Kalman filters that learn the target's agility and report their uncertainty
-        (``x_std``, ``dx_std``, ``ddx_std`` on the Series); ``"fading"``: 0.2's predictor (``docs/tracker.md``, 4).
+        ``"bank"``: Kalman filters that learn the target's agility and report the uncertainty (``x_std``,
+        ``dx_std``, ``ddx_std`` on the Series: the output's); ``"fading"``: 0.2's predictor (no uncertainty);
+        default :data:`.predictor.PREDICTOR` (``docs/tracker.md``, 4).
     lag : float
         The declared lag, s (default 0): the output of sample ``k`` is the reference for ``t_k - lag``, following
         the bank's fixed-lag smoothed estimate (``docs/tracker.md``, section 4; needs the bank, at most
@@ -215,10 +217,8 @@ class TrackingGenerator(KernelEstimator):
                 "feedforward": "estimated" if velocity is None else "given"}
         if extra is None:
             return Series(t=t, x=out[0], dx=out[1], ddx=out[2], method=self.name, info=info, dddx=jerk, input=s)
-        info["predictor_estimate"] = {"x": extra[0], "dx": extra[1], "ddx": extra[2]}
-        info["predictor_bandwidth"] = extra[6]
         return Series(t=t, x=out[0], dx=out[1], ddx=out[2], method=self.name, info=info, dddx=jerk, input=s,
-                      x_std=extra[3], dx_std=extra[4], ddx_std=extra[5])
+                      **std_fields(out, extra, self.limits.wrap_axes, info))
 
 
 def track(limits: Limits, signal: ArrayLike, dt: float, *, x0: ArrayLike | None = None, v0: ArrayLike | None = None,
@@ -257,7 +257,7 @@ def track(limits: Limits, signal: ArrayLike, dt: float, *, x0: ArrayLike | None 
     order : int, optional
         The fading predictor's order, 4 (default) or 3; the bank's is 3 (:func:`design`).
     predictor : {"bank", "fading"}
-        The predictor after the start-up (default ``"bank"``, ``docs/tracker.md`` section 4).
+        The predictor after the start-up (default :data:`.predictor.PREDICTOR`, ``docs/tracker.md`` section 4).
     lag : float
         The declared lag, s (default 0, causal): a fixed-lag smoother, row ``k`` is the reference for
         ``t_k - lag`` (``Series.t`` says so), the limits kept as without it (needs the bank, at most 64 periods).
@@ -270,9 +270,11 @@ def track(limits: Limits, signal: ArrayLike, dt: float, *, x0: ArrayLike | None 
     Series
         ``x, dx, ddx, dddx`` of shape (n_samples, n_axes), row k at ``t0 + k dt``; ``dddx`` is the jerk applied over
         the interval that ends at the sample (piecewise constant). With the bank (and the predictor's feedforward):
-        ``x_std, dx_std, ddx_std``, the standard deviations of the predictor's estimate of the target, and in
-        ``info`` that estimate (``"predictor_estimate"``: ``x, dx, ddx``) and the bank's bandwidth per sample
-        (``"predictor_bandwidth"``, rad/s).
+        ``x_std, dx_std, ddx_std``, the standard deviations of the *output's* error (of ``x, dx, ddx`` as returned:
+        ``sqrt((o - e)^2 + s^2)``, :mod:`.uncertainty`; the truth within +-2 of them about 95 % of the time,
+        ``docs/tracker.md`` section 4), and in ``info`` the predictor's own estimate of the target
+        (``"predictor_estimate"``: ``x, dx, ddx``), its own standard deviations (``"predictor_std"``) and the bank's
+        bandwidth per sample (``"predictor_bandwidth"``, rad/s). With ``predictor="fading"``: None (no posterior).
     """
     dt = positive_finite("dt", dt)
     est = TrackingGenerator(limits, dt=dt, noise_std=noise_std, step=step, v0=v0, a0=a0,
@@ -378,9 +380,19 @@ class TrackerStream(TimedFaces, LimitsChange, KernelStream):
 
     @property
     def std(self) -> NDArray[np.float64] | None:
-        """The standard deviations of the predictor's estimate of the target's position, velocity and acceleration
-        after the last update, rows ``x, dx, ddx`` of shape (3, n_axes) (None before the first sample or with
-        ``predictor="fading"`` or ``feedforward="given"``): what a user gates on."""
+        """The standard deviations of the last output's error, rows ``x, dx, ddx`` of shape (3, n_axes): what a user
+        gates on, for the values :meth:`update` returned (``sqrt((o - e)^2 + s^2)``, the output ``o``, the
+        predictor's estimate ``e`` and its std ``s``: :mod:`.uncertainty`). None before the first sample, with
+        ``predictor="fading"`` (no model of the target's motion: no posterior) or ``feedforward="given"``."""
+        if self._state is None or self.design.predictor != "bank" or self.feedforward == "given":
+            return None
+        st = self._state
+        return output_std(st[[P, V, A]], st[[XR, XV, XA]], st[[XSD, VSD, ASD]], self.limits.wrap_axes)
+
+    @property
+    def predictor_std(self) -> NDArray[np.float64] | None:
+        """The standard deviations of the predictor's own estimate of the target (its posterior, not the output's:
+        :attr:`std`), rows ``x, dx, ddx`` of shape (3, n_axes); None as for :attr:`std`."""
         if self._state is None or self.design.predictor != "bank" or self.feedforward == "given":
             return None
         return self._state[[XSD, VSD, ASD]].copy()
