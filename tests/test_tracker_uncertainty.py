@@ -1,0 +1,119 @@
+"""The tracker's published uncertainty (``x_std, dx_std, ddx_std``, ``Tracker.std``): the output's standard deviation.
+
+Tiers: the closed form (:func:`output_std` against its definition, the angle axes), calibration on seeded noisy
+targets (the truth within +-2 sd about 95 % of the time, and the mean-square error over the mean-square sd near 1,
+which a std that is too large fails as well as one too small), and every face (batch, stream, lag, limits schedule,
+timed, angle axes: finite, positive, of the output's shape; None where there is no posterior).
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+from refshaper import Limits, Tracker, track
+from refshaper.methods.tracker.uncertainty import output_std
+
+DT = 0.01
+
+
+def test_output_std_is_the_rms_error_under_the_posterior():
+    rng = np.random.default_rng(0)
+    o, e = rng.normal(size=(3, 50, 2)), rng.normal(size=(3, 50, 2))
+    s = rng.uniform(0.1, 2.0, size=(3, 50, 2))
+    got = output_std(o, e, s)
+    assert np.allclose(got ** 2, (o - e) ** 2 + s ** 2, rtol=1e-12)
+    assert np.all(got >= s) and np.array_equal(output_std(e, e, s), s)  # the output on the estimate: the estimate's
+    # Monte Carlo: truth z ~ N(e, s^2), the mean square of o - z is the square of output_std
+    z = e[..., None] + s[..., None] * rng.normal(size=(3, 50, 2, 4000))
+    ms = np.mean((o[..., None] - z) ** 2, axis=-1)
+    assert np.allclose(ms, got ** 2, rtol=0.1)
+
+
+def test_an_angle_axis_difference_is_taken_the_short_way():
+    o = np.array([[math.pi - 0.01, 1.0], [0.0, 0.0], [0.0, 0.0]])
+    e = np.array([[-math.pi + 0.01, 1.0], [0.0, 0.0], [0.0, 0.0]])
+    s = np.full((3, 2), 1e-3)
+    got = output_std(o, e, s, wrap_axes=(0,))
+    assert got[0, 0] == pytest.approx(math.hypot(0.02, 1e-3), rel=1e-9)
+    assert output_std(o, e, s)[0, 0] > 6.0  # without the wrap: almost a turn
+
+
+def _case(kind: str, seed: int):
+    t = DT * np.arange(600)
+    if kind == "sine":  # limits three times the truth's (PyNumDiff protocol's rule): the chain lags the estimate
+        truth = (2.0 * np.sin(3.0 * t), 6.0 * np.cos(3.0 * t), -18.0 * np.sin(3.0 * t))
+        lim = Limits(18.0, 162.0, 486.0)
+    else:  # a ramp with a slow sinusoid under a vehicle's limits (5, 3, 4)
+        truth = (0.5 * np.sin(0.7 * t) + 1.5 * t, 0.35 * np.cos(0.7 * t) + 1.5, -0.245 * np.sin(0.7 * t))
+        lim = Limits(5.0, 3.0, 4.0)
+    y = truth[0] + 0.1 * np.random.default_rng(seed).normal(size=t.size)
+    return t, y, truth, lim
+
+
+@pytest.mark.parametrize("kind", ["sine", "ramp"])
+def test_the_output_std_is_calibrated_on_noisy_targets(kind):
+    cover, ms = [], []
+    for seed in range(3):
+        t, y, truth, lim = _case(kind, seed)
+        r = track(lim, y, DT, predictor="bank")
+        ok = t >= 0.5
+        for out, z, sd in zip((r.x, r.dx, r.ddx), truth, (r.x_std, r.dx_std, r.ddx_std)):
+            err = out[ok, 0] - z[ok]
+            cover.append(np.mean(np.abs(err) <= 2.0 * sd[ok, 0]))
+            ms.append(np.mean(err ** 2) / np.mean(sd[ok, 0] ** 2))
+    cover, ms = np.array(cover).reshape(3, 3).mean(axis=0), np.array(ms).reshape(3, 3).mean(axis=0)
+    # x, dx, ddx: the truth within +-2 sd 90-99.9 % of the time (the predictor's own sd beside the output: 8-83 %),
+    # and the mean-square error within a factor 2 of the mean-square sd (a std twice too large gives 0.25)
+    assert np.all((0.9 <= cover) & (cover < 0.999)), cover
+    assert np.all((0.5 < ms) & (ms < 1.6)), ms
+
+
+def _finite_positive(a, shape):
+    assert a is not None and a.shape == shape
+    assert np.all(np.isfinite(a)) and np.all(a > 0.0)
+
+
+@pytest.mark.parametrize("lag", [0.0, 0.05])
+def test_the_std_on_every_face_is_finite_positive_and_shaped_like_the_output(lag):
+    t = np.arange(0.0, 3.0, DT)
+    rng = np.random.default_rng(4)
+    x = np.c_[np.sin(t), 0.3 * t * t, 2.0 * np.cos(0.5 * t)] + 0.02 * rng.normal(size=(t.size, 3))
+    x[150] += 2.0  # an outlier: the gate's path
+    lim = Limits(5.0, 3.0, 4.0)
+    r = track(lim, x, DT, predictor="bank", lag=lag)
+    for sd in (r.x_std, r.dx_std, r.ddx_std):
+        _finite_positive(sd, x.shape)
+    own = r.info["predictor_std"]
+    assert np.all(r.dx_std >= own["dx"]) and np.all(r.x_std >= own["x"])
+    s = Tracker(lim, dt=DT, predictor="bank", lag=lag)
+    assert s.std is None  # before the first sample
+    for k, row in enumerate(x):
+        s.update(row)
+        _finite_positive(s.std, (3, 3))
+        assert np.array_equal(s.std, np.stack([r.x_std[k], r.dx_std[k], r.ddx_std[k]]))
+        assert np.array_equal(s.predictor_std[1], own["dx"][k])
+    if lag == 0.0:
+        sched = track(lim, x, DT, predictor="bank", limits_schedule=[(1.5, Limits(4.0, 2.0, 3.0))])
+        _finite_positive(sched.dx_std, x.shape)
+        assert np.array_equal(sched.dx_std[:100], r.dx_std[:100])  # the same run up to the change
+
+
+def test_the_timed_and_angle_faces_and_where_there_is_no_posterior():
+    lim = Limits(5.0, 3.0, 4.0, wrap_axes=(0,))
+    t = np.arange(0.0, 2.0, DT)
+    x = np.c_[np.angle(np.exp(1j * (3.0 + 0.8 * t))), t]  # crosses pi
+    r = track(lim, x, DT, predictor="bank")
+    _finite_positive(r.x_std, x.shape)
+    assert r.x_std[50:, 0].max() < 1.0  # the wrap at pi is not an error of a turn
+    s = Tracker(lim, predictor="bank")
+    for k in range(t.size):  # timed: measured 20 ms before it is used
+        s.update(x[k], t=float(t[k]) + 0.02, measured_at=float(t[k]))
+        _finite_positive(s.std, (3, 2))
+    assert track(lim, x, DT, predictor="fading").dx_std is None
+    assert Tracker(lim, predictor="fading").std is None
+    g = Tracker(lim, predictor="bank", feedforward="given")
+    g.update(x[0], velocity=[0.0, 0.0])
+    assert g.std is None and g.predictor_std is None
