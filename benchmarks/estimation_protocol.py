@@ -21,9 +21,11 @@ Opponents, each given the true noise variance 0.01:
   data up to ``t_k + L``, evaluated at ``t_k``), its ``q`` tuned on the truth at that lag.
 
 The tracker: ``refshaper.track(limits, noisy, dt, predictor="bank", lag=L)``, nothing tuned; its row k is
-compared with the truth at the row's own time (``Series.t``). Where the Series carries ``dx_std`` (the predictor's
-uncertainty) the table gives the fraction of the truth within +-2 sd of the output's dx and of the predictor's own
-estimate (``info["predictor_estimate"]``), and that estimate's dx RMSE. Scores: dx RMSE (and x RMSE) against the truth over
+compared with the truth at the row's own time (``Series.t``). Where the Series carries ``x_std, dx_std, ddx_std``
+(the output's uncertainty, ``docs/tracker.md`` section 4) the table gives the fraction of the truth within +-2 sd of
+the output's x, dx and ddx (the true acceleration: central differences of the true velocity), and of the predictor's
+own dx estimate within its own +-2 sd (``info["predictor_estimate"]``, ``info["predictor_std"]``), and that
+estimate's dx RMSE. Scores: dx RMSE (and x RMSE) against the truth over
 the samples from 0.5 s on (a start-up common to every method: the tracker starts at rest, the truth does not); the
 largest |v|/v_max, |a|/a_max, |jerk|/j_max of the tracker's output (a violation is a ratio above 1 + 1e-9).
 """
@@ -204,10 +206,10 @@ def run_tracker(lim: rs.Limits, y: np.ndarray, lag: float):
     r = rs.track(lim, y, DT, **PREDICTOR_KW, **kw)
     ratio = max(float(np.abs(r.dx).max()) / lim.v_max, float(np.abs(r.ddx).max()) / lim.accel_max,
                 float(np.abs(r.dddx).max()) / lim.jerk_max)
-    sd = getattr(r, "dx_std", None)
-    est = r.info.get("predictor_estimate")
-    return (r.t, r.x[:, 0], r.dx[:, 0], ratio, None if sd is None else sd[:, 0],
-            None if est is None else est["dx"][:, 0])
+    sd = None if getattr(r, "dx_std", None) is None else (r.x_std[:, 0], r.dx_std[:, 0], r.ddx_std[:, 0], r.ddx[:, 0])
+    est, own = r.info.get("predictor_estimate"), r.info.get("predictor_std")
+    return (r.t, r.x[:, 0], r.dx[:, 0], ratio, sd,
+            None if est is None else (est["dx"][:, 0], own["dx"][:, 0]))
 
 
 def evaluate(signal: str, seeds, lags):
@@ -215,6 +217,7 @@ def evaluate(signal: str, seeds, lags):
     y = np.stack([s[0] for s in sims], axis=1)
     x = np.stack([s[1] for s in sims], axis=1)
     dx = np.stack([s[2] for s in sims], axis=1)
+    ddx = np.gradient(dx, DT, axis=0)
     t = DT * np.arange(y.shape[0])
     lim = limits_of(dx[:, 0])  # the truth is the same for every seed
     out = {"limits": (lim.v_max, lim.accel_max, lim.jerk_max), "rms_dx": float(np.sqrt(np.mean(dx[:, 0] ** 2))),
@@ -236,14 +239,15 @@ def evaluate(signal: str, seeds, lags):
                 dxs.append(float(np.sqrt(np.mean((de[ok] - dx[k[ok], s]) ** 2))))
                 xs.append(float(np.sqrt(np.mean((xe[ok] - x[k[ok], s]) ** 2))))
                 ratios.append(ratio)
-                if sd is not None:
-                    cover.append(float(np.mean(np.abs(de[ok] - dx[k[ok], s]) <= 2.0 * sd[ok])))
+                if sd is not None:  # the output's x, dx, ddx within +-2 of their sd
+                    cover.append([float(np.mean(np.abs(o[ok] - z[k[ok], s]) <= 2.0 * d[ok]))
+                                  for o, z, d in ((xe, x, sd[0]), (de, dx, sd[1]), (sd[3], ddx, sd[2]))])
                 if pe is not None:
-                    pdx.append(float(np.sqrt(np.mean((pe[ok] - dx[k[ok], s]) ** 2))))
-                    pcover.append(float(np.mean(np.abs(pe[ok] - dx[k[ok], s]) <= 2.0 * sd[ok])))
+                    pdx.append(float(np.sqrt(np.mean((pe[0][ok] - dx[k[ok], s]) ** 2))))
+                    pcover.append(float(np.mean(np.abs(pe[0][ok] - dx[k[ok], s]) <= 2.0 * pe[1][ok])))
             row["tracker"] = {"dx": float(np.mean(dxs)), "x": float(np.mean(xs)), "max_ratio": float(max(ratios)),
                               "violations": int(sum(r > 1.0 + LIMIT_RTOL for r in ratios)),
-                              "cover": float(np.mean(cover)) if cover else math.nan,
+                              "cover": tuple(np.mean(cover, axis=0)) if cover else (math.nan,) * 3,
                               "pred_dx": float(np.mean(pdx)) if pdx else math.nan,
                               "pred_cover": float(np.mean(pcover)) if pcover else math.nan}
         out["lags"][lag] = row
@@ -266,7 +270,7 @@ def report(results, seeds, lags, elapsed: float) -> str:
              "acceleration (CA) or constant jerk (CJ) whose q is tuned on the truth.", ""]
     lines += ["| signal | lag (ms) | RMS dx of truth | oracle CA dx RMSE (log10 q) | oracle CJ dx RMSE (log10 q) | "
               "best oracle's own max \\|a\\|/A, median \\|jerk\\|/J | tracker dx RMSE | tracker / best oracle | "
-              "tracker max v, a, j ratio | violations | truth within output dx +-2 sd | its predictor's dx RMSE / best "
+              "tracker max v, a, j ratio | violations | truth within the output's x, dx, ddx +-2 sd | its predictor's dx RMSE / best "
               "oracle | truth within the predictor's dx +-2 sd |",
               "|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|"]
     worst = {}
@@ -284,7 +288,8 @@ def report(results, seeds, lags, elapsed: float) -> str:
                 f"| {fmt(cj['dx'])} ({cj['log10_q']:.2f}){edge(cj)} | {bo['a_ratio']:.2f}, {bo['j_ratio']:.2f} | "
                 f"{fmt(tr['dx']) if tr else 'no lag mode'} | {fmt(ratio)} | "
                 f"{(tr['max_ratio'] if tr else math.nan):.4f} | {tr['violations'] if tr else '-'} | "
-                f"{fmt(tr['cover']) if tr else '-'} | {fmt(tr['pred_dx'] / best) if tr else '-'} | "
+                f"{', '.join(f'{c:.3f}' for c in tr['cover']) if tr else '-'} | "
+                f"{fmt(tr['pred_dx'] / best) if tr else '-'} | "
                 f"{fmt(tr['pred_cover']) if tr else '-'} |")
     lags_run = list(next(iter(results.values()))["lags"])
     lines += ["", "The RMSE-vs-lag curve: the output's dx RMSE (its ratio to the fixed-lag oracle of that lag; the "
@@ -299,6 +304,12 @@ def report(results, seeds, lags, elapsed: float) -> str:
             tr = row.get("tracker")
             cells.append(f"{fmt(tr['dx'])} ({tr['dx'] / best:.2f}; [{tr['pred_dx'] / best:.2f}])" if tr else "-")
         lines.append(f"| {signal} | " + " | ".join(cells) + " |")
+    cov = {lag: [row["tracker"]["cover"] for res in results.values() for lg, row in res["lags"].items()
+                 if lg == lag and row.get("tracker")] for lag in lags_run}
+    lines += ["", "Calibration, the truth within the output's +-2 sd over the six signals (target about 0.95), lowest "
+              "and highest for x, dx, ddx: " + "; ".join(
+                  f"{1000 * lag:g} ms: " + ", ".join(f"{min(c[i] for c in cs):.3f}-{max(c[i] for c in cs):.3f}"
+                                                     for i in range(3)) for lag, cs in cov.items() if cs) + "."]
     lines += ["", "Worst tracker / best-oracle ratio per lag (target: <= 1.1 causal and at 50 ms): "
               + ", ".join(f"{1000 * lag:g} ms: {fmt(v)}" for lag, v in worst.items()) + ".",
               "", "Limits used (v, a, jerk): " + "; ".join(
