@@ -1,0 +1,114 @@
+"""The calibration of the tracker's published uncertainty on the comparison's noisy scenarios; writes the block
+``calibration`` of docs/tracker.md.
+
+    python benchmarks/tracker_calibration.py [--seeds 5] [--lags 0 0.05] [--no-docs]
+
+For each noisy scenario of ``refshaper compare`` (:data:`refshaper.compare.scenarios.NOISY_SCENARIOS`: the paper's
+polyline and sinusoids with its noise, tight limits, PyNumDiff's sine and triangle, Mojallizadeh's sinusoid), seeds
+1 .. N (the noise redrawn as the comparison draws it), the tracker at its default design with the bank predictor
+(``track(limits, signal, dt, predictor="bank", lag=L)``, nothing tuned) on the scenario's limits, scored on the
+scenario's scored samples (``Scenario.mask``) against its truth at the row's own time (``Series.t``; with a lag the
+truth ``L`` earlier). Per derivative (x, dx, ddx; every axis pooled): the fraction of the truth within +-2 of the
+published sd (``x_std, dx_std, ddx_std``: the output's, ``docs/tracker.md`` section 4; target about 0.95), the mean
+square of the error over the mean square of the sd (1 when calibrated in the mean; above 1: the sd too small), for
+comparison the predictor's own sd (``info["predictor_std"]``) beside the same output, which is what ``dx_std``
+published before 2026-12-24, and the predictor's posterior itself: the truth within its estimate's +-2 of its own sd
+(``info["predictor_estimate"]``), the mean-square ratio of that estimate's error to its variance, and the mean of
+``(o - e)(e - z)`` over that of ``(e - z)^2`` (0 when the posterior is right: then the estimate's error is
+orthogonal to the output's gap ``o - e``, and the published sd is exact in the mean).
+"""
+
+from __future__ import annotations
+
+import argparse
+import datetime
+import os
+import platform
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+
+import refshaper as rs
+from refshaper.compare.scenarios import NOISY_SCENARIOS, build
+from refshaper.output.markdown import replace_block
+
+ROOT = Path(__file__).resolve().parents[1]
+FIELDS = ("x", "dx", "ddx")
+
+
+def evaluate(name: str, seeds, lag: float) -> dict:
+    """Pooled coverage and mean-square ratio per derivative, for the output's sd and the predictor's own."""
+    hit = {f: [] for f in FIELDS}
+    own = {f: [] for f in FIELDS}
+    post = {f: [] for f in FIELDS}
+    sums = {f: np.zeros(5) for f in FIELDS}  # err^2, sd^2, (e - z)^2, s^2, (o - e)(e - z)
+    for seed in seeds:
+        (sc,), _ = build(name, seed=seed)
+        dt = float(np.median(np.diff(sc.t)))
+        r = rs.track(sc.limits, sc.signal, dt, predictor="bank", lag=lag)
+        k = np.rint((r.t - sc.t[0]) / dt).astype(int)  # the truth at each row's own time
+        ok = (k >= 0) & sc.mask
+        kk = k[ok]
+        for f, truth in zip(FIELDS, (sc.x, sc.dx, sc.ddx)):
+            o = getattr(r, f)[ok]
+            err = o - truth[kk]
+            sd = getattr(r, f + "_std")[ok]
+            e, s = r.info["predictor_estimate"][f][ok], r.info["predictor_std"][f][ok]
+            ee = e - truth[kk]
+            hit[f].append(np.abs(err) <= 2.0 * sd)
+            own[f].append(np.abs(err) <= 2.0 * s)
+            post[f].append(np.abs(ee) <= 2.0 * s)
+            sums[f] += [np.sum(err * err), np.sum(sd * sd), np.sum(ee * ee), np.sum(s * s), np.sum((o - e) * ee)]
+    return {"cover": [float(np.mean(np.concatenate(hit[f]))) for f in FIELDS],
+            "ms": [sums[f][0] / sums[f][1] for f in FIELDS],
+            "own": [float(np.mean(np.concatenate(own[f]))) for f in FIELDS],
+            "post": [float(np.mean(np.concatenate(post[f]))) for f in FIELDS],
+            "post_ms": [sums[f][2] / sums[f][3] for f in FIELDS],
+            "corr": [sums[f][4] / sums[f][2] for f in FIELDS]}
+
+
+def report(results: dict, seeds, lags, elapsed: float) -> str:
+    now = datetime.datetime.now(datetime.UTC).strftime("%Y-%m-%d %H:%M UTC")
+    load = os.getloadavg()[0] if hasattr(os, "getloadavg") else float("nan")
+    lines = [f"Measured by `python benchmarks/tracker_calibration.py --seeds {len(seeds)}` on {now} (Python "
+             f"{platform.python_version()}, refshaper {rs.__version__}, load average {load:.1f}): the comparison's noisy "
+             f"scenarios, seeds {seeds[0]}..{seeds[-1]}, the tracker's default design with the bank, every axis and "
+             "seed pooled over the scored samples.", "",
+             "| scenario | lag (ms) | truth within the output's +-2 sd: x, dx, ddx | mean-square error / mean-square sd: "
+             "x, dx, ddx | the predictor's own sd beside the output: x, dx, ddx | the predictor's posterior: truth within its "
+             "estimate +-2 own sd | its mean-square error / its variance | mean (o - e)(e - z) / mean (e - z)^2 |",
+             "|---|---:|---:|---:|---:|---:|---:|---:|"]
+    for (name, lag), r in results.items():
+        c = lambda v: ", ".join(f"{a:.3f}" for a in v)  # noqa: E731
+        g = lambda v: ", ".join(f"{a:.2f}" for a in v)  # noqa: E731
+        lines.append(f"| {name} | {1000 * lag:g} | {c(r['cover'])} | {g(r['ms'])} | {c(r['own'])} | {c(r['post'])} | "
+                     f"{g(r['post_ms'])} | {g(r['corr'])} |")
+    for lag in lags:
+        rows = [r for (n, lg), r in results.items() if lg == lag]
+        lines += ["", f"At {1000 * lag:g} ms, lowest and highest over the scenarios: " + "; ".join(
+            f"{f} {min(r['cover'][i] for r in rows):.3f}-{max(r['cover'][i] for r in rows):.3f}"
+            for i, f in enumerate(FIELDS)) + "."]
+    lines += ["", f"Whole run: {elapsed:.0f} s."]
+    return "\n".join(lines)
+
+
+def main(argv=None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--seeds", type=int, default=5)
+    ap.add_argument("--lags", type=float, nargs="*", default=[0.0, 0.05])
+    ap.add_argument("--no-docs", action="store_true", help="print only, do not rewrite docs/tracker.md")
+    args = ap.parse_args(argv)
+    seeds = list(range(1, args.seeds + 1))
+    t0 = time.perf_counter()
+    results = {(name, lag): evaluate(name, seeds, lag) for name in NOISY_SCENARIOS for lag in args.lags}
+    text = report(results, seeds, args.lags, time.perf_counter() - t0)
+    print(text)
+    if not args.no_docs:
+        replace_block(ROOT / "docs" / "tracker.md", "calibration", text, append=False)
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
