@@ -49,6 +49,7 @@ from ..limits import exceedances, rate
 from ..contract.series import Series
 from ..methods.generator.synthesis import Guarantee, k2_bar, k2_min, synthesize
 from ..methods.tracker import PREDICTOR_ORDER, NoiseStd, design
+from ..methods.tracker.predictor import PREDICTOR
 from ..methods.tracker.timed import run_stamped
 from . import METHODS, error_metrics
 from .entries import estimator_class
@@ -135,8 +136,8 @@ SEARCH_SPACES: dict[str, tuple[Param, ...]] = {
 DEFAULTS: dict[str, Callable[[Scenario], dict]] = {
     "generator": lambda sc: {"auto": True, "hold": "linear"},
     "generator_any": lambda sc: {"auto": True, "hold": "linear"},
-    "tracker": lambda sc: {"noise": "auto", "snap_scale": 1.0, "bandwidth_ratio": 1.0, "predictor": "fading",
-                           "order": PREDICTOR_ORDER},
+    "tracker": lambda sc: {"noise": "auto", "snap_scale": 1.0, "bandwidth_ratio": 1.0, "predictor": PREDICTOR,
+                           "order": PREDICTOR_ORDER},  # the default design (the order is the fading predictor's)
     "sqrt_shaper": lambda sc: {"feedforward": True, "ff_time_constant": 0.1},
     "hgo": lambda sc: {"bandwidth": 5.0},
     "levant": lambda sc: {"lipschitz": 1.0, "discretisation": "implicit"},
@@ -180,7 +181,7 @@ def make_estimator(method: str, params: dict, sc: Scenario) -> Estimator:
     if method == "tracker":
         noise: NoiseStd = "auto" if params.get("noise", "auto") == "auto" else params["noise_std"]
         assert sc.limits is not None  # Scenario.__post_init__ fills it in
-        predictor = params.get("predictor", "bank")
+        predictor = params.get("predictor", PREDICTOR)
         order = None if predictor == "bank" else params.get("order", PREDICTOR_ORDER)  # the bank's order is 3
         q = design(sc.limits, dt, order=order, predictor=predictor).snap_intensity * params.get("snap_scale", 1.0)
         return estimator_class("tracker")(sc.limits, dt=dt, noise_std=noise, snap_intensity=q,

@@ -13,10 +13,13 @@ The tracker's limits are those of the reproduction's design checks (:data:`.exec
 :class:`refshaper.Limits`: v 4 m/s, a = 3 g U = 58.8 m/s^2, jerk = g U_bar / sqrt 3 = 4526 m/s^3). Settings
 (:data:`SETTINGS`):
 
-* ``tracker (design)``: the rules of ``docs/tracker.md`` from these limits, noise estimated online;
-* ``tracker (omega_e=w)``: the predictor's bandwidth set to ``w`` rad/s through its white-snap intensity
-  ``q = w^8 R dt`` (``R`` the spec's largest noise variance, 0.1, given as the noise), to compare at a bandwidth like the pre-filter's
-  (44) (cutoff 10 rad/s in Experiment 2).
+* ``tracker (design)``: the default design (``track``'s defaults: the default predictor,
+  :data:`refshaper.methods.tracker.predictor.PREDICTOR`, the rules of ``docs/tracker.md`` from these limits, noise
+  estimated online);
+* ``tracker (omega_e=w)``: the fading predictor (order 4) with its bandwidth set to ``w`` rad/s through its
+  white-snap intensity ``q = w^8 R dt`` (``R`` the spec's largest noise variance, 0.1, given as the noise), to
+  compare at a bandwidth like the pre-filter's (44) (cutoff 10 rad/s in Experiment 2); the rule ``q = w^8 R dt`` is
+  that predictor's, so it is named whatever the default is.
 
 The tracker starts on the useful reference's first value with the generator's ``x2(0) = 0.01`` m/s (the aircraft
 model needs a non-zero speed), as (40) does in the reproduction.
@@ -60,7 +63,7 @@ def run_tracker_experiment(spec: ExperimentSpec, seed: int | None, setting: str)
     opts: dict = {}
     if omega is not None:
         r = spec.noise.max_variance
-        opts = {"noise_std": math.sqrt(r), "snap_intensity": omega ** 8 * r * spec.dt}
+        opts = {"noise_std": math.sqrt(r), "snap_intensity": omega ** 8 * r * spec.dt, "predictor": "fading"}
     ref = track(limits, chi_in, spec.dt, x0=chi[0], v0=np.asarray(spec.x2_0, dtype=float), **opts)
     loop = simulate_reference(ref, spec.dt, chi=chi_in, chi_true=chi, c1=spec.c1, c2=spec.c2, plant=spec.plant,
                               method=spec.method, step=spec.step)

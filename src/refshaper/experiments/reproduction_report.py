@@ -7,6 +7,7 @@ import math
 from pathlib import Path
 
 from ..methods.generator.steady_state import ramp_tracking_error
+from ..methods.tracker.predictor import PREDICTOR
 from .spec import ExperimentSpec
 from .table2 import TABLE2_EXPERIMENTS, TABLE2_ROWS
 
@@ -106,8 +107,9 @@ def hypothesis3_section(main: dict[str, dict], studies: dict[str, dict[str, dict
          "leaves it untested. Here the tracking generator (`refshaper.track`, docs/tracker.md) replaces (40) and the "
          "filters, in the conditions of Experiments 1b-4 (noise variance 0.1 drawn every 1e-4 s, law (37), canonical "
          "plant (6)), with the limits of the design checks (v 4 m/s, a 58.8 m/s^2, jerk 4526 m/s^3). `dx2 std` is "
-         "the std of the reference's second derivative on (7; 10) s; `omega_e` the predictor's bandwidth (rad/s) set "
-         "through its white-snap intensity; `design` the rules' own (noise estimated online). Mean ± sd over the "
+         "the std of the reference's second derivative on (7; 10) s; `omega_e` the fading predictor's bandwidth "
+         "(rad/s) set through its white-snap intensity; `design` the default design (`track`'s defaults: predictor "
+         f"\"{PREDICTOR}\", the rules from the limits, noise estimated online). Mean ± sd over the "
          "seeds. Checks: for (40) the design checks (29), (31), (18) of every run; for the tracker its velocity, "
          "acceleration and jerk limits.\n",
          "| generator | runs | " + " | ".join(f"{v} {i}" for v, i in keys) + " | checks hold |",
