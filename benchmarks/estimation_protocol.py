@@ -18,7 +18,12 @@ Opponents, each given the true noise variance 0.01:
   search in the best bracket). The ratio "tracker / oracle" therefore compares an untuned method with the best of a
   kind that was shown the answer;
 * with a lag ``L``: the **fixed-lag Kalman smoother** of the same models (the Rauch-Tung-Striebel smoother over the
-  data up to ``t_k + L``, evaluated at ``t_k``), its ``q`` tuned on the truth at that lag.
+  data up to ``t_k + L``, evaluated at ``t_k``), its ``q`` tuned on the truth at that lag;
+* the **feasible oracle** (a column, not an opponent): the same oracle with its ``q`` lowered until its own velocity
+  could be a limit-keeping output's (over the scored rows, its differences within ``A`` and its second differences
+  within ``J dt^2``, as every output within the limits has), the largest such ``q``. The output of a chain within
+  the limits that is such a Kalman estimate is at best that one: where it is above 1.1 times the oracle, the target
+  "within 1.1 times the oracle" is out of reach for such an output (the tracker's chain is not one: no bound on it).
 
 The tracker: ``refshaper.track(limits, noisy, dt, predictor="bank", lag=L)``, nothing tuned; its row k is
 compared with the truth at the row's own time (``Series.t``). Where the Series carries ``dx_std`` (the predictor's
@@ -184,6 +189,40 @@ def oracle(y: np.ndarray, dx: np.ndarray, order: int, lag_samples: int, mask: np
     return best[0], best[1], bool(i in (0, grid.size - 1))
 
 
+def keeps_limits(est_dx: np.ndarray, lim: rs.Limits, mask: np.ndarray) -> bool:
+    """Whether an estimate's velocity could be a limit-keeping output's: over the scored rows of every seed its own
+    differences stay within the limits, ``max |diff(dx)| / dt <= A`` and ``max |diff(dx, 2)| / dt^2 <= J`` (any
+    output within the limits has both, since its jerk between two samples is within ``J``)."""
+    v = est_dx[mask]
+    return bool(np.abs(np.diff(v, axis=0)).max() / DT <= lim.accel_max
+                and np.abs(np.diff(v, n=2, axis=0)).max() / DT ** 2 <= lim.jerk_max)
+
+
+def feasible_oracle(y: np.ndarray, dx: np.ndarray, order: int, lag_samples: int, mask: np.ndarray, lim: rs.Limits,
+                    log10_q: float):
+    """The **feasible oracle**: the oracle Kalman filter (smoother) of ``order`` with its ``q`` lowered until its own
+    estimate keeps the limits (:func:`keeps_limits`): the largest ``log10 q <= log10_q`` that does, found by a scan
+    down in quarter decades to the grid's bottom (1e-6) and a bisection on the last bracket. Returns (its dx RMSE,
+    its log10 q), or (nan, nan) when no ``q`` down to the grid's bottom keeps the limits. An output within the limits
+    that is such a Kalman estimate can at best be this one; the tracker's chain is not one (it is no linear
+    estimate), so this is no bound on it."""
+    r = NOISE_STD ** 2
+
+    def ok(lq: float) -> bool:
+        return keeps_limits(kalman(y, order, 10.0 ** lq, r, lag_samples)[:, 1, :], lim, mask)
+
+    hi, lo = math.nan, log10_q
+    while not ok(lo):
+        hi, lo = lo, lo - 0.25
+        if lo < -6.0:
+            return math.nan, math.nan
+    if hi == hi:
+        for _ in range(12):
+            mid = 0.5 * (lo + hi)
+            lo, hi = (mid, hi) if ok(mid) else (lo, mid)
+    return _dx_rmse(kalman(y, order, 10.0 ** lo, r, lag_samples)[:, 1, :], dx, mask), lo
+
+
 def implied(est_dx: np.ndarray, lim: rs.Limits, mask: np.ndarray):
     """What an estimate's velocity would ask of a vehicle: the largest |a|/A and the median |jerk|/J of its own
     differences (``diff(dx) / dt``, ``diff(dx, 2) / dt^2``) over the scored rows (all seeds)."""
@@ -226,7 +265,9 @@ def evaluate(signal: str, seeds, lags):
         for order, name in ((3, "kf_ca"), (4, "kf_cj")):
             val, lq, edge = oracle(y, dx, order, L, mask)
             a_ratio, j_ratio = implied(kalman(y, order, 10.0 ** lq, NOISE_STD ** 2, L)[:, 1, :], lim, mask)
-            row[name] = {"dx": val, "log10_q": lq, "edge": edge, "a_ratio": a_ratio, "j_ratio": j_ratio}
+            fdx, flq = feasible_oracle(y, dx, order, L, mask, lim, lq)
+            row[name] = {"dx": val, "log10_q": lq, "edge": edge, "a_ratio": a_ratio, "j_ratio": j_ratio,
+                         "feasible_dx": fdx, "feasible_log10_q": flq}
         if lag == 0 or tracker_supports_lag():
             dxs, ratios, xs, cover, pdx, pcover = [], [], [], [], [], []
             for s in range(y.shape[1]):
@@ -256,6 +297,16 @@ def fmt(v: float) -> str:
     return f"{v:.3g}" if 1e-3 <= abs(v) < 1e4 else f"{v:.1e}"
 
 
+def _or_inf(v: float) -> float:
+    return v if v == v else math.inf
+
+
+def _feasible_ratio(row) -> float:
+    """The best feasible oracle's dx RMSE over the best oracle's (inf where none keeps the limits)."""
+    best = min(row["kf_ca"]["dx"], row["kf_cj"]["dx"])
+    return min(_or_inf(row["kf_ca"]["feasible_dx"]), _or_inf(row["kf_cj"]["feasible_dx"])) / best
+
+
 def report(results, seeds, lags, elapsed: float) -> str:
     now = datetime.datetime.now(datetime.UTC).strftime("%Y-%m-%d %H:%M UTC")
     load = os.getloadavg()[0] if hasattr(os, "getloadavg") else float("nan")
@@ -265,11 +316,12 @@ def report(results, seeds, lags, elapsed: float) -> str:
              f"from {T_SCORE} s on, mean over seeds. Oracle: the Kalman filter (smoother at a lag) of constant "
              "acceleration (CA) or constant jerk (CJ) whose q is tuned on the truth.", ""]
     lines += ["| signal | lag (ms) | RMS dx of truth | oracle CA dx RMSE (log10 q) | oracle CJ dx RMSE (log10 q) | "
-              "best oracle's own max \\|a\\|/A, median \\|jerk\\|/J | tracker dx RMSE | tracker / best oracle | "
+              "best oracle's own max \\|a\\|/A, median \\|jerk\\|/J | feasible oracle / best oracle (model, log10 q) | "
+              "tracker dx RMSE | tracker / best oracle | "
               "tracker max v, a, j ratio | violations | truth within output dx +-2 sd | its predictor's dx RMSE / best "
               "oracle | truth within the predictor's dx +-2 sd |",
-              "|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|"]
-    worst = {}
+              "|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|"]
+    worst: dict = {}
     for signal, res in results.items():
         for lag, row in res["lags"].items():
             ca, cj = row["kf_ca"], row["kf_cj"]
@@ -279,9 +331,12 @@ def report(results, seeds, lags, elapsed: float) -> str:
             ratio = tr["dx"] / best if tr else math.nan
             worst[lag] = max(worst.get(lag, 0.0), ratio) if tr else math.nan
             edge = lambda o: " (grid edge)" if o["edge"] else ""
+            fo, fname = min((ca, "CA"), (cj, "CJ"), key=lambda o: _or_inf(o[0]["feasible_dx"]))
+            feas = (f"{fo['feasible_dx'] / best:.2f} ({fname}, {fo['feasible_log10_q']:.2f})"
+                    if math.isfinite(_or_inf(fo["feasible_dx"])) else "none down to q = 1e-6")
             lines.append(
                 f"| {signal} | {1000 * lag:g} | {fmt(res['rms_dx'])} | {fmt(ca['dx'])} ({ca['log10_q']:.2f}){edge(ca)} "
-                f"| {fmt(cj['dx'])} ({cj['log10_q']:.2f}){edge(cj)} | {bo['a_ratio']:.2f}, {bo['j_ratio']:.2f} | "
+                f"| {fmt(cj['dx'])} ({cj['log10_q']:.2f}){edge(cj)} | {bo['a_ratio']:.2f}, {bo['j_ratio']:.2f} | {feas} | "
                 f"{fmt(tr['dx']) if tr else 'no lag mode'} | {fmt(ratio)} | "
                 f"{(tr['max_ratio'] if tr else math.nan):.4f} | {tr['violations'] if tr else '-'} | "
                 f"{fmt(tr['cover']) if tr else '-'} | {fmt(tr['pred_dx'] / best) if tr else '-'} | "
@@ -300,7 +355,12 @@ def report(results, seeds, lags, elapsed: float) -> str:
             cells.append(f"{fmt(tr['dx'])} ({tr['dx'] / best:.2f}; [{tr['pred_dx'] / best:.2f}])" if tr else "-")
         lines.append(f"| {signal} | " + " | ".join(cells) + " |")
     lines += ["", "Worst tracker / best-oracle ratio per lag (target: <= 1.1 causal and at 50 ms): "
-              + ", ".join(f"{1000 * lag:g} ms: {fmt(v)}" for lag, v in worst.items()) + ".",
+              + ", ".join(f"{1000 * lag:g} ms: {fmt(v)}" for lag, v in worst.items()) + ". Signals where even the "
+              "feasible oracle (the oracle's q lowered until its own velocity's differences keep the limits) is above "
+              "1.1 times the oracle, i.e. where no output that is such a Kalman estimate can meet the target: "
+              + "; ".join(f"{1000 * lag:g} ms: " + (", ".join(
+                  s for s, r in results.items() if _feasible_ratio(r["lags"][lag]) > 1.1) or "none")
+                  for lag in lags_run) + ".",
               "", "Limits used (v, a, jerk): " + "; ".join(
                   f"{s} {fmt(r['limits'][0])}, {fmt(r['limits'][1])}, {fmt(r['limits'][2])}" for s, r in results.items())
               + f". Whole run: {elapsed:.0f} s."]
