@@ -14,6 +14,9 @@ import numpy as np
 import pytest
 
 from refshaper import Limits, Tracker, track
+from refshaper.methods.tracker import _tracker_layout as lay
+from refshaper.methods.tracker import _uncertainty_kernel
+from refshaper.methods.tracker.angles import wrap_angle
 from refshaper.methods.tracker.uncertainty import output_std
 
 DT = 0.01
@@ -30,6 +33,21 @@ def test_output_std_is_the_rms_error_under_the_posterior():
     z = e[..., None] + s[..., None] * rng.normal(size=(3, 50, 2, 4000))
     ms = np.mean((o[..., None] - z) ** 2, axis=-1)
     assert np.allclose(ms, got ** 2, rtol=0.1)
+
+
+def test_the_kernel_matches_the_naive_twin_on_random_angles():
+    # the twin: numpy, the difference wrapped to (-pi, pi] on the angle axes (axes 0 and 2 here)
+    rng = np.random.default_rng(1)
+    o, e = rng.uniform(-10.0, 10.0, size=(3, 200, 3)), rng.uniform(-10.0, 10.0, size=(3, 200, 3))
+    s = rng.uniform(0.0, 1.0, size=(3, 200, 3))
+    d = o - e
+    d[0, :, [0, 2]] = wrap_angle(d[0, :, [0, 2]])
+    assert np.allclose(output_std(o, e, s, wrap_axes=(0, 2)), np.sqrt(d * d + s * s), rtol=1e-12, atol=1e-12)
+    st = np.zeros((lay.N_STATE, 3))
+    st[[lay.P, lay.V, lay.A]], st[[lay.XR, lay.XV, lay.XA]], st[[lay.XSD, lay.VSD, lay.ASD]] = o[:, 7], e[:, 7], s[:, 7]
+    res = np.empty((3, 3))
+    _uncertainty_kernel.state_std(st, 0b101, res)
+    assert np.array_equal(res, output_std(o[:, 7], e[:, 7], s[:, 7], wrap_axes=(0, 2)))
 
 
 def test_an_angle_axis_difference_is_taken_the_short_way():

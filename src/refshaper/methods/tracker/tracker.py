@@ -46,7 +46,7 @@ from ...contract.integrators import substeps
 from ...limits import Limits
 from ...contract.series import Series
 from . import _tracker_kernel as _kernel
-from ._tracker_layout import (ASD, FF, JERK, N_STATE, NFILT, NREJ, NRESET, VHI, VLO, VSD, WMIX, XA, XJ, XR, XSD, XV,
+from ._tracker_layout import (ASD, FF, JERK, N_STATE, NFILT, NREJ, NRESET, VHI, VLO, WMIX, XA, XJ, XR, XSD, XV,
                               A, AMAX, JMAX, P, V)
 from .angles import unwrap_near, wrap_angle
 from .design import design
@@ -55,7 +55,8 @@ from .predictor import NoiseStd, Predictor
 from .safety_filter import admissible, start_margin, stop_velocity
 from .limits_change import LimitsChange, check_schedule, run_scheduled
 from .timed import TimedFaces
-from .uncertainty import output_std, std_fields
+from . import _uncertainty_kernel
+from .uncertainty import std_fields, wrap_mask
 
 __all__ = ["TrackerStream", "Tracker", "TrackingGenerator", "track"]
 
@@ -377,6 +378,7 @@ class TrackerStream(TimedFaces, LimitsChange, KernelStream):
         self._generator = est  # its wrap_output: the angle axes' outputs in (-pi, pi]
         self._timed_init(period)
         self._step_arg = step
+        self._wrap_mask = wrap_mask(limits.wrap_axes)  # the angle axes of :attr:`std`
 
     @property
     def std(self) -> NDArray[np.float64] | None:
@@ -386,8 +388,9 @@ class TrackerStream(TimedFaces, LimitsChange, KernelStream):
         ``predictor="fading"`` (no model of the target's motion: no posterior) or ``feedforward="given"``."""
         if self._state is None or self.design.predictor != "bank" or self.feedforward == "given":
             return None
-        st = self._state
-        return output_std(st[[P, V, A]], st[[XR, XV, XA]], st[[XSD, VSD, ASD]], self.limits.wrap_axes)
+        res = np.empty((3, self._state.shape[1]))
+        _uncertainty_kernel.state_std(self._state, self._wrap_mask, res)
+        return res
 
     @property
     def predictor_std(self) -> NDArray[np.float64] | None:
@@ -395,7 +398,7 @@ class TrackerStream(TimedFaces, LimitsChange, KernelStream):
         :attr:`std`), rows ``x, dx, ddx`` of shape (3, n_axes); None as for :attr:`std`."""
         if self._state is None or self.design.predictor != "bank" or self.feedforward == "given":
             return None
-        return self._state[[XSD, VSD, ASD]].copy()
+        return self._state[XSD:ASD + 1].copy()  # rows XSD, VSD, ASD (consecutive, _tracker_layout)
 
     @property
     def predictor_bandwidth(self) -> NDArray[np.float64] | None:

@@ -25,23 +25,24 @@ from __future__ import annotations
 import numpy as np
 from numpy.typing import NDArray
 
-from .angles import wrap_angle
+from . import _uncertainty_kernel
 
-__all__ = ["output_std"]
+__all__ = ["output_std", "std_fields", "wrap_mask"]
 
 
 def output_std(out: NDArray[np.float64], estimate: NDArray[np.float64], std: NDArray[np.float64],
                wrap_axes=()) -> NDArray[np.float64]:
-    """The output's standard deviation ``sqrt((o - e)^2 + s^2)`` (module docstring).
+    """The output's standard deviation ``sqrt((o - e)^2 + s^2)`` (module docstring; kernel
+    :func:`._uncertainty_kernel.rows_std`).
 
     Parameters
     ----------
-    out : numpy.ndarray, shape (3, ..., n_axes)
+    out : numpy.ndarray, shape (3, n_axes) or (3, n_samples, n_axes)
         The output's ``x, dx, ddx`` (rows), per sample and axis.
     estimate, std : numpy.ndarray, same shape
         The predictor's estimate of the target at the output's time and its standard deviation.
     wrap_axes : sequence of int
-        Angle axes: their position difference is wrapped to ``(-pi, pi]``.
+        Angle axes: their position difference is taken the short way (within ``pi``).
 
     Returns
     -------
@@ -55,11 +56,17 @@ def output_std(out: NDArray[np.float64], estimate: NDArray[np.float64], std: NDA
     >>> output_std(o, e, s).round(6).ravel().tolist()
     [0.1, 0.5, 0.5]
     """
-    d = np.asarray(out, dtype=np.float64) - estimate
-    w = list(wrap_axes)
-    if w:
-        d[0, ..., w] = wrap_angle(d[0, ..., w])
-    return np.sqrt(d * d + np.asarray(std, dtype=np.float64) ** 2)
+    o = np.asarray(out, dtype=np.float64)
+    shape = o.shape
+    rows = lambda a: np.ascontiguousarray(np.asarray(a, dtype=np.float64).reshape(3, -1, shape[-1]))  # noqa: E731
+    res = np.empty((3, int(np.prod(shape[1:-1], dtype=int)), shape[-1]))
+    _uncertainty_kernel.rows_std(rows(o), rows(estimate), rows(std), wrap_mask(wrap_axes), res)
+    return res.reshape(shape)
+
+
+def wrap_mask(wrap_axes) -> int:
+    """The angle axes as the kernel's bit mask (bit ``j`` for axis ``j``)."""
+    return int(sum(1 << int(j) for j in set(wrap_axes)))
 
 
 def std_fields(out: NDArray[np.float64], extra: NDArray[np.float64], wrap_axes, info: dict) -> dict:

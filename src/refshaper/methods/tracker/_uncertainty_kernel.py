@@ -1,0 +1,44 @@
+"""Kernel of the tracker's published uncertainty: the output's standard deviation ``sqrt((o - e)^2 + s^2)`` per axis
+and derivative (the output ``o``, the predictor's estimate ``e``, its std ``s``; derivation in :mod:`.uncertainty`
+and ``docs/tracker.md`` section 4), over recorded rows (the batch faces) or from the state (``Tracker.std``). An
+angle axis' position difference is taken the short way (:func:`._angles_kernel.nearest_turn`)."""
+
+from __future__ import annotations
+
+import math
+
+from numba import njit
+
+from ._angles_kernel import is_angle, nearest_turn
+from ._tracker_layout import A, ASD, P, V, VSD, XA, XR, XSD, XV
+
+__all__ = ["rows_std", "state_std"]
+
+
+@njit(cache=True, inline="always", _nrt=False)
+def _sd(o: float, e: float, s: float, angle: bool) -> float:
+    """``sqrt((o - e)^2 + s^2)``, the difference the short way on an angle."""
+    d = (nearest_turn(o, e) if angle else o) - e
+    return math.sqrt(d * d + s * s)
+
+
+@njit(cache=True, _nrt=False)
+def rows_std(out, est, std, wrap_mask: int, res) -> None:
+    """``res[i, k, j]`` = the sd of ``out[i, k, j]`` given ``est`` and ``std`` (all (3, n, n_axes), rows x, dx, ddx);
+    ``wrap_mask``: the angle axes (bit ``j``), their row 0 the short way."""
+    for k in range(out.shape[1]):
+        for j in range(out.shape[2]):
+            a = is_angle(j, wrap_mask)
+            res[0, k, j] = _sd(out[0, k, j], est[0, k, j], std[0, k, j], a)
+            for i in range(1, 3):
+                res[i, k, j] = _sd(out[i, k, j], est[i, k, j], std[i, k, j], False)
+
+
+@njit(cache=True, _nrt=False)
+def state_std(st, wrap_mask: int, res) -> None:
+    """``res`` (3, n_axes): the sd of the state's output ``P, V, A`` given the estimate ``XR .. XA`` and its std
+    ``XSD .. ASD`` (the streaming face's last update)."""
+    for j in range(st.shape[1]):
+        res[0, j] = _sd(st[P, j], st[XR, j], st[XSD, j], is_angle(j, wrap_mask))
+        res[1, j] = _sd(st[V, j], st[XV, j], st[VSD, j], False)
+        res[2, j] = _sd(st[A, j], st[XA, j], st[ASD, j], False)
