@@ -15,7 +15,8 @@ comparison the predictor's own sd (``info["predictor_std"]``) beside the same ou
 published before 2026-12-24, and the predictor's posterior itself: the truth within its estimate's +-2 of its own sd
 (``info["predictor_estimate"]``), the mean-square ratio of that estimate's error to its variance, and the mean of
 ``(o - e)(e - z)`` over that of ``(e - z)^2`` (0 when the posterior is right: then the estimate's error is
-orthogonal to the output's gap ``o - e``, and the published sd is exact in the mean).
+orthogonal to the output's gap ``o - e``, and the published sd is exact in the mean). Then the timed face
+(``measured_at``) on ``follow_circle`` and ``follow_circle_late`` (a leader heard at 4 Hz, on time or 0.2 s late).
 """
 
 from __future__ import annotations
@@ -69,7 +70,28 @@ def evaluate(name: str, seeds, lag: float) -> dict:
             "corr": [sums[f][4] / sums[f][2] for f in FIELDS]}
 
 
-def report(results: dict, seeds, lags, elapsed: float) -> str:
+def evaluate_timed(name: str) -> dict:
+    """The timed face (``Tracker.update_into(..., t=, measured_at=)`` and :attr:`Tracker.std` after each update) on a
+    ``follow_circle`` scenario (a leader heard at 4 Hz, on time or 0.2 s late): coverage and mean-square ratio of
+    the published sd, and the predictor's own sd beside the output."""
+    from refshaper.methods.tracker.timed import stamp_period
+
+    (sc,), _ = build(name)
+    est = rs.TrackingGenerator(sc.limits, dt=float(np.median(np.diff(sc.t))), predictor="bank")
+    trk = est.timed_stream(sample_period=stamp_period(sc.stamps))
+    n, na = sc.signal.shape
+    out, sd, own = (np.empty((n, 3, na)) for _ in range(3))
+    for k in range(n):
+        trk.update_into(sc.signal[k], out[k], t=float(sc.t[k]), measured_at=float(sc.stamps[k]))
+        sd[k], own[k] = trk.std, trk.predictor_std
+    ok = sc.mask
+    err = [out[ok, i] - z[ok] for i, z in enumerate((sc.x, sc.dx, sc.ddx))]
+    return {"cover": [float(np.mean(np.abs(e) <= 2.0 * sd[ok, i])) for i, e in enumerate(err)],
+            "ms": [float(np.mean(e * e) / np.mean(sd[ok, i] ** 2)) for i, e in enumerate(err)],
+            "own": [float(np.mean(np.abs(e) <= 2.0 * own[ok, i])) for i, e in enumerate(err)]}
+
+
+def report(results: dict, seeds, lags, elapsed: float, timed: dict | None = None) -> str:
     now = datetime.datetime.now(datetime.UTC).strftime("%Y-%m-%d %H:%M UTC")
     load = os.getloadavg()[0] if hasattr(os, "getloadavg") else float("nan")
     lines = [f"Measured by `python benchmarks/tracker_calibration.py --seeds {len(seeds)}` on {now} (Python "
@@ -90,6 +112,15 @@ def report(results: dict, seeds, lags, elapsed: float) -> str:
         lines += ["", f"At {1000 * lag:g} ms, lowest and highest over the scenarios: " + "; ".join(
             f"{f} {min(r['cover'][i] for r in rows):.3f}-{max(r['cover'][i] for r in rows):.3f}"
             for i, f in enumerate(FIELDS)) + "."]
+    if timed:
+        lines += ["", "The timed face (`Tracker.update(..., t=, measured_at=)`, `Tracker.std` after each update: the "
+                  "estimate predicted to the output's time, its sd that of the last measurement), a leader on a 20 m "
+                  "circle heard at 4 Hz:", "",
+                  "| scenario | truth within the output's +-2 sd: x, dx, ddx | mean-square error / mean-square sd | "
+                  "the predictor's own sd beside the output |", "|---|---:|---:|---:|"]
+        for name, r in timed.items():
+            lines.append(f"| {name} | {', '.join(f'{a:.3f}' for a in r['cover'])} | "
+                         f"{', '.join(f'{a:.2f}' for a in r['ms'])} | {', '.join(f'{a:.3f}' for a in r['own'])} |")
     lines += ["", f"Whole run: {elapsed:.0f} s."]
     return "\n".join(lines)
 
@@ -103,7 +134,8 @@ def main(argv=None) -> int:
     seeds = list(range(1, args.seeds + 1))
     t0 = time.perf_counter()
     results = {(name, lag): evaluate(name, seeds, lag) for name in NOISY_SCENARIOS for lag in args.lags}
-    text = report(results, seeds, args.lags, time.perf_counter() - t0)
+    timed = {name: evaluate_timed(name) for name in ("follow_circle", "follow_circle_late")}
+    text = report(results, seeds, args.lags, time.perf_counter() - t0, timed)
     print(text)
     if not args.no_docs:
         replace_block(ROOT / "docs" / "tracker.md", "calibration", text, append=False)
