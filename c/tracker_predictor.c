@@ -178,6 +178,16 @@ static inline int feasible_jerk(const double *p)
 #endif
 }
 
+#if RS_TRK_HAS_BANK
+/** The bank's gate: where the noise member is the most likely member, a sample whose third difference is within
+ * J dt^3 + gate sqrt(20 R_f) is no outlier; D3 NaN: no verdict (clean_feasible). */
+static inline int clean_feasible(const double *st, int j, double dt, double gate)
+{
+    double jd = ST(JMAX, j) * dt * dt * dt;
+    return ST(FMTOP, j) > 0.0 && fabs(ST(D3, j)) <= jd + gate * sqrt(20.0 * ST(RF, j));
+}
+#endif
+
 /** The largest innovation the order-3 fading observer shows on a target whose jerk stays within J:
  * J dt^3 / (1 - rho)^3, rho = exp(-omega_e dt) (feasible_innovation). */
 static inline double feasible_innovation(double jmax, double dt, double we)
@@ -191,10 +201,16 @@ int rs_trk_noise(double *st, int j, double y, double dt, const double *p)
 {
     int n = (int)ST(NSEEN, j), auto_noise = PAR(NOISE) < 0.0, order = PAR(ORDER) == 3.0 ? 3 : 4, nw;
     double q = PAR(Q), sig, R, we, y1 = ST(Y1, j), y2 = ST(Y2, j), i1 = ST(I1, j);
+    int even = n >= 3 && fabs(dt - ST(I1, j)) <= 1e-6 * dt && fabs(dt - ST(I2, j)) <= 1e-6 * dt;
+#if RS_TRK_HAS_BANK
+    if (PAR(BANK) > 0.0) { /* the bank's gate reads it (clean_feasible) */
+        ST(D3, j) = even ? y - 3.0 * ST(Y1, j) + 3.0 * ST(Y2, j) - ST(Y3, j) : NAN;
+    }
+#endif
     if (auto_noise) {
-        if (n >= 3 && fabs(dt - ST(I1, j)) <= 1e-6 * dt && fabs(dt - ST(I2, j)) <= 1e-6 * dt) {
+        if (even) {
             double d3 = y - 3.0 * ST(Y1, j) + 3.0 * ST(Y2, j) - ST(Y3, j);
-            double z, m = ST(ND3, j) + 1.0, s2 = ST(S2, j), dtt;
+            double z, m = ST(ND3, j) + 1.0, s2 = ST(S2, j), dtt, gain;
             if (feasible_jerk(p)) { /* the part a jerk within J makes is the target's, not noise */
                 d3 = fabs(d3) - ST(JMAX, j) * dt * dt * dt;
                 if (d3 < 0.0) {
@@ -206,15 +222,42 @@ int rs_trk_noise(double *st, int j, double y, double dt, const double *p)
                 z = rs_min(z, PAR(CCLIP) * PAR(CCLIP) * s2);
             }
             dtt = ST(C_DTT, j);
-            ST(S2, j) = s2 + (m * dtt > 1.0 + 1e-9 ? dtt : rs_max(dtt, 1.0 / m)) * (z - s2);
+            gain = m * dtt > 1.0 + 1e-9 ? dtt : rs_max(dtt, 1.0 / m);
+            ST(S2, j) = s2 + gain * (z - s2);
+#if RS_TRK_HAS_BANK
+            if (PAR(BANK) > 0.0) { /* the noise member's: the part beyond what a jerk within J makes */
+                d3 = fabs(d3) - ST(JMAX, j) * dt * dt * dt;
+                if (d3 < 0.0) {
+                    d3 = 0.0;
+                }
+                z = d3 * d3 / 20.0;
+                s2 = ST(S2F, j);
+                if (m > 4.0) {
+                    z = rs_min(z, PAR(CCLIP) * PAR(CCLIP) * s2);
+                }
+                ST(S2F, j) = s2 + gain * (z - s2);
+            }
+#endif
             ST(ND3, j) = m;
         }
         sig = ST(ND3, j) > 0.0 ? sqrt(ST(S2, j) / PAR(BETA)) : 0.0;
+#if RS_TRK_HAS_BANK
+        if (PAR(BANK) > 0.0) {
+            double sf = ST(ND3, j) > 0.0 ? sqrt(ST(S2F, j) / PAR(BETA)) : 0.0;
+            sf = rs_max(sf, PAR(SIGFLOOR) * (1.0 + fabs(y)));
+            ST(RF, j) = sf * sf;
+        }
+#endif
     } else {
         sig = PAR(NOISE);
     }
     sig = rs_max(sig, PAR(SIGFLOOR) * (1.0 + fabs(y)));
     R = sig * sig;
+#if RS_TRK_HAS_BANK
+    if (!auto_noise && PAR(BANK) > 0.0) {
+        ST(RF, j) = R;
+    }
+#endif
     ST(Y3, j) = y2;
     ST(Y2, j) = y1;
     ST(Y1, j) = y;
@@ -261,12 +304,20 @@ int rs_trk_noise(double *st, int j, double y, double dt, const double *p)
 void rs_trk_correct(double *st, int j, double y, double dt, const double *p)
 {
     int auto_noise = PAR(NOISE) < 0.0, order = PAR(ORDER) == 3.0 ? 3 : 4, nw = (int)PAR(NWARM), fade, bank;
-    double q = PAR(Q), R = ST(RNOISE, j), we = ST(WE, j), rho, scale2, nu, gate;
+    double q = PAR(Q), R = ST(RNOISE, j), we = ST(WE, j), rho, scale2, nu, gate, rho_n = NAN, lw_n = NAN;
     predict(st, j, dt);
     rho = exp(-we * dt);
     fade = ST(FADE, j) > 0.0;
 #if RS_TRK_HAS_BANK
     bank = PAR(BANK) > 0.0;
+    if (fade && bank) { /* the noise member is awake where omega_e exceeds the fastest member: q / (R dt) > w_max^6 */
+        double w2 = PAR(BWMAX) * PAR(BWMAX), rf = ST(RF, j);
+        if (rf * dt * (w2 * w2 * w2) < q) {
+            double wf = pow(q / (rf * dt), 1.0 / 6.0); /* its bandwidth (q / (R_f dt))^(1/6) */
+            rho_n = exp(-wf * dt);
+            lw_n = log(rs_min(wf, 1.0 / dt));
+        }
+    }
 #else
     bank = 0;
 #endif
@@ -292,13 +343,17 @@ void rs_trk_correct(double *st, int j, double y, double dt, const double *p)
             ST(SNU, j) += ST(C_DTT, j) * (rs_min(nu * nu, c * c * scale2) - ST(SNU, j));
         }
         double mj = feasible_jerk(p) ? feasible_innovation(ST(JMAX, j), dt, we) : 0.0;
-        if (mj == 0.0 ? nu * nu > gate * gate * scale2 : fabs(nu) > gate * sqrt(scale2) + mj) {
+        int out = mj == 0.0 ? nu * nu > gate * gate * scale2 : fabs(nu) > gate * sqrt(scale2) + mj;
+#if RS_TRK_HAS_BANK
+        out = out && !(bank && fade && clean_feasible(st, j, dt, gate));
+#endif
+        if (out) {
             ST(REJ, j) += 1.0;
             if (ST(REJ, j) <= PAR(KACC)) { /* an outlier: keep the prediction */
                 ST(NREJ, j) += 1.0;
 #if RS_TRK_HAS_BANK
                 if (bank && fade) { /* every member keeps its prediction */
-                    rs_trk_bank_correct(st, j, y, dt, p, R, 1);
+                    rs_trk_bank_correct(st, j, y, dt, p, R, 1, rho_n, lw_n);
                 } else if (!fade) {
                     rs_trk_kalman_std(st, j); /* the predicted covariance's */
                 }
@@ -317,7 +372,7 @@ void rs_trk_correct(double *st, int j, double y, double dt, const double *p)
     }
     if (fade && bank) {
 #if RS_TRK_HAS_BANK
-        rs_trk_bank_correct(st, j, y, dt, p, R, 0);
+        rs_trk_bank_correct(st, j, y, dt, p, R, 0, rho_n, lw_n);
 #endif
     } else if (fade) {
         if (order == 4) {

@@ -10,6 +10,11 @@ method ``docs/tracker.md``, section 4; rows and slots :mod:`._tracker_layout`.
 Member ``i``'s parameters are ``p[BT + NBC i + c]``, columns ``c``: 0 ``log omega_i``, 1-3 the scaled gains
 ``g0, g1, g2`` (``L_k dt^k`` at the nominal period), 4 ``1 / S_i``, 5 ``log(S_i) / 2``, 6-8 the filtered variances
 over ``R`` of position, velocity, acceleration, 9 ``S_i``.
+
+The noise member (rows ``FMX``, ``FML``, ``FMR``, ``FMTOP``): the order-3 fading observer at the noise's bandwidth
+``omega_e`` (its closed forms below), a member of the mixture while ``omega_e`` exceeds the fastest member's bandwidth
+(a clean record), dormant otherwise; ``FMTOP`` tells the gate (:func:`._predictor_kernel.clean_feasible`) whether it is
+the most likely member.
 """
 
 from __future__ import annotations
@@ -18,7 +23,52 @@ import math
 
 from numba import njit
 
-from ._tracker_layout import ASD, BL, BT, BX, IFORGET, NB, NBC, PK, SMIX, VSD, WMIX, XA, XJ, XR, XSD, XV
+from ._tracker_layout import (ASD, BL, BT, BX, FML, FMR, FMTOP, FMX, IFORGET, NB, NBC, PK, SMIX, VSD, WMIX, XA, XJ, XR, XSD,
+                              XV)
+
+# the order-3 fading-memory observer's closed forms (a triple eigenvalue rho of (I - L H) F, F the chain position,
+# velocity, acceleration; derived with sympy): the fading predictor of order 3 (:mod:`._predictor_kernel`) and the
+# bank's noise member use them (docs/tracker.md, section 4)
+
+
+@njit(cache=True, inline="always", _nrt=False)
+def fading_gains3(rho: float):
+    """Order 3: scaled gains ``L_i dt^i`` that give ``(I - L H) F`` (``F`` the 3-state chain) the triple eigenvalue
+    ``rho`` (derived with sympy, matching the characteristic polynomial to ``(z - rho)^3``)::
+
+        L0 = 1 - rho^3,   L1 dt = 3 (1 - rho)^2 (1 + rho) / 2,   L2 dt^2 = (1 - rho)^3.
+
+    At ``rho = 0`` it is dead-beat: the parabola through the last three samples."""
+    s = 1.0 - rho
+    return 1.0 - rho * rho * rho, 1.5 * s * s * (1.0 + rho), s * s * s
+
+
+@njit(cache=True, inline="always", _nrt=False)
+def innovation_ratio3(rho: float) -> float:
+    """Order 3: steady innovation variance over ``sigma^2`` under white noise, ``2 (rho^2 + 5 rho + 10) / (1 + rho)^5``
+    (20 at ``rho = 0``: the variance of a third difference; 1 at ``rho = 1``)."""
+    r1 = 1.0 + rho
+    r2 = r1 * r1
+    return 2.0 * ((rho + 5.0) * rho + 10.0) / (r1 * r2 * r2)
+
+
+@njit(cache=True, inline="always", _nrt=False)
+def filtered_variances3(rho: float):
+    """Order 3: the steady filtered error variances over ``sigma^2`` under white noise of position, velocity times
+    ``dt`` and acceleration times ``dt^2`` (the diagonal of ``P = M P M^T + L L^T``)::
+
+        (1 - rho) (19 rho^4 + 24 rho^3 + 16 rho^2 + 6 rho + 1) / (1 + rho)^5,
+        (1 - rho)^3 (49 rho^2 + 50 rho + 13) / (2 (1 + rho)^5),     6 (1 - rho)^5 / (1 + rho)^5
+
+    (``1, 13/2, 6`` at ``rho = 0``: the sample, the parabola's slope and curvature through three samples)."""
+    s = 1.0 - rho
+    r1 = 1.0 + rho
+    r2 = r1 * r1
+    r5 = r2 * r2 * r1
+    s3 = s * s * s
+    return (s * ((((19.0 * rho + 24.0) * rho + 16.0) * rho + 6.0) * rho + 1.0) / r5,
+            s3 * ((49.0 * rho + 50.0) * rho + 13.0) / (2.0 * r5), 6.0 * s3 * s * s / r5)
+
 
 #: A member whose log-likelihood is this far below the best one has a weight below 4e-18 of it: it is skipped in the
 #: mixture (a sum of 20 terms cannot see it).
@@ -27,7 +77,8 @@ WEIGHT_FLOOR = -40.0
 
 @njit(cache=True, _nrt=False)
 def bank_start(st, j: int, p) -> None:
-    """Every member starts from the start-up filter's estimate ``XR .. XA``, with equal likelihoods."""
+    """Every member starts from the start-up filter's estimate ``XR .. XA``, with equal likelihoods (the noise member
+    too: awake, with the members' likelihood, until the next sample says whether the noise lets it in)."""
     s = 0.0
     for i in range(NB):
         b = BX + 3 * i
@@ -35,13 +86,21 @@ def bank_start(st, j: int, p) -> None:
         st[BL + i, j] = 0.0
         s += p[BT + NBC * i + 9]
     st[SMIX, j] = s / NB
+    st[FMX, j], st[FMX + 1, j], st[FMX + 2, j] = st[XR, j], st[XV, j], st[XA, j]
+    st[FML, j] = 0.0
+    st[FMR, j] = 0.0
+    st[FMTOP, j] = 1.0
 
 
 @njit(cache=True, _nrt=False)
-def bank_correct(st, j: int, y: float, dt: float, p, R: float, reject: bool) -> None:
+def bank_correct(st, j: int, y: float, dt: float, p, R: float, reject: bool, rho: float, lwf: float) -> None:
     """Advance every member over ``dt`` and, unless the sample is rejected, correct it and its likelihood; write the
     mixture's estimate into ``XR .. XA`` (``XJ = 0``), its std into ``XSD .. ASD``, its innovation variance over
-    ``R`` into ``SMIX`` and its bandwidth into ``WMIX``."""
+    ``R`` into ``SMIX`` and its bandwidth into ``WMIX``.
+
+    ``rho``: the noise member's eigenvalue ``exp(-omega_e dt)`` (``lwf`` its ``log omega``), or NaN: the noise is
+    above what the members resolve and the noise member stays out (dormant: not advanced, not mixed). Awake again,
+    it starts from the mixture's prediction ``XR .. XA`` with the best member's likelihood."""
     gam = math.exp(-dt * p[IFORGET])
     idt = 1.0 / dt
     idt2 = idt * idt
@@ -61,6 +120,30 @@ def bank_correct(st, j: int, y: float, dt: float, p, R: float, reject: bool) -> 
             st[BL + i, j] = gam * st[BL + i, j] - (hir * nu * nu * p[c + 4] + p[c + 5])
         st[b, j], st[b + 1, j], st[b + 2, j] = x0, x1, x2
         lmax = max(lmax, st[BL + i, j])
+    awake = rho == rho
+    sf = 0.0
+    if awake:  # the noise member: the fading order-3 observer at omega_e (docs/tracker.md, section 4)
+        if st[FMR, j] == st[FMR, j]:
+            x0, x1, x2 = st[FMX, j], st[FMX + 1, j], st[FMX + 2, j]
+            x0 = x0 + dt * (x1 + 0.5 * dt * x2)
+            x1 = x1 + dt * x2
+        else:  # waking: from the mixture's prediction, as likely as the best member
+            x0, x1, x2 = st[XR, j], st[XV, j], st[XA, j]
+            st[FML, j] = lmax
+        sf = innovation_ratio3(rho)
+        if not reject:
+            g0, g1, g2 = fading_gains3(rho)
+            nu = y - x0
+            x0 += g0 * nu
+            x1 += g1 * idt * nu
+            x2 += g2 * idt2 * nu
+            st[FML, j] = gam * st[FML, j] - (hir * nu * nu / sf + 0.5 * math.log(sf))
+        st[FMX, j], st[FMX + 1, j], st[FMX + 2, j] = x0, x1, x2
+        st[FMTOP, j] = 1.0 if st[FML, j] >= lmax else 0.0
+        lmax = max(lmax, st[FML, j])
+    else:
+        st[FMTOP, j] = 0.0
+    st[FMR, j] = rho
     r0, r1, r2 = st[BX, j], st[BX + 1, j], st[BX + 2, j]  # a shift: the sums of squares stay accurate
     ws = m0 = m1 = m2 = q0 = q1 = q2 = sm = lw = 0.0
     for i in range(NB):
@@ -80,6 +163,20 @@ def bank_correct(st, j: int, y: float, dt: float, p, R: float, reject: bool) -> 
         q2 += w * (R * p[c + 8] + d2 * d2)
         sm += w * p[c + 9]
         lw += w * p[c]
+    z = st[FML, j] - lmax
+    if awake and z >= WEIGHT_FLOOR:
+        w = math.exp(z)
+        d0, d1, d2 = st[FMX, j] - r0, st[FMX + 1, j] - r1, st[FMX + 2, j] - r2
+        px, pv, pa = filtered_variances3(rho)
+        ws += w
+        m0 += w * d0
+        m1 += w * d1
+        m2 += w * d2
+        q0 += w * (R * px + d0 * d0)
+        q1 += w * (R * pv * idt2 + d1 * d1)
+        q2 += w * (R * pa * idt2 * idt2 + d2 * d2)
+        sm += w * sf
+        lw += w * lwf
     iw = 1.0 / ws
     m0, m1, m2 = m0 * iw, m1 * iw, m2 * iw
     st[XR, j], st[XV, j], st[XA, j], st[XJ, j] = r0 + m0, r1 + m1, r2 + m2, 0.0
