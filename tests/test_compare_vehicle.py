@@ -39,7 +39,9 @@ def test_cli(tmp_path, capsys):
     veh = tmp_path / "v.toml"
     veh.write_text('name = "tiny"\nv_max = 0.5\naccel_max = 1.0\njerk_max = 2.0\nref_speed_max = 0.4\n')
     assert main(["compare", "--input", str(path), "--vehicle", str(veh), "--out", str(tmp_path / "o"), "--budget", "1"]) == 2
-    assert "does not fit vehicle 'tiny'" in capsys.readouterr().err
+    err = capsys.readouterr().err.strip()
+    assert "does not fit vehicle 'tiny'" in err and err.count("\n") == 0
+    assert path.name in err and veh.name in err  # either file may be at fault: both named (a fuzz case found it)
     assert main(["compare", "--scenario", "paper_clean", "--vehicle", str(veh), "--out", str(tmp_path / "o2")]) == 2
     assert not (tmp_path / "o").exists() and not (tmp_path / "o2").exists()
 

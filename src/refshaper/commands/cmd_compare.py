@@ -15,6 +15,7 @@ from ..compare.comparison_html import write_comparison_html
 from ..compare.comparison_plots import write_pareto_plot, write_scenario_plot
 from ..compare.comparison_report import update_docs, write_csv, write_markdown
 from ..compare.scenarios import NOISY_SCENARIOS, SCENARIO_NAMES, BagInput, build
+from ..compare.scenarios.recorded import VehicleFitError
 from ..errors import InputError
 from ..experiments.progress import Phases
 from ..missions.readers.rosbag import is_rosbag, read_rosbag
@@ -116,7 +117,11 @@ def run(args: argparse.Namespace) -> int:
         vehicle = load_vehicle(args.vehicle, require=("v_max", "accel_max", "jerk_max"))
     phases = Phases()
     with phases("scenarios"):
-        scenarios, skipped = build(name, seed=0, data=args.data_dir, input_path=input_path, vehicle=vehicle)
+        try:
+            scenarios, skipped = build(name, seed=0, data=args.data_dir, input_path=input_path, vehicle=vehicle)
+        except VehicleFitError as exc:  # name the vehicle's file too: the fault may be either file's
+            raise InputError(f"{exc} (--vehicle {args.vehicle}: a vehicle that flies this record needs larger "
+                             "limits)") from None
     if any(m.startswith("ruckig") for m in methods) and importlib.util.find_spec("ruckig") is None:
         methods = tuple(m for m in methods if not m.startswith("ruckig"))
         note = "ruckig, ruckig_ff: not installed, not run (pip install 'refshaper[compare]')"

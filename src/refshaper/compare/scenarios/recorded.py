@@ -23,7 +23,7 @@ from ...vehicles.vehicle import DEFAULT_VEHICLE
 from .scenario import SAMPLE_PERIOD, Scenario, _constant_velocity_stretch, _split_record, data_dir
 from .truth import _reference_error, derive_bounds, reference_derivatives
 
-__all__ = ["tum", "missions", "from_csv", "from_bag", "BagInput", "input_limits", "MAX_RECORD_BYTES", "MAX_RECORD_SAMPLES",
+__all__ = ["tum", "missions", "from_csv", "from_bag", "BagInput", "input_limits", "VehicleFitError", "MAX_RECORD_BYTES", "MAX_RECORD_SAMPLES",
            "MAX_RECORD_MAGNITUDE", "MIN_RECORD_INTERVAL", "MIN_RECORD_SPEED"]
 
 _TUM_FILE = Path("trajectories") / "tum_freiburg1_xyz_groundtruth.txt"
@@ -292,7 +292,7 @@ def _record(p: Path, name: str, t, pos, vel, *, seed: int, vehicle, notes=()) ->
         try:
             bounds = vehicle.bounds(x2)
         except BoundsError as exc:
-            raise InputError(f"{p}: the record does not fit vehicle {vehicle.name!r}: {exc}") from None
+            raise VehicleFitError(f"{p}: the record does not fit vehicle {vehicle.name!r}: {exc}") from None
         limits = input_limits(vehicle)
         bnote = (f"binding limits of vehicle {vehicle.name!r}: v {vehicle.v_max:.3g} m/s, a {vehicle.accel_max:.3g} "
                  f"m/s^2, jerk {vehicle.jerk_max:.3g} m/s^3"
@@ -302,6 +302,11 @@ def _record(p: Path, name: str, t, pos, vel, *, seed: int, vehicle, notes=()) ->
                  f"U_bar = {bounds.overload_rate_max:.3g} g/s; X2 = {x2:.3g} m/s from the record")
     notes.append(bnote)
     return _split_record("input", f"user file {name}", t, pos, x, dx, ddx, bounds, notes, limits=limits)
+
+
+class VehicleFitError(InputError):
+    """A record the given vehicle cannot fly (its speed beyond the vehicle's): a command that read the vehicle from a
+    file adds the file's name (the fault may be either file's)."""
 
 
 def input_limits(vehicle) -> Limits:
