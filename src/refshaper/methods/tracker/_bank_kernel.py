@@ -74,6 +74,28 @@ def filtered_variances3(rho: float):
 #: mixture (a sum of 20 terms cannot see it).
 WEIGHT_FLOOR = -40.0
 
+@njit(cache=True, inline="always", _nrt=False)
+def add_member(ws, m0, m1, m2, q0, q1, q2, w, d0, d1, d2, v0, v1, v2):
+    """The mixture's sums with one more member: weight ``w``, its estimate's offsets ``d`` from the reference and its
+    variances ``v`` of x, dx, ddx (docs/tracker.md s.4: the mixture's mean and the second moment about the reference,
+    ``sum w (v + d^2)``). Shared by the causal mixture (:func:`bank_correct`) and the lagged one (``_lag_kernel``)."""
+    return (ws + w, m0 + w * d0, m1 + w * d1, m2 + w * d2,
+            q0 + w * (v0 + d0 * d0), q1 + w * (v1 + d1 * d1), q2 + w * (v2 + d2 * d2))
+
+
+@njit(cache=True, inline="always", _nrt=False)
+def write_mixture(st, j: int, r0, r1, r2, ws, m0, m1, m2, q0, q1, q2) -> float:
+    """The mixture's estimate (rows ``XR .. XJ``, no jerk) and standard deviations (``XSD .. ASD``) from the sums of
+    :func:`add_member` about the reference ``r``; returns ``1 / ws`` for the caller's further means."""
+    iw = 1.0 / ws
+    m0, m1, m2 = m0 * iw, m1 * iw, m2 * iw
+    st[XR, j], st[XV, j], st[XA, j], st[XJ, j] = r0 + m0, r1 + m1, r2 + m2, 0.0
+    st[XSD, j] = math.sqrt(max(q0 * iw - m0 * m0, 0.0))
+    st[VSD, j] = math.sqrt(max(q1 * iw - m1 * m1, 0.0))
+    st[ASD, j] = math.sqrt(max(q2 * iw - m2 * m2, 0.0))
+    return iw
+
+
 
 @njit(cache=True, _nrt=False)
 def bank_start(st, j: int, p) -> None:
@@ -154,13 +176,8 @@ def bank_correct(st, j: int, y: float, dt: float, p, R: float, reject: bool, rho
         b = BX + 3 * i
         c = BT + NBC * i
         d0, d1, d2 = st[b, j] - r0, st[b + 1, j] - r1, st[b + 2, j] - r2
-        ws += w
-        m0 += w * d0
-        m1 += w * d1
-        m2 += w * d2
-        q0 += w * (R * p[c + 6] + d0 * d0)
-        q1 += w * (R * p[c + 7] + d1 * d1)
-        q2 += w * (R * p[c + 8] + d2 * d2)
+        ws, m0, m1, m2, q0, q1, q2 = add_member(ws, m0, m1, m2, q0, q1, q2, w, d0, d1, d2,
+                                                R * p[c + 6], R * p[c + 7], R * p[c + 8])
         sm += w * p[c + 9]
         lw += w * p[c]
     z = st[FML, j] - lmax
@@ -168,21 +185,11 @@ def bank_correct(st, j: int, y: float, dt: float, p, R: float, reject: bool, rho
         w = math.exp(z)
         d0, d1, d2 = st[FMX, j] - r0, st[FMX + 1, j] - r1, st[FMX + 2, j] - r2
         px, pv, pa = filtered_variances3(rho)
-        ws += w
-        m0 += w * d0
-        m1 += w * d1
-        m2 += w * d2
-        q0 += w * (R * px + d0 * d0)
-        q1 += w * (R * pv * idt2 + d1 * d1)
-        q2 += w * (R * pa * idt2 * idt2 + d2 * d2)
+        ws, m0, m1, m2, q0, q1, q2 = add_member(ws, m0, m1, m2, q0, q1, q2, w, d0, d1, d2,
+                                                R * px, R * pv * idt2, R * pa * idt2 * idt2)
         sm += w * sf
         lw += w * lwf
-    iw = 1.0 / ws
-    m0, m1, m2 = m0 * iw, m1 * iw, m2 * iw
-    st[XR, j], st[XV, j], st[XA, j], st[XJ, j] = r0 + m0, r1 + m1, r2 + m2, 0.0
-    st[XSD, j] = math.sqrt(max(q0 * iw - m0 * m0, 0.0))
-    st[VSD, j] = math.sqrt(max(q1 * iw - m1 * m1, 0.0))
-    st[ASD, j] = math.sqrt(max(q2 * iw - m2 * m2, 0.0))
+    iw = write_mixture(st, j, r0, r1, r2, ws, m0, m1, m2, q0, q1, q2)
     st[SMIX, j] = sm * iw
     st[WMIX, j] = math.exp(lw * iw)
 

@@ -20,7 +20,7 @@ import math
 
 from numba import njit
 
-from ._bank_kernel import WEIGHT_FLOOR, filtered_variances3
+from ._bank_kernel import WEIGHT_FLOOR, add_member, filtered_variances3, write_mixture
 from ._tracker_layout import (ASD, BANK, BL, BT, BTL, BX, CXA, CXJ, CXR, CXV, FADE, FML, FMR, FMX, GO, HELD, LAG, LAGF, LAGN, LCNT,
                               LDT, LFADE, LNU, LPRED, LPTR, NB, NBC, NBL, NLAG, PK, REJ, RNOISE, VSD, XA, XJ, XR, XSD, XV)
 
@@ -113,13 +113,8 @@ def lag_estimate(st, j: int, p) -> None:
         d0 = x0 + t * (x1 + 0.5 * t * x2) + s0 - r0
         d1 = x1 + t * x2 + s1 * idt - r1
         d2 = x2 + s2 * idt2 - r2
-        ws += w
-        m0 += w * d0
-        m1 += w * d1
-        m2 += w * d2
-        q0 += w * (R * p[cl + 6] + d0 * d0)
-        q1 += w * (R * p[cl + 7] + d1 * d1)
-        q2 += w * (R * p[cl + 8] + d2 * d2)
+        ws, m0, m1, m2, q0, q1, q2 = add_member(ws, m0, m1, m2, q0, q1, q2, w, d0, d1, d2,
+                                                R * p[cl + 6], R * p[cl + 7], R * p[cl + 8])
     z = st[FML, j] - lmax
     if rho == rho and z >= WEIGHT_FLOOR:
         w = math.exp(z)
@@ -128,16 +123,6 @@ def lag_estimate(st, j: int, p) -> None:
         d1 = x1 + t * x2 - r1
         d2 = x2 - r2
         px, pv, pa = filtered_variances3(rho)
-        ws += w
-        m0 += w * d0
-        m1 += w * d1
-        m2 += w * d2
-        q0 += w * (R * px + d0 * d0)
-        q1 += w * (R * pv * idt2 + d1 * d1)
-        q2 += w * (R * pa * idt2 * idt2 + d2 * d2)
-    iw = 1.0 / ws
-    m0, m1, m2 = m0 * iw, m1 * iw, m2 * iw
-    st[XR, j], st[XV, j], st[XA, j], st[XJ, j] = r0 + m0, r1 + m1, r2 + m2, 0.0
-    st[XSD, j] = math.sqrt(max(q0 * iw - m0 * m0, 0.0))
-    st[VSD, j] = math.sqrt(max(q1 * iw - m1 * m1, 0.0))
-    st[ASD, j] = math.sqrt(max(q2 * iw - m2 * m2, 0.0))
+        ws, m0, m1, m2, q0, q1, q2 = add_member(ws, m0, m1, m2, q0, q1, q2, w, d0, d1, d2,
+                                                R * px, R * pv * idt2, R * pa * idt2 * idt2)
+    write_mixture(st, j, r0, r1, r2, ws, m0, m1, m2, q0, q1, q2)
