@@ -152,11 +152,13 @@ typedef struct rs_tracker_options {
     const double *v0;          /**< initial velocity per axis, NULL: rest */
     const double *a0;          /**< initial acceleration per axis, NULL: rest */
     int predictor;             /**< RS_PREDICTOR_DEFAULT, RS_PREDICTOR_BANK or RS_PREDICTOR_FADING */
+    int follow;                /**< 0 (default): the law follows the estimate; the follower (Python's
+                                    follow="estimate") is not ported: any other value is RS_EINVAL */
 } rs_tracker_options;
 
 /** Defaults of rs.Tracker: noise estimated online, the bank predictor, NaN refused, the design rules, no vertical
  *  limits. */
-#define RS_TRACKER_OPTIONS_DEFAULT {-1.0, 0, RS_NAN_RAISE, 0.0, 0.0, 1.0, -1, 0.0, 0.0, 0.0, 0, 0, RS_PREDICTOR_DEFAULT}
+#define RS_TRACKER_OPTIONS_DEFAULT {-1.0, 0, RS_NAN_RAISE, 0.0, 0.0, 1.0, -1, 0.0, 0.0, 0.0, 0, 0, RS_PREDICTOR_DEFAULT, 0}
 
 typedef struct rs_tracker {
     unsigned magic;

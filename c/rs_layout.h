@@ -114,9 +114,18 @@
 #define RS_TRK_FMTOP 284
 #define RS_TRK_S2F 285
 #define RS_TRK_RF 286
-#define RS_TRK_N_STATE 287
+#define RS_TRK_FR 287
+#define RS_TRK_FJ2 288
+#define RS_TRK_FN 289
+#define RS_TRK_FXR 290
+#define RS_TRK_FXV 291
+#define RS_TRK_FV 292
+#define RS_TRK_FA 293
+#define RS_TRK_FDR2 294
+#define RS_TRK_FDV2 295
+#define RS_TRK_N_STATE 296
 #define RS_TRK_NBUF 24
-#define RS_TRK_N_PARAMS 407
+#define RS_TRK_N_PARAMS 408
 #define RS_TRK_PAR_HMAX 0
 #define RS_TRK_PAR_NOISE 1
 #define RS_TRK_PAR_Q 2
@@ -146,6 +155,7 @@
 #define RS_TRK_PAR_HNORM 404
 #define RS_TRK_PAR_WRAP 405
 #define RS_TRK_PAR_BWMAX 406
+#define RS_TRK_PAR_FOLLOW 407
 #define RS_TRK_EPS 2.220446049250313e-16
 #define RS_TRK_AUTH_FLOOR 0.1
 

@@ -48,6 +48,9 @@ int rs_tracker_init_opt(rs_tracker *tr, int n_axes, const double *v_max, const d
     if (opt) {
         o = *opt;
     }
+    if (o.follow != 0) {
+        return RS_EINVAL; /* the follower (follow="estimate", docs/tracker.md section 3) is Python only */
+    }
     /* the predictor and its order (predictor.check_predictor): the bank unless an order is given */
     if (o.predictor == RS_PREDICTOR_DEFAULT) {
         o.predictor = o.order == 0 ? (RS_TRK_DEFAULT_BANK ? RS_PREDICTOR_BANK : RS_PREDICTOR_FADING)
@@ -201,6 +204,9 @@ int rs_tracker_init_opt(rs_tracker *tr, int n_axes, const double *v_max, const d
 #endif
 #if defined(RS_TRK_PAR_BAND) && RS_TRK_HAS_BANK /* the law's bandwidth from the estimate's noise: the bank's */
     tr->p[RS_TRK_PAR_BAND] = o.predictor == RS_PREDICTOR_BANK ? 1.0 : 0.0;
+#endif
+#ifdef RS_TRK_PAR_FOLLOW
+    tr->p[RS_TRK_PAR_FOLLOW] = 0.0; /* the law follows the estimate (the follower is Python only) */
 #endif
 #ifdef RS_TRK_PAR_HNORM
     /* per-axis limits only: the C API has no horizontal norm and no angle axes (docs/c.md) */

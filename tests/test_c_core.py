@@ -342,6 +342,21 @@ def test_tracker_parameters_are_the_design_rules_bitwise(core, seed):
     assert_bitwise(c.params(), py, f"seed {seed} params")
 
 
+def test_the_follower_is_refused_and_the_object_left_unchanged(core):
+    """follow="estimate" is Python only: rs_tracker_init_opt with options.follow != 0 is RS_EINVAL and writes
+    nothing; follow 0 is the tracker of before (its FOLLOW slot 0, as Python's follow="off")."""
+    case = (np.array([2.0]), np.array([3.0]), np.array([5.0]), {})
+    c = _c_tracker(core, case, 0.01, {"predictor": "bank"})
+    assert c.rc == 0
+    before = c.buf.raw
+    c.opt.follow = 1
+    rc = core.lib.rs_tracker_init_opt(c.buf, 1, rs_ctypes.ptr(c._keep[0]), rs_ctypes.ptr(c._keep[1]),
+                                      rs_ctypes.ptr(c._keep[2]), 0.01, None, ctypes.byref(c.opt))
+    assert rc == core.c["RS_EINVAL"] and c.buf.raw == before
+    py = rs.TrackingGenerator(rs.Limits(2.0, 3.0, 5.0), dt=0.01, predictor="bank").params()
+    assert_bitwise(c.params(), py, "follow off")
+
+
 @pytest.mark.parametrize("seed", range(36))
 def test_tracker_equals_track_bitwise(core, seed):
     limits, v, a, j, vertical, dt, opts, x0, v0, a0, chi = _tracker_case(seed)

@@ -24,11 +24,12 @@ from numba import njit
 
 from ..._kernels.elementary import tanh_exp
 from ..._kernels.step_observer import observe_jerk_step
+from ._follow_kernel import follow_band, follow_reference, follow_restore
 from ._limits_change_kernel import recovery_jerk
 from ._norm_filter_kernel import in_group
 from ._norm_law_kernel import norm_substep
 from ._safety_filter_kernel import EPS, _nominal_ok, safe_jerk
-from ._tracker_layout import (ACMD, AHP, AMAX, B1, B2, BAND, CE, COMEGA, DA2, DR2, DV2, FADE, HK, HMAX, HNORM, JERK,
+from ._tracker_layout import (ACMD, AHP, AMAX, B1, B2, BAND, CE, COMEGA, DA2, DR2, DV2, FADE, FOLLOW, HK, HMAX, HNORM, JERK,
                               JF, JMAX, JS, K1, K2, K3, KW, M1, NFILT, ORDER, REC, TEWMA, VCMD, VHI, VLO, WE, WRAP, XA,
                               XJ, XR, XV, A, C_DT, C_DTT, C_H, C_MM, C_N, C_W0, P, V)
 
@@ -128,6 +129,9 @@ def integrate(st, dt: float, p, obs=None) -> None:
     h = st[C_H, 0]
     ce, pb1, pb2 = p[CE], p[B1], p[B2]
     hn, wm = p[HNORM], int(p[WRAP])
+    follow = p[FOLLOW] != 0.0
+    if follow:  # the bandwidth from the reference's increments (:mod:`._follow_kernel`)
+        follow_band(st)
     for j in range(na):  # w = min(COMEGA J / A, HK / (3 h), CE omega_e)
         w = min(st[C_W0, j], ce * st[WE, j])
         if w != st[KW, j]:
@@ -137,6 +141,8 @@ def integrate(st, dt: float, p, obs=None) -> None:
             st[K3, j] = 6.0 * w / st[JMAX, j]
             st[KW, j] = w
         jerk_feedforward(st, j, dt, p)  # JF: XJ (order 4) or the filtered slope of XA (order 3)
+    if follow:  # the law follows the follower's reference (:mod:`._follow_kernel`), the estimate kept aside
+        follow_reference(st, dt, p)
     for i in range(n):
         tau = -dt + i * h
         for j in range(na):  # v_cmd = v_hat - c1(e1)
@@ -180,3 +186,5 @@ def integrate(st, dt: float, p, obs=None) -> None:
                 observe_jerk_step(obs, j, vel, acc, jerk, st[V, j], st[A, j], h, hmax)
         if hn > 0.0:
             norm_substep(st, p, tau, h, hmax, obs)
+    if follow:
+        follow_restore(st)

@@ -18,6 +18,7 @@ from ..._validation import positive_finite
 from ...errors import BoundsError, InputError
 from ...limits import Limits
 from . import bank, lag as _lag
+from .follow import Follow, check_follow, follow_code
 from ._tracker_layout import NB, NBC, NBL, PARAMS
 from .law import BANDWIDTH_PER_JERK_TIME, BRAKING_FRACTIONS, STEP_BANDWIDTH
 from .predictor import (_BETA, ACCEPT_AFTER, GATE_SIGMAS, JERK_SCALE, NOISE_CLIP, NOISE_TIME,
@@ -66,9 +67,11 @@ class TrackerDesign:
     predictor: Predictor = "fading"
     lag: float = 0.0
     band: bool = True
+    follow: Follow = "off"
 
     def __post_init__(self) -> None:
         check_predictor(self.predictor, self.order)
+        check_follow(self.follow, self.predictor)
         _lag.check_lag(self.lag, self.dt)
         if self.lag > 0.0 and self.predictor != "bank":
             raise InputError(f"lag {self.lag:g} s needs predictor='bank' (the smoother is the bank's), got "
@@ -105,7 +108,7 @@ class TrackerDesign:
             lag_table=self.lag_table() if self.lag > 0.0 else np.zeros(NB * NBL),
             band=1.0 if self.band and self.predictor == "bank" else 0.0,
             bank_omega_max=self.bank_omega_max if self.predictor == "bank" else 0.0,
-            horizontal_norm=horizontal_norm_code(self.limits), wrap_axes=float(self.limits.wrap_mask()))
+            horizontal_norm=horizontal_norm_code(self.limits), wrap_axes=float(self.limits.wrap_mask()), follow=follow_code(self.follow))
         return p
 
 
@@ -129,7 +132,8 @@ def _n_axes_of(limits: Limits) -> int:
 
 def design(limits: Limits, dt: float, *, noise_std: NoiseStd = "auto", step: float | None = None,
            snap_intensity: float | None = None, bandwidth_ratio: float = 1.0,
-           order: int | None = None, predictor: Predictor | None = None, lag: float = 0.0) -> TrackerDesign:
+           order: int | None = None, predictor: Predictor | None = None, lag: float = 0.0,
+           follow: Follow = "off") -> TrackerDesign:
     """The tracker's parameters from the limits (``docs/tracker.md``, section 3).
 
     * bandwidth ``omega = 4 J / A`` (the tightest axis): the jerk phase ``A / J`` spans a quarter of the tracker's
@@ -145,6 +149,7 @@ def design(limits: Limits, dt: float, *, noise_std: NoiseStd = "auto", step: flo
       fading-memory gains (order 4 by default).
     * ``lag`` (s, default 0): the law follows the bank's fixed-lag smoothed estimate of ``t_k - lag``
       (:mod:`.lag`; needs the bank; at most ``NLAG`` periods ``dt``).
+    * ``follow="estimate"``: the law follows the bank's estimate made a trajectory (:mod:`.follow`; needs the bank).
 
     Raises
     ------
@@ -183,4 +188,4 @@ def design(limits: Limits, dt: float, *, noise_std: NoiseStd = "auto", step: flo
     else:  # J A = (J^3 / A) (A / J)^2
         q = JERK_SCALE * j3_over_a * a_over_j * a_over_j
     return TrackerDesign(limits, dt, h, omega, q, noise_std, positive_finite("bandwidth_ratio", bandwidth_ratio),
-                         order, chosen, lag)
+                         order, chosen, lag, follow=check_follow(follow, chosen))

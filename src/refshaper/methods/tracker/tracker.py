@@ -51,6 +51,7 @@ from ._tracker_layout import (ASD, FF, JERK, N_STATE, NFILT, NREJ, NRESET, VHI, 
 from .angles import unwrap_near, wrap_angle
 from .design import design
 from .norm_filter import admissible_norm, start_margin_norm, stop_velocity_norm
+from .follow import Follow
 from .predictor import NoiseStd, Predictor
 from .safety_filter import admissible, start_margin, stop_velocity
 from .limits_change import LimitsChange, check_schedule, run_scheduled
@@ -92,6 +93,8 @@ class TrackingGenerator(KernelEstimator):
         The declared lag, s (default 0): the output of sample ``k`` is the reference for ``t_k - lag``, following
         the bank's fixed-lag smoothed estimate (``docs/tracker.md``, section 4; needs the bank, at most
         ``NLAG = 64`` periods ``dt``); the limits hold as without it.
+    follow : {"off", "estimate"}
+        ``"estimate"`` (opt-in, needs the bank): the law follows the estimate made a trajectory (:mod:`.follow`).
     """
 
     name = "tracker"
@@ -102,11 +105,11 @@ class TrackingGenerator(KernelEstimator):
     def __init__(self, limits: Limits, *, dt: float = 0.01, noise_std: NoiseStd = "auto", step: float | None = None,
                  v0: ArrayLike | None = None, a0: ArrayLike | None = None, snap_intensity: float | None = None,
                  bandwidth_ratio: float = 1.0, order: int | None = None,
-                 predictor: Predictor | None = None, lag: float = 0.0) -> None:
+                 predictor: Predictor | None = None, lag: float = 0.0, follow: Follow = "off") -> None:
         self.design = design(limits, dt, noise_std=noise_std, step=step, snap_intensity=snap_intensity,
-                             bandwidth_ratio=bandwidth_ratio, order=order, predictor=predictor, lag=lag)
+                             bandwidth_ratio=bandwidth_ratio, order=order, predictor=predictor, lag=lag, follow=follow)
         self._kwargs: dict[str, Any] = dict(noise_std=noise_std, step=step, v0=v0, a0=a0, snap_intensity=snap_intensity,
-                            bandwidth_ratio=bandwidth_ratio, order=order, predictor=predictor, lag=lag)
+                            bandwidth_ratio=bandwidth_ratio, order=order, predictor=predictor, lag=lag, follow=follow)
         self.limits = limits
         self.v0 = v0
         self.a0 = a0
@@ -180,7 +183,7 @@ class TrackingGenerator(KernelEstimator):
         d = self.design
         return {"limits": self.limits.as_dict(), "dt": d.dt, "step": d.step, "bandwidth": d.bandwidth,
                 "noise_std": d.noise_std, "snap_intensity": d.snap_intensity, "bandwidth_ratio": d.bandwidth_ratio,
-                "order": d.order, "predictor": d.predictor, "lag": d.lag}
+                "order": d.order, "predictor": d.predictor, "lag": d.lag, "follow": d.follow}
 
     def run(self, t: ArrayLike, signal: ArrayLike, *, nan_policy: NanPolicy = "raise") -> Series:
         if check_nan_policy(nan_policy) == "hold":
@@ -190,9 +193,9 @@ class TrackingGenerator(KernelEstimator):
         return self._run(t, s, intervals_of(t))
 
     def _run(self, t, s, intervals, x0=None, velocity=None, acceleration=None) -> Series:
-        if velocity is not None and self.design.lag > 0.0:
-            raise InputError("lag smooths the predictor's estimate: it cannot be combined with a given velocity "
-                             "feedforward (drop lag, or the velocity)")
+        if velocity is not None and (self.design.lag > 0.0 or self.design.follow != "off"):
+            raise InputError("lag and follow work on the predictor's estimate: they cannot be combined with a given "
+                             "velocity feedforward (drop them, or the velocity)")
         state = self.initial_state(s[0], x0)
         t = t - self.design.lag if self.design.lag > 0.0 else t  # row k is the reference for t_k - lag
         out = np.empty((3, s.shape[0], s.shape[1]))
@@ -227,7 +230,7 @@ def track(limits: Limits, signal: ArrayLike, dt: float, *, x0: ArrayLike | None 
           velocity: ArrayLike | None = None, acceleration: ArrayLike | None = None, nan_policy: NanPolicy = "raise",
           t0: float = 0.0, snap_intensity: float | None = None, bandwidth_ratio: float = 1.0,
           order: int | None = None, predictor: Predictor | None = None, lag: float = 0.0,
-          limits_schedule: list[tuple[float, Limits]] | None = None) -> Series:
+          limits_schedule: list[tuple[float, Limits]] | None = None, follow: Follow = "off") -> Series:
     """Run the tracking generator over a signal sampled every ``dt``.
 
     Parameters
@@ -265,6 +268,8 @@ def track(limits: Limits, signal: ArrayLike, dt: float, *, x0: ArrayLike | None 
     limits_schedule : list of (float, Limits), optional
         Limits changed in flight: from each time ``t`` on (the interval ending at the first sample at or after it),
         those limits, as :meth:`Tracker.set_limits` between two updates (:mod:`.limits_change`; causal only).
+    follow : {"off", "estimate"}
+        ``"estimate"`` (opt-in, needs the bank): the law follows the estimate made a trajectory (:mod:`.follow`).
 
     Returns
     -------
@@ -280,7 +285,7 @@ def track(limits: Limits, signal: ArrayLike, dt: float, *, x0: ArrayLike | None 
     dt = positive_finite("dt", dt)
     est = TrackingGenerator(limits, dt=dt, noise_std=noise_std, step=step, v0=v0, a0=a0,
                             snap_intensity=snap_intensity, bandwidth_ratio=bandwidth_ratio, order=order,
-                            predictor=predictor, lag=lag)
+                            predictor=predictor, lag=lag, follow=follow)
     if check_nan_policy(nan_policy) == "hold":
         raw = np.asarray(signal, dtype=np.float64)
         signal, _ = forward_fill(raw.reshape(raw.shape[0], -1) if raw.ndim else raw)
@@ -324,7 +329,7 @@ class TrackerStream(TimedFaces, LimitsChange, KernelStream):
     n_axes : int, optional
         The number of axes the stream takes: a first sample (or ``x0``) of another length is refused at once.
         ``None`` (the default): the first sample's length sets it.
-    v0, a0, noise_std, step, nan_policy, snap_intensity, bandwidth_ratio, order, predictor, lag :
+    v0, a0, noise_std, step, nan_policy, snap_intensity, bandwidth_ratio, order, predictor, lag, follow :
         As for :func:`track`; with ``lag`` each update returns the reference for the sample's time minus ``lag``.
     feedforward : {"estimate", "given"}
         ``"given"``: every update passes the target's ``velocity`` (and optionally ``acceleration``).
@@ -352,18 +357,19 @@ class TrackerStream(TimedFaces, LimitsChange, KernelStream):
                  feedforward: Literal["estimate", "given"] = "estimate", snap_intensity: float | None = None,
                  bandwidth_ratio: float = 1.0, order: int | None = None,
                  predictor: Predictor | None = None, n_axes: int | None = None, lag: float = 0.0,
-                 sample_period: float | None = None) -> None:
+                 sample_period: float | None = None, follow: Follow = "off") -> None:
         period = None if sample_period is None else positive_finite("sample_period", sample_period)
         nominal = period if period is not None else 0.01 if dt is None else dt
         est = TrackingGenerator(limits, dt=nominal, noise_std=noise_std, step=step, v0=v0, a0=a0,
                                 snap_intensity=snap_intensity, bandwidth_ratio=bandwidth_ratio, order=order,
-                                predictor=predictor, lag=lag)
+                                predictor=predictor, lag=lag, follow=follow)
         if feedforward not in ("estimate", "given"):
             raise InputError(f"feedforward must be 'estimate' or 'given', got {feedforward!r}")
         if period is not None and est.design.lag > 0.0:
             raise InputError("sample_period needs lag=0: the declared lag smooths samples taken at their own times")
-        if feedforward == "given" and est.design.lag > 0.0:
-            raise InputError("lag smooths the predictor's estimate: it cannot be combined with feedforward='given'")
+        if feedforward == "given" and (est.design.lag > 0.0 or est.design.follow != "off"):
+            raise InputError("lag and follow work on the predictor's estimate: they cannot be combined with "
+                             "feedforward='given'")
         self.feedforward = feedforward
         preset = None
         if x0 is not None:
