@@ -43,7 +43,8 @@ def position_gain(s2: float, xsd: float, dt: float) -> float:
     uncertainty)."""
     if not (xsd > 0.0 and s2 > 0.0):
         return math.inf
-    return (math.sqrt(1.0 + s2 / (xsd * xsd)) - 1.0) / dt
+    q = s2 / (xsd * xsd)
+    return q / (math.sqrt(1.0 + q) + 1.0) / dt  # sqrt(1 + q) - 1 without the cancellation
 
 
 @njit(cache=True, _nrt=False)
