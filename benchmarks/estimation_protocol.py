@@ -62,6 +62,7 @@ T_SCORE = 0.5
 SIGNALS = ("sine", "triangle", "pop_dyn", "linear_autonomous", "pi_cruise_control", "lorenz_x")
 LAGS = (0.0, 0.02, 0.05, 0.1, 0.2)
 PREDICTOR_KW: dict = {"predictor": "bank"}  # the tracker measured: the bank (--predictor)
+FOLLOWS = "follow" in inspect.signature(rs.track).parameters  # the follower's table (follow="estimate")
 
 
 # ------------------------------------------------------------------------------------------- the signals
@@ -239,16 +240,19 @@ def tracker_supports_lag() -> bool:
     return "lag" in inspect.signature(rs.track).parameters
 
 
-def run_tracker(lim: rs.Limits, y: np.ndarray, lag: float):
-    """The tracker's default; (t, x, dx, max ratio of v, a, jerk to their limits)."""
+def run_tracker(lim: rs.Limits, y: np.ndarray, lag: float, follow: str = "off"):
+    """The tracker's default (``follow``: the follower, ``docs/tracker.md`` section 3); (t, x, dx, max ratio of v, a,
+    jerk to their limits, the output's sd, the predictor's dx and its sd)."""
     kw = {"lag": lag} if lag > 0 else {}
+    if follow != "off":
+        kw["follow"] = follow
     r = rs.track(lim, y, DT, **PREDICTOR_KW, **kw)
     ratio = max(float(np.abs(r.dx).max()) / lim.v_max, float(np.abs(r.ddx).max()) / lim.accel_max,
                 float(np.abs(r.dddx).max()) / lim.jerk_max)
     sd = None if getattr(r, "dx_std", None) is None else (r.x_std[:, 0], r.dx_std[:, 0], r.ddx_std[:, 0], r.ddx[:, 0])
     est, own = r.info.get("predictor_estimate"), r.info.get("predictor_std")
     return (r.t, r.x[:, 0], r.dx[:, 0], ratio, sd,
-            None if est is None else (est["dx"][:, 0], own["dx"][:, 0]))
+            None if est is None else (est["dx"][:, 0], own["dx"][:, 0], est["x"][:, 0]))
 
 
 def evaluate(signal: str, seeds, lags):
@@ -272,7 +276,7 @@ def evaluate(signal: str, seeds, lags):
             row[name] = {"dx": val, "log10_q": lq, "edge": edge, "a_ratio": a_ratio, "j_ratio": j_ratio,
                          "feasible_dx": fdx, "feasible_log10_q": flq}
         if lag == 0 or tracker_supports_lag():
-            dxs, ratios, xs, cover, pdx, pcover = [], [], [], [], [], []
+            dxs, ratios, xs, cover, pdx, pcover, px = [], [], [], [], [], [], []
             for s in range(y.shape[1]):
                 tt, xe, de, ratio, sd, pe = run_tracker(lim, y[:, s], lag)
                 k = np.rint((tt - t[0]) / DT).astype(int)  # the truth at each row's own time
@@ -286,10 +290,23 @@ def evaluate(signal: str, seeds, lags):
                 if pe is not None:
                     pdx.append(float(np.sqrt(np.mean((pe[0][ok] - dx[k[ok], s]) ** 2))))
                     pcover.append(float(np.mean(np.abs(pe[0][ok] - dx[k[ok], s]) <= 2.0 * pe[1][ok])))
+                    px.append(float(np.sqrt(np.mean((pe[2][ok] - x[k[ok], s]) ** 2))))
+            if FOLLOWS:  # the follower (opt-in): its dx and x RMSE, its limits
+                fd, fx, fr = [], [], []
+                for s in range(y.shape[1]):
+                    tt, xe, de, ratio, *_ = run_tracker(lim, y[:, s], lag, "estimate")
+                    k = np.rint((tt - t[0]) / DT).astype(int)
+                    ok = (k >= 0) & (tt >= T_SCORE - 1e-9)
+                    fd.append(float(np.sqrt(np.mean((de[ok] - dx[k[ok], s]) ** 2))))
+                    fx.append(float(np.sqrt(np.mean((xe[ok] - x[k[ok], s]) ** 2))))
+                    fr.append(ratio)
+                row["follow"] = {"dx": float(np.mean(fd)), "x": float(np.mean(fx)), "max_ratio": float(max(fr)),
+                                 "violations": int(sum(r > 1.0 + LIMIT_RTOL for r in fr))}
             row["tracker"] = {"dx": float(np.mean(dxs)), "x": float(np.mean(xs)), "max_ratio": float(max(ratios)),
                               "violations": int(sum(r > 1.0 + LIMIT_RTOL for r in ratios)),
                               "cover": tuple(np.mean(cover, axis=0)) if cover else (math.nan,) * 3,
                               "pred_dx": float(np.mean(pdx)) if pdx else math.nan,
+                              "pred_x": float(np.mean(px)) if px else math.nan,
                               "pred_cover": float(np.mean(pcover)) if pcover else math.nan}
         out["lags"][lag] = row
     return out
@@ -348,6 +365,21 @@ def report(results, seeds, lags, elapsed: float) -> str:
                 f"{fmt(tr['pred_dx'] / best) if tr else '-'} | "
                 f"{fmt(tr['pred_cover']) if tr else '-'} |")
     lags_run = list(next(iter(results.values()))["lags"])
+    if FOLLOWS:
+        lines += ["", "The follower (`follow=\"estimate\"`, opt-in, section 3) against the law of before: the output's dx "
+                  "RMSE / best oracle and x RMSE (m), the bank's estimate's own x RMSE; the follower's largest v, a, j "
+                  "ratio and its violations:", "",
+                  "| signal | lag (ms) | today dx / oracle | today x RMSE | follower dx / oracle | follower x RMSE | "
+                  "estimate's x RMSE | follower max v, a, j ratio | violations |",
+                  "|---|---:|---:|---:|---:|---:|---:|---:|---:|"]
+        for signal, res in results.items():
+            for lag, row in res["lags"].items():
+                best = min(row["kf_ca"]["dx"], row["kf_cj"]["dx"])
+                tr, fo = row.get("tracker"), row.get("follow")
+                if tr and fo:
+                    lines.append(f"| {signal} | {1000 * lag:g} | {tr['dx'] / best:.3f} | {tr['x']:.4f} | "
+                                 f"{fo['dx'] / best:.3f} | {fo['x']:.4f} | {tr['pred_x']:.4f} | {fo['max_ratio']:.4f} | "
+                                 f"{fo['violations']} |")
     lines += ["", "The RMSE-vs-lag curve: the output's dx RMSE (its ratio to the fixed-lag oracle of that lag; the "
               "predictor's own lagged estimate's ratio in brackets):", "",
               "| signal | " + " | ".join(f"{1000 * lag:g} ms" for lag in lags_run) + " |",

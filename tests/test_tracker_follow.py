@@ -16,8 +16,8 @@ import step_check
 from refshaper import InputError, Limits, Tracker, TrackingGenerator, track
 from refshaper._kernels import step_observer as so
 from refshaper.limits import LIMIT_RTOL
-from refshaper.methods.tracker import _follow_kernel, _tracker_layout as lay
-from refshaper.methods.tracker.follow import position_gain
+from refshaper.methods.tracker import _follower_kernel, _tracker_layout as lay
+from refshaper.methods.tracker.follower import position_gain
 from test_tracker_set_limits import limit_modes, observed_schedule
 
 DT = 0.01
@@ -63,12 +63,12 @@ def test_the_kernels_reference_is_its_naive_twin_and_continuous():
     for k in range(n):
         st_[[lay.XR, lay.XV, lay.XA, lay.JF, lay.XSD], 0] = *est[k], jf[k], xsd[k]
         last = st_[lay.FR, 0]
-        _follow_kernel.follow_reference(st_, DT, np.zeros(lay.N_PARAMS))
+        _follower_kernel.follow_reference(st_, DT, np.zeros(lay.N_PARAMS))
         r, v, a = st_[lay.XR, 0], st_[lay.XV, 0], est[k, 2]
         if k > 0:  # the law's back-extrapolation of the reference starts where the last interval ended
             assert r - DT * v + 0.5 * DT * DT * a - DT ** 3 * jf[k] / 6.0 == pytest.approx(last, abs=1e-12)
         got.append((r, v))
-        _follow_kernel.follow_restore(st_)
+        _follower_kernel.follow_restore(st_)
         assert st_[lay.XR, 0] == est[k, 0] and st_[lay.XV, 0] == est[k, 1]
     twin = _naive_reference(est, xsd, jf, DT / 1.5)
     assert np.allclose(np.array(got), twin, rtol=0, atol=1e-12)

@@ -24,7 +24,7 @@ from numba import njit
 
 from ..._kernels.elementary import tanh_exp
 from ..._kernels.step_observer import observe_jerk_step
-from ._follow_kernel import follow_band, follow_reference, follow_restore
+from ._follower_kernel import follow_band, follow_reference, follow_restore
 from ._limits_change_kernel import recovery_jerk
 from ._norm_filter_kernel import in_group
 from ._norm_law_kernel import norm_substep
@@ -130,7 +130,7 @@ def integrate(st, dt: float, p, obs=None) -> None:
     ce, pb1, pb2 = p[CE], p[B1], p[B2]
     hn, wm = p[HNORM], int(p[WRAP])
     follow = p[FOLLOW] != 0.0
-    if follow:  # the bandwidth from the reference's increments (:mod:`._follow_kernel`)
+    if follow:  # the bandwidth from the reference's increments (:mod:`._follower_kernel`)
         follow_band(st)
     for j in range(na):  # w = min(COMEGA J / A, HK / (3 h), CE omega_e)
         w = min(st[C_W0, j], ce * st[WE, j])
@@ -141,7 +141,7 @@ def integrate(st, dt: float, p, obs=None) -> None:
             st[K3, j] = 6.0 * w / st[JMAX, j]
             st[KW, j] = w
         jerk_feedforward(st, j, dt, p)  # JF: XJ (order 4) or the filtered slope of XA (order 3)
-    if follow:  # the law follows the follower's reference (:mod:`._follow_kernel`), the estimate kept aside
+    if follow:  # the law follows the follower's reference (:mod:`._follower_kernel`), the estimate kept aside
         follow_reference(st, dt, p)
     for i in range(n):
         tau = -dt + i * h

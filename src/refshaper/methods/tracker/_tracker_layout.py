@@ -120,7 +120,7 @@ FMTOP = _s.add("FMTOP", label="noise_member_top", doc="bank: 1 while the noise m
 S2F = _s.add("S2F", doc="bank: robust EWMA of the squared third differences beyond J dt^3 / 20 (the noise member's)")
 RF = _s.add("RF", label="r_feasible", doc="bank: the noise member's noise variance (the part of the samples a "
             "feasible jerk does not explain)")
-# the follower (issue 19 item 2, ``follow="estimate"``, :mod:`._follow_kernel`): the reference the law follows
+# the follower (issue 19 item 2, ``follow="estimate"``, :mod:`._follower_kernel`): the reference the law follows
 FR = _s.add("FR", label="follow_r", doc="follow: the reference position at the end of the last interval")
 FJ2 = _s.add("FJ2", label="follow_j2", doc="follow: EWMA of the squared position jump of the estimate the offset absorbs")
 FN = _s.add("FN", label="follow_n", doc="follow: jumps seen since the bank runs (0: the reference is the estimate)")
@@ -170,6 +170,6 @@ WRAP = _p.add("WRAP", label="wrap_axes", doc="the angle axes, a bit mask (sum of
 BWMAX = _p.add("BWMAX", label="bank_omega_max", doc="bank: its fastest member's bandwidth, rad/s (the noise member "
                "wakes where omega_e exceeds it)")
 FOLLOW = _p.add("FOLLOW", doc="0: the law follows the estimate; 1: the follower's reference (follow='estimate', "
-                ":mod:`._follow_kernel`)")
+                ":mod:`._follower_kernel`)")
 N_PARAMS = _p.size
 PARAMS = _p.done(globals())

@@ -18,7 +18,7 @@ from ..._validation import positive_finite
 from ...errors import BoundsError, InputError
 from ...limits import Limits
 from . import bank, lag as _lag
-from .follow import Follow, check_follow, follow_code
+from .follower import Follow, check_follow, follow_code
 from ._tracker_layout import NB, NBC, NBL, PARAMS
 from .law import BANDWIDTH_PER_JERK_TIME, BRAKING_FRACTIONS, STEP_BANDWIDTH
 from .predictor import (_BETA, ACCEPT_AFTER, GATE_SIGMAS, JERK_SCALE, NOISE_CLIP, NOISE_TIME,
@@ -149,7 +149,7 @@ def design(limits: Limits, dt: float, *, noise_std: NoiseStd = "auto", step: flo
       fading-memory gains (order 4 by default).
     * ``lag`` (s, default 0): the law follows the bank's fixed-lag smoothed estimate of ``t_k - lag``
       (:mod:`.lag`; needs the bank; at most ``NLAG`` periods ``dt``).
-    * ``follow="estimate"``: the law follows the bank's estimate made a trajectory (:mod:`.follow`; needs the bank).
+    * ``follow="estimate"``: the law follows the bank's estimate made a trajectory (:mod:`.follower`; needs the bank).
 
     Raises
     ------

@@ -51,7 +51,7 @@ from ._tracker_layout import (ASD, FF, JERK, N_STATE, NFILT, NREJ, NRESET, VHI, 
 from .angles import unwrap_near, wrap_angle
 from .design import design
 from .norm_filter import admissible_norm, start_margin_norm, stop_velocity_norm
-from .follow import Follow
+from .follower import Follow
 from .predictor import NoiseStd, Predictor
 from .safety_filter import admissible, start_margin, stop_velocity
 from .limits_change import LimitsChange, check_schedule, run_scheduled
@@ -94,7 +94,7 @@ class TrackingGenerator(KernelEstimator):
         the bank's fixed-lag smoothed estimate (``docs/tracker.md``, section 4; needs the bank, at most
         ``NLAG = 64`` periods ``dt``); the limits hold as without it.
     follow : {"off", "estimate"}
-        ``"estimate"`` (opt-in, needs the bank): the law follows the estimate made a trajectory (:mod:`.follow`).
+        ``"estimate"`` (opt-in, needs the bank): the law follows the estimate made a trajectory (:mod:`.follower`).
     """
 
     name = "tracker"
@@ -269,7 +269,7 @@ def track(limits: Limits, signal: ArrayLike, dt: float, *, x0: ArrayLike | None 
         Limits changed in flight: from each time ``t`` on (the interval ending at the first sample at or after it),
         those limits, as :meth:`Tracker.set_limits` between two updates (:mod:`.limits_change`; causal only).
     follow : {"off", "estimate"}
-        ``"estimate"`` (opt-in, needs the bank): the law follows the estimate made a trajectory (:mod:`.follow`).
+        ``"estimate"`` (opt-in, needs the bank): the law follows the estimate made a trajectory (:mod:`.follower`).
 
     Returns
     -------

@@ -1,4 +1,4 @@
-"""Kernel of the follower (issue 19 item 2, ``follow="estimate"``; the rule :mod:`.follow`, ``docs/tracker.md``
+"""Kernel of the follower (issue 19 item 2, ``follow="estimate"``; the rule :mod:`.follower`, ``docs/tracker.md``
 section 3): the reference the nested law follows is the estimate made a trajectory.
 
 The bank's estimate ``(x^, v^, a^)`` is not a trajectory: each sample corrects its position by a jump that its own

@@ -1,5 +1,5 @@
 """The follower (issue 19 item 2): the law follows the estimate made a trajectory, not the estimate itself — the
-rule and the parameter (the kernel is :mod:`._follow_kernel`).
+rule and the parameter (the kernel is :mod:`._follower_kernel`).
 
 ``follow="estimate"`` (opt-in; default ``"off"``, the law of before): the bank's estimate corrects its position by
 a jump at each sample that its own velocity does not explain; the nested law, fed those jumps, turns them into
@@ -17,7 +17,7 @@ from __future__ import annotations
 from typing import Literal
 
 from ...errors import InputError
-from ._follow_kernel import position_gain
+from ._follower_kernel import position_gain
 
 __all__ = ["Follow", "FOLLOWS", "check_follow", "follow_code", "position_gain"]
 
@@ -25,7 +25,7 @@ Follow = Literal["off", "estimate"]
 FOLLOWS = ("off", "estimate")
 
 
-def check_follow(follow, predictor: str) -> str:
+def check_follow(follow, predictor: str) -> Follow:
     """``follow`` as given, ``"off"`` or ``"estimate"``; ``"estimate"`` needs ``predictor="bank"`` (else a one-line
     :class:`InputError` saying what to do)."""
     if not isinstance(follow, str) or follow not in FOLLOWS:
@@ -33,7 +33,7 @@ def check_follow(follow, predictor: str) -> str:
     if follow == "estimate" and predictor != "bank":
         raise InputError(f"follow='estimate' needs predictor='bank' (it reads the bank's position uncertainty), got "
                          f"predictor={predictor!r}")
-    return follow
+    return "estimate" if follow == "estimate" else "off"
 
 
 def follow_code(follow: str) -> float:
