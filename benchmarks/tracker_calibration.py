@@ -10,7 +10,9 @@ polyline and sinusoids with its noise, tight limits, PyNumDiff's sine and triang
 scenario's scored samples (``Scenario.mask``) against its truth at the row's own time (``Series.t``; with a lag the
 truth ``L`` earlier). Per derivative (x, dx, ddx; every axis pooled): the fraction of the truth within +-2 of the
 published sd (``x_std, dx_std, ddx_std``: the output's, ``docs/tracker.md`` section 4; target about 0.95), the mean
-square of the error over the mean square of the sd (1 when calibrated in the mean; above 1: the sd too small), for
+square of the error over the mean square of the sd (1 when calibrated in the mean; above 1: the sd too small), the
+same over the samples from ``bank.FORGET_TIME`` after the bank's hand-over on (the first samples, where the members'
+likelihoods start equal, hold most of the pooled ddx variance on the fast-limit scenarios: docs/tracker.md s.4), for
 comparison the predictor's own sd (``info["predictor_std"]``) beside the same output, which is what ``dx_std``
 published before 2026-12-24, and the predictor's posterior itself: the truth within its estimate's +-2 of its own sd
 (``info["predictor_estimate"]``), the mean-square ratio of that estimate's error to its variance, and the mean of
@@ -33,6 +35,7 @@ import numpy as np
 
 import refshaper as rs
 from refshaper.compare.scenarios import NOISY_SCENARIOS, build
+from refshaper.methods.tracker.bank import FORGET_TIME
 from refshaper.output.markdown import replace_block
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -44,7 +47,7 @@ def evaluate(name: str, seeds, lag: float) -> dict:
     hit = {f: [] for f in FIELDS}
     own = {f: [] for f in FIELDS}
     post = {f: [] for f in FIELDS}
-    sums = {f: np.zeros(5) for f in FIELDS}  # err^2, sd^2, (e - z)^2, s^2, (o - e)(e - z)
+    sums = {f: np.zeros(7) for f in FIELDS}  # err^2, sd^2, (e - z)^2, s^2, (o - e)(e - z); err^2, sd^2 settled
     for seed in seeds:
         (sc,), _ = build(name, seed=seed)
         dt = float(np.median(np.diff(sc.t)))
@@ -52,6 +55,9 @@ def evaluate(name: str, seeds, lag: float) -> dict:
         k = np.rint((r.t - sc.t[0]) / dt).astype(int)  # the truth at each row's own time
         ok = (k >= 0) & sc.mask
         kk = k[ok]
+        bw = r.info["predictor_bandwidth"][ok]  # 0 before the bank's hand-over
+        th = np.array([r.t[ok][np.argmax(bw[:, j] > 0.0)] for j in range(bw.shape[1])])
+        settled = r.t[ok][:, None] >= th[None, :] + FORGET_TIME  # the likelihoods have forgotten the equal start
         for f, truth in zip(FIELDS, (sc.x, sc.dx, sc.ddx)):
             o = getattr(r, f)[ok]
             err = o - truth[kk]
@@ -61,9 +67,11 @@ def evaluate(name: str, seeds, lag: float) -> dict:
             hit[f].append(np.abs(err) <= 2.0 * sd)
             own[f].append(np.abs(err) <= 2.0 * s)
             post[f].append(np.abs(ee) <= 2.0 * s)
-            sums[f] += [np.sum(err * err), np.sum(sd * sd), np.sum(ee * ee), np.sum(s * s), np.sum((o - e) * ee)]
+            sums[f] += [np.sum(err * err), np.sum(sd * sd), np.sum(ee * ee), np.sum(s * s), np.sum((o - e) * ee),
+                        np.sum(err[settled] ** 2), np.sum(sd[settled] ** 2)]
     return {"cover": [float(np.mean(np.concatenate(hit[f]))) for f in FIELDS],
             "ms": [sums[f][0] / sums[f][1] for f in FIELDS],
+            "ms_settled": [sums[f][5] / sums[f][6] for f in FIELDS],
             "own": [float(np.mean(np.concatenate(own[f]))) for f in FIELDS],
             "post": [float(np.mean(np.concatenate(post[f]))) for f in FIELDS],
             "post_ms": [sums[f][2] / sums[f][3] for f in FIELDS],
@@ -99,13 +107,13 @@ def report(results: dict, seeds, lags, elapsed: float, timed: dict | None = None
              f"scenarios, seeds {seeds[0]}..{seeds[-1]}, the tracker's default design with the bank, every axis and "
              "seed pooled over the scored samples.", "",
              "| scenario | lag (ms) | truth within the output's +-2 sd: x, dx, ddx | mean-square error / mean-square sd: "
-             "x, dx, ddx | the predictor's own sd beside the output: x, dx, ddx | the predictor's posterior: truth within its "
+             f"x, dx, ddx | the same from {FORGET_TIME:g} s after the bank's hand-over | the predictor's own sd beside the output: x, dx, ddx | the predictor's posterior: truth within its "
              "estimate +-2 own sd | its mean-square error / its variance | mean (o - e)(e - z) / mean (e - z)^2 |",
-             "|---|---:|---:|---:|---:|---:|---:|---:|"]
+             "|---|---:|---:|---:|---:|---:|---:|---:|---:|"]
     for (name, lag), r in results.items():
         c = lambda v: ", ".join(f"{a:.3f}" for a in v)  # noqa: E731
         g = lambda v: ", ".join(f"{a:.2f}" for a in v)  # noqa: E731
-        lines.append(f"| {name} | {1000 * lag:g} | {c(r['cover'])} | {g(r['ms'])} | {c(r['own'])} | {c(r['post'])} | "
+        lines.append(f"| {name} | {1000 * lag:g} | {c(r['cover'])} | {g(r['ms'])} | {g(r['ms_settled'])} | {c(r['own'])} | {c(r['post'])} | "
                      f"{g(r['post_ms'])} | {g(r['corr'])} |")
     for lag in lags:
         rows = [r for (n, lg), r in results.items() if lg == lag]

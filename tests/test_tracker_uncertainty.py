@@ -71,22 +71,39 @@ def _case(kind: str, seed: int):
     return t, y, truth, lim
 
 
+@pytest.mark.parametrize("lag", [0.0, 0.05])
 @pytest.mark.parametrize("kind", ["sine", "ramp"])
-def test_the_output_std_is_calibrated_on_noisy_targets(kind):
+def test_the_output_std_is_calibrated_on_noisy_targets(kind, lag):
     cover, ms = [], []
     for seed in range(3):
         t, y, truth, lim = _case(kind, seed)
-        r = track(lim, y, DT, predictor="bank")
-        ok = t >= 0.5
+        r = track(lim, y, DT, predictor="bank", lag=lag)
+        k = np.rint((r.t - t[0]) / DT).astype(int)  # with a lag, row k is the reference for t_k - lag
+        ok = r.t >= 0.5
         for out, z, sd in zip((r.x, r.dx, r.ddx), truth, (r.x_std, r.dx_std, r.ddx_std)):
-            err = out[ok, 0] - z[ok]
+            err = out[ok, 0] - z[k[ok]]
             cover.append(np.mean(np.abs(err) <= 2.0 * sd[ok, 0]))
             ms.append(np.mean(err ** 2) / np.mean(sd[ok, 0] ** 2))
     cover, ms = np.array(cover).reshape(3, 3).mean(axis=0), np.array(ms).reshape(3, 3).mean(axis=0)
     # x, dx, ddx: the truth within +-2 sd 90-99.9 % of the time (the predictor's own sd beside the output: 8-83 %),
-    # and the mean-square error within a factor 2 of the mean-square sd (a std twice too large gives 0.25)
-    assert np.all((0.9 <= cover) & (cover < 0.999)), cover
+    # and the mean-square error within a factor 2 of the mean-square sd (a std twice too large gives 0.25; at 50 ms
+    # the lagged mixture at the bank's hand-over, before 2026-12-24, gave ddx 0.00 on the ramp: one sample of sd ~500)
+    # (ddx's coverage may reach 1 where the chain's gap |o - e| dominates the sd: the interval is centred on the output,
+    # the error's mean is o - e, docs/tracker.md s.4; an over-stated ddx sd is what the mean-square bound catches)
+    assert np.all(0.9 <= cover) and np.all(cover[:2] < 0.999), cover
     assert np.all((0.5 < ms) & (ms < 1.6)), ms
+
+
+def test_the_lagged_std_at_the_hand_over_is_the_start_up_filters():
+    # at the sample where the bank takes over it has corrected nothing: the lagged estimate and its std are the
+    # start-up filter's predicted back (as the sample before), not a mixture of 21 uncorrected members (the noise
+    # member at its dead-beat variance 6 R / dt^4 among them: an sd of ~500 m/s^2 there before 2026-12-24)
+    t, y, truth, lim = _case("ramp", 0)
+    r = track(lim, y, DT, predictor="bank", lag=0.05)
+    h = int(np.argmax(r.info["predictor_bandwidth"][:, 0] > 0.0))  # the hand-over (the bank's bandwidth is 0 before)
+    assert h > 0
+    ps = r.info["predictor_std"]["ddx"][:, 0]
+    assert ps[h] <= 1.5 * ps[h - 1], ps[h - 1:h + 2]
 
 
 def _finite_positive(a, shape):

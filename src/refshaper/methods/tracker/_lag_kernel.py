@@ -65,7 +65,11 @@ def lag_estimate(st, j: int, p) -> None:
     st[LPTR, j] = float((ptr + 1) % NLAG)
     st[LCNT, j] = min(st[LCNT, j] + 1.0, float(NLAG)) if running else 0.0
     st[CXR, j], st[CXV, j], st[CXA, j], st[CXJ, j] = st[XR, j], st[XV, j], st[XA, j], st[XJ, j]
-    if not running:
+    if not running or st[LFADE, j] <= 0.0:
+        # before the bank runs, and at the hand-over itself: the bank has corrected nothing yet (bank_start only
+        # copied the start-up filter's estimate into every member and marked the noise member awake at rho = 0, whose
+        # dead-beat variances 6 R / dt^4 would enter the mixture with weight 1/21), so the estimate is the start-up
+        # filter's and so is its variance (docs/tracker.md s.4, the declared lag)
         _back(st, j, lag)
         return
     cnt = int(st[LCNT, j])
