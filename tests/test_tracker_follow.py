@@ -33,9 +33,9 @@ def test_the_offset_of_white_jumps_has_the_estimates_variance(s2, xsd):
     assert position_gain(0.0, xsd, DT) == math.inf and position_gain(s2, 0.0, DT) == math.inf
 
 
-def _naive_reference(est, xsd, jf, c_dtt):
+def _naive_reference(est, xsd, jf, kw, c_dtt):
     """The reference of docs/tracker.md section 3 in plain Python: r(-dt) = the last reference, v_f = v^ - w_r d,
-    w_r from the EWMA of the squared jumps (weight max(dt / T, 1 / m))."""
+    w_r from the EWMA of the squared jumps (weight max(dt / T, 1 / m)), at most the law's kappa1 = w / 3."""
     x_f, s2, prev = est[0, 0], 0.0, est[0]
     out = [(est[0, 0], est[0, 1])]
     for k in range(1, est.shape[0]):
@@ -43,7 +43,7 @@ def _naive_reference(est, xsd, jf, c_dtt):
         xb = x - DT * v + 0.5 * DT * DT * a - DT ** 3 * jf[k] / 6.0
         u = xb - prev[0]
         s2 += max(c_dtt, 1.0 / k) * (u * u - s2)
-        wr = position_gain(s2, xsd[k], DT)
+        wr = min(position_gain(s2, xsd[k], DT), kw[k] / 3.0)
         d = (x_f - xb) / (1.0 + wr * DT)
         x_f = x + d
         out.append((x_f, v - wr * d))
@@ -56,12 +56,12 @@ def test_the_kernels_reference_is_its_naive_twin_and_continuous():
     n = 300
     t = DT * np.arange(n)
     est = np.c_[np.sin(t) + 0.01 * rng.normal(size=n), np.cos(t) + 0.1 * rng.normal(size=n), rng.normal(size=n)]
-    xsd, jf = 0.01 + 0.005 * rng.random(n), rng.normal(size=n)
+    xsd, jf, kw = 0.01 + 0.005 * rng.random(n), rng.normal(size=n), rng.uniform(5.0, 200.0, n)
     st_ = np.zeros((lay.N_STATE, 1))
     st_[lay.FADE, 0], st_[lay.C_DTT, 0] = 1.0, DT / 1.5
     got = []
     for k in range(n):
-        st_[[lay.XR, lay.XV, lay.XA, lay.JF, lay.XSD], 0] = *est[k], jf[k], xsd[k]
+        st_[[lay.XR, lay.XV, lay.XA, lay.JF, lay.XSD, lay.KW], 0] = *est[k], jf[k], xsd[k], kw[k]
         last = st_[lay.FR, 0]
         _follower_kernel.follow_reference(st_, DT, np.zeros(lay.N_PARAMS))
         r, v, a = st_[lay.XR, 0], st_[lay.XV, 0], est[k, 2]
@@ -70,7 +70,7 @@ def test_the_kernels_reference_is_its_naive_twin_and_continuous():
         got.append((r, v))
         _follower_kernel.follow_restore(st_)
         assert st_[lay.XR, 0] == est[k, 0] and st_[lay.XV, 0] == est[k, 1]
-    twin = _naive_reference(est, xsd, jf, DT / 1.5)
+    twin = _naive_reference(est, xsd, jf, kw, DT / 1.5)
     assert np.allclose(np.array(got), twin, rtol=0, atol=1e-12)
     assert np.std(np.array(got)[1:, 0] - est[1:, 0]) < 2.0 * xsd.max()  # the offset within the estimate's sd
 

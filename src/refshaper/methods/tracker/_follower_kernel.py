@@ -18,7 +18,12 @@ low-pass of them, has the variance ``s_u^2 rho^2 / (1 - rho^2)``, ``rho = 1 / (1
 square (an EWMA over the noise estimate's time ``TEWMA``). ``w_r`` is the slowest rate whose offset stays within the
 estimate's own position uncertainty, variance ``XSD^2``::
 
-    w_r dt = sqrt(1 + s_u^2 / XSD^2) - 1.
+    w_r dt = sqrt(1 + s_u^2 / XSD^2) - 1,   and at most w / 3,
+
+``w / 3`` the law's own position pole (``kappa1``, section 3): an offset corrected faster than the law's position loop
+is a correction the law does not follow, only noise in the velocity it is fed (where the jumps are not white, the
+lagged estimates of 100-200 ms, the first rule alone asks up to 80-600 rad/s). The law's bandwidth is the band
+rule's on the reference's own increments (:func:`follow_band`).
 
 The law, its bandwidth, its limits' curves and the safety filter are unchanged: the follower changes only the
 reference (the guarantee of section 2 holds for any reference). Before the bank runs (and after a re-acquisition)
@@ -31,7 +36,7 @@ import math
 
 from numba import njit
 
-from ._tracker_layout import (C_DTT, DA2, FA, FADE, FDR2, FDV2, FJ2, FN, FR, FV, FXR, FXV, JF, JMAX, WE, XA,
+from ._tracker_layout import (C_DTT, DA2, FA, FADE, FDR2, FDV2, FJ2, FN, FR, KW, FV, FXR, FXV, JF, JMAX, WE, XA,
                               XR, XSD, XV)
 
 
@@ -50,8 +55,8 @@ def position_gain(s2: float, xsd: float, dt: float) -> float:
 @njit(cache=True, _nrt=False)
 def follow_reference(st, dt: float, p) -> None:
     """Every axis: write the follower's reference of the interval ``dt`` into ``XR, XV`` (the estimate's kept in
-    ``FXR, FXV`` for :func:`follow_restore`, ``FXR`` the last estimate's until then); ``JF`` is this interval's
-    (after the law's jerk feedforward)."""
+    ``FXR, FXV`` for :func:`follow_restore`, ``FXR`` the last estimate's until then); ``JF`` and the law's bandwidth
+    ``KW`` are this interval's."""
     for j in range(st.shape[1]):
         x, v, a, jf = st[XR, j], st[XV, j], st[XA, j], st[JF, j]
         xb = x + dt * (-v + dt * (0.5 * a - dt * jf / 6.0))  # the estimate's polynomial at -dt
@@ -65,9 +70,9 @@ def follow_reference(st, dt: float, p) -> None:
             g = max(st[C_DTT, j], 1.0 / (m - 1.0))
             st[FJ2, j] += g * (u * u - st[FJ2, j])
             st[FN, j] = m
-            wr = position_gain(st[FJ2, j], st[XSD, j], dt)
-            d = (st[FR, j] - xb) / (1.0 + wr * dt) if math.isfinite(wr) else 0.0
-            vf = v - wr * d if math.isfinite(wr) else v
+            wr = min(position_gain(st[FJ2, j], st[XSD, j], dt), st[KW, j] / 3.0)  # at most the law's own kappa1
+            d = (st[FR, j] - xb) / (1.0 + wr * dt)
+            vf = v - wr * d
             dr = x + d - (st[FR, j] + dt * (st[FV, j] + 0.5 * dt * st[FA, j]))  # the reference's own increments
             dv = vf - (st[FV, j] + dt * st[FA, j])
             st[FDR2, j] += g * (dr * dr - st[FDR2, j])

@@ -6,7 +6,7 @@ a jump at each sample that its own velocity does not explain; the nested law, fe
 velocity (``docs/tracker.md``, section 6 item 2: most of the output's gap on the noisy signals). The follower feeds
 the law a reference with the estimate's velocity and acceleration whose position is continuous, the jumps absorbed
 into an offset from the estimate that decays at the slowest rate ``w_r`` keeping the offset within the estimate's
-own position uncertainty (:func:`position_gain`), and it sets the law's bandwidth from that reference's own
+own position uncertainty (:func:`position_gain`; at most the law's own position pole ``w / 3``), and it sets the law's bandwidth from that reference's own
 increments (the band rule, :mod:`.band`). The law, its limits and the safety filter are unchanged, so every
 guarantee holds for any reference (``docs/tracker.md``, section 3). It needs the bank (its posterior ``x_std``);
 the C core has no such option (``docs/c.md``).
