@@ -1,7 +1,7 @@
 """The calibration of the tracker's published uncertainty on the comparison's noisy scenarios; writes the block
 ``calibration`` of docs/tracker.md.
 
-    python benchmarks/tracker_calibration.py [--seeds 5] [--lags 0 0.05] [--no-docs]
+    python benchmarks/tracker_calibration.py [--seeds 5] [--lags 0 0.05] [--follow estimate] [--no-docs]
 
 For each noisy scenario of ``refshaper compare`` (:data:`refshaper.compare.scenarios.NOISY_SCENARIOS`: the paper's
 polyline and sinusoids with its noise, tight limits, PyNumDiff's sine and triangle, Mojallizadeh's sinusoid), seeds
@@ -42,7 +42,7 @@ ROOT = Path(__file__).resolve().parents[1]
 FIELDS = ("x", "dx", "ddx")
 
 
-def evaluate(name: str, seeds, lag: float) -> dict:
+def evaluate(name: str, seeds, lag: float, follow: str = "off") -> dict:
     """Pooled coverage and mean-square ratio per derivative, for the output's sd and the predictor's own."""
     hit = {f: [] for f in FIELDS}
     own = {f: [] for f in FIELDS}
@@ -51,7 +51,7 @@ def evaluate(name: str, seeds, lag: float) -> dict:
     for seed in seeds:
         (sc,), _ = build(name, seed=seed)
         dt = float(np.median(np.diff(sc.t)))
-        r = rs.track(sc.limits, sc.signal, dt, predictor="bank", lag=lag)
+        r = rs.track(sc.limits, sc.signal, dt, predictor="bank", lag=lag, follow=follow)
         k = np.rint((r.t - sc.t[0]) / dt).astype(int)  # the truth at each row's own time
         ok = (k >= 0) & sc.mask
         kk = k[ok]
@@ -137,15 +137,17 @@ def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--seeds", type=int, default=5)
     ap.add_argument("--lags", type=float, nargs="*", default=[0.0, 0.05])
+    ap.add_argument("--follow", choices=("off", "estimate"), default="off",
+                    help="the law's follow mode (not 'off': printed only, the docs block is the default's)")
     ap.add_argument("--no-docs", action="store_true", help="print only, do not rewrite docs/tracker.md")
     args = ap.parse_args(argv)
     seeds = list(range(1, args.seeds + 1))
     t0 = time.perf_counter()
-    results = {(name, lag): evaluate(name, seeds, lag) for name in NOISY_SCENARIOS for lag in args.lags}
+    results = {(name, lag): evaluate(name, seeds, lag, args.follow) for name in NOISY_SCENARIOS for lag in args.lags}
     timed = {name: evaluate_timed(name) for name in ("follow_circle", "follow_circle_late")}
     text = report(results, seeds, args.lags, time.perf_counter() - t0, timed)
     print(text)
-    if not args.no_docs:
+    if not args.no_docs and args.follow == "off":
         replace_block(ROOT / "docs" / "tracker.md", "calibration", text, append=False)
     return 0
 
