@@ -55,7 +55,8 @@ INPUT_KINDS = ("steps", "noise", "outliers", "fast_ramp", "nan_bursts", "jittere
 LIMIT_MODES = ("symmetric", "vertical", "per_axis", "euclid", "angles")
 INITIAL_STATES = ("rest", "inside S", "boundary of S")
 #: The other groupings of the same runs in the tables: the predictor, the face, whether the limits change.
-PREDICTORS = ("fading, order 3", "fading, order 4", "bank, order 3", "bank, order 4", "bank + lag")
+PREDICTORS = ("fading, order 3", "fading, order 4", "bank, order 3", "bank, order 4", "bank + lag",
+              "bank + follower")
 FACES = ("step", "timed")
 SCHEDULES = ("limits fixed", "limits changed")
 #: Per run, the probability of the timed face (lag 0 only: the timed faces refuse a lag) and of limits changes.
@@ -159,7 +160,9 @@ def _tracker_runs(rng, n_runs: int, n: int):
     cfg[:, _loops.C_Q], cfg[:, _loops.C_ORDER], cfg[:, _loops.C_INIT] = qs, orders, inits
     cfg[:, _loops.C_HNORM], cfg[:, _loops.C_WRAP], cfg[:, _loops.C_TIMED] = hnorms, wraps, timed
     cfg[:, _loops.C_BANK], cfg[:, _loops.C_LAG], cfg[:, _loops.C_NCH] = bank, np.where(lag, STRESS_LAG, 0.0), nch
-    predictor = np.where(lag, 4, np.where(bank, 2, 0) + (orders == 4.0))
+    follow = bank & (rng.random(n_runs) < 0.5)  # half the bank runs, with the lag or not, with the follower
+    cfg[:, _loops.C_FOLLOW] = follow
+    predictor = np.where(follow, 5, np.where(lag, 4, np.where(bank, 2, 0) + (orders == 4.0)))
     groups = {"mode": (modes, LIMIT_MODES), "initial": (inits, INITIAL_STATES), "predictor": (predictor, PREDICTORS),
               "face": (timed.astype(int), FACES), "schedule": ((nch > 0).astype(int), SCHEDULES)}
     return limits, cfg, changes, p_base, groups
@@ -225,7 +228,8 @@ def stress(n_runs: int, *, seed: int = 0, n_samples: int = 400, methods=("tracke
                          ("still_landing", _loops.W_STILL), ("advances", _loops.W_ADV), ("held", _loops.W_HELD)):
             step_figures["tracker"][key] = float(np.sum(worst[:, col]))
         notes.append("the tracker: predictor order 3 or 4 with probability 1/2 each per run, the bank (with the band "
-                     "rule; half of its runs with the declared lag of 0.05 s) or the fading gains, half each, with "
+                     "rule; half of its runs with the declared lag of 0.05 s, half of them, with the lag or not, with the "
+                     "follower follow='estimate', tabulated as 'bank + follower') or the fading gains, half each, with "
                      "design()'s intensity for its limits (of axis 0) and design()'s step for every axis; the bank's "
                      "table and lag table are design()'s for Limits(1, 1, 1) at 10 ms in every run (not rescaled to "
                      "the run's limits and period: the guarantee does not depend on the estimate); "
