@@ -123,8 +123,7 @@
 #define RS_TRK_FA 293
 #define RS_TRK_FDR2 294
 #define RS_TRK_FDV2 295
-#define RS_TRK_FE2 296
-#define RS_TRK_N_STATE 297
+#define RS_TRK_N_STATE 296
 #define RS_TRK_NBUF 24
 #define RS_TRK_N_PARAMS 408
 #define RS_TRK_PAR_HMAX 0

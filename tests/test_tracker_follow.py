@@ -35,18 +35,15 @@ def test_the_offset_of_white_jumps_has_the_estimates_variance(s2, xsd):
 
 def _naive_reference(est, xsd, jf, kw, c_dtt):
     """The reference of docs/tracker.md section 3 in plain Python: r(-dt) = the last reference, v_f = v^ - w_r d,
-    w_r from the EWMA of the squared jumps (weight max(dt / T, 1 / m)) and the budget x_std^2 + the EWMA of the
-    output's squared deviation from the reference, at most the law's kappa1 = w / 3."""
-    x_f, s2, e2, prev = est[0, 0], 0.0, 0.0, est[0]
+    w_r from the EWMA of the squared jumps (weight max(dt / T, 1 / m)), at most the law's kappa1 = w / 3."""
+    x_f, s2, prev = est[0, 0], 0.0, est[0]
     out = [(est[0, 0], est[0, 1])]
     for k in range(1, est.shape[0]):
         x, v, a = est[k]
         xb = x - DT * v + 0.5 * DT * DT * a - DT ** 3 * jf[k] / 6.0
         u = xb - prev[0]
-        g = max(c_dtt, 1.0 / k)
-        s2 += g * (u * u - s2)
-        e2 += g * (x_f * x_f - e2)  # the output (at 0 here: no law) against the reference
-        wr = min(position_gain(s2, math.sqrt(xsd[k] ** 2 + e2), DT), kw[k] / 3.0)
+        s2 += max(c_dtt, 1.0 / k) * (u * u - s2)
+        wr = min(position_gain(s2, xsd[k], DT), kw[k] / 3.0)
         d = (x_f - xb) / (1.0 + wr * DT)
         x_f = x + d
         out.append((x_f, v - wr * d))
@@ -75,7 +72,7 @@ def test_the_kernels_reference_is_its_naive_twin_and_continuous():
         assert st_[lay.XR, 0] == est[k, 0] and st_[lay.XV, 0] == est[k, 1]
     twin = _naive_reference(est, xsd, jf, kw, DT / 1.5)
     assert np.allclose(np.array(got), twin, rtol=0, atol=1e-12)
-
+    assert np.std(np.array(got)[1:, 0] - est[1:, 0]) < 2.0 * xsd.max()  # the offset within the estimate's sd
 
 
 def _case(seed):

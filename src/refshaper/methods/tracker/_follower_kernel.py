@@ -15,11 +15,10 @@ of ``t_k`` extrapolated back to ``t_{k-1}`` against ``x^_{k-1}``.
 
 The gain: the jumps of a Kalman estimate are its gain times the innovations, white. The offset, a first-order
 low-pass of them, has the variance ``s_u^2 rho^2 / (1 - rho^2)``, ``rho = 1 / (1 + w_r dt)``, ``s_u^2`` their mean
-square (an EWMA over the noise estimate's time ``TEWMA``). ``w_r`` is the slowest rate whose offset is no larger
-than the position error the output has without it, the estimate's own (variance ``XSD^2``) and the law's tracking
-error against the reference (``s_e^2``, the EWMA of ``(P - r)^2`` at the interval's start, ``FE2``)::
+square (an EWMA over the noise estimate's time ``TEWMA``). ``w_r`` is the slowest rate whose offset stays within the
+estimate's own position uncertainty, variance ``XSD^2``::
 
-    w_r dt = sqrt(1 + s_u^2 / (XSD^2 + s_e^2)) - 1,   and at most w / 3,
+    w_r dt = sqrt(1 + s_u^2 / XSD^2) - 1,   and at most w / 3,
 
 ``w / 3`` the law's own position pole (``kappa1``, section 3): an offset corrected faster than the law's position loop
 is a correction the law does not follow, only noise in the velocity it is fed (where the jumps are not white, the
@@ -37,8 +36,8 @@ import math
 
 from numba import njit
 
-from ._tracker_layout import (C_DTT, DA2, FA, FADE, FDR2, FDV2, FE2, FJ2, FN, FR, KW, FV, FXR, FXV, JF, JMAX, WE, XA,
-                              XR, XSD, XV, P)
+from ._tracker_layout import (C_DTT, DA2, FA, FADE, FDR2, FDV2, FJ2, FN, FR, KW, FV, FXR, FXV, JF, JMAX, WE, XA,
+                              XR, XSD, XV)
 
 
 @njit(cache=True, _nrt=False)
@@ -65,17 +64,13 @@ def follow_reference(st, dt: float, p) -> None:
         if st[FADE, j] <= 0.0 or m == 1.0:  # the reference is the estimate (before the bank runs, re-acquired)
             st[FN, j] = 0.0 if st[FADE, j] <= 0.0 else 1.0
             st[FJ2, j] = 0.0
-            st[FE2, j] = 0.0
             st[FR, j] = x
         else:
             u = xb - st[FXR, j]  # the jump: this estimate at t_{k-1} against the last one
             g = max(st[C_DTT, j], 1.0 / (m - 1.0))
             st[FJ2, j] += g * (u * u - st[FJ2, j])
             st[FN, j] = m
-            e = st[P, j] - st[FR, j]  # the output against the reference, at t_{k-1}: the law's tracking error
-            st[FE2, j] += g * (e * e - st[FE2, j])
-            budget = math.sqrt(st[XSD, j] * st[XSD, j] + st[FE2, j])  # the position error without the offset
-            wr = min(position_gain(st[FJ2, j], budget, dt), st[KW, j] / 3.0)  # at most the law's own kappa1
+            wr = min(position_gain(st[FJ2, j], st[XSD, j], dt), st[KW, j] / 3.0)  # at most the law's own kappa1
             d = (st[FR, j] - xb) / (1.0 + wr * dt)
             vf = v - wr * d
             dr = x + d - (st[FR, j] + dt * (st[FV, j] + 0.5 * dt * st[FA, j]))  # the reference's own increments

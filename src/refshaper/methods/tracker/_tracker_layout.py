@@ -131,8 +131,6 @@ FA = _s.add("FA", label="follow_a", doc="follow: the reference acceleration at t
 FDR2 = _s.add("FDR2", label="follow_r2", doc="follow: EWMA of the squared position increment the reference's dynamics "
               "do not explain")
 FDV2 = _s.add("FDV2", label="follow_v2", doc="follow: ... velocity increment")
-FE2 = _s.add("FE2", label="follow_e2", doc="follow: EWMA of the squared deviation of the output from the reference "
-             "(the law's own tracking error)")
 N_STATE = _s.size
 STATE = _s.done(globals())
 STATE_NAMES = STATE.names
