@@ -152,3 +152,30 @@ def test_the_timed_and_angle_faces_and_where_there_is_no_posterior():
     g = Tracker(lim, predictor="bank", feedforward="given")
     g.update(x[0], velocity=[0.0, 0.0])
     assert g.std is None and g.predictor_std is None
+
+
+@pytest.mark.parametrize("lag", [0.0, 0.05])
+@pytest.mark.parametrize("name", ["paper_noisy", "sine_noisy"])
+def test_the_std_is_calibrated_once_the_bank_has_forgotten_its_equal_start(name, lag):
+    # the comparison's fast-limit noisy scenarios: from FORGET_TIME after the bank's hand-over on (before it, the
+    # members' equal likelihoods put ~1/20 of the weight on members whose acceleration sd is ~4000 m/s^2, measured in
+    # docs/tracker.md s.4), x, dx, ddx within +-2 sd at least 90 % and the mean-square error within a factor 2 of the
+    # mean-square sd (publishing the predictor's own sd instead: ddx coverage 0.3-0.4; twice the sd: 0.25)
+    from refshaper.compare.scenarios import build
+    from refshaper.methods.tracker.bank import FORGET_TIME
+
+    cover, sums = [], np.zeros((2, 3))
+    for seed in (1, 2):
+        (sc,), _ = build(name, seed=seed)
+        r = track(sc.limits, sc.signal, DT, predictor="bank", lag=lag)
+        k = np.rint((r.t - sc.t[0]) / DT).astype(int)
+        ok = k >= 0
+        start = r.t[np.argmax(r.info["predictor_bandwidth"] > 0.0, axis=0)]  # per axis: 0 before the hand-over
+        settled = (r.t[:, None] >= start[None, :] + FORGET_TIME)[ok]
+        for i, (f, z) in enumerate(zip(("x", "dx", "ddx"), (sc.x, sc.dx, sc.ddx))):
+            err, sd = (getattr(r, f)[ok] - z[k[ok]])[settled], getattr(r, f + "_std")[ok][settled]
+            cover.append(np.mean(np.abs(err) <= 2.0 * sd))
+            sums[:, i] += [np.sum(err ** 2), np.sum(sd ** 2)]
+    ms = sums[0] / sums[1]
+    assert min(cover) >= 0.9, cover
+    assert np.all((0.5 < ms) & (ms < 1.6)), ms
