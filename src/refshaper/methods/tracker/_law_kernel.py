@@ -75,7 +75,7 @@ def jerk_feedforward(st, j: int, dt: float, p) -> None:
     st[JS, j] += g * ((st[XA, j] - st[AHP, j]) / dt - st[JS, j])
     st[AHP, j] = st[XA, j]
     f = 1.0
-    if p[BAND] > 0.0 and st[FADE, j] > 0.0:  # the feedforward's noise gets the room the feedback's leaves
+    if p[BAND] > 0.0:  # the feedforward's noise gets the room the feedback's leaves
         w = st[KW, j]
         sa, sv, sr = math.sqrt(st[DA2, j]), math.sqrt(st[DV2, j]), math.sqrt(st[DR2, j])
         room = st[JMAX, j] - w * (3.0 * sa + w * (3.0 * sv + w * sr))

@@ -19,7 +19,7 @@ from numba import njit
 from ._bank_kernel import bank_correct, bank_start, fading_gains3, innovation_ratio3, kalman_std
 from ._tracker_layout import (AMAX, BAND, BANK, BETA, BUF, BUFI, CCLIP, FADE, GATE, I1, I2, JMAX, KACC, ND3, NKF, NOISE, NREJ,
                               NRESET, NSEEN, NWARM, ORDER, PK, RNOISE, S2, SIGFLOOR, SNU, V0, VHI, VLO, WE, XA, XJ, XR,
-                              XV, Y1, Y2, Y3, C_DTT, Q, REJ, SMIX, WMIX, BWMAX, D3, FMTOP, RF, S2F)
+                              XV, Y1, Y2, Y3, C_DTT, Q, REJ, SMIX, WMIX, BWMAX, D3, FMTOP, RF, S2F, DR2, DV2, DA2)
 
 
 @njit(cache=True, inline="always", _nrt=False)
@@ -169,6 +169,15 @@ def _kf_predict3(st, j: int, dt: float, q: float) -> None:
             st[PK + 4 * c + r, j] = m
 
 
+@njit(cache=True, inline="always", _nrt=False)
+def startup_increments(st, j: int, R: float) -> None:
+    """PROTOTYPE B': the start-up filter's RMS corrections under its own model, from the predicted covariance."""
+    s = st[PK, j] + R
+    st[DR2, j] = st[PK, j] * st[PK, j] / s
+    st[DV2, j] = st[PK + 4, j] * st[PK + 4, j] / s
+    st[DA2, j] = st[PK + 8, j] * st[PK + 8, j] / s
+
+
 @njit(cache=True, _nrt=False)
 def _kf_correct(st, j: int, nu: float, R: float) -> float:
     """Kalman correction with innovation ``nu`` on the predicted covariance; returns the position gain."""
@@ -186,7 +195,7 @@ def _kf_correct(st, j: int, nu: float, R: float) -> float:
 
 
 @njit(cache=True, _nrt=False)
-def _replay(st, j: int, n: int, R: float, q: float, order: int) -> None:
+def _replay(st, j: int, n: int, R: float, q: float, order: int, band: bool) -> None:
     """Start-up: restart the Kalman filter from the first buffered sample and run it over the buffer with ``R``."""
     st[XR, j], st[XV, j], st[XA, j], st[XJ, j] = st[BUF, j], st[V0, j], 0.0, 0.0
     _kf_prior(st, j, R, order)
@@ -197,6 +206,8 @@ def _replay(st, j: int, n: int, R: float, q: float, order: int) -> None:
             _kf_predict(st, j, d, q)
         else:
             _kf_predict3(st, j, d, q)
+        if i == n and band:
+            startup_increments(st, j, R)
         _kf_correct(st, j, st[BUF + i, j] - st[XR, j], R)
 
 
@@ -267,7 +278,7 @@ def _noise(st, j: int, y: float, dt: float, p) -> bool:
         if st[ND3, j] < 3.0:  # too few third differences to tell noise from motion: follow the level only
             st[XR, j] = y
             return False
-        _replay(st, j, n, R, q, order)
+        _replay(st, j, n, R, q, order, p[BAND] > 0.0)
         kalman_std(st, j, p)
         return False
     return True
@@ -345,6 +356,8 @@ def _correct(st, j: int, y: float, dt: float, p) -> None:
             st[XV, j] += g1 * nu / dt
             st[XA, j] += g2 * nu / (dt * dt)
     else:
+        if p[BAND] > 0.0:
+            startup_increments(st, j, R)
         k0 = _kf_correct(st, j, nu, R)
         kalman_std(st, j, p)
         st[NKF, j] += 1.0
