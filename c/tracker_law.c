@@ -25,7 +25,7 @@ static inline double capped_jerk(double m, double k, double e, double b, double 
 
 /** The law's jerk feedforward JF over the interval dt (jerk_feedforward): order 4 the predictor's
  * XJ, order 3 JS (the slope of XA over the interval low-passed at the law's bandwidth KW) times the room its noise
- * has next to the feedback's (with BAND). */
+ * has next to the feedback's (with BAND; during the Kalman start-up its corrections' under its model). */
 static inline void jerk_feedforward(double *st, int j, double dt, const double *p)
 {
     double g, f = 1.0;
@@ -37,7 +37,7 @@ static inline void jerk_feedforward(double *st, int j, double dt, const double *
     ST(JS, j) += g * ((ST(XA, j) - ST(AHP, j)) / dt - ST(JS, j));
     ST(AHP, j) = ST(XA, j);
 #ifdef RS_TRK_PAR_BAND
-    if (PAR(BAND) > 0.0 && ST(FADE, j) > 0.0) { /* the feedforward's noise gets the room the feedback's leaves */
+    if (PAR(BAND) > 0.0) { /* the feedforward's noise gets the room the feedback's leaves (the start-up's too) */
         double w = ST(KW, j), sa = sqrt(ST(DA2, j)), sv = sqrt(ST(DV2, j)), sr = sqrt(ST(DR2, j));
         double room = ST(JMAX, j) - w * (3.0 * sa + w * (3.0 * sv + w * sr));
         double sj = sa * sqrt(g / (2.0 - g)) / dt;

@@ -146,8 +146,20 @@ static double kf_correct(double *st, int j, double nu, double R)
     return kk[0];
 }
 
+#ifdef RS_TRK_PAR_BAND
+/** The bank's start-up (BAND): the mean squares (P-_i0)^2 / S of the start-up filter's coming corrections under its
+ * own model into DR2, DV2, DA2, on the predicted covariance (startup_increments). */
+static inline void startup_increments(double *st, int j, double R)
+{
+    double s = PK(0, j) + R;
+    ST(DR2, j) = PK(0, j) * PK(0, j) / s;
+    ST(DV2, j) = PK(4, j) * PK(4, j) / s;
+    ST(DA2, j) = PK(8, j) * PK(8, j) / s;
+}
+#endif
+
 /** Start-up: restart the Kalman filter from the first buffered sample and run it over the buffer (_replay). */
-static void replay(double *st, int j, int n, double R, double q, int order)
+static void replay(double *st, int j, int n, double R, double q, int order, int band)
 {
     int i;
     ST(XR, j) = ST(BUF, j);
@@ -163,6 +175,13 @@ static void replay(double *st, int j, int n, double R, double q, int order)
         } else {
             kf_predict3(st, j, d, q);
         }
+#ifdef RS_TRK_PAR_BAND
+        if (i == n && band) {
+            startup_increments(st, j, R);
+        }
+#else
+        (void)band;
+#endif
         (void)kf_correct(st, j, RS_AT(st, RS_TRK_BUF + i, j) - ST(XR, j), R);
     }
 }
@@ -291,7 +310,11 @@ int rs_trk_noise(double *st, int j, double y, double dt, const double *p)
             ST(XR, j) = y;
             return 0;
         }
-        replay(st, j, n, R, q, order);
+#ifdef RS_TRK_PAR_BAND
+        replay(st, j, n, R, q, order, PAR(BAND) > 0.0);
+#else
+        replay(st, j, n, R, q, order, 0);
+#endif
 #if RS_TRK_HAS_BANK
         rs_trk_kalman_std(st, j);
 #endif
@@ -390,7 +413,13 @@ void rs_trk_correct(double *st, int j, double y, double dt, const double *p)
             ST(XA, j) += g[2] * nu / (dt * dt);
         }
     } else {
-        double k0 = kf_correct(st, j, nu, R), g0;
+        double k0, g0;
+#ifdef RS_TRK_PAR_BAND
+        if (PAR(BAND) > 0.0) {
+            startup_increments(st, j, R);
+        }
+#endif
+        k0 = kf_correct(st, j, nu, R);
 #if RS_TRK_HAS_BANK
         rs_trk_kalman_std(st, j);
 #endif

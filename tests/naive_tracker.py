@@ -189,6 +189,13 @@ class Axis:
                 P[i][k] += self.q * dt ** e / (math.factorial(m - 1 - i) * math.factorial(m - 1 - k) * e)
         self.P = [[(P[i][k] + P[k][i]) / 2 for k in range(m)] for i in range(m)]
 
+    def startup_increments(self, R):
+        """The bank's start-up: the mean squares K_i^2 S of the start-up filter's correction under its own model are
+        the increments the law's feedforward room reads until the band rule measures its own (docs section 4)."""
+        if self.bank and self.o.get("band"):
+            S = self.P[0][0] + R
+            self.d2 = [(self.P[i][0] / S) ** 2 * S for i in range(3)]
+
     def kf_correct(self, nu, R):
         m = self.m
         S = self.P[0][0] + R
@@ -263,6 +270,7 @@ class Axis:
             for yi, di in zip(self.buf[1:], self.bufi[1:]):
                 self.predict(di)
                 self.kf_predict(di)
+                self.startup_increments(R)
                 self.kf_correct(yi - self.x[0], R)
             return
         self.predict(dt)
@@ -298,6 +306,7 @@ class Axis:
             g = self.gains(rho)
             self.x = [self.x[i] + g[i] * nu / dt ** i for i in range(self.m)] + self.x[self.m:]
         else:
+            self.startup_increments(R)
             k0 = self.kf_correct(nu, R)
             self.std = tuple(math.sqrt(self.P[k][k]) for k in range(3))
             self.nkf += 1
@@ -333,7 +342,7 @@ class Axis:
             self.jf += g * ((x2 - self.a_prev) / dt - self.jf)
             self.a_prev = x2
             f = 1.0
-            if self.bank and self.o.get("band") and self.fade:  # ... its noise within the room the feedback's leaves
+            if self.bank and self.o.get("band"):  # ... its noise within the room the feedback's leaves
                 sr, sv, sa = (math.sqrt(q) for q in self.d2)
                 room = self.J - (3 * w * sa + 3 * w * w * sv + w ** 3 * sr)
                 sj = sa * math.sqrt(g / (2 - g)) / dt
@@ -368,6 +377,8 @@ class Axis:
             if m > 1:
                 d = (r - (self.fed[0] + dt * self.fed[1] + dt * dt / 2 * self.fed[2]), v - (self.fed[1] + dt * self.fed[2]),
                      a - self.fed[2])
+                # beyond what a target within the jerk limit makes: (J dt^3 / 6, J dt^2 / 2, J dt) a sample
+                d = tuple(max(abs(di) - self.J * dt ** k / math.factorial(k), 0.0) for di, k in zip(d, (3, 2, 1)))
                 g = max(dt / self.o["t_ewma"], 1.0 / (m - 1))
                 self.d2 = [q + g * (di * di - q) for q, di in zip(self.d2, d)]
                 sr, sv, sa = (math.sqrt(q) for q in self.d2)

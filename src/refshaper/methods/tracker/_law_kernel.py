@@ -28,7 +28,7 @@ from ._limits_change_kernel import recovery_jerk
 from ._norm_filter_kernel import in_group
 from ._norm_law_kernel import norm_substep
 from ._safety_filter_kernel import EPS, _nominal_ok, safe_jerk
-from ._tracker_layout import (ACMD, AHP, AMAX, B1, B2, BAND, CE, COMEGA, DA2, DR2, DV2, FADE, HK, HMAX, HNORM, JERK,
+from ._tracker_layout import (ACMD, AHP, AMAX, B1, B2, BAND, CE, COMEGA, DA2, DR2, DV2, HK, HMAX, HNORM, JERK,
                               JF, JMAX, JS, K1, K2, K3, KW, M1, NFILT, ORDER, REC, TEWMA, VCMD, VHI, VLO, WE, WRAP, XA,
                               XJ, XR, XV, A, C_DT, C_DTT, C_H, C_MM, C_N, C_W0, P, V)
 
@@ -67,7 +67,9 @@ def jerk_feedforward(st, j: int, dt: float, p) -> None:
     ``JF = f JS``: with the law's bandwidth from the estimate's noise (``BAND``, the bank), the jerk the law answers
     the estimate's unexplained increments with, ``D = w (3 s_a + w (3 s_v + w s_r))`` (:mod:`._band_kernel`), and
     the RMS of ``JS`` on those increments, ``s_a sqrt(g / (2 - g)) / dt``, share the jerk limit:
-    ``f = min(1, max(J - D, 0) / (s_a sqrt(g / (2 - g)) / dt))`` (1 without ``BAND``)."""
+    ``f = min(1, max(J - D, 0) / (s_a sqrt(g / (2 - g)) / dt))`` (1 without ``BAND``). While the Kalman start-up
+    runs (after a re-acquisition) the increments are its corrections' under its own model
+    (:func:`._predictor_kernel.startup_increments`)."""
     if p[ORDER] != 3.0:
         st[JF, j] = st[XJ, j]
         return

@@ -171,7 +171,14 @@ def _kf_predict3(st, j: int, dt: float, q: float) -> None:
 
 @njit(cache=True, inline="always", _nrt=False)
 def startup_increments(st, j: int, R: float) -> None:
-    """PROTOTYPE B': the start-up filter's RMS corrections under its own model, from the predicted covariance."""
+    """The bank's start-up (``BAND``): the mean squares of the Kalman start-up filter's coming corrections under its own
+    model, into the band rule's rows ``DR2, DV2, DA2`` (called on the predicted covariance, before the correction).
+
+    The correction is ``K nu`` with ``K = P- H^T / S``, ``nu ~ N(0, S)``, ``S = P-_00 + R``: its mean squares are
+    ``K_i^2 S = (P-_i0)^2 / S``. The law's order-3 jerk feedforward gives its noise the room the feedback's leaves
+    (:func:`._law_kernel.jerk_feedforward`); while the start-up runs, no measured increments exist (the band rule
+    starts at the hand-over and replaces these at its second sample), and these are the ones the estimate the law
+    follows makes (``docs/tracker.md``, section 4)."""
     s = st[PK, j] + R
     st[DR2, j] = st[PK, j] * st[PK, j] / s
     st[DV2, j] = st[PK + 4, j] * st[PK + 4, j] / s
