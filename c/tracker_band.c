@@ -1,7 +1,7 @@
 /*
  * tracker_band.c -- mirrors refshaper/methods/tracker/_band_kernel.py (band): the law's bandwidth from the bank's
  * estimate's own noise, the largest w whose RMS jerk demand 3 w s_a + 3 w^2 s_v + w^3 s_r from the estimate's
- * increments (beyond the part a jerk within J makes) is the jerk limit (docs/tracker.md, section 4).
+ * increments is the jerk limit (docs/tracker.md, section 4).
  */
 #include <math.h>
 
@@ -22,13 +22,9 @@ void rs_trk_band(double *st, int j, double dt)
             double dr = r - (ST(ER, j) + dt * (ST(EV, j) + 0.5 * dt * ST(EA, j)));
             double dv = v - (ST(EV, j) + dt * ST(EA, j));
             double da = a - ST(EA, j);
-            double jd = ST(JMAX, j) * dt; /* the part a jerk within J makes is the target's, not the noise */
             double g = rs_max(ST(C_DTT, j), 1.0 / (m - 1.0));
             double sr, sv, sa, jm, w;
             int it;
-            dr = rs_max(fabs(dr) - jd * dt * dt / 6.0, 0.0);
-            dv = rs_max(fabs(dv) - 0.5 * jd * dt, 0.0);
-            da = rs_max(fabs(da) - jd, 0.0);
             ST(DR2, j) = ST(DR2, j) + g * (dr * dr - ST(DR2, j));
             ST(DV2, j) = ST(DV2, j) + g * (dv * dv - ST(DV2, j));
             ST(DA2, j) = ST(DA2, j) + g * (da * da - ST(DA2, j));

@@ -377,8 +377,6 @@ class Axis:
             if m > 1:
                 d = (r - (self.fed[0] + dt * self.fed[1] + dt * dt / 2 * self.fed[2]), v - (self.fed[1] + dt * self.fed[2]),
                      a - self.fed[2])
-                # beyond what a target within the jerk limit makes: (J dt^3 / 6, J dt^2 / 2, J dt) a sample
-                d = tuple(max(abs(di) - self.J * dt ** k / math.factorial(k), 0.0) for di, k in zip(d, (3, 2, 1)))
                 g = max(dt / self.o["t_ewma"], 1.0 / (m - 1))
                 self.d2 = [q + g * (di * di - q) for q, di in zip(self.d2, d)]
                 sr, sv, sa = (math.sqrt(q) for q in self.d2)

@@ -72,10 +72,8 @@ def test_a_demanding_target_started_from_rest_is_caught_not_circled(fraction, pr
 
 
 _BANK_FAST = pytest.mark.xfail(strict=True, reason="the bank circles on (12.7, 115, 1100) at 100 % of the jerk limit "
-                               "(0.18 amplitudes; 0.37 before the band rule left a feasible jerk's corrections out): "
-                               "the order-3 jerk feedforward, the low-passed slope of the acceleration estimate, lags "
-                               "the target's jerk by 0.2-0.3 J, and at 100 % no authority is left, docs/tracker.md "
-                               "section 4")
+                               "(0.37 amplitudes): the law's bandwidth rule reads the target's own jerk as the "
+                               "estimate's noise and leaves the jerk feedforward no room, docs/tracker.md section 4")
 
 
 @pytest.mark.parametrize("predictor", [dict(order=3), dict(predictor="bank")])

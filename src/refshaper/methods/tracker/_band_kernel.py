@@ -5,11 +5,8 @@ The nested law answers a jump ``(dr, dv, da)`` of the estimate it follows (the c
 of its jerk demand ``dj = kappa3 (da + kappa2 (dv + kappa1 dr)) = 3 w (da + w dv + w^2 dr / 3)`` (linear zone,
 ``kappa = (w/3, w, 3w)``, section 3). With the bank running, the increments of the estimate that its own dynamics do
 not explain, ``d = x^_k - F(dt) x^_{k-1}`` (the corrections: noise, for the most part), are averaged (their mean
-squares over the noise estimate's time ``TEWMA``, ``1/m`` while warming up) beyond what a target within the jerk
-limit makes of them (a constant-acceleration estimate following a jerk ``|j| <= J`` is corrected by up to
-``(J dt^3 / 6, J dt^2 / 2, J dt)`` a sample in position, velocity, acceleration: ``max(|d| - that, 0)``, the rule of
-the fading order-3 predictor's noise estimate), and the bandwidth is the largest ``w`` whose RMS jerk demand from
-them is within the jerk limit::
+squares over the noise estimate's time ``TEWMA``, ``1/m`` while warming up), and the bandwidth is the largest
+``w`` whose RMS jerk demand from them is within the jerk limit::
 
     3 w s_a + 3 w^2 s_v + w^3 s_r = J,     s = the RMS increments,
 
@@ -44,10 +41,6 @@ def band(st, j: int, dt: float, p) -> None:
             dr = r - (st[ER, j] + dt * (st[EV, j] + 0.5 * dt * st[EA, j]))
             dv = v - (st[EV, j] + dt * st[EA, j])
             da = a - st[EA, j]
-            jd = st[JMAX, j] * dt  # the part a jerk within J makes is the target's motion, not the estimate's noise
-            dr = max(abs(dr) - jd * dt * dt / 6.0, 0.0)
-            dv = max(abs(dv) - 0.5 * jd * dt, 0.0)
-            da = max(abs(da) - jd, 0.0)
             g = max(st[C_DTT, j], 1.0 / (m - 1.0))
             st[DR2, j] += g * (dr * dr - st[DR2, j])
             st[DV2, j] += g * (dv * dv - st[DV2, j])
