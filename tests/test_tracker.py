@@ -499,7 +499,7 @@ def test_order_is_threaded_through_every_face_and_validated():
     for bad in (2, 5, 3.0, "3", True):
         with pytest.raises(InputError, match="order must be 3 or 4"):
             design(SMALL, DT, order=bad)
-    assert design(SMALL, DT).predictor == "fading" and design(SMALL, DT, order=None).order == 4  # the default
+    assert design(SMALL, DT).predictor == "bank" and design(SMALL, DT, order=None).order == 3  # the default
     assert design(SMALL, DT, predictor="bank").order == 3
     assert design(SMALL, DT, order=4).predictor == "fading"  # an order alone is 0.2's predictor of that order
     with pytest.raises(InputError, match="needs predictor='fading'"):

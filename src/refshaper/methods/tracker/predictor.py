@@ -26,7 +26,7 @@ NoiseStd = float | Literal["auto"]
 Predictor = Literal["bank", "fading"]
 
 PREDICTORS = ("bank", "fading")
-PREDICTOR = "fading"            # the default predictor (docs/tracker.md, section 4): 0.2's until the C core has the bank
+PREDICTOR = "bank"              # the default predictor (docs/tracker.md, section 4)
 
 SNAP_SCALE = 3e-3               # white-snap intensity of the order-4 predictor: q = 3e-3 J^3 / A
 JERK_SCALE = SNAP_SCALE / 16.0  # white-jerk intensity of the order-3 predictor: q = JERK_SCALE J A (the same omega_e
