@@ -91,7 +91,7 @@ def test_a_second_process_loads_the_tracker_kernels_from_the_cache():
         "rs.Tracker(rs.Limits(5.0, 3.0, 4.0), dt=0.01).update([0.0])\n"
         "rs.Tracker(rs.Limits(5.0, 3.0, 4.0), dt=0.01).update([0.0])\n"
         "print(json.dumps({f: [sum(getattr(K, f).stats.cache_hits.values()),\n"
-        "                      sum(getattr(K, f).stats.cache_misses.values())] for f in ('run_with_jerk', 'stream')}))\n"
+        "                      sum(getattr(K, f).stats.cache_misses.values())] for f in ('run_with_std', 'stream')}))\n"
     )
     second = _second_process(code)
     assert all(hits >= 1 and misses == 0 for hits, misses in second.values()), second

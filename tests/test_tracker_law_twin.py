@@ -45,7 +45,10 @@ def _targets(kind, t):
 def test_kernel_steps_are_the_documented_law_and_filter(kind, limits):
     t = DT * np.arange(1000)
     r, v, a = _targets(kind, t)
-    est = TrackingGenerator(limits, dt=DT, noise_std=0.0)
+    # the fading predictor of order 4: the jerk feedforward is the caller's (0 here), as the twin's law reads it; the
+    # order-3 predictors (the bank, the default) feed the filtered slope of the acceleration forward instead, which
+    # tests/naive_tracker.py's twin covers (docs/tracker.md, section 3)
+    est = TrackingGenerator(limits, dt=DT, noise_std=0.0, predictor="fading")
     hmax = est.design.step
     assert hmax == DT  # one integration step per sample: the kernel's state at each sample is the step's start
     p = est.params()
