@@ -7,8 +7,9 @@ Its bandwidth ``omega_e = (q / (R dt))^(1 / (2 order))`` follows the noise. ``do
 
 Two predictors share the start-up, the noise estimate and the gate: ``"bank"`` (after the start-up, a bank of
 steady white-jerk Kalman filters over log-spaced bandwidths mixed by their innovation likelihood, :mod:`.bank`: it
-learns the target's agility and reports its uncertainty) and ``"fading"`` (0.2's fading-memory gains at the
-bandwidth the limits and the noise set, order 3 or 4; still the default, which the C core mirrors bit for bit).
+learns the target's agility and reports its uncertainty; the default since session 4's gate on clean records) and
+``"fading"`` (0.2's fading-memory gains at the bandwidth the limits and the noise set, order 3 or 4). The C core
+mirrors both bit for bit and follows :data:`PREDICTOR` (``RS_TRK_DEFAULT_BANK``, c/gen_layout.py).
 """
 
 from __future__ import annotations
