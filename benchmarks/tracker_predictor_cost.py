@@ -3,7 +3,7 @@
     python benchmarks/tracker_predictor_cost.py [--repeat 7] [--samples 20000] [--no-docs]
 
 The kernel alone (``_tracker_kernel.run_with_jerk``, the batch loop of ``track``) over a noisy 3-axis record at
-100 Hz under the limits (8, 3, 4), for the fading predictor (the default), the bank without and with its law
+100 Hz under the limits (8, 3, 4), for the fading predictor (0.2's), the bank (the default) without and with its law
 bandwidth from the estimate's noise (``docs/tracker.md`` section 4), and the bank with the declared lag of 50 and
 200 ms; and ``Tracker.update_into`` (3 axes) for the fading predictor and the bank. Each configuration is timed in
 turn, ``--repeat`` rounds, the best of each kept (the configurations alternate, so a change of the machine's load
@@ -40,10 +40,10 @@ def _generator(predictor: str, lag: float = 0.0, band: bool = True) -> rs.Tracki
     return g
 
 
-CONFIGS = {"fading (default)": ("fading", 0.0, True), "bank, without the bandwidth rule": ("bank", 0.0, False),
-           "bank": ("bank", 0.0, True), "bank, lag 50 ms": ("bank", 0.05, True),
+CONFIGS = {"fading (0.2's)": ("fading", 0.0, True), "bank, without the bandwidth rule": ("bank", 0.0, False),
+           "bank (default)": ("bank", 0.0, True), "bank, lag 50 ms": ("bank", 0.05, True),
            "bank, lag 200 ms": ("bank", 0.2, True)}
-STREAMS = {"fading (default)": "fading", "bank": "bank"}
+STREAMS = {"fading (0.2's)": "fading", "bank (default)": "bank"}
 
 
 def measure(repeat: int, n: int):
@@ -82,7 +82,7 @@ def measure(repeat: int, n: int):
 
 def report(batch, stream, repeat: int, n: int, load0: float, load1: float) -> str:
     now = datetime.datetime.now(datetime.UTC).strftime("%Y-%m-%d %H:%M UTC")
-    f, fs = batch["fading (default)"], stream["fading (default)"]
+    f, fs = batch["fading (0.2's)"], stream["fading (0.2's)"]
     lines = [f"Measured by `python benchmarks/tracker_predictor_cost.py --repeat {repeat} --samples {n}` on {now} "
              f"(Python {platform.python_version()}, refshaper {rs.__version__}, {os.cpu_count()} cores, load average "
              f"{load0:.1f} at the start, {load1:.1f} at the end): best of {repeat} alternated rounds, wall-clock time "
