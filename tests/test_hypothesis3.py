@@ -67,4 +67,5 @@ def test_reproduce_schedules_the_study_and_the_report_shows_it():
     text = hypothesis3_section(main, studies)
     assert "## Hypothesis 3" in text and text.count("| tracker (") == len(SETTINGS)
     assert "| generator (40), exp2 | 2 |" in text
+    assert "At the default design (`design`) the dx2 std is 1 m/s^2" in text  # the default's own sentence
     assert hypothesis3_section(main, {}) == ""  # no study run (--no-studies): no section

@@ -133,9 +133,18 @@ def hypothesis3_section(main: dict[str, dict], studies: dict[str, dict[str, dict
             f"({_v(e2, 'e11.mean') / _v(h5, 'e11.mean'):.3g} times smaller: the prediction removes the type-1 lag). "
             f"Its u1 max over (0; 5) is higher ({_v(h5, 'u1.max'):.3g} against {_v(e2, 'u1.max'):.3g}): from "
             "x2(0) = 0.01 m/s it catches the moving reference within its acceleration limit 3 g U = 58.8 m/s^2, "
-            "which these loose limits make large. At the design rules' own bandwidth (noise estimated online, the "
-            "predictor set for a target as agile as these limits allow) it passes the noise on: the rules are made "
-            "for vehicle limits, not for the limits of the design checks.")
+            "which these loose limits make large.")
+    hd = studies.get("hypothesis3: tracker (design)", {}).get("exp1b", {})
+    if "dx2.std" in hd and "e11.mean" in hd:
+        if PREDICTOR == "bank":
+            why = ("the bank's own estimate is smooth (it learns the target's agility from the samples), but the "
+                   "law's bandwidth, which the band rule sets from the jerk budget and these loose limits leave large, "
+                   "passes the estimate's per-sample corrections on (docs/tracker.md, section 6, item 2)")
+        else:
+            why = ("the predictor is set for a target as agile as these limits allow and passes the noise on")
+        L.append(f"\nAt the default design (`design`) the dx2 std is {_v(hd, 'dx2.std'):.3g} m/s^2 and the |e11| mean "
+                 f"{_v(hd, 'e11.mean'):.3g} m: {why}; the rules are made for vehicle limits, not for the limits of the "
+                 "design checks.")
     return "\n".join(L) + "\n"
 
 
