@@ -33,6 +33,9 @@ def failing(rows):
 @given(b=admissible_bounds())
 # found by Hypothesis: the overload rate needed is U_bar itself to 4 digits; the message rounded it to "1", not enough
 @example(b=Bounds(v_max=5.006, overload_max=2.876, overload_rate_max=1.0, ref_speed_max=0.979))
+# found by Hypothesis: alpha = 0.05 against k2_bar = 0.2255; the gains at k2_bar - alpha broke the jerk bound (33)
+@example(b=Bounds(v_max=47.25, overload_max=0.28515625, overload_rate_max=0.34598916608699326,
+                  ref_speed_max=13.658203125))
 def test_synthesised_gains_satisfy_their_conditions(guarantee, b):
     if guarantee == "any_input" and not b.ref_speed_max < 0.8 * b.v_max:
         with pytest.raises(BoundsError, match="needs ref_speed_max X2 < 0.8 v_max"):

@@ -239,7 +239,8 @@ def synthesize(
             kbar = k2_bar(bounds, alpha=alpha, k1_fraction=k1f, m2_fraction=m2f, overload_norm=overload_norm,
                           guarantee=guarantee)
             if math.isfinite(kbar) and kbar - alpha > kmin:
-                gains = _dependent_gains(bounds, kbar - alpha, alpha, k1f, m2f, overload_norm, guarantee)
+                gains = _dependent_gains(bounds, _below_k2_bar(bounds, kbar, alpha, k1f, m2f, overload_norm, guarantee),
+                                         alpha, k1f, m2f, overload_norm, guarantee)
                 _warn_step(gains, guarantee)
                 if k1f <= 0.1:  # a tenth of the admissible slope or less: say so
                     warnings.warn(
@@ -266,7 +267,7 @@ def synthesize(
                 f"overload_rate_max U_bar = {bounds.overload_rate_max:g} it is {kbar:.4g}; raise overload_rate_max "
                 f"to at least {need:.4g}, lower overload_max or ref_speed_max, or give k2 explicitly"
             )
-        k2 = kbar - alpha
+        k2 = _below_k2_bar(bounds, kbar, alpha, k1_fraction, m2_fraction, overload_norm, guarantee)
     else:
         k2 = positive_finite("k2", k2, error=BoundsError)
         if not k2 > kmin:
@@ -276,6 +277,26 @@ def synthesize(
     gains = _dependent_gains(bounds, k2, alpha, k1_fraction, m2_fraction, overload_norm, guarantee)
     _warn_step(gains, guarantee)
     return gains
+
+
+def _below_k2_bar(bounds: Bounds, kbar: float, alpha: float, k1_fraction: float, m2_fraction: float,
+                  overload_norm: str, guarantee: str) -> float:
+    """``k2 = k2_bar - alpha`` (the text after (36)), the margin halved until the jerk bound (33) holds at it.
+
+    :func:`k2_bar` is the last crossing of ``J(k2) = g U_bar / sqrt 3``; ``J`` need not be monotone below it (the
+    rules give ``m1`` from ``k2``), so where ``alpha`` is not small against ``k2_bar`` the gains at ``k2_bar - alpha``
+    can break (33) (found by Hypothesis: ``Bounds(47.25, 0.28515625, 0.34598916608699326, 13.658203125)``, ``k2_bar``
+    0.2255, the jerk bound 1.9628 > 1.95762 at ``k2_bar - 0.05``). Where it holds (every case before) ``k2`` is
+    ``k2_bar - alpha`` exactly; ``k2_bar`` itself satisfies (33) by construction, so the halving ends."""
+    jmax = bounds.jerk_max
+    margin = alpha
+    for _ in range(60):
+        k2 = kbar - margin
+        g = _dependent_gains(bounds, k2, alpha, k1_fraction, m2_fraction, overload_norm, guarantee)
+        if g.jerk_bound(bounds.ref_speed_max) <= jmax:
+            return k2
+        margin *= 0.5
+    return kbar
 
 
 def _round_up(x: float, digits: int = 4) -> float:
