@@ -8,7 +8,8 @@ a 100 Hz cycle, 500 cycles (5 s), the follower starting at rest at 0, the limits
 a 2 m/s^2, jerk 5 m/s^3). Each sample is the true position plus N(0, 0.05^2) (seeds 1..N), and once clean.
 
 Methods, all from the samples only unless said:
-* ``tracker`` (the default ``track``) and ``tracker bank`` (``predictor="bank"``);
+* ``tracker`` (the default ``track``: since session 5 the bank predictor) and ``tracker fading``
+  (``predictor="fading"``, the default before);
 * ``ruckig rest``: Ruckig's open-source online interface, each sample the target at rest (what a user without the
   tracking interface does; ``refshaper.methods.baselines.ruckig_online``, ``target="rest"``);
 * ``ruckig est``: the same with the target velocity and acceleration estimated from the samples (low-passed
@@ -87,8 +88,8 @@ def _run(method: str, y: np.ndarray, v: np.ndarray, a: np.ndarray, t: np.ndarray
     if method == "tracker":
         r = rs.track(lim, y, DT, x0=0.0)
         return r.x, r.ddx
-    if method == "tracker bank":
-        r = rs.track(lim, y, DT, x0=0.0, predictor="bank")
+    if method == "tracker fading":
+        r = rs.track(lim, y, DT, x0=0.0, predictor="fading")
         return r.x, r.ddx
     if method in ("ruckig rest", "ruckig est"):
         target = "rest" if method == "ruckig rest" else "estimated"
@@ -97,7 +98,7 @@ def _run(method: str, y: np.ndarray, v: np.ndarray, a: np.ndarray, t: np.ndarray
     return ruckig_given(y, v, a)
 
 
-METHODS = ("tracker", "tracker bank", "ruckig rest", "ruckig est", "ruckig true v, a")
+METHODS = ("tracker", "tracker fading", "ruckig rest", "ruckig est", "ruckig true v, a")
 
 
 def measure(seeds: int) -> dict:
@@ -141,7 +142,7 @@ def report(res: dict, seeds: int, seconds: float) -> str:
               "|---|---|---|---:|---:|---:|---|"]
     met = total = 0
     for name in SIGNALS:
-        for tracker in ("tracker", "tracker bank"):
+        for tracker in ("tracker", "tracker fading"):
             for ruck in ("ruckig rest", "ruckig est", "ruckig true v, a"):
                 tr, rk = res[name, tracker], res[name, ruck]
                 acc, err = tr["acc"] / rk["acc"], tr["err"] / rk["err"]
