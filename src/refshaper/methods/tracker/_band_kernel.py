@@ -27,6 +27,33 @@ from ._predictor_kernel import _omega_e
 from ._tracker_layout import (BW, C_DTT, DA2, DR2, DV2, EA, ER, EV, FADE, JMAX, NBAND, WE, XA, XR, XV)
 
 
+@njit(cache=True, inline="always", _nrt=False)
+def one_term_bound(sa: float, sv: float, sr: float, jm: float) -> float:
+    """The smallest of the cubic's one-term roots ``J / (3 s_a)``, ``sqrt(J / (3 s_v))``, ``(J / s_r)^(1/3)``: above
+    the root of ``3 w s_a + 3 w^2 s_v + w^3 s_r = J`` (``inf`` when every RMS increment is zero)."""
+    w = math.inf
+    if sa > 0.0:
+        w = jm / (3.0 * sa)
+    if sv > 0.0:
+        w = min(w, math.sqrt(jm / (3.0 * sv)))
+    if sr > 0.0:
+        w = min(w, (jm / sr) ** (1.0 / 3.0))
+    return w
+
+
+@njit(cache=True, inline="always", _nrt=False)
+def band_root(sa: float, sv: float, sr: float, jm: float, w: float) -> float:
+    """The root of ``3 w s_a + 3 w^2 s_v + w^3 s_r = J`` by Newton's iteration from ``w`` (from above monotone, from
+    below one step above; quadratic near the root), stopped when a step is below ``1e-12 w``."""
+    for _ in range(60):
+        f = w * (3.0 * sa + w * (3.0 * sv + w * sr)) - jm
+        dw = f / (3.0 * sa + w * (6.0 * sv + 3.0 * w * sr))
+        w -= dw
+        if abs(dw) <= 1e-12 * w:
+            break
+    return w
+
+
 @njit(cache=True, _nrt=False)
 def band(st, j: int, dt: float, p) -> None:
     """Axis ``j`` after its estimate is final for this sample: update the RMS increments and write the bound (where
@@ -49,20 +76,9 @@ def band(st, j: int, dt: float, p) -> None:
             jm = st[JMAX, j]
             w = st[BW, j]  # the last bound: the root moves little from one sample to the next
             if not w > 0.0:  # none yet: the smallest one-term bound, above the root
-                w = math.inf
-                if sa > 0.0:
-                    w = jm / (3.0 * sa)
-                if sv > 0.0:
-                    w = min(w, math.sqrt(jm / (3.0 * sv)))
-                if sr > 0.0:
-                    w = min(w, (jm / sr) ** (1.0 / 3.0))
+                w = one_term_bound(sa, sv, sr, jm)
             if math.isfinite(w) and (sa > 0.0 or sv > 0.0 or sr > 0.0):
-                for _ in range(60):  # Newton: from above monotone, from below one step above; quadratic near the root
-                    f = w * (3.0 * sa + w * (3.0 * sv + w * sr)) - jm
-                    dw = f / (3.0 * sa + w * (6.0 * sv + 3.0 * w * sr))
-                    w -= dw
-                    if abs(dw) <= 1e-12 * w:
-                        break
+                w = band_root(sa, sv, sr, jm, w)
                 st[WE, j] = w
                 st[BW, j] = w
         st[NBAND, j] = m

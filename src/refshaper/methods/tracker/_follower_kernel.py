@@ -36,6 +36,7 @@ import math
 
 from numba import njit
 
+from ._band_kernel import band_root, one_term_bound
 from ._tracker_layout import (C_DTT, DA2, FA, FADE, FDR2, FDV2, FJ2, FN, FR, KW, FV, FXR, FXV, JF, JMAX, WE, XA,
                               XR, XSD, XV)
 
@@ -94,22 +95,10 @@ def follow_band(st) -> None:
             continue
         sr, sv, sa = math.sqrt(st[FDR2, j]), math.sqrt(st[FDV2, j]), math.sqrt(st[DA2, j])
         jm = st[JMAX, j]
-        w = math.inf
-        if sa > 0.0:
-            w = jm / (3.0 * sa)
-        if sv > 0.0:
-            w = min(w, math.sqrt(jm / (3.0 * sv)))
-        if sr > 0.0:
-            w = min(w, (jm / sr) ** (1.0 / 3.0))
+        w = one_term_bound(sa, sv, sr, jm)
         if not math.isfinite(w):
             continue
-        for _ in range(60):  # Newton from above: monotone (the left side is increasing and convex)
-            f = w * (3.0 * sa + w * (3.0 * sv + w * sr)) - jm
-            dw = f / (3.0 * sa + w * (6.0 * sv + 3.0 * w * sr))
-            w -= dw
-            if abs(dw) <= 1e-12 * w:
-                break
-        st[WE, j] = w
+        st[WE, j] = band_root(sa, sv, sr, jm, w)  # Newton from above: monotone (increasing, convex left side)
 
 
 @njit(cache=True, _nrt=False)
