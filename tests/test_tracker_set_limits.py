@@ -48,7 +48,7 @@ def test_set_limits_from_8_to_3_at_full_speed_lands_on_3_monotonically():
     assert v0 > 7.99  # at full speed
     rec = r[switch:, 3]
     n_rec = int(np.argmin(rec))  # the first update whose step started inside S
-    v = r[switch - 1:switch + n_rec + 1, 0]
+    v = r[switch - 1:switch + n_rec, 0]  # through the landing's last step (update n_rec's jerk is the filter's)
     assert np.all(np.diff(v) <= 0.0), "the velocity reversed during the landing"
     assert r[switch:, 0].min() >= 3.0 * (1 - 1e-9), "undershoot below the new bound"
     assert abs(r[switch + n_rec, 0] - 3.0) <= 1e-9 and abs(r[switch + n_rec, 1]) <= 1e-9  # landed on it, a = 0
@@ -167,10 +167,14 @@ def test_bad_input_is_one_line():
 
 def test_the_landing_from_random_states_is_monotone_exact_and_near_the_closed_form():
     """The landing alone (:func:`recovery_jerk` step by step) from random states above the bound, random limits and
-    steps: every jerk within ``J``, the velocity monotone once ``a <= 0``, no undershoot beyond rounding, the duration
-    within two steps of the continuous optimum ``T`` (``docs/tracker.md``, section 2)."""
+    steps: every jerk within ``J``, the velocity monotone once ``a <= 0``, no undershoot of its target (the bound less
+    ``LAND_RTOL`` of the span) beyond rounding, the duration within two steps of the continuous optimum ``T``, and the
+    entry state admitted with braking from it ending *within* the bound, exactly (``docs/tracker.md``, section 2; the
+    velocity span up to 60 times the bound landed on, as in session 5's stress run whose entry was 1.1e-11 outside)."""
     from refshaper.methods.tracker import _tracker_layout as L
     from refshaper.methods.tracker._limits_change_kernel import recovery_jerk
+    from refshaper.methods.tracker._limits_change_kernel import LAND_RTOL
+    from refshaper.methods.tracker._safety_filter_kernel import v_stop
 
     rng = np.random.default_rng(20)
     st_ = np.zeros((L.N_STATE, 1))
@@ -179,7 +183,7 @@ def test_the_landing_from_random_states_is_monotone_exact_and_near_the_closed_fo
         A, J = rng.uniform(0.5, 5.0), rng.uniform(0.5, 20.0)
         hmax = min(0.01, A / (12.0 * J))
         h = hmax * rng.uniform(0.3, 1.0)
-        vt, vlo = rng.uniform(0.5, 5.0), -rng.uniform(0.5, 5.0)
+        vt, vlo = rng.uniform(0.5, 5.0), -rng.uniform(0.5, 5.0) * rng.choice([1.0, 30.0])
         v0 = v = vt + rng.uniform(0.0, 10.0) * rng.choice([1.0, 0.01])
         a0 = a = rng.uniform(-A, A)
         if a0 < 0 and (v0 - vt) - a0 * a0 / (2 * J) < 0:
@@ -196,7 +200,9 @@ def test_the_landing_from_random_states_is_monotone_exact_and_near_the_closed_fo
         vs = np.array(vs)
         k = int(np.ceil(max(a0, 0.0) / (J * h))) + 1  # past the first ramp's turn (a0 > 0)
         assert np.all(np.diff(vs[k:]) <= 1e-12 * vt), "the velocity reversed"
-        worst_under = max(worst_under, (vt - vs.min()) / (J * h * h))
+        assert v <= vt and v_stop(v, a, J, hmax) <= vt, (v - vt, a)  # the entry: inside S, no tolerance
+        target = vt - LAND_RTOL * (abs(vt) + abs(vlo))
+        worst_under = max(worst_under, (target - vs.min()) / (J * h * h))
         worst_extra = max(worst_extra, n - landing_time(v0 - vt, a0, A, J) / h)
     assert worst_under < 1e-6, worst_under
     assert worst_extra <= 2.0, worst_extra

@@ -3,10 +3,13 @@
 After a change of limits the state may lie outside the new invariant set ``S`` (``docs/tracker.md``, section 2),
 say at 8 m/s when the new ``v_max`` is 3. While an axis recovers (its row ``REC`` is 1) its jerk is not the law's:
 it is the landing profile of :func:`landing_jerk`, the discrete form of the time-optimal jerk-limited deceleration
-that ends *exactly* on the bound with zero acceleration (the acceleration ramps to ``-A`` at ``J``, holds, ramps back
-to 0), so the velocity moves monotonically toward the bound and never passes it (``docs/tracker.md``, section 2,
-"Limits changed in flight"). At the first step that starts inside ``S`` the row is cleared and the safety filter
-takes over, with the guarantee of section 2 from there on. Pure functions of scalars and the state's row ``REC``.
+that ends on the bound with zero acceleration (the acceleration ramps to ``-A`` at ``J``, holds, ramps back to 0),
+so the velocity moves monotonically toward the bound and never passes it (``docs/tracker.md``, section 2, "Limits
+changed in flight"). The landing aims :data:`LAND_RTOL` of the velocity span inside the bound, and the row is
+cleared at the first step that starts in the *admitted* set (:func:`._safety_filter_kernel.admitted`: ``S`` less the
+filter's rounding margin, the test of a given initial state), so the safety filter takes over from a state that
+meets the theorem's premise, with the guarantee of section 2 from there on. Pure functions of scalars and the
+state's row ``REC``.
 """
 
 from __future__ import annotations
@@ -21,18 +24,14 @@ from ._tracker_layout import AMAX, C_DT, HMAX, HNORM, JMAX, REC, VHI, VLO, WRAP,
 
 #: Ramps tried per step: ``k0 .. k0 + WINDOW - 1`` steps from the smallest a ramp at the jerk limit allows.
 WINDOW = 6
-#: A state this close (relative) to ``S`` counts as inside it: the landing's rounding, a few units in the last place.
+#: The ramp's rounding tolerance (relative): the last step of a ramp ends at ``a1 = +-ulp``, a ramp at ``J`` computes
+#: ``J (1 +- ulp)``.
 ENTRY_RTOL = 1e-12
-
-
-@njit(cache=True, inline="always", _nrt=False)
-def inside(v: float, a: float, vlo: float, vhi: float, amax: float, jmax: float, hmax: float) -> bool:
-    """Whether ``(v, a)`` is in ``S`` (up to :data:`ENTRY_RTOL` of the velocity bounds)."""
-    tol = ENTRY_RTOL * (abs(vhi) + abs(vlo))
-    if abs(a) > amax or v > vhi + tol or v < vlo - tol:
-        return False
-    vs = v_stop(v, a, jmax, hmax)
-    return vlo - tol <= vs <= vhi + tol
+#: The landing aims this far inside the bound, relative to the velocity span ``|v_hi| + |v_lo|``: its end, exact to
+#: the landing's rounding (a few ulps of the velocity), is then inside ``S`` and admitted, not on its edge (session 5's
+#: stress found an entry 1.1e-11 of ``|v_lo|`` outside ``S`` when the landing aimed at the bound itself and ``S`` was
+#: entered "within 1e-12 of the span": the theorem's premise not met, its braking ending there).
+LAND_RTOL = 1e-12
 
 
 @njit(cache=True, _nrt=False)
@@ -83,16 +82,20 @@ def landing_jerk(v: float, a: float, vt: float, amax: float, jmax: float, h: flo
 @njit(cache=True, _nrt=False)
 def recovery_jerk(st, j: int, v: float, a: float, vlo: float, vhi: float, amax: float, jmax: float, h: float,
                   hmax: float) -> float:
-    """The jerk of axis ``j`` while it recovers (``REC``), NaN once its state is inside ``S`` (``REC`` cleared: the
-    safety filter decides from this step on)."""
-    if inside(v, a, vlo, vhi, amax, jmax, hmax):
+    """The jerk of axis ``j`` while it recovers (``REC``), NaN once its state is admitted (in ``S`` less the filter's
+    rounding margin; ``REC`` cleared: the safety filter decides from this step on)."""
+    if admitted(v, a, vlo, vhi, amax, jmax, hmax):
         st[REC, j] = 0.0
         return math.nan
-    if v > vhi or (a > 0.0 and v_stop(v, a, jmax, hmax) > vhi):
-        return landing_jerk(v, a, vhi, amax, jmax, h)
-    if v < vlo or (a < 0.0 and v_stop(v, a, jmax, hmax) < vlo):
-        return -landing_jerk(-v, -a, -vlo, amax, jmax, h)
-    return brake(a, jmax, h)  # only |a| > A: back within it at the jerk limit (v moves on monotonically)
+    tol = LAND_RTOL * (abs(vhi) + abs(vlo))
+    hi, lo = vhi - tol, vlo + tol  # the landing's targets, inside the bounds
+    if v > hi or (a > 0.0 and v_stop(v, a, jmax, hmax) > hi):
+        return landing_jerk(v, a, hi, amax, jmax, h)
+    if v < lo or (a < 0.0 and v_stop(v, a, jmax, hmax) < lo):
+        return -landing_jerk(-v, -a, -lo, amax, jmax, h)
+    # |a| > A, or braking ends inside the targets but within the admission's margin (a tiny step): brake, at the
+    # jerk limit, a to 0 (v moves on monotonically, braking's bound b does not grow: docs/tracker.md s.2)
+    return brake(a, jmax, h)
 
 
 @njit(cache=True, _nrt=False)
