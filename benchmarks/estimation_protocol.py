@@ -23,16 +23,25 @@ Opponents, each given the true noise variance 0.01:
   could be a limit-keeping output's (over the scored rows, its differences within ``A`` and its second differences
   within ``J dt^2``, as every output within the limits has), the largest such ``q``. The output of a chain within
   the limits that is such a Kalman estimate is at best that one: where it is above 1.1 times the oracle, the target
-  "within 1.1 times the oracle" is out of reach for such an output (the tracker's chain is not one: no bound on it).
+  "within 1.1 times the oracle" is out of reach for such an output (the tracker's chain is not one: no bound on it);
+* the **yardstick follower** (a column, not an opponent; ``benchmarks/bench/follower_yardstick.py``): a causal
+  follower of a given estimate that keeps the limits at every instant (an LQ state feedback on its error from the
+  estimate, the jerk clipped and passed through the tracker's own safety filter), its three weights tuned **on the
+  truth**; run on the best oracle's estimate (what a follower of the best linear estimate can do) and on the bank's
+  (what a follower of the tracker's own estimate can do), the latter also with its x RMSE held within the tracker's
+  (the dx-best lets its position drift). Where even the oracle's yardstick is above 1.1, no follower of that kind
+  meets the target there.
 
 The tracker: ``refshaper.track(limits, noisy, dt, predictor="bank", lag=L)``, nothing tuned; its row k is
 compared with the truth at the row's own time (``Series.t``). Where the Series carries ``x_std, dx_std, ddx_std``
 (the output's uncertainty, ``docs/tracker.md`` section 4) the table gives the fraction of the truth within +-2 sd of
 the output's x, dx and ddx (the true acceleration: central differences of the true velocity), and of the predictor's
 own dx estimate within its own +-2 sd (``info["predictor_estimate"]``, ``info["predictor_std"]``), and that
-estimate's dx RMSE. Scores: dx RMSE (and x RMSE) against the truth over
-the samples from 0.5 s on (a start-up common to every method: the tracker starts at rest, the truth does not); the
-largest |v|/v_max, |a|/a_max, |jerk|/j_max of the tracker's output (a violation is a ratio above 1 + 1e-9).
+estimate's dx RMSE; the output's mean-square dx error split about that estimate (:func:`split`: the output's
+deviation from it, its own error, and twice their covariance, which is not small where the limits bind). Scores:
+dx RMSE (and x RMSE) against the truth over the samples from 0.5 s on (a start-up common to every method: the
+tracker starts at rest, the truth does not); the largest |v|/v_max, |a|/a_max, |jerk|/j_max of the tracker's
+output (a violation is a ratio above 1 + 1e-9).
 """
 
 from __future__ import annotations
@@ -51,6 +60,7 @@ from pathlib import Path
 import numpy as np
 
 import refshaper as rs
+from bench.follower_yardstick import held, yardstick
 from refshaper.output.markdown import replace_block
 from refshaper.limits import LIMIT_RTOL
 
@@ -252,7 +262,14 @@ def run_tracker(lim: rs.Limits, y: np.ndarray, lag: float, follow: str = "off"):
     sd = None if getattr(r, "dx_std", None) is None else (r.x_std[:, 0], r.dx_std[:, 0], r.ddx_std[:, 0], r.ddx[:, 0])
     est, own = r.info.get("predictor_estimate"), r.info.get("predictor_std")
     return (r.t, r.x[:, 0], r.dx[:, 0], ratio, sd,
-            None if est is None else (est["dx"][:, 0], own["dx"][:, 0], est["x"][:, 0]))
+            None if est is None else (est["dx"][:, 0], own["dx"][:, 0], est["x"][:, 0], est["ddx"][:, 0]))
+
+
+def split(out_dx: np.ndarray, est_dx: np.ndarray, true_dx: np.ndarray) -> np.ndarray:
+    """The output's mean-square dx error split about the estimate it follows: ``E(y - z)^2 = E(y - e)^2 + E(e - z)^2
+    + 2 E(y - e)(e - z)`` (output ``y``, estimate ``e``, truth ``z``): the four terms."""
+    d, e = out_dx - est_dx, est_dx - true_dx
+    return np.array([np.mean((out_dx - true_dx) ** 2), np.mean(d * d), np.mean(e * e), 2.0 * np.mean(d * e)])
 
 
 def evaluate(signal: str, seeds, lags):
@@ -275,12 +292,25 @@ def evaluate(signal: str, seeds, lags):
             fdx, flq = feasible_oracle(y, dx, order, L, mask, lim, lq)
             row[name] = {"dx": val, "log10_q": lq, "edge": edge, "a_ratio": a_ratio, "j_ratio": j_ratio,
                          "feasible_dx": fdx, "feasible_log10_q": flq}
+        bo = min(row.values(), key=lambda o: o["dx"])
+        order = 3 if bo is row["kf_ca"] else 4
+        ko = kalman(y, order, 10.0 ** bo["log10_q"], NOISE_STD ** 2, L)  # the yardstick on the oracle's estimate
+        jz = np.zeros(y.shape[0])
+        ocases = [(np.ascontiguousarray(ko[:, :3, s]), np.ascontiguousarray(ko[:, 3, s]) if order == 4 else jz,
+                   x[:, s], dx[:, s], mask) for s in range(y.shape[1])]
+        yo = yardstick(ocases, DT, lim)
+        row["yard_oracle"] = {"dx": yo["dx"], "x": yo["x"], "params": yo["params"]}
         if lag == 0 or tracker_supports_lag():
-            dxs, ratios, xs, cover, pdx, pcover, px = [], [], [], [], [], [], []
+            dxs, ratios, xs, cover, pdx, pcover, px, splits, bcases = [], [], [], [], [], [], [], [], []
             for s in range(y.shape[1]):
                 tt, xe, de, ratio, sd, pe = run_tracker(lim, y[:, s], lag)
                 k = np.rint((tt - t[0]) / DT).astype(int)  # the truth at each row's own time
                 ok = (k >= 0) & (tt >= T_SCORE - 1e-9)
+                if pe is not None:
+                    kk = np.maximum(k, 0)
+                    splits.append(split(de[ok], pe[0][ok], dx[k[ok], s]))
+                    bcases.append((held(np.stack([pe[2], pe[0], pe[3]], axis=1)), np.zeros(tt.size), x[kk, s],
+                                   dx[kk, s], ok))
                 dxs.append(float(np.sqrt(np.mean((de[ok] - dx[k[ok], s]) ** 2))))
                 xs.append(float(np.sqrt(np.mean((xe[ok] - x[k[ok], s]) ** 2))))
                 ratios.append(ratio)
@@ -292,22 +322,29 @@ def evaluate(signal: str, seeds, lags):
                     pcover.append(float(np.mean(np.abs(pe[0][ok] - dx[k[ok], s]) <= 2.0 * pe[1][ok])))
                     px.append(float(np.sqrt(np.mean((pe[2][ok] - x[k[ok], s]) ** 2))))
             if FOLLOWS:  # the follower (opt-in): its dx and x RMSE, its limits
-                fd, fx, fr = [], [], []
+                fd, fx, fr, fs = [], [], [], []
                 for s in range(y.shape[1]):
-                    tt, xe, de, ratio, *_ = run_tracker(lim, y[:, s], lag, "estimate")
+                    tt, xe, de, ratio, _, pe = run_tracker(lim, y[:, s], lag, "estimate")
                     k = np.rint((tt - t[0]) / DT).astype(int)
                     ok = (k >= 0) & (tt >= T_SCORE - 1e-9)
                     fd.append(float(np.sqrt(np.mean((de[ok] - dx[k[ok], s]) ** 2))))
                     fx.append(float(np.sqrt(np.mean((xe[ok] - x[k[ok], s]) ** 2))))
                     fr.append(ratio)
+                    fs.append(split(de[ok], pe[0][ok], dx[k[ok], s]))
                 row["follow"] = {"dx": float(np.mean(fd)), "x": float(np.mean(fx)), "max_ratio": float(max(fr)),
-                                 "violations": int(sum(r > 1.0 + LIMIT_RTOL for r in fr))}
+                                 "violations": int(sum(r > 1.0 + LIMIT_RTOL for r in fr)),
+                                 "split": tuple(np.mean(fs, axis=0))}
             row["tracker"] = {"dx": float(np.mean(dxs)), "x": float(np.mean(xs)), "max_ratio": float(max(ratios)),
                               "violations": int(sum(r > 1.0 + LIMIT_RTOL for r in ratios)),
                               "cover": tuple(np.mean(cover, axis=0)) if cover else (math.nan,) * 3,
                               "pred_dx": float(np.mean(pdx)) if pdx else math.nan,
                               "pred_x": float(np.mean(px)) if px else math.nan,
-                              "pred_cover": float(np.mean(pcover)) if pcover else math.nan}
+                              "pred_cover": float(np.mean(pcover)) if pcover else math.nan,
+                              "split": tuple(np.mean(splits, axis=0)) if splits else (math.nan,) * 4}
+            if bcases:  # the yardstick on the bank's estimate: dx-best, and dx-best with x within the tracker's
+                yb = yardstick(bcases, DT, lim, x_cap=float(np.mean(xs)))
+                row["yard_bank"] = {"dx": yb["dx"], "x": yb["x"], "params": yb["params"],
+                                    "capped": yb["capped"]}
         out["lags"][lag] = row
     return out
 
@@ -380,6 +417,30 @@ def report(results, seeds, lags, elapsed: float) -> str:
                     lines.append(f"| {signal} | {1000 * lag:g} | {tr['dx'] / best:.3f} | {tr['x']:.4f} | "
                                  f"{fo['dx'] / best:.3f} | {fo['x']:.4f} | {tr['pred_x']:.4f} | {fo['max_ratio']:.4f} | "
                                  f"{fo['violations']} |")
+    lines += ["", "What a follower of the estimate can do, and where the output's error goes. The **yardstick "
+              "follower** (`benchmarks/bench/follower_yardstick.py`: an LQ state feedback on the error from the "
+              "estimate, the jerk clipped at `J` and passed through the tracker's own safety filter, so within the "
+              "limits at every instant; its three weights tuned on the truth, like the oracle's `q`) run on the "
+              "best oracle's estimate and on the bank's, dx RMSE / best oracle (x RMSE m; the weights `w` rad/s, "
+              "`cx`, `ca`); the same on the bank's estimate with its x RMSE held within the tracker's; and the "
+              "output's mean-square dx error split about the bank's estimate it follows, `E(y - z)^2 = E(y - e)^2 +"
+              " E(e - z)^2 + 2 E(y - e)(e - z)` (output, estimate, truth), each term over the best oracle's mean "
+              "square, for today's law and the follower:", "",
+              "| signal | lag (ms) | yardstick on the oracle's estimate | yardstick on the bank's | the same, x within "
+              "the tracker's | tracker dx / oracle (x RMSE) | today: deviation^2 + estimate^2 + cross | follower: "
+              "deviation^2 + estimate^2 + cross |", "|---|---:|---:|---:|---:|---:|---:|---:|"]
+    for signal, res in results.items():
+        for lag, row in res["lags"].items():
+            best = min(row["kf_ca"]["dx"], row["kf_cj"]["dx"])
+            tr, yo, yb, fo = row.get("tracker"), row["yard_oracle"], row.get("yard_bank"), row.get("follow")
+            ys = lambda o, b=best: (f"{o['dx'] / b:.3f} ({o['x']:.3f}; {o['params'][0]:.0f}, {o['params'][1]:g}, "
+                                    f"{o['params'][2]:g})" if o else "-")
+            sp = lambda t, b=best: (f"{t[1] / b ** 2:.2f} + {t[2] / b ** 2:.2f} {'+' if t[3] >= 0 else '-'} "
+                                    f"{abs(t[3]) / b ** 2:.2f}" if t is not None and math.isfinite(t[0]) else "-")
+            lines.append(f"| {signal} | {1000 * lag:g} | {ys(yo)} | {ys(yb)} | {ys(yb['capped'] if yb else None)} | "
+                         f"{tr['dx'] / best:.3f} ({tr['x']:.3f}) | {sp(tr['split'])} | "
+                         f"{sp(fo['split'] if fo else None)} |" if tr else f"| {signal} | {1000 * lag:g} | {ys(yo)} | "
+                         "- | - | - | - | - |")
     lines += ["", "The RMSE-vs-lag curve: the output's dx RMSE (its ratio to the fixed-lag oracle of that lag; the "
               "predictor's own lagged estimate's ratio in brackets):", "",
               "| signal | " + " | ".join(f"{1000 * lag:g} ms" for lag in lags_run) + " |",
