@@ -105,7 +105,7 @@ def main(argv=None) -> int:
              "**The paper's generator** (`--shaper paper`, bounds derived from the same limits), for contrast:", "",
              head, *paper, "", *refused, "",
              "**In closed loop** (`--closed-loop`, the tracker's reference flown by the point-mass multicopter of "
-             "`refshaper.multicopter`, PX4's gains, a 0.15 s thrust response):", "",
+             "`refshaper.vehicles.multicopter`, PX4's gains, a 0.15 s thrust response):", "",
              "| file | max deviation from the reference (m) | RMS (m) | flown max corner deviation (m) | max tilt "
              "(deg) / limit | thrust (g) / limits | samples at a limit (%) |", "|---|---:|---:|---:|---:|---:|---:|",
              *loop, "",
