@@ -53,22 +53,29 @@ void rs_trk_bank_correct(double *st, int j, double y, double dt, const double *p
     double gam = exp(-dt * PAR(IFORGET)), idt = 1.0 / dt, idt2 = idt * idt, hir = 0.5 / R, lmax = -INFINITY;
     double r0, r1, r2, ws, m0, m1, m2, q0, q1, q2, sm, lw, iw;
     int i;
-    for (i = 0; i < RS_TRK_NB; ++i) {
-        int b = RS_TRK_BX + 3 * i, c = RS_TRK_PAR_BT + RS_TRK_NBC * i;
-        double x0 = RS_AT(st, b, j), x1 = RS_AT(st, b + 1, j), x2 = RS_AT(st, b + 2, j);
-        x0 = x0 + dt * (x1 + 0.5 * dt * x2);
-        x1 = x1 + dt * x2;
-        if (!reject) {
-            double nu = y - x0;
-            x0 += p[c + 1] * nu;
-            x1 += p[c + 2] * idt * nu;
-            x2 += p[c + 3] * idt2 * nu;
-            RS_AT(st, RS_TRK_BL + i, j) = gam * RS_AT(st, RS_TRK_BL + i, j) - (hir * nu * nu * p[c + 4] + p[c + 5]);
+    /* the members: two loops (rejected or not) so that neither branches per member, as bank_correct */
+    if (reject) { /* every member keeps its prediction and its likelihood */
+        for (i = 0; i < RS_TRK_NB; ++i) {
+            int b = RS_TRK_BX + 3 * i;
+            double x0 = RS_AT(st, b, j), x1 = RS_AT(st, b + 1, j), x2 = RS_AT(st, b + 2, j);
+            RS_AT(st, b, j) = x0 + dt * (x1 + 0.5 * dt * x2);
+            RS_AT(st, b + 1, j) = x1 + dt * x2;
+            lmax = rs_max(lmax, RS_AT(st, RS_TRK_BL + i, j));
         }
-        RS_AT(st, b, j) = x0;
-        RS_AT(st, b + 1, j) = x1;
-        RS_AT(st, b + 2, j) = x2;
-        lmax = rs_max(lmax, RS_AT(st, RS_TRK_BL + i, j));
+    } else {
+        for (i = 0; i < RS_TRK_NB; ++i) {
+            int b = RS_TRK_BX + 3 * i, c = RS_TRK_PAR_BT + RS_TRK_NBC * i;
+            double x0 = RS_AT(st, b, j), x1 = RS_AT(st, b + 1, j), x2 = RS_AT(st, b + 2, j), nu, l;
+            x0 = x0 + dt * (x1 + 0.5 * dt * x2);
+            x1 = x1 + dt * x2;
+            nu = y - x0;
+            RS_AT(st, b, j) = x0 + p[c + 1] * nu;
+            RS_AT(st, b + 1, j) = x1 + p[c + 2] * idt * nu;
+            RS_AT(st, b + 2, j) = x2 + p[c + 3] * idt2 * nu;
+            l = gam * RS_AT(st, RS_TRK_BL + i, j) - (hir * nu * nu * p[c + 4] + p[c + 5]);
+            RS_AT(st, RS_TRK_BL + i, j) = l;
+            lmax = rs_max(lmax, l);
+        }
     }
     if (awake) { /* the noise member: the fading order-3 observer at omega_e (docs/tracker.md, section 4) */
         double x0, x1, x2;
