@@ -5,7 +5,9 @@
 The kernel alone (``_tracker_kernel.run_with_jerk``, the batch loop of ``track``) over a noisy 3-axis record at
 100 Hz under the limits (8, 3, 4), for the fading predictor (0.2's), the bank (the default) without and with its law
 bandwidth from the estimate's noise (``docs/tracker.md`` section 4), and the bank with the declared lag of 50 and
-200 ms; and ``Tracker.update_into`` (3 axes) for the fading predictor and the bank. Each configuration is timed in
+200 ms; the bank's own step alone (``_bank_kernel.bank_correct``: the members' predict, correct and likelihood, and
+the mixture, every axis, on the state the default kernel left after the record, its noise estimate held); and
+``Tracker.update_into`` (3 axes) for the fading predictor and the bank. Each configuration is timed in
 turn, ``--repeat`` rounds, the best of each kept (the configurations alternate, so a change of the machine's load
 falls on all of them), timed by the wall clock and by the thread's CPU time; the load average is written beside
 the figures.
@@ -22,10 +24,15 @@ import sys
 import time
 from pathlib import Path
 
+import math
+
 import numpy as np
+from numba import njit
 
 import refshaper as rs
 from refshaper.methods.tracker import _tracker_kernel as kernel
+from refshaper.methods.tracker._bank_kernel import bank_correct
+from refshaper.methods.tracker._tracker_layout import RNOISE
 from refshaper.output.markdown import replace_block
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -44,6 +51,15 @@ CONFIGS = {"fading (0.2's)": ("fading", 0.0, True), "bank, without the bandwidth
            "bank (default)": ("bank", 0.0, True), "bank, lag 50 ms": ("bank", 0.05, True),
            "bank, lag 200 ms": ("bank", 0.2, True)}
 STREAMS = {"fading (0.2's)": "fading", "bank (default)": "bank"}
+MEMBERS = "bank: its members and mixture alone (bank_correct)"
+
+
+@njit(cache=True)
+def _members(st, x, dt: float, p, R) -> None:
+    """``bank_correct`` on every axis of every sample (accepted, the noise member asleep), ``R`` per axis."""
+    for k in range(x.shape[0]):
+        for j in range(x.shape[1]):
+            bank_correct(st, j, x[k, j], dt, p, R[j], False, math.nan, math.nan)
 
 
 def measure(repeat: int, n: int):
@@ -59,7 +75,12 @@ def measure(repeat: int, n: int):
         s = rs.Tracker(LIMITS, dt=DT, predictor=name)
         for k in range(10):
             s.update_into(x[k], buf)
-    batch = {k: [np.inf, np.inf] for k in CONFIGS}  # [wall, CPU]
+    g = gens["bank (default)"]
+    settled, pm = g.initial_state(x[0]), g.params()
+    kernel.run_with_jerk(settled, iv, x, pm, out, jerk)  # the bank running, its noise estimate settled
+    r = settled[RNOISE].copy()
+    _members(settled.copy(), x[:10], DT, pm, r)
+    batch = {k: [np.inf, np.inf] for k in [*CONFIGS, MEMBERS]}  # [wall, CPU]
     stream = {k: [np.inf, np.inf] for k in STREAMS}
     rows = [x[k].copy() for k in range(m)]
     for _ in range(repeat):
@@ -69,6 +90,11 @@ def measure(repeat: int, n: int):
             kernel.run_with_jerk(st, iv, x, p, out, jerk)
             c1, t1 = time.thread_time(), time.perf_counter()
             batch[name] = [min(batch[name][0], (t1 - t0) / n), min(batch[name][1], (c1 - c0) / n)]
+        st = settled.copy()
+        t0, c0 = time.perf_counter(), time.thread_time()
+        _members(st, x, DT, pm, r)
+        c1, t1 = time.thread_time(), time.perf_counter()
+        batch[MEMBERS] = [min(batch[MEMBERS][0], (t1 - t0) / n), min(batch[MEMBERS][1], (c1 - c0) / n)]
         for name, pred in STREAMS.items():
             s = rs.Tracker(LIMITS, dt=DT, predictor=pred)
             update = s.update_into

@@ -128,16 +128,16 @@ def bank_correct(st, j: int, y: float, dt: float, p, R: float, reject: bool, rho
     idt2 = idt * idt
     hir = 0.5 / R
     lmax = -math.inf
-    # the members: two loops (rejected or not) so that neither branches per member; ``l > lmax`` is ``max``'s own
+    # the members: two loops (rejected or not) so that neither branches per member; ``li > lmax`` is ``max``'s own
     # test (the same bits: the likelihoods are finite)
     if reject:  # every member keeps its prediction and its likelihood
         for i in range(NB):
             b = BX + 3 * i
             x0, x1, x2 = st[b, j], st[b + 1, j], st[b + 2, j]
             st[b, j], st[b + 1, j] = x0 + dt * (x1 + 0.5 * dt * x2), x1 + dt * x2
-            l = st[BL + i, j]
-            if l > lmax:
-                lmax = l
+            li = st[BL + i, j]
+            if li > lmax:
+                lmax = li
     else:
         for i in range(NB):
             b = BX + 3 * i
@@ -147,10 +147,10 @@ def bank_correct(st, j: int, y: float, dt: float, p, R: float, reject: bool, rho
             x1 = x1 + dt * x2
             nu = y - x0
             st[b, j], st[b + 1, j], st[b + 2, j] = x0 + p[c + 1] * nu, x1 + p[c + 2] * idt * nu, x2 + p[c + 3] * idt2 * nu
-            l = gam * st[BL + i, j] - (hir * nu * nu * p[c + 4] + p[c + 5])
-            st[BL + i, j] = l
-            if l > lmax:
-                lmax = l
+            li = gam * st[BL + i, j] - (hir * nu * nu * p[c + 4] + p[c + 5])
+            st[BL + i, j] = li
+            if li > lmax:
+                lmax = li
     awake = rho == rho
     sf = 0.0
     if awake:  # the noise member: the fading order-3 observer at omega_e (docs/tracker.md, section 4)
