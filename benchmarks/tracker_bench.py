@@ -23,6 +23,7 @@ from __future__ import annotations
 import argparse
 import datetime
 import math
+import os
 import platform
 import sys
 import time
@@ -154,7 +155,8 @@ def targets(results):
 
 
 def speed(repeat: int):
-    """ns per integration step of the batch faces; us per streaming update (3 axes), against Ruckig's update."""
+    """ns per integration step of the batch faces; us per streaming update (3 axes), against Ruckig's update: the
+    thread's CPU time, best of ``repeat`` alternated rounds, and the wall-clock time beside it."""
     import ruckig as rk
     t = np.arange(0.0, 25.0, DT)
     rng = np.random.default_rng(0)
@@ -165,14 +167,15 @@ def speed(repeat: int):
     fine = rs.references.paper_polyline(fine_t)
     rs.track(lim, x, DT)
     rs.generate(gains, fine[:1000], 1e-4)
-    best = {"tracker": math.inf, "paper": math.inf}
+    best = {"tracker": math.inf, "paper": math.inf}  # the thread's CPU time (the machine is shared); wall beside it
+    wall = dict(best)
     for _ in range(repeat):
-        t0 = time.perf_counter()
-        rs.track(lim, x, DT)
-        best["tracker"] = min(best["tracker"], (time.perf_counter() - t0) / t.size)
-        t0 = time.perf_counter()
-        rs.generate(gains, fine, 1e-4)
-        best["paper"] = min(best["paper"], (time.perf_counter() - t0) / fine_t.size)
+        for k, f, n in (("tracker", lambda: rs.track(lim, x, DT), t.size),
+                        ("paper", lambda: rs.generate(gains, fine, 1e-4), fine_t.size)):
+            t0, c0 = time.perf_counter(), time.thread_time()
+            f()
+            c1, t1 = time.thread_time(), time.perf_counter()
+            best[k], wall[k] = min(best[k], (c1 - c0) / n), min(wall[k], (t1 - t0) / n)
     # streaming: tracker update / update_into and ruckig update, alternating, best of several
     rows = x[:2000]
     otg = rk.Ruckig(3, DT)
@@ -201,10 +204,12 @@ def speed(repeat: int):
     stream = {"ruckig": math.inf, "update": math.inf, "update_into": math.inf}
     for _ in range(repeat):
         for k, f in (("ruckig", ruckig_loop), ("update", tracker_update), ("update_into", tracker_into)):
-            t0 = time.perf_counter()
+            t0, c0 = time.perf_counter(), time.thread_time()
             f()
-            stream[k] = min(stream[k], (time.perf_counter() - t0) / rows.shape[0])
-    return best, stream
+            c1, t1 = time.thread_time(), time.perf_counter()
+            stream[k] = min(stream[k], (c1 - c0) / rows.shape[0])
+            wall[k] = min(wall.get(k, math.inf), (t1 - t0) / rows.shape[0])
+    return best, stream, wall
 
 
 def main(argv=None) -> int:
@@ -226,18 +231,23 @@ def main(argv=None) -> int:
     met = sum(ok for _, ok, _ in all_targets)
     lines += [f"### Targets: {met} of {len(all_targets)} met", "", "| target | value | met |", "|---|---:|---|"]
     lines += [f"| {d} | {fmt(v)} | {'yes' if ok else '**no**'} |" for d, ok, v in all_targets]
-    best, stream = speed(args.repeat)
+    load0 = os.getloadavg()[0]
+    best, stream, wall = speed(args.repeat)
     lines += ["", "### Speed (this machine, this run; best of several, compared implementations alternated)", "",
+              f"The thread's CPU time, best of {args.repeat} alternated rounds (the wall-clock time in parentheses), "
+              f"load average {load0:.1f} at the start of the speed runs, {os.getloadavg()[0]:.1f} at the end.", "",
               "| what | measured | ratio | target |", "|---|---:|---:|---|",
-              f"| batch `track`, 3 axes, ns per integration step (one step per 0.01 s sample) | {best['tracker'] * 1e9:.0f} | "
+              f"| batch `track`, 3 axes, ns per integration step (one step per 0.01 s sample) | {best['tracker'] * 1e9:.0f} "
+              f"({wall['tracker'] * 1e9:.0f}) | "
               f"{best['tracker'] / best['paper']:.2f} x the paper generator's {best['paper'] * 1e9:.0f} ns per step "
               f"(`generate`, 3 axes, Euler at 1e-4 s) | <= 2 x: {'met' if best['tracker'] <= 2 * best['paper'] else '**missed**'} |",
               f"| per 0.01 s sample | tracker {best['tracker'] * 1e9:.0f} ns | paper generator {best['paper'] * 100 * 1e9:.0f} ns "
               f"(100 steps) | |",
-              f"| streaming `Tracker.update`, 3 axes | {stream['update'] * 1e6:.2f} us | "
+              f"| streaming `Tracker.update`, 3 axes | {stream['update'] * 1e6:.2f} us ({wall['update'] * 1e6:.2f}) | "
               f"{stream['update'] / stream['ruckig']:.2f} x Ruckig's `update` ({stream['ruckig'] * 1e6:.2f} us, new target each call) | "
               f"<= 1 us and faster than Ruckig: {'met' if stream['update'] <= 1e-6 and stream['update'] < stream['ruckig'] else '**missed**'} |",
-              f"| streaming `Tracker.update_into`, 3 axes | {stream['update_into'] * 1e6:.2f} us | "
+              f"| streaming `Tracker.update_into`, 3 axes | {stream['update_into'] * 1e6:.2f} us "
+              f"({wall['update_into'] * 1e6:.2f}) | "
               f"{stream['update_into'] / stream['ruckig']:.2f} x Ruckig's | <= 0.5 us (issue 13's target): "
               f"{'met' if stream['update_into'] <= 0.5e-6 else '**missed**'} |", "",
               f"Whole run: {time.perf_counter() - started:.0f} s."]
