@@ -6,7 +6,9 @@ average, white noise of 2 cm), the limits (8 m/s, 3 m/s^2, 4 m/s^3) of PX4's def
 * **C**: ``c/tests/bench.c`` (built by ``make -C c``, -O2 -ffp-contract=off) times every ``rs_tracker_update`` with
   ``clock_gettime``: p50, p99, p99.9 and max ns per 3-axis update over the 10^6; the outputs of the timed run are
   checked bitwise against ``rs.track`` on the same input (the timed code computes the kernel's numbers).
-* **numba**: ``rs.track`` over the same 10^6 samples, wall time per sample (batch: no per-call overhead).
+* **numba**: the kernel's batch loop alone (``_tracker_kernel.run_with_jerk``, what ``rs_tracker_update`` computes:
+  the C core publishes no output standard deviations) and ``rs.track`` (which also computes the output's standard
+  deviations and the predictor's records) over the same 10^6 samples, time per sample (batch: no per-call overhead).
 * **Ruckig** (its Python package, community edition: the C++ library called through its Python binding, so each
   call includes the binding's overhead): ``Ruckig.update`` per sample, the target position each new sample, the same
   limits, as ``refshaper.baselines.ruckig_online``; 10^4 calls, each timed.
@@ -34,6 +36,7 @@ from pathlib import Path
 import numpy as np
 
 import refshaper as rs
+from refshaper.methods.tracker import _tracker_kernel as kernel
 from refshaper.output.markdown import replace_block
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -133,11 +136,21 @@ def main(argv=None) -> int:
         pg = rs.generate(GAINS, xg, DT, x1_0=xg[0], step=1e-4)
         same_g = all(np.array_equal(g_out[:, i].view(np.uint64), getattr(pg, n).view(np.uint64))
                      for i, n in enumerate(("x1", "x2", "dx2")))
+        gen = rs.TrackingGenerator(lim, dt=DT)
+        iv = np.full(x.shape[0], DT)
+        iv[0] = 0.0
+        kout, kjerk = np.empty((3, x.shape[0], 3)), np.empty((x.shape[0], 3))
+        kernel.run_with_jerk(gen.initial_state(x[0]), iv[:10], x[:10], gen.params(), kout[:, :10], kjerk[:10])
         best: dict = {}
         for _ in range(args.repeat):  # the implementations in turn
             c_stats, _ = c_run(bench, "tracker", x, tmp, check=False)
             if "c" not in best or c_stats["cpu"] < best["c"]["cpu"]:
                 best["c"] = c_stats
+            st, pk = gen.initial_state(x[0]), gen.params()
+            t0, c0 = time.perf_counter(), time.process_time()
+            kernel.run_with_jerk(st, iv, x, pk, kout, kjerk)
+            best["kernel"] = min(best.get("kernel", np.inf), (time.perf_counter() - t0) / x.shape[0] * 1e9)
+            best["kernel_cpu"] = min(best.get("kernel_cpu", np.inf), (time.process_time() - c0) / x.shape[0] * 1e9)
             t0, c0 = time.perf_counter(), time.process_time()
             rs.track(lim, x, DT)
             best["numba"] = min(best.get("numba", np.inf), (time.perf_counter() - t0) / x.shape[0] * 1e9)
@@ -160,7 +173,7 @@ def main(argv=None) -> int:
     cc = rs_ctypes.compiler()
     version = subprocess.run([cc, "--version"], capture_output=True, text=True).stdout.splitlines()[0]
     c, rk, up, cg = best["c"], best["ruckig"], best["update"], best["cg"]
-    verdict = "met" if c["cpu"] <= best["numba_cpu"] else "**missed**"
+    verdict = "met" if c["cpu"] <= best["kernel_cpu"] else "**missed**"
     lines = [
         f"Measured by `python benchmarks/c_core_bench.py --repeat {args.repeat}` on "
         f"{datetime.datetime.now(datetime.timezone.utc):%Y-%m-%d %H:%M} UTC (Python {platform.python_version()}, "
@@ -174,8 +187,10 @@ def main(argv=None) -> int:
         "|---|---:|---:|---:|---:|---:|---:|---:|",
         f"| C `rs_tracker_update`, 3 axes (ns) | {int(c['n']):,} | {c['cpu']:.0f} | {c['mean']:.0f} | {c['p50']:.0f} | "
         f"{c['p99']:.0f} | {c['p999']:.0f} | {c['max']:.0f} |",
-        f"| numba batch `rs.track`, per 3-axis sample (ns) | {x.shape[0]:,} | {best['numba_cpu']:.0f} | "
-        f"{best['numba']:.0f} | | | | |",
+        f"| numba kernel alone (`run_with_jerk`), per 3-axis sample (ns) | {x.shape[0]:,} | {best['kernel_cpu']:.0f} | "
+        f"{best['kernel']:.0f} | | | | |",
+        f"| numba batch `rs.track` (with the output's std), per 3-axis sample (ns) | {x.shape[0]:,} | "
+        f"{best['numba_cpu']:.0f} | {best['numba']:.0f} | | | | |",
         f"| Ruckig `update`, Python package (ns, per call through its binding) | {args.ruckig_samples:,} | | "
         f"{rk['mean']:.0f} | {rk['p50']:.0f} | {rk['p99']:.0f} | {rk['p999']:.0f} | {rk['max']:.0f} |",
         f"| Python `rs.Tracker.update` (ns) | {args.ruckig_samples:,} | | {up['mean']:.0f} | {up['p50']:.0f} | "
@@ -185,12 +200,15 @@ def main(argv=None) -> int:
         f"| numba batch `rs.generate`, per 3-axis sample (ns) | {xg.shape[0]:,} | {best['numba_g_cpu']:.0f} | "
         f"{best['numba_g']:.0f} | | | | |",
         "",
-        f"The C tracker update: {c['cpu'] / best['numba_cpu']:.2f} x the numba kernel's per-sample CPU time (target "
-        f"<= 1: {verdict}; {c['mean'] / best['numba']:.2f} x in wall time), its p50 {rk['p50'] / c['p50']:.1f} times "
+        f"The default predictor is the bank (C `RS_TRK_DEFAULT_BANK`, numba `PREDICTOR`). The C tracker update: "
+        f"{c['cpu'] / best['kernel_cpu']:.2f} x the numba kernel's per-sample CPU time (target <= 1: {verdict}; "
+        f"{c['mean'] / best['kernel']:.2f} x in wall time; {c['cpu'] / best['numba_cpu']:.2f} x `rs.track`'s, which "
+        f"also computes the output's standard deviations), its p50 {rk['p50'] / c['p50']:.1f} times "
         f"below Ruckig's Python update's, whose figure is the "
         f"binding's as much as Ruckig's own (its C++ core is not timed here). The C generator: "
-        f"{cg['cpu'] / best['numba_g_cpu']:.2f} x its numba kernel's CPU time. The timed C runs give the numba kernels' numbers bit "
-        f"for bit: tracker {'yes' if same else '**no**'}, generator {'yes' if same_g else '**no**'}. The clock's own "
+        f"{cg['cpu'] / best['numba_g_cpu']:.2f} x its numba kernel's CPU time. The timed C runs give the numba "
+        f"kernels' numbers bit for bit: tracker {'yes' if same else '**no**'}, generator "
+        f"{'yes' if same_g else '**no**'}. The clock's own "
         f"cost, {c['clock']:.0f} ns, is inside each C figure. Whole run: {time.perf_counter() - started:.0f} s.",
     ]
     replace_block(args.out, "c_core", "\n".join(lines), heading="## The C core against numba and Ruckig")

@@ -28,6 +28,7 @@ void rs_trk_step(double *st, int n_axes, const double *y, double dt, const doubl
     if (ff && PAR(BAND) > 0.0) { /* the law's bandwidth from the estimate's noise (tracker_band.c) */
         for (j = 0; j < n_axes; ++j) {
             rs_trk_band(st, j, dt);
+            rs_trk_omega_e(st, j, dt, p); /* no bound written: the law reads omega_e (band's last line) */
         }
     }
 #endif

@@ -23,6 +23,7 @@ void rs_trk_integrate(double *st, int n_axes, double dt, const double *p);
 /* tracker_predictor.c: the target's estimate and the noise */
 int rs_trk_noise(double *st, int j, double y, double dt, const double *p);
 void rs_trk_correct(double *st, int j, double y, double dt, const double *p);
+double rs_trk_omega_e(double *st, int j, double dt, const double *p);
 void rs_trk_estimate(double *st, int j, double y, double dt, const double *p);
 
 /* tracker_bank.c: the predictor's bank, where the Python kernel has one (its layout declares RS_TRK_NB) */

@@ -11,6 +11,26 @@ typedef char rs_warmup_fits_the_buffer[(RS_TRK_WARMUP_SAMPLES <= RS_TRK_NBUF) ? 
 
 static double root8(double x) { return sqrt(sqrt(sqrt(x))); }
 
+/* omega_e: the steady Kalman bandwidth of the chain, (q / (R dt))^(1 / (2 order)) (noise_bandwidth) */
+static double noise_bandwidth(double R, double dt, double q, int order)
+{
+    if (R > 0.0 && dt > 0.0) {
+        return order == 4 ? root8(q / (R * dt)) : pow(q / (R * dt), 1.0 / 6.0);
+    }
+    return INFINITY;
+}
+
+/** WE, computed now if rs_trk_noise deferred it (the bank with the band rule running: NaN; _omega_e). */
+double rs_trk_omega_e(double *st, int j, double dt, const double *p)
+{
+    double we = ST(WE, j);
+    if (we != we) {
+        we = noise_bandwidth(ST(RNOISE, j), dt, PAR(Q), PAR(ORDER) == 3.0 ? 3 : 4);
+        ST(WE, j) = we;
+    }
+    return we;
+}
+
 static void fading_gains(double rho, double g[4])
 {
     double s = 1.0 - rho, r2 = rho * rho;
@@ -219,7 +239,7 @@ static inline double feasible_innovation(double jmax, double dt, double we)
 int rs_trk_noise(double *st, int j, double y, double dt, const double *p)
 {
     int n = (int)ST(NSEEN, j), auto_noise = PAR(NOISE) < 0.0, order = PAR(ORDER) == 3.0 ? 3 : 4, nw;
-    double q = PAR(Q), sig, R, we, y1 = ST(Y1, j), y2 = ST(Y2, j), i1 = ST(I1, j);
+    double q = PAR(Q), sig, R, y1 = ST(Y1, j), y2 = ST(Y2, j), i1 = ST(I1, j);
     int even = n >= 3 && fabs(dt - ST(I1, j)) <= 1e-6 * dt && fabs(dt - ST(I2, j)) <= 1e-6 * dt;
 #if RS_TRK_HAS_BANK
     if (PAR(BANK) > 0.0) { /* the bank's gate reads it (clean_feasible) */
@@ -282,12 +302,12 @@ int rs_trk_noise(double *st, int j, double y, double dt, const double *p)
     ST(Y1, j) = y;
     ST(I2, j) = i1;
     ST(I1, j) = dt;
-    if (R > 0.0 && dt > 0.0) { /* the steady Kalman bandwidth of the chain: (q / (R dt))^(1 / (2 order)) */
-        we = order == 4 ? root8(q / (R * dt)) : pow(q / (R * dt), 1.0 / 6.0);
-    } else {
-        we = INFINITY;
-    }
-    ST(WE, j) = we;
+    /* omega_e, unless the bank runs with the band rule: its bound replaces it (NaN: deferred, rs_trk_omega_e) */
+#ifdef RS_TRK_PAR_BAND
+    ST(WE, j) = PAR(BAND) > 0.0 && ST(FADE, j) > 0.0 ? NAN : noise_bandwidth(R, dt, q, order);
+#else
+    ST(WE, j) = noise_bandwidth(R, dt, q, order);
+#endif
     ST(RNOISE, j) = R;
     ST(NSEEN, j) = (double)n + 1.0;
     if (n == 0) { /* the first sample: the level, the velocity prior of the initial state */
@@ -327,12 +347,17 @@ int rs_trk_noise(double *st, int j, double y, double dt, const double *p)
 void rs_trk_correct(double *st, int j, double y, double dt, const double *p)
 {
     int auto_noise = PAR(NOISE) < 0.0, order = PAR(ORDER) == 3.0 ? 3 : 4, nw = (int)PAR(NWARM), fade, bank;
-    double q = PAR(Q), R = ST(RNOISE, j), we = ST(WE, j), rho, scale2, nu, gate, rho_n = NAN, lw_n = NAN;
+    double q = PAR(Q), R = ST(RNOISE, j), rho, scale2, nu, gate, rho_n = NAN, lw_n = NAN;
     predict(st, j, dt);
-    rho = exp(-we * dt);
     fade = ST(FADE, j) > 0.0;
 #if RS_TRK_HAS_BANK
     bank = PAR(BANK) > 0.0;
+#else
+    bank = 0;
+#endif
+    /* the fading gains' eigenvalue (the bank in fade reads none: its omega_e may be deferred) */
+    rho = fade && bank ? NAN : exp(-rs_trk_omega_e(st, j, dt, p) * dt);
+#if RS_TRK_HAS_BANK
     if (fade && bank) { /* the noise member is awake where omega_e exceeds the fastest member: q / (R dt) > w_max^6 */
         double w2 = PAR(BWMAX) * PAR(BWMAX), rf = ST(RF, j);
         if (rf * dt * (w2 * w2 * w2) < q) {
@@ -341,13 +366,13 @@ void rs_trk_correct(double *st, int j, double y, double dt, const double *p)
             lw_n = log(rs_min(wf, 1.0 / dt));
         }
     }
-#else
-    bank = 0;
 #endif
     if (fade) {
-        double ratio = order == 4 ? innovation_ratio(rho) : innovation_ratio3(rho);
+        double ratio;
 #if RS_TRK_HAS_BANK
-        ratio = bank ? ST(SMIX, j) : ratio;
+        ratio = bank ? ST(SMIX, j) : (order == 4 ? innovation_ratio(rho) : innovation_ratio3(rho));
+#else
+        ratio = order == 4 ? innovation_ratio(rho) : innovation_ratio3(rho);
 #endif
         scale2 = rs_max(ratio * R, ST(SNU, j));
     } else {
@@ -365,7 +390,7 @@ void rs_trk_correct(double *st, int j, double y, double dt, const double *p)
             double c = PAR(CCLIP);
             ST(SNU, j) += ST(C_DTT, j) * (rs_min(nu * nu, c * c * scale2) - ST(SNU, j));
         }
-        double mj = feasible_jerk(p) ? feasible_innovation(ST(JMAX, j), dt, we) : 0.0;
+        double mj = feasible_jerk(p) ? feasible_innovation(ST(JMAX, j), dt, rs_trk_omega_e(st, j, dt, p)) : 0.0;
         int out = mj == 0.0 ? nu * nu > gate * gate * scale2 : fabs(nu) > gate * sqrt(scale2) + mj;
 #if RS_TRK_HAS_BANK
         out = out && !(bank && fade && clean_feasible(st, j, dt, gate));
@@ -389,6 +414,7 @@ void rs_trk_correct(double *st, int j, double y, double dt, const double *p)
             ST(FADE, j) = 0.0;
             ST(NKF, j) = 0.0;
             fade = 0;
+            rho = exp(-rs_trk_omega_e(st, j, dt, p) * dt); /* the Kalman start-up's switch reads it */
         } else {
             ST(REJ, j) = 0.0;
         }
@@ -431,7 +457,7 @@ void rs_trk_correct(double *st, int j, double y, double dt, const double *p)
 #if RS_TRK_HAS_BANK
             if (bank) { /* the bank takes over from the start-up filter's estimate */
                 rs_trk_bank_start(st, j, p);
-                ST(WMIX, j) = we;
+                ST(WMIX, j) = ST(WE, j); /* computed (not deferred): FADE was 0 at rs_trk_noise or re-acquired */
                 ST(SNU, j) = ST(SMIX, j) * R;
             }
 #endif
