@@ -24,13 +24,14 @@ Opponents, each given the true noise variance 0.01:
   within ``J dt^2``, as every output within the limits has), the largest such ``q``. The output of a chain within
   the limits that is such a Kalman estimate is at best that one: where it is above 1.1 times the oracle, the target
   "within 1.1 times the oracle" is out of reach for such an output (the tracker's chain is not one: no bound on it);
-* the **yardstick follower** (a column, not an opponent; ``benchmarks/bench/follower_yardstick.py``): a causal
-  follower of a given estimate that keeps the limits at every instant (an LQ state feedback on its error from the
-  estimate, the jerk clipped and passed through the tracker's own safety filter), its three weights tuned **on the
-  truth**; run on the best oracle's estimate (what a follower of the best linear estimate can do) and on the bank's
-  (what a follower of the tracker's own estimate can do), the latter also with its x RMSE held within the tracker's
-  (the dx-best lets its position drift). Where even the oracle's yardstick is above 1.1, no follower of that kind
-  meets the target there.
+* the **yardstick followers** (columns, not opponents; ``benchmarks/bench/follower_yardstick.py``): causal
+  followers of a given estimate that keep the limits at every instant, of two kinds (an LQ state feedback on the
+  error from the estimate, its jerk clipped and passed through the tracker's own safety filter; Ruckig's
+  time-optimal profile to the estimate's velocity and acceleration re-targeted every sample, through the same
+  filter), their weights tuned **on the truth**; run on the best oracle's estimate (what a follower of the best
+  linear estimate can do) and on the bank's (what a follower of the tracker's own estimate can do), the latter also
+  with the x RMSE held within the tracker's (the dx-best lets its position drift). Where even the oracle's
+  yardsticks are above 1.1, no follower of those kinds meets the target there.
 
 The tracker: ``refshaper.track(limits, noisy, dt, predictor="bank", lag=L)``, nothing tuned; its row k is
 compared with the truth at the row's own time (``Series.t``). Where the Series carries ``x_std, dx_std, ddx_std``
@@ -60,7 +61,7 @@ from pathlib import Path
 import numpy as np
 
 import refshaper as rs
-from bench.follower_yardstick import held, yardstick
+from bench.follower_yardstick import held, time_optimal_yardstick, yardstick
 from refshaper.output.markdown import replace_block
 from refshaper.limits import LIMIT_RTOL
 
@@ -300,6 +301,7 @@ def evaluate(signal: str, seeds, lags):
                    x[:, s], dx[:, s], mask) for s in range(y.shape[1])]
         yo = yardstick(ocases, DT, lim)
         row["yard_oracle"] = {"dx": yo["dx"], "x": yo["x"], "params": yo["params"]}
+        row["to_oracle"] = time_optimal_yardstick(ocases, DT, lim)
         if lag == 0 or tracker_supports_lag():
             dxs, ratios, xs, cover, pdx, pcover, px, splits, bcases = [], [], [], [], [], [], [], [], []
             for s in range(y.shape[1]):
@@ -345,6 +347,7 @@ def evaluate(signal: str, seeds, lags):
                 yb = yardstick(bcases, DT, lim, x_cap=float(np.mean(xs)))
                 row["yard_bank"] = {"dx": yb["dx"], "x": yb["x"], "params": yb["params"],
                                     "capped": yb["capped"]}
+                row["to_bank"] = time_optimal_yardstick(bcases, DT, lim, x_cap=float(np.mean(xs)))
         out["lags"][lag] = row
     return out
 
@@ -417,30 +420,43 @@ def report(results, seeds, lags, elapsed: float) -> str:
                     lines.append(f"| {signal} | {1000 * lag:g} | {tr['dx'] / best:.3f} | {tr['x']:.4f} | "
                                  f"{fo['dx'] / best:.3f} | {fo['x']:.4f} | {tr['pred_x']:.4f} | {fo['max_ratio']:.4f} | "
                                  f"{fo['violations']} |")
-    lines += ["", "What a follower of the estimate can do, and where the output's error goes. The **yardstick "
-              "follower** (`benchmarks/bench/follower_yardstick.py`: an LQ state feedback on the error from the "
-              "estimate, the jerk clipped at `J` and passed through the tracker's own safety filter, so within the "
-              "limits at every instant; its three weights tuned on the truth, like the oracle's `q`) run on the "
-              "best oracle's estimate and on the bank's, dx RMSE / best oracle (x RMSE m; the weights `w` rad/s, "
-              "`cx`, `ca`); the same on the bank's estimate with its x RMSE held within the tracker's; and the "
-              "output's mean-square dx error split about the bank's estimate it follows, `E(y - z)^2 = E(y - e)^2 +"
-              " E(e - z)^2 + 2 E(y - e)(e - z)` (output, estimate, truth), each term over the best oracle's mean "
-              "square, for today's law and the follower:", "",
-              "| signal | lag (ms) | yardstick on the oracle's estimate | yardstick on the bank's | the same, x within "
-              "the tracker's | tracker dx / oracle (x RMSE) | today: deviation^2 + estimate^2 + cross | follower: "
-              "deviation^2 + estimate^2 + cross |", "|---|---:|---:|---:|---:|---:|---:|---:|"]
+    lines += ["", "What a follower of the estimate can do, and where the output's error goes. Two **yardstick "
+              "followers** (`benchmarks/bench/follower_yardstick.py`), causal and within the limits at every instant, "
+              "each tuned on the truth like the oracle's `q`: *LQ*, a linear-quadratic state feedback on the error "
+              "from the estimate, its jerk clipped at `J` and passed through the tracker's own safety filter (weights "
+              "`w` rad/s, `cx`, `ca`); *time-optimal*, Ruckig's time-optimal profile to the estimate's velocity and "
+              "acceleration re-targeted every sample, the position corrected only through the velocity target at "
+              "the rate `w_r` (rad/s; 0: the position free). Each run on the best oracle's estimate and on the "
+              "bank's: dx RMSE / best oracle (x RMSE m; the tuned weights); then the best of the two on the bank's "
+              "estimate with its x RMSE held within the tracker's; the tracker; and the output's mean-square dx "
+              "error split about the bank's estimate it follows, `E(y - z)^2 = E(y - e)^2 + E(e - z)^2 + 2 E(y - "
+              "e)(e - z)` (output, estimate, truth), each term over the best oracle's mean square, for today's law "
+              "and the follower:", "",
+              "| signal | lag (ms) | LQ on the oracle's estimate | time-optimal on the oracle's | LQ on the bank's | "
+              "time-optimal on the bank's | the better, on the bank's, x within the tracker's | tracker dx / oracle "
+              "(x RMSE) | today: deviation^2 + estimate^2 + cross | follower: deviation^2 + estimate^2 + cross |",
+              "|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|"]
     for signal, res in results.items():
         for lag, row in res["lags"].items():
             best = min(row["kf_ca"]["dx"], row["kf_cj"]["dx"])
-            tr, yo, yb, fo = row.get("tracker"), row["yard_oracle"], row.get("yard_bank"), row.get("follow")
-            ys = lambda o, b=best: (f"{o['dx'] / b:.3f} ({o['x']:.3f}; {o['params'][0]:.0f}, {o['params'][1]:g}, "
-                                    f"{o['params'][2]:g})" if o else "-")
+            tr, fo = row.get("tracker"), row.get("follow")
+            yb, tb = row.get("yard_bank"), row.get("to_bank")
+            ys = lambda o, b=best: (f"{o['dx'] / b:.3f} ({o['x']:.3f}; " + ", ".join(f"{v:.0f}" if v >= 10 else f"{v:g}"
+                                                                              for v in o["params"]) + ")" if o else "-")
             sp = lambda t, b=best: (f"{t[1] / b ** 2:.2f} + {t[2] / b ** 2:.2f} {'+' if t[3] >= 0 else '-'} "
                                     f"{abs(t[3]) / b ** 2:.2f}" if t is not None and math.isfinite(t[0]) else "-")
-            lines.append(f"| {signal} | {1000 * lag:g} | {ys(yo)} | {ys(yb)} | {ys(yb['capped'] if yb else None)} | "
-                         f"{tr['dx'] / best:.3f} ({tr['x']:.3f}) | {sp(tr['split'])} | "
-                         f"{sp(fo['split'] if fo else None)} |" if tr else f"| {signal} | {1000 * lag:g} | {ys(yo)} | "
-                         "- | - | - | - | - |")
+            caps = [c for c in ((yb or {}).get("capped"), (tb or {}).get("capped")) if c]
+            cap = min(caps, key=lambda c: c["dx"]) if caps else None
+            if not tr:
+                lines.append(f"| {signal} | {1000 * lag:g} | {ys(row['yard_oracle'])} | {ys(row['to_oracle'])} | "
+                             "- | - | - | - | - | - |")
+                continue
+            lines.append(f"| {signal} | {1000 * lag:g} | {ys(row['yard_oracle'])} | {ys(row['to_oracle'])} | "
+                         f"{ys(yb)} | {ys(tb)} | {ys(cap)} | {tr['dx'] / best:.3f} ({tr['x']:.3f}) | "
+                         f"{sp(tr['split'])} | {sp(fo['split'] if fo else None)} |")
+    ratios = [o["max_ratio"] for res in results.values() for row in res["lags"].values()
+              for o in (row.get("to_oracle"), row.get("to_bank")) if o]
+    lines += ["", f"The time-optimal yardstick's largest sampled v, a ratio to the limits: {max(ratios):.4f}."]
     lines += ["", "The RMSE-vs-lag curve: the output's dx RMSE (its ratio to the fixed-lag oracle of that lag; the "
               "predictor's own lagged estimate's ratio in brackets):", "",
               "| signal | " + " | ".join(f"{1000 * lag:g} ms" for lag in lags_run) + " |",

@@ -14,9 +14,16 @@ so its output keeps ``v, a, jerk`` within the limits at every instant, as the tr
 refined), like the oracle's ``q``; also the best whose x RMSE stays within a given bound (the tracker's own), since
 the dx-best is free to let its position drift (``cx = 0``).
 
-It starts at rest at the estimate's first position, as the tracker does. It is a yardstick of its kind (an LQ
-follower, saturated, safety-filtered), not a bound on every follower: a nonlinear or previewing follower could do
-better.
+A second kind, nonlinear (:func:`time_optimal`): at every sample Ruckig's time-optimal trajectory from the output's
+state to the estimate's velocity and acceleration (its velocity interface: the jerk-limited profile that reaches
+``(v^ - w_r (p - x^), a^)`` soonest within the limits, ``v^, a^, x^`` the estimate of ``t_k`` extrapolated back to
+``t_(k-1)``), followed for one sample period; the position corrected only through that velocity target at the rate
+``w_r``, tuned on the truth over :data:`WR_GRID` (``w_r = 0``: the position free). The profile's mean jerk over
+the sample period is the step's jerk, through the same safety filter, so this output keeps the limits at every
+instant too.
+
+Both start at rest at the estimate's first position, as the tracker does. They are yardsticks of their kinds, not
+bounds on every follower: a follower with preview (an MPC) could do better.
 """
 
 from __future__ import annotations
@@ -134,5 +141,61 @@ def yardstick(cases, dt: float, lim, x_cap: float = math.inf):
         w0, cx, ca = b["params"]
         for f in np.exp(np.linspace(-0.3, 0.3, 7)):
             look(float(w0 * f), cx, ca)
+    best["capped"] = capped
+    return best
+
+
+#: The position rates of :func:`time_optimal` tried (rad/s).
+WR_GRID = (0.0, 0.3, 1.0, 3.0, 10.0, 30.0)
+
+
+def time_optimal(est: np.ndarray, dt: float, lim, wr: float) -> np.ndarray:
+    """The time-optimal follower's ``p, v, a`` at each row (``est`` (n, 3) the estimate's ``x, v, a``; ``wr`` the
+    position rate): Ruckig's velocity interface re-targeted every sample, the profile's mean jerk over the sample
+    period through the safety filter."""
+    from ruckig import ControlInterface, InputParameter, Ruckig, RuckigError, Trajectory
+
+    otg, inp, traj = Ruckig(1), InputParameter(1), Trajectory(1)
+    inp.max_velocity, inp.max_acceleration, inp.max_jerk = [lim.v_max], [lim.accel_max], [lim.jerk_max]
+    inp.control_interface = ControlInterface.Velocity
+    vt, at = 0.999 * lim.v_max, 0.999 * lim.accel_max  # targets strictly inside the limits
+    p, v, a = float(est[0, 0]), 0.0, 0.0
+    out = np.empty_like(est)
+    out[0] = p, v, a
+    for k in range(1, est.shape[0]):
+        x0, x1, x2 = est[k]
+        xb, vb = x0 - dt * (x1 - 0.5 * dt * x2), x1 - dt * x2  # the estimate of t_k at t_(k-1)
+        inp.current_position, inp.current_velocity, inp.current_acceleration = [p], [v], [a]
+        inp.target_velocity = [min(max(vb - wr * (p - xb), -vt), vt)]
+        inp.target_acceleration = [min(max(x2, -at), at)]
+        try:
+            otg.calculate(inp, traj)
+            _, _, (a1,) = traj.at_time(min(dt, traj.duration))
+        except RuckigError:  # a target acceleration that would overshoot the velocity limit: none
+            inp.target_acceleration = [0.0]
+            try:
+                otg.calculate(inp, traj)
+                _, _, (a1,) = traj.at_time(min(dt, traj.duration))
+            except RuckigError:
+                a1 = a
+        j = safe_jerk(v, a, (a1 - a) / dt, -lim.v_max, lim.v_max, lim.accel_max, lim.jerk_max, dt, dt)
+        p, v, a = p + dt * (v + dt * (0.5 * a + dt * j / 6.0)), v + dt * (a + 0.5 * dt * j), a + dt * j
+        out[k] = p, v, a
+    return out
+
+
+def time_optimal_yardstick(cases, dt: float, lim, x_cap: float = math.inf):
+    """As :func:`yardstick` for :func:`time_optimal`, ``w_r`` over :data:`WR_GRID`: ``{"dx", "x", "params": (w_r,),
+    "capped"}``."""
+    best, capped = None, None
+    for wr in WR_GRID:
+        outs = [time_optimal(est, dt, lim, wr) for est, *_ in cases]
+        d, x, _ = _scores(outs, cases)
+        ratio = max(max(float(np.abs(o[:, 1]).max()) / lim.v_max, float(np.abs(o[:, 2]).max()) / lim.accel_max)
+                    for o in outs)  # the sampled v and a against their limits (a check of the filter's)
+        if best is None or d < best["dx"]:
+            best = {"dx": d, "x": x, "params": (wr,), "max_ratio": ratio}
+        if x <= x_cap and (capped is None or d < capped["dx"]):
+            capped = {"dx": d, "x": x, "params": (wr,), "max_ratio": ratio}
     best["capped"] = capped
     return best
