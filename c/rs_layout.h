@@ -123,9 +123,10 @@
 #define RS_TRK_FA 293
 #define RS_TRK_FDR2 294
 #define RS_TRK_FDV2 295
-#define RS_TRK_N_STATE 296
+#define RS_TRK_ED2 296
+#define RS_TRK_N_STATE 299
 #define RS_TRK_NBUF 24
-#define RS_TRK_N_PARAMS 408
+#define RS_TRK_N_PARAMS 414
 #define RS_TRK_PAR_HMAX 0
 #define RS_TRK_PAR_NOISE 1
 #define RS_TRK_PAR_Q 2
@@ -156,6 +157,7 @@
 #define RS_TRK_PAR_WRAP 405
 #define RS_TRK_PAR_BWMAX 406
 #define RS_TRK_PAR_FOLLOW 407
+#define RS_TRK_PAR_EDGE 408
 #define RS_TRK_EPS 2.220446049250313e-16
 #define RS_TRK_AUTH_FLOOR 0.1
 

@@ -21,6 +21,9 @@ void rs_trk_bank_start(double *st, int j, const double *p)
         s += p[RS_TRK_PAR_BT + RS_TRK_NBC * i + 9];
     }
     ST(SMIX, j) = s / RS_TRK_NB;
+    RS_AT(st, RS_TRK_ED2, j) = 0.0;
+    RS_AT(st, RS_TRK_ED2 + 1, j) = 0.0;
+    RS_AT(st, RS_TRK_ED2 + 2, j) = 0.0;
     RS_AT(st, RS_TRK_FMX, j) = ST(XR, j); /* the noise member too, awake */
     RS_AT(st, RS_TRK_FMX + 1, j) = ST(XV, j);
     RS_AT(st, RS_TRK_FMX + 2, j) = ST(XA, j);
@@ -40,6 +43,13 @@ static void fading3(double rho, double g[3], double *sf, double pv[3])
     pv[0] = s * ((((19.0 * rho + 24.0) * rho + 16.0) * rho + 6.0) * rho + 1.0) / r5;
     pv[1] = s3 * ((49.0 * rho + 50.0) * rho + 13.0) / (2.0 * r5);
     pv[2] = 6.0 * s3 * s * s / r5;
+}
+
+/** The bank's edge: the fastest member's squared lag in derivative k, max(<d_k^2> - R E_k, 0) / (r^(3 - k) - 1)^2
+ *  (edge_bias2). */
+static double edge_bias2(const double *st, int j, const double *p, double R, int k)
+{
+    return rs_max(RS_AT(st, RS_TRK_ED2 + k, j) - R * p[RS_TRK_PAR_EDGE + k], 0.0) * p[RS_TRK_PAR_EDGE + 3 + k];
 }
 
 /** Advance every member over dt and, unless the sample is rejected, correct it and its likelihood; the mixture's
@@ -69,6 +79,13 @@ void rs_trk_bank_correct(double *st, int j, double y, double dt, const double *p
         RS_AT(st, b + 1, j) = x1;
         RS_AT(st, b + 2, j) = x2;
         lmax = rs_max(lmax, RS_AT(st, RS_TRK_BL + i, j));
+    }
+    if (!reject) { /* the bank's edge: the mean square of the two fastest members' difference (edge_bias2) */
+        int k;
+        for (k = 0; k < 3; ++k) {
+            double d = RS_AT(st, RS_TRK_BX + k, j) - RS_AT(st, RS_TRK_BX + 3 + k, j);
+            RS_AT(st, RS_TRK_ED2 + k, j) += (1.0 - gam) * (d * d - RS_AT(st, RS_TRK_ED2 + k, j));
+        }
     }
     if (awake) { /* the noise member: the fading order-3 observer at omega_e (docs/tracker.md, section 4) */
         double x0, x1, x2;
@@ -138,6 +155,13 @@ void rs_trk_bank_correct(double *st, int j, double y, double dt, const double *p
         q2 += w * (R * pvar[2] * idt2 * idt2 + d2 * d2);
         sm += w * sf;
         lw += w * lwf;
+    }
+    zf = RS_AT(st, RS_TRK_BL, j) - lmax;
+    if (!awake && zf >= RS_TRK_WEIGHT_FLOOR) { /* the bank's edge: the fastest member's lag, which no member can see */
+        double w = exp(zf);
+        q0 += w * edge_bias2(st, j, p, R, 0);
+        q1 += w * edge_bias2(st, j, p, R, 1);
+        q2 += w * edge_bias2(st, j, p, R, 2);
     }
     iw = 1.0 / ws;
     m0 = m0 * iw;

@@ -144,6 +144,116 @@ void rs_trk_bank_table(double w_max, double dt, double *table)
     }
 }
 
+/** The variance over R of x_0 - x_1 (position, velocity dt, acceleration dt^2) of two steady members with scaled
+ *  gains g[0], g[1] when the first one's model is true (white jerk at w0dt^6, R = 1, dt = 1): the covariance of the
+ *  joint errors, C = A C A^T + B Q B^T, by the doubling iteration C <- C + A C A^T, A <- A A (bank._edge_variance,
+ *  operation for operation). */
+static void edge_variance(double w0dt, double g[2][3], double out[3])
+{
+    static const double qj[3][3] = {{1.0 / 20.0, 1.0 / 8.0, 1.0 / 6.0}, {1.0 / 8.0, 1.0 / 3.0, 1.0 / 2.0},
+                                    {1.0 / 6.0, 1.0 / 2.0, 1.0}};
+    static const double f[3][3] = {{1.0, 1.0, 0.5}, {0.0, 1.0, 1.0}, {0.0, 0.0, 1.0}};
+    double q = pow(w0dt, 6.0), a[6][6], x[6][6], ax[6][6], a2[6][6], ik[2][3][3];
+    int m, r, c, k, n, it;
+    for (r = 0; r < 6; ++r) {
+        for (c = 0; c < 6; ++c) {
+            a[r][c] = 0.0;
+        }
+    }
+    for (m = 0; m < 2; ++m) {
+        for (r = 0; r < 3; ++r) {
+            for (c = 0; c < 3; ++c) {
+                ik[m][r][c] = (r == c ? 1.0 : 0.0) - (c == 0 ? g[m][r] : 0.0);
+            }
+        }
+        for (r = 0; r < 3; ++r) {
+            for (c = 0; c < 3; ++c) {
+                double acc = 0.0;
+                for (k = 0; k < 3; ++k) {
+                    acc += ik[m][r][k] * f[k][c];
+                }
+                a[3 * m + r][3 * m + c] = acc;
+            }
+        }
+    }
+    for (r = 0; r < 6; ++r) { /* B Q B^T: the white jerk through I - L_i H, the noise through -L_i */
+        for (c = 0; c < 6; ++c) {
+            int mr = r / 3, rr = r % 3, mc = c / 3, rc = c % 3;
+            double acc = 0.0;
+            for (k = 0; k < 3; ++k) {
+                for (n = 0; n < 3; ++n) {
+                    acc += ik[mr][rr][k] * qj[k][n] * ik[mc][rc][n];
+                }
+            }
+            x[r][c] = q * acc + g[mr][rr] * g[mc][rc];
+        }
+    }
+    for (it = 0; it < 100; ++it) {
+        double diff = 0.0, big = 0.0;
+        for (r = 0; r < 6; ++r) {
+            for (c = 0; c < 6; ++c) {
+                double acc = 0.0;
+                for (k = 0; k < 6; ++k) {
+                    acc += a[r][k] * x[k][c];
+                }
+                ax[r][c] = acc;
+            }
+        }
+        for (r = 0; r < 6; ++r) {
+            for (c = 0; c < 6; ++c) {
+                double acc = 0.0;
+                for (k = 0; k < 6; ++k) {
+                    acc += ax[r][k] * a[c][k];
+                }
+                x[r][c] += acc;
+                diff = rs_max(diff, fabs(acc));
+                big = rs_max(big, fabs(x[r][c]));
+            }
+        }
+        for (r = 0; r < 6; ++r) {
+            for (c = 0; c < 6; ++c) {
+                double acc = 0.0;
+                for (k = 0; k < 6; ++k) {
+                    acc += a[r][k] * a[k][c];
+                }
+                a2[r][c] = acc;
+            }
+        }
+        for (r = 0; r < 6; ++r) {
+            for (c = 0; c < 6; ++c) {
+                a[r][c] = a2[r][c];
+            }
+        }
+        if (diff <= 1e-17 * big) {
+            break;
+        }
+    }
+    for (k = 0; k < 3; ++k) {
+        out[k] = x[k][k] + x[3 + k][3 + k] - 2.0 * x[k][3 + k];
+    }
+}
+
+/** The bank's edge (bank.edge): the variance over R of its two fastest members' difference under the fastest one's
+ *  model (x, dx, ddx), then the squared factors 1 / (r^(3 - k) - 1)^2; table: the members' rows (rs_trk_bank_table). */
+void rs_trk_bank_edge(double w_max, double dt, const double *table, double *edge)
+{
+    double g[2][3], v[3];
+    int m, k;
+    for (m = 0; m < 2; ++m) {
+        for (k = 0; k < 3; ++k) {
+            g[m][k] = table[RS_TRK_NBC * m + 1 + k];
+        }
+    }
+    edge_variance(w_max * dt, g, v);
+    for (k = 0; k < 3; ++k) {
+        double fac = 1.0 / (pow(RS_TRK_BANK_RATIO, (double)(3 - k)) - 1.0);
+        edge[k] = v[k];
+        edge[3 + k] = fac * fac;
+    }
+    edge[1] /= dt * dt;
+    edge[2] /= pow(dt, 4.0);
+}
+
 #else
 typedef int rs_no_bank; /* the Python kernel has no bank: nothing to compile (ISO C wants a declaration) */
 #endif

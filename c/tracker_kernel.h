@@ -35,6 +35,7 @@ void rs_trk_kalman_std(double *st, int j);
 
 /* tracker_bank_design.c: the bank's members (the design-time half, bank.py) */
 void rs_trk_bank_table(double w_max, double dt, double *table);
+void rs_trk_bank_edge(double w_max, double dt, const double *table, double *edge);
 #ifdef RS_TRK_PAR_BAND
 /* tracker_band.c: the law's bandwidth from the estimate's noise (_band_kernel.py) */
 void rs_trk_band(double *st, int j, double dt);

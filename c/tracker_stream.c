@@ -188,9 +188,13 @@ int rs_tracker_init_opt(rs_tracker *tr, int n_axes, const double *v_max, const d
         double w_max = rs_min(RS_TRK_BANDWIDTH_PER_JERK_TIME * (omega / RS_TRK_BANDWIDTH_PER_JERK_TIME), 1.0 / dt);
         rs_trk_bank_table(w_max, dt, tr->p + RS_TRK_PAR_BT);
         tr->p[RS_TRK_PAR_BWMAX] = w_max;
+        rs_trk_bank_edge(w_max, dt, tr->p + RS_TRK_PAR_BT, tr->p + RS_TRK_PAR_EDGE);
     } else {
         for (r = 0; r < RS_TRK_NB * RS_TRK_NBC; ++r) {
             tr->p[RS_TRK_PAR_BT + r] = 0.0;
+        }
+        for (r = 0; r < 6; ++r) {
+            tr->p[RS_TRK_PAR_EDGE + r] = 0.0;
         }
     }
 #endif

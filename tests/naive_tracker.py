@@ -97,6 +97,7 @@ class Axis:
         self.members = [list(self.x[:3]) for _ in self.bank]
         self.ll = [0.0] * len(self.bank)
         self.s_mix = sum(b[9] for b in self.bank) / len(self.bank)
+        self.ed2 = [0.0, 0.0, 0.0]
         self.nm, self.nm_l, self.nm_awake = list(self.x[:3]), 0.0, True  # the noise member starts with them
         self.nm_top = True
 
@@ -110,6 +111,9 @@ class Axis:
                 x0, x1, x2 = x0 + b[1] * nu, x1 + b[2] * nu / dt, x2 + b[3] * nu / dt ** 2
                 self.ll[i] = gam * self.ll[i] - nu * nu * b[4] / (2 * R) - b[5]  # -nu^2 / (2 S R) - log(S) / 2
             self.members[i] = [x0, x1, x2]
+        if not reject:  # the mean square of the two fastest members' difference, over the likelihoods' memory
+            self.ed2 = [self.ed2[k] + (1 - gam) * ((self.members[0][k] - self.members[1][k]) ** 2 - self.ed2[k])
+                        for k in range(3)]
         xs = [list(m) for m in self.members]
         ll = list(self.ll)
         ss = [b[9] for b in self.bank]
@@ -144,6 +148,12 @@ class Axis:
             lo.append(math.log(min(we, 1 / dt)))
         else:
             self.nm_awake = self.nm_top = False
+            # the bank's edge: the fastest member's lag is part of its variance (docs/tracker.md s.4, "The uncertainty
+            # published"): the mean square of x_0 - x_1 beyond its value under member 0's model, times 1 / (r^(3-k) - 1)^2
+            r = math.exp(lo[0] - lo[1])
+            dtn = self.o["dt"]  # the nominal period of the members' gains
+            e0 = edge_variance(self.o["w_max"] * dtn, self.bank[0][1:4], self.bank[1][1:4], dtn)
+            pv[0] = [pv[0][k] + max(self.ed2[k] - R * e0[k], 0.0) / (r ** (3 - k) - 1.0) ** 2 for k in range(3)]
         top = max(ll)
         w = [math.exp(v - top) for v in ll]
         ws = sum(w)
@@ -417,3 +427,19 @@ def twin_input(kind: str, seed: int, dt: float, n: int = 700):
         t = np.cumsum(dt * rng.uniform(0.5, 1.5, n))
         x = 3.0 * np.sin(0.5 * t)
     return t, x
+
+
+def edge_variance(w0dt, g0, g1, dt):
+    """The variance over R of x_0 - x_1 under member 0's model (scipy's Lyapunov solver on the joint errors
+    e_i <- (I - L_i H)(F e_i + w) - L_i v; dt = 1 units, then x, dx, ddx)."""
+    import numpy as np
+    from scipy.linalg import solve_discrete_lyapunov
+
+    F = np.array([[1.0, 1.0, 0.5], [0.0, 1.0, 1.0], [0.0, 0.0, 1.0]])
+    QJ = np.array([[1 / 20, 1 / 8, 1 / 6], [1 / 8, 1 / 3, 1 / 2], [1 / 6, 1 / 2, 1.0]])
+    A, B, Bv = np.zeros((6, 6)), np.zeros((6, 3)), np.zeros(6)
+    for b, g in ((0, g0), (3, g1)):
+        ik = np.eye(3) - np.outer(g, [1.0, 0.0, 0.0])
+        A[b:b + 3, b:b + 3], B[b:b + 3], Bv[b:b + 3] = ik @ F, ik, -np.asarray(g)
+    C = solve_discrete_lyapunov(A, w0dt ** 6 * B @ QJ @ B.T + np.outer(Bv, Bv))
+    return [(C[k, k] + C[3 + k, 3 + k] - 2 * C[k, 3 + k]) / dt ** (2 * k) for k in range(3)]

@@ -105,7 +105,7 @@ def test_bank_kernel_matches_the_naive_twin(kind):
     tab = d.bank_table()
     opts = dict(gate=5.0, k_accept=1, c_clip=3.0, t_ewma=1.5, n_warm=20, beta=est.params()[_beta_slot()],
                 floor=1e-12, c_omega=4.0, hk=1.0, b1=0.5, b2=0.7, order=3, t_forget=bank.FORGET_TIME,
-                bank=[list(r) for r in tab], band=True, w_max=d.bank_omega_max)
+                bank=[list(r) for r in tab], band=True, w_max=d.bank_omega_max, dt=DT)
     ax = naive.Axis(x[0], x[0], 0.0, 0.0, (-5.0, 5.0, 3.0, 4.0), (d.step, d.snap_intensity, -1.0), opts)
     rows, sds = [(x[0], 0.0, 0.0, 0.0)], [ax.std]
     for k in range(1, len(x)):
@@ -121,3 +121,30 @@ def test_bank_kernel_matches_the_naive_twin(kind):
 def _beta_slot() -> int:
     from refshaper.methods.tracker import _tracker_layout as lay
     return lay.PARAMS.offset("BETA")
+
+
+@pytest.mark.parametrize("omega_dt", [1.0, 0.2, 0.01])
+def test_the_edge_variance_solves_its_lyapunov_equation(omega_dt):
+    # bank.edge's doubling iteration against scipy's solver of the same equation (the twin's edge_variance)
+    e = bank.edge(omega_dt / 0.05, 0.05)
+    g0, g1 = bank.member(omega_dt)[:3], bank.member(omega_dt / bank.BANK_RATIO)[:3]
+    assert np.allclose(e[:3], naive.edge_variance(omega_dt, g0, g1, 0.05), rtol=1e-9, atol=0)
+    assert np.allclose(e[3:], [1 / (bank.BANK_RATIO ** (3 - k) - 1) ** 2 for k in range(3)], rtol=1e-15)
+
+
+def test_the_bank_edge_matches_the_naive_twin():
+    # sin(t) at 20 Hz under (1.5, 1.5, 1.5) (Mojallizadeh's scenario): the fastest member carries the weight and its
+    # lag enters the variance (docs/tracker.md s.4, "The uncertainty published")
+    dt, lim = 0.05, Limits(1.5, 1.5, 1.5)
+    t = dt * np.arange(160)
+    x = (np.sin(t) + 0.0224 * np.random.default_rng(7).normal(size=t.size))[:, None]
+    est = TrackingGenerator(lim, dt=dt, predictor="bank")
+    res = est.run(t, x)
+    d = est.design
+    opts = dict(gate=5.0, k_accept=1, c_clip=3.0, t_ewma=1.5, n_warm=20, beta=est.params()[_beta_slot()],
+                floor=1e-12, c_omega=4.0, hk=1.0, b1=0.5, b2=0.7, order=3, t_forget=bank.FORGET_TIME,
+                bank=[list(r) for r in d.bank_table()], band=True, w_max=d.bank_omega_max, dt=dt)
+    ax = naive.Axis(x[0, 0], x[0, 0], 0.0, 0.0, (-1.5, 1.5, 1.5, 1.5), (d.step, d.snap_intensity, -1.0), opts)
+    sds = [ax.std] + [(ax.update(x[k, 0], dt), ax.std)[1] for k in range(1, len(x))]
+    assert max(ax.ed2) > 0.0  # the edge's mean square runs (the twin without the edge's term fails below)
+    assert np.allclose(np.array(sds)[:, 2], res.info["predictor_std"]["ddx"][:, 0], rtol=1e-7, atol=1e-9)

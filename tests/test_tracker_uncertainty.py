@@ -179,3 +179,27 @@ def test_the_std_is_calibrated_once_the_bank_has_forgotten_its_equal_start(name,
     ms = sums[0] / sums[1]
     assert min(cover) >= 0.9, cover
     assert np.all((0.5 < ms) & (ms < 1.6)), ms
+
+
+@pytest.mark.parametrize("lag", [0.0, 0.05])
+def test_the_std_at_the_banks_edge_includes_the_fastest_members_lag(lag):
+    # Mojallizadeh's sin(t) at 20 Hz under (1.5, 1.5, 1.5): the weight sits on the fastest member (4 J / A = 4 rad/s),
+    # whose acceleration lags the target's jerk by about 2 j / omega, beyond its own model's variance; the edge's lag
+    # term (docs/tracker.md s.4, "The uncertainty published") counts it. Without it (seeds 1, 2) ddx is within +-2 sd
+    # 0.80 and 0.85 of the time causally (mean-square ratio 1.6-1.9 over seeds 1..5); with it 0.93-0.97, the
+    # mean-square ratios x, dx, ddx 0.99-1.27.
+    from refshaper.compare.scenarios import build
+
+    cover, sums = [], np.zeros((2, 3))
+    for seed in (1, 2):
+        (sc,), _ = build("mojallizadeh_sin", seed=seed)
+        r = track(sc.limits, sc.signal, 0.05, predictor="bank", lag=lag)
+        k = np.rint((r.t - sc.t[0]) / 0.05).astype(int)
+        ok = (k >= 0) & sc.mask
+        for i, (f, z) in enumerate(zip(("x", "dx", "ddx"), (sc.x, sc.dx, sc.ddx))):
+            err, sd = getattr(r, f)[ok] - z[k[ok]], getattr(r, f + "_std")[ok]
+            cover.append(np.mean(np.abs(err) <= 2.0 * sd))
+            sums[:, i] += [np.sum(err ** 2), np.sum(sd ** 2)]
+    ms = sums[0] / sums[1]
+    assert min(cover) >= 0.92, cover
+    assert np.all((0.6 < ms) & (ms < 1.4)), ms

@@ -4,7 +4,8 @@ Per axis, after the start-up (:func:`bank_start` at the hand-over, then :func:`b
 ``i`` predicts its position, velocity, acceleration over the interval, corrects them with its steady gains
 ``g_i / dt^k``, and updates its log-likelihood with forgetting ``l_i <- gamma l_i - nu_i^2 / (2 S_i R) -
 log(S_i) / 2``; the estimate is the mixture ``sum w_i x_i``, ``w_i = exp(l_i - max l) / sum``, its variance
-``sum w_i (R P_i + (x_i - x^)^2)``. The design-time half (the members' gains, variances) is :mod:`.bank`; the
+``sum w_i (R P_i + (x_i - x^)^2)``, the fastest member's ``R P_0`` with its lag beyond the bank added
+(:func:`edge_bias2`, the bank's edge). The design-time half (the members' gains, variances) is :mod:`.bank`; the
 method ``docs/tracker.md``, section 4; rows and slots :mod:`._tracker_layout`.
 
 Member ``i``'s parameters are ``p[BT + NBC i + c]``, columns ``c``: 0 ``log omega_i``, 1-3 the scaled gains
@@ -23,7 +24,7 @@ import math
 
 from numba import njit
 
-from ._tracker_layout import (ASD, BL, BT, BX, FML, FMR, FMTOP, FMX, IFORGET, NB, NBC, PK, SMIX, VSD, WMIX, XA, XJ, XR, XSD,
+from ._tracker_layout import (ASD, BL, BT, BX, ED2, EDGE, FML, FMR, FMTOP, FMX, IFORGET, NB, NBC, PK, SMIX, VSD, WMIX, XA, XJ, XR, XSD,
                               XV)
 
 # the order-3 fading-memory observer's closed forms (a triple eigenvalue rho of (I - L H) F, F the chain position,
@@ -97,6 +98,17 @@ def write_mixture(st, j: int, r0, r1, r2, ws, m0, m1, m2, q0, q1, q2) -> float:
 
 
 
+@njit(cache=True, inline="always", _nrt=False)
+def edge_bias2(st, j: int, p, R: float, k: int) -> float:
+    """The bank's edge: the fastest member's squared lag in derivative ``k`` (0 position, 1 velocity, 2 acceleration),
+    ``max(<d_k^2> - R E_k, 0) / (r^(3 - k) - 1)^2``: ``<d_k^2>`` the mean square (rows ``ED2``, over the likelihoods'
+    memory) of the difference ``x_0 - x_1`` of the two fastest members, ``R E_k`` its value were the fastest member's
+    own model true (``p[EDGE + k]``, :func:`.bank.edge`); against a locally constant jerk a member at ``omega`` lags
+    by ``j / omega^3, 2 j / omega^2, 2 j / omega``, so the difference is the fastest member's lag times
+    ``r^(3 - k) - 1`` (Richardson's extrapolation; docs/tracker.md s.4, "The uncertainty published")."""
+    return max(st[ED2 + k, j] - R * p[EDGE + k], 0.0) * p[EDGE + 3 + k]
+
+
 @njit(cache=True, _nrt=False)
 def bank_start(st, j: int, p) -> None:
     """Every member starts from the start-up filter's estimate ``XR .. XA``, with equal likelihoods (the noise member
@@ -108,6 +120,7 @@ def bank_start(st, j: int, p) -> None:
         st[BL + i, j] = 0.0
         s += p[BT + NBC * i + 9]
     st[SMIX, j] = s / NB
+    st[ED2, j] = st[ED2 + 1, j] = st[ED2 + 2, j] = 0.0
     st[FMX, j], st[FMX + 1, j], st[FMX + 2, j] = st[XR, j], st[XV, j], st[XA, j]
     st[FML, j] = 0.0
     st[FMR, j] = 0.0
@@ -142,6 +155,10 @@ def bank_correct(st, j: int, y: float, dt: float, p, R: float, reject: bool, rho
             st[BL + i, j] = gam * st[BL + i, j] - (hir * nu * nu * p[c + 4] + p[c + 5])
         st[b, j], st[b + 1, j], st[b + 2, j] = x0, x1, x2
         lmax = max(lmax, st[BL + i, j])
+    if not reject:  # the bank's edge: the mean square of the two fastest members' difference (edge_bias2)
+        for k in range(3):
+            d = st[BX + k, j] - st[BX + 3 + k, j]
+            st[ED2 + k, j] += (1.0 - gam) * (d * d - st[ED2 + k, j])
     awake = rho == rho
     sf = 0.0
     if awake:  # the noise member: the fading order-3 observer at omega_e (docs/tracker.md, section 4)
@@ -189,6 +206,12 @@ def bank_correct(st, j: int, y: float, dt: float, p, R: float, reject: bool, rho
                                                 R * px, R * pv * idt2, R * pa * idt2 * idt2)
         sm += w * sf
         lw += w * lwf
+    z = st[BL, j] - lmax
+    if not awake and z >= WEIGHT_FLOOR:  # the bank's edge: the fastest member's lag, which no member can see
+        w = math.exp(z)
+        q0 += w * edge_bias2(st, j, p, R, 0)
+        q1 += w * edge_bias2(st, j, p, R, 1)
+        q2 += w * edge_bias2(st, j, p, R, 2)
     iw = write_mixture(st, j, r0, r1, r2, ws, m0, m1, m2, q0, q1, q2)
     st[SMIX, j] = sm * iw
     st[WMIX, j] = math.exp(lw * iw)

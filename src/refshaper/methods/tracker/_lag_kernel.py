@@ -20,7 +20,7 @@ import math
 
 from numba import njit
 
-from ._bank_kernel import WEIGHT_FLOOR, add_member, filtered_variances3, write_mixture
+from ._bank_kernel import WEIGHT_FLOOR, add_member, edge_bias2, filtered_variances3, write_mixture
 from ._tracker_layout import (ASD, BANK, BL, BT, BTL, BX, CXA, CXJ, CXR, CXV, FADE, FML, FMR, FMX, GO, HELD, LAG, LAGF, LAGN, LCNT,
                               LDT, LFADE, LNU, LPRED, LPTR, NB, NBC, NBL, NLAG, PK, REJ, RNOISE, VSD, XA, XJ, XR, XSD, XV)
 
@@ -119,6 +119,12 @@ def lag_estimate(st, j: int, p) -> None:
         d2 = x2 + s2 * idt2 - r2
         ws, m0, m1, m2, q0, q1, q2 = add_member(ws, m0, m1, m2, q0, q1, q2, w, d0, d1, d2,
                                                 R * p[cl + 6], R * p[cl + 7], R * p[cl + 8])
+    z = st[BL, j] - lmax
+    if rho != rho and z >= WEIGHT_FLOOR:  # the bank's edge: the causal fastest member's lag (a stated approximation)
+        w = math.exp(z)
+        q0 += w * edge_bias2(st, j, p, R, 0)
+        q1 += w * edge_bias2(st, j, p, R, 1)
+        q2 += w * edge_bias2(st, j, p, R, 2)
     z = st[FML, j] - lmax
     if rho == rho and z >= WEIGHT_FLOOR:
         w = math.exp(z)

@@ -131,6 +131,9 @@ FA = _s.add("FA", label="follow_a", doc="follow: the reference acceleration at t
 FDR2 = _s.add("FDR2", label="follow_r2", doc="follow: EWMA of the squared position increment the reference's dynamics "
               "do not explain")
 FDV2 = _s.add("FDV2", label="follow_v2", doc="follow: ... velocity increment")
+# the bank's edge (issue 19 item 4, docs/tracker.md s.4, "The uncertainty published"; session 6, at the end)
+ED2 = _s.add("ED2", size=3, label="edge_d2", doc="bank: EWMA of the squared difference of its two fastest members' "
+             "position, velocity, acceleration (the bank's edge, :func:`._bank_kernel.edge_bias2`)")
 N_STATE = _s.size
 STATE = _s.done(globals())
 STATE_NAMES = STATE.names
@@ -171,5 +174,8 @@ BWMAX = _p.add("BWMAX", label="bank_omega_max", doc="bank: its fastest member's 
                "wakes where omega_e exceeds it)")
 FOLLOW = _p.add("FOLLOW", doc="0: the law follows the estimate; 1: the follower's reference (follow='estimate', "
                 ":mod:`._follower_kernel`)")
+EDGE = _p.add("EDGE", size=6, label="bank_edge", doc="bank: the variance over R of its two fastest members' difference "
+              "under the fastest one's model (x, dx, ddx), then the squared factors 1 / (r^(3 - k) - 1) that map it to "
+              "the fastest member's lag (:func:`.bank.edge`)")
 N_PARAMS = _p.size
 PARAMS = _p.done(globals())

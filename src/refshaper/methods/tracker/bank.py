@@ -22,7 +22,7 @@ from numpy.typing import NDArray
 
 from ._tracker_layout import NB, NBC
 
-__all__ = ["BANK_SIZE", "BANK_RATIO", "FORGET_TIME", "COLUMNS", "member", "omega_max", "table"]
+__all__ = ["BANK_SIZE", "BANK_RATIO", "FORGET_TIME", "COLUMNS", "edge", "member", "omega_max", "table"]
 
 BANK_SIZE = NB                 # members (the kernel's layout holds this many)
 BANK_RATIO = math.sqrt(2.0)    # neighbouring bandwidths; 20 filters span a factor 2^9.5 = 724
@@ -120,3 +120,87 @@ def table(w_max: float, dt: float) -> NDArray[np.float64]:
     t[:, 7] /= dt * dt
     t[:, 8] /= dt ** 4
     return t
+
+
+def _edge_variance(w0dt: float, g_0, g_1) -> list[float]:
+    """The variance over ``R`` of ``x_0 - x_1`` (position, velocity times ``dt``, acceleration times ``dt^2``) of two
+    steady members with scaled gains ``g_0, g_1`` when the first one's model is true (white jerk at ``(w0dt)^6``,
+    ``R = 1``, ``dt = 1``): the errors ``e_i = x - x_i`` evolve as ``e_i <- (I - L_i H) (F e_i + w) - L_i v``, jointly
+    ``E <- A E + B (w, v)``, and their covariance solves ``C = A C A^T + B Q B^T``, here by the doubling iteration
+    ``C <- C + A C A^T``, ``A <- A A`` from ``C = B Q B^T`` (plain floats, the order of operations of the C core's
+    ``edge_variance``, c/tracker_bank_design.c, so that both give the same bits)."""
+    q = float(w0dt) ** 6
+    qj = ((1.0 / 20.0, 1.0 / 8.0, 1.0 / 6.0), (1.0 / 8.0, 1.0 / 3.0, 1.0 / 2.0), (1.0 / 6.0, 1.0 / 2.0, 1.0))
+    f = ((1.0, 1.0, 0.5), (0.0, 1.0, 1.0), (0.0, 0.0, 1.0))
+    a = [[0.0] * 6 for _ in range(6)]
+    ik = [[[0.0] * 3 for _ in range(3)] for _ in range(2)]  # I - L_i H
+    gs = (g_0, g_1)
+    for m in range(2):
+        for r in range(3):
+            for c in range(3):
+                ik[m][r][c] = (1.0 if r == c else 0.0) - (gs[m][r] if c == 0 else 0.0)
+        for r in range(3):
+            for c in range(3):
+                acc = 0.0
+                for k in range(3):
+                    acc += ik[m][r][k] * f[k][c]
+                a[3 * m + r][3 * m + c] = acc
+    x = [[0.0] * 6 for _ in range(6)]
+    for r in range(6):  # B Q B^T: the white jerk through I - L_i H, the noise through -L_i
+        for c in range(6):
+            mr, rr, mc, rc = r // 3, r % 3, c // 3, c % 3
+            acc = 0.0
+            for k in range(3):
+                for n in range(3):
+                    acc += ik[mr][rr][k] * qj[k][n] * ik[mc][rc][n]
+            x[r][c] = q * acc + gs[mr][rr] * gs[mc][rc]
+    for _ in range(100):
+        ax = [[0.0] * 6 for _ in range(6)]
+        for r in range(6):
+            for c in range(6):
+                acc = 0.0
+                for k in range(6):
+                    acc += a[r][k] * x[k][c]
+                ax[r][c] = acc
+        diff = big = 0.0
+        for r in range(6):
+            for c in range(6):
+                acc = 0.0
+                for k in range(6):
+                    acc += ax[r][k] * a[c][k]
+                x[r][c] += acc
+                diff = max(diff, abs(acc))
+                big = max(big, abs(x[r][c]))
+        a2 = [[0.0] * 6 for _ in range(6)]
+        for r in range(6):
+            for c in range(6):
+                acc = 0.0
+                for k in range(6):
+                    acc += a[r][k] * a[k][c]
+                a2[r][c] = acc
+        a = a2
+        if diff <= 1e-17 * big:
+            break
+    return [x[k][k] + x[3 + k][3 + k] - 2.0 * x[k][3 + k] for k in range(3)]
+
+
+@lru_cache(maxsize=64)
+def _edge(w_max_dt: float) -> tuple[float, ...]:
+    g_0 = member(w_max_dt)[:3]
+    g_1 = member(w_max_dt / BANK_RATIO)[:3]
+    v = _edge_variance(w_max_dt, g_0, g_1)
+    fac = [1.0 / (BANK_RATIO ** (3 - k) - 1.0) for k in range(3)]
+    return (v[0], v[1], v[2], fac[0] * fac[0], fac[1] * fac[1], fac[2] * fac[2])
+
+
+def edge(w_max: float, dt: float) -> NDArray[np.float64]:
+    """The bank's edge (``docs/tracker.md`` s.4, "The uncertainty published"): the variance over ``R`` of the
+    difference ``d = x_0 - x_1`` of the two fastest members (position, velocity, acceleration, in m^2, (m/s)^2,
+    (m/s^2)^2 at ``R = 1``) when the fastest member's own model is true, then the squared factors
+    ``1 / (r^(3 - k) - 1)^2`` (``r`` = :data:`BANK_RATIO`) that map the part of ``d^2`` beyond it to the fastest
+    member's lag: against a locally constant jerk a member at ``omega`` lags by ``j / omega^3, 2 j / omega^2,
+    2 j / omega``, so the slower neighbour lags ``r^(3 - k)`` times as much."""
+    e = list(_edge(float(w_max * dt)))
+    e[1] /= dt * dt
+    e[2] /= dt ** 4
+    return np.array(e)

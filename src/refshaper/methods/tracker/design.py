@@ -108,6 +108,7 @@ class TrackerDesign:
             lag_table=self.lag_table() if self.lag > 0.0 else np.zeros(NB * NBL),
             band=1.0 if self.band and self.predictor == "bank" else 0.0,
             bank_omega_max=self.bank_omega_max if self.predictor == "bank" else 0.0,
+            bank_edge=bank.edge(self._w_max(), self.dt) if self.predictor == "bank" else np.zeros(6),
             horizontal_norm=horizontal_norm_code(self.limits), wrap_axes=float(self.limits.wrap_mask()), follow=follow_code(self.follow))
         return p
 

@@ -3,7 +3,7 @@
 The bank predictor (:mod:`.bank`) has a posterior for the target: given the samples, the truth ``z`` (position,
 velocity, acceleration of the target at the row's time) is ``N(e, s^2)`` per derivative, ``e`` the mixture's
 estimate (rows ``XR .. XA``), ``s`` its standard deviation (rows ``XSD .. ASD``: each member's steady variance plus
-the members' spread, ``docs/tracker.md`` section 4). The output ``o`` (the chain's ``P, V, A``) is not ``e``: it is
+the members' spread and, at the bank's edge, the fastest member's lag, ``docs/tracker.md`` section 4). The output ``o`` (the chain's ``P, V, A``) is not ``e``: it is
 the jerk-limited chain that follows ``e`` and lags it where the limits or the law's bandwidth bind. Its error
 ``o - z`` given the data is then ``N(o - e, s^2)``, whose mean square is::
 
