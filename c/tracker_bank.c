@@ -21,6 +21,9 @@ void rs_trk_bank_start(double *st, int j, const double *p)
         s += p[RS_TRK_PAR_BT + RS_TRK_NBC * i + 9];
     }
     ST(SMIX, j) = s / RS_TRK_NB;
+    RS_AT(st, RS_TRK_ED2, j) = 0.0;
+    RS_AT(st, RS_TRK_ED2 + 1, j) = 0.0;
+    RS_AT(st, RS_TRK_ED2 + 2, j) = 0.0;
     RS_AT(st, RS_TRK_FMX, j) = ST(XR, j); /* the noise member too, awake */
     RS_AT(st, RS_TRK_FMX + 1, j) = ST(XV, j);
     RS_AT(st, RS_TRK_FMX + 2, j) = ST(XA, j);
@@ -42,6 +45,13 @@ static void fading3(double rho, double g[3], double *sf, double pv[3])
     pv[2] = 6.0 * s3 * s * s / r5;
 }
 
+/** The bank's edge: the fastest member's squared lag in derivative k, max(<d_k^2> - R E_k, 0) / (r^(3 - k) - 1)^2
+ *  (edge_bias2). */
+static double edge_bias2(const double *st, int j, const double *p, double R, int k)
+{
+    return rs_max(RS_AT(st, RS_TRK_ED2 + k, j) - R * p[RS_TRK_PAR_EDGE + k], 0.0) * p[RS_TRK_PAR_EDGE + 3 + k];
+}
+
 /** Advance every member over dt and, unless the sample is rejected, correct it and its likelihood; the mixture's
  *  estimate into XR .. XA (XJ = 0), its std into XSD .. ASD, its innovation variance over R into SMIX, its
  *  bandwidth into WMIX (bank_correct). */
@@ -53,22 +63,36 @@ void rs_trk_bank_correct(double *st, int j, double y, double dt, const double *p
     double gam = exp(-dt * PAR(IFORGET)), idt = 1.0 / dt, idt2 = idt * idt, hir = 0.5 / R, lmax = -INFINITY;
     double r0, r1, r2, ws, m0, m1, m2, q0, q1, q2, sm, lw, iw;
     int i;
-    for (i = 0; i < RS_TRK_NB; ++i) {
-        int b = RS_TRK_BX + 3 * i, c = RS_TRK_PAR_BT + RS_TRK_NBC * i;
-        double x0 = RS_AT(st, b, j), x1 = RS_AT(st, b + 1, j), x2 = RS_AT(st, b + 2, j);
-        x0 = x0 + dt * (x1 + 0.5 * dt * x2);
-        x1 = x1 + dt * x2;
-        if (!reject) {
-            double nu = y - x0;
-            x0 += p[c + 1] * nu;
-            x1 += p[c + 2] * idt * nu;
-            x2 += p[c + 3] * idt2 * nu;
-            RS_AT(st, RS_TRK_BL + i, j) = gam * RS_AT(st, RS_TRK_BL + i, j) - (hir * nu * nu * p[c + 4] + p[c + 5]);
+    /* the members: two loops (rejected or not) so that neither branches per member, as bank_correct */
+    if (reject) { /* every member keeps its prediction and its likelihood */
+        for (i = 0; i < RS_TRK_NB; ++i) {
+            int b = RS_TRK_BX + 3 * i;
+            double x0 = RS_AT(st, b, j), x1 = RS_AT(st, b + 1, j), x2 = RS_AT(st, b + 2, j);
+            RS_AT(st, b, j) = x0 + dt * (x1 + 0.5 * dt * x2);
+            RS_AT(st, b + 1, j) = x1 + dt * x2;
+            lmax = rs_max(lmax, RS_AT(st, RS_TRK_BL + i, j));
         }
-        RS_AT(st, b, j) = x0;
-        RS_AT(st, b + 1, j) = x1;
-        RS_AT(st, b + 2, j) = x2;
-        lmax = rs_max(lmax, RS_AT(st, RS_TRK_BL + i, j));
+    } else {
+        for (i = 0; i < RS_TRK_NB; ++i) {
+            int b = RS_TRK_BX + 3 * i, c = RS_TRK_PAR_BT + RS_TRK_NBC * i;
+            double x0 = RS_AT(st, b, j), x1 = RS_AT(st, b + 1, j), x2 = RS_AT(st, b + 2, j), nu, l;
+            x0 = x0 + dt * (x1 + 0.5 * dt * x2);
+            x1 = x1 + dt * x2;
+            nu = y - x0;
+            RS_AT(st, b, j) = x0 + p[c + 1] * nu;
+            RS_AT(st, b + 1, j) = x1 + p[c + 2] * idt * nu;
+            RS_AT(st, b + 2, j) = x2 + p[c + 3] * idt2 * nu;
+            l = gam * RS_AT(st, RS_TRK_BL + i, j) - (hir * nu * nu * p[c + 4] + p[c + 5]);
+            RS_AT(st, RS_TRK_BL + i, j) = l;
+            lmax = rs_max(lmax, l);
+        }
+    }
+    if (!reject) { /* the bank's edge: the mean square of the two fastest members' difference (edge_bias2) */
+        int k;
+        for (k = 0; k < 3; ++k) {
+            double d = RS_AT(st, RS_TRK_BX + k, j) - RS_AT(st, RS_TRK_BX + 3 + k, j);
+            RS_AT(st, RS_TRK_ED2 + k, j) += (1.0 - gam) * (d * d - RS_AT(st, RS_TRK_ED2 + k, j));
+        }
     }
     if (awake) { /* the noise member: the fading order-3 observer at omega_e (docs/tracker.md, section 4) */
         double x0, x1, x2;
@@ -138,6 +162,13 @@ void rs_trk_bank_correct(double *st, int j, double y, double dt, const double *p
         q2 += w * (R * pvar[2] * idt2 * idt2 + d2 * d2);
         sm += w * sf;
         lw += w * lwf;
+    }
+    zf = RS_AT(st, RS_TRK_BL, j) - lmax;
+    if (!awake && zf >= RS_TRK_WEIGHT_FLOOR) { /* the bank's edge: the fastest member's lag, which no member can see */
+        double w = exp(zf);
+        q0 += w * edge_bias2(st, j, p, R, 0);
+        q1 += w * edge_bias2(st, j, p, R, 1);
+        q2 += w * edge_bias2(st, j, p, R, 2);
     }
     iw = 1.0 / ws;
     m0 = m0 * iw;
