@@ -24,14 +24,10 @@ Opponents, each given the true noise variance 0.01:
   within ``J dt^2``, as every output within the limits has), the largest such ``q``. The output of a chain within
   the limits that is such a Kalman estimate is at best that one: where it is above 1.1 times the oracle, the target
   "within 1.1 times the oracle" is out of reach for such an output (the tracker's chain is not one: no bound on it);
-* the **yardstick followers** (columns, not opponents; ``benchmarks/bench/follower_yardstick.py``): causal
-  followers of a given estimate that keep the limits at every instant, of two kinds (an LQ state feedback on the
-  error from the estimate, its jerk clipped and passed through the tracker's own safety filter; Ruckig's
-  time-optimal profile to the estimate's velocity and acceleration re-targeted every sample, through the same
-  filter), their weights tuned **on the truth**; run on the best oracle's estimate (what a follower of the best
-  linear estimate can do) and on the bank's (what a follower of the tracker's own estimate can do), the latter also
-  with the x RMSE held within the tracker's (the dx-best lets its position drift). Where even the oracle's
-  yardsticks are above 1.1, no follower of those kinds meets the target there.
+* the **yardstick followers** (columns; ``benchmarks/bench/follower_yardstick.py``): causal followers of a given
+  estimate within the limits at every instant, an LQ one and a time-optimal one (Ruckig), tuned **on the truth**,
+  on the best oracle's estimate and on the bank's (there also with the x RMSE held within the tracker's). Where
+  even the oracle's yardsticks are above 1.1, no follower of those kinds meets the target there.
 
 The tracker: ``refshaper.track(limits, noisy, dt, predictor="bank", lag=L)``, nothing tuned; its row k is
 compared with the truth at the row's own time (``Series.t``). Where the Series carries ``x_std, dx_std, ddx_std``
@@ -61,7 +57,7 @@ from pathlib import Path
 import numpy as np
 
 import refshaper as rs
-from bench.follower_yardstick import held, time_optimal_yardstick, yardstick
+from bench.follower_yardstick import held, split, time_optimal_yardstick, yardstick
 from refshaper.output.markdown import replace_block
 from refshaper.limits import LIMIT_RTOL
 
@@ -265,12 +261,6 @@ def run_tracker(lim: rs.Limits, y: np.ndarray, lag: float, follow: str = "off"):
     return (r.t, r.x[:, 0], r.dx[:, 0], ratio, sd,
             None if est is None else (est["dx"][:, 0], own["dx"][:, 0], est["x"][:, 0], est["ddx"][:, 0]))
 
-
-def split(out_dx: np.ndarray, est_dx: np.ndarray, true_dx: np.ndarray) -> np.ndarray:
-    """The output's mean-square dx error split about the estimate it follows: ``E(y - z)^2 = E(y - e)^2 + E(e - z)^2
-    + 2 E(y - e)(e - z)`` (output ``y``, estimate ``e``, truth ``z``): the four terms."""
-    d, e = out_dx - est_dx, est_dx - true_dx
-    return np.array([np.mean((out_dx - true_dx) ** 2), np.mean(d * d), np.mean(e * e), 2.0 * np.mean(d * e)])
 
 
 def evaluate(signal: str, seeds, lags):

@@ -77,6 +77,13 @@ def follow(est, jff, K, dt, vmax, amax, jmax, out):
         out[k, 0], out[k, 1], out[k, 2] = p, v, a
 
 
+def split(out_dx: np.ndarray, est_dx: np.ndarray, true_dx: np.ndarray) -> np.ndarray:
+    """The output's mean-square dx error split about the estimate it follows: ``E(y - z)^2 = E(y - e)^2 + E(e - z)^2
+    + 2 E(y - e)(e - z)`` (output ``y``, estimate ``e``, truth ``z``): the four terms."""
+    d, e = out_dx - est_dx, est_dx - true_dx
+    return np.array([np.mean((out_dx - true_dx) ** 2), np.mean(d * d), np.mean(e * e), 2.0 * np.mean(d * e)])
+
+
 def held(est: np.ndarray) -> np.ndarray:
     """The estimate with its non-finite rows held at the last finite one (the first finite one before it)."""
     e = np.array(est, dtype=float)
