@@ -6,8 +6,9 @@ The kernel alone (``_tracker_kernel.run_with_jerk``, the batch loop of ``track``
 100 Hz under the limits (8, 3, 4), for the fading predictor (0.2's), the bank (the default) without and with its law
 bandwidth from the estimate's noise (``docs/tracker.md`` section 4), and the bank with the declared lag of 50 and
 200 ms; the bank's own step alone (``_bank_kernel.bank_correct``: the members' predict, correct and likelihood, and
-the mixture, every axis, on the state the default kernel left after the record, its noise estimate held); and
-``Tracker.update_into`` (3 axes) for the fading predictor and the bank. Each configuration is timed in
+the mixture, every axis, on the state the default kernel left after the record, its noise estimate held); the
+adapted predictor (``predictor="adaptive"``, one filter in the bank's place, order 3 with and without the band rule,
+and order 4); and ``Tracker.update_into`` (3 axes) for the fading predictor, the bank and the adapted predictor. Each configuration is timed in
 turn, ``--repeat`` rounds, the best of each kept (the configurations alternate, so a change of the machine's load
 falls on all of them), timed by the wall clock and by the thread's CPU time; the load average is written beside
 the figures.
@@ -40,8 +41,8 @@ LIMITS = rs.Limits(8.0, 3.0, 4.0)
 DT = 0.01
 
 
-def _generator(predictor: str, lag: float = 0.0, band: bool = True) -> rs.TrackingGenerator:
-    g = rs.TrackingGenerator(LIMITS, dt=DT, predictor=predictor, lag=lag)
+def _generator(predictor: str, lag: float = 0.0, band: bool = True, order: int | None = None) -> rs.TrackingGenerator:
+    g = rs.TrackingGenerator(LIMITS, dt=DT, predictor=predictor, lag=lag, **({} if order is None else {"order": order}))
     if not band:
         g.design = dataclasses.replace(g.design, band=False)
     return g
@@ -49,8 +50,11 @@ def _generator(predictor: str, lag: float = 0.0, band: bool = True) -> rs.Tracki
 
 CONFIGS = {"fading (0.2's)": ("fading", 0.0, True), "bank, without the bandwidth rule": ("bank", 0.0, False),
            "bank (default)": ("bank", 0.0, True), "bank, lag 50 ms": ("bank", 0.05, True),
-           "bank, lag 200 ms": ("bank", 0.2, True)}
-STREAMS = {"fading (0.2's)": "fading", "bank (default)": "bank"}
+           "bank, lag 200 ms": ("bank", 0.2, True), "adaptive (one filter), order 3": ("adaptive", 0.0, True),
+           "adaptive, order 3, without the bandwidth rule": ("adaptive", 0.0, False),
+           "adaptive, order 4": ("adaptive", 0.0, True, 4)}
+STREAMS = {"fading (0.2's)": ("fading", None), "bank (default)": ("bank", None),
+           "adaptive (one filter), order 3": ("adaptive", None), "adaptive, order 4": ("adaptive", 4)}
 MEMBERS = "bank: its members and mixture alone (bank_correct)"
 
 
@@ -71,8 +75,8 @@ def measure(repeat: int, n: int):
     gens = {k: _generator(*v) for k, v in CONFIGS.items()}
     m = min(n, 5000)
     buf = np.empty((3, 3))
-    for name in STREAMS.values():  # compile the stream's kernel
-        s = rs.Tracker(LIMITS, dt=DT, predictor=name)
+    for name, order in STREAMS.values():  # compile the stream's kernel
+        s = rs.Tracker(LIMITS, dt=DT, predictor=name, **({} if order is None else {"order": order}))
         for k in range(10):
             s.update_into(x[k], buf)
     g = gens["bank (default)"]
@@ -95,8 +99,8 @@ def measure(repeat: int, n: int):
         _members(st, x, DT, pm, r)
         c1, t1 = time.thread_time(), time.perf_counter()
         batch[MEMBERS] = [min(batch[MEMBERS][0], (t1 - t0) / n), min(batch[MEMBERS][1], (c1 - c0) / n)]
-        for name, pred in STREAMS.items():
-            s = rs.Tracker(LIMITS, dt=DT, predictor=pred)
+        for name, (pred, order) in STREAMS.items():
+            s = rs.Tracker(LIMITS, dt=DT, predictor=pred, **({} if order is None else {"order": order}))
             update = s.update_into
             t0, c0 = time.perf_counter(), time.thread_time()
             for r in rows:

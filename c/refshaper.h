@@ -136,6 +136,7 @@ int rs_generator_state_row(const rs_generator *g, int row, double *out);
 #define RS_PREDICTOR_DEFAULT 0 /**< rs.Tracker's default: the bank, unless an order is given (then the fading one) */
 #define RS_PREDICTOR_BANK 1    /**< the bank of steady Kalman filters mixed by likelihood (order 3) */
 #define RS_PREDICTOR_FADING 2  /**< 0.2's fading-memory gains (order 4 by default, or 3) */
+#define RS_PREDICTOR_ADAPTIVE 3 /**< Python only (predictor="adaptive", one adapted filter): refused, RS_EINVAL */
 
 /** Options of the tracking generator, the keyword arguments of rs.Tracker. */
 typedef struct rs_tracker_options {

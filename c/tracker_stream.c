@@ -68,7 +68,7 @@ int rs_tracker_init_opt(rs_tracker *tr, int n_axes, const double *v_max, const d
     } else if (o.predictor == RS_PREDICTOR_FADING) {
         o.order = o.order == 0 ? RS_TRK_PREDICTOR_ORDER : o.order;
     } else {
-        return RS_EINVAL;
+        return RS_EINVAL; /* RS_PREDICTOR_ADAPTIVE (predictor="adaptive") is Python only, as any other value */
     }
     if ((o.order != 3 && o.order != 4) || (o.nan_policy != RS_NAN_RAISE && o.nan_policy != RS_NAN_HOLD)
         || !(o.step >= 0.0 && o.step < INFINITY) || !(o.snap_intensity >= 0.0 && o.snap_intensity < INFINITY)

@@ -226,6 +226,19 @@ def _c_generator(core, gains, method, hold, dt, step, x1_0, x2_0=None, nan_polic
                                 x2_0=x2_0)
 
 
+def test_the_adapted_predictor_is_refused_and_the_object_left_unchanged(core):
+    """predictor="adaptive" is Python only: RS_PREDICTOR_ADAPTIVE is RS_EINVAL and writes nothing."""
+    case = (np.array([2.0]), np.array([3.0]), np.array([5.0]), {})
+    c = _c_tracker(core, case, 0.01, {"predictor": "bank"})
+    assert c.rc == 0
+    before = c.buf.raw
+    assert "#define RS_PREDICTOR_ADAPTIVE 3 " in (C_DIR / "refshaper.h").read_text()
+    c.opt.predictor = 3
+    rc = core.lib.rs_tracker_init_opt(c.buf, 1, rs_ctypes.ptr(c._keep[0]), rs_ctypes.ptr(c._keep[1]),
+                                      rs_ctypes.ptr(c._keep[2]), 0.01, None, ctypes.byref(c.opt))
+    assert rc == core.c["RS_EINVAL"] and c.buf.raw == before
+
+
 @pytest.mark.parametrize("seed", range(36))
 def test_generator_equals_generate_bitwise(core, seed):
     gains, method, hold, dt, step, chi, x1_0, x2_0 = _generator_case(seed)

@@ -98,6 +98,52 @@ def write_mixture(st, j: int, r0, r1, r2, ws, m0, m1, m2, q0, q1, q2) -> float:
 
 
 
+
+@njit(cache=True, inline="always", _nrt=False)
+def noise_member(st, j: int, y: float, dt: float, reject: bool, rho: float, lmax: float, gam: float, idt: float,
+                 idt2: float, hir: float):
+    """The noise member, awake (``rho`` finite): the fading order-3 observer at ``omega_e`` (docs/tracker.md,
+    section 4) advanced and, unless ``reject``, corrected and its likelihood updated; waking, it starts from the
+    mixture's prediction ``XR .. XA`` as likely as the best member (``lmax``). Returns the new ``lmax`` and its
+    innovation variance over ``R``. Shared by the bank (:func:`bank_correct`) and the adapted filter
+    (:mod:`._adaptive_kernel`)."""
+    if st[FMR, j] == st[FMR, j]:
+        x0, x1, x2 = st[FMX, j], st[FMX + 1, j], st[FMX + 2, j]
+        x0 = x0 + dt * (x1 + 0.5 * dt * x2)
+        x1 = x1 + dt * x2
+    else:  # waking: from the mixture's prediction, as likely as the best member
+        x0, x1, x2 = st[XR, j], st[XV, j], st[XA, j]
+        st[FML, j] = lmax
+    sf = innovation_ratio3(rho)
+    if not reject:
+        g0, g1, g2 = fading_gains3(rho)
+        nu = y - x0
+        x0 += g0 * nu
+        x1 += g1 * idt * nu
+        x2 += g2 * idt2 * nu
+        st[FML, j] = gam * st[FML, j] - (hir * nu * nu / sf + 0.5 * math.log(sf))
+    st[FMX, j], st[FMX + 1, j], st[FMX + 2, j] = x0, x1, x2
+    st[FMTOP, j] = 1.0 if st[FML, j] >= lmax else 0.0
+    return max(lmax, st[FML, j]), sf
+
+
+@njit(cache=True, inline="always", _nrt=False)
+def add_noise_member(st, j: int, R: float, rho: float, idt2: float, lmax: float, r0, r1, r2, sf, lwf, ws, m0, m1, m2,
+                     q0, q1, q2, sm, lw):
+    """The awake noise member's terms in the mixture's sums (:func:`add_member`), its ``S_F`` and ``log omega_e``
+    in ``sm`` and ``lw``, unless its weight is below the floor."""
+    z = st[FML, j] - lmax
+    if z >= WEIGHT_FLOOR:
+        w = math.exp(z)
+        d0, d1, d2 = st[FMX, j] - r0, st[FMX + 1, j] - r1, st[FMX + 2, j] - r2
+        px, pv, pa = filtered_variances3(rho)
+        ws, m0, m1, m2, q0, q1, q2 = add_member(ws, m0, m1, m2, q0, q1, q2, w, d0, d1, d2,
+                                                R * px, R * pv * idt2, R * pa * idt2 * idt2)
+        sm += w * sf
+        lw += w * lwf
+    return ws, m0, m1, m2, q0, q1, q2, sm, lw
+
+
 @njit(cache=True, inline="always", _nrt=False)
 def edge_bias2(st, j: int, p, R: float, k: int) -> float:
     """The bank's edge: the fastest member's squared lag in derivative ``k`` (0 position, 1 velocity, 2 acceleration),
@@ -169,25 +215,8 @@ def bank_correct(st, j: int, y: float, dt: float, p, R: float, reject: bool, rho
             st[ED2 + k, j] += (1.0 - gam) * (d * d - st[ED2 + k, j])
     awake = rho == rho
     sf = 0.0
-    if awake:  # the noise member: the fading order-3 observer at omega_e (docs/tracker.md, section 4)
-        if st[FMR, j] == st[FMR, j]:
-            x0, x1, x2 = st[FMX, j], st[FMX + 1, j], st[FMX + 2, j]
-            x0 = x0 + dt * (x1 + 0.5 * dt * x2)
-            x1 = x1 + dt * x2
-        else:  # waking: from the mixture's prediction, as likely as the best member
-            x0, x1, x2 = st[XR, j], st[XV, j], st[XA, j]
-            st[FML, j] = lmax
-        sf = innovation_ratio3(rho)
-        if not reject:
-            g0, g1, g2 = fading_gains3(rho)
-            nu = y - x0
-            x0 += g0 * nu
-            x1 += g1 * idt * nu
-            x2 += g2 * idt2 * nu
-            st[FML, j] = gam * st[FML, j] - (hir * nu * nu / sf + 0.5 * math.log(sf))
-        st[FMX, j], st[FMX + 1, j], st[FMX + 2, j] = x0, x1, x2
-        st[FMTOP, j] = 1.0 if st[FML, j] >= lmax else 0.0
-        lmax = max(lmax, st[FML, j])
+    if awake:
+        lmax, sf = noise_member(st, j, y, dt, reject, rho, lmax, gam, idt, idt2, hir)
     else:
         st[FMTOP, j] = 0.0
     st[FMR, j] = rho
@@ -205,15 +234,9 @@ def bank_correct(st, j: int, y: float, dt: float, p, R: float, reject: bool, rho
                                                 R * p[c + 6], R * p[c + 7], R * p[c + 8])
         sm += w * p[c + 9]
         lw += w * p[c]
-    z = st[FML, j] - lmax
-    if awake and z >= WEIGHT_FLOOR:
-        w = math.exp(z)
-        d0, d1, d2 = st[FMX, j] - r0, st[FMX + 1, j] - r1, st[FMX + 2, j] - r2
-        px, pv, pa = filtered_variances3(rho)
-        ws, m0, m1, m2, q0, q1, q2 = add_member(ws, m0, m1, m2, q0, q1, q2, w, d0, d1, d2,
-                                                R * px, R * pv * idt2, R * pa * idt2 * idt2)
-        sm += w * sf
-        lw += w * lwf
+    if awake:
+        ws, m0, m1, m2, q0, q1, q2, sm, lw = add_noise_member(st, j, R, rho, idt2, lmax, r0, r1, r2, sf, lwf, ws, m0,
+                                                              m1, m2, q0, q1, q2, sm, lw)
     z = st[BL, j] - lmax
     if not awake and z >= WEIGHT_FLOOR:  # the bank's edge: the fastest member's lag, which no member can see
         w = math.exp(z)

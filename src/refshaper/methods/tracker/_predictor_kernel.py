@@ -16,10 +16,11 @@ import math
 
 from numba import njit
 
+from ._adaptive_kernel import adaptive_correct, adaptive_start
 from ._bank_kernel import bank_correct, bank_start, fading_gains3, innovation_ratio3, kalman_std
 from ._tracker_layout import (AMAX, BAND, BANK, BETA, BUF, BUFI, CCLIP, FADE, GATE, I1, I2, JMAX, KACC, ND3, NKF, NOISE, NREJ,
                               NRESET, NSEEN, NWARM, ORDER, PK, RNOISE, S2, SIGFLOOR, SNU, V0, VHI, VLO, WE, XA, XJ, XR,
-                              XV, Y1, Y2, Y3, C_DTT, Q, REJ, SMIX, WMIX, BWMAX, D3, FMTOP, RF, S2F, DR2, DV2, DA2)
+                              XV, Y1, Y2, Y3, C_DTT, Q, REJ, SMIX, WMIX, BWMAX, D3, FMTOP, RF, S2F, DR2, DV2, DA2, ADAPT)
 
 
 @njit(cache=True, inline="always", _nrt=False)
@@ -292,6 +293,16 @@ def _noise(st, j: int, y: float, dt: float, p) -> bool:
 
 
 @njit(cache=True, inline="always", _nrt=False)
+def _members(st, j: int, y: float, dt: float, p, R: float, reject: bool, rho: float, lwf: float) -> None:
+    """The bank's members (:func:`._bank_kernel.bank_correct`), or the one adapted filter that replaces them
+    (``ADAPT``, :func:`._adaptive_kernel.adaptive_correct`)."""
+    if p[ADAPT] > 0.0:
+        adaptive_correct(st, j, y, dt, p, R, reject, rho, lwf)
+    else:
+        bank_correct(st, j, y, dt, p, R, reject, rho, lwf)
+
+
+@njit(cache=True, inline="always", _nrt=False)
 def _correct(st, j: int, y: float, dt: float, p) -> None:
     """The second half of :func:`estimate` (after :func:`_noise` returned True): predict, gate, correct."""
     auto = p[NOISE] < 0.0
@@ -306,7 +317,7 @@ def _correct(st, j: int, y: float, dt: float, p) -> None:
     # bank's noise member is awake where omega_e exceeds the fastest member's bandwidth, q / (R dt) > w_max^6
     rho = math.nan if fade and bank else math.exp(-_omega_e(st, j, dt, p) * dt)
     rho_n = lw_n = math.nan
-    if fade and bank:
+    if fade and bank and order == 3:  # (the adapted predictor of order 4 has no noise member: its q is a snap's)
         w2 = p[BWMAX] * p[BWMAX]
         rf = st[RF, j]
         if rf * dt * (w2 * w2 * w2) < q:
@@ -335,7 +346,7 @@ def _correct(st, j: int, y: float, dt: float, p) -> None:
             if st[REJ, j] <= p[KACC]:  # an outlier: keep the prediction
                 st[NREJ, j] += 1.0
                 if bank and fade:  # every member keeps its prediction
-                    bank_correct(st, j, y, dt, p, R, True, rho_n, lw_n)
+                    _members(st, j, y, dt, p, R, True, rho_n, lw_n)
                 elif not fade:
                     kalman_std(st, j, p)  # the predicted covariance's
                 return
@@ -349,7 +360,7 @@ def _correct(st, j: int, y: float, dt: float, p) -> None:
         else:
             st[REJ, j] = 0.0
     if fade and bank:
-        bank_correct(st, j, y, dt, p, R, False, rho_n, lw_n)
+        _members(st, j, y, dt, p, R, False, rho_n, lw_n)
     elif fade:
         if order == 4:
             g0, g1, g2, g3 = fading_gains(rho)
@@ -372,8 +383,11 @@ def _correct(st, j: int, y: float, dt: float, p) -> None:
         if k0 <= g0 and st[NKF, j] >= order and (not auto or st[ND3, j] >= nw):
             st[FADE, j] = 1.0  # the Kalman gain has fallen to the fading one: switch
             st[SNU, j] = (innovation_ratio(rho) if order == 4 else innovation_ratio3(rho)) * R
-            if bank:  # the bank takes over from the start-up filter's estimate
-                bank_start(st, j, p)
+            if bank:  # the bank (or the adapted filter) takes over from the start-up filter's estimate
+                if p[ADAPT] > 0.0:
+                    adaptive_start(st, j, p)
+                else:
+                    bank_start(st, j, p)
                 st[WMIX, j] = st[WE, j]  # computed (not deferred): FADE was 0 at _noise or re-acquired
                 st[SNU, j] = st[SMIX, j] * R
 

@@ -15,6 +15,8 @@ NBUF = 24  #: samples the start-up buffer holds (``NWARM`` <= NBUF)
 NB = 20  #: members of the predictor's bank (:mod:`.bank`): 20 steady Kalman filters
 NBC = 10  #: parameter columns of a member: log omega, g0, g1, g2, 1/S, log(S)/2, px, pv, pa, S (:mod:`.bank`)
 NLAG = 64  #: innovations the declared-lag smoother holds (``lag <= NLAG`` nominal periods, :mod:`.lag`)
+NA = 77  #: grid points of the adapted predictor's table (:mod:`.adaptive`): 1/8 octave over the bank's span
+NAC = 17  #: columns of a grid point (:data:`.adaptive.COLUMNS`)
 NBL = 9  #: lag columns of a member: its predicted covariance p00, p01, p02, p11, p12, p22, its lagged px, pv, pa
 
 _s = Declaration("tracker state")
@@ -177,5 +179,11 @@ FOLLOW = _p.add("FOLLOW", doc="0: the law follows the estimate; 1: the follower'
 EDGE = _p.add("EDGE", size=6, label="bank_edge", doc="bank: the variance over R of its two fastest members' difference "
               "under the fastest one's model (x, dx, ddx), then the squared factors 1 / (r^(3 - k) - 1) that map it to "
               "the fastest member's lag (:func:`.bank.edge`)")
+# the adapted predictor (predictor="adaptive", docs/tracker.md s.4, :mod:`._adaptive_kernel`; session 7, at the end):
+# it runs on the bank's paths (BANK 1) with ONE filter in the bank's rows BX (x, psi, the grid index, the information)
+ADAPT = _p.add("ADAPT", doc="1: the bank's members replaced by one filter whose bandwidth is adapted (:mod:`.adaptive`)")
+AIP = _p.add("AIP", label="adapt_prior", doc="adaptive: the prior information of theta = log(omega dt)")
+ATAB = _p.add("ATAB", size=NA * NAC, label="adapt_table", doc="adaptive: grid point n's NAC columns at ATAB + NAC n "
+              "(:mod:`.adaptive`)")
 N_PARAMS = _p.size
 PARAMS = _p.done(globals())

@@ -17,12 +17,12 @@ from numpy.typing import NDArray
 from ..._validation import positive_finite
 from ...errors import BoundsError, InputError
 from ...limits import Limits
-from . import bank, lag as _lag
+from . import adaptive, bank, lag as _lag
 from .follower import Follow, check_follow, follow_code
-from ._tracker_layout import NB, NBC, NBL, PARAMS
+from ._tracker_layout import NA, NAC, NB, NBC, NBL, PARAMS
 from .law import BANDWIDTH_PER_JERK_TIME, BRAKING_FRACTIONS, STEP_BANDWIDTH
 from .predictor import (_BETA, ACCEPT_AFTER, GATE_SIGMAS, JERK_SCALE, NOISE_CLIP, NOISE_TIME,
-                        SIGMA_FLOOR, SNAP_SCALE, WARMUP_SAMPLES, NoiseStd, Predictor, check_predictor)
+                        SIGMA_FLOOR, SNAP_SCALE, WARMUP_SAMPLES, NoiseStd, Predictor, check_predictor, runs_bank)
 
 __all__ = ["TrackerDesign", "design"]
 
@@ -51,9 +51,10 @@ class TrackerDesign:
     order : int
         The predictor's order: 4 (position, velocity, acceleration, jerk; white snap) or 3 (position, velocity,
         acceleration; white jerk, the jerk estimate 0); the bank's is 3.
-    predictor : {"bank", "fading"}
+    predictor : {"bank", "fading", "adaptive"}
         After the Kalman start-up: the bank of steady Kalman filters that learns the target's agility (:mod:`.bank`),
-        or the fading-memory gains at ``omega_e``.
+        the fading-memory gains at ``omega_e``, or one steady Kalman filter whose bandwidth is adapted online
+        (:mod:`.adaptive`, order 3 or 4; opt-in).
     """
 
     limits: Limits
@@ -89,6 +90,11 @@ class TrackerDesign:
         """The bank's members (:func:`.bank.table`, shape ``(NB, NBC)``): the fastest at ``min(4 J / A, 1 / dt)``."""
         return bank.table(self._w_max(), self.dt)
 
+    def adaptive_table(self) -> NDArray[np.float64]:
+        """The adapted predictor's grid (:func:`.adaptive.table`, shape ``(NA, NAC)``) from the bank's fastest member
+        down over the bank's span, of the design's order."""
+        return adaptive.table(self._w_max(), self.dt, self.order)
+
     def lag_table(self) -> NDArray[np.float64]:
         """The bank's lag columns (:func:`.lag.table`, shape ``(NB, NBL)``; zeros without a lag)."""
         return _lag.table(self._w_max(), self.dt, self.lag)
@@ -96,20 +102,23 @@ class TrackerDesign:
     def params(self) -> NDArray[np.float64]:
         """The kernel's parameter vector (the slots of :data:`._tracker_layout.PARAMS`)."""
         n_lag, frac = _lag.lag_samples(self.lag, self.dt)
+        runs, adapt = runs_bank(self.predictor), self.predictor == "adaptive"
         p = PARAMS.pack(
             hmax=self.step, noise=-1.0 if self.noise_std == "auto" else float(self.noise_std), q=self.snap_intensity,
             gate=GATE_SIGMAS, kacc=ACCEPT_AFTER, cclip=NOISE_CLIP, tewma=NOISE_TIME, nwarm=WARMUP_SAMPLES,
             beta=_BETA, sigfloor=SIGMA_FLOOR, comega=BANDWIDTH_PER_JERK_TIME, hk=STEP_BANDWIDTH,
             b1=BRAKING_FRACTIONS[0], b2=BRAKING_FRACTIONS[1], ff=1.0, ce=self.bandwidth_ratio, order=self.order,
-            bank=1.0 if self.predictor == "bank" else 0.0,
+            bank=1.0 if runs else 0.0,
             iforget=1.0 / bank.FORGET_TIME,
             bank_table=self.bank_table() if self.predictor == "bank" else np.zeros(NB * NBC),
             lag=self.lag, lag_n=n_lag, lag_frac=frac, lag_dt=self.dt if self.lag > 0.0 else 0.0,
             lag_table=self.lag_table() if self.lag > 0.0 else np.zeros(NB * NBL),
-            band=1.0 if self.band and self.predictor == "bank" else 0.0,
-            bank_omega_max=self.bank_omega_max if self.predictor == "bank" else 0.0,
+            band=1.0 if self.band and runs else 0.0,
+            bank_omega_max=self.bank_omega_max if runs else 0.0,
             bank_edge=bank.edge(self._w_max(), self.dt) if self.predictor == "bank" else np.zeros(6),
-            horizontal_norm=horizontal_norm_code(self.limits), wrap_axes=float(self.limits.wrap_mask()), follow=follow_code(self.follow))
+            horizontal_norm=horizontal_norm_code(self.limits), wrap_axes=float(self.limits.wrap_mask()), follow=follow_code(self.follow),
+            adapt=1.0 if adapt else 0.0, adapt_prior=adaptive.prior_information() if adapt else 0.0,
+            adapt_table=self.adaptive_table() if adapt else np.zeros(NA * NAC))
         return p
 
 

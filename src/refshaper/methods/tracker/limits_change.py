@@ -22,6 +22,7 @@ from ...errors import InputError
 from ...limits import Limits
 from ._tracker_layout import HMAX, REC, A, V
 from .design import design
+from .predictor import runs_bank
 from ._limits_change_kernel import enter_limits
 from .norm_filter import admissible_norm
 
@@ -118,7 +119,7 @@ def run_scheduled(est, t, s, intervals, x0, schedule, step_arg, obs=None):
         info_limits.append((float(ts), lim.as_dict()))
     _tracker_kernel.run_range(state, intervals, s, p, out, jerk, extra, k0, n, obs)
     info = {**est.describe(), "limits_schedule": info_limits, "feedforward": "estimated"}
-    if d.predictor != "bank":
+    if not runs_bank(d.predictor):
         return Series(t=t, x=out[0], dx=out[1], ddx=out[2], method=est.name, info=info, dddx=jerk, input=s)
     return Series(t=t, x=out[0], dx=out[1], ddx=out[2], method=est.name, info=info, dddx=jerk, input=s,
                   **std_fields(out, extra, est.limits.wrap_axes, info))

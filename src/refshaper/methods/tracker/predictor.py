@@ -21,12 +21,13 @@ import numpy as np
 from ...errors import InputError
 
 __all__ = ["NoiseStd", "Predictor", "PREDICTOR", "PREDICTORS", "check_predictor", "SNAP_SCALE", "JERK_SCALE", "PREDICTOR_ORDER", "GATE_SIGMAS", "ACCEPT_AFTER", "NOISE_CLIP",
-           "NOISE_TIME", "WARMUP_SAMPLES", "SIGMA_FLOOR", "check_order", "BANK_ORDER"]
+           "NOISE_TIME", "WARMUP_SAMPLES", "SIGMA_FLOOR", "check_order", "BANK_ORDER", "ADAPTIVE_ORDER",
+           "runs_bank"]
 
 NoiseStd = float | Literal["auto"]
-Predictor = Literal["bank", "fading"]
+Predictor = Literal["bank", "fading", "adaptive"]
 
-PREDICTORS = ("bank", "fading")
+PREDICTORS = ("bank", "fading", "adaptive")
 PREDICTOR = "bank"              # the default predictor (docs/tracker.md, section 4)
 
 SNAP_SCALE = 3e-3               # white-snap intensity of the order-4 predictor: q = 3e-3 J^3 / A
@@ -34,6 +35,7 @@ JERK_SCALE = SNAP_SCALE / 16.0  # white-jerk intensity of the order-3 predictor:
                                 # as order 4's where that equals the tracker's bandwidth 4 J / A: q3 = q4 (A / 4J)^2)
 PREDICTOR_ORDER = 4             # the fading predictor's default order (position .. jerk); 3: position .. acceleration
 BANK_ORDER = 3                  # the bank's members and its start-up: position .. acceleration (white jerk)
+ADAPTIVE_ORDER = 3              # the adapted predictor's default order (3 or 4; :mod:`.adaptive`)
 GATE_SIGMAS = 5.0               # an innovation beyond 5 of its standard deviations is an outlier ...
 ACCEPT_AFTER = 1                # ... unless the previous sample was one too (then: a real step)
 NOISE_CLIP, NOISE_TIME, WARMUP_SAMPLES = 3.0, 1.5, 20
@@ -50,19 +52,28 @@ def check_order(order) -> int:
 
 
 def check_predictor(predictor, order) -> tuple[Predictor, int]:
-    """The predictor and its order: ``"bank"`` (order 3, its members' model) or ``"fading"`` (order 3 or 4, default
-    4); ``predictor=None`` is :data:`PREDICTOR` unless an ``order`` is given (then 0.2's fading predictor of that
+    """The predictor and its order: ``"bank"`` (order 3, its members' model), ``"fading"`` (order 3 or 4, default
+    4) or ``"adaptive"`` (order 3 or 4, default 3); ``predictor=None`` is :data:`PREDICTOR` unless an ``order`` is given (then 0.2's fading predictor of that
     order, as 0.2 read ``order``); a one-line :class:`InputError` otherwise."""
     if predictor is None:
         predictor = PREDICTOR if order is None else "fading"
     if predictor == "fading" and order is None:
         order = PREDICTOR_ORDER
     if predictor not in PREDICTORS:
-        raise InputError(f"predictor must be 'bank' (the default: Kalman filters that learn the target's agility) or "
-                         f"'fading' (0.2's fading-memory gains), got {predictor!r}")
+        raise InputError(f"predictor must be 'bank' (the default: Kalman filters that learn the target's agility), "
+                         f"'fading' (0.2's fading-memory gains) or 'adaptive' (one Kalman filter whose agility is "
+                         f"adapted), got {predictor!r}")
+    if predictor == "adaptive":
+        return "adaptive", ADAPTIVE_ORDER if order is None else check_order(order)
     if predictor == "bank":
         if order is not None and check_order(order) != BANK_ORDER:
             raise InputError(f"order {order!r} needs predictor='fading': the bank's filters are of order 3 "
                              "(position, velocity, acceleration)")
         return "bank", BANK_ORDER
     return "fading", PREDICTOR_ORDER if order is None else check_order(order)
+
+
+def runs_bank(predictor) -> bool:
+    """Whether the predictor runs the bank's paths after the start-up (the mixture's estimate and std, the band rule,
+    the gate on clean records): ``"bank"`` and ``"adaptive"`` (its one filter in the bank's place)."""
+    return predictor in ("bank", "adaptive")

@@ -52,7 +52,7 @@ from .angles import unwrap_near, wrap_angle
 from .design import design
 from .norm_filter import admissible_norm, start_margin_norm, stop_velocity_norm
 from .follower import Follow
-from .predictor import NoiseStd, Predictor
+from .predictor import NoiseStd, Predictor, runs_bank
 from .safety_filter import admissible, start_margin, stop_velocity
 from .limits_change import LimitsChange, check_schedule, run_scheduled
 from .timed import TimedFaces
@@ -85,9 +85,10 @@ class TrackingGenerator(KernelEstimator):
     order : int, optional
         The fading predictor's order, 4 (default; up to jerk) or 3 (up to acceleration); the bank's is 3
         (:func:`design`).
-    predictor : {"bank", "fading"}
+    predictor : {"bank", "fading", "adaptive"}
         ``"bank"``: Kalman filters that learn the target's agility and report the uncertainty (``x_std``,
         ``dx_std``, ``ddx_std`` on the Series: the output's); ``"fading"``: 0.2's predictor (no uncertainty);
+        ``"adaptive"``: one Kalman filter whose agility is adapted (order 3 or 4, opt-in, Python only);
         default :data:`.predictor.PREDICTOR` (``docs/tracker.md``, 4).
     lag : float
         The declared lag, s (default 0): the output of sample ``k`` is the reference for ``t_k - lag``, following
@@ -201,7 +202,7 @@ class TrackingGenerator(KernelEstimator):
         out = np.empty((3, s.shape[0], s.shape[1]))
         jerk = np.empty_like(s)
         extra = None
-        if velocity is None and self.design.predictor == "bank":
+        if velocity is None and runs_bank(self.design.predictor):
             extra = np.empty((7, s.shape[0], s.shape[1]))
             _kernel.run_with_std(state, intervals, s, self.params(), out, jerk, extra)
         elif velocity is None:
@@ -260,7 +261,7 @@ def track(limits: Limits, signal: ArrayLike, dt: float, *, x0: ArrayLike | None 
         The tracker's bandwidth is at most this times its predictor's (default 1).
     order : int, optional
         The fading predictor's order, 4 (default) or 3; the bank's is 3 (:func:`design`).
-    predictor : {"bank", "fading"}
+    predictor : {"bank", "fading", "adaptive"}
         The predictor after the start-up (default :data:`.predictor.PREDICTOR`, ``docs/tracker.md`` section 4).
     lag : float
         The declared lag, s (default 0, causal): a fixed-lag smoother, row ``k`` is the reference for
@@ -392,7 +393,7 @@ class TrackerStream(TimedFaces, LimitsChange, KernelStream):
         gates on, for the values :meth:`update` returned (``sqrt((o - e)^2 + s^2)``, the output ``o``, the
         predictor's estimate ``e`` and its std ``s``: :mod:`.uncertainty`). None before the first sample, with
         ``predictor="fading"`` (no model of the target's motion: no posterior) or ``feedforward="given"``."""
-        if self._state is None or self.design.predictor != "bank" or self.feedforward == "given":
+        if self._state is None or not runs_bank(self.design.predictor) or self.feedforward == "given":
             return None
         res = np.empty((3, self._state.shape[1]))
         _uncertainty_kernel.state_std(self._state, self._wrap_mask, res)
@@ -402,14 +403,14 @@ class TrackerStream(TimedFaces, LimitsChange, KernelStream):
     def predictor_std(self) -> NDArray[np.float64] | None:
         """The standard deviations of the predictor's own estimate of the target (its posterior, not the output's:
         :attr:`std`), rows ``x, dx, ddx`` of shape (3, n_axes); None as for :attr:`std`."""
-        if self._state is None or self.design.predictor != "bank" or self.feedforward == "given":
+        if self._state is None or not runs_bank(self.design.predictor) or self.feedforward == "given":
             return None
         return self._state[XSD:ASD + 1].copy()  # rows XSD, VSD, ASD (consecutive, _tracker_layout)
 
     @property
     def predictor_bandwidth(self) -> NDArray[np.float64] | None:
         """The bank's bandwidth ``exp(sum w_i log omega_i)`` per axis, rad/s (None as for :attr:`std`)."""
-        if self._state is None or self.design.predictor != "bank" or self.feedforward == "given":
+        if self._state is None or not runs_bank(self.design.predictor) or self.feedforward == "given":
             return None
         return self._state[WMIX].copy()
 

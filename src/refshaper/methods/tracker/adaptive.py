@@ -1,0 +1,140 @@
+"""The adapted predictor: ONE steady Kalman filter whose bandwidth follows the likelihood (``docs/tracker.md`` s.4).
+
+``predictor="adaptive"`` (opt-in; the default stays the bank, :mod:`.bank`): instead of 20 filters at fixed
+bandwidths mixed by their likelihood, one filter of the white-jerk chain (order 3: position, velocity, acceleration)
+or of the white-snap chain (order 4: .. jerk) whose log-bandwidth ``theta = log(omega dt)`` is estimated online by a
+recursive maximum-likelihood step (Fisher scoring with forgetting) on its innovations: the recursive prediction-error
+method (Ljung, IEEE Trans. Automatic Control 24(1), 1979, "Asymptotic behavior of the extended Kalman filter as a
+parameter estimator for linear systems"; Ljung and Soderstrom, *Theory and Practice of Recursive Identification*,
+1983, ch. 3-4), here on the steady filter, whose innovation variance ``S`` and gains ``K`` are functions of
+``theta`` alone (the bank's ``q = omega^(2m) R dt``, :mod:`.bank`): the score of one innovation ``nu`` is
+
+    d/dtheta log N(nu; 0, S R) = c_s (nu^2 / (S R) - 1) / 2 + nu (H psi) / (S R),
+
+``c_s = d log S / d theta`` (covariance matching of the innovation, Mehra, IEEE Trans. Automatic Control 17(5), 1972)
+and the sensitivity ``psi = d x^- / d theta`` of the predicted state (the part covariance matching leaves out),
+carried by ``psi <- F ((I - K H) psi + K' nu)``. This module is the design-time half: the table of the steady filter
+over a grid of ``theta`` (1/8 octave over the bank's span), its derivatives and its Fisher information per
+sample ``I = c_s^2 / 2 + E[(H psi)^2] / S``; the kernel is :mod:`._adaptive_kernel`.
+"""
+
+from __future__ import annotations
+
+import math
+from functools import lru_cache
+
+import numpy as np
+from numpy.typing import NDArray
+
+from . import bank
+from ._tracker_layout import NA, NAC
+
+__all__ = ["ADAPT_SIZE", "ADAPT_STEP", "COLUMNS", "STEP_CLIP", "prior_information", "steady", "table"]
+
+ADAPT_SIZE = NA                         # grid points (the kernel's layout holds this many)
+ADAPT_STEP = math.log(2.0) / 8.0        # the grid's step in theta: 1/8 octave
+STEP_CLIP = 3.0 * 3.0                   # |score / I| at most 9 per sample (a 3-sigma innovation's covariance term)
+#: The columns of a grid point's row in the kernel's parameters (``p[ATAB + NAC n + c]``).
+COLUMNS = ("g0", "g1", "g2", "g3", "dg0", "dg1", "dg2", "dg3", "inv_s", "half_log_s", "c_s", "info", "s", "px",
+           "pv", "pa", "omega")
+assert len(COLUMNS) == NAC
+assert abs((ADAPT_SIZE - 1) * ADAPT_STEP - math.log(bank.BANK_RATIO ** (bank.BANK_SIZE - 1))) < 1e-12  # the span
+
+
+def _model(order: int) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+    """``F`` and ``Q / q`` of the chain of ``order`` integrators over ``dt = 1`` (white noise on the last
+    derivative): ``F_ik = 1 / (k - i)!``, ``Q_ij / q = 1 / ((m-1-i)! (m-1-j)! (2m-1-i-j))``."""
+    m = order
+    f = np.array([[1.0 / math.factorial(k - i) if k >= i else 0.0 for k in range(m)] for i in range(m)])
+    qj = np.array([[1.0 / (math.factorial(m - 1 - i) * math.factorial(m - 1 - k) * (2 * m - 1 - i - k))
+                    for k in range(m)] for i in range(m)])
+    return f, qj
+
+
+def _riccati(f, qj, q: float) -> NDArray[np.float64]:
+    """The steady predicted covariance ``P-`` (``R = 1``) by the doubling iteration of :func:`.bank._riccati`."""
+    m = f.shape[0]
+    a, g, x = f.T.copy(), np.zeros((m, m)), q * qj
+    g[0, 0] = 1.0
+    eye = np.eye(m)
+    for _ in range(100):
+        w = np.linalg.inv(eye + g @ x)
+        a_new = a @ w @ a
+        g = g + a @ w @ g @ a.T
+        x_new = x + a.T @ x @ w @ a
+        g, x_new = 0.5 * (g + g.T), 0.5 * (x_new + x_new.T)
+        done = np.max(np.abs(x_new - x)) <= 1e-15 * np.max(np.abs(x_new))
+        x, a = x_new, a_new
+        if done:
+            break
+    return x
+
+
+def _lyapunov(a, c) -> NDArray[np.float64]:
+    """``X = A X A^T + C`` by doubling (``A`` stable)."""
+    x = c.copy()
+    for _ in range(100):
+        dx = a @ x @ a.T
+        x = x + dx
+        a = a @ a
+        if np.max(np.abs(dx)) <= 1e-17 * np.max(np.abs(x)):
+            break
+    return x
+
+
+def _gain(f, qj, theta: float) -> tuple[NDArray[np.float64], float, NDArray[np.float64]]:
+    m = f.shape[0]
+    pm = _riccati(f, qj, math.exp(2 * m * theta))
+    s = pm[0, 0] + 1.0
+    return pm[:, 0] / s, s, pm
+
+
+def steady(theta: float, order: int) -> tuple[float, ...]:
+    """The steady filter at ``theta = log(omega dt)`` (``R = 1``, ``dt = 1``), the row :data:`COLUMNS` without
+    ``omega``: gains ``L_k dt^k`` (``g3 = 0`` for order 3), their derivatives in ``theta`` (central differences of
+    the Riccati solution, step 1e-4), ``1 / S``, ``log(S) / 2``, ``c_s = d log S / d theta``, the Fisher information
+    per sample ``I = c_s^2 / 2 + Sigma_00 / S`` (``Sigma`` the steady covariance of ``psi``:
+    ``Sigma = A Sigma A^T + S (F K')(F K')^T``, ``A = F (I - K H)``, the innovation white of variance ``S`` under the
+    filter's own model), ``S`` and the filtered variances over ``R`` of position, velocity ``dt``, acceleration
+    ``dt^2``."""
+    f, qj = _model(order)
+    m = order
+    k, s, pm = _gain(f, qj, theta)
+    d = 1e-4
+    kp, sp, _ = _gain(f, qj, theta + d)
+    km, sm, _ = _gain(f, qj, theta - d)
+    dk = (kp - km) / (2 * d)
+    c_s = (math.log(sp) - math.log(sm)) / (2 * d)
+    h = np.zeros(m)
+    h[0] = 1.0
+    a = f @ (np.eye(m) - np.outer(k, h))
+    b = f @ dk
+    sig = _lyapunov(a, s * np.outer(b, b))
+    info = 0.5 * c_s * c_s + sig[0, 0] / s
+    pf = pm - np.outer(k, k) * s
+    g = list(k[:3]) + [k[3] if m == 4 else 0.0]
+    dg = list(dk[:3]) + [dk[3] if m == 4 else 0.0]
+    return (*g, *dg, 1.0 / s, 0.5 * math.log(s), c_s, info, s, pf[0, 0], pf[1, 1], pf[2, 2])
+
+
+@lru_cache(maxsize=64)
+def _rows(w_max_dt: float, order: int) -> tuple[tuple[float, ...], ...]:
+    return tuple(steady(math.log(w_max_dt) - n * ADAPT_STEP, order) for n in range(ADAPT_SIZE))
+
+
+def table(w_max: float, dt: float, order: int) -> NDArray[np.float64]:
+    """The grid's rows (:data:`COLUMNS`) at the nominal period ``dt``, shape ``(ADAPT_SIZE, NAC)``: row ``n`` is the
+    steady filter at ``omega = w_max 2^(-n / 8)`` (``w_max``: the bank's fastest member, :func:`.bank.omega_max`);
+    the gains and their derivatives scaled (``L_k dt^k``), the variances over ``R`` in m^2, (m/s)^2, (m/s^2)^2."""
+    t = np.zeros((ADAPT_SIZE, NAC))
+    t[:, :NAC - 1] = np.array(_rows(float(w_max * dt), int(order)))
+    t[:, 14] /= dt * dt
+    t[:, 15] /= dt ** 4
+    t[:, 16] = w_max * np.exp(-ADAPT_STEP * np.arange(ADAPT_SIZE))
+    return t
+
+
+def prior_information() -> float:
+    """The information of the start's ``theta``: a uniform prior over the grid's span ``W``, variance ``W^2 / 12``."""
+    w = (ADAPT_SIZE - 1) * ADAPT_STEP
+    return 12.0 / (w * w)
