@@ -14,7 +14,7 @@ import argparse
 import os
 import sys
 import time
-from datetime import datetime, timezone
+from datetime import UTC, datetime
 from pathlib import Path
 
 import numpy as np
@@ -55,7 +55,7 @@ def evaluate(signal: str, seeds) -> dict:
 
 def report(results: dict, seeds, elapsed: float) -> str:
     load = os.getloadavg()[0]
-    when = datetime.now(timezone.utc).strftime("%Y-%m-%d %H:%M UTC")
+    when = datetime.now(UTC).strftime("%Y-%m-%d %H:%M UTC")
     lines = [f"Measured by `python benchmarks/adaptive_predictor.py --seeds {len(seeds)}` on {when} (load average "
              f"{load:.1f}): PyNumDiff's signals at dt {ep.DT}, N(0, {ep.NOISE_STD}) noise, limits 3x the truth's, seeds "
              f"1..{len(seeds)}, scored from {ep.T_SCORE} s, causal. The oracle: the better of the constant-acceleration "
