@@ -99,7 +99,7 @@ def test_the_kernel_matches_the_naive_twin(order):
     y = _ca_target(30.0, n, order) + 0.02 * rng.normal(size=n)
     rej = rng.random(n) < 0.05
     dts = DT * (1.0 + 0.3 * rng.random(n))  # irregular intervals: the nominal gains scaled by dt^-k
-    R, u0, ib0 = 4e-4, 20.5, adaptive.prior_information()
+    R, u0, ib0 = 4e-4, 20.5, 30.0
     st = _state(p, u0, ib0)
     got = np.empty((n, 10))
     for k in range(n):

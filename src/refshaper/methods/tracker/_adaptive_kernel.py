@@ -23,8 +23,8 @@ import math
 from numba import njit
 
 from ._bank_kernel import add_member, add_noise_member, noise_member, write_mixture
-from ._tracker_layout import (AIP, ASD, ATAB, BL, BX, FMR, FMTOP, IFORGET, NA, NAC, SMIX, VSD, WE, WMIX, XA, XJ, XR,
-                              XSD, XV)
+from ._tracker_layout import (AIP, ASD, ATAB, BL, BX, FMR, FMTOP, IFORGET, NA, NAC, ORDER, SMIX, VSD, WE, WMIX, XA, XJ,
+                              XR, XSD, XV)
 
 ADAPT_H = math.log(2.0) / 8.0  # :data:`.adaptive.ADAPT_STEP` (checked in the tests)
 STEP_CLIP = 9.0                # :data:`.adaptive.STEP_CLIP`
@@ -33,7 +33,8 @@ STEP_CLIP = 9.0                # :data:`.adaptive.STEP_CLIP`
 @njit(cache=True, _nrt=False)
 def adaptive_start(st, j: int, p) -> None:
     """The filter starts from the start-up filter's estimate ``XR .. XJ`` at the start-up's bandwidth ``omega_e``
-    (``WE``, computed at the hand-over) within the grid, ``psi = 0``, ``I_bar`` the prior's information."""
+    (``WE``, computed at the hand-over) within the grid, ``psi = 0``, ``I_bar`` the information of a uniform prior over
+    the grid's span (``p[AIP]``, :func:`.adaptive.prior_information`)."""
     st[BX, j], st[BX + 1, j], st[BX + 2, j], st[BX + 3, j] = st[XR, j], st[XV, j], st[XA, j], st[XJ, j]
     for k in range(4):
         st[BX + 4 + k, j] = 0.0
@@ -41,10 +42,10 @@ def adaptive_start(st, j: int, p) -> None:
     we = st[WE, j]
     u = math.log(w_max / we) / ADAPT_H if we > 0.0 and we < math.inf else 0.0
     st[BX + 8, j] = min(max(u, 0.0), NA - 1.0)
-    st[BX + 9, j] = p[AIP]
     st[BL, j] = 0.0
     i = min(int(st[BX + 8, j]), NA - 2)
     st[SMIX, j] = _col(p, ATAB + NAC * i, st[BX + 8, j] - i, 12)  # the gate's scale at the hand-over
+    st[BX + 9, j] = p[AIP]  # the prior's information: the recursive ML estimate from a uniform prior
     st[FMR, j] = math.nan
     st[FMTOP, j] = 0.0
 
@@ -85,23 +86,33 @@ def adaptive_correct(st, j: int, y: float, dt: float, p, R: float, reject: bool,
     f = u - i
     c0 = ATAB + NAC * i
     b = BX
+    o4 = p[ORDER] == 4.0  # order 3: the jerk lane stays 0 and is skipped
     x0, x1, x2, x3 = st[b, j], st[b + 1, j], st[b + 2, j], st[b + 3, j]
-    x0 = x0 + dt * (x1 + dt * (0.5 * x2 + dt * x3 / 6.0))
-    x1 = x1 + dt * (x2 + 0.5 * dt * x3)
-    x2 = x2 + dt * x3
     s0, s1, s2, s3 = st[b + 4, j], st[b + 5, j], st[b + 6, j], st[b + 7, j]
-    s0 = s0 + dt * (s1 + dt * (0.5 * s2 + dt * s3 / 6.0))
-    s1 = s1 + dt * (s2 + 0.5 * dt * s3)
-    s2 = s2 + dt * s3
+    if o4:
+        x0 = x0 + dt * (x1 + dt * (0.5 * x2 + dt * x3 / 6.0))
+        x1 = x1 + dt * (x2 + 0.5 * dt * x3)
+        x2 = x2 + dt * x3
+        s0 = s0 + dt * (s1 + dt * (0.5 * s2 + dt * s3 / 6.0))
+        s1 = s1 + dt * (s2 + 0.5 * dt * s3)
+        s2 = s2 + dt * s3
+    else:
+        x0 = x0 + dt * (x1 + 0.5 * dt * x2)
+        x1 = x1 + dt * x2
+        s0 = s0 + dt * (s1 + 0.5 * dt * s2)
+        s1 = s1 + dt * s2
     nu = 0.0
     if not reject:
         nu = y - x0
-        g0, g1, g2, g3 = _col(p, c0, f, 0), _col(p, c0, f, 1) * idt, _col(p, c0, f, 2) * idt2, _col(p, c0, f, 3) * idt3
-        d0, d1, d2, d3 = _col(p, c0, f, 4), _col(p, c0, f, 5) * idt, _col(p, c0, f, 6) * idt2, _col(p, c0, f, 7) * idt3
+        g0, g1, g2 = _col(p, c0, f, 0), _col(p, c0, f, 1) * idt, _col(p, c0, f, 2) * idt2
+        d0, d1, d2 = _col(p, c0, f, 4), _col(p, c0, f, 5) * idt, _col(p, c0, f, 6) * idt2
         inv_s = _col(p, c0, f, 8)
         e = s0  # H psi^-: the predicted position's sensitivity (nu's is -e)
-        x0, x1, x2, x3 = x0 + g0 * nu, x1 + g1 * nu, x2 + g2 * nu, x3 + g3 * nu
-        s0, s1, s2, s3 = s0 - g0 * e + d0 * nu, s1 - g1 * e + d1 * nu, s2 - g2 * e + d2 * nu, s3 - g3 * e + d3 * nu
+        if o4:
+            g3, d3 = _col(p, c0, f, 3) * idt3, _col(p, c0, f, 7) * idt3
+            x3, s3 = x3 + g3 * nu, s3 - g3 * e + d3 * nu
+        x0, x1, x2 = x0 + g0 * nu, x1 + g1 * nu, x2 + g2 * nu
+        s0, s1, s2 = s0 - g0 * e + d0 * nu, s1 - g1 * e + d1 * nu, s2 - g2 * e + d2 * nu
         # the score of the innovation's log-likelihood in theta, its Fisher information, the scoring step
         ir = inv_s / R
         info = _col(p, c0, f, 11)

@@ -182,7 +182,8 @@ EDGE = _p.add("EDGE", size=6, label="bank_edge", doc="bank: the variance over R 
 # the adapted predictor (predictor="adaptive", docs/tracker.md s.4, :mod:`._adaptive_kernel`; session 7, at the end):
 # it runs on the bank's paths (BANK 1) with ONE filter in the bank's rows BX (x, psi, the grid index, the information)
 ADAPT = _p.add("ADAPT", doc="1: the bank's members replaced by one filter whose bandwidth is adapted (:mod:`.adaptive`)")
-AIP = _p.add("AIP", label="adapt_prior", doc="adaptive: the prior information of theta = log(omega dt)")
+AIP = _p.add("AIP", label="adapt_prior", doc="adaptive: the information of theta = log(omega dt) at the hand-over (a "
+             "uniform prior over the grid's span)")
 ATAB = _p.add("ATAB", size=NA * NAC, label="adapt_table", doc="adaptive: grid point n's NAC columns at ATAB + NAC n "
               "(:mod:`.adaptive`)")
 N_PARAMS = _p.size

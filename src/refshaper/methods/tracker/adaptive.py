@@ -135,6 +135,7 @@ def table(w_max: float, dt: float, order: int) -> NDArray[np.float64]:
 
 
 def prior_information() -> float:
-    """The information of the start's ``theta``: a uniform prior over the grid's span ``W``, variance ``W^2 / 12``."""
+    """``I_bar`` at the hand-over: the information of a uniform prior over the grid's span ``W``, ``12 / W^2`` (its
+    variance ``W^2 / 12``): the recursion is the recursive maximum-likelihood estimate from that prior."""
     w = (ADAPT_SIZE - 1) * ADAPT_STEP
     return 12.0 / (w * w)
