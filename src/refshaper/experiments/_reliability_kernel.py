@@ -92,9 +92,9 @@ N_WORST = 12
 INIT_REST, INIT_INSIDE, INIT_BOUNDARY = 0, 1, 2
 #: Columns of ``cfg`` (tracker, one row per run): axes, sample period, largest step, predictor intensity and order,
 #: initial class, the slots HNORM and WRAP, 1 for the timed face, the bank, its declared lag (s), the limits changes,
-#: 1 for the follower (``follow="estimate"``, the slot FOLLOW).
-C_NA, C_DT, C_STEP, C_Q, C_ORDER, C_INIT, C_HNORM, C_WRAP, C_TIMED, C_BANK, C_LAG, C_NCH, C_FOLLOW = range(13)
-N_CFG = 13
+#: 1 for the follower (``follow="estimate"``, the slot FOLLOW), 1 for the adapted predictor (``predictor="adaptive"``).
+C_NA, C_DT, C_STEP, C_Q, C_ORDER, C_INIT, C_HNORM, C_WRAP, C_TIMED, C_BANK, C_LAG, C_NCH, C_FOLLOW, C_ADAPT = range(14)
+N_CFG = 14
 #: At most this many axes (x, y, z and a heading) and limits changes per run; ``changes[r, c]`` = (the sample
 #: before which the limits change, the new largest step, the new limits (v_lo, v_hi, a_max, j_max) of each axis).
 MAX_AXES, MAX_CHANGES = 4, 3
@@ -197,8 +197,9 @@ def _fold(obs, state, na: int, hn: float, w) -> None:
 def stress_tracker(seeds, kinds, limits, cfg, changes, p_base, n: int, worst) -> None:
     """Run ``len(seeds)`` tracker runs of ``n`` samples through the checking path of its kernel; run ``r`` as
     ``cfg[r]`` says (columns ``C_*``): ``na`` axes, axis ``i`` the limits ``limits[r, i]`` = (v_lo, v_hi, a_max,
-    j_max), sample period, largest step, predictor order and intensity; the bank (``p_base``'s table, with its law
-    bandwidth from the estimate's noise, the band rule) and its declared lag, or the fading gains; initial state of
+    j_max), sample period, largest step, predictor order and intensity; the bank (``p_base[0]``'s table, with its
+    law bandwidth from the estimate's noise, the band rule) and its declared lag, the adapted predictor
+    (``C_ADAPT``: ``p_base[1]`` for order 3, ``p_base[2]`` for order 4, its grid and prior), or the fading gains; initial state of
     its class (:func:`_initial_state`, :func:`_initial_norm`), NaN bursts as NaN. ``C_HNORM`` (the slot ``HNORM``,
     0 per axis; else axes 0 and 1 under one Euclidean norm, ``limits[r, 0]``, the vertical axis ``C_HNORM - 1``),
     ``C_WRAP`` (the angle axes' mask: their samples wrapped to ``(-pi, pi]``, as a heading arrives). ``C_TIMED``:
@@ -230,12 +231,13 @@ def stress_tracker(seeds, kinds, limits, cfg, changes, p_base, n: int, worst) ->
             np.random.seed(seeds[r] + 1)
             for k in range(1, n):
                 iv[k] = dt * np.random.uniform(0.2, 3.0)
-        p = p_base.copy()
+        adapt = cfg[r, C_ADAPT] > 0.0
+        p = p_base[1 + int(cfg[r, C_ORDER] == 4.0)].copy() if adapt else p_base[0].copy()
         p[trl.HMAX] = cfg[r, C_STEP]
         p[trl.Q] = cfg[r, C_Q]
         p[trl.ORDER] = cfg[r, C_ORDER]
-        p[trl.BANK] = cfg[r, C_BANK]
-        p[trl.BAND] = cfg[r, C_BANK]  # the law's bandwidth from the estimate's noise: the bank's
+        p[trl.BANK] = 1.0 if adapt else cfg[r, C_BANK]
+        p[trl.BAND] = p[trl.BANK]  # the law's bandwidth from the estimate's noise: the bank's (and the adapted one's)
         p[trl.LAG] = cfg[r, C_LAG]
         p[trl.FOLLOW] = cfg[r, C_FOLLOW]
         p[trl.HNORM] = hn

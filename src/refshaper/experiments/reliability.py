@@ -12,8 +12,8 @@ bound when the ratio exceeds ``1 + LIMIT_RTOL`` (rounding). The tracker's runs c
 axis; a vertical axis with its own climb and descent speeds; three axes with limits of their own; a horizontal pair
 under one Euclidean norm and a vertical axis, where the velocity, acceleration and jerk ratios are the norms'; four
 axes with angle axes, ``wrap_axes``), initial states at rest, anywhere in its admitted set (``S``, or ``S_2`` for the
-pair, less the admission's rounding margin) and on that set's boundary, the fading and the bank predictors (the
-band rule, the declared lag), the timed face (late samples, held samples, ``advance``) and limits changed in flight
+pair, less the admission's rounding margin) and on that set's boundary, the fading, the bank and the adapted
+predictors (the band rule, the declared lag, the follower), the timed face (late samples, held samples, ``advance``) and limits changed in flight
 (``set_limits``: the kernel's ``enter_limits``, the steps checked against the new limits from the entry into their
 set on). The runs are tabulated per input kind and regrouped per limit mode, initial class, predictor, face and
 schedule (``StressResult.by_mode``, with the runs of each row in ``StressResult.counts``).
@@ -56,7 +56,7 @@ LIMIT_MODES = ("symmetric", "vertical", "per_axis", "euclid", "angles")
 INITIAL_STATES = ("rest", "inside S", "boundary of S")
 #: The other groupings of the same runs in the tables: the predictor, the face, whether the limits change.
 PREDICTORS = ("fading, order 3", "fading, order 4", "bank, order 3", "bank, order 4", "bank + lag",
-              "bank + follower")
+              "bank + follower", "adaptive, order 3", "adaptive, order 4")
 FACES = ("step", "timed")
 SCHEDULES = ("limits fixed", "limits changed")
 #: Per run, the probability of the timed face (lag 0 only: the timed faces refuse a lag) and of limits changes.
@@ -144,7 +144,10 @@ def _tracker_runs(rng, n_runs: int, n: int):
     bank = rng.random(n_runs) < 0.5
     lag = bank & (rng.random(n_runs) < 0.5)  # half the bank runs with the declared lag
     timed = ~lag & (rng.random(n_runs) < P_TIMED)
-    p_base = design(Limits(1.0, 1.0, 1.0), 0.01, predictor="bank", lag=STRESS_LAG).params()  # the bank's table
+    adapt = ~bank & (rng.random(n_runs) < 0.5)  # half the other runs with the adapted predictor, half fading
+    # the parameter vectors: the bank's (its table and lag table), the adapted predictor's of order 3 and of order 4
+    p_base = np.stack([design(Limits(1.0, 1.0, 1.0), 0.01, predictor="bank", lag=STRESS_LAG).params()]
+                      + [design(Limits(1.0, 1.0, 1.0), 0.01, predictor="adaptive", order=o).params() for o in (3, 4)])
     nch = np.where(rng.random(n_runs) < P_CHANGE, rng.integers(1, _loops.MAX_CHANGES + 1, n_runs), 0)
     changes = np.zeros((n_runs, _loops.MAX_CHANGES, _loops.N_CH))
     for c in range(_loops.MAX_CHANGES):
@@ -162,7 +165,9 @@ def _tracker_runs(rng, n_runs: int, n: int):
     cfg[:, _loops.C_BANK], cfg[:, _loops.C_LAG], cfg[:, _loops.C_NCH] = bank, np.where(lag, STRESS_LAG, 0.0), nch
     follow = bank & (rng.random(n_runs) < 0.5)  # half the bank runs, with the lag or not, with the follower
     cfg[:, _loops.C_FOLLOW] = follow
-    predictor = np.where(follow, 5, np.where(lag, 4, np.where(bank, 2, 0) + (orders == 4.0)))
+    cfg[:, _loops.C_ADAPT] = adapt
+    predictor = np.where(adapt, 6 + (orders == 4.0),
+                         np.where(follow, 5, np.where(lag, 4, np.where(bank, 2, 0) + (orders == 4.0))))
     groups = {"mode": (modes, LIMIT_MODES), "initial": (inits, INITIAL_STATES), "predictor": (predictor, PREDICTORS),
               "face": (timed.astype(int), FACES), "schedule": ((nch > 0).astype(int), SCHEDULES)}
     return limits, cfg, changes, p_base, groups
@@ -229,7 +234,8 @@ def stress(n_runs: int, *, seed: int = 0, n_samples: int = 400, methods=("tracke
             step_figures["tracker"][key] = float(np.sum(worst[:, col]))
         notes.append("the tracker: predictor order 3 or 4 with probability 1/2 each per run, the bank (with the band "
                      "rule; half of its runs with the declared lag of 0.05 s, half of them, with the lag or not, with the "
-                     "follower follow='estimate', tabulated as 'bank + follower') or the fading gains, half each, with "
+                     "follower follow='estimate', tabulated as 'bank + follower') or, half each, the adapted predictor "
+                     "(predictor='adaptive', of the run's order) or the fading gains, with "
                      "design()'s intensity for its limits (of axis 0) and design()'s step for every axis; the bank's "
                      "table and lag table are design()'s for Limits(1, 1, 1) at 10 ms in every run (not rescaled to "
                      "the run's limits and period: the guarantee does not depend on the estimate); "
