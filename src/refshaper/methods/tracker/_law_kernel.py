@@ -6,8 +6,10 @@ closes drives the nested law ``v_cmd = v_hat - c1(e1)``, ``a_cmd = a_hat - c2(v 
 authority the feedforward leaves, ``b1 = B1 max(A - |a_hat|, AUTH_FLOOR A)`` and
 ``b2 = B2 max(J - |j_hat|, AUTH_FLOOR J)``; ``j_hat`` is the law's jerk feedforward ``JF``, the predictor's jerk
 estimate for order 4 and the filtered slope of the acceleration estimate for order 3, :func:`jerk_feedforward`); the
-safety filter (:mod:`._safety_filter_kernel`) then decides the jerk of each step. The rules
-that set the law from the limits are :mod:`.law`; the derivation is ``docs/tracker.md``, section 3.
+safety filter (:mod:`._safety_filter_kernel`) then decides the jerk of each step. The gains are a triple pole at ``-w``
+(``kappa = (w/3, w, 3w)``), except that while the band rule (:mod:`._band_kernel`) sets ``w`` the acceleration loop
+is deadbeat on the step, ``kappa3 = HK / h``. The rules that set the law from the limits are :mod:`.law`; the
+derivation is ``docs/tracker.md``, section 3.
 
 Speed: the axes are independent, so each step runs its stages for every axis in turn (the processor overlaps the
 axes' chains of ``exp``, ``sqrt`` and divisions; the numbers are those of axis by axis, bit for bit). What depends
