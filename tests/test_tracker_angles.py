@@ -145,9 +145,7 @@ def test_a_late_heading_heard_at_4_hz_takes_the_short_way_between_samples():
         rates.append(dx[3])
     xs = np.array(xs)
     assert np.all(xs > -math.pi) and np.all(xs <= math.pi)
-    # the short way (0.283 rad), not the long one (6 rad); the 4 Hz samples' jumps set the band rule's bound, and
-    # with it the law's acceleration loop is deadbeat (docs/tracker.md section 3): a 1.5 % overshoot on this step
-    assert turned(xs) == pytest.approx(2 * math.pi - 6.0, rel=0.05) and abs(xs[-1] + 3.0) < 1e-3
+    assert turned(xs) == pytest.approx(2 * math.pi - 6.0, abs=1e-3) and abs(xs[-1] + 3.0) < 1e-3
     assert np.abs(rates).max() <= 1.0 * (1 + 1e-9)
 
 

@@ -65,26 +65,3 @@ def test_the_bound_follows_the_noise_and_acts_only_with_the_bank():
     assert ws[1] < ws[0]  # ten times the noise: a slower law
     res = track(lim, np.sin(t) + 0.1 * rng.normal(size=t.size), DT, predictor="bank")
     assert np.abs(res.dddx).max() <= lim.jerk_max * (1 + 1e-9)
-
-
-def test_while_the_bound_sets_the_bandwidth_the_acceleration_loop_is_deadbeat_on_the_step():
-    # docs/tracker.md section 3: kappa3 = J k3 / 2 = 1 / h while the band rule's bound sets w (below the limits'
-    # bound C_W0); kappa1 = w / 3 and kappa2 = w as before, and the triple pole's kappa3 = 3 w elsewhere
-    t = np.arange(0.0, 6.0, DT)
-    lim = Limits(50.0, 300.0, 3000.0)
-    y = np.sin(t) + 0.1 * np.random.default_rng(5).normal(size=t.size)
-    s = Tracker(lim, dt=DT, predictor="bank")
-    bound, other = 0, 0
-    for yk in y:
-        s.update([yk])
-        st = s._state
-        w, jm, am, m1 = st[lay.KW, 0], st[lay.JMAX, 0], st[lay.AMAX, 0], st[lay.M1, 0]
-        assert st[lay.K1, 0] * m1 / 2 == pytest.approx(w / 3, rel=1e-14)
-        assert st[lay.K2, 0] * am / 2 == pytest.approx(w, rel=1e-14)
-        if st[lay.BW, 0] > 0.0 and w < st[lay.C_W0, 0]:
-            bound += 1
-            assert st[lay.K3, 0] * jm / 2 * st[lay.C_H, 0] == pytest.approx(1.0, rel=1e-14)
-        else:
-            other += 1
-            assert st[lay.K3, 0] * jm / 2 == pytest.approx(3 * w, rel=1e-14)
-    assert bound > 50 and other > 50  # both cases met on this record

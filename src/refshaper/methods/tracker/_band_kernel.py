@@ -10,10 +10,7 @@ squares over the noise estimate's time ``TEWMA``, ``1/m`` while warming up), and
 
     3 w s_a + 3 w^2 s_v + w^3 s_r = J,     s = the RMS increments,
 
-(read as a budget on the acceleration change the law's outer loops answer an increment with,
-``dA = da + w dv + w^2 dr / 3``: ``RMS(dA) = J / (3 w)``; the acceleration loop itself then runs at
-``kappa3 = 1 / h`` while this bound sets ``w``, :mod:`._law_kernel`, ``docs/tracker.md`` section 3;
-the left side is increasing and convex in ``w``: Newton's iteration converges monotonically from above, and from
+(the left side is increasing and convex in ``w``: Newton's iteration converges monotonically from above, and from
 below its first step lands above the root; it starts from the last bound ``BW``, else from the smallest one-term
 bound, which is above the root, and stops when a step is below ``1e-12 w``). It replaces the noise bound ``omega_e`` of the predictor in ``WE`` (the law's
 ``w = min(COMEGA J / A, HK / (3 h), CE WE)``) after the predictor has run (``_noise`` sets ``WE`` again before the
