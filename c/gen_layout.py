@@ -130,6 +130,8 @@ def render() -> str:
                   f"#define RS_TRK_DEFAULT_BANK {int(t.PREDICTOR == 'bank')}",
                   f"#define RS_TRK_BANK_RATIO {_f(t.BANK_RATIO)}", f"#define RS_TRK_FORGET_TIME {_f(t.FORGET_TIME)}",
                   f"#define RS_TRK_WEIGHT_FLOOR {_f(t.WEIGHT_FLOOR)}", ""]
+        if hasattr(t, "PRIME_END"):  # the hand-over's primed posterior (_bank_kernel.primed_max)
+            lines[-1:] = [f"#define RS_TRK_PRIME_END {_f(t.PRIME_END)}", ""]
         if hasattr(t, "NBL"):  # the declared lag's table (methods/tracker/lag.py; Python only, its slots stay 0)
             lines += [f"#define RS_TRK_NBL {int(t.NBL)}", f"#define RS_TRK_NLAG {int(t.NLAG)}", ""]
     lines += ["#endif /* RS_LAYOUT_H */", ""]

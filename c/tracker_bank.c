@@ -7,19 +7,25 @@
 
 #if RS_TRK_HAS_BANK
 
-/** Every member starts from the start-up filter's estimate XR .. XA, with equal likelihoods (bank_start). */
+/** Every member starts from the start-up filter's estimate XR .. XA, with equal likelihoods; the shadows'
+ *  likelihoods of the start-up's samples kept, less the best one's, into PL0 at full weight (PG = 1) (bank_start). */
 void rs_trk_bank_start(double *st, int j, const double *p)
 {
-    double s = 0.0;
+    double s = 0.0, lm = -INFINITY;
     int i;
+    for (i = 0; i < RS_TRK_NB; ++i) {
+        lm = rs_max(lm, RS_AT(st, RS_TRK_BL + i, j));
+    }
     for (i = 0; i < RS_TRK_NB; ++i) {
         int b = RS_TRK_BX + 3 * i;
         RS_AT(st, b, j) = ST(XR, j);
         RS_AT(st, b + 1, j) = ST(XV, j);
         RS_AT(st, b + 2, j) = ST(XA, j);
+        RS_AT(st, RS_TRK_PL0 + i, j) = RS_AT(st, RS_TRK_BL + i, j) - lm;
         RS_AT(st, RS_TRK_BL + i, j) = 0.0;
         s += p[RS_TRK_PAR_BT + RS_TRK_NBC * i + 9];
     }
+    ST(PG, j) = 1.0;
     ST(SMIX, j) = s / RS_TRK_NB;
     RS_AT(st, RS_TRK_ED2, j) = 0.0;
     RS_AT(st, RS_TRK_ED2 + 1, j) = 0.0;
@@ -52,6 +58,120 @@ static double edge_bias2(const double *st, int j, const double *p, double R, int
     return rs_max(RS_AT(st, RS_TRK_ED2 + k, j) - R * p[RS_TRK_PAR_EDGE + k], 0.0) * p[RS_TRK_PAR_EDGE + 3 + k];
 }
 
+/** The start-up's shadow bank: the members beside the start-up filter, from its estimate after its first
+ *  correction (NKF = 1) on, scoring the samples it corrects with (reject: they only predict) (bank_prime). */
+void rs_trk_bank_prime(double *st, int j, double y, double dt, const double *p, double R, int reject)
+{
+    double gam, idt, idt2, hir;
+    int i;
+    if (ST(NKF, j) == 1.0 && !reject) {
+        for (i = 0; i < RS_TRK_NB; ++i) {
+            int b = RS_TRK_BX + 3 * i;
+            RS_AT(st, b, j) = ST(XR, j);
+            RS_AT(st, b + 1, j) = ST(XV, j);
+            RS_AT(st, b + 2, j) = ST(XA, j);
+            RS_AT(st, RS_TRK_BL + i, j) = 0.0;
+        }
+        return;
+    }
+    if (ST(NKF, j) < 1.0) { /* a sample rejected before the start-up's first correction: no shadow yet */
+        return;
+    }
+    gam = exp(-dt * PAR(IFORGET));
+    idt = 1.0 / dt;
+    idt2 = idt * idt;
+    hir = 0.5 / R;
+    for (i = 0; i < RS_TRK_NB; ++i) {
+        int b = RS_TRK_BX + 3 * i, c = RS_TRK_PAR_BT + RS_TRK_NBC * i;
+        double x0 = RS_AT(st, b, j), x1 = RS_AT(st, b + 1, j), x2 = RS_AT(st, b + 2, j);
+        x0 = x0 + dt * (x1 + 0.5 * dt * x2);
+        x1 = x1 + dt * x2;
+        if (!reject) {
+            double nu = y - x0;
+            x0 = x0 + p[c + 1] * nu;
+            x1 = x1 + p[c + 2] * idt * nu;
+            x2 = x2 + p[c + 3] * idt2 * nu;
+            RS_AT(st, RS_TRK_BL + i, j) = gam * RS_AT(st, RS_TRK_BL + i, j) - (hir * nu * nu * p[c + 4] + p[c + 5]);
+        }
+        RS_AT(st, b, j) = x0;
+        RS_AT(st, b + 1, j) = x1;
+        RS_AT(st, b + 2, j) = x2;
+    }
+}
+
+/* the mixture's sums with one more member (add_member) */
+static void add_member(double s[7], double w, double d0, double d1, double d2, double v0, double v1, double v2)
+{
+    s[0] += w;
+    s[1] += w * d0;
+    s[2] += w * d1;
+    s[3] += w * d2;
+    s[4] += w * (v0 + d0 * d0);
+    s[5] += w * (v1 + d1 * d1);
+    s[6] += w * (v2 + d2 * d2);
+}
+
+/** The primed posterior after the bank's own mixture (primed_mixture, primed_max, write_primed): the members'
+ *  weights exp(l_i + g L0_i), the noise member's exp(l_f); its mean into PM, its std about it into PS, the
+ *  published estimate's root-mean-square error under it into XSD .. ASD; ended (PG 0, PM, PS NaN) where g no longer
+ *  moves a weight by more than the double's epsilon. */
+static void primed_mixture(double *st, int j, const double *p, double R, double g, int awake, const double pvar[3],
+                           double idt2)
+{
+    double lm = -INFINITY, lo = 0.0, r0, r1, r2, s[7] = {0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0}, z, iw, m[3], v[3];
+    int i, k;
+    for (i = 0; i < RS_TRK_NB; ++i) {
+        lm = rs_max(lm, RS_AT(st, RS_TRK_BL + i, j) + g * RS_AT(st, RS_TRK_PL0 + i, j));
+        lo = rs_min(lo, RS_AT(st, RS_TRK_PL0 + i, j));
+    }
+    if (-g * lo < RS_TRK_PRIME_END) {
+        ST(PG, j) = 0.0;
+        for (k = 0; k < 3; ++k) {
+            RS_AT(st, RS_TRK_PM + k, j) = NAN;
+            RS_AT(st, RS_TRK_PS + k, j) = NAN;
+        }
+        return;
+    }
+    if (awake) {
+        lm = rs_max(lm, ST(FML, j));
+    }
+    r0 = RS_AT(st, RS_TRK_BX, j);
+    r1 = RS_AT(st, RS_TRK_BX + 1, j);
+    r2 = RS_AT(st, RS_TRK_BX + 2, j);
+    for (i = 0; i < RS_TRK_NB; ++i) {
+        int b = RS_TRK_BX + 3 * i, c = RS_TRK_PAR_BT + RS_TRK_NBC * i;
+        double v0 = R * p[c + 6], v1 = R * p[c + 7], v2 = R * p[c + 8];
+        z = RS_AT(st, RS_TRK_BL + i, j) + g * RS_AT(st, RS_TRK_PL0 + i, j) - lm;
+        if (z < RS_TRK_WEIGHT_FLOOR) {
+            continue;
+        }
+        if (i == 0 && !awake) { /* the bank's edge */
+            v0 = v0 + edge_bias2(st, j, p, R, 0);
+            v1 = v1 + edge_bias2(st, j, p, R, 1);
+            v2 = v2 + edge_bias2(st, j, p, R, 2);
+        }
+        add_member(s, exp(z), RS_AT(st, b, j) - r0, RS_AT(st, b + 1, j) - r1, RS_AT(st, b + 2, j) - r2, v0, v1, v2);
+    }
+    z = ST(FML, j) - lm;
+    if (awake && z >= RS_TRK_WEIGHT_FLOOR) {
+        add_member(s, exp(z), RS_AT(st, RS_TRK_FMX, j) - r0, RS_AT(st, RS_TRK_FMX + 1, j) - r1,
+                   RS_AT(st, RS_TRK_FMX + 2, j) - r2, R * pvar[0], R * pvar[1] * idt2, R * pvar[2] * idt2 * idt2);
+    }
+    iw = 1.0 / s[0];
+    m[0] = s[1] * iw;
+    m[1] = s[2] * iw;
+    m[2] = s[3] * iw;
+    RS_AT(st, RS_TRK_PM, j) = r0 + m[0];
+    RS_AT(st, RS_TRK_PM + 1, j) = r1 + m[1];
+    RS_AT(st, RS_TRK_PM + 2, j) = r2 + m[2];
+    for (k = 0; k < 3; ++k) {
+        double d = RS_AT(st, RS_TRK_XR + k, j) - RS_AT(st, RS_TRK_PM + k, j);
+        v[k] = rs_max(s[4 + k] * iw - m[k] * m[k], 0.0);
+        RS_AT(st, RS_TRK_PS + k, j) = sqrt(v[k]);
+        RS_AT(st, RS_TRK_XSD + k, j) = sqrt(v[k] + d * d);
+    }
+}
+
 /** Advance every member over dt and, unless the sample is rejected, correct it and its likelihood; the mixture's
  *  estimate into XR .. XA (XJ = 0), its std into XSD .. ASD, its innovation variance over R into SMIX, its
  *  bandwidth into WMIX (bank_correct). */
@@ -59,7 +179,7 @@ void rs_trk_bank_correct(double *st, int j, double y, double dt, const double *p
                          double lwf)
 {
     int awake = rho == rho;
-    double g[3], sf = 0.0, pvar[3], zf;
+    double g[3], sf = 0.0, pvar[3] = {0.0, 0.0, 0.0}, zf;
     double gam = exp(-dt * PAR(IFORGET)), idt = 1.0 / dt, idt2 = idt * idt, hir = 0.5 / R, lmax = -INFINITY;
     double r0, r1, r2, ws, m0, m1, m2, q0, q1, q2, sm, lw, iw;
     int i;
@@ -183,14 +303,25 @@ void rs_trk_bank_correct(double *st, int j, double y, double dt, const double *p
     ST(ASD, j) = sqrt(rs_max(q2 * iw - m2 * m2, 0.0));
     ST(SMIX, j) = sm * iw;
     ST(WMIX, j) = exp(lw * iw);
+    if (ST(PG, j) > 0.0) { /* the hand-over's primed posterior, for the published sd only */
+        if (!reject) {
+            ST(PG, j) *= gam;
+        }
+        primed_mixture(st, j, p, R, ST(PG, j), awake, pvar, idt2);
+    }
 }
 
 /** The start-up Kalman filter's own standard deviations (kalman_std). */
 void rs_trk_kalman_std(double *st, int j)
 {
+    int k;
     ST(XSD, j) = sqrt(rs_max(RS_AT(st, RS_TRK_PK, j), 0.0));
     ST(VSD, j) = sqrt(rs_max(RS_AT(st, RS_TRK_PK + 5, j), 0.0));
     ST(ASD, j) = sqrt(rs_max(RS_AT(st, RS_TRK_PK + 10, j), 0.0));
+    for (k = 0; k < 3; ++k) { /* no primed posterior */
+        RS_AT(st, RS_TRK_PM + k, j) = NAN;
+        RS_AT(st, RS_TRK_PS + k, j) = NAN;
+    }
 }
 
 #else

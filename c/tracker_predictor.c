@@ -404,6 +404,9 @@ void rs_trk_correct(double *st, int j, double y, double dt, const double *p)
                     rs_trk_bank_correct(st, j, y, dt, p, R, 1, rho_n, lw_n);
                 } else if (!fade) {
                     rs_trk_kalman_std(st, j); /* the predicted covariance's */
+                    if (bank) { /* the start-up's shadow bank only predicts (rs_trk_bank_prime) */
+                        rs_trk_bank_prime(st, j, y, dt, p, R, 1);
+                    }
                 }
 #endif
                 return;
@@ -450,6 +453,11 @@ void rs_trk_correct(double *st, int j, double y, double dt, const double *p)
         rs_trk_kalman_std(st, j);
 #endif
         ST(NKF, j) += 1.0;
+#if RS_TRK_HAS_BANK
+        if (bank) { /* the start-up's shadow bank scores the sample (rs_trk_bank_prime) */
+            rs_trk_bank_prime(st, j, y, dt, p, R, 0);
+        }
+#endif
         g0 = order == 4 ? 1.0 - rs_powi(rho, 4) : 1.0 - rs_powi(rho, 3);
         if (k0 <= g0 && ST(NKF, j) >= (double)order && (!auto_noise || ST(ND3, j) >= (double)nw)) {
             ST(FADE, j) = 1.0; /* the Kalman gain has fallen to the fading one: switch */

@@ -86,6 +86,7 @@ class Axis:
         self.buf, self.bufi = [], []
         self.bank = opts.get("bank")  # rows (log omega, g0, g1, g2, 1/S, log(S)/2, px, pv, pa, S) per member, or None
         self.members, self.ll, self.std = [], [], (0.0, 0.0, 0.0)
+        self.shadow, self.sl, self.l0, self.g, self.primed = [], [], [], 0.0, None  # the hand-over primed
         self.s_mix = 0.0
         self.jf, self.a_prev = 0.0, 0.0  # order 3: the law's jerk feedforward, the acceleration estimate it followed
         self.nband, self.d2, self.fed = 0, [0.0, 0.0, 0.0], (y0, v0, 0.0)
@@ -93,9 +94,28 @@ class Axis:
         self.fed = tuple(self.x[:3])
 
     # --- the bank (docs/tracker.md, section 4)
+    def shadow_update(self, y, dt, R, reject):
+        """The start-up's shadow bank (docs/tracker.md s.4, the hand-over): the members beside the start-up filter
+        from its first correction on; only their likelihoods outlive the start-up (bank_start's ``l0``)."""
+        if self.nkf == 1 and not reject:
+            self.shadow, self.sl = [list(self.x[:3]) for _ in self.bank], [0.0] * len(self.bank)
+            return
+        if self.nkf < 1:
+            return
+        gam = math.exp(-dt / self.o["t_forget"])
+        for i, b in enumerate(self.bank):
+            x0, x1, x2 = self.shadow[i]
+            x0, x1 = x0 + dt * x1 + dt * dt / 2 * x2, x1 + dt * x2
+            if not reject:
+                nu = y - x0
+                x0, x1, x2 = x0 + b[1] * nu, x1 + b[2] * nu / dt, x2 + b[3] * nu / dt ** 2
+                self.sl[i] = gam * self.sl[i] - nu * nu * b[4] / (2 * R) - b[5]
+            self.shadow[i] = [x0, x1, x2]
+
     def bank_start(self):
         self.members = [list(self.x[:3]) for _ in self.bank]
         self.ll = [0.0] * len(self.bank)
+        self.l0, self.g = [v - max(self.sl) for v in self.sl], 1.0  # the shadows' likelihoods, for the sd only
         self.s_mix = sum(b[9] for b in self.bank) / len(self.bank)
         self.ed2 = [0.0, 0.0, 0.0]
         self.nm, self.nm_l, self.nm_awake = list(self.x[:3]), 0.0, True  # the noise member starts with them
@@ -163,6 +183,27 @@ class Axis:
         self.x = mean + [0.0]
         self.std = tuple(math.sqrt(v) for v in var)
         self.s_mix = sum(w[i] * ss[i] for i in range(len(w)))
+        # the primed posterior: weights exp(l_i + g L0_i) (the noise member's exp(l_f)), until g stops moving them
+        self.primed = None
+        if self.g > 0.0:
+            if not reject:
+                self.g *= gam
+            if self.g * (max(self.l0) - min(self.l0)) < 2.0 ** -52:
+                self.g = 0.0
+                return
+            lp = [ll[i] + self.g * self.l0[i] if i < len(self.bank) else ll[i] for i in range(len(ll))]
+            top = max(lp)
+            w = [math.exp(v - top) for v in lp]
+            w = [v / sum(w) for v in w]
+            pm = [sum(w[i] * xs[i][k] for i in range(len(w))) for k in range(3)]
+            pvar = [sum(w[i] * (pv[i][k] + (xs[i][k] - pm[k]) ** 2) for i in range(len(w))) for k in range(3)]
+            self.primed = (pm, [math.sqrt(v) for v in pvar])
+            self.std = tuple(math.sqrt(pvar[k] + (mean[k] - pm[k]) ** 2) for k in range(3))
+
+    def output_std(self):
+        """The output's sd ``sqrt((o - e)^2 + s^2)`` about the posterior (the primed one where it runs)."""
+        e, s = self.primed if self.primed else (self.x[:3], self.std)
+        return tuple(math.sqrt((o - e[k]) ** 2 + s[k] ** 2) for k, o in enumerate((self.p, self.v, self.a)))
 
     def we_f(self, dt):  # the noise member's bandwidth (q / (R_f dt))^(1/6)
         return (self.q / (self.rf * dt)) ** (1.0 / 6.0)
@@ -230,6 +271,7 @@ class Axis:
         self._estimate(y, dt)
         if not (self.bank and self.fade):  # the Kalman filter's own variances (start-up, re-acquisition)
             self.std = tuple(math.sqrt(self.P[k][k]) for k in range(3))
+            self.primed = None
 
     def _estimate(self, y, dt):
         o = self.o
@@ -304,6 +346,8 @@ class Axis:
             if self.rej <= o["k_accept"]:
                 if self.bank and self.fade:
                     self.bank_update(y, dt, R, True, self.we_f(dt))
+                elif self.bank:
+                    self.shadow_update(y, dt, R, True)
                 return
             self.rej = 0
             self.prior(nu * nu)
@@ -320,6 +364,8 @@ class Axis:
             k0 = self.kf_correct(nu, R)
             self.std = tuple(math.sqrt(self.P[k][k]) for k in range(3))
             self.nkf += 1
+            if self.bank:
+                self.shadow_update(y, dt, R, False)
             if k0 <= 1 - rho ** self.m and self.nkf >= self.m and (not auto or self.nd3 >= o["n_warm"]):
                 self.fade = True
                 self.snu = self.ratio(rho) * R

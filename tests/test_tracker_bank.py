@@ -107,15 +107,22 @@ def test_bank_kernel_matches_the_naive_twin(kind):
                 floor=1e-12, c_omega=4.0, hk=1.0, b1=0.5, b2=0.7, order=3, t_forget=bank.FORGET_TIME,
                 bank=[list(r) for r in tab], band=True, w_max=d.bank_omega_max, dt=DT)
     ax = naive.Axis(x[0], x[0], 0.0, 0.0, (-5.0, 5.0, 3.0, 4.0), (d.step, d.snap_intensity, -1.0), opts)
-    rows, sds = [(x[0], 0.0, 0.0, 0.0)], [ax.std]
+    rows, sds, osd, primed = [(x[0], 0.0, 0.0, 0.0)], [ax.std], [ax.output_std()], 0
     for k in range(1, len(x)):
         rows.append(ax.update(x[k], t[k] - t[k - 1]))
         sds.append(ax.std)
-    rows, sds = np.array(rows), np.array(sds)
+        osd.append(ax.output_std())
+        primed += ax.primed is not None
+    rows, sds, osd = np.array(rows), np.array(sds), np.array(osd)
     assert np.allclose(rows[:, 0], res.x[:, 0], rtol=0, atol=1e-8)
     assert np.allclose(rows[:, 1], res.dx[:, 0], rtol=0, atol=1e-8)
     assert np.allclose(rows[:, 2], res.ddx[:, 0], rtol=0, atol=1e-7)
     assert np.allclose(sds[:, 1], res.info["predictor_std"]["dx"][:, 0], rtol=1e-7, atol=1e-9)
+    # the output's sd, about the primed posterior after the hand-over (docs/tracker.md s.4, the hand-over)
+    # the primed posterior runs after the hand-over (irregular times: no third differences, no hand-over, none)
+    assert (primed > 100) == bool(np.any(res.info["predictor_bandwidth"][:, 0] > 0.0)) == (kind != "irregular")
+    for k, field in enumerate(("x_std", "dx_std", "ddx_std")):
+        assert np.allclose(osd[:, k], getattr(res, field)[:, 0], rtol=1e-7, atol=1e-9), field
 
 
 def _beta_slot() -> int:

@@ -101,7 +101,7 @@ def observed_schedule(est, t, x, sched):
     state is inside the regime's set (the observer skips the landing's steps). Returns ``[(limits, obs), ...]``."""
     state = est.initial_state(x[0])
     n, na = x.shape
-    out, jerk, extra = np.empty((3, n, na)), np.empty_like(x), np.empty((7, n, na))
+    out, jerk, extra = np.empty((3, n, na)), np.empty_like(x), np.empty((len(_tracker_kernel.EXTRA_ROWS), n, na))
     p, d, iv = est.params(), est.design, np.r_[0.0, np.diff(t)]
     cuts = [max(int(np.searchsorted(t, ts, side="left")), 1) for ts, _ in sched]
     seen, k0, lim = [], 0, est.limits

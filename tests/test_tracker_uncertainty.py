@@ -45,9 +45,13 @@ def test_the_kernel_matches_the_naive_twin_on_random_angles():
     assert np.allclose(output_std(o, e, s, wrap_axes=(0, 2)), np.sqrt(d * d + s * s), rtol=1e-12, atol=1e-12)
     st = np.zeros((lay.N_STATE, 3))
     st[[lay.P, lay.V, lay.A]], st[[lay.XR, lay.XV, lay.XA]], st[[lay.XSD, lay.VSD, lay.ASD]] = o[:, 7], e[:, 7], s[:, 7]
+    st[lay.PM:lay.PM + 3] = st[lay.PS:lay.PS + 3] = np.nan  # no primed posterior: the estimate's
     res = np.empty((3, 3))
     _uncertainty_kernel.state_std(st, 0b101, res)
     assert np.array_equal(res, output_std(o[:, 7], e[:, 7], s[:, 7], wrap_axes=(0, 2)))
+    st[lay.PM:lay.PM + 3], st[lay.PS:lay.PS + 3] = e[:, 8], s[:, 8]  # after a hand-over: about the primed one
+    _uncertainty_kernel.state_std(st, 0b101, res)
+    assert np.array_equal(res, output_std(o[:, 7], e[:, 8], s[:, 8], wrap_axes=(0, 2)))
 
 
 def test_an_angle_axis_difference_is_taken_the_short_way():

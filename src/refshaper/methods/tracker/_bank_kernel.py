@@ -24,8 +24,8 @@ import math
 
 from numba import njit
 
-from ._tracker_layout import (ASD, BL, BT, BX, ED2, EDGE, FML, FMR, FMTOP, FMX, IFORGET, NB, NBC, PK, SMIX, VSD, WMIX, XA, XJ, XR, XSD,
-                              XV)
+from ._tracker_layout import (ASD, BL, BT, BX, ED2, EDGE, FML, FMR, FMTOP, FMX, IFORGET, NB, NBC, NKF, PG, PK, PL0, PM, PS,
+                              SMIX, VSD, WMIX, XA, XJ, XR, XSD, XV)
 
 # the order-3 fading-memory observer's closed forms (a triple eigenvalue rho of (I - L H) F, F the chain position,
 # velocity, acceleration; derived with sympy): the fading predictor of order 3 (:mod:`._predictor_kernel`) and the
@@ -75,6 +75,11 @@ def filtered_variances3(rho: float):
 #: mixture (a sum of 20 terms cannot see it).
 WEIGHT_FLOOR = -40.0
 
+#: The primed posterior (:func:`primed_mixture`) ends where the start-up's likelihoods, forgotten, move no member's
+#: log-weight by more than the double's epsilon: ``g (max PL0 - min PL0) < 2^-52`` (then it is the bank's own, to the
+#: rounding of its weights).
+PRIME_END = 2.0 ** -52
+
 @njit(cache=True, inline="always", _nrt=False)
 def add_member(ws, m0, m1, m2, q0, q1, q2, w, d0, d1, d2, v0, v1, v2):
     """The mixture's sums with one more member: weight ``w``, its estimate's offsets ``d`` from the reference and its
@@ -112,19 +117,126 @@ def edge_bias2(st, j: int, p, R: float, k: int) -> float:
 @njit(cache=True, _nrt=False)
 def bank_start(st, j: int, p) -> None:
     """Every member starts from the start-up filter's estimate ``XR .. XA``, with equal likelihoods (the noise member
-    too: awake, with the members' likelihood, until the next sample says whether the noise lets it in)."""
+    too: awake, with the members' likelihood, until the next sample says whether the noise lets it in). The shadows'
+    likelihoods of the start-up's samples (:func:`bank_prime`) are kept for the published sd, less the best one's,
+    into ``PL0``, at full weight (``PG = 1``): :func:`primed_mixture`."""
     s = 0.0
+    lm = -math.inf
+    for i in range(NB):
+        lm = max(lm, st[BL + i, j])
     for i in range(NB):
         b = BX + 3 * i
         st[b, j], st[b + 1, j], st[b + 2, j] = st[XR, j], st[XV, j], st[XA, j]
+        st[PL0 + i, j] = st[BL + i, j] - lm
         st[BL + i, j] = 0.0
         s += p[BT + NBC * i + 9]
+    st[PG, j] = 1.0
     st[SMIX, j] = s / NB
     st[ED2, j] = st[ED2 + 1, j] = st[ED2 + 2, j] = 0.0
     st[FMX, j], st[FMX + 1, j], st[FMX + 2, j] = st[XR, j], st[XV, j], st[XA, j]
     st[FML, j] = 0.0
     st[FMR, j] = 0.0
     st[FMTOP, j] = 1.0
+
+
+@njit(cache=True, _nrt=False)
+def bank_prime(st, j: int, y: float, dt: float, p, R: float, reject: bool) -> None:
+    """The start-up's shadow bank: the members run beside the start-up filter, from its estimate after its first
+    correction (``NKF = 1``) on, and score the samples it corrects with (``reject``: they only predict) by the
+    likelihood of :func:`bank_correct`. Only their likelihoods outlive the start-up: :func:`bank_start` restarts the
+    members from the start-up's estimate with equal ones (the estimate the law follows is unchanged) and keeps
+    these for the published sd (:func:`primed_mixture`)."""
+    if st[NKF, j] == 1.0 and not reject:
+        for i in range(NB):
+            b = BX + 3 * i
+            st[b, j], st[b + 1, j], st[b + 2, j] = st[XR, j], st[XV, j], st[XA, j]
+            st[BL + i, j] = 0.0
+        return
+    if st[NKF, j] < 1.0:  # a sample rejected before the start-up's first correction: no shadow yet
+        return
+    gam = math.exp(-dt * p[IFORGET])
+    idt = 1.0 / dt
+    idt2 = idt * idt
+    hir = 0.5 / R
+    for i in range(NB):
+        b = BX + 3 * i
+        c = BT + NBC * i
+        x0, x1, x2 = st[b, j], st[b + 1, j], st[b + 2, j]
+        x0 = x0 + dt * (x1 + 0.5 * dt * x2)
+        x1 = x1 + dt * x2
+        if not reject:
+            nu = y - x0
+            x0, x1, x2 = x0 + p[c + 1] * nu, x1 + p[c + 2] * idt * nu, x2 + p[c + 3] * idt2 * nu
+            st[BL + i, j] = gam * st[BL + i, j] - (hir * nu * nu * p[c + 4] + p[c + 5])
+        st[b, j], st[b + 1, j], st[b + 2, j] = x0, x1, x2
+
+
+@njit(cache=True, inline="always", _nrt=False)
+def primed_max(st, j: int, g: float, awake: bool) -> float:
+    """The primed posterior's largest log-weight, ``max(l_i + g L0_i)`` with the noise member's ``l_f`` if
+    ``awake`` (:func:`primed_mixture`); NaN, and the priming ended (``PG`` 0, ``PM`` and ``PS`` NaN), where ``g``
+    no longer moves a weight by more than the double's epsilon (:data:`PRIME_END`)."""
+    lm = -math.inf
+    lo = 0.0
+    for i in range(NB):
+        lm = max(lm, st[BL + i, j] + g * st[PL0 + i, j])
+        lo = min(lo, st[PL0 + i, j])
+    if -g * lo < PRIME_END:
+        st[PG, j] = 0.0
+        for k in range(3):
+            st[PM + k, j] = math.nan
+            st[PS + k, j] = math.nan
+        return math.nan
+    if awake:
+        lm = max(lm, st[FML, j])
+    return lm
+
+
+@njit(cache=True, inline="always", _nrt=False)
+def write_primed(st, j: int, r0, r1, r2, ws, m0, m1, m2, q0, q1, q2) -> None:
+    """The primed posterior's mean into ``PM`` and its std about it into ``PS`` from the sums of :func:`add_member`
+    about ``r``; the published estimate's (``XR .. XA``, already written) root-mean-square error under it into
+    ``XSD .. ASD``: ``sqrt(PS^2 + (XR - PM)^2)``."""
+    iw = 1.0 / ws
+    m0, m1, m2 = m0 * iw, m1 * iw, m2 * iw
+    st[PM, j], st[PM + 1, j], st[PM + 2, j] = r0 + m0, r1 + m1, r2 + m2
+    s0, s1, s2 = max(q0 * iw - m0 * m0, 0.0), max(q1 * iw - m1 * m1, 0.0), max(q2 * iw - m2 * m2, 0.0)
+    st[PS, j], st[PS + 1, j], st[PS + 2, j] = math.sqrt(s0), math.sqrt(s1), math.sqrt(s2)
+    d0, d1, d2 = st[XR, j] - st[PM, j], st[XV, j] - st[PM + 1, j], st[XA, j] - st[PM + 2, j]
+    st[XSD, j] = math.sqrt(s0 + d0 * d0)
+    st[VSD, j] = math.sqrt(s1 + d1 * d1)
+    st[ASD, j] = math.sqrt(s2 + d2 * d2)
+
+
+@njit(cache=True, _nrt=False)
+def primed_mixture(st, j: int, p, R: float, g: float, awake: bool, rho: float, idt2: float) -> None:
+    """The primed posterior after :func:`bank_correct` (docs/tracker.md s.4, "The uncertainty published", the
+    hand-over): the members' weights ``exp(l_i + g L0_i)``, the start-up's likelihoods ``L0`` (``PL0``) forgotten by
+    ``g`` (``PG``), the noise member's ``exp(l_f)`` (it did not run: as likely as the best primed member); the
+    members' estimates and variances (the edge's included) as in the bank's own mixture. :func:`write_primed`."""
+    lm = primed_max(st, j, g, awake)
+    if lm != lm:
+        return
+    r0, r1, r2 = st[BX, j], st[BX + 1, j], st[BX + 2, j]
+    ws = m0 = m1 = m2 = q0 = q1 = q2 = 0.0
+    for i in range(NB):
+        z = st[BL + i, j] + g * st[PL0 + i, j] - lm
+        if z < WEIGHT_FLOOR:
+            continue
+        b = BX + 3 * i
+        c = BT + NBC * i
+        v0, v1, v2 = R * p[c + 6], R * p[c + 7], R * p[c + 8]
+        if i == 0 and not awake:  # the bank's edge (edge_bias2)
+            v0, v1, v2 = v0 + edge_bias2(st, j, p, R, 0), v1 + edge_bias2(st, j, p, R, 1), v2 + edge_bias2(st, j, p, R, 2)
+        ws, m0, m1, m2, q0, q1, q2 = add_member(ws, m0, m1, m2, q0, q1, q2, math.exp(z), st[b, j] - r0,
+                                                st[b + 1, j] - r1, st[b + 2, j] - r2, v0, v1, v2)
+    z = st[FML, j] - lm
+    if awake and z >= WEIGHT_FLOOR:
+        px, pv, pa = filtered_variances3(rho)
+        ws, m0, m1, m2, q0, q1, q2 = add_member(ws, m0, m1, m2, q0, q1, q2, math.exp(z), st[FMX, j] - r0,
+                                                st[FMX + 1, j] - r1, st[FMX + 2, j] - r2,
+                                                R * px, R * pv * idt2, R * pa * idt2 * idt2)
+    write_primed(st, j, r0, r1, r2, ws, m0, m1, m2, q0, q1, q2)
 
 
 @njit(cache=True, _nrt=False)
@@ -223,12 +335,19 @@ def bank_correct(st, j: int, y: float, dt: float, p, R: float, reject: bool, rho
     iw = write_mixture(st, j, r0, r1, r2, ws, m0, m1, m2, q0, q1, q2)
     st[SMIX, j] = sm * iw
     st[WMIX, j] = math.exp(lw * iw)
+    if st[PG, j] > 0.0:  # the hand-over's primed posterior, for the published sd only
+        if not reject:
+            st[PG, j] *= gam
+        primed_mixture(st, j, p, R, st[PG, j], awake, rho, idt2)
 
 
 @njit(cache=True, _nrt=False)
 def kalman_std(st, j: int, p) -> None:
     """The start-up Kalman filter's own standard deviations (before the hand-over, after a re-acquisition; ``p``
-    unused, as in the C core's ``rs_trk_kalman_std``)."""
+    unused, as in the C core's ``rs_trk_kalman_std``); no primed posterior (``PM``, ``PS`` NaN)."""
     st[XSD, j] = math.sqrt(max(st[PK, j], 0.0))
     st[VSD, j] = math.sqrt(max(st[PK + 5, j], 0.0))
     st[ASD, j] = math.sqrt(max(st[PK + 10, j], 0.0))
+    for k in range(3):
+        st[PM + k, j] = math.nan
+        st[PS + k, j] = math.nan

@@ -20,9 +20,10 @@ import math
 
 from numba import njit
 
-from ._bank_kernel import WEIGHT_FLOOR, add_member, edge_bias2, filtered_variances3, write_mixture
+from ._bank_kernel import WEIGHT_FLOOR, add_member, edge_bias2, filtered_variances3, primed_max, write_mixture, write_primed
 from ._tracker_layout import (ASD, BANK, BL, BT, BTL, BX, CXA, CXJ, CXR, CXV, FADE, FML, FMR, FMX, GO, HELD, LAG, LAGF, LAGN, LCNT,
-                              LDT, LFADE, LNU, LPRED, LPTR, NB, NBC, NBL, NLAG, PK, REJ, RNOISE, VSD, XA, XJ, XR, XSD, XV)
+                              LDT, LFADE, LNU, LPRED, LPTR, NB, NBC, NBL, NLAG, PG, PK, PL0, REJ, RNOISE, VSD, XA, XJ, XR, XSD,
+                              XV)
 
 
 @njit(cache=True, inline="always", _nrt=False)
@@ -85,15 +86,20 @@ def lag_estimate(st, j: int, p) -> None:
         lmax = max(lmax, st[FML, j])
     R = st[RNOISE, j]
     ws = m0 = m1 = m2 = q0 = q1 = q2 = 0.0
+    # the hand-over's primed posterior (_bank_kernel.primed_mixture), its sums beside the bank's own
+    g = st[PG, j]
+    lp = primed_max(st, j, g, rho == rho) if g > 0.0 else math.nan
+    primed = lp == lp
+    ws_ = n0 = n1 = n2 = u0_ = u1_ = u2_ = 0.0
     t = -lag
     r0 = st[BX, j] + t * (st[BX + 1, j] + 0.5 * t * st[BX + 2, j])  # a shift: the sums of squares stay accurate
     r1 = st[BX + 1, j] + t * st[BX + 2, j]
     r2 = st[BX + 2, j]
     for i in range(NB):
         z = st[BL + i, j] - lmax
-        if z < WEIGHT_FLOOR:
+        zp = st[BL + i, j] + g * st[PL0 + i, j] - lp if primed else -math.inf
+        if z < WEIGHT_FLOOR and not zp >= WEIGHT_FLOOR:
             continue
-        w = math.exp(z)
         c = BT + NBC * i
         cl = BTL + NBL * i
         k0, k1, k2 = p[c + 1], p[c + 2], p[c + 3]
@@ -117,8 +123,15 @@ def lag_estimate(st, j: int, p) -> None:
         d0 = x0 + t * (x1 + 0.5 * t * x2) + s0 - r0
         d1 = x1 + t * x2 + s1 * idt - r1
         d2 = x2 + s2 * idt2 - r2
-        ws, m0, m1, m2, q0, q1, q2 = add_member(ws, m0, m1, m2, q0, q1, q2, w, d0, d1, d2,
-                                                R * p[cl + 6], R * p[cl + 7], R * p[cl + 8])
+        v0, v1, v2 = R * p[cl + 6], R * p[cl + 7], R * p[cl + 8]
+        if z >= WEIGHT_FLOOR:
+            ws, m0, m1, m2, q0, q1, q2 = add_member(ws, m0, m1, m2, q0, q1, q2, math.exp(z), d0, d1, d2, v0, v1, v2)
+        if zp >= WEIGHT_FLOOR:
+            if i == 0 and rho != rho:  # the bank's edge, as below
+                v0, v1, v2 = (v0 + edge_bias2(st, j, p, R, 0), v1 + edge_bias2(st, j, p, R, 1),
+                              v2 + edge_bias2(st, j, p, R, 2))
+            ws_, n0, n1, n2, u0_, u1_, u2_ = add_member(ws_, n0, n1, n2, u0_, u1_, u2_, math.exp(zp), d0, d1, d2,
+                                                        v0, v1, v2)
     z = st[BL, j] - lmax
     if rho != rho and z >= WEIGHT_FLOOR:  # the bank's edge: the causal fastest member's lag (a stated approximation)
         w = math.exp(z)
@@ -126,13 +139,19 @@ def lag_estimate(st, j: int, p) -> None:
         q1 += w * edge_bias2(st, j, p, R, 1)
         q2 += w * edge_bias2(st, j, p, R, 2)
     z = st[FML, j] - lmax
-    if rho == rho and z >= WEIGHT_FLOOR:
-        w = math.exp(z)
+    zp = st[FML, j] - lp if primed else -math.inf
+    if rho == rho and (z >= WEIGHT_FLOOR or zp >= WEIGHT_FLOOR):
         x0, x1, x2 = st[FMX, j], st[FMX + 1, j], st[FMX + 2, j]
         d0 = x0 + t * (x1 + 0.5 * t * x2) - r0
         d1 = x1 + t * x2 - r1
         d2 = x2 - r2
         px, pv, pa = filtered_variances3(rho)
-        ws, m0, m1, m2, q0, q1, q2 = add_member(ws, m0, m1, m2, q0, q1, q2, w, d0, d1, d2,
-                                                R * px, R * pv * idt2, R * pa * idt2 * idt2)
+        if z >= WEIGHT_FLOOR:
+            ws, m0, m1, m2, q0, q1, q2 = add_member(ws, m0, m1, m2, q0, q1, q2, math.exp(z), d0, d1, d2,
+                                                    R * px, R * pv * idt2, R * pa * idt2 * idt2)
+        if zp >= WEIGHT_FLOOR:
+            ws_, n0, n1, n2, u0_, u1_, u2_ = add_member(ws_, n0, n1, n2, u0_, u1_, u2_, math.exp(zp), d0, d1, d2,
+                                                        R * px, R * pv * idt2, R * pa * idt2 * idt2)
     write_mixture(st, j, r0, r1, r2, ws, m0, m1, m2, q0, q1, q2)
+    if primed:
+        write_primed(st, j, r0, r1, r2, ws_, n0, n1, n2, u0_, u1_, u2_)

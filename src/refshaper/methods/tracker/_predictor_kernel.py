@@ -16,7 +16,7 @@ import math
 
 from numba import njit
 
-from ._bank_kernel import bank_correct, bank_start, fading_gains3, innovation_ratio3, kalman_std
+from ._bank_kernel import bank_correct, bank_prime, bank_start, fading_gains3, innovation_ratio3, kalman_std
 from ._tracker_layout import (AMAX, BAND, BANK, BETA, BUF, BUFI, CCLIP, FADE, GATE, I1, I2, JMAX, KACC, ND3, NKF, NOISE, NREJ,
                               NRESET, NSEEN, NWARM, ORDER, PK, RNOISE, S2, SIGFLOOR, SNU, V0, VHI, VLO, WE, XA, XJ, XR,
                               XV, Y1, Y2, Y3, C_DTT, Q, REJ, SMIX, WMIX, BWMAX, D3, FMTOP, RF, S2F, DR2, DV2, DA2)
@@ -338,6 +338,8 @@ def _correct(st, j: int, y: float, dt: float, p) -> None:
                     bank_correct(st, j, y, dt, p, R, True, rho_n, lw_n)
                 elif not fade:
                     kalman_std(st, j, p)  # the predicted covariance's
+                    if bank:  # the start-up's shadow bank only predicts (the published sd's, bank_prime)
+                        bank_prime(st, j, y, dt, p, R, True)
                 return
             st[NRESET, j] += 1.0  # the second rejection in a row: a real step, re-acquire
             st[REJ, j] = 0.0
@@ -368,6 +370,8 @@ def _correct(st, j: int, y: float, dt: float, p) -> None:
         k0 = _kf_correct(st, j, nu, R)
         kalman_std(st, j, p)
         st[NKF, j] += 1.0
+        if bank:  # the start-up's shadow bank scores the sample (the published sd's, bank_prime)
+            bank_prime(st, j, y, dt, p, R, False)
         g0 = 1.0 - rho ** 4 if order == 4 else 1.0 - rho ** 3
         if k0 <= g0 and st[NKF, j] >= order and (not auto or st[ND3, j] >= nw):
             st[FADE, j] = 1.0  # the Kalman gain has fallen to the fading one: switch

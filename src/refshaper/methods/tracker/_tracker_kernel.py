@@ -28,14 +28,15 @@ from ._band_kernel import band
 from ._lag_kernel import lag_estimate, lag_restore
 from ._law_kernel import _cache, integrate
 from ._predictor_kernel import _correct, _noise, estimate
-from ._tracker_layout import (ASD, BAND, FF, GO, HELD, LAG, JERK, N_PARAMS, N_STATE, PARAMS, STATE, STATE_NAMES, V0, VSD,
+from ._tracker_layout import (ASD, BAND, FF, GO, HELD, LAG, JERK, N_PARAMS, N_STATE, PARAMS, PM, PS, STATE, STATE_NAMES, V0, VSD,
                               WE, WMIX, WRAP, XA, XJ, XR, XSD, XV, C_DT, P, V)
 
 __all__ = ["init", "step", "run", "stream", "run_feedforward", "run_with_jerk", "run_with_std", "run_observed",
            "run_range", "N_STATE", "N_PARAMS", "HELD", "STATE_NAMES", "STATE", "PARAMS", "EXTRA_ROWS"]
 
 #: The rows :func:`run_with_std` records: the predictor's estimate, its standard deviations, the bank's bandwidth.
-EXTRA_ROWS = (XR, XV, XA, XSD, VSD, ASD, WMIX)
+EXTRA_ROWS = (XR, XV, XA, XSD, VSD, ASD, WMIX, PM, PM + 1, PM + 2, PS, PS + 1, PS + 2)
+N_EXTRA = len(EXTRA_ROWS)
 _EXTRA = EXTRA_ROWS
 
 
@@ -152,13 +153,14 @@ def run_with_jerk(state, intervals, signal, p, out, jerk) -> None:
 @njit(cache=True, _nrt=False)
 def run_with_std(state, intervals, signal, p, out, jerk, extra) -> None:
     """:func:`run_with_jerk` that also records the predictor's estimate, its uncertainty and the bank's bandwidth:
-    ``extra[0 .. 6, k]`` = ``XR, XV, XA, XSD, VSD, ASD, WMIX`` after sample ``k``."""
+    ``extra[0 .. 12, k]`` = ``XR, XV, XA, XSD, VSD, ASD, WMIX``, the primed posterior's ``PM``, ``PS`` after sample
+    ``k`` (:data:`EXTRA_ROWS`)."""
     for k in range(signal.shape[0]):
         init(state, signal[0], p) if k == 0 else step(state, signal[k], intervals[k], p)
         record(out, k, state)
         for j in range(state.shape[1]):
             jerk[k, j] = state[JERK, j]
-            for i in range(7):
+            for i in range(N_EXTRA):
                 extra[i, k, j] = state[_EXTRA[i], j]
 
 
@@ -182,5 +184,5 @@ def run_range(state, intervals, signal, p, out, jerk, extra, k0: int, k1: int, o
         record(out, k, state)
         for j in range(state.shape[1]):
             jerk[k, j] = state[JERK, j]
-            for i in range(7):
+            for i in range(N_EXTRA):
                 extra[i, k, j] = state[_EXTRA[i], j]

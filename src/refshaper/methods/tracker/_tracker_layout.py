@@ -134,6 +134,16 @@ FDV2 = _s.add("FDV2", label="follow_v2", doc="follow: ... velocity increment")
 # the bank's edge (issue 19 item 4, docs/tracker.md s.4, "The uncertainty published"; session 6, at the end)
 ED2 = _s.add("ED2", size=3, label="edge_d2", doc="bank: EWMA of the squared difference of its two fastest members' "
              "position, velocity, acceleration (the bank's edge, :func:`._bank_kernel.edge_bias2`)")
+# the hand-over primed (issue 19 item 4, docs/tracker.md s.4, "The uncertainty published"; session 7, at the end)
+PL0 = _s.add("PL0", size=NB, label="prime_l", doc="bank: member i's log-likelihood of the start-up's samples (its "
+             "shadow run beside the start-up filter, :func:`._bank_kernel.bank_prime`), less the best one's, kept at "
+             "the hand-over")
+PG = _s.add("PG", label="prime_g", doc="bank: the weight of PL0 in the primed posterior, the likelihoods' forgetting "
+            "since the hand-over (0: the priming has ended)")
+PM = _s.add("PM", size=3, label="prime_mean", doc="bank: the primed posterior's mean of x, dx, ddx (the output's sd "
+            "is taken about it, :mod:`.uncertainty`); NaN where no priming runs (then XR .. XA)")
+PS = _s.add("PS", size=3, label="prime_std", doc="bank: the primed posterior's std about PM (NaN with PM: then "
+            "XSD .. ASD)")
 N_STATE = _s.size
 STATE = _s.done(globals())
 STATE_NAMES = STATE.names

@@ -103,7 +103,7 @@ def run_scheduled(est, t, s, intervals, x0, schedule, step_arg, obs=None):
     n, na = s.shape
     out = np.empty((3, n, na))
     jerk = np.empty_like(s)
-    extra = np.empty((7, n, na))
+    extra = np.empty((len(_tracker_kernel.EXTRA_ROWS), n, na))
     p = est.params()
     k0, d, info_limits = 0, est.design, [(float(t[0]), est.limits.as_dict())]
     for ts, lim in schedule:

@@ -202,7 +202,7 @@ class TrackingGenerator(KernelEstimator):
         jerk = np.empty_like(s)
         extra = None
         if velocity is None and self.design.predictor == "bank":
-            extra = np.empty((7, s.shape[0], s.shape[1]))
+            extra = np.empty((len(_kernel.EXTRA_ROWS), s.shape[0], s.shape[1]))
             _kernel.run_with_std(state, intervals, s, self.params(), out, jerk, extra)
         elif velocity is None:
             _kernel.run_with_jerk(state, intervals, s, self.params(), out, jerk)
