@@ -118,7 +118,7 @@ static void add_member(double s[7], double w, double d0, double d1, double d2, d
 static void primed_mixture(double *st, int j, const double *p, double R, double g, int awake, const double pvar[3],
                            double idt2)
 {
-    double lm = -INFINITY, lo = 0.0, r0, r1, r2, s[7] = {0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0}, z, iw, m[3], v[3];
+    double lm = -INFINITY, lo = 0.0, r0, r1, r2, s[7] = {0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0}, z, iw, m[3], v[3], d[3];
     int i, k;
     for (i = 0; i < RS_TRK_NB; ++i) {
         lm = rs_max(lm, RS_AT(st, RS_TRK_BL + i, j) + g * RS_AT(st, RS_TRK_PL0 + i, j));
@@ -161,14 +161,14 @@ static void primed_mixture(double *st, int j, const double *p, double R, double 
     m[0] = s[1] * iw;
     m[1] = s[2] * iw;
     m[2] = s[3] * iw;
-    RS_AT(st, RS_TRK_PM, j) = r0 + m[0];
-    RS_AT(st, RS_TRK_PM + 1, j) = r1 + m[1];
-    RS_AT(st, RS_TRK_PM + 2, j) = r2 + m[2];
+    d[0] = (r0 + m[0]) - ST(XR, j); /* the offset from the published estimate (write_primed) */
+    d[1] = (r1 + m[1]) - ST(XV, j);
+    d[2] = (r2 + m[2]) - ST(XA, j);
     for (k = 0; k < 3; ++k) {
-        double d = RS_AT(st, RS_TRK_XR + k, j) - RS_AT(st, RS_TRK_PM + k, j);
         v[k] = rs_max(s[4 + k] * iw - m[k] * m[k], 0.0);
+        RS_AT(st, RS_TRK_PM + k, j) = d[k];
         RS_AT(st, RS_TRK_PS + k, j) = sqrt(v[k]);
-        RS_AT(st, RS_TRK_XSD + k, j) = sqrt(v[k] + d * d);
+        RS_AT(st, RS_TRK_XSD + k, j) = sqrt(v[k] + d[k] * d[k]);
     }
 }
 

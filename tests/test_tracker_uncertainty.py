@@ -51,7 +51,7 @@ def test_the_kernel_matches_the_naive_twin_on_random_angles():
     assert np.array_equal(res, output_std(o[:, 7], e[:, 7], s[:, 7], wrap_axes=(0, 2)))
     st[lay.PM:lay.PM + 3], st[lay.PS:lay.PS + 3] = e[:, 8], s[:, 8]  # after a hand-over: about the primed one
     _uncertainty_kernel.state_std(st, 0b101, res)
-    assert np.array_equal(res, output_std(o[:, 7], e[:, 8], s[:, 8], wrap_axes=(0, 2)))
+    assert np.array_equal(res, output_std(o[:, 7], e[:, 7] + e[:, 8], s[:, 8], wrap_axes=(0, 2)))
 
 
 def test_an_angle_axis_difference_is_taken_the_short_way():

@@ -24,7 +24,7 @@ import math
 
 from numba import njit
 
-from ._tracker_layout import (ASD, BL, BT, BX, ED2, EDGE, FML, FMR, FMTOP, FMX, IFORGET, NB, NBC, NKF, PG, PK, PL0, PM, PS,
+from ._tracker_layout import (ASD, BL, BT, BX, ED2, EDGE, FML, FMR, FMTOP, FMX, IFORGET, NB, NBC, NKF, PG, PK, PL0, PM, PP, PS,
                               SMIX, VSD, WMIX, XA, XJ, XR, XSD, XV)
 
 # the order-3 fading-memory observer's closed forms (a triple eigenvalue rho of (I - L H) F, F the chain position,
@@ -147,28 +147,50 @@ def bank_prime(st, j: int, y: float, dt: float, p, R: float, reject: bool) -> No
     members from the start-up's estimate with equal ones (the estimate the law follows is unchanged) and keeps
     these for the published sd (:func:`primed_mixture`)."""
     if st[NKF, j] == 1.0 and not reject:
+        ir = 1.0 / R
         for i in range(NB):
             b = BX + 3 * i
             st[b, j], st[b + 1, j], st[b + 2, j] = st[XR, j], st[XV, j], st[XA, j]
             st[BL + i, j] = 0.0
+            c = PP + 6 * i
+            st[c, j], st[c + 1, j], st[c + 2, j] = st[PK, j] * ir, st[PK + 1, j] * ir, st[PK + 2, j] * ir
+            st[c + 3, j], st[c + 4, j], st[c + 5, j] = st[PK + 5, j] * ir, st[PK + 6, j] * ir, st[PK + 10, j] * ir
         return
     if st[NKF, j] < 1.0:  # a sample rejected before the start-up's first correction: no shadow yet
         return
     gam = math.exp(-dt * p[IFORGET])
-    idt = 1.0 / dt
-    idt2 = idt * idt
     hir = 0.5 / R
+    h = 0.5 * dt
+    d2 = dt * dt
     for i in range(NB):
         b = BX + 3 * i
-        c = BT + NBC * i
+        c = PP + 6 * i
         x0, x1, x2 = st[b, j], st[b + 1, j], st[b + 2, j]
-        x0 = x0 + dt * (x1 + 0.5 * dt * x2)
+        x0 = x0 + dt * (x1 + h * x2)
         x1 = x1 + dt * x2
+        # P <- F P F^T + Q over R: white jerk at q_i / R = omega_i^6 dt (bank.member's model at the actual interval)
+        p00, p01, p02, p11, p12, p22 = st[c, j], st[c + 1, j], st[c + 2, j], st[c + 3, j], st[c + 4, j], st[c + 5, j]
+        a0, a1, a2 = p00 + dt * p01 + h * dt * p02, p01 + dt * p11 + h * dt * p12, p02 + dt * p12 + h * dt * p22
+        b1, b2 = p11 + dt * p12, p12 + dt * p22
+        w = math.exp(6.0 * p[BT + NBC * i]) * dt
+        p00, p01, p02 = a0 + dt * a1 + h * dt * a2, a1 + dt * a2, a2
+        p11, p12 = b1 + dt * b2, b2
+        p00 += w * d2 * d2 * dt / 20.0
+        p01 += w * d2 * d2 / 8.0
+        p02 += w * d2 * dt / 6.0
+        p11 += w * d2 * dt / 3.0
+        p12 += w * d2 / 2.0
+        p22 += w * dt
         if not reject:
+            s = p00 + 1.0
+            k0, k1, k2 = p00 / s, p01 / s, p02 / s
             nu = y - x0
-            x0, x1, x2 = x0 + p[c + 1] * nu, x1 + p[c + 2] * idt * nu, x2 + p[c + 3] * idt2 * nu
-            st[BL + i, j] = gam * st[BL + i, j] - (hir * nu * nu * p[c + 4] + p[c + 5])
+            x0, x1, x2 = x0 + k0 * nu, x1 + k1 * nu, x2 + k2 * nu
+            p00, p01, p02 = p00 - k0 * k0 * s, p01 - k0 * k1 * s, p02 - k0 * k2 * s
+            p11, p12, p22 = p11 - k1 * k1 * s, p12 - k1 * k2 * s, p22 - k2 * k2 * s
+            st[BL + i, j] = gam * st[BL + i, j] - (hir * nu * nu / s + 0.5 * math.log(s))
         st[b, j], st[b + 1, j], st[b + 2, j] = x0, x1, x2
+        st[c, j], st[c + 1, j], st[c + 2, j], st[c + 3, j], st[c + 4, j], st[c + 5, j] = p00, p01, p02, p11, p12, p22
 
 
 @njit(cache=True, inline="always", _nrt=False)
@@ -194,15 +216,17 @@ def primed_max(st, j: int, g: float, awake: bool) -> float:
 
 @njit(cache=True, inline="always", _nrt=False)
 def write_primed(st, j: int, r0, r1, r2, ws, m0, m1, m2, q0, q1, q2) -> None:
-    """The primed posterior's mean into ``PM`` and its std about it into ``PS`` from the sums of :func:`add_member`
-    about ``r``; the published estimate's (``XR .. XA``, already written) root-mean-square error under it into
-    ``XSD .. ASD``: ``sqrt(PS^2 + (XR - PM)^2)``."""
+    """The primed posterior's mean less the published estimate (``XR .. XA``, already written) into ``PM`` and its std
+    about its mean into ``PS`` from the sums of :func:`add_member` about ``r``; the published estimate's
+    root-mean-square error under it into ``XSD .. ASD``: ``sqrt(PS^2 + PM^2)``. (An offset, not the mean: the timed
+    face predicts the estimate to the output's time and keeps the last measurement's offset and sd, as it keeps
+    the sd, docs/tracker.md s.5.)"""
     iw = 1.0 / ws
     m0, m1, m2 = m0 * iw, m1 * iw, m2 * iw
-    st[PM, j], st[PM + 1, j], st[PM + 2, j] = r0 + m0, r1 + m1, r2 + m2
+    d0, d1, d2 = (r0 + m0) - st[XR, j], (r1 + m1) - st[XV, j], (r2 + m2) - st[XA, j]
+    st[PM, j], st[PM + 1, j], st[PM + 2, j] = d0, d1, d2
     s0, s1, s2 = max(q0 * iw - m0 * m0, 0.0), max(q1 * iw - m1 * m1, 0.0), max(q2 * iw - m2 * m2, 0.0)
     st[PS, j], st[PS + 1, j], st[PS + 2, j] = math.sqrt(s0), math.sqrt(s1), math.sqrt(s2)
-    d0, d1, d2 = st[XR, j] - st[PM, j], st[XV, j] - st[PM + 1, j], st[XA, j] - st[PM + 2, j]
     st[XSD, j] = math.sqrt(s0 + d0 * d0)
     st[VSD, j] = math.sqrt(s1 + d1 * d1)
     st[ASD, j] = math.sqrt(s2 + d2 * d2)

@@ -140,10 +140,13 @@ PL0 = _s.add("PL0", size=NB, label="prime_l", doc="bank: member i's log-likeliho
              "the hand-over")
 PG = _s.add("PG", label="prime_g", doc="bank: the weight of PL0 in the primed posterior, the likelihoods' forgetting "
             "since the hand-over (0: the priming has ended)")
-PM = _s.add("PM", size=3, label="prime_mean", doc="bank: the primed posterior's mean of x, dx, ddx (the output's sd "
-            "is taken about it, :mod:`.uncertainty`); NaN where no priming runs (then XR .. XA)")
+PM = _s.add("PM", size=3, label="prime_offset", doc="bank: the primed posterior's mean of x, dx, ddx less the "
+            "estimate XR .. XA (the output's sd is taken about their sum, :mod:`.uncertainty`); NaN where no priming "
+            "runs (then about XR .. XA)")
 PS = _s.add("PS", size=3, label="prime_std", doc="bank: the primed posterior's std about PM (NaN with PM: then "
             "XSD .. ASD)")
+PP = _s.add("PP", size=6 * NB, label="prime_p", doc="bank, start-up: member i's shadow Kalman covariance over R, "
+            "p00, p01, p02, p11, p12, p22 at PP + 6 i (:func:`._bank_kernel.bank_prime`)")
 N_STATE = _s.size
 STATE = _s.done(globals())
 STATE_NAMES = STATE.names

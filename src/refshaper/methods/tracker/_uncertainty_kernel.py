@@ -1,6 +1,6 @@
 """Kernel of the tracker's published uncertainty: the output's standard deviation ``sqrt((o - e)^2 + s^2)`` per axis
 and derivative (the output ``o``, the posterior's mean ``e`` and std ``s``: the predictor's estimate and its std, or
-after a hand-over the primed posterior's ``PM``, ``PS`` where they are not NaN; derivation in :mod:`.uncertainty`
+after a hand-over the primed posterior's, the estimate plus ``PM`` and ``PS``, where they are not NaN; derivation in :mod:`.uncertainty`
 and ``docs/tracker.md`` section 4), over recorded rows (the batch faces) or from the state (``Tracker.std``). An
 angle axis' position difference is taken the short way (:func:`._angles_kernel.nearest_turn`)."""
 
@@ -37,12 +37,12 @@ def rows_std(out, est, std, wrap_mask: int, res) -> None:
 
 @njit(cache=True, _nrt=False)
 def state_std(st, wrap_mask: int, res) -> None:
-    """``res`` (3, n_axes): the sd of the state's output ``P, V, A`` given the posterior: the primed one ``PM .. ,
-    PS ..`` where not NaN, else the estimate ``XR .. XA`` and its std ``XSD .. ASD`` (the streaming face's last
-    update)."""
+    """``res`` (3, n_axes): the sd of the state's output ``P, V, A`` given the posterior: the estimate ``XR .. XA`` and
+    its std ``XSD .. ASD``, or where the primed one runs (``PM`` not NaN) the estimate plus ``PM`` and ``PS`` (the
+    streaming face's last update)."""
     for j in range(st.shape[1]):
         for k in range(3):
-            e, s = st[PM + k, j], st[PS + k, j]
-            if e != e:
-                e, s = st[XR + k, j], st[XSD + k, j]
+            e, s, d = st[XR + k, j], st[XSD + k, j], st[PM + k, j]
+            if d == d:
+                e, s = e + d, st[PS + k, j]
             res[k, j] = _sd(st[P + k, j], e, s, k == 0 and is_angle(j, wrap_mask))

@@ -72,7 +72,7 @@ def wrap_mask(wrap_axes) -> int:
 def std_fields(out: NDArray[np.float64], extra: NDArray[np.float64], wrap_axes, info: dict) -> dict:
     """The batch faces' uncertainty: from the kernel's recorded rows ``extra`` (:data:`._tracker_kernel.EXTRA_ROWS`:
     the estimate ``XR, XV, XA``, its std ``XSD, VSD, ASD``, the bank's bandwidth ``WMIX``, the primed posterior's
-    mean ``PM`` and std ``PS``, NaN where none runs) and the output ``out`` (3, n, n_axes), the Series fields
+    mean less the estimate ``PM`` and its std ``PS``, NaN where none runs) and the output ``out`` (3, n, n_axes), the Series fields
     ``x_std, dx_std, ddx_std`` (the output's, :func:`output_std`, about the primed posterior where it runs);
     ``info`` gets the predictor's own estimate (``"predictor_estimate"``), its own std (``"predictor_std"``) and
     bandwidth (``"predictor_bandwidth"``)."""
@@ -80,5 +80,6 @@ def std_fields(out: NDArray[np.float64], extra: NDArray[np.float64], wrap_axes, 
     info["predictor_std"] = {"x": extra[3], "dx": extra[4], "ddx": extra[5]}
     info["predictor_bandwidth"] = extra[6]
     off = np.isnan(extra[7:10])
-    sd = output_std(out, np.where(off, extra[0:3], extra[7:10]), np.where(off, extra[3:6], extra[10:13]), wrap_axes)
+    mean = np.where(off, extra[0:3], extra[0:3] + extra[7:10])
+    sd = output_std(out, mean, np.where(off, extra[3:6], extra[10:13]), wrap_axes)
     return {"x_std": sd[0], "dx_std": sd[1], "ddx_std": sd[2]}
