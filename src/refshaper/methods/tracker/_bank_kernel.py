@@ -24,7 +24,7 @@ import math
 
 from numba import njit
 
-from ._tracker_layout import (ASD, BL, BT, BX, ED2, EDGE, FML, FMR, FMTOP, FMX, IFORGET, NB, NBC, NKF, PG, PK, PL0, PM, PP, PS,
+from ._tracker_layout import (ASD, BL, BT, BX, ED2, EDGE, FML, FMR, FMTOP, FMX, IFORGET, NB, NBC, NKF, PA, PG, PK, PL0, PM, PP, PS, RNOISE,
                               SMIX, VSD, WMIX, XA, XJ, XR, XSD, XV)
 
 # the order-3 fading-memory observer's closed forms (a triple eigenvalue rho of (I - L H) F, F the chain position,
@@ -122,12 +122,14 @@ def bank_start(st, j: int, p) -> None:
     into ``PL0``, at full weight (``PG = 1``): :func:`primed_mixture`."""
     s = 0.0
     lm = -math.inf
+    hir = 0.5 / st[RNOISE, j]
     for i in range(NB):
-        lm = max(lm, st[BL + i, j])
+        st[PL0 + i, j] = st[BL + i, j] - hir * st[PA + i, j]
+        lm = max(lm, st[PL0 + i, j])
     for i in range(NB):
         b = BX + 3 * i
         st[b, j], st[b + 1, j], st[b + 2, j] = st[XR, j], st[XV, j], st[XA, j]
-        st[PL0 + i, j] = st[BL + i, j] - lm
+        st[PL0 + i, j] = st[PL0 + i, j] - lm
         st[BL + i, j] = 0.0
         s += p[BT + NBC * i + 9]
     st[PG, j] = 1.0
@@ -152,6 +154,7 @@ def bank_prime(st, j: int, y: float, dt: float, p, R: float, reject: bool) -> No
             b = BX + 3 * i
             st[b, j], st[b + 1, j], st[b + 2, j] = st[XR, j], st[XV, j], st[XA, j]
             st[BL + i, j] = 0.0
+            st[PA + i, j] = 0.0
             c = PP + 6 * i
             st[c, j], st[c + 1, j], st[c + 2, j] = st[PK, j] * ir, st[PK + 1, j] * ir, st[PK + 2, j] * ir
             st[c + 3, j], st[c + 4, j], st[c + 5, j] = st[PK + 5, j] * ir, st[PK + 6, j] * ir, st[PK + 10, j] * ir
@@ -188,7 +191,8 @@ def bank_prime(st, j: int, y: float, dt: float, p, R: float, reject: bool) -> No
             x0, x1, x2 = x0 + k0 * nu, x1 + k1 * nu, x2 + k2 * nu
             p00, p01, p02 = p00 - k0 * k0 * s, p01 - k0 * k1 * s, p02 - k0 * k2 * s
             p11, p12, p22 = p11 - k1 * k1 * s, p12 - k1 * k2 * s, p22 - k2 * k2 * s
-            st[BL + i, j] = gam * st[BL + i, j] - (hir * nu * nu / s + 0.5 * math.log(s))
+            st[BL + i, j] = gam * st[BL + i, j] - 0.5 * math.log(s)
+            st[PA + i, j] = gam * st[PA + i, j] + nu * nu / s
         st[b, j], st[b + 1, j], st[b + 2, j] = x0, x1, x2
         st[c, j], st[c + 1, j], st[c + 2, j], st[c + 3, j], st[c + 4, j], st[c + 5, j] = p00, p01, p02, p11, p12, p22
 

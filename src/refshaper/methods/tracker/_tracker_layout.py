@@ -147,6 +147,8 @@ PS = _s.add("PS", size=3, label="prime_std", doc="bank: the primed posterior's s
             "XSD .. ASD)")
 PP = _s.add("PP", size=6 * NB, label="prime_p", doc="bank, start-up: member i's shadow Kalman covariance over R, "
             "p00, p01, p02, p11, p12, p22 at PP + 6 i (:func:`._bank_kernel.bank_prime`)")
+PA = _s.add("PA", size=NB, label="prime_a", doc="bank, start-up: member i's shadow's forgotten sum of nu^2 / S "
+            "(its likelihood's noise part, scored at the hand-over's noise estimate, :func:`._bank_kernel.bank_start`)")
 N_STATE = _s.size
 STATE = _s.done(globals())
 STATE_NAMES = STATE.names
