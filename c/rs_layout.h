@@ -128,7 +128,10 @@
 #define RS_TRK_PG 319
 #define RS_TRK_PM 320
 #define RS_TRK_PS 323
-#define RS_TRK_N_STATE 326
+#define RS_TRK_PP 326
+#define RS_TRK_PA 446
+#define RS_TRK_PN 466
+#define RS_TRK_N_STATE 467
 #define RS_TRK_NBUF 24
 #define RS_TRK_N_PARAMS 414
 #define RS_TRK_PAR_HMAX 0

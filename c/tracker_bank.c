@@ -11,21 +11,24 @@
  *  likelihoods of the start-up's samples kept, less the best one's, into PL0 at full weight (PG = 1) (bank_start). */
 void rs_trk_bank_start(double *st, int j, const double *p)
 {
-    double s = 0.0, lm = -INFINITY;
+    double s = 0.0, lm = -INFINITY, lo = 0.0, hir = 0.5 / ST(RNOISE, j);
     int i;
-    for (i = 0; i < RS_TRK_NB; ++i) {
-        lm = rs_max(lm, RS_AT(st, RS_TRK_BL + i, j));
+    for (i = 0; i < RS_TRK_NB; ++i) { /* the shadows' likelihoods, their noise part at the hand-over's R */
+        RS_AT(st, RS_TRK_PL0 + i, j) = RS_AT(st, RS_TRK_BL + i, j) - hir * RS_AT(st, RS_TRK_PA + i, j);
+        lm = rs_max(lm, RS_AT(st, RS_TRK_PL0 + i, j));
     }
     for (i = 0; i < RS_TRK_NB; ++i) {
         int b = RS_TRK_BX + 3 * i;
         RS_AT(st, b, j) = ST(XR, j);
         RS_AT(st, b + 1, j) = ST(XV, j);
         RS_AT(st, b + 2, j) = ST(XA, j);
-        RS_AT(st, RS_TRK_PL0 + i, j) = RS_AT(st, RS_TRK_BL + i, j) - lm;
+        RS_AT(st, RS_TRK_PL0 + i, j) = RS_AT(st, RS_TRK_PL0 + i, j) - lm;
+        lo = rs_min(lo, RS_AT(st, RS_TRK_PL0 + i, j));
         RS_AT(st, RS_TRK_BL + i, j) = 0.0;
         s += p[RS_TRK_PAR_BT + RS_TRK_NBC * i + 9];
     }
-    ST(PG, j) = 1.0;
+    ST(PG, j) = ST(PN, j) > 0.0 && -lo < INFINITY ? 1.0 : 0.0; /* (no shadow, or not finite: no priming) */
+    ST(PN, j) = 0.0;
     ST(SMIX, j) = s / RS_TRK_NB;
     RS_AT(st, RS_TRK_ED2, j) = 0.0;
     RS_AT(st, RS_TRK_ED2 + 1, j) = 0.0;
@@ -58,44 +61,102 @@ static double edge_bias2(const double *st, int j, const double *p, double R, int
     return rs_max(RS_AT(st, RS_TRK_ED2 + k, j) - R * p[RS_TRK_PAR_EDGE + k], 0.0) * p[RS_TRK_PAR_EDGE + 3 + k];
 }
 
-/** The start-up's shadow bank: the members beside the start-up filter, from its estimate after its first
- *  correction (NKF = 1) on, scoring the samples it corrects with (reject: they only predict) (bank_prime). */
-void rs_trk_bank_prime(double *st, int j, double y, double dt, const double *p, double R, int reject)
+/** The start-up's shadow bank: each member's model as a Kalman filter beside the start-up filter, from its
+ *  estimate and covariance (over R) at its first correction where the hand-over can come (ready) on, scoring the
+ *  samples it corrects with (reject: they only predict); BL the log-determinant part of the likelihood, PA the
+ *  forgotten sum of nu^2 / S, PN its state: stopped where its arithmetic leaves the finite numbers (bank_prime). */
+void rs_trk_bank_prime(double *st, int j, double y, double dt, const double *p, double R, int reject, int ready)
 {
-    double gam, idt, idt2, hir;
+    double gam, h, d2;
     int i;
-    if (ST(NKF, j) == 1.0 && !reject) {
-        for (i = 0; i < RS_TRK_NB; ++i) {
-            int b = RS_TRK_BX + 3 * i;
-            RS_AT(st, b, j) = ST(XR, j);
-            RS_AT(st, b + 1, j) = ST(XV, j);
-            RS_AT(st, b + 2, j) = ST(XA, j);
-            RS_AT(st, RS_TRK_BL + i, j) = 0.0;
+    if (ST(NKF, j) == 1.0 && !reject) { /* a start-up begins */
+        ST(PN, j) = 0.0;
+    }
+    if (ST(PN, j) == 0.0) {
+        if (ready && !reject) {
+            double ir = 1.0 / R;
+            for (i = 0; i < RS_TRK_NB; ++i) {
+                int b = RS_TRK_BX + 3 * i, c = RS_TRK_PP + 6 * i;
+                RS_AT(st, b, j) = ST(XR, j);
+                RS_AT(st, b + 1, j) = ST(XV, j);
+                RS_AT(st, b + 2, j) = ST(XA, j);
+                RS_AT(st, RS_TRK_BL + i, j) = 0.0;
+                RS_AT(st, RS_TRK_PA + i, j) = 0.0;
+                RS_AT(st, c, j) = RS_AT(st, RS_TRK_PK, j) * ir;
+                RS_AT(st, c + 1, j) = RS_AT(st, RS_TRK_PK + 1, j) * ir;
+                RS_AT(st, c + 2, j) = RS_AT(st, RS_TRK_PK + 2, j) * ir;
+                RS_AT(st, c + 3, j) = RS_AT(st, RS_TRK_PK + 5, j) * ir;
+                RS_AT(st, c + 4, j) = RS_AT(st, RS_TRK_PK + 6, j) * ir;
+                RS_AT(st, c + 5, j) = RS_AT(st, RS_TRK_PK + 10, j) * ir;
+            }
+            ST(PN, j) = 1.0;
         }
         return;
     }
-    if (ST(NKF, j) < 1.0) { /* a sample rejected before the start-up's first correction: no shadow yet */
+    if (ST(PN, j) < 0.0) {
         return;
     }
     gam = exp(-dt * PAR(IFORGET));
-    idt = 1.0 / dt;
-    idt2 = idt * idt;
-    hir = 0.5 / R;
+    h = 0.5 * dt;
+    d2 = dt * dt;
     for (i = 0; i < RS_TRK_NB; ++i) {
-        int b = RS_TRK_BX + 3 * i, c = RS_TRK_PAR_BT + RS_TRK_NBC * i;
+        int b = RS_TRK_BX + 3 * i, c = RS_TRK_PP + 6 * i;
         double x0 = RS_AT(st, b, j), x1 = RS_AT(st, b + 1, j), x2 = RS_AT(st, b + 2, j);
-        x0 = x0 + dt * (x1 + 0.5 * dt * x2);
+        double p00 = RS_AT(st, c, j), p01 = RS_AT(st, c + 1, j), p02 = RS_AT(st, c + 2, j);
+        double p11 = RS_AT(st, c + 3, j), p12 = RS_AT(st, c + 4, j), p22 = RS_AT(st, c + 5, j);
+        double a0, a1, a2, b1, b2, w, bl, pa, z;
+        x0 = x0 + dt * (x1 + h * x2);
         x1 = x1 + dt * x2;
-        if (!reject) {
-            double nu = y - x0;
-            x0 = x0 + p[c + 1] * nu;
-            x1 = x1 + p[c + 2] * idt * nu;
-            x2 = x2 + p[c + 3] * idt2 * nu;
-            RS_AT(st, RS_TRK_BL + i, j) = gam * RS_AT(st, RS_TRK_BL + i, j) - (hir * nu * nu * p[c + 4] + p[c + 5]);
+        /* P <- F P F^T + Q over R: white jerk at q_i / R = omega_i^6 dt */
+        a0 = p00 + dt * p01 + h * dt * p02;
+        a1 = p01 + dt * p11 + h * dt * p12;
+        a2 = p02 + dt * p12 + h * dt * p22;
+        b1 = p11 + dt * p12;
+        b2 = p12 + dt * p22;
+        w = exp(6.0 * p[RS_TRK_PAR_BT + RS_TRK_NBC * i]) * dt;
+        p00 = a0 + dt * a1 + h * dt * a2;
+        p01 = a1 + dt * a2;
+        p02 = a2;
+        p11 = b1 + dt * b2;
+        p12 = b2;
+        p00 += w * d2 * d2 * dt / 20.0;
+        p01 += w * d2 * d2 / 8.0;
+        p02 += w * d2 * dt / 6.0;
+        p11 += w * d2 * dt / 3.0;
+        p12 += w * d2 / 2.0;
+        p22 += w * dt;
+        bl = RS_AT(st, RS_TRK_BL + i, j);
+        pa = RS_AT(st, RS_TRK_PA + i, j);
+        if (!reject) { /* (p00 >= 0 exactly; rounding may make it negative where P / R reaches 1e20) */
+            double s = rs_max(p00, 0.0) + 1.0, k0 = p00 / s, k1 = p01 / s, k2 = p02 / s, nu = y - x0;
+            x0 = x0 + k0 * nu;
+            x1 = x1 + k1 * nu;
+            x2 = x2 + k2 * nu;
+            p00 = p00 - k0 * k0 * s;
+            p01 = p01 - k0 * k1 * s;
+            p02 = p02 - k0 * k2 * s;
+            p11 = p11 - k1 * k1 * s;
+            p12 = p12 - k1 * k2 * s;
+            p22 = p22 - k2 * k2 * s;
+            bl = gam * bl - 0.5 * log(s);
+            pa = gam * pa + nu * nu / s;
+        }
+        z = x0 + x1 + x2 + p00 + p01 + p02 + p11 + p12 + p22 + bl + pa;
+        if (!(z - z == 0.0)) { /* not finite: the shadow stops, no priming */
+            ST(PN, j) = -1.0;
+            return;
         }
         RS_AT(st, b, j) = x0;
         RS_AT(st, b + 1, j) = x1;
         RS_AT(st, b + 2, j) = x2;
+        RS_AT(st, c, j) = p00;
+        RS_AT(st, c + 1, j) = p01;
+        RS_AT(st, c + 2, j) = p02;
+        RS_AT(st, c + 3, j) = p11;
+        RS_AT(st, c + 4, j) = p12;
+        RS_AT(st, c + 5, j) = p22;
+        RS_AT(st, RS_TRK_BL + i, j) = bl;
+        RS_AT(st, RS_TRK_PA + i, j) = pa;
     }
 }
 

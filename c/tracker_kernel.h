@@ -33,7 +33,7 @@ void rs_trk_bank_start(double *st, int j, const double *p);
 void rs_trk_bank_correct(double *st, int j, double y, double dt, const double *p, double R, int reject, double rho,
                          double lwf);
 void rs_trk_kalman_std(double *st, int j);
-void rs_trk_bank_prime(double *st, int j, double y, double dt, const double *p, double R, int reject);
+void rs_trk_bank_prime(double *st, int j, double y, double dt, const double *p, double R, int reject, int ready);
 
 /* tracker_bank_design.c: the bank's members (the design-time half, bank.py) */
 void rs_trk_bank_table(double w_max, double dt, double *table);

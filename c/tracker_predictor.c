@@ -405,7 +405,7 @@ void rs_trk_correct(double *st, int j, double y, double dt, const double *p)
                 } else if (!fade) {
                     rs_trk_kalman_std(st, j); /* the predicted covariance's */
                     if (bank) { /* the start-up's shadow bank only predicts (rs_trk_bank_prime) */
-                        rs_trk_bank_prime(st, j, y, dt, p, R, 1);
+                        rs_trk_bank_prime(st, j, y, dt, p, R, 1, 0);
                     }
                 }
 #endif
@@ -455,7 +455,7 @@ void rs_trk_correct(double *st, int j, double y, double dt, const double *p)
         ST(NKF, j) += 1.0;
 #if RS_TRK_HAS_BANK
         if (bank) { /* the start-up's shadow bank scores the sample (rs_trk_bank_prime) */
-            rs_trk_bank_prime(st, j, y, dt, p, R, 0);
+            rs_trk_bank_prime(st, j, y, dt, p, R, 0, !auto_noise || ST(ND3, j) >= (double)nw);
         }
 #endif
         g0 = order == 4 ? 1.0 - rs_powi(rho, 4) : 1.0 - rs_powi(rho, 3);

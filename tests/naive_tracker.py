@@ -86,7 +86,8 @@ class Axis:
         self.buf, self.bufi = [], []
         self.bank = opts.get("bank")  # rows (log omega, g0, g1, g2, 1/S, log(S)/2, px, pv, pa, S) per member, or None
         self.members, self.ll, self.std = [], [], (0.0, 0.0, 0.0)
-        self.shadow, self.sl, self.l0, self.g, self.primed = [], [], [], 0.0, None  # the hand-over primed
+        self.shadow, self.sl, self.sa, self.l0, self.g, self.primed = [], [], [], [], 0.0, None  # the hand-over
+        self.pn = 0
         self.s_mix = 0.0
         self.jf, self.a_prev = 0.0, 0.0  # order 3: the law's jerk feedforward, the acceleration estimate it followed
         self.nband, self.d2, self.fed = 0, [0.0, 0.0, 0.0], (y0, v0, 0.0)
@@ -94,28 +95,48 @@ class Axis:
         self.fed = tuple(self.x[:3])
 
     # --- the bank (docs/tracker.md, section 4)
-    def shadow_update(self, y, dt, R, reject):
-        """The start-up's shadow bank (docs/tracker.md s.4, the hand-over): the members beside the start-up filter
-        from its first correction on; only their likelihoods outlive the start-up (bank_start's ``l0``)."""
+    def shadow_update(self, y, dt, R, reject, ready):
+        """The start-up's shadow bank (docs/tracker.md s.4, the hand-over): each member's model as a Kalman filter
+        beside the start-up filter, from its estimate and covariance at its first correction where the hand-over can
+        come (``ready``) on; only their likelihoods outlive the start-up (bank_start's ``l0``, the noise part at the
+        hand-over's noise estimate). ``pn``: 0 before it starts, 1 running, -1 stopped (not finite)."""
         if self.nkf == 1 and not reject:
-            self.shadow, self.sl = [list(self.x[:3]) for _ in self.bank], [0.0] * len(self.bank)
+            self.pn = 0
+        if self.pn == 0:
+            if ready and not reject:
+                p3 = np.array(self.P)[:3, :3] / R  # over R
+                self.shadow = [(np.array(self.x[:3], float), p3.copy()) for _ in self.bank]
+                self.sl, self.sa, self.pn = [0.0] * len(self.bank), [0.0] * len(self.bank), 1
             return
-        if self.nkf < 1:
+        if self.pn < 0:
             return
         gam = math.exp(-dt / self.o["t_forget"])
+        f = np.array([[1.0, dt, dt * dt / 2], [0.0, 1.0, dt], [0.0, 0.0, 1.0]])
+        qj = np.array([[dt ** 5 / 20, dt ** 4 / 8, dt ** 3 / 6], [dt ** 4 / 8, dt ** 3 / 3, dt ** 2 / 2],
+                       [dt ** 3 / 6, dt ** 2 / 2, dt]])
         for i, b in enumerate(self.bank):
-            x0, x1, x2 = self.shadow[i]
-            x0, x1 = x0 + dt * x1 + dt * dt / 2 * x2, x1 + dt * x2
+            x, p = self.shadow[i]
+            x = f @ x
+            p = f @ p @ f.T + math.exp(6 * b[0]) * dt * qj  # white jerk at q_i / R = omega_i^6 dt
             if not reject:
-                nu = y - x0
-                x0, x1, x2 = x0 + b[1] * nu, x1 + b[2] * nu / dt, x2 + b[3] * nu / dt ** 2
-                self.sl[i] = gam * self.sl[i] - nu * nu * b[4] / (2 * R) - b[5]
-            self.shadow[i] = [x0, x1, x2]
+                s = max(p[0, 0], 0.0) + 1.0
+                k = p[:, 0] / s
+                nu = y - x[0]
+                x = x + k * nu
+                p = p - np.outer(k, k) * s
+                self.sl[i] = gam * self.sl[i] - math.log(s) / 2
+                self.sa[i] = gam * self.sa[i] + nu * nu / s
+            if not (np.all(np.isfinite(x)) and np.all(np.isfinite(p)) and math.isfinite(self.sl[i] + self.sa[i])):
+                self.pn = -1
+                return
+            self.shadow[i] = (x, p)
 
     def bank_start(self):
         self.members = [list(self.x[:3]) for _ in self.bank]
         self.ll = [0.0] * len(self.bank)
-        self.l0, self.g = [v - max(self.sl) for v in self.sl], 1.0  # the shadows' likelihoods, for the sd only
+        l0 = [self.sl[i] - self.sa[i] / (2 * self.R) for i in range(len(self.bank))]  # at the hand-over's R
+        self.l0 = [v - max(l0) for v in l0]  # the shadows' likelihoods, for the sd only
+        self.g, self.pn = (1.0 if self.pn > 0 and all(map(math.isfinite, self.l0)) else 0.0), 0
         self.s_mix = sum(b[9] for b in self.bank) / len(self.bank)
         self.ed2 = [0.0, 0.0, 0.0]
         self.nm, self.nm_l, self.nm_awake = list(self.x[:3]), 0.0, True  # the noise member starts with them
@@ -299,6 +320,7 @@ class Axis:
             sigma = self.noise
         sigma = max(sigma, o["floor"] * (1 + abs(y)))
         R = sigma * sigma
+        self.R = R  # (the hand-over scores the shadows at it)
         sf = (math.sqrt(self.s2f / o["beta"]) if self.nd3 > 0 else 0.0) if auto else self.noise
         self.rf = max(sf, o["floor"] * (1 + abs(y))) ** 2
         self.ys = (self.ys + [y])[-3:]
@@ -347,7 +369,7 @@ class Axis:
                 if self.bank and self.fade:
                     self.bank_update(y, dt, R, True, self.we_f(dt))
                 elif self.bank:
-                    self.shadow_update(y, dt, R, True)
+                    self.shadow_update(y, dt, R, True, False)
                 return
             self.rej = 0
             self.prior(nu * nu)
@@ -365,7 +387,7 @@ class Axis:
             self.std = tuple(math.sqrt(self.P[k][k]) for k in range(3))
             self.nkf += 1
             if self.bank:
-                self.shadow_update(y, dt, R, False)
+                self.shadow_update(y, dt, R, False, not auto or self.nd3 >= o["n_warm"])
             if k0 <= 1 - rho ** self.m and self.nkf >= self.m and (not auto or self.nd3 >= o["n_warm"]):
                 self.fade = True
                 self.snu = self.ratio(rho) * R

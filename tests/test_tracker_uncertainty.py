@@ -98,6 +98,35 @@ def test_the_output_std_is_calibrated_on_noisy_targets(kind, lag):
     assert np.all((0.5 < ms) & (ms < 1.6)), ms
 
 
+@pytest.mark.parametrize("lag", [0.0, 0.05])
+@pytest.mark.parametrize("name", ["paper_noisy", "sine_noisy"])
+def test_the_std_through_the_hand_over_is_calibrated(name, lag):
+    # the comparison's scenarios whose hand-over comes late (samples 50-92): the members restart with equal
+    # likelihoods, and before the primed posterior (docs/tracker.md s.4, "The uncertainty published", the hand-over)
+    # the equal-weight mixture's spread and its fastest members' variances over-stated the sd there: whole-record
+    # mean-square ratio of ddx 0.03-0.30 (seeds 1, 2), the predictor's own ddx 0.05-0.19; now 0.94-0.98 and 0.81-0.98
+    from refshaper.compare.scenarios import build
+
+    ms, own, cover = np.zeros((2, 3)), np.zeros((2, 3)), []
+    for seed in (1, 2):
+        (sc,), _ = build(name, seed=seed)
+        dt = float(np.median(np.diff(sc.t)))
+        r = track(sc.limits, sc.signal, dt, lag=lag)
+        k = np.rint((r.t - sc.t[0]) / dt).astype(int)
+        ok = sc.mask & (k >= 0)
+        for i, (f, z) in enumerate(zip(("x", "dx", "ddx"), (sc.x, sc.dx, sc.ddx))):
+            err, sd = getattr(r, f)[ok] - z[k[ok]], getattr(r, f + "_std")[ok]
+            ee, s = r.info["predictor_estimate"][f][ok] - z[k[ok]], r.info["predictor_std"][f][ok]
+            ms[:, i] += np.sum(err * err), np.sum(sd * sd)
+            own[:, i] += np.sum(ee * ee), np.sum(s * s)
+            cover.append(np.mean(np.abs(err) <= 2.0 * sd))
+    ms, own = ms[0] / ms[1], own[0] / own[1]
+    assert np.all((0.6 < ms) & (ms < 1.6)), ms  # the published sd (the output's), x, dx, ddx
+    assert np.all(np.array(cover) >= 0.9), cover
+    if lag == 0.0:  # the predictor's own posterior (info["predictor_std"]) through the hand-over
+        assert 0.6 < own[2] < 1.6, own
+
+
 def test_the_lagged_std_at_the_hand_over_is_the_start_up_filters():
     # at the sample where the bank takes over it has corrected nothing: the lagged estimate and its std are the
     # start-up filter's predicted back (as the sample before), not a mixture of 21 uncorrected members (the noise

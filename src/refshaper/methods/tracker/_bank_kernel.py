@@ -24,7 +24,7 @@ import math
 
 from numba import njit
 
-from ._tracker_layout import (ASD, BL, BT, BX, ED2, EDGE, FML, FMR, FMTOP, FMX, IFORGET, NB, NBC, NKF, PA, PG, PK, PL0, PM, PP, PS, RNOISE,
+from ._tracker_layout import (ASD, BL, BT, BX, ED2, EDGE, FML, FMR, FMTOP, FMX, IFORGET, NB, NBC, NKF, PA, PG, PK, PL0, PM, PN, PP, PS, RNOISE,
                               SMIX, VSD, WMIX, XA, XJ, XR, XSD, XV)
 
 # the order-3 fading-memory observer's closed forms (a triple eigenvalue rho of (I - L H) F, F the chain position,
@@ -126,13 +126,16 @@ def bank_start(st, j: int, p) -> None:
     for i in range(NB):
         st[PL0 + i, j] = st[BL + i, j] - hir * st[PA + i, j]
         lm = max(lm, st[PL0 + i, j])
+    lo = 0.0
     for i in range(NB):
         b = BX + 3 * i
         st[b, j], st[b + 1, j], st[b + 2, j] = st[XR, j], st[XV, j], st[XA, j]
         st[PL0 + i, j] = st[PL0 + i, j] - lm
+        lo = min(lo, st[PL0 + i, j])
         st[BL + i, j] = 0.0
         s += p[BT + NBC * i + 9]
-    st[PG, j] = 1.0
+    st[PG, j] = 1.0 if st[PN, j] > 0.0 and -lo < math.inf else 0.0  # (no shadow, or not finite: no priming)
+    st[PN, j] = 0.0
     st[SMIX, j] = s / NB
     st[ED2, j] = st[ED2 + 1, j] = st[ED2 + 2, j] = 0.0
     st[FMX, j], st[FMX + 1, j], st[FMX + 2, j] = st[XR, j], st[XV, j], st[XA, j]
@@ -142,27 +145,33 @@ def bank_start(st, j: int, p) -> None:
 
 
 @njit(cache=True, _nrt=False)
-def bank_prime(st, j: int, y: float, dt: float, p, R: float, reject: bool) -> None:
-    """The start-up's shadow bank: the members run beside the start-up filter, from its estimate after its first
-    correction (``NKF = 1``) on, and score the samples it corrects with (``reject``: they only predict) by the
-    likelihood of :func:`bank_correct`. Only their likelihoods outlive the start-up: :func:`bank_start` restarts the
+def bank_prime(st, j: int, y: float, dt: float, p, R: float, reject: bool, ready: bool) -> None:
+    """The start-up's shadow bank (docs/tracker.md s.4, "The uncertainty published", the hand-over): each member's
+    model as a Kalman filter beside the start-up filter, from its estimate and covariance (over ``R``) at its first
+    correction where the hand-over can come (``ready``: the noise estimate has its samples) on, scoring the samples
+    it corrects with (``reject``: they only predict). ``BL`` holds the likelihood's log-determinant part,
+    ``PA`` the forgotten sum of ``nu^2 / S`` (scored at the hand-over's ``R``), ``PP`` the covariances, ``PN`` the
+    state (:data:`._tracker_layout.PN`). Only the likelihoods outlive the start-up: :func:`bank_start` restarts the
     members from the start-up's estimate with equal ones (the estimate the law follows is unchanged) and keeps
     these for the published sd (:func:`primed_mixture`)."""
-    if st[NKF, j] == 1.0 and not reject:
-        ir = 1.0 / R
-        for i in range(NB):
-            b = BX + 3 * i
-            st[b, j], st[b + 1, j], st[b + 2, j] = st[XR, j], st[XV, j], st[XA, j]
-            st[BL + i, j] = 0.0
-            st[PA + i, j] = 0.0
-            c = PP + 6 * i
-            st[c, j], st[c + 1, j], st[c + 2, j] = st[PK, j] * ir, st[PK + 1, j] * ir, st[PK + 2, j] * ir
-            st[c + 3, j], st[c + 4, j], st[c + 5, j] = st[PK + 5, j] * ir, st[PK + 6, j] * ir, st[PK + 10, j] * ir
+    if st[NKF, j] == 1.0 and not reject:  # a start-up begins
+        st[PN, j] = 0.0
+    if st[PN, j] == 0.0:
+        if ready and not reject:
+            ir = 1.0 / R
+            for i in range(NB):
+                b = BX + 3 * i
+                st[b, j], st[b + 1, j], st[b + 2, j] = st[XR, j], st[XV, j], st[XA, j]
+                st[BL + i, j] = 0.0
+                st[PA + i, j] = 0.0
+                c = PP + 6 * i
+                st[c, j], st[c + 1, j], st[c + 2, j] = st[PK, j] * ir, st[PK + 1, j] * ir, st[PK + 2, j] * ir
+                st[c + 3, j], st[c + 4, j], st[c + 5, j] = st[PK + 5, j] * ir, st[PK + 6, j] * ir, st[PK + 10, j] * ir
+            st[PN, j] = 1.0
         return
-    if st[NKF, j] < 1.0:  # a sample rejected before the start-up's first correction: no shadow yet
+    if st[PN, j] < 0.0:
         return
     gam = math.exp(-dt * p[IFORGET])
-    hir = 0.5 / R
     h = 0.5 * dt
     d2 = dt * dt
     for i in range(NB):
@@ -184,17 +193,23 @@ def bank_prime(st, j: int, y: float, dt: float, p, R: float, reject: bool) -> No
         p11 += w * d2 * dt / 3.0
         p12 += w * d2 / 2.0
         p22 += w * dt
-        if not reject:
-            s = p00 + 1.0
+        bl, pa = st[BL + i, j], st[PA + i, j]
+        if not reject:  # (p00 >= 0 exactly; where P / R reaches 1e20, R at its floor, rounding may make it negative)
+            s = max(p00, 0.0) + 1.0
             k0, k1, k2 = p00 / s, p01 / s, p02 / s
             nu = y - x0
             x0, x1, x2 = x0 + k0 * nu, x1 + k1 * nu, x2 + k2 * nu
             p00, p01, p02 = p00 - k0 * k0 * s, p01 - k0 * k1 * s, p02 - k0 * k2 * s
             p11, p12, p22 = p11 - k1 * k1 * s, p12 - k1 * k2 * s, p22 - k2 * k2 * s
-            st[BL + i, j] = gam * st[BL + i, j] - 0.5 * math.log(s)
-            st[PA + i, j] = gam * st[PA + i, j] + nu * nu / s
+            bl = gam * bl - 0.5 * math.log(s)
+            pa = gam * pa + nu * nu / s
+        z = x0 + x1 + x2 + p00 + p01 + p02 + p11 + p12 + p22 + bl + pa
+        if not z - z == 0.0:  # not finite (P / R beyond what doubles resolve): the shadow stops, no priming
+            st[PN, j] = -1.0
+            return
         st[b, j], st[b + 1, j], st[b + 2, j] = x0, x1, x2
         st[c, j], st[c + 1, j], st[c + 2, j], st[c + 3, j], st[c + 4, j], st[c + 5, j] = p00, p01, p02, p11, p12, p22
+        st[BL + i, j], st[PA + i, j] = bl, pa
 
 
 @njit(cache=True, inline="always", _nrt=False)

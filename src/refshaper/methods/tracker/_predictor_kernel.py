@@ -339,7 +339,7 @@ def _correct(st, j: int, y: float, dt: float, p) -> None:
                 elif not fade:
                     kalman_std(st, j, p)  # the predicted covariance's
                     if bank:  # the start-up's shadow bank only predicts (the published sd's, bank_prime)
-                        bank_prime(st, j, y, dt, p, R, True)
+                        bank_prime(st, j, y, dt, p, R, True, False)
                 return
             st[NRESET, j] += 1.0  # the second rejection in a row: a real step, re-acquire
             st[REJ, j] = 0.0
@@ -371,7 +371,7 @@ def _correct(st, j: int, y: float, dt: float, p) -> None:
         kalman_std(st, j, p)
         st[NKF, j] += 1.0
         if bank:  # the start-up's shadow bank scores the sample (the published sd's, bank_prime)
-            bank_prime(st, j, y, dt, p, R, False)
+            bank_prime(st, j, y, dt, p, R, False, not auto or st[ND3, j] >= nw)
         g0 = 1.0 - rho ** 4 if order == 4 else 1.0 - rho ** 3
         if k0 <= g0 and st[NKF, j] >= order and (not auto or st[ND3, j] >= nw):
             st[FADE, j] = 1.0  # the Kalman gain has fallen to the fading one: switch

@@ -149,6 +149,8 @@ PP = _s.add("PP", size=6 * NB, label="prime_p", doc="bank, start-up: member i's 
             "p00, p01, p02, p11, p12, p22 at PP + 6 i (:func:`._bank_kernel.bank_prime`)")
 PA = _s.add("PA", size=NB, label="prime_a", doc="bank, start-up: member i's shadow's forgotten sum of nu^2 / S "
             "(its likelihood's noise part, scored at the hand-over's noise estimate, :func:`._bank_kernel.bank_start`)")
+PN = _s.add("PN", label="prime_run", doc="bank, start-up: 1 while the shadow bank runs, 0 before it starts, -1 where its "
+            "arithmetic left the finite numbers (then no priming)")
 N_STATE = _s.size
 STATE = _s.done(globals())
 STATE_NAMES = STATE.names
