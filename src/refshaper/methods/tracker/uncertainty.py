@@ -16,6 +16,12 @@ towards 1 where the bias ``|o - e|`` dominates ``s``): the interval is slightly 
 exact where it follows. Measured calibration: ``docs/tracker.md`` section 4 (the uncertainty paragraph), block
 ``calibration`` (``benchmarks/tracker_calibration.py``).
 
+After the bank's hand-over the posterior is the *primed* one (``docs/tracker.md`` s.4, "The hand-over primed"): the
+members' mixture under weights that also hold the start-up's samples (its shadow bank's likelihoods), mean ``e'``
+(the state rows ``PM`` hold ``e' - e``) and std ``s'`` (``PS``); the output's sd is then ``sqrt((o - e')^2 + s'^2)``
+and the estimate's own ``sqrt((e - e')^2 + s'^2)`` (``XSD .. ASD``), until the start-up's likelihoods are forgotten
+(``PM`` NaN: the formula above).
+
 The angle axes' position difference is taken the short way (the output is wrapped to ``(-pi, pi]``, the estimate is
 continuous).
 """
