@@ -11,7 +11,7 @@ import math
 from numba import njit
 
 from ._angles_kernel import is_angle, nearest_turn
-from ._tracker_layout import A, P, PM, PS, V, XR, XSD
+from ._tracker_layout import P, PM, PS, XR, XSD
 
 __all__ = ["rows_std", "state_std"]
 
