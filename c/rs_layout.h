@@ -124,7 +124,14 @@
 #define RS_TRK_FDR2 294
 #define RS_TRK_FDV2 295
 #define RS_TRK_ED2 296
-#define RS_TRK_N_STATE 299
+#define RS_TRK_PL0 299
+#define RS_TRK_PG 319
+#define RS_TRK_PM 320
+#define RS_TRK_PS 323
+#define RS_TRK_PP 326
+#define RS_TRK_PA 446
+#define RS_TRK_PN 466
+#define RS_TRK_N_STATE 467
 #define RS_TRK_NBUF 24
 #define RS_TRK_N_PARAMS 1725
 #define RS_TRK_PAR_HMAX 0
@@ -188,6 +195,7 @@
 #define RS_TRK_BANK_RATIO 1.4142135623730951
 #define RS_TRK_FORGET_TIME 1.5
 #define RS_TRK_WEIGHT_FLOOR -40.0
+#define RS_TRK_PRIME_END 2.220446049250313e-16
 
 #define RS_TRK_NBL 9
 #define RS_TRK_NLAG 64

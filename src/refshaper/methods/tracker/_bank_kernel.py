@@ -24,8 +24,8 @@ import math
 
 from numba import njit
 
-from ._tracker_layout import (ASD, BL, BT, BX, ED2, EDGE, FML, FMR, FMTOP, FMX, IFORGET, NB, NBC, PK, SMIX, VSD, WMIX, XA, XJ, XR, XSD,
-                              XV)
+from ._tracker_layout import (ASD, BL, BT, BX, ED2, EDGE, FML, FMR, FMTOP, FMX, IFORGET, NB, NBC, NKF, PA, PG, PK, PL0, PM, PN, PP, PS, RNOISE,
+                              SMIX, VSD, WMIX, XA, XJ, XR, XSD, XV)
 
 # the order-3 fading-memory observer's closed forms (a triple eigenvalue rho of (I - L H) F, F the chain position,
 # velocity, acceleration; derived with sympy): the fading predictor of order 3 (:mod:`._predictor_kernel`) and the
@@ -74,6 +74,11 @@ def filtered_variances3(rho: float):
 #: A member whose log-likelihood is this far below the best one has a weight below 4e-18 of it: it is skipped in the
 #: mixture (a sum of 20 terms cannot see it).
 WEIGHT_FLOOR = -40.0
+
+#: The primed posterior (:func:`primed_mixture`) ends where the start-up's likelihoods, forgotten, move no member's
+#: log-weight by more than the double's epsilon: ``g (max PL0 - min PL0) < 2^-52`` (then it is the bank's own, to the
+#: rounding of its weights).
+PRIME_END = 2.0 ** -52
 
 @njit(cache=True, inline="always", _nrt=False)
 def add_member(ws, m0, m1, m2, q0, q1, q2, w, d0, d1, d2, v0, v1, v2):
@@ -158,19 +163,169 @@ def edge_bias2(st, j: int, p, R: float, k: int) -> float:
 @njit(cache=True, _nrt=False)
 def bank_start(st, j: int, p) -> None:
     """Every member starts from the start-up filter's estimate ``XR .. XA``, with equal likelihoods (the noise member
-    too: awake, with the members' likelihood, until the next sample says whether the noise lets it in)."""
+    too: awake, with the members' likelihood, until the next sample says whether the noise lets it in). The shadows'
+    likelihoods of the start-up's samples (:func:`bank_prime`) are kept for the published sd, less the best one's,
+    into ``PL0``, at full weight (``PG = 1``): :func:`primed_mixture`."""
     s = 0.0
+    lm = -math.inf
+    hir = 0.5 / st[RNOISE, j]
+    for i in range(NB):
+        st[PL0 + i, j] = st[BL + i, j] - hir * st[PA + i, j]
+        lm = max(lm, st[PL0 + i, j])
+    lo = 0.0
     for i in range(NB):
         b = BX + 3 * i
         st[b, j], st[b + 1, j], st[b + 2, j] = st[XR, j], st[XV, j], st[XA, j]
+        st[PL0 + i, j] = st[PL0 + i, j] - lm
+        lo = min(lo, st[PL0 + i, j])
         st[BL + i, j] = 0.0
         s += p[BT + NBC * i + 9]
+    st[PG, j] = 1.0 if st[PN, j] > 0.0 and -lo < math.inf else 0.0  # (no shadow, or not finite: no priming)
+    st[PN, j] = 0.0
     st[SMIX, j] = s / NB
     st[ED2, j] = st[ED2 + 1, j] = st[ED2 + 2, j] = 0.0
     st[FMX, j], st[FMX + 1, j], st[FMX + 2, j] = st[XR, j], st[XV, j], st[XA, j]
     st[FML, j] = 0.0
     st[FMR, j] = 0.0
     st[FMTOP, j] = 1.0
+
+
+@njit(cache=True, _nrt=False)
+def bank_prime(st, j: int, y: float, dt: float, p, R: float, reject: bool, ready: bool) -> None:
+    """The start-up's shadow bank (docs/tracker.md s.4, "The uncertainty published", the hand-over): each member's
+    model as a Kalman filter beside the start-up filter, from its estimate and covariance (over ``R``) at its first
+    correction where the hand-over can come (``ready``: the noise estimate has its samples) on, scoring the samples
+    it corrects with (``reject``: they only predict). ``BL`` holds the likelihood's log-determinant part,
+    ``PA`` the forgotten sum of ``nu^2 / S`` (scored at the hand-over's ``R``), ``PP`` the covariances, ``PN`` the
+    state (:data:`._tracker_layout.PN`). Only the likelihoods outlive the start-up: :func:`bank_start` restarts the
+    members from the start-up's estimate with equal ones (the estimate the law follows is unchanged) and keeps
+    these for the published sd (:func:`primed_mixture`)."""
+    if st[NKF, j] == 1.0 and not reject:  # a start-up begins
+        st[PN, j] = 0.0
+    if st[PN, j] == 0.0:
+        if ready and not reject:
+            ir = 1.0 / R
+            for i in range(NB):
+                b = BX + 3 * i
+                st[b, j], st[b + 1, j], st[b + 2, j] = st[XR, j], st[XV, j], st[XA, j]
+                st[BL + i, j] = 0.0
+                st[PA + i, j] = 0.0
+                c = PP + 6 * i
+                st[c, j], st[c + 1, j], st[c + 2, j] = st[PK, j] * ir, st[PK + 1, j] * ir, st[PK + 2, j] * ir
+                st[c + 3, j], st[c + 4, j], st[c + 5, j] = st[PK + 5, j] * ir, st[PK + 6, j] * ir, st[PK + 10, j] * ir
+            st[PN, j] = 1.0
+        return
+    if st[PN, j] < 0.0:
+        return
+    gam = math.exp(-dt * p[IFORGET])
+    h = 0.5 * dt
+    d2 = dt * dt
+    for i in range(NB):
+        b = BX + 3 * i
+        c = PP + 6 * i
+        x0, x1, x2 = st[b, j], st[b + 1, j], st[b + 2, j]
+        x0 = x0 + dt * (x1 + h * x2)
+        x1 = x1 + dt * x2
+        # P <- F P F^T + Q over R: white jerk at q_i / R = omega_i^6 dt (bank.member's model at the actual interval)
+        p00, p01, p02, p11, p12, p22 = st[c, j], st[c + 1, j], st[c + 2, j], st[c + 3, j], st[c + 4, j], st[c + 5, j]
+        a0, a1, a2 = p00 + dt * p01 + h * dt * p02, p01 + dt * p11 + h * dt * p12, p02 + dt * p12 + h * dt * p22
+        b1, b2 = p11 + dt * p12, p12 + dt * p22
+        w = math.exp(6.0 * p[BT + NBC * i]) * dt
+        p00, p01, p02 = a0 + dt * a1 + h * dt * a2, a1 + dt * a2, a2
+        p11, p12 = b1 + dt * b2, b2
+        p00 += w * d2 * d2 * dt / 20.0
+        p01 += w * d2 * d2 / 8.0
+        p02 += w * d2 * dt / 6.0
+        p11 += w * d2 * dt / 3.0
+        p12 += w * d2 / 2.0
+        p22 += w * dt
+        bl, pa = st[BL + i, j], st[PA + i, j]
+        if not reject:  # (p00 >= 0 exactly; where P / R reaches 1e20, R at its floor, rounding may make it negative)
+            s = max(p00, 0.0) + 1.0
+            k0, k1, k2 = p00 / s, p01 / s, p02 / s
+            nu = y - x0
+            x0, x1, x2 = x0 + k0 * nu, x1 + k1 * nu, x2 + k2 * nu
+            p00, p01, p02 = p00 - k0 * k0 * s, p01 - k0 * k1 * s, p02 - k0 * k2 * s
+            p11, p12, p22 = p11 - k1 * k1 * s, p12 - k1 * k2 * s, p22 - k2 * k2 * s
+            bl = gam * bl - 0.5 * math.log(s)
+            pa = gam * pa + nu * nu / s
+        z = x0 + x1 + x2 + p00 + p01 + p02 + p11 + p12 + p22 + bl + pa
+        if not z - z == 0.0:  # not finite (P / R beyond what doubles resolve): the shadow stops, no priming
+            st[PN, j] = -1.0
+            return
+        st[b, j], st[b + 1, j], st[b + 2, j] = x0, x1, x2
+        st[c, j], st[c + 1, j], st[c + 2, j], st[c + 3, j], st[c + 4, j], st[c + 5, j] = p00, p01, p02, p11, p12, p22
+        st[BL + i, j], st[PA + i, j] = bl, pa
+
+
+@njit(cache=True, inline="always", _nrt=False)
+def primed_max(st, j: int, g: float, awake: bool) -> float:
+    """The primed posterior's largest log-weight, ``max(l_i + g L0_i)`` with the noise member's ``l_f`` if
+    ``awake`` (:func:`primed_mixture`); NaN, and the priming ended (``PG`` 0, ``PM`` and ``PS`` NaN), where ``g``
+    no longer moves a weight by more than the double's epsilon (:data:`PRIME_END`)."""
+    lm = -math.inf
+    lo = 0.0
+    for i in range(NB):
+        lm = max(lm, st[BL + i, j] + g * st[PL0 + i, j])
+        lo = min(lo, st[PL0 + i, j])
+    if -g * lo < PRIME_END:
+        st[PG, j] = 0.0
+        for k in range(3):
+            st[PM + k, j] = math.nan
+            st[PS + k, j] = math.nan
+        return math.nan
+    if awake:
+        lm = max(lm, st[FML, j])
+    return lm
+
+
+@njit(cache=True, inline="always", _nrt=False)
+def write_primed(st, j: int, r0, r1, r2, ws, m0, m1, m2, q0, q1, q2) -> None:
+    """The primed posterior's mean less the published estimate (``XR .. XA``, already written) into ``PM`` and its std
+    about its mean into ``PS`` from the sums of :func:`add_member` about ``r``; the published estimate's
+    root-mean-square error under it into ``XSD .. ASD``: ``sqrt(PS^2 + PM^2)``. (An offset, not the mean: the timed
+    face predicts the estimate to the output's time and keeps the last measurement's offset and sd, as it keeps
+    the sd, docs/tracker.md s.5.)"""
+    iw = 1.0 / ws
+    m0, m1, m2 = m0 * iw, m1 * iw, m2 * iw
+    d0, d1, d2 = (r0 + m0) - st[XR, j], (r1 + m1) - st[XV, j], (r2 + m2) - st[XA, j]
+    st[PM, j], st[PM + 1, j], st[PM + 2, j] = d0, d1, d2
+    s0, s1, s2 = max(q0 * iw - m0 * m0, 0.0), max(q1 * iw - m1 * m1, 0.0), max(q2 * iw - m2 * m2, 0.0)
+    st[PS, j], st[PS + 1, j], st[PS + 2, j] = math.sqrt(s0), math.sqrt(s1), math.sqrt(s2)
+    st[XSD, j] = math.sqrt(s0 + d0 * d0)
+    st[VSD, j] = math.sqrt(s1 + d1 * d1)
+    st[ASD, j] = math.sqrt(s2 + d2 * d2)
+
+
+@njit(cache=True, _nrt=False)
+def primed_mixture(st, j: int, p, R: float, g: float, awake: bool, rho: float, idt2: float) -> None:
+    """The primed posterior after :func:`bank_correct` (docs/tracker.md s.4, "The uncertainty published", the
+    hand-over): the members' weights ``exp(l_i + g L0_i)``, the start-up's likelihoods ``L0`` (``PL0``) forgotten by
+    ``g`` (``PG``), the noise member's ``exp(l_f)`` (it did not run: as likely as the best primed member); the
+    members' estimates and variances (the edge's included) as in the bank's own mixture. :func:`write_primed`."""
+    lm = primed_max(st, j, g, awake)
+    if lm != lm:
+        return
+    r0, r1, r2 = st[BX, j], st[BX + 1, j], st[BX + 2, j]
+    ws = m0 = m1 = m2 = q0 = q1 = q2 = 0.0
+    for i in range(NB):
+        z = st[BL + i, j] + g * st[PL0 + i, j] - lm
+        if z < WEIGHT_FLOOR:
+            continue
+        b = BX + 3 * i
+        c = BT + NBC * i
+        v0, v1, v2 = R * p[c + 6], R * p[c + 7], R * p[c + 8]
+        if i == 0 and not awake:  # the bank's edge (edge_bias2)
+            v0, v1, v2 = v0 + edge_bias2(st, j, p, R, 0), v1 + edge_bias2(st, j, p, R, 1), v2 + edge_bias2(st, j, p, R, 2)
+        ws, m0, m1, m2, q0, q1, q2 = add_member(ws, m0, m1, m2, q0, q1, q2, math.exp(z), st[b, j] - r0,
+                                                st[b + 1, j] - r1, st[b + 2, j] - r2, v0, v1, v2)
+    z = st[FML, j] - lm
+    if awake and z >= WEIGHT_FLOOR:
+        px, pv, pa = filtered_variances3(rho)
+        ws, m0, m1, m2, q0, q1, q2 = add_member(ws, m0, m1, m2, q0, q1, q2, math.exp(z), st[FMX, j] - r0,
+                                                st[FMX + 1, j] - r1, st[FMX + 2, j] - r2,
+                                                R * px, R * pv * idt2, R * pa * idt2 * idt2)
+    write_primed(st, j, r0, r1, r2, ws, m0, m1, m2, q0, q1, q2)
 
 
 @njit(cache=True, _nrt=False)
@@ -246,12 +401,19 @@ def bank_correct(st, j: int, y: float, dt: float, p, R: float, reject: bool, rho
     iw = write_mixture(st, j, r0, r1, r2, ws, m0, m1, m2, q0, q1, q2)
     st[SMIX, j] = sm * iw
     st[WMIX, j] = math.exp(lw * iw)
+    if st[PG, j] > 0.0:  # the hand-over's primed posterior, for the published sd only
+        if not reject:
+            st[PG, j] *= gam
+        primed_mixture(st, j, p, R, st[PG, j], awake, rho, idt2)
 
 
 @njit(cache=True, _nrt=False)
 def kalman_std(st, j: int, p) -> None:
     """The start-up Kalman filter's own standard deviations (before the hand-over, after a re-acquisition; ``p``
-    unused, as in the C core's ``rs_trk_kalman_std``)."""
+    unused, as in the C core's ``rs_trk_kalman_std``); no primed posterior (``PM``, ``PS`` NaN)."""
     st[XSD, j] = math.sqrt(max(st[PK, j], 0.0))
     st[VSD, j] = math.sqrt(max(st[PK + 5, j], 0.0))
     st[ASD, j] = math.sqrt(max(st[PK + 10, j], 0.0))
+    for k in range(3):
+        st[PM + k, j] = math.nan
+        st[PS + k, j] = math.nan
