@@ -45,9 +45,13 @@ def test_the_kernel_matches_the_naive_twin_on_random_angles():
     assert np.allclose(output_std(o, e, s, wrap_axes=(0, 2)), np.sqrt(d * d + s * s), rtol=1e-12, atol=1e-12)
     st = np.zeros((lay.N_STATE, 3))
     st[[lay.P, lay.V, lay.A]], st[[lay.XR, lay.XV, lay.XA]], st[[lay.XSD, lay.VSD, lay.ASD]] = o[:, 7], e[:, 7], s[:, 7]
+    st[lay.PM:lay.PM + 3] = st[lay.PS:lay.PS + 3] = np.nan  # no primed posterior: the estimate's
     res = np.empty((3, 3))
     _uncertainty_kernel.state_std(st, 0b101, res)
     assert np.array_equal(res, output_std(o[:, 7], e[:, 7], s[:, 7], wrap_axes=(0, 2)))
+    st[lay.PM:lay.PM + 3], st[lay.PS:lay.PS + 3] = e[:, 8], s[:, 8]  # after a hand-over: about the primed one
+    _uncertainty_kernel.state_std(st, 0b101, res)
+    assert np.array_equal(res, output_std(o[:, 7], e[:, 7] + e[:, 8], s[:, 8], wrap_axes=(0, 2)))
 
 
 def test_an_angle_axis_difference_is_taken_the_short_way():
@@ -92,6 +96,35 @@ def test_the_output_std_is_calibrated_on_noisy_targets(kind, lag):
     # the error's mean is o - e, docs/tracker.md s.4; an over-stated ddx sd is what the mean-square bound catches)
     assert np.all(0.9 <= cover) and np.all(cover[:2] < 0.999), cover
     assert np.all((0.5 < ms) & (ms < 1.6)), ms
+
+
+@pytest.mark.parametrize("lag", [0.0, 0.05])
+@pytest.mark.parametrize("name", ["paper_noisy", "sine_noisy"])
+def test_the_std_through_the_hand_over_is_calibrated(name, lag):
+    # the comparison's scenarios whose hand-over comes late (samples 50-92): the members restart with equal
+    # likelihoods, and before the primed posterior (docs/tracker.md s.4, "The uncertainty published", the hand-over)
+    # the equal-weight mixture's spread and its fastest members' variances over-stated the sd there: whole-record
+    # mean-square ratio of ddx 0.03-0.30 (seeds 1, 2), the predictor's own ddx 0.05-0.19; now 0.94-0.98 and 0.81-0.98
+    from refshaper.compare.scenarios import build
+
+    ms, own, cover = np.zeros((2, 3)), np.zeros((2, 3)), []
+    for seed in (1, 2):
+        (sc,), _ = build(name, seed=seed)
+        dt = float(np.median(np.diff(sc.t)))
+        r = track(sc.limits, sc.signal, dt, lag=lag)
+        k = np.rint((r.t - sc.t[0]) / dt).astype(int)
+        ok = sc.mask & (k >= 0)
+        for i, (f, z) in enumerate(zip(("x", "dx", "ddx"), (sc.x, sc.dx, sc.ddx))):
+            err, sd = getattr(r, f)[ok] - z[k[ok]], getattr(r, f + "_std")[ok]
+            ee, s = r.info["predictor_estimate"][f][ok] - z[k[ok]], r.info["predictor_std"][f][ok]
+            ms[:, i] += np.sum(err * err), np.sum(sd * sd)
+            own[:, i] += np.sum(ee * ee), np.sum(s * s)
+            cover.append(np.mean(np.abs(err) <= 2.0 * sd))
+    ms, own = ms[0] / ms[1], own[0] / own[1]
+    assert np.all((0.6 < ms) & (ms < 1.6)), ms  # the published sd (the output's), x, dx, ddx
+    assert np.all(np.array(cover) >= 0.9), cover
+    if lag == 0.0:  # the predictor's own posterior (info["predictor_std"]) through the hand-over
+        assert 0.6 < own[2] < 1.6, own
 
 
 def test_the_lagged_std_at_the_hand_over_is_the_start_up_filters():

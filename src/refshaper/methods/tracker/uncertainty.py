@@ -16,6 +16,12 @@ towards 1 where the bias ``|o - e|`` dominates ``s``): the interval is slightly 
 exact where it follows. Measured calibration: ``docs/tracker.md`` section 4 (the uncertainty paragraph), block
 ``calibration`` (``benchmarks/tracker_calibration.py``).
 
+After the bank's hand-over the posterior is the *primed* one (``docs/tracker.md`` s.4, "The hand-over primed"): the
+members' mixture under weights that also hold the start-up's samples (its shadow bank's likelihoods), mean ``e'``
+(the state rows ``PM`` hold ``e' - e``) and std ``s'`` (``PS``); the output's sd is then ``sqrt((o - e')^2 + s'^2)``
+and the estimate's own ``sqrt((e - e')^2 + s'^2)`` (``XSD .. ASD``), until the start-up's likelihoods are forgotten
+(``PM`` NaN: the formula above).
+
 The angle axes' position difference is taken the short way (the output is wrapped to ``(-pi, pi]``, the estimate is
 continuous).
 """
@@ -71,12 +77,15 @@ def wrap_mask(wrap_axes) -> int:
 
 def std_fields(out: NDArray[np.float64], extra: NDArray[np.float64], wrap_axes, info: dict) -> dict:
     """The batch faces' uncertainty: from the kernel's recorded rows ``extra`` (:data:`._tracker_kernel.EXTRA_ROWS`:
-    the estimate ``XR, XV, XA``, its std ``XSD, VSD, ASD``, the bank's bandwidth ``WMIX``) and the output ``out``
-    (3, n, n_axes), the Series fields ``x_std, dx_std, ddx_std`` (the output's, :func:`output_std`); ``info`` gets
-    the predictor's own estimate (``"predictor_estimate"``), its own std (``"predictor_std"``) and bandwidth
-    (``"predictor_bandwidth"``)."""
+    the estimate ``XR, XV, XA``, its std ``XSD, VSD, ASD``, the bank's bandwidth ``WMIX``, the primed posterior's
+    mean less the estimate ``PM`` and its std ``PS``, NaN where none runs) and the output ``out`` (3, n, n_axes), the Series fields
+    ``x_std, dx_std, ddx_std`` (the output's, :func:`output_std`, about the primed posterior where it runs);
+    ``info`` gets the predictor's own estimate (``"predictor_estimate"``), its own std (``"predictor_std"``) and
+    bandwidth (``"predictor_bandwidth"``)."""
     info["predictor_estimate"] = {"x": extra[0], "dx": extra[1], "ddx": extra[2]}
     info["predictor_std"] = {"x": extra[3], "dx": extra[4], "ddx": extra[5]}
     info["predictor_bandwidth"] = extra[6]
-    sd = output_std(out, extra[0:3], extra[3:6], wrap_axes)
+    off = np.isnan(extra[7:10])
+    mean = np.where(off, extra[0:3], extra[0:3] + extra[7:10])
+    sd = output_std(out, mean, np.where(off, extra[3:6], extra[10:13]), wrap_axes)
     return {"x_std": sd[0], "dx_std": sd[1], "ddx_std": sd[2]}
