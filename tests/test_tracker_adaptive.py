@@ -42,7 +42,7 @@ def test_the_table_is_the_steady_kalman_filter_of_its_model(omega_dt):
     row = adaptive.steady(math.log(omega_dt), 3)
     g0, g1, g2, s, px, pv, pa = bank.member(omega_dt)
     assert np.allclose(row[:3], (g0, g1, g2), rtol=1e-9) and row[3] == 0.0
-    assert np.allclose((row[8], row[12], row[13], row[14], row[15]), (1.0 / s, s, px, pv, pa), rtol=1e-9)
+    assert np.allclose((row[8], row[12], row[13] ** 2, row[14] ** 2, row[15] ** 2), (1.0 / s, s, px, pv, pa), rtol=1e-9)
     # the innovation variance: log S = omega dt sum |Re p_k| over the Butterworth poles (2 for order 3, 2 cos(pi/8)
     # + 2 cos(3 pi/8) for order 4), so c_s = d log S / d theta = log S; the information per sample then is
     # 5 omega dt and 9.146 omega dt (measured: a property of the table, not used by the kernel)
@@ -118,13 +118,12 @@ def test_the_kernel_matches_the_naive_twin(order):
 
 
 def _twin_step(tab, y, rej, dt, R, x, psi, u, ibar):
-    """The naive twin, from the kernel's docstring: every column interpolated at u, x and psi predicted by F(dt),
+    """The naive twin, from the kernel's docstring: the nearest grid point's columns, x and psi predicted by F(dt),
     corrected x <- x + K nu, psi <- (I - K H) psi + K' nu, theta stepped by the clipped Fisher score."""
     F = np.array([[1.0, dt, dt * dt / 2, dt ** 3 / 6], [0.0, 1.0, dt, dt * dt / 2], [0.0, 0.0, 1.0, dt],
                   [0.0, 0.0, 0.0, 1.0]])
     sc = dt ** -np.arange(4.0)
-    grid = np.arange(tab.shape[0], dtype=float)
-    col = np.array([np.interp(u, grid, tab[:, c]) for c in range(tab.shape[1])])
+    col = tab[min(int(np.floor(u + 0.5)), tab.shape[0] - 1)]  # the nearest grid point
     x, psi = F @ x, F @ psi
     if not rej:
         nu = y - x[0]

@@ -35,8 +35,8 @@ ADAPT_SIZE = NA                         # grid points (the kernel's layout holds
 ADAPT_STEP = math.log(2.0) / 8.0        # the grid's step in theta: 1/8 octave
 STEP_CLIP = 3.0 * 3.0                   # |score / I| at most 9 per sample (a 3-sigma innovation's covariance term)
 #: The columns of a grid point's row in the kernel's parameters (``p[ATAB + NAC n + c]``).
-COLUMNS = ("g0", "g1", "g2", "g3", "dg0", "dg1", "dg2", "dg3", "inv_s", "half_log_s", "c_s", "info", "s", "px",
-           "pv", "pa", "omega")
+COLUMNS = ("g0", "g1", "g2", "g3", "dg0", "dg1", "dg2", "dg3", "inv_s", "half_log_s", "c_s", "info", "s", "sx",
+           "sv", "sa", "omega")
 assert len(COLUMNS) == NAC
 assert abs((ADAPT_SIZE - 1) * ADAPT_STEP - math.log(bank.BANK_RATIO ** (bank.BANK_SIZE - 1))) < 1e-12  # the span
 
@@ -95,8 +95,8 @@ def steady(theta: float, order: int) -> tuple[float, ...]:
     the Riccati solution, step 1e-4), ``1 / S``, ``log(S) / 2``, ``c_s = d log S / d theta``, the Fisher information
     per sample ``I = c_s^2 / 2 + Sigma_00 / S`` (``Sigma`` the steady covariance of ``psi``:
     ``Sigma = A Sigma A^T + S (F K')(F K')^T``, ``A = F (I - K H)``, the innovation white of variance ``S`` under the
-    filter's own model), ``S`` and the filtered variances over ``R`` of position, velocity ``dt``, acceleration
-    ``dt^2``."""
+    filter's own model), ``S`` and the filtered standard deviations over ``sqrt(R)`` of position, velocity ``dt``,
+    acceleration ``dt^2``."""
     f, qj = _model(order)
     m = order
     k, s, pm = _gain(f, qj, theta)
@@ -114,7 +114,8 @@ def steady(theta: float, order: int) -> tuple[float, ...]:
     pf = pm - np.outer(k, k) * s
     g = list(k[:3]) + [k[3] if m == 4 else 0.0]
     dg = list(dk[:3]) + [dk[3] if m == 4 else 0.0]
-    return (*g, *dg, 1.0 / s, 0.5 * math.log(s), c_s, info, s, pf[0, 0], pf[1, 1], pf[2, 2])
+    return (*g, *dg, 1.0 / s, 0.5 * math.log(s), c_s, info, s, math.sqrt(pf[0, 0]), math.sqrt(pf[1, 1]),
+            math.sqrt(pf[2, 2]))
 
 
 @lru_cache(maxsize=64)
@@ -125,11 +126,11 @@ def _rows(w_max_dt: float, order: int) -> tuple[tuple[float, ...], ...]:
 def table(w_max: float, dt: float, order: int) -> NDArray[np.float64]:
     """The grid's rows (:data:`COLUMNS`) at the nominal period ``dt``, shape ``(ADAPT_SIZE, NAC)``: row ``n`` is the
     steady filter at ``omega = w_max 2^(-n / 8)`` (``w_max``: the bank's fastest member, :func:`.bank.omega_max`);
-    the gains and their derivatives scaled (``L_k dt^k``), the variances over ``R`` in m^2, (m/s)^2, (m/s^2)^2."""
+    the gains and their derivatives scaled (``L_k dt^k``), the standard deviations over ``sqrt(R)`` in m, m/s, m/s^2."""
     t = np.zeros((ADAPT_SIZE, NAC))
     t[:, :NAC - 1] = np.array(_rows(float(w_max * dt), int(order)))
-    t[:, 14] /= dt * dt
-    t[:, 15] /= dt ** 4
+    t[:, 14] /= dt
+    t[:, 15] /= dt * dt
     t[:, 16] = w_max * np.exp(-ADAPT_STEP * np.arange(ADAPT_SIZE))
     return t
 
