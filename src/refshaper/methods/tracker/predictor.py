@@ -9,7 +9,9 @@ Two predictors share the start-up, the noise estimate and the gate: ``"bank"`` (
 steady white-jerk Kalman filters over log-spaced bandwidths mixed by their innovation likelihood, :mod:`.bank`: it
 learns the target's agility and reports its uncertainty; the default since session 4's gate on clean records) and
 ``"fading"`` (0.2's fading-memory gains at the bandwidth the limits and the noise set, order 3 or 4). The C core
-mirrors both bit for bit and follows :data:`PREDICTOR` (``RS_TRK_DEFAULT_BANK``, c/gen_layout.py).
+mirrors both bit for bit and follows :data:`PREDICTOR` (``RS_TRK_DEFAULT_BANK``, c/gen_layout.py). A third,
+``"adaptive"`` (opt-in, Python only), runs the bank's paths with ONE filter whose bandwidth is adapted online
+(:mod:`.adaptive`).
 """
 
 from __future__ import annotations
