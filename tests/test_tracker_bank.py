@@ -155,3 +155,19 @@ def test_the_bank_edge_matches_the_naive_twin():
     sds = [ax.std] + [(ax.update(x[k, 0], dt), ax.std)[1] for k in range(1, len(x))]
     assert max(ax.ed2) > 0.0  # the edge's mean square runs (the twin without the edge's term fails below)
     assert np.allclose(np.array(sds)[:, 2], res.info["predictor_std"]["ddx"][:, 0], rtol=1e-7, atol=1e-9)
+
+
+def test_the_6x6_product_is_the_matrix_product_in_the_c_cores_order():
+    # bank._mm6, the products of the edge's doubling iteration (bank._edge_variance): a b and a b^T against numpy,
+    # and exactly (bit for bit) the sum over k in order from 0.0, the C core's loop (c/tracker_bank_design.c); the
+    # edge's slots themselves are compared with the C core's bit for bit in tests/test_c_core.py
+    rng = np.random.default_rng(5)
+    a, b = rng.normal(size=(6, 6)), rng.normal(size=(6, 6))
+    la, lb = a.tolist(), b.tolist()
+    assert np.allclose(bank._mm6(la, lb), a @ b, rtol=1e-13, atol=1e-13)
+    assert np.allclose(bank._mm6(la, lb, transpose=True), a @ b.T, rtol=1e-13, atol=1e-13)
+    for r, c in ((0, 0), (2, 5), (5, 3)):
+        acc = 0.0
+        for k in range(6):
+            acc += la[r][k] * lb[k][c]
+        assert bank._mm6(la, lb)[r][c] == acc

@@ -122,6 +122,20 @@ def table(w_max: float, dt: float) -> NDArray[np.float64]:
     return t
 
 
+def _mm6(a, b, transpose: bool = False) -> list[list[float]]:
+    """The 6 x 6 product ``a b`` (``a b^T`` with ``transpose``) of plain floats, each entry summed over ``k`` in
+    order from 0.0: the order of operations of the C core's ``mm6`` (c/tracker_bank_design.c), so that both give the
+    same bits."""
+    out = [[0.0] * 6 for _ in range(6)]
+    for r in range(6):
+        for c in range(6):
+            acc = 0.0
+            for k in range(6):
+                acc += a[r][k] * (b[c][k] if transpose else b[k][c])
+            out[r][c] = acc
+    return out
+
+
 def _edge_variance(w0dt: float, g_0, g_1) -> list[float]:
     """The variance over ``R`` of ``x_0 - x_1`` (position, velocity times ``dt``, acceleration times ``dt^2``) of two
     steady members with scaled gains ``g_0, g_1`` when the first one's model is true (white jerk at ``(w0dt)^6``,
@@ -155,30 +169,14 @@ def _edge_variance(w0dt: float, g_0, g_1) -> list[float]:
                     acc += ik[mr][rr][k] * qj[k][n] * ik[mc][rc][n]
             x[r][c] = q * acc + gs[mr][rr] * gs[mc][rc]
     for _ in range(100):
-        ax = [[0.0] * 6 for _ in range(6)]
-        for r in range(6):
-            for c in range(6):
-                acc = 0.0
-                for k in range(6):
-                    acc += a[r][k] * x[k][c]
-                ax[r][c] = acc
+        axa = _mm6(_mm6(a, x), a, transpose=True)  # A C A^T
         diff = big = 0.0
         for r in range(6):
             for c in range(6):
-                acc = 0.0
-                for k in range(6):
-                    acc += ax[r][k] * a[c][k]
-                x[r][c] += acc
-                diff = max(diff, abs(acc))
+                x[r][c] += axa[r][c]
+                diff = max(diff, abs(axa[r][c]))
                 big = max(big, abs(x[r][c]))
-        a2 = [[0.0] * 6 for _ in range(6)]
-        for r in range(6):
-            for c in range(6):
-                acc = 0.0
-                for k in range(6):
-                    acc += a[r][k] * a[k][c]
-                a2[r][c] = acc
-        a = a2
+        a = _mm6(a, a)
         if diff <= 1e-17 * big:
             break
     return [x[k][k] + x[3 + k][3 + k] - 2.0 * x[k][3 + k] for k in range(3)]
