@@ -10,7 +10,8 @@ the jerk-limited chain that follows ``e`` and lags it where the limits or the la
     E[(o - z)^2 | data] = (o - e)^2 + s^2,        so   sd_out = sqrt((o - e)^2 + s^2)
 
 per axis and derivative: the RMS error of the output under the predictor's own posterior, exact in that model,
-computed per sample from rows the kernel already writes (no cost in the kernel; the C core's state is unchanged).
+computed per sample from rows the kernel already writes (the formula costs nothing in the kernel; the primed
+posterior it is taken about after a hand-over does, below).
 Under that model the truth lies within ``o +- 2 sd_out`` with probability at least 0.954 (0.954 where ``o = e``,
 towards 1 where the bias ``|o - e|`` dominates ``s``): the interval is slightly conservative where the output lags,
 exact where it follows. Measured calibration: ``docs/tracker.md`` section 4 (the uncertainty paragraph), block
