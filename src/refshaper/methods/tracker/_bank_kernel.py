@@ -24,7 +24,7 @@ import math
 
 from numba import njit
 
-from ._tracker_layout import (ASD, BL, BT, BX, ED2, EDGE, FML, FMR, FMTOP, FMX, IFORGET, NB, NBC, NKF, PA, PG, PK, PL0, PM, PN, PP, PS, RNOISE,
+from ._tracker_layout import (ASD, BL, BT, BX, ED2, EDGE, FML, FMR, FMTOP, FMX, IFORGET, NB, NBC, PA, PG, PK, PL0, PM, PN, PS, RNOISE,
                               SMIX, VSD, WMIX, XA, XJ, XR, XSD, XV)
 
 # the order-3 fading-memory observer's closed forms (a triple eigenvalue rho of (I - L H) F, F the chain position,
@@ -75,10 +75,11 @@ def filtered_variances3(rho: float):
 #: mixture (a sum of 20 terms cannot see it).
 WEIGHT_FLOOR = -40.0
 
-#: The primed posterior (:func:`primed_mixture`) ends where the start-up's likelihoods, forgotten, move no member's
+#: The primed posterior (:func:`bank_correct`) ends where the start-up's likelihoods, forgotten, move no member's
 #: log-weight by more than the double's epsilon: ``g (max PL0 - min PL0) < 2^-52`` (then it is the bank's own, to the
 #: rounding of its weights).
 PRIME_END = 2.0 ** -52
+
 
 @njit(cache=True, inline="always", _nrt=False)
 def add_member(ws, m0, m1, m2, q0, q1, q2, w, d0, d1, d2, v0, v1, v2):
@@ -100,8 +101,6 @@ def write_mixture(st, j: int, r0, r1, r2, ws, m0, m1, m2, q0, q1, q2) -> float:
     st[VSD, j] = math.sqrt(max(q1 * iw - m1 * m1, 0.0))
     st[ASD, j] = math.sqrt(max(q2 * iw - m2 * m2, 0.0))
     return iw
-
-
 
 
 @njit(cache=True, inline="always", _nrt=False)
@@ -164,8 +163,8 @@ def edge_bias2(st, j: int, p, R: float, k: int) -> float:
 def bank_start(st, j: int, p) -> None:
     """Every member starts from the start-up filter's estimate ``XR .. XA``, with equal likelihoods (the noise member
     too: awake, with the members' likelihood, until the next sample says whether the noise lets it in). The shadows'
-    likelihoods of the start-up's samples (:func:`bank_prime`) are kept for the published sd, less the best one's,
-    into ``PL0``, at full weight (``PG = 1``): :func:`primed_mixture`."""
+    likelihoods of the start-up's samples (:func:`._shadow_kernel.bank_prime`) are kept for the published sd, less the best
+    one's, into ``PL0``, at full weight (``PG = 1``): :func:`bank_correct`."""
     s = 0.0
     lm = -math.inf
     hir = 0.5 / st[RNOISE, j]
@@ -190,78 +189,10 @@ def bank_start(st, j: int, p) -> None:
     st[FMTOP, j] = 1.0
 
 
-@njit(cache=True, _nrt=False)
-def bank_prime(st, j: int, y: float, dt: float, p, R: float, reject: bool, ready: bool) -> None:
-    """The start-up's shadow bank (docs/tracker.md s.4, "The uncertainty published", the hand-over): each member's
-    model as a Kalman filter beside the start-up filter, from its estimate and covariance (over ``R``) at its first
-    correction where the hand-over can come (``ready``: the noise estimate has its samples) on, scoring the samples
-    it corrects with (``reject``: they only predict). ``BL`` holds the likelihood's log-determinant part,
-    ``PA`` the forgotten sum of ``nu^2 / S`` (scored at the hand-over's ``R``), ``PP`` the covariances, ``PN`` the
-    state (:data:`._tracker_layout.PN`). Only the likelihoods outlive the start-up: :func:`bank_start` restarts the
-    members from the start-up's estimate with equal ones (the estimate the law follows is unchanged) and keeps
-    these for the published sd (:func:`primed_mixture`)."""
-    if st[NKF, j] == 1.0 and not reject:  # a start-up begins
-        st[PN, j] = 0.0
-    if st[PN, j] == 0.0:
-        if ready and not reject:
-            ir = 1.0 / R
-            for i in range(NB):
-                b = BX + 3 * i
-                st[b, j], st[b + 1, j], st[b + 2, j] = st[XR, j], st[XV, j], st[XA, j]
-                st[BL + i, j] = 0.0
-                st[PA + i, j] = 0.0
-                c = PP + 6 * i
-                st[c, j], st[c + 1, j], st[c + 2, j] = st[PK, j] * ir, st[PK + 1, j] * ir, st[PK + 2, j] * ir
-                st[c + 3, j], st[c + 4, j], st[c + 5, j] = st[PK + 5, j] * ir, st[PK + 6, j] * ir, st[PK + 10, j] * ir
-            st[PN, j] = 1.0
-        return
-    if st[PN, j] < 0.0:
-        return
-    gam = math.exp(-dt * p[IFORGET])
-    h = 0.5 * dt
-    d2 = dt * dt
-    for i in range(NB):
-        b = BX + 3 * i
-        c = PP + 6 * i
-        x0, x1, x2 = st[b, j], st[b + 1, j], st[b + 2, j]
-        x0 = x0 + dt * (x1 + h * x2)
-        x1 = x1 + dt * x2
-        # P <- F P F^T + Q over R: white jerk at q_i / R = omega_i^6 dt (bank.member's model at the actual interval)
-        p00, p01, p02, p11, p12, p22 = st[c, j], st[c + 1, j], st[c + 2, j], st[c + 3, j], st[c + 4, j], st[c + 5, j]
-        a0, a1, a2 = p00 + dt * p01 + h * dt * p02, p01 + dt * p11 + h * dt * p12, p02 + dt * p12 + h * dt * p22
-        b1, b2 = p11 + dt * p12, p12 + dt * p22
-        w = math.exp(6.0 * p[BT + NBC * i]) * dt
-        p00, p01, p02 = a0 + dt * a1 + h * dt * a2, a1 + dt * a2, a2
-        p11, p12 = b1 + dt * b2, b2
-        p00 += w * d2 * d2 * dt / 20.0
-        p01 += w * d2 * d2 / 8.0
-        p02 += w * d2 * dt / 6.0
-        p11 += w * d2 * dt / 3.0
-        p12 += w * d2 / 2.0
-        p22 += w * dt
-        bl, pa = st[BL + i, j], st[PA + i, j]
-        if not reject:  # (p00 >= 0 exactly; where P / R reaches 1e20, R at its floor, rounding may make it negative)
-            s = max(p00, 0.0) + 1.0
-            k0, k1, k2 = p00 / s, p01 / s, p02 / s
-            nu = y - x0
-            x0, x1, x2 = x0 + k0 * nu, x1 + k1 * nu, x2 + k2 * nu
-            p00, p01, p02 = p00 - k0 * k0 * s, p01 - k0 * k1 * s, p02 - k0 * k2 * s
-            p11, p12, p22 = p11 - k1 * k1 * s, p12 - k1 * k2 * s, p22 - k2 * k2 * s
-            bl = gam * bl - 0.5 * math.log(s)
-            pa = gam * pa + nu * nu / s
-        z = x0 + x1 + x2 + p00 + p01 + p02 + p11 + p12 + p22 + bl + pa
-        if not z - z == 0.0:  # not finite (P / R beyond what doubles resolve): the shadow stops, no priming
-            st[PN, j] = -1.0
-            return
-        st[b, j], st[b + 1, j], st[b + 2, j] = x0, x1, x2
-        st[c, j], st[c + 1, j], st[c + 2, j], st[c + 3, j], st[c + 4, j], st[c + 5, j] = p00, p01, p02, p11, p12, p22
-        st[BL + i, j], st[PA + i, j] = bl, pa
-
-
 @njit(cache=True, inline="always", _nrt=False)
 def primed_max(st, j: int, g: float, awake: bool) -> float:
     """The primed posterior's largest log-weight, ``max(l_i + g L0_i)`` with the noise member's ``l_f`` if
-    ``awake`` (:func:`primed_mixture`); NaN, and the priming ended (``PG`` 0, ``PM`` and ``PS`` NaN), where ``g``
+    ``awake`` (:func:`bank_correct`); NaN, and the priming ended (``PG`` 0, ``PM`` and ``PS`` NaN), where ``g``
     no longer moves a weight by more than the double's epsilon (:data:`PRIME_END`)."""
     lm = -math.inf
     lo = 0.0
@@ -297,77 +228,49 @@ def write_primed(st, j: int, r0, r1, r2, ws, m0, m1, m2, q0, q1, q2) -> None:
     st[ASD, j] = math.sqrt(s2 + d2 * d2)
 
 
-@njit(cache=True, _nrt=False)
-def primed_mixture(st, j: int, p, R: float, g: float, awake: bool, rho: float, idt2: float) -> None:
-    """The primed posterior after :func:`bank_correct` (docs/tracker.md s.4, "The uncertainty published", the
-    hand-over): the members' weights ``exp(l_i + g L0_i)``, the start-up's likelihoods ``L0`` (``PL0``) forgotten by
-    ``g`` (``PG``), the noise member's ``exp(l_f)`` (it did not run: as likely as the best primed member); the
-    members' estimates and variances (the edge's included) as in the bank's own mixture. :func:`write_primed`."""
-    lm = primed_max(st, j, g, awake)
-    if lm != lm:
-        return
-    r0, r1, r2 = st[BX, j], st[BX + 1, j], st[BX + 2, j]
-    ws = m0 = m1 = m2 = q0 = q1 = q2 = 0.0
-    for i in range(NB):
-        z = st[BL + i, j] + g * st[PL0 + i, j] - lm
-        if z < WEIGHT_FLOOR:
-            continue
-        b = BX + 3 * i
-        c = BT + NBC * i
-        v0, v1, v2 = R * p[c + 6], R * p[c + 7], R * p[c + 8]
-        if i == 0 and not awake:  # the bank's edge (edge_bias2)
-            v0, v1, v2 = v0 + edge_bias2(st, j, p, R, 0), v1 + edge_bias2(st, j, p, R, 1), v2 + edge_bias2(st, j, p, R, 2)
-        ws, m0, m1, m2, q0, q1, q2 = add_member(ws, m0, m1, m2, q0, q1, q2, math.exp(z), st[b, j] - r0,
-                                                st[b + 1, j] - r1, st[b + 2, j] - r2, v0, v1, v2)
-    z = st[FML, j] - lm
-    if awake and z >= WEIGHT_FLOOR:
-        px, pv, pa = filtered_variances3(rho)
-        ws, m0, m1, m2, q0, q1, q2 = add_member(ws, m0, m1, m2, q0, q1, q2, math.exp(z), st[FMX, j] - r0,
-                                                st[FMX + 1, j] - r1, st[FMX + 2, j] - r2,
-                                                R * px, R * pv * idt2, R * pa * idt2 * idt2)
-    write_primed(st, j, r0, r1, r2, ws, m0, m1, m2, q0, q1, q2)
-
-
-@njit(cache=True, _nrt=False)
-def bank_correct(st, j: int, y: float, dt: float, p, R: float, reject: bool, rho: float, lwf: float) -> None:
-    """Advance every member over ``dt`` and, unless the sample is rejected, correct it and its likelihood; write the
-    mixture's estimate into ``XR .. XA`` (``XJ = 0``), its std into ``XSD .. ASD``, its innovation variance over
-    ``R`` into ``SMIX`` and its bandwidth into ``WMIX``.
-
-    ``rho``: the noise member's eigenvalue ``exp(-omega_e dt)`` (``lwf`` its ``log omega``), or NaN: the noise is
-    above what the members resolve and the noise member stays out (dormant: not advanced, not mixed). Awake again,
-    it starts from the mixture's prediction ``XR .. XA`` with the best member's likelihood."""
-    gam = math.exp(-dt * p[IFORGET])
-    idt = 1.0 / dt
-    idt2 = idt * idt
-    hir = 0.5 / R
+@njit(cache=True, inline="always", _nrt=False)
+def _predict_members(st, j: int, dt: float) -> float:
+    """A rejected sample: every member keeps its prediction and its likelihood; returns the largest (``li > lmax``:
+    ``max``'s own test, the same bits)."""
     lmax = -math.inf
-    # the members: two loops (rejected or not) so that neither branches per member; ``li > lmax`` is ``max``'s own
-    # test (the same bits: the likelihoods are finite)
-    if reject:  # every member keeps its prediction and its likelihood
-        for i in range(NB):
-            b = BX + 3 * i
-            x0, x1, x2 = st[b, j], st[b + 1, j], st[b + 2, j]
-            st[b, j], st[b + 1, j] = x0 + dt * (x1 + 0.5 * dt * x2), x1 + dt * x2
-            li = st[BL + i, j]
-            if li > lmax:
-                lmax = li
-    else:
-        for i in range(NB):
-            b = BX + 3 * i
-            c = BT + NBC * i
-            x0, x1, x2 = st[b, j], st[b + 1, j], st[b + 2, j]
-            x0 = x0 + dt * (x1 + 0.5 * dt * x2)
-            x1 = x1 + dt * x2
-            nu = y - x0
-            st[b, j], st[b + 1, j], st[b + 2, j] = x0 + p[c + 1] * nu, x1 + p[c + 2] * idt * nu, x2 + p[c + 3] * idt2 * nu
-            li = gam * st[BL + i, j] - (hir * nu * nu * p[c + 4] + p[c + 5])
-            st[BL + i, j] = li
-            if li > lmax:
-                lmax = li
-        for k in range(3):  # the bank's edge: the mean square of the two fastest members' difference (edge_bias2)
-            d = st[BX + k, j] - st[BX + 3 + k, j]
-            st[ED2 + k, j] += (1.0 - gam) * (d * d - st[ED2 + k, j])
+    for i in range(NB):
+        b = BX + 3 * i
+        x0, x1, x2 = st[b, j], st[b + 1, j], st[b + 2, j]
+        st[b, j], st[b + 1, j] = x0 + dt * (x1 + 0.5 * dt * x2), x1 + dt * x2
+        li = st[BL + i, j]
+        if li > lmax:
+            lmax = li
+    return lmax
+
+
+@njit(cache=True, inline="always", _nrt=False)
+def _correct_member(st, j: int, i: int, y: float, dt: float, p, gam: float, idt: float, idt2: float,
+                    hir: float) -> float:
+    """Member ``i`` predicted over ``dt``, corrected with its steady gains; its likelihood updated and returned."""
+    b = BX + 3 * i
+    c = BT + NBC * i
+    x0, x1, x2 = st[b, j], st[b + 1, j], st[b + 2, j]
+    x0 = x0 + dt * (x1 + 0.5 * dt * x2)
+    x1 = x1 + dt * x2
+    nu = y - x0
+    st[b, j], st[b + 1, j], st[b + 2, j] = x0 + p[c + 1] * nu, x1 + p[c + 2] * idt * nu, x2 + p[c + 3] * idt2 * nu
+    li = gam * st[BL + i, j] - (hir * nu * nu * p[c + 4] + p[c + 5])
+    st[BL + i, j] = li
+    return li
+
+
+@njit(cache=True, inline="always", _nrt=False)
+def _edge_mean_square(st, j: int, gam: float) -> None:
+    """The bank's edge: the mean square of the two fastest members' difference (rows ``ED2``, :func:`edge_bias2`)."""
+    for k in range(3):
+        d = st[BX + k, j] - st[BX + 3 + k, j]
+        st[ED2 + k, j] += (1.0 - gam) * (d * d - st[ED2 + k, j])
+
+
+@njit(cache=True, inline="always", _nrt=False)
+def _noise(st, j: int, y: float, dt: float, reject: bool, rho: float, lmax: float, gam: float, idt: float,
+           idt2: float, hir: float):
+    """The noise member advanced (:func:`noise_member`) if awake (``rho`` finite); returns awake, ``lmax``, ``S_F``."""
     awake = rho == rho
     sf = 0.0
     if awake:
@@ -375,6 +278,45 @@ def bank_correct(st, j: int, y: float, dt: float, p, R: float, reject: bool, rho
     else:
         st[FMTOP, j] = 0.0
     st[FMR, j] = rho
+    return awake, lmax, sf
+
+
+@njit(cache=True, inline="always", _nrt=False)
+def _write_bank(st, j: int, p, R: float, rho: float, lwf: float, idt2: float, awake: bool, lmax: float, sf: float,
+                r0, r1, r2, ws, m0, m1, m2, q0, q1, q2, sm, lw) -> None:
+    """The bank's mixture from its members' sums, with the noise member's terms if awake, else the bank's edge (the
+    fastest member's lag, which no member can see): estimate, std, ``SMIX``, ``WMIX``."""
+    if awake:
+        ws, m0, m1, m2, q0, q1, q2, sm, lw = add_noise_member(st, j, R, rho, idt2, lmax, r0, r1, r2, sf, lwf, ws, m0,
+                                                              m1, m2, q0, q1, q2, sm, lw)
+    z = st[BL, j] - lmax
+    if not awake and z >= WEIGHT_FLOOR:
+        w = math.exp(z)
+        q0 += w * edge_bias2(st, j, p, R, 0)
+        q1 += w * edge_bias2(st, j, p, R, 1)
+        q2 += w * edge_bias2(st, j, p, R, 2)
+    iw = write_mixture(st, j, r0, r1, r2, ws, m0, m1, m2, q0, q1, q2)
+    st[SMIX, j] = sm * iw
+    st[WMIX, j] = math.exp(lw * iw)
+
+
+@njit(cache=True, inline="always", _nrt=False)
+def _bank_plain(st, j: int, y: float, dt: float, p, R: float, reject: bool, rho: float, lwf: float) -> None:
+    """:func:`bank_correct` without the priming."""
+    gam = math.exp(-dt * p[IFORGET])
+    idt = 1.0 / dt
+    idt2 = idt * idt
+    hir = 0.5 / R
+    if reject:
+        lmax = _predict_members(st, j, dt)
+    else:
+        lmax = -math.inf
+        for i in range(NB):
+            li = _correct_member(st, j, i, y, dt, p, gam, idt, idt2, hir)
+            if li > lmax:
+                lmax = li
+        _edge_mean_square(st, j, gam)
+    awake, lmax, sf = _noise(st, j, y, dt, reject, rho, lmax, gam, idt, idt2, hir)
     r0, r1, r2 = st[BX, j], st[BX + 1, j], st[BX + 2, j]  # a shift: the sums of squares stay accurate
     ws = m0 = m1 = m2 = q0 = q1 = q2 = sm = lw = 0.0
     for i in range(NB):
@@ -389,22 +331,101 @@ def bank_correct(st, j: int, y: float, dt: float, p, R: float, reject: bool, rho
                                                 R * p[c + 6], R * p[c + 7], R * p[c + 8])
         sm += w * p[c + 9]
         lw += w * p[c]
-    if awake:
-        ws, m0, m1, m2, q0, q1, q2, sm, lw = add_noise_member(st, j, R, rho, idt2, lmax, r0, r1, r2, sf, lwf, ws, m0,
-                                                              m1, m2, q0, q1, q2, sm, lw)
-    z = st[BL, j] - lmax
-    if not awake and z >= WEIGHT_FLOOR:  # the bank's edge: the fastest member's lag, which no member can see
-        w = math.exp(z)
-        q0 += w * edge_bias2(st, j, p, R, 0)
-        q1 += w * edge_bias2(st, j, p, R, 1)
-        q2 += w * edge_bias2(st, j, p, R, 2)
-    iw = write_mixture(st, j, r0, r1, r2, ws, m0, m1, m2, q0, q1, q2)
-    st[SMIX, j] = sm * iw
-    st[WMIX, j] = math.exp(lw * iw)
-    if st[PG, j] > 0.0:  # the hand-over's primed posterior, for the published sd only
-        if not reject:
-            st[PG, j] *= gam
-        primed_mixture(st, j, p, R, st[PG, j], awake, rho, idt2)
+    _write_bank(st, j, p, R, rho, lwf, idt2, awake, lmax, sf, r0, r1, r2, ws, m0, m1, m2, q0, q1, q2, sm, lw)
+
+
+@njit(cache=True, inline="always", _nrt=False)
+def _bank_primed(st, j: int, y: float, dt: float, p, R: float, reject: bool, rho: float, lwf: float) -> None:
+    """:func:`bank_correct` while the priming runs (``PG > 0``): the primed posterior's largest log-weight and lowest
+    ``PL0`` taken in the members' loop (as :func:`primed_max`), its sums in the mixture's (:func:`add_member`)."""
+    gam = math.exp(-dt * p[IFORGET])
+    idt = 1.0 / dt
+    idt2 = idt * idt
+    hir = 0.5 / R
+    g = st[PG, j]
+    if reject:
+        lmax = _predict_members(st, j, dt)
+        lp = lo = 0.0
+    else:
+        g *= gam
+        st[PG, j] = g
+        lmax = lp = -math.inf
+        lo = 0.0
+        for i in range(NB):
+            li = _correct_member(st, j, i, y, dt, p, gam, idt, idt2, hir)
+            if li > lmax:
+                lmax = li
+            l0 = st[PL0 + i, j]
+            lpi = li + g * l0
+            if lpi > lp:
+                lp = lpi
+            if l0 < lo:
+                lo = l0
+        _edge_mean_square(st, j, gam)
+    awake, lmax, sf = _noise(st, j, y, dt, reject, rho, lmax, gam, idt, idt2, hir)
+    if reject:
+        lp = primed_max(st, j, g, awake)
+    elif -g * lo < PRIME_END:  # the priming ends (primed_max)
+        lp = math.nan
+        st[PG, j] = 0.0
+        for k in range(3):
+            st[PM + k, j] = math.nan
+            st[PS + k, j] = math.nan
+    elif awake:
+        lp = max(lp, st[FML, j])
+    primed = lp == lp
+    r0, r1, r2 = st[BX, j], st[BX + 1, j], st[BX + 2, j]  # a shift: the sums of squares stay accurate
+    ws = m0 = m1 = m2 = q0 = q1 = q2 = sm = lw = 0.0
+    vs = n0 = n1 = n2 = u0 = u1 = u2 = 0.0  # the primed posterior's sums
+    for i in range(NB):
+        li = st[BL + i, j]
+        z = li - lmax
+        zp = li + g * st[PL0 + i, j] - lp if primed else -math.inf
+        if z < WEIGHT_FLOOR and not zp >= WEIGHT_FLOOR:
+            continue
+        b = BX + 3 * i
+        c = BT + NBC * i
+        d0, d1, d2 = st[b, j] - r0, st[b + 1, j] - r1, st[b + 2, j] - r2
+        v0, v1, v2 = R * p[c + 6], R * p[c + 7], R * p[c + 8]
+        if z >= WEIGHT_FLOOR:
+            w = math.exp(z)
+            ws, m0, m1, m2, q0, q1, q2 = add_member(ws, m0, m1, m2, q0, q1, q2, w, d0, d1, d2, v0, v1, v2)
+            sm += w * p[c + 9]
+            lw += w * p[c]
+        if zp >= WEIGHT_FLOOR:
+            if i == 0 and not awake:  # the bank's edge (edge_bias2)
+                v0, v1, v2 = v0 + edge_bias2(st, j, p, R, 0), v1 + edge_bias2(st, j, p, R, 1), v2 + edge_bias2(st, j, p, R, 2)
+            vs, n0, n1, n2, u0, u1, u2 = add_member(vs, n0, n1, n2, u0, u1, u2, math.exp(zp), d0, d1, d2, v0, v1, v2)
+    zp = st[FML, j] - lp
+    if primed and awake and zp >= WEIGHT_FLOOR:
+        px, pv, pa = filtered_variances3(rho)
+        vs, n0, n1, n2, u0, u1, u2 = add_member(vs, n0, n1, n2, u0, u1, u2, math.exp(zp), st[FMX, j] - r0,
+                                                st[FMX + 1, j] - r1, st[FMX + 2, j] - r2,
+                                                R * px, R * pv * idt2, R * pa * idt2 * idt2)
+    _write_bank(st, j, p, R, rho, lwf, idt2, awake, lmax, sf, r0, r1, r2, ws, m0, m1, m2, q0, q1, q2, sm, lw)
+    if primed:
+        write_primed(st, j, r0, r1, r2, vs, n0, n1, n2, u0, u1, u2)
+
+
+@njit(cache=True, _nrt=False)
+def bank_correct(st, j: int, y: float, dt: float, p, R: float, reject: bool, rho: float, lwf: float) -> None:
+    """Advance every member over ``dt`` and, unless the sample is rejected, correct it and its likelihood; write the
+    mixture's estimate into ``XR .. XA`` (``XJ = 0``), its std into ``XSD .. ASD``, its innovation variance over
+    ``R`` into ``SMIX`` and its bandwidth into ``WMIX``.
+
+    ``rho``: the noise member's eigenvalue ``exp(-omega_e dt)`` (``lwf`` its ``log omega``), or NaN: the noise is
+    above what the members resolve and the noise member stays out (dormant: not advanced, not mixed). Awake again,
+    it starts from the mixture's prediction ``XR .. XA`` with the best member's likelihood.
+
+    While the hand-over's priming runs (``PG > 0``, :func:`_bank_primed`; else :func:`_bank_plain`, free of its
+    tests), also the primed posterior, for the published sd only (docs/tracker.md s.4, "The uncertainty published",
+    the hand-over): weights ``exp(l_i + g L0_i)``, ``L0`` the shadows' likelihoods (``PL0``) forgotten by ``g``
+    (``PG``), the noise member's ``exp(l_f)``, the members' estimates and variances (the edge's included) as in the
+    bank's own mixture (:func:`write_primed`); ended (``PG`` 0, ``PM``, ``PS`` NaN) at :data:`PRIME_END`."""
+    if st[PG, j] > 0.0:
+        _bank_primed(st, j, y, dt, p, R, reject, rho, lwf)
+    else:
+        _bank_plain(st, j, y, dt, p, R, reject, rho, lwf)
 
 
 @njit(cache=True, _nrt=False)
