@@ -172,78 +172,53 @@ static void add_member(double s[7], double w, double d0, double d1, double d2, d
     s[6] += w * (v2 + d2 * d2);
 }
 
-/** The primed posterior after the bank's own mixture (primed_mixture, primed_max, write_primed): the members'
- *  weights exp(l_i + g L0_i), the noise member's exp(l_f); its mean into PM, its std about it into PS, the
- *  published estimate's root-mean-square error under it into XSD .. ASD; ended (PG 0, PM, PS NaN) where g no longer
- *  moves a weight by more than the double's epsilon. */
-static void primed_mixture(double *st, int j, const double *p, double R, double g, int awake, const double pvar[3],
-                           double idt2)
+/* the priming ended: PG 0, PM and PS NaN (primed_max) */
+static void end_priming(double *st, int j)
 {
-    double lm = -INFINITY, lo = 0.0, r0, r1, r2, s[7] = {0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0}, z, iw, m[3], v[3], d[3];
-    int i, k;
+    int k;
+    ST(PG, j) = 0.0;
+    for (k = 0; k < 3; ++k) {
+        RS_AT(st, RS_TRK_PM + k, j) = NAN;
+        RS_AT(st, RS_TRK_PS + k, j) = NAN;
+    }
+}
+
+/** The primed posterior's largest log-weight, max(l_i + g L0_i) with the noise member's l_f if awake; NaN, and the
+ *  priming ended, where g no longer moves a weight by more than the double's epsilon (primed_max). */
+static double primed_max(double *st, int j, double g, int awake)
+{
+    double lm = -INFINITY, lo = 0.0;
+    int i;
     for (i = 0; i < RS_TRK_NB; ++i) {
         lm = rs_max(lm, RS_AT(st, RS_TRK_BL + i, j) + g * RS_AT(st, RS_TRK_PL0 + i, j));
         lo = rs_min(lo, RS_AT(st, RS_TRK_PL0 + i, j));
     }
     if (-g * lo < RS_TRK_PRIME_END) {
-        ST(PG, j) = 0.0;
-        for (k = 0; k < 3; ++k) {
-            RS_AT(st, RS_TRK_PM + k, j) = NAN;
-            RS_AT(st, RS_TRK_PS + k, j) = NAN;
-        }
-        return;
+        end_priming(st, j);
+        return NAN;
     }
-    if (awake) {
-        lm = rs_max(lm, ST(FML, j));
-    }
-    r0 = RS_AT(st, RS_TRK_BX, j);
-    r1 = RS_AT(st, RS_TRK_BX + 1, j);
-    r2 = RS_AT(st, RS_TRK_BX + 2, j);
-    for (i = 0; i < RS_TRK_NB; ++i) {
-        int b = RS_TRK_BX + 3 * i, c = RS_TRK_PAR_BT + RS_TRK_NBC * i;
-        double v0 = R * p[c + 6], v1 = R * p[c + 7], v2 = R * p[c + 8];
-        z = RS_AT(st, RS_TRK_BL + i, j) + g * RS_AT(st, RS_TRK_PL0 + i, j) - lm;
-        if (z < RS_TRK_WEIGHT_FLOOR) {
-            continue;
-        }
-        if (i == 0 && !awake) { /* the bank's edge */
-            v0 = v0 + edge_bias2(st, j, p, R, 0);
-            v1 = v1 + edge_bias2(st, j, p, R, 1);
-            v2 = v2 + edge_bias2(st, j, p, R, 2);
-        }
-        add_member(s, exp(z), RS_AT(st, b, j) - r0, RS_AT(st, b + 1, j) - r1, RS_AT(st, b + 2, j) - r2, v0, v1, v2);
-    }
-    z = ST(FML, j) - lm;
-    if (awake && z >= RS_TRK_WEIGHT_FLOOR) {
-        add_member(s, exp(z), RS_AT(st, RS_TRK_FMX, j) - r0, RS_AT(st, RS_TRK_FMX + 1, j) - r1,
-                   RS_AT(st, RS_TRK_FMX + 2, j) - r2, R * pvar[0], R * pvar[1] * idt2, R * pvar[2] * idt2 * idt2);
-    }
-    iw = 1.0 / s[0];
-    m[0] = s[1] * iw;
-    m[1] = s[2] * iw;
-    m[2] = s[3] * iw;
-    d[0] = (r0 + m[0]) - ST(XR, j); /* the offset from the published estimate (write_primed) */
-    d[1] = (r1 + m[1]) - ST(XV, j);
-    d[2] = (r2 + m[2]) - ST(XA, j);
-    for (k = 0; k < 3; ++k) {
-        v[k] = rs_max(s[4 + k] * iw - m[k] * m[k], 0.0);
-        RS_AT(st, RS_TRK_PM + k, j) = d[k];
-        RS_AT(st, RS_TRK_PS + k, j) = sqrt(v[k]);
-        RS_AT(st, RS_TRK_XSD + k, j) = sqrt(v[k] + d[k] * d[k]);
-    }
+    return awake ? rs_max(lm, ST(FML, j)) : lm;
 }
 
 /** Advance every member over dt and, unless the sample is rejected, correct it and its likelihood; the mixture's
  *  estimate into XR .. XA (XJ = 0), its std into XSD .. ASD, its innovation variance over R into SMIX, its
- *  bandwidth into WMIX (bank_correct). */
+ *  bandwidth into WMIX (bank_correct). While the priming runs (PG > 0, _bank_primed), also the primed posterior:
+ *  weights exp(l_i + g L0_i), the noise member's exp(l_f); its mean less the published estimate into PM, its std
+ *  about it into PS, the published estimate's root-mean-square error under it into XSD .. ASD (write_primed); its
+ *  largest log-weight taken in the members' loop, its sums in the mixture's, beside the bank's own. */
 void rs_trk_bank_correct(double *st, int j, double y, double dt, const double *p, double R, int reject, double rho,
                          double lwf)
 {
-    int awake = rho == rho;
+    int awake = rho == rho, primed = ST(PG, j) > 0.0;
     double g[3], sf = 0.0, pvar[3] = {0.0, 0.0, 0.0}, zf;
     double gam = exp(-dt * PAR(IFORGET)), idt = 1.0 / dt, idt2 = idt * idt, hir = 0.5 / R, lmax = -INFINITY;
+    double gp = ST(PG, j), lp = -INFINITY, lo = 0.0, u[7] = {0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0};
     double r0, r1, r2, ws, m0, m1, m2, q0, q1, q2, sm, lw, iw;
     int i;
+    if (primed && !reject) { /* the start-up's likelihoods forgotten as the bank's */
+        gp *= gam;
+        ST(PG, j) = gp;
+    }
     /* the members: two loops (rejected or not) so that neither branches per member, as bank_correct */
     if (reject) { /* every member keeps its prediction and its likelihood */
         for (i = 0; i < RS_TRK_NB; ++i) {
@@ -266,6 +241,11 @@ void rs_trk_bank_correct(double *st, int j, double y, double dt, const double *p
             l = gam * RS_AT(st, RS_TRK_BL + i, j) - (hir * nu * nu * p[c + 4] + p[c + 5]);
             RS_AT(st, RS_TRK_BL + i, j) = l;
             lmax = rs_max(lmax, l);
+            if (primed) { /* the primed largest log-weight and lowest PL0 (primed_max) */
+                double l0 = RS_AT(st, RS_TRK_PL0 + i, j);
+                lp = rs_max(lp, l + gp * l0);
+                lo = rs_min(lo, l0);
+            }
         }
     }
     if (!reject) { /* the bank's edge: the mean square of the two fastest members' difference (edge_bias2) */
@@ -306,29 +286,54 @@ void rs_trk_bank_correct(double *st, int j, double y, double dt, const double *p
         ST(FMTOP, j) = 0.0;
     }
     ST(FMR, j) = rho;
+    if (primed) {
+        if (reject) {
+            lp = primed_max(st, j, gp, awake);
+        } else if (-gp * lo < RS_TRK_PRIME_END) { /* the priming ends (primed_max) */
+            end_priming(st, j);
+            lp = NAN;
+        } else if (awake) {
+            lp = rs_max(lp, ST(FML, j));
+        }
+        primed = lp == lp;
+    }
     r0 = RS_AT(st, RS_TRK_BX, j); /* a shift: the sums of squares stay accurate */
     r1 = RS_AT(st, RS_TRK_BX + 1, j);
     r2 = RS_AT(st, RS_TRK_BX + 2, j);
     ws = m0 = m1 = m2 = q0 = q1 = q2 = sm = lw = 0.0;
     for (i = 0; i < RS_TRK_NB; ++i) {
-        double z = RS_AT(st, RS_TRK_BL + i, j) - lmax, w, d0, d1, d2;
+        double li = RS_AT(st, RS_TRK_BL + i, j), z = li - lmax, zp, w, d0, d1, d2, v0, v1, v2;
         int b = RS_TRK_BX + 3 * i, c = RS_TRK_PAR_BT + RS_TRK_NBC * i;
-        if (z < RS_TRK_WEIGHT_FLOOR) {
+        zp = primed ? li + gp * RS_AT(st, RS_TRK_PL0 + i, j) - lp : -INFINITY;
+        if (z < RS_TRK_WEIGHT_FLOOR && !(zp >= RS_TRK_WEIGHT_FLOOR)) {
             continue;
         }
-        w = exp(z);
         d0 = RS_AT(st, b, j) - r0;
         d1 = RS_AT(st, b + 1, j) - r1;
         d2 = RS_AT(st, b + 2, j) - r2;
-        ws += w;
-        m0 += w * d0;
-        m1 += w * d1;
-        m2 += w * d2;
-        q0 += w * (R * p[c + 6] + d0 * d0);
-        q1 += w * (R * p[c + 7] + d1 * d1);
-        q2 += w * (R * p[c + 8] + d2 * d2);
-        sm += w * p[c + 9];
-        lw += w * p[c];
+        v0 = R * p[c + 6];
+        v1 = R * p[c + 7];
+        v2 = R * p[c + 8];
+        if (z >= RS_TRK_WEIGHT_FLOOR) {
+            w = exp(z);
+            ws += w;
+            m0 += w * d0;
+            m1 += w * d1;
+            m2 += w * d2;
+            q0 += w * (v0 + d0 * d0);
+            q1 += w * (v1 + d1 * d1);
+            q2 += w * (v2 + d2 * d2);
+            sm += w * p[c + 9];
+            lw += w * p[c];
+        }
+        if (zp >= RS_TRK_WEIGHT_FLOOR) { /* the primed posterior's sums (add_member) */
+            if (i == 0 && !awake) { /* the bank's edge */
+                v0 = v0 + edge_bias2(st, j, p, R, 0);
+                v1 = v1 + edge_bias2(st, j, p, R, 1);
+                v2 = v2 + edge_bias2(st, j, p, R, 2);
+            }
+            add_member(u, exp(zp), d0, d1, d2, v0, v1, v2);
+        }
     }
     zf = ST(FML, j) - lmax;
     if (awake && zf >= RS_TRK_WEIGHT_FLOOR) {
@@ -343,6 +348,11 @@ void rs_trk_bank_correct(double *st, int j, double y, double dt, const double *p
         q2 += w * (R * pvar[2] * idt2 * idt2 + d2 * d2);
         sm += w * sf;
         lw += w * lwf;
+    }
+    zf = ST(FML, j) - lp;
+    if (primed && awake && zf >= RS_TRK_WEIGHT_FLOOR) {
+        add_member(u, exp(zf), RS_AT(st, RS_TRK_FMX, j) - r0, RS_AT(st, RS_TRK_FMX + 1, j) - r1,
+                   RS_AT(st, RS_TRK_FMX + 2, j) - r2, R * pvar[0], R * pvar[1] * idt2, R * pvar[2] * idt2 * idt2);
     }
     zf = RS_AT(st, RS_TRK_BL, j) - lmax;
     if (!awake && zf >= RS_TRK_WEIGHT_FLOOR) { /* the bank's edge: the fastest member's lag, which no member can see */
@@ -364,11 +374,22 @@ void rs_trk_bank_correct(double *st, int j, double y, double dt, const double *p
     ST(ASD, j) = sqrt(rs_max(q2 * iw - m2 * m2, 0.0));
     ST(SMIX, j) = sm * iw;
     ST(WMIX, j) = exp(lw * iw);
-    if (ST(PG, j) > 0.0) { /* the hand-over's primed posterior, for the published sd only */
-        if (!reject) {
-            ST(PG, j) *= gam;
+    if (primed) { /* write_primed */
+        double m[3], v[3], d[3];
+        int k;
+        iw = 1.0 / u[0];
+        m[0] = u[1] * iw;
+        m[1] = u[2] * iw;
+        m[2] = u[3] * iw;
+        d[0] = (r0 + m[0]) - ST(XR, j); /* the offset from the published estimate */
+        d[1] = (r1 + m[1]) - ST(XV, j);
+        d[2] = (r2 + m[2]) - ST(XA, j);
+        for (k = 0; k < 3; ++k) {
+            v[k] = rs_max(u[4 + k] * iw - m[k] * m[k], 0.0);
+            RS_AT(st, RS_TRK_PM + k, j) = d[k];
+            RS_AT(st, RS_TRK_PS + k, j) = sqrt(v[k]);
+            RS_AT(st, RS_TRK_XSD + k, j) = sqrt(v[k] + d[k] * d[k]);
         }
-        primed_mixture(st, j, p, R, ST(PG, j), awake, pvar, idt2);
     }
 }
 
