@@ -6,7 +6,9 @@ The kernel alone (``_tracker_kernel.run_with_jerk``, the batch loop of ``track``
 100 Hz under the limits (8, 3, 4), for the fading predictor (0.2's), the bank (the default) without and with its law
 bandwidth from the estimate's noise (``docs/tracker.md`` section 4), and the bank with the declared lag of 50 and
 200 ms; the bank's own step alone (``_bank_kernel.bank_correct``: the members' predict, correct and likelihood, and
-the mixture, every axis, on the state the default kernel left after the record, its noise estimate held); the
+the mixture, every axis, on the state the default kernel left after the record, its noise estimate held), and the
+same while the hand-over's priming runs (from the state 10 s into the record, over its next samples, at most 20 s:
+the primed posterior's second set of weights, docs/tracker.md s.4, "The uncertainty published"); the
 adapted predictor (``predictor="adaptive"``, one filter in the bank's place, order 3 with and without the band rule,
 and order 4); and ``Tracker.update_into`` (3 axes) for the fading predictor, the bank and the adapted predictor. Each configuration is timed in
 turn, ``--repeat`` rounds, the best of each kept (the configurations alternate, so a change of the machine's load
@@ -33,7 +35,7 @@ from numba import njit
 import refshaper as rs
 from refshaper.methods.tracker import _tracker_kernel as kernel
 from refshaper.methods.tracker._bank_kernel import bank_correct
-from refshaper.methods.tracker._tracker_layout import RNOISE
+from refshaper.methods.tracker._tracker_layout import PG, RNOISE
 from refshaper.output.markdown import replace_block
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -56,6 +58,7 @@ CONFIGS = {"fading (0.2's)": ("fading", 0.0, True), "bank, without the bandwidth
 STREAMS = {"fading (0.2's)": ("fading", None), "bank (default)": ("bank", None),
            "adaptive (one filter), order 3": ("adaptive", None), "adaptive, order 4": ("adaptive", 4)}
 MEMBERS = "bank: its members and mixture alone (bank_correct)"
+PRIMED = "bank_correct while the hand-over's priming runs (the state 10 s in, its next 20 s)"
 
 
 @njit(cache=True)
@@ -84,7 +87,11 @@ def measure(repeat: int, n: int):
     kernel.run_with_jerk(settled, iv, x, pm, out, jerk)  # the bank running, its noise estimate settled
     r = settled[RNOISE].copy()
     _members(settled.copy(), x[:10], DT, pm, r)
-    batch = {k: [np.inf, np.inf] for k in [*CONFIGS, MEMBERS]}  # [wall, CPU]
+    mp = min(n // 2, 1000)  # 10 s in: the hand-over's priming runs (docs/tracker.md s.4), for about 40 s more
+    primed = g.initial_state(x[0])
+    kernel.run_with_jerk(primed, iv[:mp], x[:mp], pm, out[:, :mp], jerk[:mp])
+    rp, xp = primed[RNOISE].copy(), x[mp:mp + 2000]  # the record's next samples (at most 20 s)
+    batch = {k: [np.inf, np.inf] for k in [*CONFIGS, MEMBERS, PRIMED]}  # [wall, CPU]
     stream = {k: [np.inf, np.inf] for k in STREAMS}
     rows = [x[k].copy() for k in range(m)]
     for _ in range(repeat):
@@ -99,6 +106,12 @@ def measure(repeat: int, n: int):
         _members(st, x, DT, pm, r)
         c1, t1 = time.thread_time(), time.perf_counter()
         batch[MEMBERS] = [min(batch[MEMBERS][0], (t1 - t0) / n), min(batch[MEMBERS][1], (c1 - c0) / n)]
+        st = primed.copy()
+        t0, c0 = time.perf_counter(), time.thread_time()
+        _members(st, xp, DT, pm, rp)
+        c1, t1 = time.thread_time(), time.perf_counter()
+        batch[PRIMED] = [min(batch[PRIMED][0], (t1 - t0) / len(xp)), min(batch[PRIMED][1], (c1 - c0) / len(xp))]
+        assert st[PG].min() > 0.0, "the priming ended within the primed row's samples"
         for name, (pred, order) in STREAMS.items():
             s = rs.Tracker(LIMITS, dt=DT, predictor=pred, **({} if order is None else {"order": order}))
             update = s.update_into
