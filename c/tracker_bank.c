@@ -1,6 +1,6 @@
 /*
  * tracker_bank.c -- mirrors refshaper/methods/tracker/_bank_kernel.py (bank_start, bank_correct, kalman_std) and
- * _shadow_kernel.py (bank_prime): the predictor's bank of steady white-jerk Kalman filters, mixed by their
+ * _uncertainty_kernel.py (bank_prime): the predictor's bank of steady white-jerk Kalman filters, mixed by their
  * innovation likelihood with forgetting (docs/tracker.md, section 4). Member i's parameters are p[RS_TRK_PAR_BT + RS_TRK_NBC i + c] (tracker_bank_design.c).
  */
 #include "tracker_kernel.h"

@@ -163,7 +163,7 @@ def edge_bias2(st, j: int, p, R: float, k: int) -> float:
 def bank_start(st, j: int, p) -> None:
     """Every member starts from the start-up filter's estimate ``XR .. XA``, with equal likelihoods (the noise member
     too: awake, with the members' likelihood, until the next sample says whether the noise lets it in). The shadows'
-    likelihoods of the start-up's samples (:func:`._shadow_kernel.bank_prime`) are kept for the published sd, less the best
+    likelihoods of the start-up's samples (:func:`._uncertainty_kernel.bank_prime`) are kept for the published sd, less the best
     one's, into ``PL0``, at full weight (``PG = 1``): :func:`bank_correct`."""
     s = 0.0
     lm = -math.inf

@@ -18,7 +18,7 @@ from numba import njit
 
 from ._adaptive_kernel import adaptive_correct, adaptive_start
 from ._bank_kernel import bank_correct, bank_start, fading_gains3, innovation_ratio3, kalman_std
-from ._shadow_kernel import bank_prime
+from ._uncertainty_kernel import bank_prime
 from ._tracker_layout import (AMAX, BAND, BANK, BETA, BUF, BUFI, CCLIP, FADE, GATE, I1, I2, JMAX, KACC, ND3, NKF, NOISE, NREJ,
                               NRESET, NSEEN, NWARM, ORDER, PK, RNOISE, S2, SIGFLOOR, SNU, V0, VHI, VLO, WE, XA, XJ, XR,
                               XV, Y1, Y2, Y3, C_DTT, Q, REJ, SMIX, WMIX, BWMAX, D3, FMTOP, RF, S2F, DR2, DV2, DA2, ADAPT)

@@ -138,7 +138,7 @@ ED2 = _s.add("ED2", size=3, label="edge_d2", doc="bank: EWMA of the squared diff
              "position, velocity, acceleration (the bank's edge, :func:`._bank_kernel.edge_bias2`)")
 # the hand-over primed (issue 19 item 4, docs/tracker.md s.4, "The uncertainty published"; session 7, at the end)
 PL0 = _s.add("PL0", size=NB, label="prime_l", doc="bank: member i's log-likelihood of the start-up's samples (its "
-             "shadow run beside the start-up filter, :func:`._shadow_kernel.bank_prime`), less the best one's, kept at "
+             "shadow run beside the start-up filter, :func:`._uncertainty_kernel.bank_prime`), less the best one's, kept at "
              "the hand-over")
 PG = _s.add("PG", label="prime_g", doc="bank: the weight of PL0 in the primed posterior, the likelihoods' forgetting "
             "since the hand-over (0: the priming has ended)")
@@ -148,7 +148,7 @@ PM = _s.add("PM", size=3, label="prime_offset", doc="bank: the primed posterior'
 PS = _s.add("PS", size=3, label="prime_std", doc="bank: the primed posterior's std about PM (NaN with PM: then "
             "XSD .. ASD)")
 PP = _s.add("PP", size=6 * NB, label="prime_p", doc="bank, start-up: member i's shadow Kalman covariance over R, "
-            "p00, p01, p02, p11, p12, p22 at PP + 6 i (:func:`._shadow_kernel.bank_prime`)")
+            "p00, p01, p02, p11, p12, p22 at PP + 6 i (:func:`._uncertainty_kernel.bank_prime`)")
 PA = _s.add("PA", size=NB, label="prime_a", doc="bank, start-up: member i's shadow's forgotten sum of nu^2 / S "
             "(its likelihood's noise part, scored at the hand-over's noise estimate, :func:`._bank_kernel.bank_start`)")
 PN = _s.add("PN", label="prime_run", doc="bank, start-up: 1 while the shadow bank runs, 0 before it starts, -1 where its "
