@@ -1,7 +1,7 @@
 /*
  * tracker_band.c -- mirrors refshaper/methods/tracker/_band_kernel.py (band): the law's bandwidth from the bank's
  * estimate's own noise, the largest w whose RMS jerk demand 3 w s_a + 3 w^2 s_v + w^3 s_r from the estimate's
- * increments is the jerk limit (docs/tracker.md, section 4).
+ * increments is the jerk limit (docs/tracker.md, section 4); none while the noise member is the most likely (FMTOP).
  */
 #include <math.h>
 
@@ -45,7 +45,9 @@ void rs_trk_band(double *st, int j, double dt)
                     w = rs_min(w, pow(jm / sr, 1.0 / 3.0));
                 }
             }
-            if (isfinite(w) && (sa > 0.0 || sv > 0.0 || sr > 0.0)) {
+            if (ST(FMTOP, j) > 0.0) { /* the noise member is the most likely: the record is clean, no bound */
+                ST(BW, j) = 0.0;
+            } else if (isfinite(w) && (sa > 0.0 || sv > 0.0 || sr > 0.0)) {
                 for (it = 0; it < 60; ++it) { /* Newton: from above monotone, from below one step above */
                     double f = w * (3.0 * sa + w * (3.0 * sv + w * sr)) - jm;
                     double dw = f / (3.0 * sa + w * (6.0 * sv + 3.0 * w * sr));

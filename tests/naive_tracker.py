@@ -91,6 +91,7 @@ class Axis:
         self.s_mix = 0.0
         self.jf, self.a_prev = 0.0, 0.0  # order 3: the law's jerk feedforward, the acceleration estimate it followed
         self.nband, self.d2, self.fed = 0, [0.0, 0.0, 0.0], (y0, v0, 0.0)
+        self.bound = False  # the band rule has set a bound (the kernel's BW > 0)
         self.estimate(y0, 0.0)
         self.fed = tuple(self.x[:3])
 
@@ -411,9 +412,12 @@ class Axis:
         o = self.o
         n = max(1, math.ceil(dt / self.h_max * (1 - 1e-12)))
         h = dt / n
-        w = min(o["c_omega"] * self.J / self.A, o["hk"] / (3 * h), o.get("c_e", 1.0) * self.we)
+        w0 = min(o["c_omega"] * self.J / self.A, o["hk"] / (3 * h))
+        w = min(w0, o.get("c_e", 1.0) * self.we)
         m1 = max(self.vhi, -self.vlo)
         k1, k2, k3 = 2 * (w / 3) / m1, 2 * w / self.A, 6 * w / self.J
+        if self.bank and self.o.get("band") and self.bound and w < w0:  # the band rule sets w: kappa3 h = 1
+            k3 = 2 * (o["hk"] / h) / self.J
         x0, x1, x2, x3 = self.x
         if self.m == 3:  # no jerk estimate: the slope of a^ over the interval, low-passed at the law's bandwidth w ...
             g = min(1.0, w * dt)
@@ -450,6 +454,7 @@ class Axis:
         r, v, a = self.x[:3]
         if not self.fade:
             self.nband = 0
+            self.bound = False
         else:
             m = self.nband + 1
             if m > 1:
@@ -458,7 +463,9 @@ class Axis:
                 g = max(dt / self.o["t_ewma"], 1.0 / (m - 1))
                 self.d2 = [q + g * (di * di - q) for q, di in zip(self.d2, d)]
                 sr, sv, sa = (math.sqrt(q) for q in self.d2)
-                if sr > 0 or sv > 0 or sa > 0:
+                if self.nm_top:  # the noise member on top: a clean record, no bound (_band_kernel)
+                    self.bound = False
+                elif sr > 0 or sv > 0 or sa > 0:
                     demand = lambda w: 3 * w * sa + 3 * w * w * sv + w ** 3 * sr  # noqa: E731
                     lo, hi = 0.0, 1.0
                     while demand(hi) < self.J:
@@ -467,6 +474,7 @@ class Axis:
                         mid = 0.5 * (lo + hi)
                         lo, hi = (mid, hi) if demand(mid) < self.J else (lo, mid)
                     self.we = 0.5 * (lo + hi)
+                    self.bound = True
             self.nband = m
         self.fed = (r, v, a)
 

@@ -65,3 +65,48 @@ def test_the_bound_follows_the_noise_and_acts_only_with_the_bank():
     assert ws[1] < ws[0]  # ten times the noise: a slower law
     res = track(lim, np.sin(t) + 0.1 * rng.normal(size=t.size), DT, predictor="bank")
     assert np.abs(res.dddx).max() <= lim.jerk_max * (1 + 1e-9)
+
+
+def test_while_the_bound_sets_the_bandwidth_the_acceleration_loop_is_deadbeat_on_the_step():
+    # docs/tracker.md section 3: kappa3 = J k3 / 2 = 1 / h while the band rule's bound sets w (below the limits'
+    # bound C_W0); kappa1 = w / 3 and kappa2 = w as before, and the triple pole's kappa3 = 3 w elsewhere
+    t = np.arange(0.0, 6.0, DT)
+    lim = Limits(50.0, 300.0, 3000.0)
+    y = np.sin(t) + 0.1 * np.random.default_rng(5).normal(size=t.size)
+    s = Tracker(lim, dt=DT, predictor="bank")
+    bound, other = 0, 0
+    for yk in y:
+        s.update([yk])
+        st = s._state
+        w, jm, am, m1 = st[lay.KW, 0], st[lay.JMAX, 0], st[lay.AMAX, 0], st[lay.M1, 0]
+        assert st[lay.K1, 0] * m1 / 2 == pytest.approx(w / 3, rel=1e-14)
+        assert st[lay.K2, 0] * am / 2 == pytest.approx(w, rel=1e-14)
+        if st[lay.BW, 0] > 0.0 and w < st[lay.C_W0, 0]:
+            bound += 1
+            assert st[lay.K3, 0] * jm / 2 * st[lay.C_H, 0] == pytest.approx(1.0, rel=1e-14)
+        else:
+            other += 1
+            assert st[lay.K3, 0] * jm / 2 == pytest.approx(3 * w, rel=1e-14)
+    assert bound > 50 and other > 50  # both cases met on this record
+
+
+def test_while_the_noise_member_is_the_most_likely_the_band_sets_no_bound():
+    # docs/tracker.md section 3: a clean step heard at 4 Hz, 0.2 s late (tests/test_tracker_angles.py's late heading on
+    # one plain axis). The bank's hand-over to its noise member (the record clean at its scale) is an increment of the
+    # estimate, not noise: no bound while the noise member is on top (the rule before bound it on that jump for
+    # 13 of the 14 samples), and the output settles on the target
+    s = Tracker(Limits(1.0, 2.0, 3.0), dt=DT)
+    y1 = 3.0 + 2.0 * np.pi - 6.0
+    top = 0
+    for k in range(2000):
+        t = k * DT
+        if k % 25 == 0:
+            m = max(t - 0.2, 0.0)
+            s.update([3.0 if m < 1.0 else y1], t=t, measured_at=m if k else t)
+            st = s._state
+            if st[lay.FMTOP, 0] > 0.0 and st[lay.NBAND, 0] > 1.0 and st[lay.DA2, 0] > 0.0:  # the band's increments
+                top += 1
+                assert st[lay.BW, 0] == 0.0
+        else:
+            s.advance(t)
+    assert top > 5 and abs(s._state[lay.P, 0] - y1) < 1e-4

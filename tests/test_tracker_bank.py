@@ -96,17 +96,20 @@ def test_batch_and_stream_agree_on_the_estimate_and_its_uncertainty():
         assert np.array_equal(sd[2], res.ddx_std[k]) and np.array_equal(own[1], res.info["predictor_std"]["dx"][k])
 
 
-@pytest.mark.parametrize("kind", ["clean", "noise", "outliers", "irregular"])
-def test_bank_kernel_matches_the_naive_twin(kind):
+@pytest.mark.parametrize("kind, lim", [("clean", SMALL), ("noise", SMALL), ("outliers", SMALL), ("irregular", SMALL),
+                                       ("noise", Limits(50.0, 30.0, 400.0))])
+def test_bank_kernel_matches_the_naive_twin(kind, lim):
+    # the last case: limits loose enough that the band rule sets the law's bandwidth (kappa3 h = 1, section 3)
     t, x = naive.twin_input(kind, 21, DT)
-    est = TrackingGenerator(SMALL, dt=DT, predictor="bank")
+    est = TrackingGenerator(lim, dt=DT, predictor="bank")
     res = est.run(t, x)
     d = est.design
     tab = d.bank_table()
     opts = dict(gate=5.0, k_accept=1, c_clip=3.0, t_ewma=1.5, n_warm=20, beta=est.params()[_beta_slot()],
                 floor=1e-12, c_omega=4.0, hk=1.0, b1=0.5, b2=0.7, order=3, t_forget=bank.FORGET_TIME,
                 bank=[list(r) for r in tab], band=True, w_max=d.bank_omega_max, dt=DT)
-    ax = naive.Axis(x[0], x[0], 0.0, 0.0, (-5.0, 5.0, 3.0, 4.0), (d.step, d.snap_intensity, -1.0), opts)
+    ax = naive.Axis(x[0], x[0], 0.0, 0.0, (-lim.v_max, lim.v_max, lim.accel_max, lim.jerk_max),
+                    (d.step, d.snap_intensity, -1.0), opts)
     rows, sds, osd, primed = [(x[0], 0.0, 0.0, 0.0)], [ax.std], [ax.output_std()], 0
     for k in range(1, len(x)):
         rows.append(ax.update(x[k], t[k] - t[k - 1]))

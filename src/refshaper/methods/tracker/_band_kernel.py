@@ -10,11 +10,18 @@ squares over the noise estimate's time ``TEWMA``, ``1/m`` while warming up), and
 
     3 w s_a + 3 w^2 s_v + w^3 s_r = J,     s = the RMS increments,
 
-(the left side is increasing and convex in ``w``: Newton's iteration converges monotonically from above, and from
+(read as a budget on the acceleration change the law's outer loops answer an increment with,
+``dA = da + w dv + w^2 dr / 3``: ``RMS(dA) = J / (3 w)``; the acceleration loop itself then runs at
+``kappa3 = 1 / h`` while this bound sets ``w``, :mod:`._law_kernel`, ``docs/tracker.md`` section 3;
+the left side is increasing and convex in ``w``: Newton's iteration converges monotonically from above, and from
 below its first step lands above the root; it starts from the last bound ``BW``, else from the smallest one-term
 bound, which is above the root, and stops when a step is below ``1e-12 w``). It replaces the noise bound ``omega_e`` of the predictor in ``WE`` (the law's
 ``w = min(COMEGA J / A, HK / (3 h), CE WE)``) after the predictor has run (``_noise`` sets ``WE`` again before the
-next correction uses it). A clean estimate has no increments: no bound, the law of before.
+next correction uses it). A clean estimate has no increments: no bound, the law of before. Nor is there a bound
+while the bank's noise member is its most likely member (``FMTOP``, the gate's verdict that the record is clean at the
+fastest member's scale, :func:`._predictor_kernel.clean_feasible`): the increments are then the target's own motion
+and the bank's hand-overs, not noise, and the bound's premise fails (``BW`` is cleared, so the next bound starts
+from the one-term bound again).
 """
 
 from __future__ import annotations
@@ -24,7 +31,7 @@ import math
 from numba import njit
 
 from ._predictor_kernel import _omega_e
-from ._tracker_layout import (BW, C_DTT, DA2, DR2, DV2, EA, ER, EV, FADE, JMAX, NBAND, WE, XA, XR, XV)
+from ._tracker_layout import (BW, C_DTT, DA2, DR2, DV2, EA, ER, EV, FADE, FMTOP, JMAX, NBAND, WE, XA, XR, XV)
 
 
 @njit(cache=True, inline="always", _nrt=False)
@@ -77,7 +84,9 @@ def band(st, j: int, dt: float, p) -> None:
             w = st[BW, j]  # the last bound: the root moves little from one sample to the next
             if not w > 0.0:  # none yet: the smallest one-term bound, above the root
                 w = one_term_bound(sa, sv, sr, jm)
-            if math.isfinite(w) and (sa > 0.0 or sv > 0.0 or sr > 0.0):
+            if st[FMTOP, j] > 0.0:  # the noise member is the most likely: the record is clean, no noise to bound
+                st[BW, j] = 0.0
+            elif math.isfinite(w) and (sa > 0.0 or sv > 0.0 or sr > 0.0):
                 w = band_root(sa, sv, sr, jm, w)
                 st[WE, j] = w
                 st[BW, j] = w

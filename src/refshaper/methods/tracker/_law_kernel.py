@@ -6,8 +6,10 @@ closes drives the nested law ``v_cmd = v_hat - c1(e1)``, ``a_cmd = a_hat - c2(v 
 authority the feedforward leaves, ``b1 = B1 max(A - |a_hat|, AUTH_FLOOR A)`` and
 ``b2 = B2 max(J - |j_hat|, AUTH_FLOOR J)``; ``j_hat`` is the law's jerk feedforward ``JF``, the predictor's jerk
 estimate for order 4 and the filtered slope of the acceleration estimate for order 3, :func:`jerk_feedforward`); the
-safety filter (:mod:`._safety_filter_kernel`) then decides the jerk of each step. The rules
-that set the law from the limits are :mod:`.law`; the derivation is ``docs/tracker.md``, section 3.
+safety filter (:mod:`._safety_filter_kernel`) then decides the jerk of each step. The gains are a triple pole at ``-w``
+(``kappa = (w/3, w, 3w)``), except that while the band rule (:mod:`._band_kernel`) sets ``w`` the acceleration loop
+is deadbeat on the step, ``kappa3 = HK / h``. The rules that set the law from the limits are :mod:`.law`; the
+derivation is ``docs/tracker.md``, section 3.
 
 Speed: the axes are independent, so each step runs its stages for every axis in turn (the processor overlaps the
 axes' chains of ``exp``, ``sqrt`` and divisions; the numbers are those of axis by axis, bit for bit). What depends
@@ -29,7 +31,7 @@ from ._limits_change_kernel import recovery_jerk
 from ._norm_filter_kernel import in_group
 from ._norm_law_kernel import norm_substep
 from ._safety_filter_kernel import EPS, _nominal_ok, safe_jerk
-from ._tracker_layout import (ACMD, AHP, AMAX, B1, B2, BAND, CE, COMEGA, DA2, DR2, DV2, FOLLOW, HK, HMAX, HNORM, JERK,
+from ._tracker_layout import (ACMD, AHP, AMAX, B1, B2, BAND, BW, CE, COMEGA, DA2, DR2, DV2, FOLLOW, HK, HMAX, HNORM, JERK,
                               JF, JMAX, JS, K1, K2, K3, KW, M1, NFILT, ORDER, REC, TEWMA, VCMD, VHI, VLO, WE, WRAP, XA,
                               XJ, XR, XV, A, C_DT, C_DTT, C_H, C_MM, C_N, C_W0, P, V)
 
@@ -134,13 +136,17 @@ def integrate(st, dt: float, p, obs=None) -> None:
     follow = p[FOLLOW] != 0.0
     if follow:  # the bandwidth from the reference's increments (:mod:`._follower_kernel`)
         follow_band(st)
+    band = p[BAND] > 0.0
     for j in range(na):  # w = min(COMEGA J / A, HK / (3 h), CE omega_e)
         w = min(st[C_W0, j], ce * st[WE, j])
         if w != st[KW, j]:
             m1 = st[M1, j]
             st[K1, j] = 2.0 * (w / 3.0) / m1  # kappa1 = m1 k1 / 2 = w / 3, kappa2 = w, kappa3 = 3 w: a triple pole at -w
             st[K2, j] = 2.0 * w / st[AMAX, j]
-            st[K3, j] = 6.0 * w / st[JMAX, j]
+            if band and st[BW, j] > 0.0 and w < st[C_W0, j]:  # the band rule sets w: kappa3 h = HK, deadbeat
+                st[K3, j] = 2.0 * (p[HK] / h) / st[JMAX, j]
+            else:
+                st[K3, j] = 6.0 * w / st[JMAX, j]
             st[KW, j] = w
         jerk_feedforward(st, j, dt, p)  # JF: XJ (order 4) or the filtered slope of XA (order 3)
     if follow:  # the law follows the follower's reference (:mod:`._follower_kernel`), the estimate kept aside

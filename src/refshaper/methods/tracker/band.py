@@ -4,7 +4,9 @@ With the bank running, the nested law (section 3 of ``docs/tracker.md``) is made
 noise allows: the RMS jerk demand ``3 w s_a + 3 w^2 s_v + w^3 s_r`` that the estimate's increments ``s`` (RMS of
 the position, velocity and acceleration corrections, :mod:`._band_kernel`) ask of a law of bandwidth ``w`` in its
 linear zone is at most the jerk limit. :func:`bound` is that rule in closed form (the kernel solves it by Newton's
-iteration); ``docs/tracker.md``, section 4.
+iteration); ``docs/tracker.md``, section 4. The kernel sets no bound while the bank's noise member is its most likely
+member (the record is clean at its scale: the increments are not noise), and while a bound sets the bandwidth the
+law's acceleration loop is deadbeat on the step (``docs/tracker.md``, section 3).
 """
 
 from __future__ import annotations

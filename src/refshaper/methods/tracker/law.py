@@ -2,7 +2,8 @@
 
 Per axis, the nested sigmoid corrections ``v_cmd = v_hat - c1(e1)``, ``a_cmd = a_hat - c2(v - v_cmd)``,
 ``j = j_hat - J sigma(k3 (a - a_cmd))`` (kernel :mod:`._law_kernel`) have, in their linear zone, a triple pole at
-``-omega``; each correction is capped by a braking curve at the authority the target leaves (``BRAKING_FRACTIONS``
+``-omega``, except that while the band rule (:mod:`.band`) sets the bandwidth the acceleration loop is deadbeat on
+the step, ``kappa3 = 1 / h`` (the rules' own bound ``h kappa3 <= STEP_BANDWIDTH``); each correction is capped by a braking curve at the authority the target leaves (``BRAKING_FRACTIONS``
 of it, at least ``AUTH_FLOOR`` of the limit). ``docs/tracker.md``, section 3.
 """
 
