@@ -370,7 +370,7 @@ def test_the_follower_is_refused_and_the_object_left_unchanged(core):
     assert_bitwise(c.params(), py, "follow off")
 
 
-@pytest.mark.parametrize("seed", range(36))
+@pytest.mark.parametrize("seed", [*range(36), 502])  # 502: a bank record where the noise member tops (no band bound)
 def test_tracker_equals_track_bitwise(core, seed):
     limits, v, a, j, vertical, dt, opts, x0, v0, a0, chi = _tracker_case(seed)
     hold = seed % 3 == 0
