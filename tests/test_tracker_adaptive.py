@@ -57,6 +57,52 @@ def test_the_table_is_the_steady_kalman_filter_of_its_model(omega_dt):
     assert np.allclose(row[4:7], [(up[i] - dn[i]) / (2 * d) for i in range(3)], rtol=1e-3)
 
 
+def _doubling_table_row(theta: float, order: int) -> np.ndarray:
+    """Session 7's table row: the Riccati equation by the doubling iteration (bank._riccati's) and the derivatives
+    in theta by central differences (step 1e-4): the reference the scipy solvers and the exact derivative replaced."""
+    f, qj = adaptive._model(order)
+    m = order
+
+    def ric(th):
+        a, g, x = f.T.copy(), np.zeros((m, m)), math.exp(2 * m * th) * qj
+        g[0, 0] = 1.0
+        for _ in range(100):
+            w = np.linalg.inv(np.eye(m) + g @ x)
+            a, g, x_new = a @ w @ a, g + a @ w @ g @ a.T, x + a.T @ x @ w @ a
+            g, x_new = 0.5 * (g + g.T), 0.5 * (x_new + x_new.T)
+            done = np.max(np.abs(x_new - x)) <= 1e-15 * np.max(np.abs(x_new))
+            x = x_new
+            if done:
+                break
+        return x[:, 0] / (x[0, 0] + 1.0), x[0, 0] + 1.0
+
+    k, s = ric(theta)
+    (kp, sp), (km, sm) = ric(theta + 1e-4), ric(theta - 1e-4)
+    return np.concatenate([k, (kp - km) / 2e-4, [1.0 / s, (math.log(sp) - math.log(sm)) / 2e-4, s]])
+
+
+@pytest.mark.parametrize("order", [3, 4])
+def test_the_scipy_solved_table_agrees_with_the_doubling_one(order):
+    # where the doubling and its central differences are accurate (omega dt >= 1e-3: the grid of any design with
+    # omega_max dt >= 0.7) the gains, 1 / S and S agree to rounding (the Riccati equation's conditioning) and the
+    # exact derivatives to the central differences' truncation (1e-8)
+    for omega_dt in (0.7, 0.05, 1e-3):
+        r = np.array(adaptive.steady(math.log(omega_dt), order))
+        ref = _doubling_table_row(math.log(omega_dt), order)
+        new = np.concatenate([r[:order], r[4:4 + order], r[[8, 10, 12]]])
+        m = order
+        assert np.allclose(new[:m], ref[:m], rtol=1e-9, atol=0.0)
+        assert np.allclose(new[[2 * m, 2 * m + 2]], ref[[2 * m, 2 * m + 2]], rtol=1e-12, atol=0.0)
+        assert np.allclose(new[m:2 * m], ref[m:2 * m], rtol=1e-6, atol=0.0)
+        assert new[2 * m + 1] == pytest.approx(ref[2 * m + 1], rel=1e-7)
+    # at the slow end (order 4, omega dt 1e-4) the doubling stopped early: the exact derivative is its own gains'
+    # (a central difference of the new gains, step 1e-2), where the old one was 5e-3 off
+    th, d = math.log(1e-4), 1e-2
+    up, dn = adaptive.steady(th + d, order), adaptive.steady(th - d, order)
+    row = adaptive.steady(th, order)
+    assert np.allclose(row[4:4 + order], [(up[i] - dn[i]) / (2 * d) for i in range(order)], rtol=1e-4)
+
+
 def _state(p, u: float, ibar: float, x0=(0.0, 0.0, 0.0, 0.0)) -> np.ndarray:
     st = np.zeros((lay.N_STATE, 1))
     st[lay.BX:lay.BX + 4, 0] = x0

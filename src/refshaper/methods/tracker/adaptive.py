@@ -21,10 +21,12 @@ sample ``I = c_s^2 / 2 + E[(H psi)^2] / S``; the kernel is :mod:`._adaptive_kern
 from __future__ import annotations
 
 import math
+import warnings
 from functools import lru_cache
 
 import numpy as np
 from numpy.typing import NDArray
+from scipy.linalg import solve_discrete_are, solve_discrete_lyapunov
 
 from . import bank
 from ._tracker_layout import NA, NAC
@@ -52,62 +54,46 @@ def _model(order: int) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
 
 
 def _riccati(f, qj, q: float) -> NDArray[np.float64]:
-    """The steady predicted covariance ``P-`` (``R = 1``) by the doubling iteration of :func:`.bank._riccati`."""
-    m = f.shape[0]
-    a, g, x = f.T.copy(), np.zeros((m, m)), q * qj
-    g[0, 0] = 1.0
-    eye = np.eye(m)
-    for _ in range(100):
-        w = np.linalg.inv(eye + g @ x)
-        a_new = a @ w @ a
-        g = g + a @ w @ g @ a.T
-        x_new = x + a.T @ x @ w @ a
-        g, x_new = 0.5 * (g + g.T), 0.5 * (x_new + x_new.T)
-        done = np.max(np.abs(x_new - x)) <= 1e-15 * np.max(np.abs(x_new))
-        x, a = x_new, a_new
-        if done:
-            break
-    return x
+    """The steady predicted covariance ``P-`` (``R = 1``): the discrete algebraic Riccati equation of the filter,
+    ``P = F P F^T - F P H^T (H P H^T + 1)^-1 H P F^T + q Qj`` (``H = e_0``), by :func:`scipy.linalg.solve_discrete_are`
+    on the dual (control) form."""
+    h = np.zeros((f.shape[0], 1))
+    h[0, 0] = 1.0
+    with warnings.catch_warnings():  # its balancing and conditioning notes at the grid's slow end (omega dt ~ 1e-5):
+        warnings.simplefilter("ignore")  # the table there is within 1e-7 of a 60-digit solution (s.4)
+        x = solve_discrete_are(f.T, h, q * qj, np.ones((1, 1)))
+    return 0.5 * (x + x.T)
 
 
 def _lyapunov(a, c) -> NDArray[np.float64]:
-    """``X = A X A^T + C`` by doubling (``A`` stable)."""
-    x = c.copy()
-    for _ in range(100):
-        dx = a @ x @ a.T
-        x = x + dx
-        a = a @ a
-        if np.max(np.abs(dx)) <= 1e-17 * np.max(np.abs(x)):
-            break
-    return x
-
-
-def _gain(f, qj, theta: float) -> tuple[NDArray[np.float64], float, NDArray[np.float64]]:
-    m = f.shape[0]
-    pm = _riccati(f, qj, math.exp(2 * m * theta))
-    s = pm[0, 0] + 1.0
-    return pm[:, 0] / s, s, pm
+    """``X = A X A^T + C`` (``A`` stable), by :func:`scipy.linalg.solve_discrete_lyapunov`."""
+    x = solve_discrete_lyapunov(a, c, method="bilinear")
+    return 0.5 * (x + x.T)
 
 
 def steady(theta: float, order: int) -> tuple[float, ...]:
     """The steady filter at ``theta = log(omega dt)`` (``R = 1``, ``dt = 1``), the row :data:`COLUMNS` without
-    ``omega``: gains ``L_k dt^k`` (``g3 = 0`` for order 3), their derivatives in ``theta`` (central differences of
-    the Riccati solution, step 1e-4), ``1 / S``, ``log(S) / 2``, ``c_s = d log S / d theta``, the Fisher information
-    per sample ``I = c_s^2 / 2 + Sigma_00 / S`` (``Sigma`` the steady covariance of ``psi``:
-    ``Sigma = A Sigma A^T + S (F K')(F K')^T``, ``A = F (I - K H)``, the innovation white of variance ``S`` under the
-    filter's own model), ``S`` and the filtered standard deviations over ``sqrt(R)`` of position, velocity ``dt``,
-    acceleration ``dt^2``."""
+    ``omega``: gains ``L_k dt^k`` (``g3 = 0`` for order 3), their derivatives in ``theta``, ``1 / S``, ``log(S) / 2``,
+    ``c_s = d log S / d theta``, the Fisher information per sample ``I = c_s^2 / 2 + Sigma_00 / S`` (``Sigma`` the
+    steady covariance of ``psi``: ``Sigma = A Sigma A^T + S (F K')(F K')^T``, ``A = F (I - K H)``, the innovation white
+    of variance ``S`` under the filter's own model), ``S`` and the filtered standard deviations over ``sqrt(R)`` of
+    position, velocity ``dt``, acceleration ``dt^2``.
+
+    The derivatives are exact: the Riccati equation differentiated at its solution (the gain's own variation drops
+    out there, the filter being optimal) is the Lyapunov equation ``P' = A P' A^T + 2 m q Qj`` (``q = e^(2 m theta)``),
+    and ``S' = P'_00``, ``K' = (P'_0 - K S') / S``, ``c_s = S' / S``."""
     f, qj = _model(order)
     m = order
-    k, s, pm = _gain(f, qj, theta)
-    d = 1e-4
-    kp, sp, _ = _gain(f, qj, theta + d)
-    km, sm, _ = _gain(f, qj, theta - d)
-    dk = (kp - km) / (2 * d)
-    c_s = (math.log(sp) - math.log(sm)) / (2 * d)
+    q = math.exp(2 * m * theta)
+    pm = _riccati(f, qj, q)
+    s = pm[0, 0] + 1.0
+    k = pm[:, 0] / s
     h = np.zeros(m)
     h[0] = 1.0
     a = f @ (np.eye(m) - np.outer(k, h))
+    dp = _lyapunov(a, 2 * m * q * qj)
+    dk = (dp[:, 0] - k * dp[0, 0]) / s
+    c_s = dp[0, 0] / s
     b = f @ dk
     sig = _lyapunov(a, s * np.outer(b, b))
     info = 0.5 * c_s * c_s + sig[0, 0] / s
