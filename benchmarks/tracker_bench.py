@@ -45,12 +45,13 @@ DURATION = {"ramp": 40.0, "constant_acceleration": 24.0, "sinusoid": 40.0, "poly
 VEHICLES = {"small (5, 3, 4)": (5.0, 3.0, 4.0), "PX4-like (8, 3, 4)": (8.0, 3.0, 4.0)}
 NOISES = (0.0, 0.02, 0.3)
 SMOOTH = ("ramp", "constant_acceleration", "sinusoid")
+TRACKER_KW: dict = {}  # the tracker's keywords (benchmarks/adaptive_evidence.py runs the adapted predictor)
 
 
 def run_method(name, lim, t, y):
     v, a, j = lim
     if name == "tracker":
-        r = rs.track(rs.Limits(v, a, j), y, DT)
+        r = rs.track(rs.Limits(v, a, j), y, DT, **TRACKER_KW)
         return r.x, r.dx, r.ddx, r.dddx
     if name == "ruckig":
         r = RuckigOnline(v_max=v, a_max=a, j_max=j).run(t, y)

@@ -42,7 +42,7 @@ ROOT = Path(__file__).resolve().parents[1]
 FIELDS = ("x", "dx", "ddx")
 
 
-def evaluate(name: str, seeds, lag: float, follow: str = "off") -> dict:
+def evaluate(name: str, seeds, lag: float, follow: str = "off", predictor: str = "bank") -> dict:
     """Pooled coverage and mean-square ratio per derivative, for the output's sd and the predictor's own."""
     hit = {f: [] for f in FIELDS}
     own = {f: [] for f in FIELDS}
@@ -51,7 +51,7 @@ def evaluate(name: str, seeds, lag: float, follow: str = "off") -> dict:
     for seed in seeds:
         (sc,), _ = build(name, seed=seed)
         dt = float(np.median(np.diff(sc.t)))
-        r = rs.track(sc.limits, sc.signal, dt, predictor="bank", lag=lag, follow=follow)
+        r = rs.track(sc.limits, sc.signal, dt, predictor=predictor, lag=lag, follow=follow)
         k = np.rint((r.t - sc.t[0]) / dt).astype(int)  # the truth at each row's own time
         ok = (k >= 0) & sc.mask
         kk = k[ok]

@@ -144,6 +144,7 @@ def test_the_kernel_matches_the_naive_twin(order):
     n = 600
     y = _ca_target(30.0, n, order) + 0.02 * rng.normal(size=n)
     rej = rng.random(n) < 0.05
+    y[rng.choice(n, 6, replace=False)] += 0.3  # 15-sigma spikes let through: the gate's bound in the score
     dts = DT * (1.0 + 0.3 * rng.random(n))  # irregular intervals: the nominal gains scaled by dt^-k
     R, u0, ib0 = 4e-4, 20.5, 30.0
     st = _state(p, u0, ib0)
@@ -154,7 +155,7 @@ def test_the_kernel_matches_the_naive_twin(order):
     x, psi, u, ib = np.zeros(4), np.zeros(4), u0, ib0
     want = np.empty((n, 10))
     for k in range(n):  # the twin, one interval at a time (its F is the interval's)
-        tw = _twin_step(tab, y[k], bool(rej[k]), dts[k], R, x, psi, u, ib)
+        tw = _twin_step(tab, y[k], bool(rej[k]), dts[k], R, x, psi, u, ib, p[lay.GATE])
         x, psi, u, ib = tw
         want[k] = (*x, *psi, u, ib)
     assert np.allclose(got, want, rtol=1e-9, atol=1e-12)
@@ -163,9 +164,10 @@ def test_the_kernel_matches_the_naive_twin(order):
         assert np.all(got[:, 3] == 0.0)
 
 
-def _twin_step(tab, y, rej, dt, R, x, psi, u, ibar):
+def _twin_step(tab, y, rej, dt, R, x, psi, u, ibar, gate):
     """The naive twin, from the kernel's docstring: the nearest grid point's columns, x and psi predicted by F(dt),
-    corrected x <- x + K nu, psi <- (I - K H) psi + K' nu, theta stepped by the clipped Fisher score."""
+    corrected x <- x + K nu, psi <- (I - K H) psi + K' nu, theta stepped by the clipped Fisher score (covariance
+    matching alone for an innovation beyond the gate's bound)."""
     F = np.array([[1.0, dt, dt * dt / 2, dt ** 3 / 6], [0.0, 1.0, dt, dt * dt / 2], [0.0, 0.0, 1.0, dt],
                   [0.0, 0.0, 0.0, 1.0]])
     sc = dt ** -np.arange(4.0)
@@ -177,7 +179,8 @@ def _twin_step(tab, y, rej, dt, R, x, psi, u, ibar):
         e = psi[0]
         x = x + K * nu
         psi = psi - K * e + dK * nu
-        score = 0.5 * col[10] * (nu * nu * col[8] / R - 1.0) + nu * e * col[8] / R
+        n2 = nu * nu * col[8] / R
+        score = 0.5 * col[10] * (n2 - 1.0) + (nu * e * col[8] / R if n2 <= gate * gate else 0.0)
         score = float(np.clip(score, -9.0 * col[11], 9.0 * col[11]))
         ibar = ibar / (1.0 + dt / bank.FORGET_TIME) + col[11]
         u = float(np.clip(u - score / (ibar * adaptive.ADAPT_STEP), 0.0, tab.shape[0] - 1.0))
@@ -223,3 +226,16 @@ def test_bad_input_is_refused_in_one_line():
         with pytest.raises(InputError, match=what) as e:
             track(lim, np.zeros(10), DT, predictor="adaptive", **kw)
         assert "\n" not in str(e.value)
+
+
+def test_a_runaway_of_the_sensitivity_is_stopped_at_the_gate():
+    # tracker_bench's noisy polyline (small vehicle, 0.02 m, its seed 0, the third axis): in session 7's kernel the
+    # stale sensitivity of a filter far too slow pointed theta further down, the lag grew under the gate's robust
+    # scale, and the estimate ran away (2400 m off at 37 s); beyond the gate's bound the score is covariance
+    # matching alone, and the estimate stays within 0.5 m of the truth
+    from refshaper.references import tracking_signal
+    t = np.arange(0.0, 40.0, 0.01)
+    x = tracking_signal("polyline", t)[0]
+    y = x + 0.02 * np.random.default_rng([0, 5]).normal(size=x.shape)
+    r = track(Limits(5.0, 3.0, 4.0), y[:, 2], 0.01, predictor="adaptive")
+    assert np.abs(r.info["predictor_estimate"]["x"][:, 0] - x[:, 2]).max() < 0.5

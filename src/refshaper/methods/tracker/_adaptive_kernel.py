@@ -23,7 +23,7 @@ import math
 from numba import njit
 
 from ._bank_kernel import add_member, add_noise_member, noise_member, write_mixture
-from ._tracker_layout import (AIP, ASD, ATAB, BL, BX, FMR, FMTOP, IFORGET, NA, NAC, ORDER, SMIX, VSD, WE, WMIX, XA, XJ,
+from ._tracker_layout import (AIP, ASD, ATAB, BL, BX, FMR, FMTOP, GATE, IFORGET, NA, NAC, ORDER, SMIX, VSD, WE, WMIX, XA, XJ,
                               XR, XSD, XV)
 
 ADAPT_H = math.log(2.0) / 8.0  # :data:`.adaptive.ADAPT_STEP` (checked in the tests)
@@ -110,7 +110,11 @@ def adaptive_correct(st, j: int, y: float, dt: float, p, R: float, reject: bool,
         # the score of the innovation's log-likelihood in theta, its Fisher information, the scoring step
         ir = inv_s / R
         info = p[c0 + 11]
-        score = 0.5 * p[c0 + 10] * (nu * nu * ir - 1.0) + nu * e * ir
+        n2 = nu * nu * ir
+        score = 0.5 * p[c0 + 10] * (n2 - 1.0)
+        gate = p[GATE]
+        if gate <= 0.0 or n2 <= gate * gate:  # beyond the gate's bound the sensitivity's sign is not to be trusted
+            score += nu * e * ir
         lim = STEP_CLIP * info
         score = min(max(score, -lim), lim)
         ib = st[b + 9, j] / (1.0 + dt * p[IFORGET]) + info
