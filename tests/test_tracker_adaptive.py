@@ -57,6 +57,52 @@ def test_the_table_is_the_steady_kalman_filter_of_its_model(omega_dt):
     assert np.allclose(row[4:7], [(up[i] - dn[i]) / (2 * d) for i in range(3)], rtol=1e-3)
 
 
+def _doubling_table_row(theta: float, order: int) -> np.ndarray:
+    """Session 7's table row: the Riccati equation by the doubling iteration (bank._riccati's) and the derivatives
+    in theta by central differences (step 1e-4): the reference the scipy solvers and the exact derivative replaced."""
+    f, qj = adaptive._model(order)
+    m = order
+
+    def ric(th):
+        a, g, x = f.T.copy(), np.zeros((m, m)), math.exp(2 * m * th) * qj
+        g[0, 0] = 1.0
+        for _ in range(100):
+            w = np.linalg.inv(np.eye(m) + g @ x)
+            a, g, x_new = a @ w @ a, g + a @ w @ g @ a.T, x + a.T @ x @ w @ a
+            g, x_new = 0.5 * (g + g.T), 0.5 * (x_new + x_new.T)
+            done = np.max(np.abs(x_new - x)) <= 1e-15 * np.max(np.abs(x_new))
+            x = x_new
+            if done:
+                break
+        return x[:, 0] / (x[0, 0] + 1.0), x[0, 0] + 1.0
+
+    k, s = ric(theta)
+    (kp, sp), (km, sm) = ric(theta + 1e-4), ric(theta - 1e-4)
+    return np.concatenate([k, (kp - km) / 2e-4, [1.0 / s, (math.log(sp) - math.log(sm)) / 2e-4, s]])
+
+
+@pytest.mark.parametrize("order", [3, 4])
+def test_the_scipy_solved_table_agrees_with_the_doubling_one(order):
+    # where the doubling and its central differences are accurate (omega dt >= 1e-3: the grid of any design with
+    # omega_max dt >= 0.7) the gains, 1 / S and S agree to rounding (the Riccati equation's conditioning) and the
+    # exact derivatives to the central differences' truncation (1e-8)
+    for omega_dt in (0.7, 0.05, 1e-3):
+        r = np.array(adaptive.steady(math.log(omega_dt), order))
+        ref = _doubling_table_row(math.log(omega_dt), order)
+        new = np.concatenate([r[:order], r[4:4 + order], r[[8, 10, 12]]])
+        m = order
+        assert np.allclose(new[:m], ref[:m], rtol=1e-9, atol=0.0)
+        assert np.allclose(new[[2 * m, 2 * m + 2]], ref[[2 * m, 2 * m + 2]], rtol=1e-12, atol=0.0)
+        assert np.allclose(new[m:2 * m], ref[m:2 * m], rtol=1e-6, atol=0.0)
+        assert new[2 * m + 1] == pytest.approx(ref[2 * m + 1], rel=1e-7)
+    # at the slow end (order 4, omega dt 1e-4) the doubling stopped early: the exact derivative is its own gains'
+    # (a central difference of the new gains, step 1e-2), where the old one was 5e-3 off
+    th, d = math.log(1e-4), 1e-2
+    up, dn = adaptive.steady(th + d, order), adaptive.steady(th - d, order)
+    row = adaptive.steady(th, order)
+    assert np.allclose(row[4:4 + order], [(up[i] - dn[i]) / (2 * d) for i in range(order)], rtol=1e-4)
+
+
 def _state(p, u: float, ibar: float, x0=(0.0, 0.0, 0.0, 0.0)) -> np.ndarray:
     st = np.zeros((lay.N_STATE, 1))
     st[lay.BX:lay.BX + 4, 0] = x0
@@ -98,6 +144,7 @@ def test_the_kernel_matches_the_naive_twin(order):
     n = 600
     y = _ca_target(30.0, n, order) + 0.02 * rng.normal(size=n)
     rej = rng.random(n) < 0.05
+    y[rng.choice(n, 6, replace=False)] += 0.3  # 15-sigma spikes let through: the gate's bound in the score
     dts = DT * (1.0 + 0.3 * rng.random(n))  # irregular intervals: the nominal gains scaled by dt^-k
     R, u0, ib0 = 4e-4, 20.5, 30.0
     st = _state(p, u0, ib0)
@@ -108,7 +155,7 @@ def test_the_kernel_matches_the_naive_twin(order):
     x, psi, u, ib = np.zeros(4), np.zeros(4), u0, ib0
     want = np.empty((n, 10))
     for k in range(n):  # the twin, one interval at a time (its F is the interval's)
-        tw = _twin_step(tab, y[k], bool(rej[k]), dts[k], R, x, psi, u, ib)
+        tw = _twin_step(tab, y[k], bool(rej[k]), dts[k], R, x, psi, u, ib, p[lay.GATE])
         x, psi, u, ib = tw
         want[k] = (*x, *psi, u, ib)
     assert np.allclose(got, want, rtol=1e-9, atol=1e-12)
@@ -117,9 +164,10 @@ def test_the_kernel_matches_the_naive_twin(order):
         assert np.all(got[:, 3] == 0.0)
 
 
-def _twin_step(tab, y, rej, dt, R, x, psi, u, ibar):
+def _twin_step(tab, y, rej, dt, R, x, psi, u, ibar, gate):
     """The naive twin, from the kernel's docstring: the nearest grid point's columns, x and psi predicted by F(dt),
-    corrected x <- x + K nu, psi <- (I - K H) psi + K' nu, theta stepped by the clipped Fisher score."""
+    corrected x <- x + K nu, psi <- (I - K H) psi + K' nu, theta stepped by the clipped Fisher score (covariance
+    matching alone for an innovation beyond the gate's bound)."""
     F = np.array([[1.0, dt, dt * dt / 2, dt ** 3 / 6], [0.0, 1.0, dt, dt * dt / 2], [0.0, 0.0, 1.0, dt],
                   [0.0, 0.0, 0.0, 1.0]])
     sc = dt ** -np.arange(4.0)
@@ -131,7 +179,8 @@ def _twin_step(tab, y, rej, dt, R, x, psi, u, ibar):
         e = psi[0]
         x = x + K * nu
         psi = psi - K * e + dK * nu
-        score = 0.5 * col[10] * (nu * nu * col[8] / R - 1.0) + nu * e * col[8] / R
+        n2 = nu * nu * col[8] / R
+        score = 0.5 * col[10] * (n2 - 1.0) + (nu * e * col[8] / R if n2 <= gate * gate else 0.0)
         score = float(np.clip(score, -9.0 * col[11], 9.0 * col[11]))
         ibar = ibar / (1.0 + dt / bank.FORGET_TIME) + col[11]
         u = float(np.clip(u - score / (ibar * adaptive.ADAPT_STEP), 0.0, tab.shape[0] - 1.0))
@@ -177,3 +226,16 @@ def test_bad_input_is_refused_in_one_line():
         with pytest.raises(InputError, match=what) as e:
             track(lim, np.zeros(10), DT, predictor="adaptive", **kw)
         assert "\n" not in str(e.value)
+
+
+def test_a_runaway_of_the_sensitivity_is_stopped_at_the_gate():
+    # tracker_bench's noisy polyline (small vehicle, 0.02 m, its seed 0, the third axis): in session 7's kernel the
+    # stale sensitivity of a filter far too slow pointed theta further down, the lag grew under the gate's robust
+    # scale, and the estimate ran away (2400 m off at 37 s); beyond the gate's bound the score is covariance
+    # matching alone, and the estimate stays within 0.5 m of the truth
+    from refshaper.references import tracking_signal
+    t = np.arange(0.0, 40.0, 0.01)
+    x = tracking_signal("polyline", t)[0]
+    y = x + 0.02 * np.random.default_rng([0, 5]).normal(size=x.shape)
+    r = track(Limits(5.0, 3.0, 4.0), y[:, 2], 0.01, predictor="adaptive")
+    assert np.abs(r.info["predictor_estimate"]["x"][:, 0] - x[:, 2]).max() < 0.5
