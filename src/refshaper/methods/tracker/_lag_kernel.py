@@ -86,7 +86,7 @@ def lag_estimate(st, j: int, p) -> None:
         lmax = max(lmax, st[FML, j])
     R = st[RNOISE, j]
     ws = m0 = m1 = m2 = q0 = q1 = q2 = 0.0
-    # the hand-over's primed posterior (_bank_kernel.primed_mixture), its sums beside the bank's own
+    # the hand-over's primed posterior (as _bank_kernel._bank_primed), its sums beside the bank's own
     g = st[PG, j]
     lp = primed_max(st, j, g, rho == rho) if g > 0.0 else math.nan
     primed = lp == lp

@@ -59,7 +59,7 @@ def bank_prime(st, j: int, y: float, dt: float, p, R: float, reject: bool, ready
     ``PA`` the forgotten sum of ``nu^2 / S`` (scored at the hand-over's ``R``), ``PP`` the covariances, ``PN`` the
     state (:data:`._tracker_layout.PN`). Only the likelihoods outlive the start-up: :func:`bank_start` restarts the
     members from the start-up's estimate with equal ones (the estimate the law follows is unchanged) and keeps
-    these for the published sd (:func:`primed_mixture`)."""
+    these for the published sd (:func:`._bank_kernel.bank_correct`)."""
     if st[NKF, j] == 1.0 and not reject:  # a start-up begins
         st[PN, j] = 0.0
     if st[PN, j] == 0.0:
