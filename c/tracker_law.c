@@ -102,17 +102,18 @@ void rs_trk_integrate(double *st, int n_axes, double dt, const double *p)
             double m1 = ST(M1, j);
             ST(K1, j) = 2.0 * (w / 3.0) / m1;
             ST(K2, j) = 2.0 * w / ST(AMAX, j);
-#ifdef RS_TRK_PAR_BAND
-            if (PAR(BAND) > 0.0 && ST(BW, j) > 0.0 && w < ST(C_W0, j)) { /* the band rule sets w: kappa3 h = HK */
-                ST(K3, j) = 2.0 * (PAR(HK) / h) / ST(JMAX, j);
-            } else {
-                ST(K3, j) = 6.0 * w / ST(JMAX, j);
-            }
-#else
-            ST(K3, j) = 6.0 * w / ST(JMAX, j);
-#endif
             ST(KW, j) = w;
         }
+        /* K3 every interval: it depends on w and on whether the band rule sets w (BW cleared with w unchanged) */
+#ifdef RS_TRK_PAR_BAND
+        if (PAR(BAND) > 0.0 && ST(BW, j) > 0.0 && w < ST(C_W0, j)) { /* the band rule sets w: kappa3 h = HK */
+            ST(K3, j) = 2.0 * (PAR(HK) / h) / ST(JMAX, j);
+        } else {
+            ST(K3, j) = 6.0 * w / ST(JMAX, j);
+        }
+#else
+        ST(K3, j) = 6.0 * w / ST(JMAX, j);
+#endif
         jerk_feedforward(st, j, dt, p); /* JF: XJ (order 4) or the filtered slope of XA (order 3) */
     }
     for (i = 0; i < n; ++i) {

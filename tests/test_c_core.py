@@ -392,6 +392,28 @@ def test_tracker_equals_track_bitwise(core, seed):
     assert_bitwise(jerk, py.dddx, f"seed {seed} jerk")
 
 
+
+@pytest.mark.skipif(not HAS_BANK, reason="the band rule needs the bank")
+def test_tracker_law_gains_follow_the_band_verdict_bitwise(core):
+    """The law's interval in C (rs_trk_integrate) on a bank's state where the band clears its bound with w exactly
+    unchanged, then sets it again (tests/test_tracker_band.py): the state after each, row by row, is numba's."""
+    from test_tracker_band import DT, deadbeat_state
+
+    from refshaper.methods.tracker import _law_kernel
+    from refshaper.methods.tracker import _tracker_layout as lay
+    st, p = deadbeat_state()
+    lib = core.lib
+    lib.rs_trk_integrate.argtypes = [ctypes.c_void_p, ctypes.c_int, ctypes.c_double, ctypes.c_void_p]
+    lib.rs_trk_integrate.restype = None
+    cst = np.zeros((lay.N_STATE, int(core.c["RS_MAX_AXES"])))
+    cst[:, :1] = st
+    for bw in (0.0, st[lay.BW, 0]):
+        st[lay.BW, 0] = cst[lay.BW, 0] = bw  # WE kept: w the same
+        _law_kernel.integrate(st, DT, p)
+        lib.rs_trk_integrate(rs_ctypes.ptr(cst), 1, DT, rs_ctypes.ptr(p))
+        assert_bitwise(cst[:, 0], st[:, 0], f"BW {bw}")
+
+
 @pytest.mark.parametrize("seed", range(10))
 def test_tracker_stream_timed_and_nan_hold_bitwise(core, seed):
     """rs.Tracker at jittered sample times with NaN and inf bursts held: update for update, refusals included, and the

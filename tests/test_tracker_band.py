@@ -110,3 +110,36 @@ def test_while_the_noise_member_is_the_most_likely_the_band_sets_no_bound():
         else:
             s.advance(t)
     assert top > 5 and abs(s._state[lay.P, 0] - y1) < 1e-4
+
+
+
+
+def deadbeat_state():
+    """The bank's state (the noisy sine above) at the first sample where the band rule sets w (the deadbeat K3), and
+    the tracker's parameters (also tests/test_c_core.py's case of the C law)."""
+    t = np.arange(0.0, 6.0, DT)
+    y = np.sin(t) + 0.1 * np.random.default_rng(5).normal(size=t.size)
+    s = Tracker(Limits(50.0, 300.0, 3000.0), dt=DT, predictor="bank")
+    for yk in y:
+        s.update([yk])
+        st = s._state
+        if st[lay.BW, 0] > 0.0 and st[lay.KW, 0] < st[lay.C_W0, 0]:
+            return st.copy(), s._p.copy()
+    raise AssertionError("the band rule never set w")
+
+
+def test_the_law_gains_follow_the_band_verdict_even_where_w_stays_the_same():
+    # docs/tracker.md section 3: kappa3 is a function of w and of whether the band rule sets w, not of history: the
+    # band clearing its bound (the noise member on top) with w exactly unchanged, then setting it again, gives the
+    # gains of a fresh state (KW NaN: every gain recomputed). Before session 9 K3 was recomputed only when w changed
+    from refshaper.methods.tracker import _law_kernel
+    st, p = deadbeat_state()
+    w, root, jm = st[lay.KW, 0], st[lay.BW, 0], st[lay.JMAX, 0]
+    for bw, k3 in ((0.0, 6.0 * w / jm), (root, 2.0 * (p[lay.HK] / st[lay.C_H, 0]) / jm)):
+        st[lay.BW, 0] = bw  # WE (the root) kept: w the same
+        fresh = st.copy()
+        fresh[lay.KW, 0] = np.nan
+        _law_kernel.integrate(st, DT, p)
+        _law_kernel.integrate(fresh, DT, p)
+        assert st[lay.KW, 0] == w and st[lay.K3, 0] == k3
+        np.testing.assert_array_equal(st, fresh)

@@ -143,11 +143,12 @@ def integrate(st, dt: float, p, obs=None) -> None:
             m1 = st[M1, j]
             st[K1, j] = 2.0 * (w / 3.0) / m1  # kappa1 = m1 k1 / 2 = w / 3, kappa2 = w, kappa3 = 3 w: a triple pole at -w
             st[K2, j] = 2.0 * w / st[AMAX, j]
-            if band and st[BW, j] > 0.0 and w < st[C_W0, j]:  # the band rule sets w: kappa3 h = HK, deadbeat
-                st[K3, j] = 2.0 * (p[HK] / h) / st[JMAX, j]
-            else:
-                st[K3, j] = 6.0 * w / st[JMAX, j]
             st[KW, j] = w
+        # K3 every interval: it depends on w and on whether the band rule sets w (BW cleared with w unchanged)
+        if band and st[BW, j] > 0.0 and w < st[C_W0, j]:  # the band rule sets w: kappa3 h = HK, deadbeat
+            st[K3, j] = 2.0 * (p[HK] / h) / st[JMAX, j]
+        else:
+            st[K3, j] = 6.0 * w / st[JMAX, j]
         jerk_feedforward(st, j, dt, p)  # JF: XJ (order 4) or the filtered slope of XA (order 3)
     if follow:  # the law follows the follower's reference (:mod:`._follower_kernel`), the estimate kept aside
         follow_reference(st, dt, p)
