@@ -72,7 +72,7 @@ def test_a_demanding_target_started_from_rest_is_caught_not_circled(fraction, pr
 
 
 _BANK_FAST = pytest.mark.xfail(strict=True, reason="the bank circles on (12.7, 115, 1100) at 100 % of the jerk limit "
-                               "(0.37 amplitudes): the law's bandwidth rule reads the target's own jerk as the "
+                               "(0.38 amplitudes): the law's bandwidth rule reads the target's own jerk as the "
                                "estimate's noise and leaves the jerk feedforward no room, docs/tracker.md section 4")
 
 
