@@ -15,22 +15,18 @@ smoother is the bank's, built from its members' gains; docs/tracker.md s.4). Wri
 
 from __future__ import annotations
 
-import argparse
-import os
 import sys
 import time
-from datetime import UTC, datetime
 from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 import tracker_bench as tb  # noqa: E402
 import tracker_calibration as tc  # noqa: E402
 
+import _common  # noqa: E402
 import refshaper as rs  # noqa: E402
 from refshaper.compare.scenarios import NOISY_SCENARIOS  # noqa: E402
-from refshaper.output.markdown import replace_block  # noqa: E402
 
-ROOT = Path(__file__).resolve().parents[1]
 PREDICTORS = ("bank", "adaptive")
 
 
@@ -48,10 +44,10 @@ def bench_targets(predictor: str, seeds) -> list:
 
 
 def report(targets: dict, calib: dict, n_seeds: int, elapsed: float) -> str:
-    when = datetime.now(UTC).strftime("%Y-%m-%d %H:%M UTC")
+    when = _common.utc_now()
     bank, adapt = targets["bank"], targets["adaptive"]
     lines = [f"Measured by `python benchmarks/adaptive_evidence.py --seeds {n_seeds}` on {when} (load average "
-             f"{os.getloadavg()[0]:.1f}; refshaper {rs.__version__}): the adapted predictor of order 3 beside the bank, "
+             f"{_common.load_average():.1f}; refshaper {rs.__version__}): the adapted predictor of order 3 beside the bank, "
              "nothing tuned.", "",
              f"**tracker_bench's targets** (its signals, noises 0 / 0.02 / 0.3 m, seeds 0..{n_seeds - 1}, both vehicles): "
              f"the bank meets {sum(ok for _, ok, _ in bank)} of {len(bank)}, the adapted predictor "
@@ -80,18 +76,15 @@ def report(targets: dict, calib: dict, n_seeds: int, elapsed: float) -> str:
 
 
 def main(argv=None) -> int:
-    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap = _common.parser(__doc__)
     ap.add_argument("--seeds", type=int, default=5)
-    ap.add_argument("--no-docs", action="store_true", help="print only, do not rewrite docs/tracker.md")
-    args = ap.parse_args(argv)
+    args = _common.parse(ap, argv)
     t0 = time.perf_counter()
     targets = {p: bench_targets(p, list(range(args.seeds))) for p in PREDICTORS}
     seeds = list(range(1, args.seeds + 1))
     calib = {p: {name: tc.evaluate(name, seeds, 0.0, predictor=p) for name in NOISY_SCENARIOS} for p in PREDICTORS}
     text = report(targets, calib, args.seeds, time.perf_counter() - t0)
-    print(text)
-    if not args.no_docs:
-        replace_block(ROOT / "docs" / "tracker.md", "adaptive-evidence", text, append=False)
+    _common.publish(text, "adaptive-evidence", args.no_docs)
     return 0
 
 

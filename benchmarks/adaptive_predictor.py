@@ -10,11 +10,8 @@ and the output's largest v, a, jerk ratio to the limits. Writes the block ``adap
 
 from __future__ import annotations
 
-import argparse
-import os
 import sys
 import time
-from datetime import UTC, datetime
 from pathlib import Path
 
 import numpy as np
@@ -22,10 +19,9 @@ import numpy as np
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 import estimation_protocol as ep  # noqa: E402
 
+import _common  # noqa: E402
 import refshaper as rs  # noqa: E402
-from refshaper.output.markdown import replace_block  # noqa: E402
 
-ROOT = Path(__file__).resolve().parents[1]
 CONFIGS = (("bank (default)", {"predictor": "bank"}), ("adaptive, order 3", {"predictor": "adaptive"}),
            ("adaptive, order 4", {"predictor": "adaptive", "order": 4}))
 
@@ -54,8 +50,8 @@ def evaluate(signal: str, seeds) -> dict:
 
 
 def report(results: dict, seeds, elapsed: float) -> str:
-    load = os.getloadavg()[0]
-    when = datetime.now(UTC).strftime("%Y-%m-%d %H:%M UTC")
+    load = _common.load_average()
+    when = _common.utc_now()
     lines = [f"Measured by `python benchmarks/adaptive_predictor.py --seeds {len(seeds)}` on {when} (load average "
              f"{load:.1f}): PyNumDiff's signals at dt {ep.DT}, N(0, {ep.NOISE_STD}) noise, limits 3x the truth's, seeds "
              f"1..{len(seeds)}, scored from {ep.T_SCORE} s, causal. The oracle: the better of the constant-acceleration "
@@ -78,18 +74,15 @@ def report(results: dict, seeds, elapsed: float) -> str:
 
 
 def main(argv=None) -> int:
-    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap = _common.parser(__doc__)
     ap.add_argument("--seeds", type=int, default=5)
     ap.add_argument("--signals", nargs="*", default=list(ep.SIGNALS))
-    ap.add_argument("--no-docs", action="store_true", help="print only, do not rewrite docs/tracker.md")
-    args = ap.parse_args(argv)
+    args = _common.parse(ap, argv)
     seeds = list(range(1, args.seeds + 1))
     t0 = time.perf_counter()
     results = {s: evaluate(s, seeds) for s in args.signals}
     text = report(results, seeds, time.perf_counter() - t0)
-    print(text)
-    if not args.no_docs:
-        replace_block(ROOT / "docs" / "tracker.md", "adaptive-protocol", text, append=False)
+    _common.publish(text, "adaptive-protocol", args.no_docs)
     return 0
 
 

@@ -24,24 +24,21 @@ and a fifth of issue 19's 1.1 x budget), with the members a span of 2^9.5 needs 
 
 from __future__ import annotations
 
-import argparse
 import datetime
 import math
 import os
 import sys
 import time
 import warnings
-from pathlib import Path
 
 import numpy as np
 from numba import njit
 from scipy.linalg import solve_discrete_lyapunov
 from scipy.optimize import brentq
 
+import _common
 from refshaper.methods.tracker.bank import BANK_RATIO, BANK_SIZE, FORGET_TIME, member
-from refshaper.output.markdown import replace_block
 
-ROOT = Path(__file__).resolve().parents[1]
 F = np.array([[1.0, 1.0, 0.5], [0.0, 1.0, 1.0], [0.0, 0.0, 1.0]])
 QJ = np.array([[1 / 20, 1 / 8, 1 / 6], [1 / 8, 1 / 3, 1 / 2], [1 / 6, 1 / 2, 1.0]])
 H = np.array([[1.0, 0.0, 0.0]])
@@ -144,17 +141,14 @@ def report(n: int, seeds: int) -> str:
 
 
 def main(argv=None) -> int:
-    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap = _common.parser(__doc__)
     ap.add_argument("--samples", type=int, default=200000)
     ap.add_argument("--seeds", type=int, default=5)
-    ap.add_argument("--no-docs", action="store_true", help="print only, do not rewrite docs/tracker.md")
-    args = ap.parse_args(argv)
+    args = _common.parse(ap, argv)
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")  # scipy's Lyapunov solver warns of its conditioning at omega dt = 1e-3
         text = report(args.samples, args.seeds)
-    print(text)
-    if not args.no_docs:
-        replace_block(ROOT / "docs" / "tracker.md", "bank-spacing", text, append=False)
+    _common.publish(text, "bank-spacing", args.no_docs)
     return 0
 
 

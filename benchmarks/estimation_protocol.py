@@ -43,25 +43,19 @@ output (a violation is a ratio above 1 + 1e-9).
 
 from __future__ import annotations
 
-import argparse
-import datetime
 import inspect
 import math
-import os
-import platform
 import sys
 import time
 import warnings
-from pathlib import Path
 
 import numpy as np
 
+import _common
 import refshaper as rs
 from bench.follower_yardstick import held, split, time_optimal_yardstick, yardstick
-from refshaper.output.markdown import replace_block
 from refshaper.limits import LIMIT_RTOL
 
-ROOT = Path(__file__).resolve().parents[1]
 DT = 0.01
 DURATION = 4.0
 NOISE_STD = 0.1
@@ -359,10 +353,7 @@ def _feasible_ratio(row) -> float:
 
 
 def report(results, seeds, lags, elapsed: float) -> str:
-    now = datetime.datetime.now(datetime.UTC).strftime("%Y-%m-%d %H:%M UTC")
-    load = os.getloadavg()[0] if hasattr(os, "getloadavg") else float("nan")
-    lines = [f"Measured by `python benchmarks/estimation_protocol.py --seeds {len(seeds)}` on {now} (Python "
-             f"{platform.python_version()}, refshaper {rs.__version__}, load average {load:.1f}); PyNumDiff's signals, "
+    lines = [_common.measured_by(f"benchmarks/estimation_protocol.py --seeds {len(seeds)}") + "; PyNumDiff's signals, "
              f"dt {DT} s, N(0, {NOISE_STD}) noise (seeds {seeds[0]}..{seeds[-1]}), limits 3x the truth's; dx RMSE "
              f"from {T_SCORE} s on, mean over seeds. Oracle: the Kalman filter (smoother at a lag) of constant "
              "acceleration (CA) or constant jerk (CJ) whose q is tuned on the truth.", ""]
@@ -479,19 +470,16 @@ def report(results, seeds, lags, elapsed: float) -> str:
 
 
 def main(argv=None) -> int:
-    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap = _common.parser(__doc__)
     ap.add_argument("--seeds", type=int, default=5)
     ap.add_argument("--lags", type=float, nargs="*", default=list(LAGS))
     ap.add_argument("--signals", nargs="*", default=list(SIGNALS))
-    ap.add_argument("--no-docs", action="store_true", help="print only, do not rewrite docs/tracker.md")
-    args = ap.parse_args(argv)
+    args = _common.parse(ap, argv)
     seeds = list(range(1, args.seeds + 1))
     t0 = time.perf_counter()
     results = {s: evaluate(s, seeds, args.lags) for s in args.signals}
     text = report(results, seeds, args.lags, time.perf_counter() - t0)
-    print(text)
-    if not args.no_docs:
-        replace_block(ROOT / "docs" / "tracker.md", "estimation-protocol", text, append=False)
+    _common.publish(text, "estimation-protocol", args.no_docs)
     return 0
 
 

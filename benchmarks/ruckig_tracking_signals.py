@@ -24,22 +24,16 @@ targets: with noise, RMS acceleration <= 0.5 of Ruckig's with RMS error <= Rucki
 
 from __future__ import annotations
 
-import argparse
-import datetime
 import math
-import os
-import platform
 import sys
 import time
-from pathlib import Path
 
 import numpy as np
 
+import _common
 import refshaper as rs
 from refshaper.methods.baselines.ruckig_online import RuckigOnline
-from refshaper.output.markdown import replace_block
 
-ROOT = Path(__file__).resolve().parents[1]
 DT, N, NOISE = 0.01, 500, 0.05
 LIMITS = (0.8, 2.0, 5.0)
 
@@ -123,10 +117,7 @@ def measure(seeds: int) -> dict:
 
 
 def report(res: dict, seeds: int, seconds: float) -> str:
-    stamp = datetime.datetime.now(datetime.UTC).strftime("%Y-%m-%d %H:%M UTC")
-    load = os.getloadavg()[0] if hasattr(os, "getloadavg") else float("nan")
-    lines = [f"Measured by `python benchmarks/ruckig_tracking_signals.py --seeds {seeds}` on {stamp} (Python "
-             f"{platform.python_version()}, refshaper {rs.__version__}, load average {load:.1f}): Ruckig's tracking "
+    lines = [_common.measured_by(f"benchmarks/ruckig_tracking_signals.py --seeds {seeds}") + ": Ruckig's tracking "
              f"signals, 5 s at 100 Hz from rest, v 0.8, a 2, jerk 5, noise N(0, 0.05^2) (seeds 1..{seeds}, means); "
              "RMS over the whole run.", "",
              "| signal | method | clean RMS error | clean RMS acc | noisy RMS error | noisy RMS acc | acc noise |",
@@ -156,16 +147,13 @@ def report(res: dict, seeds: int, seconds: float) -> str:
 
 
 def main(argv=None) -> int:
-    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap = _common.parser(__doc__)
     ap.add_argument("--seeds", type=int, default=10)
-    ap.add_argument("--no-docs", action="store_true", help="print only; do not write docs/tracker.md")
-    args = ap.parse_args(argv)
+    args = _common.parse(ap, argv)
     start = time.perf_counter()
     res = measure(args.seeds)
     text = report(res, args.seeds, time.perf_counter() - start)
-    print(text)
-    if not args.no_docs:
-        replace_block(ROOT / "docs" / "tracker.md", "ruckig-tracking", text)
+    _common.publish(text, "ruckig-tracking", args.no_docs, append=True)
     return 0
 
 

@@ -23,22 +23,16 @@ orthogonal to the output's gap ``o - e``, and the published sd is exact in the m
 
 from __future__ import annotations
 
-import argparse
-import datetime
-import os
-import platform
 import sys
 import time
-from pathlib import Path
 
 import numpy as np
 
+import _common
 import refshaper as rs
 from refshaper.compare.scenarios import NOISY_SCENARIOS, build
 from refshaper.methods.tracker.bank import FORGET_TIME
-from refshaper.output.markdown import replace_block
 
-ROOT = Path(__file__).resolve().parents[1]
 FIELDS = ("x", "dx", "ddx")
 
 
@@ -100,10 +94,7 @@ def evaluate_timed(name: str) -> dict:
 
 
 def report(results: dict, seeds, lags, elapsed: float, timed: dict | None = None) -> str:
-    now = datetime.datetime.now(datetime.UTC).strftime("%Y-%m-%d %H:%M UTC")
-    load = os.getloadavg()[0] if hasattr(os, "getloadavg") else float("nan")
-    lines = [f"Measured by `python benchmarks/tracker_calibration.py --seeds {len(seeds)}` on {now} (Python "
-             f"{platform.python_version()}, refshaper {rs.__version__}, load average {load:.1f}): the comparison's noisy "
+    lines = [_common.measured_by(f"benchmarks/tracker_calibration.py --seeds {len(seeds)}") + ": the comparison's noisy "
              f"scenarios, seeds {seeds[0]}..{seeds[-1]}, the tracker's default design with the bank, every axis and "
              "seed pooled over the scored samples.", "",
              "| scenario | lag (ms) | truth within the output's +-2 sd: x, dx, ddx | mean-square error / mean-square sd: "
@@ -134,21 +125,18 @@ def report(results: dict, seeds, lags, elapsed: float, timed: dict | None = None
 
 
 def main(argv=None) -> int:
-    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap = _common.parser(__doc__)
     ap.add_argument("--seeds", type=int, default=5)
     ap.add_argument("--lags", type=float, nargs="*", default=[0.0, 0.05])
     ap.add_argument("--follow", choices=("off", "estimate"), default="off",
                     help="the law's follow mode (not 'off': printed only, the docs block is the default's)")
-    ap.add_argument("--no-docs", action="store_true", help="print only, do not rewrite docs/tracker.md")
-    args = ap.parse_args(argv)
+    args = _common.parse(ap, argv)
     seeds = list(range(1, args.seeds + 1))
     t0 = time.perf_counter()
     results = {(name, lag): evaluate(name, seeds, lag, args.follow) for name in NOISY_SCENARIOS for lag in args.lags}
     timed = {name: evaluate_timed(name) for name in ("follow_circle", "follow_circle_late")}
     text = report(results, seeds, args.lags, time.perf_counter() - t0, timed)
-    print(text)
-    if not args.no_docs and args.follow == "off":
-        replace_block(ROOT / "docs" / "tracker.md", "calibration", text, append=False)
+    _common.publish(text, "calibration", args.no_docs or args.follow != "off")
     return 0
 
 

@@ -18,27 +18,24 @@ the figures.
 
 from __future__ import annotations
 
-import argparse
 import dataclasses
 import datetime
 import os
 import platform
 import sys
 import time
-from pathlib import Path
 
 import math
 
 import numpy as np
 from numba import njit
 
+import _common
 import refshaper as rs
 from refshaper.methods.tracker import _tracker_kernel as kernel
 from refshaper.methods.tracker._bank_kernel import bank_correct
 from refshaper.methods.tracker._tracker_layout import PG, RNOISE
-from refshaper.output.markdown import replace_block
 
-ROOT = Path(__file__).resolve().parents[1]
 LIMITS = rs.Limits(8.0, 3.0, 4.0)
 DT = 0.01
 
@@ -140,17 +137,14 @@ def report(batch, stream, repeat: int, n: int, load0: float, load1: float) -> st
 
 
 def main(argv=None) -> int:
-    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap = _common.parser(__doc__)
     ap.add_argument("--repeat", type=int, default=7)
     ap.add_argument("--samples", type=int, default=20000)
-    ap.add_argument("--no-docs", action="store_true", help="print only, do not rewrite docs/tracker.md")
-    args = ap.parse_args(argv)
+    args = _common.parse(ap, argv)
     load0 = os.getloadavg()[0]
     batch, stream = measure(args.repeat, args.samples)
     text = report(batch, stream, args.repeat, args.samples, load0, os.getloadavg()[0])
-    print(text)
-    if not args.no_docs:
-        replace_block(ROOT / "docs" / "tracker.md", "predictor-cost", text, append=False)
+    _common.publish(text, "predictor-cost", args.no_docs)
     return 0
 
 
