@@ -65,16 +65,15 @@ def _own_plant(t: np.ndarray, x, dx, ddx, *, p0, v0, dt: float | None) -> np.nda
             a = ddx[k] + KP * (x[k] - p) + KD * (dx[k] - v)
             p, v = p + dt * v + 0.5 * dt * dt * a, v + dt * a
         return out
-    from scipy.integrate import solve_ivp
+    from scipy.signal import lsim
 
-    ref = lambda tk, q: np.array([np.interp(tk, t, q[:, j]) for j in range(n)])  # noqa: E731
-
-    def f(tk, y):
-        p, v = y[:n], y[n:]
-        return np.concatenate([v, ref(tk, ddx) + KP * (ref(tk, x) - p) + KD * (ref(tk, dx) - v)])
-
-    sol = solve_ivp(f, (t[0], t[-1]), np.concatenate([p0, v0]), t_eval=t, **RTOL_IVP)
-    return sol.y[:n].T
+    # the plant is linear: its exact solution for inputs linear between samples (lsim's first-order hold) on the
+    # uniform grid t; an adaptive solver on these inputs, kinked at every sample, took a minute under load
+    i, z = np.eye(n), np.zeros((n, n))
+    a, b = np.block([[z, i], [-KP * i, -KD * i]]), np.block([[z, z, z], [KP * i, KD * i, i]])
+    _, y, _ = lsim((a, b, np.hstack([i, z]), np.zeros((n, 3 * n))), np.hstack([x, dx, ddx]), t,
+                   X0=np.concatenate([p0, v0]))
+    return np.reshape(y, (len(t), n))
 
 
 def _simulate_alone(system, t, chi):
