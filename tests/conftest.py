@@ -9,7 +9,10 @@ imported from ``src``), so its own default (``<repo>/../shared/data`` from its s
 from __future__ import annotations
 
 import os
+import time
 from pathlib import Path
+
+import pytest
 
 _CANDIDATES = (Path(__file__).resolve().parents[1].parent / "shared" / "data", Path("/work/shared/data"))
 
@@ -38,3 +41,21 @@ def pytest_collection_finish(session):
 
 def pytest_sessionfinish(session, exitstatus):
     background.stop()
+
+
+#: The small reproduction both tests/test_experiments.py (its tables and report) and tests/test_html_report_browser.py
+#: (its report.html in the browser) check: run once per session (``reproduced``).
+REPRODUCE_SMALL = ["reproduce", "--seeds", "2", "--no-studies", "--no-figures", "--workers", "2"]
+
+
+@pytest.fixture(scope="session")
+def reproduced(tmp_path_factory):
+    """``refshaper reproduce`` of ``REPRODUCE_SMALL`` (with ``--html`` where plotly is installed), once per session:
+    ``(folder, exit code, seconds)``."""
+    from refshaper.cli import main
+    from refshaper.output import html as html_report
+
+    out = tmp_path_factory.mktemp("reproduced") / "reproduce"
+    t0 = time.perf_counter()
+    rc = main([*REPRODUCE_SMALL, "--out", str(out), *(["--html"] if html_report.available() else [])])
+    return out, rc, time.perf_counter() - t0

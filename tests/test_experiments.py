@@ -168,9 +168,9 @@ def test_cli_bad_inputs_are_one_line_exit_2(tmp_path):
         assert not (tmp_path / "o").exists() and not (tmp_path / "r").exists()
 
 
-def test_reproduce_writes_table2_and_report(tmp_path):
-    out = tmp_path / "rep"
-    assert main(["reproduce", "--out", str(out), "--seeds", "2", "--no-studies", "--no-figures", "--workers", "2"]) == 0
+def test_reproduce_writes_table2_and_report(reproduced):
+    out, rc, _ = reproduced  # tests/conftest.py: reproduce --seeds 2 --no-studies --no-figures --workers 2
+    assert rc == 0
     md = (out / "table2.md").read_text()
     assert "| e11 | mean | 0.58 |" in md
     rows = (out / "table2.csv").read_text().splitlines()

@@ -23,7 +23,7 @@ import numpy as np
 import pytest
 
 from browser import Browser, find_chromium
-from conftest import SHARED_DATA
+from conftest import REPRODUCE_SMALL, SHARED_DATA
 from refshaper.cli import main
 
 IN_CI = bool(os.environ.get("CI"))
@@ -32,7 +32,7 @@ BOX = SHARED_DATA / "missions" / "px4_MC_mission_box.plan"
 
 #: Each kind of report: the command that writes it on small inputs (``{out}`` is its folder).
 COMMANDS = {
-    "reproduce": ["reproduce", "--seeds", "2", "--no-studies", "--no-figures", "--workers", "2"],
+    "reproduce": REPRODUCE_SMALL,  # run once per session (tests/conftest.py's ``reproduced``)
     "compare": ["compare", "--scenario", "paper_clean", "--budget", "1", "--quiet", "--no-plots"],
     "smooth": ["smooth", str(BOX), "--no-plots"],
     "sweep": ["sweep", "deterministic", "--param", "gains.k1=1.0,1.5,2.0", "--no-plot", "--no-progress",
@@ -57,15 +57,17 @@ def browser():
 
 
 @pytest.fixture(scope="module")
-def reports(tmp_path_factory):
+def reports(tmp_path_factory, reproduced):
     from refshaper.output import html as html_report
 
     if not html_report.available():
         _need("the test extra (plotly)", "plotly is not installed")
     root = tmp_path_factory.mktemp("reports")
-    out = {}
+    folder, rc, seconds = reproduced
+    assert rc == 0, "reproduce"
+    out = {"reproduce": (folder / "report.html", seconds)}
     for kind, argv in COMMANDS.items():
-        if kind == "smooth" and not BOX.exists():
+        if kind in out or kind == "smooth" and not BOX.exists():
             continue
         t0 = time.perf_counter()
         assert main([*argv, "--out", str(root / kind), "--html"]) == 0, kind
