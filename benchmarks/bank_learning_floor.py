@@ -22,22 +22,16 @@ signal:
 
 from __future__ import annotations
 
-import argparse
-import datetime
 import math
-import os
 import sys
 import time
-from pathlib import Path
 
 import numpy as np
 
 import estimation_protocol as ep
 import refshaper as rs
+from _common import measured_by, parse, parser, publish
 from refshaper.methods.tracker import bank
-from refshaper.output.markdown import replace_block
-
-ROOT = Path(__file__).resolve().parents[1]
 
 
 def posterior(y: np.ndarray, omegas: np.ndarray, gamma: float) -> tuple[np.ndarray, np.ndarray]:
@@ -100,10 +94,8 @@ def evaluate(signal: str, seeds) -> dict:
 
 
 def report(results: dict, seeds, elapsed: float) -> str:
-    now = datetime.datetime.now(datetime.UTC).strftime("%Y-%m-%d %H:%M UTC")
-    load = os.getloadavg()[0] if hasattr(os, "getloadavg") else float("nan")
-    lines = [f"Measured by `python benchmarks/bank_learning_floor.py --seeds {len(seeds)}` on {now} (refshaper "
-             f"{rs.__version__}, load average {load:.1f}); PyNumDiff's protocol (seeds {seeds[0]}..{seeds[-1]}), dx "
+    lines = [measured_by(f"benchmarks/bank_learning_floor.py --seeds {len(seeds)}")
+             + f"; PyNumDiff's protocol (seeds {seeds[0]}..{seeds[-1]}), dx "
              f"RMSE from {ep.T_SCORE} s on over the best oracle's; the mean squares over the oracle's whole one (the "
              "oracle's own share in brackets).", "",
              "| signal | the bank's own estimate | its hand-over (s) | MS before the hand-over | the first second after | "
@@ -120,17 +112,14 @@ def report(results: dict, seeds, elapsed: float) -> str:
 
 
 def main(argv=None) -> int:
-    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap = parser(__doc__)
     ap.add_argument("--seeds", type=int, default=5)
-    ap.add_argument("--no-docs", action="store_true", help="print only, do not rewrite docs/tracker.md")
-    args = ap.parse_args(argv)
+    args = parse(ap, argv)
     seeds = list(range(1, args.seeds + 1))
     t0 = time.perf_counter()
     results = {s: evaluate(s, seeds) for s in ep.SIGNALS}
     text = report(results, seeds, time.perf_counter() - t0)
-    print(text)
-    if not args.no_docs:
-        replace_block(ROOT / "docs" / "tracker.md", "learning-floor", text, append=False)
+    publish(text, "learning-floor", args.no_docs)
     return 0
 
 
