@@ -155,11 +155,13 @@ typedef struct rs_tracker_options {
     int predictor;             /**< RS_PREDICTOR_DEFAULT, RS_PREDICTOR_BANK or RS_PREDICTOR_FADING */
     int follow;                /**< 0 (default): the law follows the estimate; the follower (Python's
                                     follow="estimate") is not ported: any other value is RS_EINVAL */
+    int law;                   /**< 0 (default): the nested law; the time-optimal velocity law (Python's
+                                    law="time_optimal") is not ported: any other value is RS_EINVAL */
 } rs_tracker_options;
 
 /** Defaults of rs.Tracker: noise estimated online, the bank predictor, NaN refused, the design rules, no vertical
  *  limits. */
-#define RS_TRACKER_OPTIONS_DEFAULT {-1.0, 0, RS_NAN_RAISE, 0.0, 0.0, 1.0, -1, 0.0, 0.0, 0.0, 0, 0, RS_PREDICTOR_DEFAULT, 0}
+#define RS_TRACKER_OPTIONS_DEFAULT {-1.0, 0, RS_NAN_RAISE, 0.0, 0.0, 1.0, -1, 0.0, 0.0, 0.0, 0, 0, RS_PREDICTOR_DEFAULT, 0, 0}
 
 typedef struct rs_tracker {
     unsigned magic;

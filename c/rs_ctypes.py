@@ -101,7 +101,7 @@ class TrackerOptions(ctypes.Structure):
                 ("step", ctypes.c_double), ("snap_intensity", ctypes.c_double), ("bandwidth_ratio", ctypes.c_double),
                 ("vertical_axis", ctypes.c_int), ("v_up_max", ctypes.c_double), ("v_down_max", ctypes.c_double),
                 ("accel_vertical_max", ctypes.c_double), ("v0", ctypes.c_void_p), ("a0", ctypes.c_void_p),
-                ("predictor", ctypes.c_int), ("follow", ctypes.c_int)]
+                ("predictor", ctypes.c_int), ("follow", ctypes.c_int), ("law", ctypes.c_int)]
 
 
 class CGenerator:
@@ -153,7 +153,7 @@ class CTracker:
                  noise_std: float = -1.0, order: int = 0, nan_policy: int = 0, step: float = 0.0,
                  snap_intensity: float = 0.0, bandwidth_ratio: float = 1.0, vertical_axis: int = -1,
                  v_up_max: float = 0.0, v_down_max: float = 0.0, accel_vertical_max: float = 0.0, v0=None,
-                 a0=None, predictor: int = 0, follow: int = 0) -> None:
+                 a0=None, predictor: int = 0, follow: int = 0, law: int = 0) -> None:
         self.core, self.n = core, n_axes
         self.buf = ctypes.create_string_buffer(int(core.tracker_size))
         arr = lambda v: None if v is None else np.ascontiguousarray(np.broadcast_to(v, (n_axes,)), dtype=np.float64)
@@ -161,7 +161,7 @@ class CTracker:
         vm, am, jm, x, v, a = self._keep
         self.opt = TrackerOptions(noise_std, order, nan_policy, step, snap_intensity, bandwidth_ratio, vertical_axis,
                                   v_up_max, v_down_max, accel_vertical_max, None if v is None else v.ctypes.data,
-                                  None if a is None else a.ctypes.data, predictor, follow)
+                                  None if a is None else a.ctypes.data, predictor, follow, law)
         self.rc = core.lib.rs_tracker_init_opt(self.buf, n_axes, ptr(vm), ptr(am), ptr(jm), float(dt), ptr(x),
                                                ctypes.byref(self.opt))
         self.out = np.empty((3, n_axes))

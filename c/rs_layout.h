@@ -131,9 +131,10 @@
 #define RS_TRK_PP 326
 #define RS_TRK_PA 446
 #define RS_TRK_PN 466
-#define RS_TRK_N_STATE 467
+#define RS_TRK_TOACT 467
+#define RS_TRK_N_STATE 468
 #define RS_TRK_NBUF 24
-#define RS_TRK_N_PARAMS 1725
+#define RS_TRK_N_PARAMS 1726
 #define RS_TRK_PAR_HMAX 0
 #define RS_TRK_PAR_NOISE 1
 #define RS_TRK_PAR_Q 2
@@ -168,6 +169,7 @@
 #define RS_TRK_PAR_ADAPT 414
 #define RS_TRK_PAR_AIP 415
 #define RS_TRK_PAR_ATAB 416
+#define RS_TRK_PAR_LAW 1725
 #define RS_TRK_EPS 2.220446049250313e-16
 #define RS_TRK_AUTH_FLOOR 0.1
 

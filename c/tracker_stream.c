@@ -51,6 +51,9 @@ int rs_tracker_init_opt(rs_tracker *tr, int n_axes, const double *v_max, const d
     if (o.follow != 0) {
         return RS_EINVAL; /* the follower (follow="estimate", docs/tracker.md section 3) is Python only */
     }
+    if (o.law != 0) {
+        return RS_EINVAL; /* the time-optimal velocity law (law="time_optimal", docs/tracker.md section 3) is Python only */
+    }
     /* the predictor and its order (predictor.check_predictor): the bank unless an order is given */
     if (o.predictor == RS_PREDICTOR_DEFAULT) {
         o.predictor = o.order == 0 ? (RS_TRK_DEFAULT_BANK ? RS_PREDICTOR_BANK : RS_PREDICTOR_FADING)
@@ -211,6 +214,9 @@ int rs_tracker_init_opt(rs_tracker *tr, int n_axes, const double *v_max, const d
 #endif
 #ifdef RS_TRK_PAR_FOLLOW
     tr->p[RS_TRK_PAR_FOLLOW] = 0.0; /* the law follows the estimate (the follower is Python only) */
+#endif
+#ifdef RS_TRK_PAR_LAW
+    tr->p[RS_TRK_PAR_LAW] = 0.0; /* the nested law (the time-optimal velocity law is Python only) */
 #endif
 #ifdef RS_TRK_PAR_HNORM
     /* per-axis limits only: the C API has no horizontal norm and no angle axes (docs/c.md) */

@@ -370,6 +370,21 @@ def test_the_follower_is_refused_and_the_object_left_unchanged(core):
     assert_bitwise(c.params(), py, "follow off")
 
 
+def test_the_time_optimal_law_is_refused_and_the_object_left_unchanged(core):
+    """law="time_optimal" is Python only: rs_tracker_init_opt with options.law != 0 is RS_EINVAL and writes nothing;
+    law 0 is the nested law (its LAW slot 0, as Python's law="nested")."""
+    case = (np.array([2.0]), np.array([3.0]), np.array([5.0]), {})
+    c = _c_tracker(core, case, 0.01, {"predictor": "bank"})
+    assert c.rc == 0
+    before = c.buf.raw
+    c.opt.law = 1
+    rc = core.lib.rs_tracker_init_opt(c.buf, 1, rs_ctypes.ptr(c._keep[0]), rs_ctypes.ptr(c._keep[1]),
+                                      rs_ctypes.ptr(c._keep[2]), 0.01, None, ctypes.byref(c.opt))
+    assert rc == core.c["RS_EINVAL"] and c.buf.raw == before
+    py = rs.TrackingGenerator(rs.Limits(2.0, 3.0, 5.0), dt=0.01, predictor="bank", law="nested").params()
+    assert_bitwise(c.params(), py, "law nested")
+
+
 @pytest.mark.parametrize("seed", [*range(36), 502])  # 502: a bank record where the noise member tops (no band bound)
 def test_tracker_equals_track_bitwise(core, seed):
     limits, v, a, j, vertical, dt, opts, x0, v0, a0, chi = _tracker_case(seed)

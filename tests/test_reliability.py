@@ -4,7 +4,7 @@ checked at every integration step through the kernels' checking path (docs/relia
 Every run draws random limits (each limit mode of the tracker: one axis, a vertical axis, three axes per axis,
 the horizontal Euclidean norm, angle axes), a random initial state admitted by the tracker (at rest, inside its
 invariant set, on its boundary less the admission's rounding margin), the bank (with the declared lag in a quarter of
-the runs, the follower ``follow="estimate"`` in a quarter), the adapted or the fading predictor, the timed face or the step, limits changed in flight or not, and a random
+the runs, the follower ``follow="estimate"`` in a quarter, the time-optimal law ``law="time_optimal"`` in an eighth), the adapted or the fading predictor, the timed face or the step, limits changed in flight or not, and a random
 adversarial input (steps, noise, outliers, too-fast ramps, NaN bursts fed to the kernel, jittered times); zero runs
 may break a guaranteed bound beyond rounding at any sub-step, and no sub-step may exceed its largest step.
 """

@@ -92,9 +92,11 @@ N_WORST = 12
 INIT_REST, INIT_INSIDE, INIT_BOUNDARY = 0, 1, 2
 #: Columns of ``cfg`` (tracker, one row per run): axes, sample period, largest step, predictor intensity and order,
 #: initial class, the slots HNORM and WRAP, 1 for the timed face, the bank, its declared lag (s), the limits changes,
-#: 1 for the follower (``follow="estimate"``, the slot FOLLOW), 1 for the adapted predictor (``predictor="adaptive"``).
-C_NA, C_DT, C_STEP, C_Q, C_ORDER, C_INIT, C_HNORM, C_WRAP, C_TIMED, C_BANK, C_LAG, C_NCH, C_FOLLOW, C_ADAPT = range(14)
-N_CFG = 14
+#: 1 for the follower (``follow="estimate"``, the slot FOLLOW), 1 for the adapted predictor (``predictor="adaptive"``),
+#: 1 for the time-optimal velocity law (``law="time_optimal"``, the slot LAW).
+C_NA, C_DT, C_STEP, C_Q, C_ORDER, C_INIT, C_HNORM, C_WRAP, C_TIMED, C_BANK, C_LAG, C_NCH, C_FOLLOW, C_ADAPT, C_LAW = \
+    range(15)
+N_CFG = 15
 #: At most this many axes (x, y, z and a heading) and limits changes per run; ``changes[r, c]`` = (the sample
 #: before which the limits change, the new largest step, the new limits (v_lo, v_hi, a_max, j_max) of each axis).
 MAX_AXES, MAX_CHANGES = 4, 3
@@ -240,6 +242,7 @@ def stress_tracker(seeds, kinds, limits, cfg, changes, p_base, n: int, worst) ->
         p[trl.BAND] = p[trl.BANK]  # the law's bandwidth from the estimate's noise: the bank's (and the adapted one's)
         p[trl.LAG] = cfg[r, C_LAG]
         p[trl.FOLLOW] = cfg[r, C_FOLLOW]
+        p[trl.LAW] = cfg[r, C_LAW]
         p[trl.HNORM] = hn
         p[trl.WRAP] = wm
         state = np.zeros((trl.N_STATE, na))

@@ -13,7 +13,7 @@ axis; a vertical axis with its own climb and descent speeds; three axes with lim
 under one Euclidean norm and a vertical axis, where the velocity, acceleration and jerk ratios are the norms'; four
 axes with angle axes, ``wrap_axes``), initial states at rest, anywhere in its admitted set (``S``, or ``S_2`` for the
 pair, less the admission's rounding margin) and on that set's boundary, the fading, the bank and the adapted
-predictors (the band rule, the declared lag, the follower), the timed face (late samples, held samples, ``advance``) and limits changed in flight
+predictors (the band rule, the declared lag, the follower, the time-optimal law), the timed face (late samples, held samples, ``advance``) and limits changed in flight
 (``set_limits``: the kernel's ``enter_limits``, the steps checked against the new limits from the entry into their
 set on). The runs are tabulated per input kind and regrouped per limit mode, initial class, predictor, face and
 schedule (``StressResult.by_mode``, with the runs of each row in ``StressResult.counts``).
@@ -56,7 +56,7 @@ LIMIT_MODES = ("symmetric", "vertical", "per_axis", "euclid", "angles")
 INITIAL_STATES = ("rest", "inside S", "boundary of S")
 #: The other groupings of the same runs in the tables: the predictor, the face, whether the limits change.
 PREDICTORS = ("fading, order 3", "fading, order 4", "bank, order 3", "bank, order 4", "bank + lag",
-              "bank + follower", "adaptive, order 3", "adaptive, order 4")
+              "bank + follower", "adaptive, order 3", "adaptive, order 4", "bank + time-optimal law")
 FACES = ("step", "timed")
 SCHEDULES = ("limits fixed", "limits changed")
 #: Per run, the probability of the timed face (lag 0 only: the timed faces refuse a lag) and of limits changes.
@@ -163,11 +163,14 @@ def _tracker_runs(rng, n_runs: int, n: int):
     cfg[:, _loops.C_Q], cfg[:, _loops.C_ORDER], cfg[:, _loops.C_INIT] = qs, orders, inits
     cfg[:, _loops.C_HNORM], cfg[:, _loops.C_WRAP], cfg[:, _loops.C_TIMED] = hnorms, wraps, timed
     cfg[:, _loops.C_BANK], cfg[:, _loops.C_LAG], cfg[:, _loops.C_NCH] = bank, np.where(lag, STRESS_LAG, 0.0), nch
-    follow = bank & (rng.random(n_runs) < 0.5)  # half the bank runs, with the lag or not, with the follower
+    u_follow = rng.random(n_runs)
+    follow = bank & (u_follow < 0.5)  # half the bank runs, with the lag or not, with the follower
+    law = bank & (u_follow >= 0.75)  # a quarter, with the lag or not, with law="time_optimal" (the same draw)
     cfg[:, _loops.C_FOLLOW] = follow
     cfg[:, _loops.C_ADAPT] = adapt
-    predictor = np.where(adapt, 6 + (orders == 4.0),
-                         np.where(follow, 5, np.where(lag, 4, np.where(bank, 2, 0) + (orders == 4.0))))
+    cfg[:, _loops.C_LAW] = law
+    predictor = np.where(adapt, 6 + (orders == 4.0), np.where(law, 8, np.where(
+        follow, 5, np.where(lag, 4, np.where(bank, 2, 0) + (orders == 4.0)))))
     groups = {"mode": (modes, LIMIT_MODES), "initial": (inits, INITIAL_STATES), "predictor": (predictor, PREDICTORS),
               "face": (timed.astype(int), FACES), "schedule": ((nch > 0).astype(int), SCHEDULES)}
     return limits, cfg, changes, p_base, groups
@@ -234,7 +237,8 @@ def stress(n_runs: int, *, seed: int = 0, n_samples: int = 400, methods=("tracke
             step_figures["tracker"][key] = float(np.sum(worst[:, col]))
         notes.append("the tracker: predictor order 3 or 4 with probability 1/2 each per run, the bank (with the band "
                      "rule; half of its runs with the declared lag of 0.05 s, half of them, with the lag or not, with the "
-                     "follower follow='estimate', tabulated as 'bank + follower') or, half each, the adapted predictor "
+                     "follower follow='estimate', tabulated as 'bank + follower', a quarter, with the lag or not, with the "
+                     "time-optimal velocity law law='time_optimal', tabulated as 'bank + time-optimal law') or, half each, the adapted predictor "
                      "(predictor='adaptive', of the run's order) or the fading gains, with "
                      "design()'s intensity for its limits (of axis 0) and design()'s step for every axis; the bank's "
                      "table and lag table are design()'s for Limits(1, 1, 1) at 10 ms in every run (not rescaled to "

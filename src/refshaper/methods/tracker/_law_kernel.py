@@ -31,8 +31,9 @@ from ._limits_change_kernel import recovery_jerk
 from ._norm_filter_kernel import in_group
 from ._norm_law_kernel import norm_substep
 from ._safety_filter_kernel import EPS, _nominal_ok, safe_jerk
+from ._velocity_law_kernel import acts, velocity_jerk
 from ._tracker_layout import (ACMD, AHP, AMAX, B1, B2, BAND, BW, CE, COMEGA, DA2, DR2, DV2, FOLLOW, HK, HMAX, HNORM, JERK,
-                              JF, JMAX, JS, K1, K2, K3, KW, M1, NFILT, ORDER, REC, TEWMA, VCMD, VHI, VLO, WE, WRAP, XA,
+                              JF, JMAX, JS, K1, K2, K3, KW, LAW, M1, TOACT, NFILT, ORDER, REC, TEWMA, VCMD, VHI, VLO, WE, WRAP, XA,
                               XJ, XR, XV, A, C_DT, C_DTT, C_H, C_MM, C_N, C_W0, P, V)
 
 #: The braking curves of the law assume at least this fraction of the acceleration (jerk) limit is left to undo a
@@ -137,6 +138,8 @@ def integrate(st, dt: float, p, obs=None) -> None:
     if follow:  # the bandwidth from the reference's increments (:mod:`._follower_kernel`)
         follow_band(st)
     band = p[BAND] > 0.0
+    tol = p[LAW] > 0.0  # law="time_optimal": where the band rule binds, :mod:`._velocity_law_kernel`
+    wr = 1.0 / p[TEWMA]  # its position rate: the noise statistics' own time (docs/tracker.md, section 3)
     for j in range(na):  # w = min(COMEGA J / A, HK / (3 h), CE omega_e)
         w = min(st[C_W0, j], ce * st[WE, j])
         if w != st[KW, j]:
@@ -149,6 +152,8 @@ def integrate(st, dt: float, p, obs=None) -> None:
                 st[K3, j] = 6.0 * w / st[JMAX, j]
             st[KW, j] = w
         jerk_feedforward(st, j, dt, p)  # JF: XJ (order 4) or the filtered slope of XA (order 3)
+        if tol:  # where the time-optimal law acts this interval (:func:`._velocity_law_kernel.acts`)
+            st[TOACT, j] = 1.0 if acts(st, j, band) else 0.0
     if follow:  # the law follows the follower's reference (:mod:`._follower_kernel`), the estimate kept aside
         follow_reference(st, dt, p)
     for i in range(n):
@@ -160,11 +165,17 @@ def integrate(st, dt: float, p, obs=None) -> None:
             vh = min(max(x1 + tau * (x2 + 0.5 * tau * x3), vlo), vhi)
             amax, jmax = st[AMAX, j], st[JMAX, j]
             b1 = pb1 * max(amax - min(abs(x2 + tau * x3), amax), AUTH_FLOOR * amax)  # what a^ leaves to brake with
+            if tol and st[TOACT, j] > 0.0:  # the time-optimal law's target velocity: v^ less the position rate's
+                st[VCMD, j] = min(max(vh - wr * (st[P, j] - r), vlo), vhi)
+                continue
             c1 = _capped_jerk(st[M1, j], st[K1, j], st[P, j] - r, b1, 0.5 * b1 * b1 / jmax)
             st[VCMD, j] = min(max(vh - c1, vlo), vhi)
         for j in range(na):  # a_cmd = a_hat - c2(v - v_cmd)
             amax = st[AMAX, j]
             ah = min(max(st[XA, j] + tau * st[JF, j], -amax), amax)
+            if tol and st[TOACT, j] > 0.0:  # the time-optimal law: no acceleration command (its target's is 0)
+                st[ACMD, j] = 0.0
+                continue
             jmax = st[JMAX, j]
             taken = min(abs(st[JF, j]), jmax)  # by the target
             b2 = pb2 * max(jmax - taken, AUTH_FLOOR * jmax)  # what the target's jerk leaves to brake with
@@ -176,7 +187,10 @@ def integrate(st, dt: float, p, obs=None) -> None:
             vlo, vhi, amax, jmax = st[VLO, j], st[VHI, j], st[AMAX, j], st[JMAX, j]
             pos, vel, acc = st[P, j], st[V, j], st[A, j]
             jh = min(max(st[JF, j], -jmax), jmax)
-            jn = min(max(jh - jmax * tanh_exp(0.5 * st[K3, j] * (acc - st[ACMD, j])), -jmax), jmax)
+            if tol and st[TOACT, j] > 0.0:  # (v, a) to (v_t, a_t) time-optimally (Han's fhan, the acceleration bound)
+                jn = velocity_jerk(vel, acc, st[VCMD, j], amax, jmax, h)
+            else:
+                jn = min(max(jh - jmax * tanh_exp(0.5 * st[K3, j] * (acc - st[ACMD, j])), -jmax), jmax)
             rj = recovery_jerk(st, j, vel, acc, vlo, vhi, amax, jmax, h, hmax) if st[REC, j] > 0.0 else math.nan
             if rj == rj:  # recovering into new limits (set_limits): the landing's jerk, not the law's
                 jerk = rj

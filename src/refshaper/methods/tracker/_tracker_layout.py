@@ -153,6 +153,8 @@ PA = _s.add("PA", size=NB, label="prime_a", doc="bank, start-up: member i's shad
             "(its likelihood's noise part, scored at the hand-over's noise estimate, :func:`._bank_kernel.bank_start`)")
 PN = _s.add("PN", label="prime_run", doc="bank, start-up: 1 while the shadow bank runs, 0 before it starts, -1 where its "
             "arithmetic left the finite numbers (then no priming)")
+# the time-optimal velocity law (issue 19 item 2, law="time_optimal", :mod:`._velocity_law_kernel`; session 9, at the end)
+TOACT = _s.add("TOACT", label="to_acts", doc="time_optimal, working: 1 where the time-optimal law acts this interval")
 N_STATE = _s.size
 STATE = _s.done(globals())
 STATE_NAMES = STATE.names
@@ -203,5 +205,8 @@ AIP = _p.add("AIP", label="adapt_prior", doc="adaptive: the information of theta
              "uniform prior over the grid's span)")
 ATAB = _p.add("ATAB", size=NA * NAC, label="adapt_table", doc="adaptive: grid point n's NAC columns at ATAB + NAC n "
               "(:mod:`.adaptive`)")
+# the law (issue 19 item 2, session 9, at the end): "nested" (0, the default) or "time_optimal" (1), :mod:`.velocity_law`
+LAW = _p.add("LAW", doc="0: the nested law everywhere; 1: where the band rule binds, the time-optimal velocity law "
+             "(law='time_optimal', :mod:`._velocity_law_kernel`)")
 N_PARAMS = _p.size
 PARAMS = _p.done(globals())

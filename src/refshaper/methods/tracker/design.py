@@ -19,6 +19,7 @@ from ...errors import BoundsError, InputError
 from ...limits import Limits
 from . import adaptive, bank, lag as _lag
 from .follower import Follow, check_follow, follow_code
+from .velocity_law import Law, check_law, law_code
 from ._tracker_layout import NA, NAC, NB, NBC, NBL, PARAMS
 from .law import BANDWIDTH_PER_JERK_TIME, BRAKING_FRACTIONS, STEP_BANDWIDTH
 from .predictor import (_BETA, ACCEPT_AFTER, GATE_SIGMAS, JERK_SCALE, NOISE_CLIP, NOISE_TIME,
@@ -69,10 +70,12 @@ class TrackerDesign:
     lag: float = 0.0
     band: bool = True
     follow: Follow = "off"
+    law: Law = "nested"
 
     def __post_init__(self) -> None:
         check_predictor(self.predictor, self.order)
         check_follow(self.follow, self.predictor)
+        check_law(self.law, self.predictor)
         _lag.check_lag(self.lag, self.dt)
         if self.lag > 0.0 and self.predictor != "bank":
             raise InputError(f"lag {self.lag:g} s needs predictor='bank' (the smoother is the bank's), got "
@@ -118,7 +121,7 @@ class TrackerDesign:
             bank_edge=bank.edge(self._w_max(), self.dt) if self.predictor == "bank" else np.zeros(6),
             horizontal_norm=horizontal_norm_code(self.limits), wrap_axes=float(self.limits.wrap_mask()), follow=follow_code(self.follow),
             adapt=1.0 if adapt else 0.0, adapt_prior=adaptive.prior_information() if adapt else 0.0,
-            adapt_table=self.adaptive_table() if adapt else np.zeros(NA * NAC))
+            adapt_table=self.adaptive_table() if adapt else np.zeros(NA * NAC), law=law_code(self.law))
         return p
 
 
@@ -143,7 +146,7 @@ def _n_axes_of(limits: Limits) -> int:
 def design(limits: Limits, dt: float, *, noise_std: NoiseStd = "auto", step: float | None = None,
            snap_intensity: float | None = None, bandwidth_ratio: float = 1.0,
            order: int | None = None, predictor: Predictor | None = None, lag: float = 0.0,
-           follow: Follow = "off") -> TrackerDesign:
+           follow: Follow = "off", law: Law = "nested") -> TrackerDesign:
     """The tracker's parameters from the limits (``docs/tracker.md``, section 3).
 
     * bandwidth ``omega = 4 J / A`` (the tightest axis): the jerk phase ``A / J`` spans a quarter of the tracker's
@@ -160,6 +163,8 @@ def design(limits: Limits, dt: float, *, noise_std: NoiseStd = "auto", step: flo
     * ``lag`` (s, default 0): the law follows the bank's fixed-lag smoothed estimate of ``t_k - lag``
       (:mod:`.lag`; needs the bank; at most ``NLAG`` periods ``dt``).
     * ``follow="estimate"``: the law follows the bank's estimate made a trajectory (:mod:`.follower`; needs the bank).
+    * ``law="time_optimal"``: where the band rule binds, the chain follows the estimate's velocity and acceleration
+      time-optimally (:mod:`.velocity_law`; needs the bank). Default ``"nested"``.
 
     Raises
     ------
@@ -198,4 +203,5 @@ def design(limits: Limits, dt: float, *, noise_std: NoiseStd = "auto", step: flo
     else:  # J A = (J^3 / A) (A / J)^2
         q = JERK_SCALE * j3_over_a * a_over_j * a_over_j
     return TrackerDesign(limits, dt, h, omega, q, noise_std, positive_finite("bandwidth_ratio", bandwidth_ratio),
-                         order, chosen, lag, follow=check_follow(follow, chosen))
+                         order, chosen, lag, follow=check_follow(follow, chosen),
+                         law=check_law(law, chosen))

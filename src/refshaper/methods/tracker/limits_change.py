@@ -44,7 +44,7 @@ def redesign(old, limits: Limits, step: float | None):
     predictor, and ``step`` (the user's explicit step, None: the rule's for the new limits)."""
     return design(limits, old.dt, noise_std=old.noise_std, step=step, snap_intensity=old.snap_intensity,
                   bandwidth_ratio=old.bandwidth_ratio, order=old.order, predictor=old.predictor, lag=old.lag,
-                  follow=old.follow)
+                  follow=old.follow, law=old.law)
 
 
 def same_shape(old: Limits, new: Limits) -> None:

@@ -52,6 +52,7 @@ from .angles import unwrap_near, wrap_angle
 from .design import design
 from .norm_filter import admissible_norm, start_margin_norm, stop_velocity_norm
 from .follower import Follow
+from .velocity_law import Law
 from .predictor import NoiseStd, Predictor, runs_bank
 from .safety_filter import admissible, start_margin, stop_velocity
 from .limits_change import LimitsChange, check_schedule, run_scheduled
@@ -96,6 +97,9 @@ class TrackingGenerator(KernelEstimator):
         ``NLAG = 64`` periods ``dt``); the limits hold as without it.
     follow : {"off", "estimate"}
         ``"estimate"`` (opt-in, needs the bank): the law follows the estimate made a trajectory (:mod:`.follower`).
+    law : {"nested", "time_optimal"}
+        ``"time_optimal"`` (opt-in, needs the bank): where the estimate's noise asks more jerk than the limit, the
+        chain follows the estimate's velocity and acceleration time-optimally (:mod:`.velocity_law`).
     """
 
     name = "tracker"
@@ -106,11 +110,14 @@ class TrackingGenerator(KernelEstimator):
     def __init__(self, limits: Limits, *, dt: float = 0.01, noise_std: NoiseStd = "auto", step: float | None = None,
                  v0: ArrayLike | None = None, a0: ArrayLike | None = None, snap_intensity: float | None = None,
                  bandwidth_ratio: float = 1.0, order: int | None = None,
-                 predictor: Predictor | None = None, lag: float = 0.0, follow: Follow = "off") -> None:
+                 predictor: Predictor | None = None, lag: float = 0.0, follow: Follow = "off",
+                 law: Law = "nested") -> None:
         self.design = design(limits, dt, noise_std=noise_std, step=step, snap_intensity=snap_intensity,
-                             bandwidth_ratio=bandwidth_ratio, order=order, predictor=predictor, lag=lag, follow=follow)
+                             bandwidth_ratio=bandwidth_ratio, order=order, predictor=predictor, lag=lag, follow=follow,
+                             law=law)
         self._kwargs: dict[str, Any] = dict(noise_std=noise_std, step=step, v0=v0, a0=a0, snap_intensity=snap_intensity,
-                            bandwidth_ratio=bandwidth_ratio, order=order, predictor=predictor, lag=lag, follow=follow)
+                            bandwidth_ratio=bandwidth_ratio, order=order, predictor=predictor, lag=lag, follow=follow,
+                            law=law)
         self.limits = limits
         self.v0 = v0
         self.a0 = a0
@@ -184,7 +191,8 @@ class TrackingGenerator(KernelEstimator):
         d = self.design
         return {"limits": self.limits.as_dict(), "dt": d.dt, "step": d.step, "bandwidth": d.bandwidth,
                 "noise_std": d.noise_std, "snap_intensity": d.snap_intensity, "bandwidth_ratio": d.bandwidth_ratio,
-                "order": d.order, "predictor": d.predictor, "lag": d.lag, "follow": d.follow}
+                "order": d.order, "predictor": d.predictor, "lag": d.lag, "follow": d.follow,
+                "law": d.law}
 
     def run(self, t: ArrayLike, signal: ArrayLike, *, nan_policy: NanPolicy = "raise") -> Series:
         if check_nan_policy(nan_policy) == "hold":
@@ -231,7 +239,8 @@ def track(limits: Limits, signal: ArrayLike, dt: float, *, x0: ArrayLike | None 
           velocity: ArrayLike | None = None, acceleration: ArrayLike | None = None, nan_policy: NanPolicy = "raise",
           t0: float = 0.0, snap_intensity: float | None = None, bandwidth_ratio: float = 1.0,
           order: int | None = None, predictor: Predictor | None = None, lag: float = 0.0,
-          limits_schedule: list[tuple[float, Limits]] | None = None, follow: Follow = "off") -> Series:
+          limits_schedule: list[tuple[float, Limits]] | None = None, follow: Follow = "off",
+          law: Law = "nested") -> Series:
     """Run the tracking generator over a signal sampled every ``dt``.
 
     Parameters
@@ -271,6 +280,9 @@ def track(limits: Limits, signal: ArrayLike, dt: float, *, x0: ArrayLike | None 
         those limits, as :meth:`Tracker.set_limits` between two updates (:mod:`.limits_change`; causal only).
     follow : {"off", "estimate"}
         ``"estimate"`` (opt-in, needs the bank): the law follows the estimate made a trajectory (:mod:`.follower`).
+    law : {"nested", "time_optimal"}
+        ``"time_optimal"`` (opt-in, needs the bank): where the estimate's noise asks more jerk than the limit, the
+        chain follows the estimate's velocity and acceleration time-optimally (:mod:`.velocity_law`).
 
     Returns
     -------
@@ -286,7 +298,7 @@ def track(limits: Limits, signal: ArrayLike, dt: float, *, x0: ArrayLike | None 
     dt = positive_finite("dt", dt)
     est = TrackingGenerator(limits, dt=dt, noise_std=noise_std, step=step, v0=v0, a0=a0,
                             snap_intensity=snap_intensity, bandwidth_ratio=bandwidth_ratio, order=order,
-                            predictor=predictor, lag=lag, follow=follow)
+                            predictor=predictor, lag=lag, follow=follow, law=law)
     if check_nan_policy(nan_policy) == "hold":
         raw = np.asarray(signal, dtype=np.float64)
         signal, _ = forward_fill(raw.reshape(raw.shape[0], -1) if raw.ndim else raw)
@@ -330,7 +342,7 @@ class TrackerStream(TimedFaces, LimitsChange, KernelStream):
     n_axes : int, optional
         The number of axes the stream takes: a first sample (or ``x0``) of another length is refused at once.
         ``None`` (the default): the first sample's length sets it.
-    v0, a0, noise_std, step, nan_policy, snap_intensity, bandwidth_ratio, order, predictor, lag, follow :
+    v0, a0, noise_std, step, nan_policy, snap_intensity, bandwidth_ratio, order, predictor, lag, follow, law :
         As for :func:`track`; with ``lag`` each update returns the reference for the sample's time minus ``lag``.
     feedforward : {"estimate", "given"}
         ``"given"``: every update passes the target's ``velocity`` (and optionally ``acceleration``).
@@ -358,12 +370,12 @@ class TrackerStream(TimedFaces, LimitsChange, KernelStream):
                  feedforward: Literal["estimate", "given"] = "estimate", snap_intensity: float | None = None,
                  bandwidth_ratio: float = 1.0, order: int | None = None,
                  predictor: Predictor | None = None, n_axes: int | None = None, lag: float = 0.0,
-                 sample_period: float | None = None, follow: Follow = "off") -> None:
+                 sample_period: float | None = None, follow: Follow = "off", law: Law = "nested") -> None:
         period = None if sample_period is None else positive_finite("sample_period", sample_period)
         nominal = period if period is not None else 0.01 if dt is None else dt
         est = TrackingGenerator(limits, dt=nominal, noise_std=noise_std, step=step, v0=v0, a0=a0,
                                 snap_intensity=snap_intensity, bandwidth_ratio=bandwidth_ratio, order=order,
-                                predictor=predictor, lag=lag, follow=follow)
+                                predictor=predictor, lag=lag, follow=follow, law=law)
         if feedforward not in ("estimate", "given"):
             raise InputError(f"feedforward must be 'estimate' or 'given', got {feedforward!r}")
         if period is not None and est.design.lag > 0.0:
