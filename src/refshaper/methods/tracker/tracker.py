@@ -98,8 +98,7 @@ class TrackingGenerator(KernelEstimator):
     follow : {"off", "estimate"}
         ``"estimate"`` (opt-in, needs the bank): the law follows the estimate made a trajectory (:mod:`.follower`).
     law : {"nested", "time_optimal"}
-        ``"time_optimal"`` (opt-in, needs the bank): where the estimate's noise asks more jerk than the limit, the
-        chain follows the estimate's velocity and acceleration time-optimally (:mod:`.velocity_law`).
+        ``"time_optimal"`` (opt-in, the bank): where the limits bind on noise, velocity followed time-optimally.
     """
 
     name = "tracker"
@@ -109,15 +108,12 @@ class TrackingGenerator(KernelEstimator):
 
     def __init__(self, limits: Limits, *, dt: float = 0.01, noise_std: NoiseStd = "auto", step: float | None = None,
                  v0: ArrayLike | None = None, a0: ArrayLike | None = None, snap_intensity: float | None = None,
-                 bandwidth_ratio: float = 1.0, order: int | None = None,
-                 predictor: Predictor | None = None, lag: float = 0.0, follow: Follow = "off",
-                 law: Law = "nested") -> None:
-        self.design = design(limits, dt, noise_std=noise_std, step=step, snap_intensity=snap_intensity,
-                             bandwidth_ratio=bandwidth_ratio, order=order, predictor=predictor, lag=lag, follow=follow,
-                             law=law)
+                 bandwidth_ratio: float = 1.0, order: int | None = None, predictor: Predictor | None = None,
+                 lag: float = 0.0, follow: Follow = "off", law: Law = "nested") -> None:
         self._kwargs: dict[str, Any] = dict(noise_std=noise_std, step=step, v0=v0, a0=a0, snap_intensity=snap_intensity,
                             bandwidth_ratio=bandwidth_ratio, order=order, predictor=predictor, lag=lag, follow=follow,
                             law=law)
+        self.design = design(limits, dt, **{k: v for k, v in self._kwargs.items() if k not in ("v0", "a0")})
         self.limits = limits
         self.v0 = v0
         self.a0 = a0
@@ -191,8 +187,7 @@ class TrackingGenerator(KernelEstimator):
         d = self.design
         return {"limits": self.limits.as_dict(), "dt": d.dt, "step": d.step, "bandwidth": d.bandwidth,
                 "noise_std": d.noise_std, "snap_intensity": d.snap_intensity, "bandwidth_ratio": d.bandwidth_ratio,
-                "order": d.order, "predictor": d.predictor, "lag": d.lag, "follow": d.follow,
-                "law": d.law}
+                "order": d.order, "predictor": d.predictor, "lag": d.lag, "follow": d.follow, "law": d.law}
 
     def run(self, t: ArrayLike, signal: ArrayLike, *, nan_policy: NanPolicy = "raise") -> Series:
         if check_nan_policy(nan_policy) == "hold":
@@ -239,8 +234,8 @@ def track(limits: Limits, signal: ArrayLike, dt: float, *, x0: ArrayLike | None 
           velocity: ArrayLike | None = None, acceleration: ArrayLike | None = None, nan_policy: NanPolicy = "raise",
           t0: float = 0.0, snap_intensity: float | None = None, bandwidth_ratio: float = 1.0,
           order: int | None = None, predictor: Predictor | None = None, lag: float = 0.0,
-          limits_schedule: list[tuple[float, Limits]] | None = None, follow: Follow = "off",
-          law: Law = "nested") -> Series:
+          limits_schedule: list[tuple[float, Limits]] | None = None, follow: Follow = "off", law: Law = "nested"
+          ) -> Series:
     """Run the tracking generator over a signal sampled every ``dt``.
 
     Parameters
@@ -281,8 +276,7 @@ def track(limits: Limits, signal: ArrayLike, dt: float, *, x0: ArrayLike | None 
     follow : {"off", "estimate"}
         ``"estimate"`` (opt-in, needs the bank): the law follows the estimate made a trajectory (:mod:`.follower`).
     law : {"nested", "time_optimal"}
-        ``"time_optimal"`` (opt-in, needs the bank): where the estimate's noise asks more jerk than the limit, the
-        chain follows the estimate's velocity and acceleration time-optimally (:mod:`.velocity_law`).
+        ``"time_optimal"`` (opt-in, the bank): where the limits bind on noise, velocity followed time-optimally.
 
     Returns
     -------
