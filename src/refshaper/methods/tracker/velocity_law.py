@@ -1,14 +1,14 @@
 """The time-optimal velocity law (issue 19 item 2): where the limits bind, the chain follows the estimate's velocity
-and acceleration as fast as the jerk limit allows, its position corrected slowly — the option and its parameter (the
-kernel is :mod:`._velocity_law_kernel`).
+as fast as the jerk limit allows, its position corrected slowly — the option and its parameter (the kernel is
+:mod:`._velocity_law_kernel`).
 
 ``law="time_optimal"`` (opt-in; default ``"nested"``, the nested law everywhere): while the band rule sets the law's
 bandwidth from the estimate's noise (the estimate asks more jerk than the limit, :mod:`.band`), the nominal jerk of
-each integration step is the one that brings the chain's velocity and acceleration to the estimate's time-optimally
-within ``J`` and ``A`` (Han's discrete time-optimal synthesis, :func:`._velocity_law_kernel.fhan`), the velocity
-target corrected by a slow position rate (:func:`._velocity_law_kernel.position_rate`). Elsewhere the nested law, bit
-for bit. The safety filter decides every step as for the nested law, so every guarantee holds (``docs/tracker.md``,
-section 3). It needs the bank (the band rule is the bank's); the C core refuses it (``docs/c.md``).
+each integration step is the one that brings the chain's velocity to the estimate's (and its acceleration to 0)
+time-optimally within ``J`` and ``A`` (Han's discrete time-optimal synthesis, :func:`._velocity_law_kernel.fhan`),
+the velocity target corrected at the slow position rate ``1 / TEWMA`` (the noise statistics' own time). Elsewhere
+the nested law, bit for bit. The safety filter decides every step as for the nested law, so every guarantee holds
+(``docs/tracker.md``, section 3). It needs the bank (the band rule is the bank's); the C core refuses it (``docs/c.md``).
 """
 
 from __future__ import annotations
