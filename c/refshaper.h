@@ -155,8 +155,8 @@ typedef struct rs_tracker_options {
     int predictor;             /**< RS_PREDICTOR_DEFAULT, RS_PREDICTOR_BANK or RS_PREDICTOR_FADING */
     int follow;                /**< 0 (default): the law follows the estimate; the follower (Python's
                                     follow="estimate") is not ported: any other value is RS_EINVAL */
-    int law;                   /**< 0 (default): the nested law; the time-optimal velocity law (Python's
-                                    law="time_optimal") is not ported: any other value is RS_EINVAL */
+    int law;                   /**< 0 (default): the nested law; 1: the time-optimal velocity law (Python's
+                                    law="time_optimal", bit for bit); any other value is RS_EINVAL */
 } rs_tracker_options;
 
 /** Defaults of rs.Tracker: noise estimated online, the bank predictor, NaN refused, the design rules, no vertical

@@ -51,8 +51,8 @@ int rs_tracker_init_opt(rs_tracker *tr, int n_axes, const double *v_max, const d
     if (o.follow != 0) {
         return RS_EINVAL; /* the follower (follow="estimate", docs/tracker.md section 3) is Python only */
     }
-    if (o.law != 0) {
-        return RS_EINVAL; /* the time-optimal velocity law (law="time_optimal", docs/tracker.md section 3) is Python only */
+    if (o.law != 0 && o.law != 1) {
+        return RS_EINVAL; /* 0 the nested law, 1 the time-optimal velocity law (law="time_optimal", docs/tracker.md s. 3) */
     }
     /* the predictor and its order (predictor.check_predictor): the bank unless an order is given */
     if (o.predictor == RS_PREDICTOR_DEFAULT) {
@@ -216,7 +216,7 @@ int rs_tracker_init_opt(rs_tracker *tr, int n_axes, const double *v_max, const d
     tr->p[RS_TRK_PAR_FOLLOW] = 0.0; /* the law follows the estimate (the follower is Python only) */
 #endif
 #ifdef RS_TRK_PAR_LAW
-    tr->p[RS_TRK_PAR_LAW] = 0.0; /* the nested law (the time-optimal velocity law is Python only) */
+    tr->p[RS_TRK_PAR_LAW] = (double)o.law; /* 0 the nested law, 1 the time-optimal velocity law */
 #endif
 #ifdef RS_TRK_PAR_HNORM
     /* per-axis limits only: the C API has no horizontal norm and no angle axes (docs/c.md) */

@@ -370,19 +370,55 @@ def test_the_follower_is_refused_and_the_object_left_unchanged(core):
     assert_bitwise(c.params(), py, "follow off")
 
 
-def test_the_time_optimal_law_is_refused_and_the_object_left_unchanged(core):
-    """law="time_optimal" is Python only: rs_tracker_init_opt with options.law != 0 is RS_EINVAL and writes nothing;
-    law 0 is the nested law (its LAW slot 0, as Python's law="nested")."""
+def test_a_law_other_than_the_two_is_refused_and_the_object_left_unchanged(core):
+    """options.law is 0 (the nested law) or 1 (the time-optimal velocity law): any other value is RS_EINVAL and
+    writes nothing; law 0 is the nested law (its LAW slot 0, as Python's law="nested")."""
     case = (np.array([2.0]), np.array([3.0]), np.array([5.0]), {})
     c = _c_tracker(core, case, 0.01, {"predictor": "bank"})
     assert c.rc == 0
     before = c.buf.raw
-    c.opt.law = 1
+    c.opt.law = 2
     rc = core.lib.rs_tracker_init_opt(c.buf, 1, rs_ctypes.ptr(c._keep[0]), rs_ctypes.ptr(c._keep[1]),
                                       rs_ctypes.ptr(c._keep[2]), 0.01, None, ctypes.byref(c.opt))
     assert rc == core.c["RS_EINVAL"] and c.buf.raw == before
     py = rs.TrackingGenerator(rs.Limits(2.0, 3.0, 5.0), dt=0.01, predictor="bank", law="nested").params()
     assert_bitwise(c.params(), py, "law nested")
+
+
+@pytest.mark.skipif(not HAS_BANK, reason="the time-optimal law acts where the bank's band rule binds")
+@pytest.mark.parametrize("seed", range(8))
+def test_the_time_optimal_law_equals_track_bitwise(core, seed):
+    """law="time_optimal" (options.law 1) on noisy records, where it acts (the band rule binds on the noise): C's
+    outputs and jerk are numba's bit for bit, with NaN bursts held on every third seed; and the law did act (the
+    output differs from the nested law's, so the case is not the nested law's test again)."""
+    rng = np.random.default_rng([seed, 4141])
+    n_axes = int(rng.integers(1, 4))
+    limits, v, a, j, vertical = _limits_case(rng, n_axes)
+    dt = float(rng.uniform(5e-3, 2e-2))
+    n = 300
+    t = np.arange(n) * dt
+    f = rng.uniform(0.2, 1.5, n_axes)
+    amp = np.minimum(0.3 * v / (2 * np.pi * f), 0.3 * a / (2 * np.pi * f) ** 2)
+    chi = amp * np.sin(2 * np.pi * f * t[:, None]) + rng.normal(0.0, 1.0, (n, n_axes)) * rng.uniform(0.02, 0.3) * amp
+    hold = seed % 3 == 0
+    if hold:
+        chi = _with_nan_bursts(np.random.default_rng([seed, 5]), chi)
+    opts = {"predictor": "bank", "law": "time_optimal"}
+    policy = "hold" if hold else "raise"
+    py = rs.track(limits, chi, dt, nan_policy=policy, **opts)
+    nested = rs.track(limits, chi, dt, nan_policy=policy, predictor="bank")
+    assert not np.array_equal(py.dx, nested.dx), "the time-optimal law did not act on this record"
+    c = _c_tracker(core, (v, a, j, vertical), dt, {"predictor": "bank"}, nan_policy=int(hold))
+    c.opt.law = 1
+    c.rc = core.lib.rs_tracker_init_opt(c.buf, n_axes, rs_ctypes.ptr(c._keep[0]), rs_ctypes.ptr(c._keep[1]),
+                                        rs_ctypes.ptr(c._keep[2]), dt, None, ctypes.byref(c.opt))
+    assert c.rc == 0
+    assert_bitwise(c.params(), rs.TrackingGenerator(limits, dt=dt, **opts).params(), f"seed {seed} params")
+    out, jerk, codes = c.run(chi)
+    assert set(codes) == {0}
+    for i, name in enumerate(("x", "dx", "ddx")):
+        assert_bitwise(out[i], getattr(py, name), f"seed {seed} {name}")
+    assert_bitwise(jerk, py.dddx, f"seed {seed} jerk")
 
 
 @pytest.mark.parametrize("seed", [*range(36), 502])  # 502: a bank record where the noise member tops (no band bound)
