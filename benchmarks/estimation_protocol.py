@@ -29,7 +29,8 @@ Opponents, each given the true noise variance 0.01:
   on the best oracle's estimate and on the bank's (there also with the x RMSE held within the tracker's). Where
   even the oracle's yardsticks are above 1.1, no follower of those kinds meets the target there.
 
-The tracker: ``refshaper.track(limits, noisy, dt, predictor="bank", lag=L)``, nothing tuned; its row k is
+The tracker: ``refshaper.track(limits, noisy, dt, predictor="bank", lag=L)``, nothing tuned (and in tables of their
+own the opt-in follower ``follow="estimate"`` and the time-optimal velocity law ``law="time_optimal"``); its row k is
 compared with the truth at the row's own time (``Series.t``). Where the Series carries ``x_std, dx_std, ddx_std``
 (the output's uncertainty, ``docs/tracker.md`` section 4) the table gives the fraction of the truth within +-2 sd of
 the output's x, dx and ddx (the true acceleration: central differences of the true velocity), and of the predictor's
@@ -64,6 +65,7 @@ SIGNALS = ("sine", "triangle", "pop_dyn", "linear_autonomous", "pi_cruise_contro
 LAGS = (0.0, 0.02, 0.05, 0.1, 0.2)
 PREDICTOR_KW: dict = {"predictor": "bank"}  # the tracker measured: the bank (--predictor)
 FOLLOWS = "follow" in inspect.signature(rs.track).parameters  # the follower's table (follow="estimate")
+LAWS = "law" in inspect.signature(rs.track).parameters  # the time-optimal velocity law's table (law="time_optimal")
 
 
 # ------------------------------------------------------------------------------------------- the signals
@@ -241,12 +243,14 @@ def tracker_supports_lag() -> bool:
     return "lag" in inspect.signature(rs.track).parameters
 
 
-def run_tracker(lim: rs.Limits, y: np.ndarray, lag: float, follow: str = "off"):
-    """The tracker's default (``follow``: the follower, ``docs/tracker.md`` section 3); (t, x, dx, max ratio of v, a,
-    jerk to their limits, the output's sd, the predictor's dx and its sd)."""
+def run_tracker(lim: rs.Limits, y: np.ndarray, lag: float, follow: str = "off", law: str = "nested"):
+    """The tracker's default (``follow``: the follower, ``law``: the time-optimal velocity law, ``docs/tracker.md``
+    section 3); (t, x, dx, max ratio of v, a, jerk to their limits, the output's sd, the predictor's dx and its sd)."""
     kw = {"lag": lag} if lag > 0 else {}
     if follow != "off":
         kw["follow"] = follow
+    if law != "nested":
+        kw["law"] = law
     r = rs.track(lim, y, DT, **PREDICTOR_KW, **kw)
     ratio = max(float(np.abs(r.dx).max()) / lim.v_max, float(np.abs(r.ddx).max()) / lim.accel_max,
                 float(np.abs(r.dddx).max()) / lim.jerk_max)
@@ -320,6 +324,17 @@ def evaluate(signal: str, seeds, lags):
                 row["follow"] = {"dx": float(np.mean(fd)), "x": float(np.mean(fx)), "max_ratio": float(max(fr)),
                                  "violations": int(sum(r > 1.0 + LIMIT_RTOL for r in fr)),
                                  "split": tuple(np.mean(fs, axis=0))}
+            if LAWS:  # the time-optimal velocity law (opt-in): its dx and x RMSE, its limits
+                ld, lx, lr = [], [], []
+                for s in range(y.shape[1]):
+                    tt, xe, de, ratio, _, _ = run_tracker(lim, y[:, s], lag, law="time_optimal")
+                    k = np.rint((tt - t[0]) / DT).astype(int)
+                    ok = (k >= 0) & (tt >= T_SCORE - 1e-9)
+                    ld.append(float(np.sqrt(np.mean((de[ok] - dx[k[ok], s]) ** 2))))
+                    lx.append(float(np.sqrt(np.mean((xe[ok] - x[k[ok], s]) ** 2))))
+                    lr.append(ratio)
+                row["law"] = {"dx": float(np.mean(ld)), "x": float(np.mean(lx)), "max_ratio": float(max(lr)),
+                              "violations": int(sum(r > 1.0 + LIMIT_RTOL for r in lr))}
             row["tracker"] = {"dx": float(np.mean(dxs)), "x": float(np.mean(xs)), "max_ratio": float(max(ratios)),
                               "violations": int(sum(r > 1.0 + LIMIT_RTOL for r in ratios)),
                               "cover": tuple(np.mean(cover, axis=0)) if cover else (math.nan,) * 3,
@@ -401,6 +416,24 @@ def report(results, seeds, lags, elapsed: float) -> str:
                     lines.append(f"| {signal} | {1000 * lag:g} | {tr['dx'] / best:.3f} | {tr['x']:.4f} | "
                                  f"{fo['dx'] / best:.3f} | {fo['x']:.4f} | {tr['pred_x']:.4f} | {fo['max_ratio']:.4f} | "
                                  f"{fo['violations']} |")
+    if LAWS:
+        lines += ["", "The time-optimal velocity law (`law=\"time_optimal\"`, opt-in, section 3) against the nested law "
+                  "(today's default): the output's dx RMSE / best oracle and x RMSE (m); the time-optimal yardstick on "
+                  "the bank's estimate (Ruckig, `w_r` tuned on the truth, the table below) with its x RMSE; the law's "
+                  "largest v, a, j ratio and its violations:", "",
+                  "| signal | lag (ms) | nested dx / oracle | nested x RMSE | time_optimal dx / oracle | "
+                  "time_optimal x RMSE | yardstick time-optimal on the bank's dx / oracle (x RMSE) | "
+                  "time_optimal max v, a, j ratio | violations |",
+                  "|---|---:|---:|---:|---:|---:|---:|---:|---:|"]
+        for signal, res in results.items():
+            for lag, row in res["lags"].items():
+                best = min(row["kf_ca"]["dx"], row["kf_cj"]["dx"])
+                tr, lw, tb = row.get("tracker"), row.get("law"), row.get("to_bank")
+                if tr and lw:
+                    yard = f"{tb['dx'] / best:.3f} ({tb['x']:.3f})" if tb else "-"
+                    lines.append(f"| {signal} | {1000 * lag:g} | {tr['dx'] / best:.3f} | {tr['x']:.4f} | "
+                                 f"{lw['dx'] / best:.3f} | {lw['x']:.4f} | {yard} | {lw['max_ratio']:.4f} | "
+                                 f"{lw['violations']} |")
     lines += ["", "What a follower of the estimate can do, and where the output's error goes. Two **yardstick "
               "followers** (`benchmarks/bench/follower_yardstick.py`), causal and within the limits at every instant, "
               "each tuned on the truth like the oracle's `q`: *LQ*, a linear-quadratic state feedback on the error "
