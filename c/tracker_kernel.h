@@ -41,6 +41,8 @@ void rs_trk_bank_edge(double w_max, double dt, const double *table, double *edge
 #ifdef RS_TRK_PAR_BAND
 /* tracker_band.c: the law's bandwidth from the estimate's noise (_band_kernel.py) */
 void rs_trk_band(double *st, int j, double dt);
+double rs_trk_one_term_bound(double sa, double sv, double sr, double jm);
+double rs_trk_band_root(double sa, double sv, double sr, double jm, double w);
 #endif
 #else
 #define RS_TRK_HAS_BANK 0

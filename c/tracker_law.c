@@ -89,34 +89,13 @@ static inline double velocity_jerk(double vel, double acc, double vt, double ama
     return rs_min(rs_max(u, -jmax), jmax);
 }
 
-/** Whether the band rule's root on the increments DR2, DV2, DA2 is below C_W0 (_binds; one_term_bound and
- * band_root of _band_kernel.py, the arithmetic of tracker_band.c). */
+/** Whether the band rule's root on the increments DR2, DV2, DA2 is below C_W0 (_binds; tracker_band.c's
+ * one_term_bound and band_root). */
 static inline int binds(const double *st, int j)
 {
     double sa = sqrt(ST(DA2, j)), sv = sqrt(ST(DV2, j)), sr = sqrt(ST(DR2, j)), jm = ST(JMAX, j);
-    double w = INFINITY;
-    int it;
-    if (sa > 0.0) {
-        w = jm / (3.0 * sa);
-    }
-    if (sv > 0.0) {
-        w = rs_min(w, sqrt(jm / (3.0 * sv)));
-    }
-    if (sr > 0.0) {
-        w = rs_min(w, pow(jm / sr, 1.0 / 3.0));
-    }
-    if (!isfinite(w)) {
-        return 0;
-    }
-    for (it = 0; it < 60; ++it) {
-        double f = w * (3.0 * sa + w * (3.0 * sv + w * sr)) - jm;
-        double dw = f / (3.0 * sa + w * (6.0 * sv + 3.0 * w * sr));
-        w -= dw;
-        if (fabs(dw) <= 1e-12 * w) {
-            break;
-        }
-    }
-    return w < ST(C_W0, j);
+    double w = rs_trk_one_term_bound(sa, sv, sr, jm);
+    return isfinite(w) && rs_trk_band_root(sa, sv, sr, jm, w) < ST(C_W0, j);
 }
 
 /** Whether the time-optimal law acts on axis j this interval (acts; TOACT its last verdict). */

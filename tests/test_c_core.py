@@ -355,34 +355,21 @@ def test_tracker_parameters_are_the_design_rules_bitwise(core, seed):
     assert_bitwise(c.params(), py, f"seed {seed} params")
 
 
-def test_the_follower_is_refused_and_the_object_left_unchanged(core):
-    """follow="estimate" is Python only: rs_tracker_init_opt with options.follow != 0 is RS_EINVAL and writes
-    nothing; follow 0 is the tracker of before (its FOLLOW slot 0, as Python's follow="off")."""
+@pytest.mark.parametrize("field, value, py_opts", [("follow", 1, {}), ("law", 2, {"law": "nested"})])
+def test_an_option_the_core_does_not_run_is_refused_and_the_object_left_unchanged(core, field, value, py_opts):
+    """The follower (follow="estimate") is Python only: options.follow != 0 is RS_EINVAL and writes nothing; the law
+    is 0 (nested) or 1 (time-optimal): any other is RS_EINVAL. The defaults are Python's follow="off" and
+    law="nested" bit for bit (their slots 0)."""
     case = (np.array([2.0]), np.array([3.0]), np.array([5.0]), {})
     c = _c_tracker(core, case, 0.01, {"predictor": "bank"})
     assert c.rc == 0
     before = c.buf.raw
-    c.opt.follow = 1
+    setattr(c.opt, field, value)
     rc = core.lib.rs_tracker_init_opt(c.buf, 1, rs_ctypes.ptr(c._keep[0]), rs_ctypes.ptr(c._keep[1]),
                                       rs_ctypes.ptr(c._keep[2]), 0.01, None, ctypes.byref(c.opt))
     assert rc == core.c["RS_EINVAL"] and c.buf.raw == before
-    py = rs.TrackingGenerator(rs.Limits(2.0, 3.0, 5.0), dt=0.01, predictor="bank").params()
-    assert_bitwise(c.params(), py, "follow off")
-
-
-def test_a_law_other_than_the_two_is_refused_and_the_object_left_unchanged(core):
-    """options.law is 0 (the nested law) or 1 (the time-optimal velocity law): any other value is RS_EINVAL and
-    writes nothing; law 0 is the nested law (its LAW slot 0, as Python's law="nested")."""
-    case = (np.array([2.0]), np.array([3.0]), np.array([5.0]), {})
-    c = _c_tracker(core, case, 0.01, {"predictor": "bank"})
-    assert c.rc == 0
-    before = c.buf.raw
-    c.opt.law = 2
-    rc = core.lib.rs_tracker_init_opt(c.buf, 1, rs_ctypes.ptr(c._keep[0]), rs_ctypes.ptr(c._keep[1]),
-                                      rs_ctypes.ptr(c._keep[2]), 0.01, None, ctypes.byref(c.opt))
-    assert rc == core.c["RS_EINVAL"] and c.buf.raw == before
-    py = rs.TrackingGenerator(rs.Limits(2.0, 3.0, 5.0), dt=0.01, predictor="bank", law="nested").params()
-    assert_bitwise(c.params(), py, "law nested")
+    py = rs.TrackingGenerator(rs.Limits(2.0, 3.0, 5.0), dt=0.01, predictor="bank", **py_opts).params()
+    assert_bitwise(c.params(), py, f"{field} default")
 
 
 @pytest.mark.skipif(not HAS_BANK, reason="the time-optimal law acts where the bank's band rule binds")
