@@ -8,7 +8,8 @@ each integration step is the one that brings the chain's velocity to the estimat
 time-optimally within ``J`` and ``A`` (Han's discrete time-optimal synthesis, :func:`._velocity_law_kernel.fhan`),
 the velocity target corrected at the slow position rate ``1 / TEWMA`` (the noise statistics' own time). Elsewhere
 the nested law, bit for bit. The safety filter decides every step as for the nested law, so every guarantee holds
-(``docs/tracker.md``, section 3). It needs the bank (the band rule is the bank's); the C core refuses it (``docs/c.md``).
+(``docs/tracker.md``, section 3). It needs the bank (the band rule is the bank's); the C core runs it bit for bit
+(``docs/c.md``).
 """
 
 from __future__ import annotations
