@@ -127,17 +127,19 @@ def _hostile(rng, kind, n, na):
     return t, x
 
 
+@pytest.mark.parametrize("option", [{"follow": "estimate"}, {"law": "time_optimal"}])
 @settings(max_examples=60, deadline=None)
 @given(seed=st.integers(0, 2**31 - 1), kind=st.sampled_from(["steps", "noise", "too_fast", "sine"]),
        shape=st.sampled_from(["per_axis", "euclid", "angles"]))
-def test_the_follower_keeps_the_limits_at_every_step_on_hostile_input(seed, kind, shape):
+def test_the_follower_and_the_time_optimal_law_keep_the_limits_at_every_step_on_hostile_input(option, seed, kind,
+                                                                                               shape):
     rng = np.random.default_rng(seed)
     v, a, j = (float(rng.uniform(0.3, 20)), float(rng.uniform(0.3, 10)), float(rng.uniform(0.5, 50)))
     lim = {"per_axis": Limits((v, 2 * v, v), (a, a, 0.5 * a), (j, 3 * j, j)),
            "euclid": Limits(v, a, j, horizontal_norm="euclid", vertical_axis=2),
            "angles": Limits(v, a, j, wrap_axes=(1,))}[shape]
     t, x = _hostile(rng, kind, 700, 3)
-    out, obs = step_check.tracker_run(TrackingGenerator(lim, dt=DT, predictor="bank", follow="estimate"), t, x)
+    out, obs = step_check.tracker_run(TrackingGenerator(lim, dt=DT, predictor="bank", **option), t, x)
     step_check.assert_within(obs, lim)
     assert np.all(np.isfinite(out))
 

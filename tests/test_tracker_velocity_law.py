@@ -10,14 +10,10 @@ import math
 
 import numpy as np
 import pytest
-from hypothesis import given, settings
-from hypothesis import strategies as st
 
-import step_check
 from refshaper import InputError, Limits, Tracker, TrackingGenerator, track
 from refshaper.methods.tracker import _tracker_layout as lay
 from refshaper.methods.tracker._velocity_law_kernel import fhan, velocity_jerk
-from test_tracker_follow import _hostile
 
 DT = 0.01
 SMALL = Limits(5.0, 3.0, 4.0)
@@ -150,21 +146,6 @@ def test_it_acts_where_the_band_binds_and_follows_the_estimates_velocity_more_cl
             e.append(np.sqrt(np.mean((r.dx[200:, 0] - r.info["predictor_estimate"]["dx"][200:, 0]) ** 2)))
         dev[law] = float(np.mean(e))
     assert dev["time_optimal"] < 0.8 * dev["nested"], dev
-
-
-@settings(max_examples=40, deadline=None)
-@given(seed=st.integers(0, 2**31 - 1), kind=st.sampled_from(["steps", "noise", "too_fast", "sine"]),
-       shape=st.sampled_from(["per_axis", "euclid", "angles"]))
-def test_the_time_optimal_law_keeps_the_limits_at_every_step_on_hostile_input(seed, kind, shape):
-    rng = np.random.default_rng(seed)
-    v, a, j = (float(rng.uniform(0.3, 20)), float(rng.uniform(0.3, 10)), float(rng.uniform(0.5, 50)))
-    lim = {"per_axis": Limits((v, 2 * v, v), (a, a, 0.5 * a), (j, 3 * j, j)),
-           "euclid": Limits(v, a, j, horizontal_norm="euclid", vertical_axis=2),
-           "angles": Limits(v, a, j, wrap_axes=(1,))}[shape]
-    t, x = _hostile(rng, kind, 700, 3)
-    out, obs = step_check.tracker_run(TrackingGenerator(lim, dt=DT, predictor="bank", law="time_optimal"), t, x)
-    step_check.assert_within(obs, lim)
-    assert np.all(np.isfinite(out))
 
 
 @pytest.mark.parametrize("kw,match", [({"law": "fast"}, "'nested' or 'time_optimal'"), ({"law": None}, "'nested'"),
