@@ -34,6 +34,15 @@ def finite(name: str, value, *, error=InputError) -> float:
     return v
 
 
+def choice(name: str, value, choices: tuple[str, ...], *, error=InputError) -> str:
+    """Return ``value`` if it is one of the strings ``choices``, else raise ``error`` naming them (``'a' or 'b'``
+    for two, ``one of 'a', 'b', 'c'`` for more)."""
+    if isinstance(value, str) and value in choices:
+        return choices[choices.index(value)]
+    names = [repr(c) for c in choices]
+    allowed = " or ".join(names) if len(names) == 2 else "one of " + ", ".join(names)
+    raise error(f"{name} must be {allowed}, got {value!r}")
+
 
 def axis_limit(name: str, value, *, negative: bool = False, error=InputError) -> float | tuple[float, ...]:
     """Return a limit given as one number (a float) or one number per axis (a tuple of floats).

@@ -14,10 +14,10 @@ the C core has no such option (``docs/c.md``).
 
 from __future__ import annotations
 
-from typing import Literal
+from typing import Literal, cast
 
-from ...errors import InputError
 from ._follower_kernel import position_gain
+from .predictor import check_bank_option
 
 __all__ = ["Follow", "FOLLOWS", "check_follow", "follow_code", "position_gain"]
 
@@ -28,12 +28,7 @@ FOLLOWS = ("off", "estimate")
 def check_follow(follow, predictor: str) -> Follow:
     """``follow`` as given, ``"off"`` or ``"estimate"``; ``"estimate"`` needs ``predictor="bank"`` (else a one-line
     :class:`InputError` saying what to do)."""
-    if not isinstance(follow, str) or follow not in FOLLOWS:
-        raise InputError(f"follow must be 'off' or 'estimate', got {follow!r}")
-    if follow == "estimate" and predictor != "bank":
-        raise InputError(f"follow='estimate' needs predictor='bank' (it reads the bank's position uncertainty), got "
-                         f"predictor={predictor!r}")
-    return "estimate" if follow == "estimate" else "off"
+    return cast(Follow, check_bank_option("follow", follow, FOLLOWS, predictor, "it reads the bank's position uncertainty"))
 
 
 def follow_code(follow: str) -> float:

@@ -20,6 +20,7 @@ from typing import Literal
 
 import numpy as np
 
+from ..._validation import choice
 from ...errors import InputError
 
 __all__ = ["NoiseStd", "Predictor", "PREDICTOR", "PREDICTORS", "check_predictor", "SNAP_SCALE", "JERK_SCALE", "PREDICTOR_ORDER", "GATE_SIGMAS", "ACCEPT_AFTER", "NOISE_CLIP",
@@ -73,6 +74,16 @@ def check_predictor(predictor, order) -> tuple[Predictor, int]:
                              "(position, velocity, acceleration)")
         return "bank", BANK_ORDER
     return "fading", PREDICTOR_ORDER if order is None else check_order(order)
+
+
+def check_bank_option(name: str, value, choices: tuple[str, ...], predictor: str, why: str) -> str:
+    """An option of the tracker's that only the bank serves: ``value`` one of ``choices`` (the first: off, the
+    default), any other than the first with ``predictor="bank"`` (``why`` says what it reads of the bank); else a
+    one-line :class:`InputError` saying what to do."""
+    value = choice(name, value, choices)
+    if value != choices[0] and predictor != "bank":
+        raise InputError(f"{name}={value!r} needs predictor='bank' ({why}), got predictor={predictor!r}")
+    return value
 
 
 def runs_bank(predictor) -> bool:

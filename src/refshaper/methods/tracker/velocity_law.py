@@ -14,9 +14,9 @@ the nested law, bit for bit. The safety filter decides every step as for the nes
 
 from __future__ import annotations
 
-from typing import Literal
+from typing import Literal, cast
 
-from ...errors import InputError
+from .predictor import check_bank_option
 
 __all__ = ["Law", "LAWS", "check_law", "law_code"]
 
@@ -27,12 +27,7 @@ LAWS = ("nested", "time_optimal")
 def check_law(law, predictor: str) -> Law:
     """``law`` as given, ``"nested"`` or ``"time_optimal"``; ``"time_optimal"`` needs ``predictor="bank"`` (else a
     one-line :class:`InputError` saying what to do)."""
-    if not isinstance(law, str) or law not in LAWS:
-        raise InputError(f"law must be 'nested' or 'time_optimal', got {law!r}")
-    if law == "time_optimal" and predictor != "bank":
-        raise InputError(f"law='time_optimal' needs predictor='bank' (it acts where the bank's band rule binds), got "
-                         f"predictor={predictor!r}")
-    return "time_optimal" if law == "time_optimal" else "nested"
+    return cast(Law, check_bank_option("law", law, LAWS, predictor, "it acts where the bank's band rule binds"))
 
 
 def law_code(law: str) -> float:
