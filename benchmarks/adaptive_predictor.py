@@ -27,12 +27,8 @@ CONFIGS = (("bank (default)", {"predictor": "bank"}), ("adaptive, order 3", {"pr
 
 
 def evaluate(signal: str, seeds) -> dict:
-    sims = [ep.simulate(signal, s) for s in seeds]
-    y = np.stack([s[0] for s in sims], axis=1)
-    dx = np.stack([s[2] for s in sims], axis=1)
-    t = ep.DT * np.arange(y.shape[0])
+    y, _, dx, t, lim = ep.cases(signal, seeds)
     mask = t >= ep.T_SCORE
-    lim = ep.limits_of(dx[:, 0])
     oracle = min(ep.oracle(y, dx, order, 0, mask)[0] for order in (3, 4))
     rows = {}
     for name, kw in CONFIGS:

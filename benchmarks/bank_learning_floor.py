@@ -61,12 +61,8 @@ def posterior(y: np.ndarray, omegas: np.ndarray, gamma: float) -> tuple[np.ndarr
 
 
 def evaluate(signal: str, seeds) -> dict:
-    sims = [ep.simulate(signal, s) for s in seeds]
-    y = np.stack([s[0] for s in sims], axis=1)
-    dx = np.stack([s[2] for s in sims], axis=1)
-    t = ep.DT * np.arange(y.shape[0])
+    y, _, dx, t, lim = ep.cases(signal, seeds)
     mask = t >= ep.T_SCORE
-    lim = ep.limits_of(dx[:, 0])
     best = min((ep.oracle(y, dx, o, 0, mask) + (o,) for o in (3, 4)), key=lambda b: b[0])
     ko = ep.kalman(y, best[3], 10.0 ** best[1], ep.NOISE_STD ** 2)[:, 1, :]
     own, handover, parts = [], [], np.zeros((len(seeds), 2, 3))

@@ -79,6 +79,14 @@ def simulate(signal: str, seed: int):
     return np.asarray(noisy, float), np.asarray(x, float), np.asarray(dx, float)
 
 
+def cases(signal: str, seeds):
+    """The protocol's records of ``signal``, one column a seed: noisy y, true x, true dx (``(n, seeds)`` arrays), the
+    times and the limits (:func:`limits_of` the truth, the same for every seed)."""
+    sims = [simulate(signal, s) for s in seeds]
+    y, x, dx = (np.stack([s[i] for s in sims], axis=1) for i in range(3))
+    return y, x, dx, DT * np.arange(y.shape[0]), limits_of(dx[:, 0])
+
+
 def limits_of(dx: np.ndarray, factor: float = 3.0) -> rs.Limits:
     """``factor`` times the truth's largest |v|, |a|, |jerk| (a, jerk: central differences of the true velocity)."""
     a = np.gradient(dx, DT)
@@ -262,13 +270,8 @@ def run_tracker(lim: rs.Limits, y: np.ndarray, lag: float, follow: str = "off", 
 
 
 def evaluate(signal: str, seeds, lags):
-    sims = [simulate(signal, s) for s in seeds]
-    y = np.stack([s[0] for s in sims], axis=1)
-    x = np.stack([s[1] for s in sims], axis=1)
-    dx = np.stack([s[2] for s in sims], axis=1)
+    y, x, dx, t, lim = cases(signal, seeds)
     ddx = np.gradient(dx, DT, axis=0)
-    t = DT * np.arange(y.shape[0])
-    lim = limits_of(dx[:, 0])  # the truth is the same for every seed
     out = {"limits": (lim.v_max, lim.accel_max, lim.jerk_max), "rms_dx": float(np.sqrt(np.mean(dx[:, 0] ** 2))),
            "lags": {}}
     for lag in lags:
