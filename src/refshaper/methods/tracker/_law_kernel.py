@@ -29,7 +29,7 @@ from ..._kernels.step_observer import observe_jerk_step
 from ._follower_kernel import follow_band, follow_reference, follow_restore
 from ._limits_change_kernel import recovery_jerk
 from ._norm_filter_kernel import in_group
-from ._norm_law_kernel import norm_substep
+from ._norm_law_kernel import norm_substep, norm_verdict
 from ._safety_filter_kernel import EPS, _nominal_ok, safe_jerk
 from ._velocity_law_kernel import acts, velocity_jerk
 from ._tracker_layout import (ACMD, AHP, AMAX, B1, B2, BAND, BW, CE, COMEGA, DA2, DR2, DV2, FOLLOW, HK, HMAX, HNORM, JERK,
@@ -155,6 +155,8 @@ def integrate(st, dt: float, p, obs=None) -> None:
         jerk_feedforward(st, j, dt, p)  # JF: XJ (order 4) or the filtered slope of XA (order 3)
         if tol:  # where the time-optimal law acts this interval (:func:`._velocity_law_kernel.acts`)
             st[TOACT, j] = 1.0 if acts(st, j, band) else 0.0
+    if tol and hn > 0.0:  # the horizontal group's one verdict (:func:`._norm_law_kernel.norm_verdict`)
+        norm_verdict(st, hn, wm)
     if follow:  # the law follows the follower's reference (:mod:`._follower_kernel`), the estimate kept aside
         follow_reference(st, dt, p)
     for i in range(n):

@@ -1,4 +1,4 @@
-"""Kernel of the nested law in vector form, for the horizontal axes under a Euclidean norm (``horizontal_norm="euclid"``).
+"""Kernel of the law in vector form, for the horizontal axes under a Euclidean norm (``horizontal_norm="euclid"``).
 
 One integration step of the horizontal group (every axis but the vertical one and the angle axes), after
 :func:`._law_kernel.integrate` has stepped the other axes: the per-axis law of ``docs/tracker.md`` section 3 with
@@ -11,8 +11,11 @@ straight leg at any heading is flown as one along an axis::
 ``e1 = p - r``, ``e2 = v - v_cmd``, ``e3 = a - a_cmd``, the caps of ``c1``, ``c2`` and the braking authorities
 ``b1``, ``b2`` with the norms of ``a^``, ``j^``, the gains of the group's slowest axis (the predictor's bandwidth
 may differ per axis). Near the target ``sigma`` is linear, so the linearisation (the triple pole) is the per-axis
-one. The safety filter of the norm (:mod:`._norm_filter_kernel`) then decides the jerk and the state advances
-exactly. The rules are :mod:`.norm_law`; ``docs/tracker.md``, section 2.1.
+one. With ``law="time_optimal"``, where the group's verdict (:func:`norm_verdict`, from the per-axis rule
+:func:`._velocity_law_kernel.acts`) is on, the nominal jerk is instead the time-optimal law's in vector form
+(:func:`time_optimal_jerk`: Han's ``fhan`` with its switching made radial, toward the per-axis stage's velocity
+target). The safety filter of the norm (:mod:`._norm_filter_kernel`) then decides the jerk and the state advances
+exactly, whichever law asked. The rules are :mod:`.norm_law`; ``docs/tracker.md``, section 2.1.
 """
 
 from __future__ import annotations
@@ -24,8 +27,8 @@ from numba import njit
 from ..._kernels.elementary import tanh_exp
 from ..._kernels.step_observer import observe_jerk_step, observe_norm_step
 from ._norm_filter_kernel import braking_scale, in_group, norm_of, safe_mix
-from ._tracker_layout import (ACMD, AMAX, B1, B2, HNORM, JERK, JMAX, KW, M1, NFILT, VCMD, VHI, WRAP, XA, JF,
-                              XR, XV, A, P, V)
+from ._tracker_layout import (ACMD, AMAX, B1, B2, HNORM, JERK, JMAX, KW, LAW, M1, NFILT, TOACT, VCMD, VHI, WRAP, XA,
+                              JF, XR, XV, A, P, V)
 
 #: As :data:`._law_kernel.AUTH_FLOOR` (the same rule, ``docs/tracker.md``
 #: section 3; repeated here because a kernel file imports no other's module constants it does not inline).
@@ -44,21 +47,29 @@ def _sat(n: float, cap: float) -> float:
 
 
 @njit(cache=True, _nrt=False)
-def norm_substep(st, p, tau: float, h: float, hmax: float, obs=None) -> None:
-    """One step ``h`` of the horizontal group at ``tau`` (time into the interval, < 0), its three stages and the
-    exact advance (module docstring). ``obs``: the observer of :mod:`refshaper._kernels.step_observer`, or omitted."""
-    hn = p[HNORM]
-    wm = int(p[WRAP])
+def norm_verdict(st, hn: float, wm: int) -> None:
+    """``law="time_optimal"``: one verdict for the group, written into each horizontal axis' ``TOACT``: on where any
+    horizontal axis' own verdict (:func:`._velocity_law_kernel.acts`, just taken) is on. The limits are the norm's, so
+    where the estimate's noise asks more jerk than ``J`` on one component, it asks more of the norm; each axis' verdict
+    is then held (as :func:`._velocity_law_kernel.acts` holds its own) until it is taken off again."""
+    on = 0.0
+    for j in range(st.shape[1]):
+        if in_group(j, hn, wm) and st[TOACT, j] > 0.0:
+            on = 1.0
+    for j in range(st.shape[1]):
+        if in_group(j, hn, wm):
+            st[TOACT, j] = on
+
+
+@njit(cache=True, _nrt=False)
+def nested_jerk(st, p, tau: float, hn: float, wm: int, g0: int) -> bool:
+    """The vector nested law's nominal jerk into ``JERK`` (module docstring; the group's first axis ``g0``); returns
+    whether every component is finite (else ``JERK`` is 0)."""
     na = st.shape[1]
-    g0 = -1
     wg = math.inf
     for j in range(na):
         if in_group(j, hn, wm):
-            if g0 < 0:
-                g0 = j
             wg = min(wg, st[KW, j])
-    if g0 < 0:
-        return
     vmax, amax, jmax, m1 = st[VHI, g0], st[AMAX, g0], st[JMAX, g0], st[M1, g0]
     k1 = 2.0 * (wg / 3.0) / m1
     k2 = 2.0 * wg / amax
@@ -132,9 +143,95 @@ def norm_substep(st, p, tau: float, h: float, hmax: float, obs=None) -> None:
     for j in range(na):
         if in_group(j, hn, wm):
             st[JERK, j] = st[JERK, j] * fc if finite else 0.0
+    return finite
+
+
+
+@njit(cache=True, _nrt=False)
+def time_optimal_jerk(st, hn: float, wm: int, vmax: float, amax: float, jmax: float, h: float) -> bool:
+    """The time-optimal law's nominal jerk vector into ``JERK`` (``docs/tracker.md`` section 2.1): ``(v, a)`` to
+    ``(v_t, 0)`` with ``|j| <= J`` and ``|a| <= A``, ``v_t = sat_V(VCMD)`` (the per-axis stage's target of
+    :mod:`._velocity_law_kernel`, made radial). Han's ``fhan`` (Han 2009, eq. (16)) with its switching made radial, on
+    ``z = e - h a / 2``, ``e = v - v_t``::
+
+        d = J h^2,  y = z + h a,  s = h a + k y,  k = 1 (|y| <= d) else (sqrt(d (d + 8 |y|)) - d) / (2 |y|),
+        u = -J s / d (|s| <= d) else -J s / |s|,
+
+    then ``a + h u`` projected onto the ``A``-disc (``u = (sat_A(a + h u) - a) / h``, within the ``J``-disc since
+    the projection is non-expansive and ``|a| <= A``) and ``u`` within the ``J``-disc (rounding). On one axis, and
+    wherever ``z`` and ``a`` are collinear, it is :func:`._velocity_law_kernel.velocity_jerk` along their line.
+    Returns whether every component is finite (else ``JERK`` is 0)."""
+    na = st.shape[1]
+    sc = 0.0
+    for j in range(na):
+        if in_group(j, hn, wm):
+            sc += st[VCMD, j] * st[VCMD, j]
+    fv = _sat(math.sqrt(sc), vmax)
+    d = jmax * h * h
+    sy = 0.0
+    for j in range(na):  # y into JERK until its norm is known
+        if in_group(j, hn, wm):
+            st[VCMD, j] *= fv
+            st[ACMD, j] = 0.0
+            y = (st[V, j] - st[VCMD, j]) - 0.5 * h * st[A, j] + h * st[A, j]
+            st[JERK, j] = y
+            sy += y * y
+    ny = math.sqrt(sy)
+    k = 1.0 if ny <= d else (math.sqrt(d * (d + 8.0 * ny)) - d) / (2.0 * ny)
+    ss = 0.0
+    for j in range(na):  # s into JERK
+        if in_group(j, hn, wm):
+            s = h * st[A, j] + k * st[JERK, j]
+            st[JERK, j] = s
+            ss += s * s
+    ns = math.sqrt(ss)
+    g = jmax / d if ns <= d else jmax / ns
+    sa = 0.0
+    for j in range(na):  # u into JERK
+        if in_group(j, hn, wm):
+            u = -g * st[JERK, j]
+            st[JERK, j] = u
+            a1 = st[A, j] + h * u
+            sa += a1 * a1
+    fa = _sat(math.sqrt(sa), amax)
+    sj = 0.0
+    for j in range(na):  # the acceleration bound
+        if in_group(j, hn, wm):
+            if fa < 1.0:
+                st[JERK, j] = ((st[A, j] + h * st[JERK, j]) * fa - st[A, j]) / h
+            sj += st[JERK, j] * st[JERK, j]
+    fj = _sat(math.sqrt(sj), jmax)
+    finite = math.isfinite(sj)
+    for j in range(na):
+        if in_group(j, hn, wm):
+            st[JERK, j] = st[JERK, j] * fj if finite else 0.0
+    return finite
+
+
+@njit(cache=True, _nrt=False)
+def norm_substep(st, p, tau: float, h: float, hmax: float, obs=None) -> None:
+    """One step ``h`` of the horizontal group at ``tau`` (time into the interval, < 0): the nominal jerk vector (the
+    vector nested law, :func:`nested_jerk`, or where the time-optimal law acts, ``p[LAW] > 0`` and the group's
+    ``TOACT``, :func:`time_optimal_jerk`), the norm's safety filter and the exact advance (module docstring).
+    ``obs``: the observer of :mod:`refshaper._kernels.step_observer`, or omitted."""
+    hn = p[HNORM]
+    wm = int(p[WRAP])
+    na = st.shape[1]
+    g0 = -1
+    for j in range(na):
+        if in_group(j, hn, wm):
+            g0 = j
+            break
+    if g0 < 0:
+        return
+    vmax, amax, jmax = st[VHI, g0], st[AMAX, g0], st[JMAX, g0]
+    if p[LAW] > 0.0 and st[TOACT, g0] > 0.0:
+        finite = time_optimal_jerk(st, hn, wm, vmax, amax, jmax, h)
+    else:
+        finite = nested_jerk(st, p, tau, hn, wm, g0)
     if finite:
         mu, sb = safe_mix(st, hn, wm, vmax, amax, jmax, h, hmax)
-    else:  # not finite: brake
+    else:  # not finite (JERK 0): brake
         mu, sb = 1.0, braking_scale(st, hn, wm, jmax, h)
     for j in range(na):
         if in_group(j, hn, wm):
@@ -151,4 +248,4 @@ def norm_substep(st, p, tau: float, h: float, hmax: float, obs=None) -> None:
             observe_jerk_step(obs, j, vel, acc, jerk, st[V, j], st[A, j], h, hmax)
 
 
-__all__ = ["norm_substep", "norm_of"]
+__all__ = ["norm_substep", "norm_verdict", "nested_jerk", "time_optimal_jerk", "norm_of"]

@@ -6,6 +6,13 @@ straight leg at any heading is flown exactly as one along an axis, at the full s
 :mod:`._norm_law_kernel`; ``docs/tracker.md``, section 2.1). The rules are the per-axis ones: the same bandwidth
 (the slowest horizontal axis' when the predictor's bandwidths differ), braking fractions and authority floor
 (checked equal below) and the same jerk feedforward ``JF`` (:func:`._law_kernel.jerk_feedforward`).
+
+With ``law="time_optimal"`` (:mod:`.velocity_law`) the group takes one verdict, on where any horizontal axis' own
+verdict is (the norm's jerk limit is shared: noise that asks more than ``J`` of one component asks it of the norm),
+and where it is on, the horizontal velocity vector follows the per-axis stage's velocity target (the estimate's
+velocity, its position corrected at that law's rate, within the ``V``-disc) as fast as the ``J``-disc allows, the
+acceleration within the ``A``-disc: Han's ``fhan`` with its switching made radial, the per-axis law along any line
+(``docs/tracker.md``, section 2.1). Python only: the C core has no horizontal norm (``docs/c.md``).
 """
 
 from __future__ import annotations
