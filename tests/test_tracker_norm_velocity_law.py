@@ -146,6 +146,23 @@ def test_on_noise_the_group_has_one_verdict_and_the_law_acts():
     assert tn.max() <= 30.0 * (1 + 1e-9) and np.linalg.norm(to.ddx[:, :2], axis=1).max() <= 10.0 * (1 + 1e-9)
 
 
+def test_a_noisy_record_along_an_axis_is_the_per_axis_law():
+    # y and z at rest, exactly: the pair's motion is on the x line, where the vector law is the per-axis law (the
+    # target, its position correction and the verdict the per-axis stage's; the norm's filter the scalar one there)
+    rng = np.random.default_rng(4)
+    t = DT * np.arange(800)
+    u = 3.0 * np.sin(t) + 0.1 * rng.normal(size=t.size)
+    vec = track(Limits(10.0, 10.0, 30.0, vertical_axis=2, horizontal_norm="euclid"),
+                np.column_stack([u, 0.0 * t, 0.0 * t]), DT, predictor="bank", law="time_optimal")
+    one = track(Limits(10.0, 10.0, 30.0), u, DT, predictor="bank", law="time_optimal")
+    nested = track(Limits(10.0, 10.0, 30.0, vertical_axis=2, horizontal_norm="euclid"),
+                   np.column_stack([u, 0.0 * t, 0.0 * t]), DT, predictor="bank")
+    assert np.all(vec.dx[:, 1:] == 0.0)
+    np.testing.assert_allclose(vec.dx[:, 0], one.dx[:, 0], rtol=0, atol=1e-9)  # measured 4e-15
+    np.testing.assert_allclose(vec.x[:, 0], one.x[:, 0], rtol=0, atol=1e-9)
+    assert np.abs(nested.dx[:, 0] - one.dx[:, 0]).max() > 0.1  # measured 1.8: the law is not the nested one
+
+
 @settings(max_examples=40, deadline=None)
 @given(case=norm_case())
 def test_the_norms_hold_at_every_step_on_hostile_input(case):
