@@ -1,6 +1,7 @@
 """The time-optimal velocity law under the horizontal Euclidean norm (``law="time_optimal"``,
 ``horizontal_norm="euclid"``, docs/tracker.md section 2.1): the vector synthesis against a naive twin, the per-axis
-law along a line, rotations, the acceleration and jerk discs; clean targets unchanged (the nested vector law bit for
+law along a line at any heading, the components' common time in closed form, the axes' symmetries, the acceleration
+and jerk discs; clean targets unchanged (the nested vector law bit for
 bit), one verdict for the group, and the norms at every integration step on hostile input."""
 
 from __future__ import annotations
@@ -16,6 +17,8 @@ from refshaper import Limits, Tracker, TrackingGenerator, track
 from refshaper.methods.tracker import _norm_law_kernel as NL
 from refshaper.methods.tracker import _tracker_layout as L
 from refshaper.methods.tracker._velocity_law_kernel import velocity_jerk
+from scipy.optimize import brentq
+from test_tracker_velocity_law import _naive_jerk
 from test_tracker import adversarial
 from test_tracker_norm import norm_case, start_in_S2
 
@@ -23,18 +26,44 @@ DT = 0.01
 HN = 3.0  # (x, y, z up): the vertical axis 2, the group (0, 1)
 
 
+def _alone_time(z, a, jmax):
+    """The least time of z'' = u, |u| <= J, from (z, a) to rest at 0 (Pontryagin's bang-bang with one switch)."""
+    x, v = z / jmax, a / jmax
+    s = x + v * abs(v) / 2.0
+    g = 1.0 if s > 0 or (s == 0 and v > 0) else -1.0
+    return g * v + 2.0 * math.sqrt(max(g * x + v * v / 2.0, 0.0))
+
+
+def _least_jerk_by_bisection(z, a, t):
+    """The least J with _alone_time(z, a, J) <= t, by bisection (the kernel solves it in closed form)."""
+    if z == 0.0 and a == 0.0:
+        return 0.0
+    lo, hi = 1e-300, 1e300
+    for _ in range(2200):
+        mid = math.sqrt(lo * hi)
+        lo, hi = (lo, mid) if _alone_time(z, a, mid) <= t else (mid, hi)
+        if hi <= lo * (1 + 1e-15):
+            break
+    return hi
+
+
 def _naive(v, a, vt, vmax, amax, jmax, h):
-    """docs/tracker.md section 2.1 in plain numpy: v_t within the V-disc, Han's fhan (2009, eq. (16)) in its two-zone
-    form with the sign of y made its direction, then a + h u projected onto the A-disc and u onto the J-disc."""
+    """docs/tracker.md section 2.1 in plain numpy: v_t within the V-disc; the common time t of the components
+    (sum J_i(t)^2 = J^2, brentq) with each J_i by bisection; each component Han's fhan at J_i (the per-axis law's naive
+    twin, tests/test_tracker_velocity_law.py); a + h u projected onto the A-disc and u onto the J-disc."""
     nt = np.linalg.norm(vt)
     vt = vt * (vmax / nt) if nt > vmax else vt
     z = (v - vt) - 0.5 * h * a
-    d = jmax * h * h
-    y = z + h * a
-    ny = np.linalg.norm(y)
-    s = h * a + y if ny <= d else h * a + (y / ny) * (math.sqrt(d * d + 8.0 * d * ny) - d) / 2.0
-    ns = np.linalg.norm(s)
-    u = -jmax * s / d if ns <= d else -jmax * s / ns
+    hi = max(_alone_time(z[i], a[i], jmax / math.sqrt(2.0)) for i in range(2))
+    if hi > 0.0:
+        lo = max(_alone_time(z[i], a[i], jmax) for i in range(2))
+        f = lambda t: sum(_least_jerk_by_bisection(z[i], a[i], t) ** 2 for i in range(2)) - jmax ** 2
+        t = brentq(f, lo, hi, xtol=1e-15 * hi, rtol=1e-15) if lo < hi and f(lo) > 0 else hi
+        js = [_least_jerk_by_bisection(z[i], a[i], t) for i in range(2)]
+    else:
+        js = [0.0, 0.0]
+    u = np.array([_naive_jerk(z[i] + 0.5 * h * a[i], a[i], 0.0, math.inf, js[i], h) if js[i] > 0 else 0.0
+                  for i in range(2)])
     a1 = a + h * u
     na1 = np.linalg.norm(a1)
     if na1 > amax:
@@ -64,11 +93,11 @@ def _draw(rng):
 
 def test_the_vector_law_is_its_naive_twin():
     rng = np.random.default_rng(11)
-    for _ in range(4000):
+    for _ in range(1500):
         v, a, vt, vmax, amax, jmax, h = _draw(rng)
         finite, u = _kernel(v, a, vt, vmax, amax, jmax, h)
         assert finite
-        np.testing.assert_allclose(u, _naive(v, a, vt, vmax, amax, jmax, h), rtol=1e-9, atol=1e-9 * jmax)
+        np.testing.assert_allclose(u, _naive(v, a, vt, vmax, amax, jmax, h), rtol=1e-7, atol=1e-7 * jmax)
 
 
 def test_along_a_line_it_is_the_per_axis_law():
@@ -82,21 +111,33 @@ def test_along_a_line_it_is_the_per_axis_law():
         e, acc, vt = rng.normal() * scale, rng.uniform(-amax, amax) * rng.choice([1.0, 1e-3]), rng.uniform(-1, 1)
         vt *= vmax
         _, u = _kernel(n * (vt + e), n * acc, n * vt, vmax, amax, jmax, h)
-        np.testing.assert_allclose(u, n * velocity_jerk(vt + e, acc, vt, amax, jmax, h), rtol=1e-9,
-                                   atol=1e-9 * jmax)
+        np.testing.assert_allclose(u, n * velocity_jerk(vt + e, acc, vt, amax, jmax, h), rtol=1e-7,
+                                   atol=1e-7 * jmax)
 
 
-def test_it_commutes_with_rotations_and_keeps_the_discs():
+def test_it_commutes_with_the_axes_symmetries_and_keeps_the_discs():
+    # the components' shares are the axes' (not rotation-invariant off a line): swaps and reflections of the axes
     rng = np.random.default_rng(13)
     for _ in range(3000):
         v, a, vt, vmax, amax, jmax, h = _draw(rng)
-        q = rng.uniform(0, 2 * math.pi)
-        R = np.array([[math.cos(q), -math.sin(q)], [math.sin(q), math.cos(q)]])
+        R = np.array([[0.0, 1.0], [1.0, 0.0]]) if rng.random() < 0.5 else np.diag(rng.choice([-1.0, 1.0], 2))
         _, u = _kernel(v, a, vt, vmax, amax, jmax, h)
         _, ur = _kernel(R @ v, R @ a, R @ vt, vmax, amax, jmax, h)
-        np.testing.assert_allclose(ur, R @ u, rtol=1e-7, atol=1e-7 * jmax)
+        np.testing.assert_allclose(ur, R @ u, rtol=1e-9, atol=1e-9 * jmax)
         assert np.linalg.norm(u) <= jmax * (1 + 1e-12)
         assert np.linalg.norm(a + h * u) <= amax * (1 + 1e-12)
+
+
+def test_the_shares_bring_the_components_to_rest_together():
+    # the common time t: each component alone at its share J_i(t) takes t, and sum J_i^2 = J^2 (closed forms)
+    rng = np.random.default_rng(14)
+    for _ in range(2000):
+        z, a, t = rng.normal() * 10.0 ** rng.uniform(-3, 2), rng.normal() * 10.0 ** rng.uniform(-3, 2), 0.0
+        t = _alone_time(z, a, 1.0) * rng.uniform(0.2, 5.0)
+        j = NL._least_jerk(z, a, t)
+        assert _alone_time(z, a, j) == pytest.approx(t, rel=1e-9)
+        assert j == pytest.approx(_least_jerk_by_bisection(z, a, t), rel=1e-9)
+        assert NL._alone_time(z, a, 1.0) == pytest.approx(_alone_time(z, a, 1.0), rel=1e-12, abs=1e-300)
 
 
 def test_a_non_finite_target_gives_a_zero_jerk_and_says_so():

@@ -13,7 +13,7 @@ straight leg at any heading is flown as one along an axis::
 may differ per axis). Near the target ``sigma`` is linear, so the linearisation (the triple pole) is the per-axis
 one. With ``law="time_optimal"``, where the group's verdict (:func:`norm_verdict`, from the per-axis rule
 :func:`._velocity_law_kernel.acts`) is on, the nominal jerk is instead the time-optimal law's in vector form
-(:func:`time_optimal_jerk`: Han's ``fhan`` with its switching made radial, toward the per-axis stage's velocity
+(:func:`time_optimal_jerk`: each component Han's ``fhan`` at its share of ``J``, toward the per-axis stage's velocity
 target). The safety filter of the norm (:mod:`._norm_filter_kernel`) then decides the jerk and the state advances
 exactly, whichever law asked. The rules are :mod:`.norm_law`; ``docs/tracker.md``, section 2.1.
 """
@@ -27,6 +27,7 @@ from numba import njit
 from ..._kernels.elementary import tanh_exp
 from ..._kernels.step_observer import observe_jerk_step, observe_norm_step
 from ._norm_filter_kernel import braking_scale, in_group, norm_of, safe_mix
+from ._velocity_law_kernel import fhan
 from ._tracker_layout import (ACMD, AMAX, B1, B2, HNORM, JERK, JMAX, KW, LAW, M1, NFILT, TOACT, VCMD, VHI, WRAP, XA,
                               JF, XR, XV, A, P, V)
 
@@ -44,6 +45,23 @@ def _unit(x: float, n: float) -> float:
 def _sat(n: float, cap: float) -> float:
     """The factor ``min(1, cap / n)`` of a radial saturation (1 at 0)."""
     return min(1.0, cap / n) if n > cap else 1.0
+
+
+@njit(cache=True, inline="always", _nrt=False)
+def _alone_time(z: float, a: float, jmax: float) -> float:
+    """The least time to bring ``(z, a)`` of ``z'' = u`` to rest at 0 with ``|u| <= J`` (bang-bang, one switch):
+    ``(g a + 2 sqrt(g z J + a^2 / 2)) / J``, ``g`` the side of the switching curve ``z + a |a| / (2 J)``."""
+    s = z + a * abs(a) / (2.0 * jmax)
+    g = 1.0 if s > 0.0 else (-1.0 if s < 0.0 else (1.0 if a > 0.0 else -1.0))
+    return (g * a + 2.0 * math.sqrt(max(g * z * jmax + 0.5 * a * a, 0.0))) / jmax
+
+
+@njit(cache=True, inline="always", _nrt=False)
+def _least_jerk(z: float, a: float, t: float) -> float:
+    """The least jerk bound that brings ``(z, a)`` to rest at 0 in the time ``t`` (:func:`_alone_time` solved for
+    ``J``): ``(|c| + sqrt(c^2 + a^2 t^2)) / t^2``, ``c = t a + 2 z``."""
+    c = t * a + 2.0 * z
+    return (abs(c) + math.sqrt(c * c + a * a * t * t)) / (t * t)
 
 
 @njit(cache=True, _nrt=False)
@@ -151,15 +169,17 @@ def nested_jerk(st, p, tau: float, hn: float, wm: int, g0: int) -> bool:
 def time_optimal_jerk(st, hn: float, wm: int, vmax: float, amax: float, jmax: float, h: float) -> bool:
     """The time-optimal law's nominal jerk vector into ``JERK`` (``docs/tracker.md`` section 2.1): ``(v, a)`` to
     ``(v_t, 0)`` with ``|j| <= J`` and ``|a| <= A``, ``v_t = sat_V(VCMD)`` (the per-axis stage's target of
-    :mod:`._velocity_law_kernel`, made radial). Han's ``fhan`` (Han 2009, eq. (16)) with its switching made radial, on
-    ``z = e - h a / 2``, ``e = v - v_t``::
+    :mod:`._velocity_law_kernel`, made radial). On ``z = e - h a / 2``, ``e = v - v_t``, each component runs Han's
+    ``fhan`` (Han 2009, eq. (16); :func:`._velocity_law_kernel.fhan`) at its share ``J_i`` of the bound, the shares
+    those that bring every component to rest at one time ``t``, the least with ``sum J_i(t)^2 <= J^2``::
 
-        d = J h^2,  y = z + h a,  s = h a + k y,  k = 1 (|y| <= d) else (sqrt(d (d + 8 |y|)) - d) / (2 |y|),
-        u = -J s / d (|s| <= d) else -J s / |s|,
+        J_i(t) = (|c_i| + sqrt(c_i^2 + a_i^2 t^2)) / t^2,   c_i = t a_i + 2 z_i     (:func:`_least_jerk`),
 
+    ``t`` by bisection between the components' times alone at ``J`` and at ``J / sqrt(m)`` (:func:`_alone_time`);
     then ``a + h u`` projected onto the ``A``-disc (``u = (sat_A(a + h u) - a) / h``, within the ``J``-disc since
     the projection is non-expansive and ``|a| <= A``) and ``u`` within the ``J``-disc (rounding). On one axis, and
-    wherever ``z`` and ``a`` are collinear, it is :func:`._velocity_law_kernel.velocity_jerk` along their line.
+    wherever ``z`` and ``a`` are collinear along ``n``, ``J_i = |n_i| J`` and it is
+    :func:`._velocity_law_kernel.velocity_jerk` along their line (``fhan`` is homogeneous).
     Returns whether every component is finite (else ``JERK`` is 0)."""
     na = st.shape[1]
     sc = 0.0
@@ -167,31 +187,46 @@ def time_optimal_jerk(st, hn: float, wm: int, vmax: float, amax: float, jmax: fl
         if in_group(j, hn, wm):
             sc += st[VCMD, j] * st[VCMD, j]
     fv = _sat(math.sqrt(sc), vmax)
-    d = jmax * h * h
-    sy = 0.0
-    for j in range(na):  # y into JERK until its norm is known
+    m = 0
+    sz = 0.0
+    for j in range(na):  # z into JERK
         if in_group(j, hn, wm):
             st[VCMD, j] *= fv
             st[ACMD, j] = 0.0
-            y = (st[V, j] - st[VCMD, j]) - 0.5 * h * st[A, j] + h * st[A, j]
-            st[JERK, j] = y
-            sy += y * y
-    ny = math.sqrt(sy)
-    k = 1.0 if ny <= d else (math.sqrt(d * (d + 8.0 * ny)) - d) / (2.0 * ny)
-    ss = 0.0
-    for j in range(na):  # s into JERK
+            z = (st[V, j] - st[VCMD, j]) - 0.5 * h * st[A, j]
+            st[JERK, j] = z
+            sz += z * z
+            m += 1
+    if not math.isfinite(sz):
+        for j in range(na):
+            if in_group(j, hn, wm):
+                st[JERK, j] = 0.0
+        return False
+    t_lo = t_hi = 0.0  # the common time's bracket: each component alone at J, and at J / sqrt(m)
+    for j in range(na):
         if in_group(j, hn, wm):
-            s = h * st[A, j] + k * st[JERK, j]
-            st[JERK, j] = s
-            ss += s * s
-    ns = math.sqrt(ss)
-    g = jmax / d if ns <= d else jmax / ns
+            t_lo = max(t_lo, _alone_time(st[JERK, j], st[A, j], jmax))
+            t_hi = max(t_hi, _alone_time(st[JERK, j], st[A, j], jmax / math.sqrt(m)))
+    if t_hi > 0.0 and math.isfinite(t_hi):
+        for _ in range(50):  # the common time: sum J_i(t)^2 = J^2, t_hi kept on the side within the disc
+            t = 0.5 * (t_lo + t_hi)
+            sj = 0.0
+            for j in range(na):
+                if in_group(j, hn, wm):
+                    ji = _least_jerk(st[JERK, j], st[A, j], t)
+                    sj += ji * ji
+            if sj <= jmax * jmax:
+                t_hi = t
+            else:
+                t_lo = t
+    for j in range(na):  # each component's fhan at its share of the jerk
+        if in_group(j, hn, wm):
+            ji = min(_least_jerk(st[JERK, j], st[A, j], t_hi), jmax) if t_hi > 0.0 else 0.0
+            st[JERK, j] = fhan(st[JERK, j], st[A, j], ji, h) if ji * h * h > 0.0 else 0.0
     sa = 0.0
     for j in range(na):  # u into JERK
         if in_group(j, hn, wm):
-            u = -g * st[JERK, j]
-            st[JERK, j] = u
-            a1 = st[A, j] + h * u
+            a1 = st[A, j] + h * st[JERK, j]
             sa += a1 * a1
     fa = _sat(math.sqrt(sa), amax)
     sj = 0.0

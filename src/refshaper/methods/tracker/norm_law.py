@@ -11,8 +11,8 @@ With ``law="time_optimal"`` (:mod:`.velocity_law`) the group takes one verdict, 
 verdict is (the norm's jerk limit is shared: noise that asks more than ``J`` of one component asks it of the norm),
 and where it is on, the horizontal velocity vector follows the per-axis stage's velocity target (the estimate's
 velocity, its position corrected at that law's rate, within the ``V``-disc) as fast as the ``J``-disc allows, the
-acceleration within the ``A``-disc: Han's ``fhan`` with its switching made radial, the per-axis law along any line
-(``docs/tracker.md``, section 2.1). Python only: the C core has no horizontal norm (``docs/c.md``).
+acceleration within the ``A``-disc: each component the per-axis ``fhan`` at its share of ``J``, the shares bringing
+the components to rest together, the per-axis law along any line (``docs/tracker.md``, section 2.1). Python only: the C core has no horizontal norm (``docs/c.md``).
 """
 
 from __future__ import annotations
