@@ -10,16 +10,17 @@ the same truth with independent noise), ``z`` the vertical axis at rest, each ax
 times the truth's largest speed ``|(dx, dy)|``, acceleration norm and jerk norm (central differences of the true
 velocity, as :func:`estimation_protocol.limits_of` sets one axis'); the vertical axis the largest of them.
 
-Three trackers (the bank, nothing tuned): the nested vector law (``law="nested"``, ``horizontal_norm="euclid"``),
-the time-optimal law of the norm (``law="time_optimal"``, ``horizontal_norm="euclid"``), and the per-axis
-time-optimal law (``law="time_optimal"``, ``horizontal_norm="inf"``: the same numbers applied to each axis, so its
-norm may reach ``sqrt(2)`` times the limit). Scores per horizontal axis: dx RMSE from 0.5 s on against the oracle
+Four trackers (the bank, nothing tuned): the nested vector law (``law="nested"``, ``horizontal_norm="euclid"``),
+the time-optimal law of the norm (``law="time_optimal"``, ``horizontal_norm="euclid"``), the per-axis
+time-optimal law (``law="time_optimal"``, ``horizontal_norm="inf"``) with the same numbers applied to each axis (its
+norm may reach ``sqrt(2)`` times the limit), and with the limits divided by ``sqrt(2)`` (the per-axis way to keep
+the norm). Scores per horizontal axis: dx RMSE from 0.5 s on against the oracle
 Kalman filter (smoother at a lag) of :func:`estimation_protocol.oracle` (constant acceleration or constant jerk,
 ``q`` tuned on the truth of that axis; the better of the two), the mean over seeds; the horizontal position RMSE
 ``|p - p_true|``; the largest sampled speed, acceleration norm and jerk norm over their limits (the run's worst of
 the three) and the runs above ``1 + LIMIT_RTOL`` (violations).
 
-What the radial synthesis loses against the vector problem's own optimum (:func:`loss`): from random states
+What the synthesis loses against the vector problem's own optimum (:func:`loss`): from random states
 ``(e, a)`` of the velocity error and the acceleration (``J = 1``, ``h = 0.01``, no acceleration bound), the steps the
 law (:func:`refshaper.methods.tracker._norm_law_kernel.time_optimal_jerk`, the chain advanced exactly) takes to
 ``|e| <= 1e-3 J h^2`` and ``|a| <= 1e-3 J h``, over the fewest steps ``N`` in which any jerk sequence within the
@@ -46,7 +47,10 @@ from refshaper.methods.tracker import _tracker_layout as L
 
 #: (signal on x, signal on y)
 PAIRS = (("sine", "sine"), ("sine", "triangle"), ("pop_dyn", "linear_autonomous"), ("pi_cruise_control", "lorenz_x"))
-MODES = (("nested", "euclid"), ("time_optimal", "euclid"), ("time_optimal", "inf"))
+#: (law, horizontal_norm, the factor on the limits): the per-axis law at 1 (its norm up to sqrt(2) times the limit)
+#: and at 1 / sqrt(2) (the per-axis way to keep the norm)
+MODES = (("nested", "euclid", 1.0), ("time_optimal", "euclid", 1.0), ("time_optimal", "inf", 1.0),
+         ("time_optimal", "inf", 1.0 / math.sqrt(2.0)))
 LAGS = (0.0, 0.05)
 
 
@@ -95,11 +99,11 @@ def evaluate(pair, seeds, lags):
         L = int(round(lag / DT))
         best = [min(oracle(y[:, i, :], dx[:, i, :], order, L, mask)[0] for order in (3, 4)) for i in (0, 1)]
         row = {"oracle": best}
-        for law, hn in MODES:
-            lim = rs.Limits(vn, an, jn, vertical_axis=2, horizontal_norm=hn)
+        for law, hn, f in MODES:
+            lim = rs.Limits(f * vn, f * an, f * jn, vertical_axis=2, horizontal_norm=hn)
             runs = [run(lim, y[:, :, s], x[:, :, s], dx[:, :, s], lag, law, norm) for s in range(len(seeds))]
             m = np.mean(runs, axis=0)
-            row[(law, hn)] = {"dx": (m[0] / best[0], m[1] / best[1]), "x": m[2],
+            row[(law, hn, f)] = {"dx": (m[0] / best[0], m[1] / best[1]), "x": m[2],
                               "max_ratio": max(r[3] for r in runs),
                               "violations": sum(r[3] > 1.0 + LIMIT_RTOL for r in runs)}
         out["lags"][lag] = row
@@ -187,21 +191,22 @@ def report(results, loss_res, n_loss: int, seeds, elapsed: float) -> str:
              "limits (worst of the three and of the seeds) and the runs above 1 + LIMIT_RTOL:", "",
              "| x, y | lag (ms) | nested vector dx / oracle (x; y) | position | max ratio | violations | "
              "time-optimal vector dx / oracle (x; y) | position | max ratio | violations | "
-             "per-axis time-optimal dx / oracle (x; y) | position | max norm ratio |",
-             "|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|"]
+             "per-axis time-optimal dx / oracle (x; y) | position | max norm ratio | "
+             "per-axis time-optimal at the limits / sqrt(2) | position | max norm ratio | violations |",
+             "|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|"]
     for pair, res in results.items():
         for lag, row in res["lags"].items():
             cells = []
             for mode in MODES:
                 o = row[mode]
                 cells += [f"{o['dx'][0]:.3f}; {o['dx'][1]:.3f}", f"{o['x']:.3f}", _ratio(o["max_ratio"])]
-                if mode[1] == "euclid":
+                if mode[2] < 1.0 or mode[1] == "euclid":
                     cells.append(str(o["violations"]))
             lines.append(f"| {pair[0]}, {pair[1]} | {1000 * lag:g} | " + " | ".join(cells) + " |")
     lines += ["", "Limits used (speed, |a|, |jerk|): " + "; ".join(
         f"{p[0]}, {p[1]} {r['limits'][0]:.3g}, {r['limits'][1]:.3g}, {r['limits'][2]:.3g}"
         for p, r in results.items()) + "."]
-    lines += ["", f"What the radial synthesis loses (`loss()`, {n_loss} random states of each kind, `J = 1`, `h = "
+    lines += ["", f"What the synthesis loses (`loss()`, {n_loss} random states of each kind, `J = 1`, `h = "
               "0.01`, no acceleration bound; 20-200 steps): the law's steps to the target against the fewest steps "
               "in which any jerk within the `J`-disc reaches it (a linear programme on the 48-gon around the disc, a "
               "lower bound; the 48-gon inside gives an upper bound, apart by the largest difference shown):", "",
