@@ -4,7 +4,7 @@ writes the block ``norm-time-optimal`` of docs/tracker.md (section 2.1).
     python benchmarks/norm_time_optimal.py [--seeds 5] [--lags 0 0.05] [--no-docs]
 
 The horizontal plane ``(x, y)`` of a three-axis record ``(x, y, z up)``: PyNumDiff's simulated signals
-(:func:`estimation_protocol.simulate`), one on ``x`` and one on ``y`` (pairs below; ``sine`` on both is the diagonal,
+(:func:`estimation_protocol.cases`), one on ``x`` and one on ``y`` (pairs below; ``sine`` on both is the diagonal,
 the same truth with independent noise), ``z`` the vertical axis at rest, each axis with its own N(0, 0.1) noise
 (PyNumDiff's ``random_seed`` s, s + 100, s + 200 for seed s). Horizontal limits on the Euclidean norms: three
 times the truth's largest speed ``|(dx, dy)|``, acceleration norm and jerk norm (central differences of the true
@@ -40,7 +40,7 @@ from scipy.optimize import linprog
 
 import _common
 import refshaper as rs
-from estimation_protocol import DT, T_SCORE, oracle, simulate
+from estimation_protocol import DT, T_SCORE, cases, oracle
 from refshaper.limits import LIMIT_RTOL
 from refshaper.methods.tracker import _norm_law_kernel as NL
 from refshaper.methods.tracker import _tracker_layout as L
@@ -64,12 +64,10 @@ def _norm_limit(dx: np.ndarray) -> tuple[float, float, float]:
 
 def case(pair, seeds):
     """The noisy records (n, 3, seeds), the true positions and velocities of the horizontal axes (n, 2, seeds)."""
-    sims = [[simulate(pair[0], s), simulate(pair[1], s + 100)] for s in seeds]
-    rest = [np.subtract(*simulate("sine", s + 200)[:2]) for s in seeds]  # z: PyNumDiff's noise alone
-    y = np.stack([np.column_stack([a[0], b[0], z]) for (a, b), z in zip(sims, rest)], axis=2)
-    x = np.stack([np.column_stack([a[1], b[1]]) for a, b in sims], axis=2)
-    dx = np.stack([np.column_stack([a[2], b[2]]) for a, b in sims], axis=2)
-    return y, x, dx
+    yx, xx, dxx = cases(pair[0], seeds)[:3]
+    yy, xy, dxy = cases(pair[1], [s + 100 for s in seeds])[:3]
+    yz, xz = cases("sine", [s + 200 for s in seeds])[:2]  # z: PyNumDiff's noise alone
+    return np.stack([yx, yy, yz - xz], axis=1), np.stack([xx, xy], axis=1), np.stack([dxx, dxy], axis=1)
 
 
 def run(lim: rs.Limits, y: np.ndarray, x: np.ndarray, dx: np.ndarray, lag: float, law: str, norm: dict):
