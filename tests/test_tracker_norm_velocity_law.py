@@ -204,6 +204,21 @@ def test_a_noisy_record_along_an_axis_is_the_per_axis_law():
     assert np.abs(nested.dx[:, 0] - one.dx[:, 0]).max() > 0.1  # measured 1.8: the law is not the nested one
 
 
+@pytest.mark.xfail(strict=True, reason="known (session 10): the target's components are clipped to +-V before the "
+                   "V-disc (the per-axis stage's VCMD), so a target faster than V off an axis or a diagonal turns the "
+                   "heading: docs/tracker.md 2.1")
+def test_a_noisy_leg_faster_than_the_limit_keeps_its_heading():
+    rng = np.random.default_rng(2)
+    t = np.arange(0.0, 30.0, DT)
+    u = np.array([math.cos(math.radians(15.0)), math.sin(math.radians(15.0))])
+    x = np.column_stack([20.0 * t * u[0], 20.0 * t * u[1], 0.0 * t]) + 0.1 * rng.normal(size=(t.size, 3))
+    nested = track(LIM, x, DT, predictor="bank")
+    to = track(LIM, x, DT, predictor="bank", law="time_optimal")
+    cross = lambda r: np.abs(r.x[500:, 0] * u[1] - r.x[500:, 1] * u[0]).max()
+    assert cross(nested) < 1.0  # measured 0.56 m
+    assert cross(to) < 1.0  # measured 104.5 m: the heading of the clipped components, 45 degrees
+
+
 @settings(max_examples=40, deadline=None)
 @given(case=norm_case())
 def test_the_norms_hold_at_every_step_on_hostile_input(case):
