@@ -6,8 +6,9 @@ The leader flies ``20 (cos w t, sin w t)``, ``w = 5 / 20`` rad/s, and sends its 
 each message arrives ``latency`` later (0 or 0.2 s). The follower's loop runs at 100 Hz under the limits v 8, a 3,
 j 4 per axis and on every tick has the last message it heard: the same held samples for every method. The tracker
 gets them with their stamps (``update(sample, t=t, measured_at=stamp)``, ``sample_period=0.25``; ``docs/tracker.md``,
-section 5), the fading and the bank predictors and the adapted one (``predictor="adaptive"``, order 3 and 4); the
-others, which take no stamps, get the held values at 100 Hz: the tracker as before
+section 5), the fading and the bank predictors and the adapted one (``predictor="adaptive"``, order 3 and 4), and the
+bank without ``sample_period`` (designed at the loop's period, its members run at the measurement interval:
+``docs/tracker.md`` s.4, "The members at the measurement interval"); the others, which take no stamps, get the held values at 100 Hz: the tracker as before
 (every tick a measurement), ArduPilot's square-root shaper (``sqrt_shaper``, its default feedforward) and Ruckig
 (``ruckig``, target at rest, and with its estimated target velocity). Measured: the RMS position error to the
 leader's true position after 10 s, and the largest velocity, acceleration and jerk over their limits (the jerk from
@@ -49,11 +50,13 @@ def held(duration: float, latency: float):
 
 
 STAMPED = {"fading": {"predictor": "fading"}, "bank": {"predictor": "bank"},
-           "adaptive3": {"predictor": "adaptive"}, "adaptive4": {"predictor": "adaptive", "order": 4}}
+           "adaptive3": {"predictor": "adaptive"}, "adaptive4": {"predictor": "adaptive", "order": 4},
+           "bank_loop": {"predictor": "bank", "sample_period": None}}
 
 
 def stamped(t, stamps, samples, predictor: str):
-    trk = rs.Tracker(LIMITS, dt=LOOP, sample_period=PERIOD, **STAMPED[predictor])
+    kw = {"sample_period": PERIOD, **STAMPED[predictor]}
+    trk = rs.Tracker(LIMITS, dt=LOOP, **kw)
     out, jerk = np.empty((3, len(t), 2)), np.empty((len(t), 2))
     for k in range(len(t)):
         out[:, k] = trk.update(samples[k], t=t[k], measured_at=stamps[k])
@@ -83,6 +86,7 @@ def score(t, out, jerk):
 METHODS = (("tracker, stamped (fading predictor)", "fading"), ("tracker, stamped (bank predictor)", "bank"),
            ("tracker, stamped (adaptive predictor, order 3)", "adaptive3"),
            ("tracker, stamped (adaptive predictor, order 4)", "adaptive4"),
+           ("tracker, stamped (bank predictor), no sample_period: designed at the loop's 0.01 s", "bank_loop"),
            ("tracker, held values as samples (before)", "tracker"), ("square-root shaper (ArduPilot)", "sqrt_shaper"),
            ("Ruckig, target at rest", "ruckig"), ("Ruckig, estimated target velocity", "ruckig_est"))
 
@@ -102,7 +106,7 @@ def main(argv=None) -> int:
             except MissingDependencyError:
                 continue
             rows[(label, latency)] = score(t, out, jerk)
-        for label, _ in METHODS[:4]:
+        for label, _ in METHODS[:5]:
             rms = rows[(label, latency)][0]
             met.append(f"{label}, samples {latency:g} s old: {rms:.3f} m (target <= {TARGETS[latency]:g} m): "
                        + ("met" if rms <= TARGETS[latency] else "**missed**"))

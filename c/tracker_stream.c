@@ -218,6 +218,9 @@ int rs_tracker_init_opt(rs_tracker *tr, int n_axes, const double *v_max, const d
 #ifdef RS_TRK_PAR_LAW
     tr->p[RS_TRK_PAR_LAW] = (double)o.law; /* 0 the nested law, 1 the time-optimal velocity law */
 #endif
+#ifdef RS_TRK_PAR_BRDT
+    tr->p[RS_TRK_PAR_BRDT] = 0.0; /* the members' nominal rows at every interval (the timed face is Python only) */
+#endif
 #ifdef RS_TRK_PAR_HNORM
     /* per-axis limits only: the C API has no horizontal norm and no angle axes (docs/c.md) */
     tr->p[RS_TRK_PAR_HNORM] = 0.0;

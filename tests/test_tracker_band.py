@@ -91,25 +91,22 @@ def test_while_the_bound_sets_the_bandwidth_the_acceleration_loop_is_deadbeat_on
 
 
 def test_while_the_noise_member_is_the_most_likely_the_band_sets_no_bound():
-    # docs/tracker.md section 3: a clean step heard at 4 Hz, 0.2 s late (tests/test_tracker_angles.py's late heading on
-    # one plain axis). The bank's hand-over to its noise member (the record clean at its scale) is an increment of the
-    # estimate, not noise: no bound while the noise member is on top (the rule before bound it on that jump for
-    # 13 of the 14 samples), and the output settles on the target
+    # docs/tracker.md section 3: on a clean record the noise member is the most likely (the record clean at its
+    # scale), and the estimate's increments there are the target's motion and the bank's hand-overs, not noise: no
+    # bound while it is on top, and the output follows the target. (Until session 10 the record was the late 4 Hz
+    # heading of tests/test_tracker_angles.py, where the bank handed over to its noise member 16.5 s in; with the
+    # members at the measurement interval, docs/tracker.md s.4, the members fit it and the noise member never leads
+    # there: a clean sinusoid at the nominal period, where it leads throughout.)
     s = Tracker(Limits(1.0, 2.0, 3.0), dt=DT)
-    y1 = 3.0 + 2.0 * np.pi - 6.0
     top = 0
     for k in range(2000):
-        t = k * DT
-        if k % 25 == 0:
-            m = max(t - 0.2, 0.0)
-            s.update([3.0 if m < 1.0 else y1], t=t, measured_at=m if k else t)
-            st = s._state
-            if st[lay.FMTOP, 0] > 0.0 and st[lay.NBAND, 0] > 1.0 and st[lay.DA2, 0] > 0.0:  # the band's increments
-                top += 1
-                assert st[lay.BW, 0] == 0.0
-        else:
-            s.advance(t)
-    assert top > 5 and abs(s._state[lay.P, 0] - y1) < 1e-4
+        y = 0.5 * np.sin(k * DT)
+        s.update([y])
+        st = s._state
+        if st[lay.FMTOP, 0] > 0.0 and st[lay.NBAND, 0] > 1.0 and st[lay.DA2, 0] > 0.0:  # the band's increments
+            top += 1
+            assert st[lay.BW, 0] == 0.0
+    assert top > 1000 and abs(s._state[lay.P, 0] - y) < 1e-3
 
 
 

@@ -10,7 +10,10 @@ method ``docs/tracker.md``, section 4; rows and slots :mod:`._tracker_layout`.
 
 Member ``i``'s parameters are ``p[BT + NBC i + c]``, columns ``c``: 0 ``log omega_i``, 1-3 the scaled gains
 ``g0, g1, g2`` (``L_k dt^k`` at the nominal period), 4 ``1 / S_i``, 5 ``log(S_i) / 2``, 6-8 the filtered variances
-over ``R`` of position, velocity, acceleration, 9 ``S_i``.
+over ``R`` of position, velocity, acceleration, 9 ``S_i``. Where the members run at the measurement interval
+(``p[BRDT] > 0``, the timed face) and the interval ``h`` is not the nominal one, these come instead from the grid
+:func:`.bank.grid` at ``x = omega_i h``, interpolated (:func:`grid_position`, :func:`member_gains`,
+:func:`member_variances`).
 
 The noise member (rows ``FMX``, ``FML``, ``FMR``, ``FMTOP``): the order-3 fading observer at the noise's bandwidth
 ``omega_e`` (its closed forms below), a member of the mixture while ``omega_e`` exceeds the fastest member's bandwidth
@@ -24,8 +27,9 @@ import math
 
 from numba import njit
 
-from ._tracker_layout import (ASD, BL, BT, BX, ED2, EDGE, FML, FMR, FMTOP, FMX, IFORGET, NB, NBC, PA, PG, PK, PL0, PM, PN, PS, RNOISE,
-                              SMIX, VSD, WMIX, XA, XJ, XR, XSD, XV)
+from . import bank as _bank
+from ._tracker_layout import (ASD, BL, BRDT, BT, BX, ED2, EDGE, FML, FMR, FMTOP, FMX, IFORGET, NB, NBC, PA, PG, PK, PL0,
+                              PM, PN, PS, RNOISE, SMIX, VSD, WMIX, XA, XJ, XR, XSD, XV)
 
 # the order-3 fading-memory observer's closed forms (a triple eigenvalue rho of (I - L H) F, F the chain position,
 # velocity, acceleration; derived with sympy): the fading predictor of order 3 (:mod:`._predictor_kernel`) and the
@@ -69,6 +73,70 @@ def filtered_variances3(rho: float):
     s3 = s * s * s
     return (s * ((((19.0 * rho + 24.0) * rho + 16.0) * rho + 6.0) * rho + 1.0) / r5,
             s3 * ((49.0 * rho + 50.0) * rho + 13.0) / (2.0 * r5), 6.0 * s3 * s * s / r5)
+
+
+#: The members at the measurement interval: the grid of :func:`.bank.grid` (a constant of the compiled kernels).
+GRID = _bank.grid()
+GRID_LAST = _bank.GRID_SIZE - 1
+GRID_PER_MEMBER = _bank.GRID_PER_MEMBER
+_LOG_TOP = math.log(_bank.GRID_TOP)
+_INV_STEP = 1.0 / _bank.GRID_STEP
+_RATE_TOL = _bank.RATE_TOLERANCE
+
+
+@njit(cache=True, inline="always", _nrt=False)
+def grid_position(p, dt: float) -> float:
+    """The fastest member's fractional row of :data:`GRID` at the interval ``dt``, ``(log GRID_TOP - log(omega_0
+    dt)) / GRID_STEP`` (member ``i``'s is ``GRID_PER_MEMBER i`` more), or -1: the nominal rows ``p[BT ..]`` (the
+    members are not run at the measurement interval, ``p[BRDT] = 0``, or ``dt`` is within :data:`.bank.RATE_TOLERANCE`
+    of the nominal period)."""
+    d = p[BRDT]
+    if d > 0.0 and abs(dt - d) > _RATE_TOL * d:
+        return (_LOG_TOP - p[BT] - math.log(dt)) * _INV_STEP
+    return -1.0
+
+
+@njit(cache=True, inline="always", _nrt=False)
+def _grid_at(pos: float, c: int) -> float:
+    """Column ``c`` of :data:`GRID` at the fractional row ``pos``, linear between rows; held at the grid's ends."""
+    if pos <= 0.0:
+        return GRID[0, c]
+    if pos >= GRID_LAST:
+        return GRID[GRID_LAST, c]
+    k = int(pos)
+    a = GRID[k, c]
+    return a + (pos - k) * (GRID[k + 1, c] - a)
+
+
+@njit(cache=True, inline="always", _nrt=False)
+def member_gains(p, i: int, pos: float):
+    """Member ``i``'s scaled gains ``g0, g1, g2`` (``L_k h^k``), ``1 / S`` and ``log(S) / 2``: its nominal row, or
+    (``pos >= 0``, :func:`grid_position`) the grid's at its row ``pos + GRID_PER_MEMBER i``."""
+    if pos < 0.0:
+        c = BT + NBC * i
+        return p[c + 1], p[c + 2], p[c + 3], p[c + 4], p[c + 5]
+    u = pos + GRID_PER_MEMBER * i
+    return _grid_at(u, 0), _grid_at(u, 1), _grid_at(u, 2), _grid_at(u, 3), _grid_at(u, 4)
+
+
+@njit(cache=True, inline="always", _nrt=False)
+def member_variances(p, i: int, pos: float, idt2: float):
+    """Member ``i``'s filtered variances over ``R`` (m^2, (m/s)^2, (m/s^2)^2) and ``S``: its nominal row, or the
+    grid's (:func:`member_gains`), scaled by the interval (``idt2 = 1 / h^2``)."""
+    if pos < 0.0:
+        c = BT + NBC * i
+        return p[c + 6], p[c + 7], p[c + 8], p[c + 9]
+    u = pos + GRID_PER_MEMBER * i
+    return _grid_at(u, 5), _grid_at(u, 6) * idt2, _grid_at(u, 7) * idt2 * idt2, _grid_at(u, 8)
+
+
+@njit(cache=True, inline="always", _nrt=False)
+def edge_variances(p, pos: float, idt2: float):
+    """The bank's edge variances over ``R`` (:func:`.bank.edge`, ``p[EDGE .. EDGE + 2]``), or the grid's at the
+    fastest member's row ``pos`` (:func:`member_gains`), scaled by the interval."""
+    if pos < 0.0:
+        return p[EDGE], p[EDGE + 1], p[EDGE + 2]
+    return _grid_at(pos, 9), _grid_at(pos, 10) * idt2, _grid_at(pos, 11) * idt2 * idt2
 
 
 #: A member whose log-likelihood is this far below the best one has a weight below 4e-18 of it: it is skipped in the
@@ -149,14 +217,15 @@ def add_noise_member(st, j: int, R: float, rho: float, idt2: float, lmax: float,
 
 
 @njit(cache=True, inline="always", _nrt=False)
-def edge_bias2(st, j: int, p, R: float, k: int) -> float:
+def edge_bias2(st, j: int, p, R: float, k: int, e: float) -> float:
     """The bank's edge: the fastest member's squared lag in derivative ``k`` (0 position, 1 velocity, 2 acceleration),
     ``max(<d_k^2> - R E_k, 0) / (r^(3 - k) - 1)^2``: ``<d_k^2>`` the mean square (rows ``ED2``, over the likelihoods'
     memory) of the difference ``x_0 - x_1`` of the two fastest members, ``R E_k`` its value were the fastest member's
     own model true (``p[EDGE + k]``, :func:`.bank.edge`); against a locally constant jerk a member at ``omega`` lags
     by ``j / omega^3, 2 j / omega^2, 2 j / omega``, so the difference is the fastest member's lag times
-    ``r^(3 - k) - 1`` (Richardson's extrapolation; docs/tracker.md s.4, "The uncertainty published")."""
-    return max(st[ED2 + k, j] - R * p[EDGE + k], 0.0) * p[EDGE + 3 + k]
+    ``r^(3 - k) - 1`` (Richardson's extrapolation; docs/tracker.md s.4, "The uncertainty published"). ``e``: ``E_k``
+    at this interval (:func:`edge_variances`)."""
+    return max(st[ED2 + k, j] - R * e, 0.0) * p[EDGE + 3 + k]
 
 
 @njit(cache=True, _nrt=False)
@@ -245,16 +314,17 @@ def _predict_members(st, j: int, dt: float) -> float:
 
 @njit(cache=True, inline="always", _nrt=False)
 def _correct_member(st, j: int, i: int, y: float, dt: float, p, gam: float, idt: float, idt2: float,
-                    hir: float) -> float:
-    """Member ``i`` predicted over ``dt``, corrected with its steady gains; its likelihood updated and returned."""
+                    hir: float, pos: float) -> float:
+    """Member ``i`` predicted over ``dt``, corrected with its steady gains (at ``pos``, :func:`member_gains`); its
+    likelihood updated and returned."""
     b = BX + 3 * i
-    c = BT + NBC * i
+    g0, g1, g2, inv_s, half_log_s = member_gains(p, i, pos)
     x0, x1, x2 = st[b, j], st[b + 1, j], st[b + 2, j]
     x0 = x0 + dt * (x1 + 0.5 * dt * x2)
     x1 = x1 + dt * x2
     nu = y - x0
-    st[b, j], st[b + 1, j], st[b + 2, j] = x0 + p[c + 1] * nu, x1 + p[c + 2] * idt * nu, x2 + p[c + 3] * idt2 * nu
-    li = gam * st[BL + i, j] - (hir * nu * nu * p[c + 4] + p[c + 5])
+    st[b, j], st[b + 1, j], st[b + 2, j] = x0 + g0 * nu, x1 + g1 * idt * nu, x2 + g2 * idt2 * nu
+    li = gam * st[BL + i, j] - (hir * nu * nu * inv_s + half_log_s)
     st[BL + i, j] = li
     return li
 
@@ -283,7 +353,7 @@ def _noise(st, j: int, y: float, dt: float, reject: bool, rho: float, lmax: floa
 
 @njit(cache=True, inline="always", _nrt=False)
 def _write_bank(st, j: int, p, R: float, rho: float, lwf: float, idt2: float, awake: bool, lmax: float, sf: float,
-                r0, r1, r2, ws, m0, m1, m2, q0, q1, q2, sm, lw) -> None:
+                r0, r1, r2, ws, m0, m1, m2, q0, q1, q2, sm, lw, pos: float) -> None:
     """The bank's mixture from its members' sums, with the noise member's terms if awake, else the bank's edge (the
     fastest member's lag, which no member can see): estimate, std, ``SMIX``, ``WMIX``."""
     if awake:
@@ -292,17 +362,19 @@ def _write_bank(st, j: int, p, R: float, rho: float, lwf: float, idt2: float, aw
     z = st[BL, j] - lmax
     if not awake and z >= WEIGHT_FLOOR:
         w = math.exp(z)
-        q0 += w * edge_bias2(st, j, p, R, 0)
-        q1 += w * edge_bias2(st, j, p, R, 1)
-        q2 += w * edge_bias2(st, j, p, R, 2)
+        e0, e1, e2 = edge_variances(p, pos, idt2)
+        q0 += w * edge_bias2(st, j, p, R, 0, e0)
+        q1 += w * edge_bias2(st, j, p, R, 1, e1)
+        q2 += w * edge_bias2(st, j, p, R, 2, e2)
     iw = write_mixture(st, j, r0, r1, r2, ws, m0, m1, m2, q0, q1, q2)
     st[SMIX, j] = sm * iw
     st[WMIX, j] = math.exp(lw * iw)
 
 
 @njit(cache=True, inline="always", _nrt=False)
-def _bank_plain(st, j: int, y: float, dt: float, p, R: float, reject: bool, rho: float, lwf: float) -> None:
-    """:func:`bank_correct` without the priming."""
+def _bank_plain(st, j: int, y: float, dt: float, p, R: float, reject: bool, rho: float, lwf: float,
+                pos: float) -> None:
+    """:func:`bank_correct` without the priming, the members' rows at ``pos`` (:func:`grid_position`)."""
     gam = math.exp(-dt * p[IFORGET])
     idt = 1.0 / dt
     idt2 = idt * idt
@@ -312,7 +384,7 @@ def _bank_plain(st, j: int, y: float, dt: float, p, R: float, reject: bool, rho:
     else:
         lmax = -math.inf
         for i in range(NB):
-            li = _correct_member(st, j, i, y, dt, p, gam, idt, idt2, hir)
+            li = _correct_member(st, j, i, y, dt, p, gam, idt, idt2, hir, pos)
             if li > lmax:
                 lmax = li
         _edge_mean_square(st, j, gam)
@@ -325,17 +397,17 @@ def _bank_plain(st, j: int, y: float, dt: float, p, R: float, reject: bool, rho:
             continue
         w = math.exp(z)
         b = BX + 3 * i
-        c = BT + NBC * i
+        px, pv, pa, s = member_variances(p, i, pos, idt2)
         d0, d1, d2 = st[b, j] - r0, st[b + 1, j] - r1, st[b + 2, j] - r2
-        ws, m0, m1, m2, q0, q1, q2 = add_member(ws, m0, m1, m2, q0, q1, q2, w, d0, d1, d2,
-                                                R * p[c + 6], R * p[c + 7], R * p[c + 8])
-        sm += w * p[c + 9]
-        lw += w * p[c]
-    _write_bank(st, j, p, R, rho, lwf, idt2, awake, lmax, sf, r0, r1, r2, ws, m0, m1, m2, q0, q1, q2, sm, lw)
+        ws, m0, m1, m2, q0, q1, q2 = add_member(ws, m0, m1, m2, q0, q1, q2, w, d0, d1, d2, R * px, R * pv, R * pa)
+        sm += w * s
+        lw += w * p[BT + NBC * i]
+    _write_bank(st, j, p, R, rho, lwf, idt2, awake, lmax, sf, r0, r1, r2, ws, m0, m1, m2, q0, q1, q2, sm, lw, pos)
 
 
 @njit(cache=True, inline="always", _nrt=False)
-def _bank_primed(st, j: int, y: float, dt: float, p, R: float, reject: bool, rho: float, lwf: float) -> None:
+def _bank_primed(st, j: int, y: float, dt: float, p, R: float, reject: bool, rho: float, lwf: float,
+                 pos: float) -> None:
     """:func:`bank_correct` while the priming runs (``PG > 0``): the primed posterior's largest log-weight and lowest
     ``PL0`` taken in the members' loop (as :func:`primed_max`), its sums in the mixture's (:func:`add_member`)."""
     gam = math.exp(-dt * p[IFORGET])
@@ -352,7 +424,7 @@ def _bank_primed(st, j: int, y: float, dt: float, p, R: float, reject: bool, rho
         lmax = lp = -math.inf
         lo = 0.0
         for i in range(NB):
-            li = _correct_member(st, j, i, y, dt, p, gam, idt, idt2, hir)
+            li = _correct_member(st, j, i, y, dt, p, gam, idt, idt2, hir, pos)
             if li > lmax:
                 lmax = li
             l0 = st[PL0 + i, j]
@@ -384,17 +456,19 @@ def _bank_primed(st, j: int, y: float, dt: float, p, R: float, reject: bool, rho
         if z < WEIGHT_FLOOR and not zp >= WEIGHT_FLOOR:
             continue
         b = BX + 3 * i
-        c = BT + NBC * i
+        px, pv, pa, s = member_variances(p, i, pos, idt2)
         d0, d1, d2 = st[b, j] - r0, st[b + 1, j] - r1, st[b + 2, j] - r2
-        v0, v1, v2 = R * p[c + 6], R * p[c + 7], R * p[c + 8]
+        v0, v1, v2 = R * px, R * pv, R * pa
         if z >= WEIGHT_FLOOR:
             w = math.exp(z)
             ws, m0, m1, m2, q0, q1, q2 = add_member(ws, m0, m1, m2, q0, q1, q2, w, d0, d1, d2, v0, v1, v2)
-            sm += w * p[c + 9]
-            lw += w * p[c]
+            sm += w * s
+            lw += w * p[BT + NBC * i]
         if zp >= WEIGHT_FLOOR:
             if i == 0 and not awake:  # the bank's edge (edge_bias2)
-                v0, v1, v2 = v0 + edge_bias2(st, j, p, R, 0), v1 + edge_bias2(st, j, p, R, 1), v2 + edge_bias2(st, j, p, R, 2)
+                e0, e1, e2 = edge_variances(p, pos, idt2)
+                v0, v1, v2 = (v0 + edge_bias2(st, j, p, R, 0, e0), v1 + edge_bias2(st, j, p, R, 1, e1),
+                              v2 + edge_bias2(st, j, p, R, 2, e2))
             vs, n0, n1, n2, u0, u1, u2 = add_member(vs, n0, n1, n2, u0, u1, u2, math.exp(zp), d0, d1, d2, v0, v1, v2)
     zp = st[FML, j] - lp
     if primed and awake and zp >= WEIGHT_FLOOR:
@@ -402,7 +476,7 @@ def _bank_primed(st, j: int, y: float, dt: float, p, R: float, reject: bool, rho
         vs, n0, n1, n2, u0, u1, u2 = add_member(vs, n0, n1, n2, u0, u1, u2, math.exp(zp), st[FMX, j] - r0,
                                                 st[FMX + 1, j] - r1, st[FMX + 2, j] - r2,
                                                 R * px, R * pv * idt2, R * pa * idt2 * idt2)
-    _write_bank(st, j, p, R, rho, lwf, idt2, awake, lmax, sf, r0, r1, r2, ws, m0, m1, m2, q0, q1, q2, sm, lw)
+    _write_bank(st, j, p, R, rho, lwf, idt2, awake, lmax, sf, r0, r1, r2, ws, m0, m1, m2, q0, q1, q2, sm, lw, pos)
     if primed:
         write_primed(st, j, r0, r1, r2, vs, n0, n1, n2, u0, u1, u2)
 
@@ -421,11 +495,21 @@ def bank_correct(st, j: int, y: float, dt: float, p, R: float, reject: bool, rho
     tests), also the primed posterior, for the published sd only (docs/tracker.md s.4, "The uncertainty published",
     the hand-over): weights ``exp(l_i + g L0_i)``, ``L0`` the shadows' likelihoods (``PL0``) forgotten by ``g``
     (``PG``), the noise member's ``exp(l_f)``, the members' estimates and variances (the edge's included) as in the
-    bank's own mixture (:func:`write_primed`); ended (``PG`` 0, ``PM``, ``PS`` NaN) at :data:`PRIME_END`."""
-    if st[PG, j] > 0.0:
-        _bank_primed(st, j, y, dt, p, R, reject, rho, lwf)
+    bank's own mixture (:func:`write_primed`); ended (``PG`` 0, ``PM``, ``PS`` NaN) at :data:`PRIME_END`.
+
+    The members' rows: their nominal ones (``p[BT ..]``), or, where they run at the measurement interval and ``dt``
+    is not the nominal period, the grid's at ``omega_i dt`` (:func:`grid_position`; docs/tracker.md s.4, "The members
+    at the measurement interval")."""
+    pos = grid_position(p, dt)
+    if pos < 0.0:  # the nominal rows (each path compiled with its constant: no test per member)
+        if st[PG, j] > 0.0:
+            _bank_primed(st, j, y, dt, p, R, reject, rho, lwf, -1.0)
+        else:
+            _bank_plain(st, j, y, dt, p, R, reject, rho, lwf, -1.0)
+    elif st[PG, j] > 0.0:
+        _bank_primed(st, j, y, dt, p, R, reject, rho, lwf, pos)
     else:
-        _bank_plain(st, j, y, dt, p, R, reject, rho, lwf)
+        _bank_plain(st, j, y, dt, p, R, reject, rho, lwf, pos)
 
 
 @njit(cache=True, _nrt=False)

@@ -22,8 +22,8 @@ from numba import njit
 
 from ._bank_kernel import WEIGHT_FLOOR, add_member, edge_bias2, filtered_variances3, primed_max, write_mixture, write_primed
 from ._tracker_layout import (ASD, BANK, BL, BT, BTL, BX, CXA, CXJ, CXR, CXV, FADE, FML, FMR, FMX, GO, HELD, LAG, LAGF, LAGN, LCNT,
-                              LDT, LFADE, LNU, LPRED, LPTR, NB, NBC, NBL, NLAG, PG, PK, PL0, REJ, RNOISE, VSD, XA, XJ, XR, XSD,
-                              XV)
+                              EDGE, LDT, LFADE, LNU, LPRED, LPTR, NB, NBC, NBL, NLAG, PG, PK, PL0, REJ, RNOISE, VSD, XA, XJ,
+                              XR, XSD, XV)
 
 
 @njit(cache=True, inline="always", _nrt=False)
@@ -128,16 +128,17 @@ def lag_estimate(st, j: int, p) -> None:
             ws, m0, m1, m2, q0, q1, q2 = add_member(ws, m0, m1, m2, q0, q1, q2, math.exp(z), d0, d1, d2, v0, v1, v2)
         if zp >= WEIGHT_FLOOR:
             if i == 0 and rho != rho:  # the bank's edge, as below
-                v0, v1, v2 = (v0 + edge_bias2(st, j, p, R, 0), v1 + edge_bias2(st, j, p, R, 1),
-                              v2 + edge_bias2(st, j, p, R, 2))
+                v0, v1, v2 = (v0 + edge_bias2(st, j, p, R, 0, p[EDGE + 0]),
+                              v1 + edge_bias2(st, j, p, R, 1, p[EDGE + 1]),
+                              v2 + edge_bias2(st, j, p, R, 2, p[EDGE + 2]))
             ws_, n0, n1, n2, u0_, u1_, u2_ = add_member(ws_, n0, n1, n2, u0_, u1_, u2_, math.exp(zp), d0, d1, d2,
                                                         v0, v1, v2)
     z = st[BL, j] - lmax
     if rho != rho and z >= WEIGHT_FLOOR:  # the bank's edge: the causal fastest member's lag (a stated approximation)
         w = math.exp(z)
-        q0 += w * edge_bias2(st, j, p, R, 0)
-        q1 += w * edge_bias2(st, j, p, R, 1)
-        q2 += w * edge_bias2(st, j, p, R, 2)
+        q0 += w * edge_bias2(st, j, p, R, 0, p[EDGE + 0])
+        q1 += w * edge_bias2(st, j, p, R, 1, p[EDGE + 1])
+        q2 += w * edge_bias2(st, j, p, R, 2, p[EDGE + 2])
     z = st[FML, j] - lmax
     zp = st[FML, j] - lp if primed else -math.inf
     if rho == rho and (z >= WEIGHT_FLOOR or zp >= WEIGHT_FLOOR):

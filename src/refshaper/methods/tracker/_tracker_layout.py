@@ -208,5 +208,8 @@ ATAB = _p.add("ATAB", size=NA * NAC, label="adapt_table", doc="adaptive: grid po
 # the law (issue 19 item 2, session 9, at the end): "nested" (0, the default) or "time_optimal" (1), :mod:`.velocity_law`
 LAW = _p.add("LAW", doc="0: the nested law everywhere; 1: where the band rule binds, the time-optimal velocity law "
              "(law='time_optimal', :mod:`._velocity_law_kernel`)")
+# the members at the measurement interval (session 10, at the end; docs/tracker.md s.4, :func:`.bank.grid`)
+BRDT = _p.add("BRDT", label="bank_rate_dt", doc="bank: the members' nominal period, s, where they run at the "
+              "measurement interval (the timed face, :mod:`.timed`); 0: the nominal rows at every interval")
 N_PARAMS = _p.size
 PARAMS = _p.done(globals())

@@ -121,7 +121,8 @@ class TrackerDesign:
             bank_edge=bank.edge(self._w_max(), self.dt) if self.predictor == "bank" else np.zeros(6),
             horizontal_norm=horizontal_norm_code(self.limits), wrap_axes=float(self.limits.wrap_mask()), follow=follow_code(self.follow),
             adapt=1.0 if adapt else 0.0, adapt_prior=adaptive.prior_information() if adapt else 0.0,
-            adapt_table=self.adaptive_table() if adapt else np.zeros(NA * NAC), law=law_code(self.law))
+            adapt_table=self.adaptive_table() if adapt else np.zeros(NA * NAC), law=law_code(self.law),
+            bank_rate_dt=0.0)  # the timed face sets it (:mod:`.timed`): the members at the measurement interval
         return p
 
 
