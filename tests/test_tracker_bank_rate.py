@@ -1,5 +1,5 @@
 """The bank's members at the measurement interval (``docs/tracker.md`` s.4, "The members at the measurement
-interval"; :func:`refshaper.methods.tracker.bank.grid`, :func:`._bank_kernel.grid_position`): closed forms against
+interval"; :mod:`refshaper.methods.tracker.rate`, its kernel ``_rate_kernel``): closed forms against
 scipy's Riccati solver, the kernel against a naive twin, the nominal rows kept bit for bit, the limits on hostile
 irregular streams."""
 
@@ -17,7 +17,8 @@ import step_check
 from refshaper import Limits, Tracker
 from refshaper._kernels import step_observer as so
 from refshaper.methods.tracker import _bank_kernel as bk
-from refshaper.methods.tracker import bank
+from refshaper.methods.tracker import _rate_kernel as rk
+from refshaper.methods.tracker import bank, rate
 from refshaper.methods.tracker._tracker_layout import (BL, BRDT, BT, BX, ED2, EDGE, FMR, NB, NBC, PG, XA, XR, XSD,
                                                        XV)
 
@@ -25,10 +26,10 @@ LIMITS = Limits(8.0, 3.0, 4.0)
 #: linear interpolation of e^(k z) between rows GRID_STEP apart: relative error at most k^2 GRID_STEP^2 / 8; the
 #: gains go as x^(k+1) (k + 1 = 1, 2, 3) at the slow end, S and 1 / S as x^(+-6) beyond x = 1 (measured over the grid's
 #: midpoints: 2.35e-4, 9.39e-4, 2.11e-3 and 8.46e-3, at these bounds)
-BOUND = {k: k * k * bank.GRID_STEP ** 2 / 8 * 1.01 for k in (1, 2, 3, 6)}
+BOUND = {k: k * k * rate.GRID_STEP ** 2 / 8 * 1.01 for k in (1, 2, 3, 6)}
 #: log(S) / 2, interpolated in absolute terms: GRID_STEP^2 / 8 times its largest second derivative in log x (from the
 #: grid's second differences, 4.5e-4)
-HLS_BOUND = 1.05 * np.abs(np.diff(bank.grid()[:, 4], 2)).max() / 8
+HLS_BOUND = 1.05 * np.abs(np.diff(rate.grid()[:, 4], 2)).max() / 8
 
 
 def kalman(omega: float, h: float, r: float):
@@ -47,11 +48,11 @@ def kalman(omega: float, h: float, r: float):
 @pytest.mark.parametrize("omega, h", [(6.0, 0.25), (2.0, 0.1), (0.5, 0.04), (30.0, 0.01), (0.05, 1.0), (4.0, 0.6)])
 def test_a_grid_row_is_its_models_steady_kalman_filter(omega, h):
     # at a grid row (x = omega h = GRID_TOP 2^(-n/16)) the columns are the DARE's, to its precision
-    n = round(-16 * math.log2(omega * h / bank.GRID_TOP))
-    h = bank.GRID_TOP * 2.0 ** (-n / 16) / omega
+    n = round(-16 * math.log2(omega * h / rate.GRID_TOP))
+    h = rate.GRID_TOP * 2.0 ** (-n / 16) / omega
     r = 0.3
     gain, s, p = kalman(omega, h, r)
-    row = bank.grid()[n]
+    row = rate.grid()[n]
     np.testing.assert_allclose(row[:3], gain * h ** np.arange(3), rtol=1e-8)
     np.testing.assert_allclose([row[3], row[4], row[8]], [r / s, 0.5 * math.log(s / r), s / r], rtol=1e-8)
     np.testing.assert_allclose(row[5:8], np.diag(p) / r * h ** (2 * np.arange(3)), rtol=1e-7)
@@ -67,26 +68,26 @@ def test_a_member_runs_its_models_steady_gain_at_the_interval_met(seed):
     p[BRDT] = 0.01
     for _ in range(6):
         h = float(np.exp(rng.uniform(math.log(0.002), math.log(2.0))))
-        pos = bk.grid_position(p, h)
+        pos = rk.grid_position(p, h)
         assert pos >= 0.0
         for i in (0, 7, 19):
             omega = math.exp(p[BT + NBC * i])
-            g0, g1, g2, inv_s, half_log_s = bk.member_gains(p, i, pos)
+            g0, g1, g2, inv_s, half_log_s = rk.member_gains(p, i, pos)
             gain, s, _ = kalman(omega, h, 1.0)
             got = np.array([g0, g1 / h, g2 / h ** 2])
             rel = np.abs(got / gain - 1)
             assert rel[0] <= BOUND[1] and rel[1] <= BOUND[2] and rel[2] <= BOUND[3], (h, i, rel)
             assert abs(inv_s * s - 1) <= BOUND[6] and abs(half_log_s - 0.5 * math.log(s)) <= HLS_BOUND
-    assert bk.grid_position(p, 0.01) == -1.0 and bk.grid_position(p, 0.01 * (1 + 0.9 * bank.RATE_TOLERANCE)) == -1.0
+    assert rk.grid_position(p, 0.01) == -1.0 and rk.grid_position(p, 0.01 * (1 + 0.9 * rate.RATE_TOLERANCE)) == -1.0
     for i in range(NB):
         c = BT + NBC * i
-        assert bk.member_gains(p, i, -1.0) == tuple(p[c + 1:c + 6])
+        assert rk.member_gains(p, i, -1.0) == tuple(p[c + 1:c + 6])
 
 
 def test_every_interpolated_member_is_a_stable_filter():
     # the closed loop of a member, counted in samples, is (I - g H) F(1) whatever h: every row and every midpoint of
     # two rows (the interpolation) has its eigenvalues inside the unit circle
-    g = bank.grid()
+    g = rate.grid()
     f = np.array([[1.0, 1.0, 0.5], [0.0, 1.0, 1.0], [0.0, 0.0, 1.0]])
     mids = np.vstack([g[:, :3], 0.5 * (g[1:, :3] + g[:-1, :3])])
     for row in mids:
@@ -107,14 +108,14 @@ def _twin(st, p, y, h, R):
     member predicted by ``F(h)``, corrected with the grid's row at ``x = omega_i h`` (numpy's linear interpolation
     in the row index), its likelihood forgotten by ``exp(-h / T)``; the mixture's estimate and variance with the
     bank's edge on the fastest member."""
-    g = bank.grid()
-    rows = np.arange(bank.GRID_SIZE)
-    lo = math.log(bank.GRID_TOP)
+    g = rate.grid()
+    rows = np.arange(rate.GRID_SIZE)
+    lo = math.log(rate.GRID_TOP)
     gam = math.exp(-h / bank.FORGET_TIME)
     xs, ls, var = [], [], []
     for i in range(NB):
         omega = math.exp(p[BT + NBC * i])
-        pos = (lo - math.log(omega * h)) / bank.GRID_STEP
+        pos = (lo - math.log(omega * h)) / rate.GRID_STEP
         col = [np.interp(pos, rows, g[:, c]) for c in range(12)]
         x = st[BX + 3 * i:BX + 3 * i + 3, 0].copy()
         x = np.array([x[0] + h * x[1] + h * h / 2 * x[2], x[1] + h * x[2], x[2]])

@@ -12,8 +12,8 @@ Member ``i``'s parameters are ``p[BT + NBC i + c]``, columns ``c``: 0 ``log omeg
 ``g0, g1, g2`` (``L_k dt^k`` at the nominal period), 4 ``1 / S_i``, 5 ``log(S_i) / 2``, 6-8 the filtered variances
 over ``R`` of position, velocity, acceleration, 9 ``S_i``. Where the members run at the measurement interval
 (``p[BRDT] > 0``, the timed face) and the interval ``h`` is not the nominal one, these come instead from the grid
-:func:`.bank.grid` at ``x = omega_i h``, interpolated (:func:`grid_position`, :func:`member_gains`,
-:func:`member_variances`).
+of :mod:`._rate_kernel` at ``x = omega_i h``, interpolated (:func:`._rate_kernel.grid_position`,
+:func:`._rate_kernel.member_gains`, :func:`._rate_kernel.member_variances`).
 
 The noise member (rows ``FMX``, ``FML``, ``FMR``, ``FMTOP``): the order-3 fading observer at the noise's bandwidth
 ``omega_e`` (its closed forms below), a member of the mixture while ``omega_e`` exceeds the fastest member's bandwidth
@@ -27,9 +27,9 @@ import math
 
 from numba import njit
 
-from . import bank as _bank
-from ._tracker_layout import (ASD, BL, BRDT, BT, BX, ED2, EDGE, FML, FMR, FMTOP, FMX, IFORGET, NB, NBC, PA, PG, PK, PL0,
-                              PM, PN, PS, RNOISE, SMIX, VSD, WMIX, XA, XJ, XR, XSD, XV)
+from ._rate_kernel import edge_variances, grid_position, member_gains, member_variances
+from ._tracker_layout import (ASD, BL, BT, BX, ED2, EDGE, FML, FMR, FMTOP, FMX, IFORGET, NB, NBC, PA, PG, PK, PL0, PM, PN,
+                              PS, RNOISE, SMIX, VSD, WMIX, XA, XJ, XR, XSD, XV)
 
 # the order-3 fading-memory observer's closed forms (a triple eigenvalue rho of (I - L H) F, F the chain position,
 # velocity, acceleration; derived with sympy): the fading predictor of order 3 (:mod:`._predictor_kernel`) and the
@@ -73,70 +73,6 @@ def filtered_variances3(rho: float):
     s3 = s * s * s
     return (s * ((((19.0 * rho + 24.0) * rho + 16.0) * rho + 6.0) * rho + 1.0) / r5,
             s3 * ((49.0 * rho + 50.0) * rho + 13.0) / (2.0 * r5), 6.0 * s3 * s * s / r5)
-
-
-#: The members at the measurement interval: the grid of :func:`.bank.grid` (a constant of the compiled kernels).
-GRID = _bank.grid()
-GRID_LAST = _bank.GRID_SIZE - 1
-GRID_PER_MEMBER = _bank.GRID_PER_MEMBER
-_LOG_TOP = math.log(_bank.GRID_TOP)
-_INV_STEP = 1.0 / _bank.GRID_STEP
-_RATE_TOL = _bank.RATE_TOLERANCE
-
-
-@njit(cache=True, inline="always", _nrt=False)
-def grid_position(p, dt: float) -> float:
-    """The fastest member's fractional row of :data:`GRID` at the interval ``dt``, ``(log GRID_TOP - log(omega_0
-    dt)) / GRID_STEP`` (member ``i``'s is ``GRID_PER_MEMBER i`` more), or -1: the nominal rows ``p[BT ..]`` (the
-    members are not run at the measurement interval, ``p[BRDT] = 0``, or ``dt`` is within :data:`.bank.RATE_TOLERANCE`
-    of the nominal period)."""
-    d = p[BRDT]
-    if d > 0.0 and abs(dt - d) > _RATE_TOL * d:
-        return (_LOG_TOP - p[BT] - math.log(dt)) * _INV_STEP
-    return -1.0
-
-
-@njit(cache=True, inline="always", _nrt=False)
-def _grid_at(pos: float, c: int) -> float:
-    """Column ``c`` of :data:`GRID` at the fractional row ``pos``, linear between rows; held at the grid's ends."""
-    if pos <= 0.0:
-        return GRID[0, c]
-    if pos >= GRID_LAST:
-        return GRID[GRID_LAST, c]
-    k = int(pos)
-    a = GRID[k, c]
-    return a + (pos - k) * (GRID[k + 1, c] - a)
-
-
-@njit(cache=True, inline="always", _nrt=False)
-def member_gains(p, i: int, pos: float):
-    """Member ``i``'s scaled gains ``g0, g1, g2`` (``L_k h^k``), ``1 / S`` and ``log(S) / 2``: its nominal row, or
-    (``pos >= 0``, :func:`grid_position`) the grid's at its row ``pos + GRID_PER_MEMBER i``."""
-    if pos < 0.0:
-        c = BT + NBC * i
-        return p[c + 1], p[c + 2], p[c + 3], p[c + 4], p[c + 5]
-    u = pos + GRID_PER_MEMBER * i
-    return _grid_at(u, 0), _grid_at(u, 1), _grid_at(u, 2), _grid_at(u, 3), _grid_at(u, 4)
-
-
-@njit(cache=True, inline="always", _nrt=False)
-def member_variances(p, i: int, pos: float, idt2: float):
-    """Member ``i``'s filtered variances over ``R`` (m^2, (m/s)^2, (m/s^2)^2) and ``S``: its nominal row, or the
-    grid's (:func:`member_gains`), scaled by the interval (``idt2 = 1 / h^2``)."""
-    if pos < 0.0:
-        c = BT + NBC * i
-        return p[c + 6], p[c + 7], p[c + 8], p[c + 9]
-    u = pos + GRID_PER_MEMBER * i
-    return _grid_at(u, 5), _grid_at(u, 6) * idt2, _grid_at(u, 7) * idt2 * idt2, _grid_at(u, 8)
-
-
-@njit(cache=True, inline="always", _nrt=False)
-def edge_variances(p, pos: float, idt2: float):
-    """The bank's edge variances over ``R`` (:func:`.bank.edge`, ``p[EDGE .. EDGE + 2]``), or the grid's at the
-    fastest member's row ``pos`` (:func:`member_gains`), scaled by the interval."""
-    if pos < 0.0:
-        return p[EDGE], p[EDGE + 1], p[EDGE + 2]
-    return _grid_at(pos, 9), _grid_at(pos, 10) * idt2, _grid_at(pos, 11) * idt2 * idt2
 
 
 #: A member whose log-likelihood is this far below the best one has a weight below 4e-18 of it: it is skipped in the
@@ -224,7 +160,7 @@ def edge_bias2(st, j: int, p, R: float, k: int, e: float) -> float:
     own model true (``p[EDGE + k]``, :func:`.bank.edge`); against a locally constant jerk a member at ``omega`` lags
     by ``j / omega^3, 2 j / omega^2, 2 j / omega``, so the difference is the fastest member's lag times
     ``r^(3 - k) - 1`` (Richardson's extrapolation; docs/tracker.md s.4, "The uncertainty published"). ``e``: ``E_k``
-    at this interval (:func:`edge_variances`)."""
+    at this interval (:func:`._rate_kernel.edge_variances`)."""
     return max(st[ED2 + k, j] - R * e, 0.0) * p[EDGE + 3 + k]
 
 
@@ -315,7 +251,7 @@ def _predict_members(st, j: int, dt: float) -> float:
 @njit(cache=True, inline="always", _nrt=False)
 def _correct_member(st, j: int, i: int, y: float, dt: float, p, gam: float, idt: float, idt2: float,
                     hir: float, pos: float) -> float:
-    """Member ``i`` predicted over ``dt``, corrected with its steady gains (at ``pos``, :func:`member_gains`); its
+    """Member ``i`` predicted over ``dt``, corrected with its steady gains (at ``pos``, :func:`._rate_kernel.member_gains`); its
     likelihood updated and returned."""
     b = BX + 3 * i
     g0, g1, g2, inv_s, half_log_s = member_gains(p, i, pos)
@@ -498,7 +434,7 @@ def bank_correct(st, j: int, y: float, dt: float, p, R: float, reject: bool, rho
     bank's own mixture (:func:`write_primed`); ended (``PG`` 0, ``PM``, ``PS`` NaN) at :data:`PRIME_END`.
 
     The members' rows: their nominal ones (``p[BT ..]``), or, where they run at the measurement interval and ``dt``
-    is not the nominal period, the grid's at ``omega_i dt`` (:func:`grid_position`; docs/tracker.md s.4, "The members
+    is not the nominal period, the grid's at ``omega_i dt`` (:func:`._rate_kernel.grid_position`; docs/tracker.md s.4, "The members
     at the measurement interval")."""
     pos = grid_position(p, dt)
     if pos < 0.0:  # the nominal rows (each path compiled with its constant: no test per member)

@@ -4,7 +4,7 @@ A leader heard at 4 Hz, its messages 0.2 s old when they arrive, followed by a c
 calls :meth:`Tracker.update` with each message (``t`` the loop's time, ``measured_at`` the message's) and
 :meth:`Tracker.advance` in between, or ``update`` on every tick with the message it last heard (a *held* sample).
 The predictor is corrected at the measurement times only (the bank's members with their gains at the measurement
-interval: :func:`.bank.grid`) and predicted to the loop's time; the law and the safety filter integrate the output at the loop's rate, so the limits hold at every step as always (kernel
+interval: :mod:`.rate`) and predicted to the loop's time; the law and the safety filter integrate the output at the loop's rate, so the limits hold at every step as always (kernel
 :mod:`._timed_kernel`; the rules ``docs/tracker.md``, section 5). The face is Python only (the C core refuses it:
 ``docs/c.md``).
 
@@ -30,8 +30,8 @@ from ..._validation import MAX_INTERVAL, MIN_INTERVAL, finite, sample_vector
 from ...contract import integrators
 from ...contract.nan_policy import check_finite, fill_nonfinite
 from ...errors import InputError
-from . import _timed_kernel
-from ._tracker_layout import BRDT, HELD, JERK, XJ, XR
+from . import _timed_kernel, rate
+from ._tracker_layout import HELD, JERK, XJ, XR
 
 __all__ = ["TimedFaces", "HOLD_PERIODS", "run_stamped", "stamp_period"]
 
@@ -79,11 +79,11 @@ class TimedFaces:
 
     def _p_live(self) -> NDArray[np.float64]:
         """The parameter vector the kernel reads (the packed buffer's), with the bank's members at the measurement
-        interval (the slot ``BRDT``: the nominal period; :func:`.bank.grid`, docs/tracker.md s.4)."""
+        interval (:func:`.rate.at_measurement_interval`, docs/tracker.md s.4)."""
         assert self._buf is not None
         n_p = int(self._buf[contract.BUF_NP])
         p = self._buf[contract.BUF_P:contract.BUF_P + n_p]
-        p[BRDT] = self.design.dt
+        rate.at_measurement_interval(p, self.design.dt)
         return p
 
     def _timed_update(self, sample, t, measured_at, out: NDArray[np.float64]) -> None:
