@@ -101,7 +101,7 @@ def _edge_grid(x: NDArray[np.float64], l0: NDArray[np.float64], l1: NDArray[np.f
 @lru_cache(maxsize=1)
 def grid() -> NDArray[np.float64]:
     """The members at the measurement interval: the steady white-jerk filter at ``x = omega h`` on the rows
-    ``x_n = GRID_TOP 2^(-n / 16)``, ``n = 0 .. GRID_SIZE - 1``, columns :data:`GRID_COLUMNS` (``R = 1``, ``h = 1``:
+    ``x_n = GRID_TOP 2^(-n / 16)``, ``0 <= n < GRID_SIZE``, columns :data:`GRID_COLUMNS` (``R = 1``, ``h = 1``:
     the scaled gains ``L_k h^k``, ``1 / S``, ``log(S) / 2``, the filtered variances over ``R`` of position,
     velocity ``h``, acceleration ``h^2``, ``S``, then the bank's edge at row ``n``: the variance over ``R`` of the
     difference of the filters at ``x_n`` and ``x_n / BANK_RATIO`` under the first one's model, scaled likewise).
