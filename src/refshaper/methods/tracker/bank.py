@@ -33,6 +33,7 @@ assert len(COLUMNS) == NBC
 
 
 
+
 def _mm(a, b):
     return [[a[i][0] * b[0][k] + a[i][1] * b[1][k] + a[i][2] * b[2][k] for k in range(3)] for i in range(3)]
 
