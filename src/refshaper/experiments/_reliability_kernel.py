@@ -207,7 +207,9 @@ def stress_tracker(seeds, kinds, limits, cfg, changes, p_base, n: int, worst) ->
     ``C_WRAP`` (the angle axes' mask: their samples wrapped to ``(-pi, pi]``, as a heading arrives). ``C_TIMED``:
     the timed face (:func:`refshaper.methods.tracker._timed_kernel.timed_step`, as ``Tracker.update(t=,
     measured_at=)`` and ``advance`` call it): each sample measured up to two periods before it is used, one in five
-    a held copy (no new measurement), and before three in ten of them an ``advance`` to a time between samples.
+    a held copy (no new measurement), and before three in ten of them an ``advance`` to a time between samples; the
+    bank's members at the measurement interval (the slot ``BRDT``, as the timed face sets it:
+    :mod:`refshaper.methods.tracker.rate`).
     ``changes[r, :C_NCH]``: the limits change before those samples (``set_limits``: the kernel's
     :func:`refshaper.methods.tracker._limits_change_kernel.enter_limits`; refused where the horizontal state is
     outside the new ``S_2``, as ``set_limits`` refuses it), the steps observed against the limits in force, the
@@ -263,6 +265,8 @@ def stress_tracker(seeds, kinds, limits, cfg, changes, p_base, n: int, worst) ->
         w = np.zeros(5)
         counts = np.zeros(N_WORST)
         timed = cfg[r, C_TIMED] > 0.0
+        if timed:  # the bank's members at the measurement interval, as the timed face sets them (rate.py)
+            p[trl.BRDT] = cfg[r, C_DT]
         own = np.empty((4, na))
         for i in range(na):
             for c in range(4):
