@@ -238,3 +238,18 @@ def test_the_corpus_is_what_it_says(tmp_path):
     f.write_bytes(fc.ulog_bytes(fc.ulog_columns()))
     log = read_ulog(f)
     assert len(log.setpoint) == 300 and np.allclose(log.setpoint.t[:2], [1.0, 1.01])
+
+
+def test_a_ulog_start_time_beyond_the_samples_integers_is_read(tmp_path):
+    """The header's start time is a uint64: one beyond int64 (a mutated log, found by the mutation test above) was an
+    OverflowError with a traceback; the times are taken in floats (exact below 2^53 us)."""
+    import struct
+
+    from refshaper.missions.readers.ulog import read_ulog
+
+    data = bytearray(fc.ulog_bytes(fc.ulog_columns()))
+    data[8:16] = struct.pack("<Q", 2 ** 64 - 1)
+    f = tmp_path / "late_start.ulg"
+    f.write_bytes(bytes(data))
+    log = read_ulog(f)
+    assert len(log.setpoint) == 300 and np.all(np.diff(log.setpoint.t) > 0.0)

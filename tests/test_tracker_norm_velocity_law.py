@@ -204,9 +204,6 @@ def test_a_noisy_record_along_an_axis_is_the_per_axis_law():
     assert np.abs(nested.dx[:, 0] - one.dx[:, 0]).max() > 0.1  # measured 1.8: the law is not the nested one
 
 
-@pytest.mark.xfail(strict=True, reason="known (session 10): the target's components are clipped to +-V before the "
-                   "V-disc (the per-axis stage's VCMD), so a target faster than V off an axis or a diagonal turns the "
-                   "heading: docs/tracker.md 2.1")
 def test_a_noisy_leg_faster_than_the_limit_keeps_its_heading():
     rng = np.random.default_rng(2)
     t = np.arange(0.0, 30.0, DT)
@@ -216,7 +213,7 @@ def test_a_noisy_leg_faster_than_the_limit_keeps_its_heading():
     to = track(LIM, x, DT, predictor="bank", law="time_optimal")
     cross = lambda r: np.abs(r.x[500:, 0] * u[1] - r.x[500:, 1] * u[0]).max()
     assert cross(nested) < 1.0  # measured 0.56 m
-    assert cross(to) < 1.0  # measured 104.5 m: the heading of the clipped components, 45 degrees
+    assert cross(to) < 1.0  # before the mend 104.5 m (the heading of the components clipped at +-V, toward 45 degrees)
 
 
 @settings(max_examples=40, deadline=None)

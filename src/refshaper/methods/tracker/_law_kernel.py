@@ -169,6 +169,10 @@ def integrate(st, dt: float, p, obs=None) -> None:
             amax, jmax = st[AMAX, j], st[JMAX, j]
             b1 = pb1 * max(amax - min(abs(x2 + tau * x3), amax), AUTH_FLOOR * amax)  # what a^ leaves to brake with
             if tol and st[TOACT, j] > 0.0:  # the time-optimal law's target velocity: v^ less the position rate's
+                if hn > 0.0 and in_group(j, hn, wm):  # the norm's group: v^ and the correction kept apart (VCMD,
+                    st[VCMD, j] = x1 + tau * (x2 + 0.5 * tau * x3)  # JERK, free until the norm's sub-step writes
+                    st[JERK, j] = wr * (st[P, j] - r)  # it) and composed there, sat_V(sat_V(v^) - w_r e1)
+                    continue
                 st[VCMD, j] = min(max(vh - wr * (st[P, j] - r), vlo), vhi)
                 continue
             c1 = _capped_jerk(st[M1, j], st[K1, j], st[P, j] - r, b1, 0.5 * b1 * b1 / jmax)

@@ -168,8 +168,9 @@ def nested_jerk(st, p, tau: float, hn: float, wm: int, g0: int) -> bool:
 @njit(cache=True, _nrt=False)
 def time_optimal_jerk(st, hn: float, wm: int, vmax: float, amax: float, jmax: float, h: float) -> bool:
     """The time-optimal law's nominal jerk vector into ``JERK`` (``docs/tracker.md`` section 2.1): ``(v, a)`` to
-    ``(v_t, 0)`` with ``|j| <= J`` and ``|a| <= A``, ``v_t = sat_V(VCMD)`` (the per-axis stage's target of
-    :mod:`._velocity_law_kernel`, made radial). On ``z = e - h a / 2``, ``e = v - v_t``, each component runs Han's
+    ``(v_t, 0)`` with ``|j| <= J`` and ``|a| <= A``, ``v_t = sat_V(sat_V(VCMD) - JERK)`` (the per-axis stage
+    leaves the estimate's velocity ``v^`` in ``VCMD`` and the position correction ``w_r e1`` in ``JERK``: the
+    heading is the estimate's, not its components' clipped at ``+-V``). On ``z = e - h a / 2``, ``e = v - v_t``, each component runs Han's
     ``fhan`` (Han 2009, eq. (16); :func:`._velocity_law_kernel.fhan`) at its share ``J_i`` of the bound, the shares
     those that bring every component to rest at one time ``t``, the least with ``sum J_i(t)^2 <= J^2``::
 
@@ -185,6 +186,12 @@ def time_optimal_jerk(st, hn: float, wm: int, vmax: float, amax: float, jmax: fl
     sc = 0.0
     for j in range(na):
         if in_group(j, hn, wm):
+            sc += st[VCMD, j] * st[VCMD, j]
+    fv = _sat(math.sqrt(sc), vmax)
+    sc = 0.0
+    for j in range(na):  # v_t = sat_V(sat_V(v^) - w_r e1): VCMD holds v^, JERK the position correction
+        if in_group(j, hn, wm):
+            st[VCMD, j] = st[VCMD, j] * fv - st[JERK, j]
             sc += st[VCMD, j] * st[VCMD, j]
     fv = _sat(math.sqrt(sc), vmax)
     m = 0

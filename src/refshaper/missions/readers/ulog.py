@@ -115,8 +115,10 @@ def _topic(ulog, name: str, source: str, notes: list[str]) -> TopicStream | None
     if back.size:
         k = int(back[0]) + 1
         raise InputError(f"{source}: topic {name}: timestamps not increasing at sample {k} ({ts[k - 1]} then {ts[k]} us)")
-    t0 = ulog.start_timestamp
-    return TopicStream(name, (ts - t0) / 1e6, pos, vel, dropped, yaw)
+    # in floats: exact below 2^53 us (285 years), and a corrupt start time wider than the samples' integer type
+    # (a mutated log: OverflowError in integers) gives times the interval checks then refuse in one line
+    t0 = float(ulog.start_timestamp)
+    return TopicStream(name, (ts.astype(np.float64) - t0) / 1e6, pos, vel, dropped, yaw)
 
 
 class _ReadBudgetExceeded(RuntimeError):
