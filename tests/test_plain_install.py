@@ -5,7 +5,10 @@ copy of its sources as a user would, then ``refshaper smooth`` writes ``report.h
 What this proves: the declared dependencies (``pyproject.toml``) are enough for the default outputs, and the built
 package holds what they read. It installs from the configured package index (pip's cache makes a second run fast);
 on the 2-core development machine it took 69 s at load 4.3 (31 s of CPU; the install about half, the command
-with numba compiling cold the other half). The install and the command run in the background from the start of the
+with numba compiling cold the other half) until session 10; since the bank's members at the measurement interval
+(the grid path compiled beside the nominal one) the command's cold compile is 119-138 s of CPU (54 s before;
+session 10's note) and the whole test 138 s idle, which at load 6-7 exceeded the 300 s guard: the guard (a hang, not
+a speed test) is 600 s. The install and the command run in the background from the start of the
 session, on the other core while the other tests run (tests/background.py); the test checks what they did.
 """
 
@@ -52,7 +55,7 @@ def _install_and_smooth(workdir: Path, env: dict):
                           env=env, check=True, capture_output=True, text=True, cwd=workdir, timeout=120).stdout
     out = workdir / "out"
     run = background.run([str(bindir / "refshaper"), "smooth", str(MISSION), "--out", str(out)], env=env,
-                         capture_output=True, text=True, cwd=workdir, timeout=300)
+                         capture_output=True, text=True, cwd=workdir, timeout=600)
     return env_dir, seen, run, out
 
 
